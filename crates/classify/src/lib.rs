@@ -1,0 +1,1 @@
+//! motordiag-classify (placeholder, being written).

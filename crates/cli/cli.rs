@@ -1,0 +1,21 @@
+//! Command-line types (clap). Each subcommand's arguments live beside its variant; the code
+//! that runs it lives in `commands/<name>.rs`.
+
+use clap::{Parser, Subcommand};
+
+/// Stator inter-turn fault diagnosis of three-phase induction motors from their phase
+/// currents, with a digital twin of the motor as the healthy and faulty reference.
+#[derive(Debug, Parser)]
+#[command(name = "motordiag", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run the motor twin and write its phase currents.
+    Simulate(crate::commands::simulate::Args),
+}

@@ -1,0 +1,12 @@
+//! One module per subcommand, each with `run(args) -> anyhow::Result<()>`.
+
+pub mod simulate;
+
+use crate::cli::{Cli, Command};
+
+/// Dispatches a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Simulate(args) => simulate::run(args),
+    }
+}

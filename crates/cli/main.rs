@@ -1,0 +1,23 @@
+//! `motordiag`: diagnose stator inter-turn faults of induction motors from phase currents.
+//!
+//! The binary composes the library crates (`motordiag-twin`, `motordiag-features`,
+//! `motordiag-classify`, `motordiag-log`); it is the single place that maps an outcome to an
+//! exit code: 0 success, 1 failure, 2 bad usage (clap's own).
+
+mod cli;
+mod commands;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+fn main() -> ExitCode {
+    let args = cli::Cli::parse();
+    match commands::run(args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! motordiag-features (placeholder, being written).

@@ -1,0 +1,1 @@
+//! motordiag-log (placeholder, being written).

@@ -1,0 +1,1 @@
+//! motordiag-twin (placeholder, being written).

@@ -1,0 +1,2 @@
+//! Benchmarks of motordiag-classify (being written).
+fn main() {}

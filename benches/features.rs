@@ -1,0 +1,2 @@
+//! Benchmarks of motordiag-features (being written).
+fn main() {}

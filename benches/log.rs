@@ -1,0 +1,2 @@
+//! Benchmarks of motordiag-log (being written).
+fn main() {}

@@ -1,0 +1,2 @@
+//! Benchmarks of motordiag-twin (being written).
+fn main() {}

@@ -1,0 +1,140 @@
+//! The error type of the crate.
+
+/// Everything that can go wrong when computing features.
+///
+/// Every variant names the offending quantity and says what to try instead; callers (the CLI)
+/// add the file or window context.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FeatureError {
+    /// The three phase slices (or a series and its expected length) differ in length.
+    #[error(
+        "phase lengths differ: ia has {ia} samples, ib {ib}, ic {ic}; pass three equally long slices"
+    )]
+    LengthMismatch {
+        /// Samples in phase a.
+        ia: usize,
+        /// Samples in phase b.
+        ib: usize,
+        /// Samples in phase c.
+        ic: usize,
+    },
+    /// A sample is NaN or infinite.
+    #[error(
+        "{signal} sample {index} is not finite ({value}); drop or repair the bad samples first"
+    )]
+    NonFinite {
+        /// Which signal (`"ia"`, `"ib"`, `"ic"`, `"series"`).
+        signal: &'static str,
+        /// Index of the first bad sample.
+        index: usize,
+        /// The bad value.
+        value: f64,
+    },
+    /// The signal carries no variation, so there is nothing to estimate.
+    #[error("{signal} is constant (every sample equals {value}); check the sensor and the channel mapping")]
+    ConstantSignal {
+        /// Which signal.
+        signal: &'static str,
+        /// The constant value.
+        value: f64,
+    },
+    /// The sample rate is not a positive finite number.
+    #[error("sample rate {sample_rate_hz} Hz is not a positive finite number")]
+    BadSampleRate {
+        /// The rejected sample rate.
+        sample_rate_hz: f64,
+    },
+    /// The window holds too few samples to resolve the lowest searched frequency.
+    #[error(
+        "window of {samples} samples at {sample_rate_hz} Hz spans {periods:.2} periods of the lowest searched \
+         frequency {min_hz} Hz; at least {min_periods} are needed: use a longer window or raise the lower frequency bound"
+    )]
+    WindowTooShort {
+        /// Samples in the window.
+        samples: usize,
+        /// Sample rate, Hz.
+        sample_rate_hz: f64,
+        /// Lowest searched frequency, Hz.
+        min_hz: f64,
+        /// Periods of `min_hz` the window spans.
+        periods: f64,
+        /// Periods required.
+        min_periods: f64,
+    },
+    /// The frequency search range is empty, not finite, or reaches DC or Nyquist.
+    #[error(
+        "frequency range {min_hz}..{max_hz} Hz is invalid at {sample_rate_hz} Hz sampling: need \
+         0 < min < max <= {limit_hz:.3} Hz (Nyquist less two frequency bins)"
+    )]
+    BadFrequencyRange {
+        /// Lower bound, Hz.
+        min_hz: f64,
+        /// Upper bound, Hz.
+        max_hz: f64,
+        /// Sample rate, Hz.
+        sample_rate_hz: f64,
+        /// Highest admissible upper bound, Hz.
+        limit_hz: f64,
+    },
+    /// A configuration value is out of its domain.
+    #[error("invalid configuration: {field} = {value}: {reason}")]
+    BadConfig {
+        /// Dotted name of the field, e.g. `ami.bins`.
+        field: &'static str,
+        /// The rejected value, rendered.
+        value: String,
+        /// What is allowed.
+        reason: &'static str,
+    },
+    /// The series is too short for the requested lags or window.
+    #[error("series of {samples} samples is too short: {needed} are needed ({what})")]
+    TooShort {
+        /// Samples available.
+        samples: usize,
+        /// Samples needed.
+        needed: usize,
+        /// What needed them.
+        what: &'static str,
+    },
+}
+
+/// Result alias of the crate.
+pub type Result<T> = std::result::Result<T, FeatureError>;
+
+/// Checks that every sample of `x` is finite.
+pub(crate) fn check_finite(signal: &'static str, x: &[f64]) -> Result<()> {
+    match x.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(FeatureError::NonFinite {
+            signal,
+            index,
+            value: x[index],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Checks that the three phases are equally long and finite; returns their length.
+pub(crate) fn check_phases(phases: [&[f64]; 3]) -> Result<usize> {
+    let [a, b, c] = phases;
+    if a.len() != b.len() || a.len() != c.len() {
+        return Err(FeatureError::LengthMismatch {
+            ia: a.len(),
+            ib: b.len(),
+            ic: c.len(),
+        });
+    }
+    check_finite("ia", a)?;
+    check_finite("ib", b)?;
+    check_finite("ic", c)?;
+    Ok(a.len())
+}
+
+/// Checks a sample rate.
+pub(crate) fn check_sample_rate(sample_rate_hz: f64) -> Result<()> {
+    if sample_rate_hz.is_finite() && sample_rate_hz > 0.0 {
+        Ok(())
+    } else {
+        Err(FeatureError::BadSampleRate { sample_rate_hz })
+    }
+}

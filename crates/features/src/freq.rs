@@ -1,0 +1,438 @@
+//! Supply-frequency estimation over the three phases (eq. 6–9).
+
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+use realfft::num_complex::Complex64;
+use realfft::{RealFftPlanner, RealToComplex};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{check_phases, check_sample_rate, FeatureError, Result};
+use crate::sinefit::{dft_sums, Gram};
+
+/// Fewest periods of the lowest searched frequency a window must span.
+///
+/// Below two periods the sinusoid and its negative-frequency image overlap within one DFT
+/// bin of DC, the Gram matrix of {1, cos, sin} becomes ill conditioned, and the coarse FFT
+/// peak no longer sits next to the maximum of J.
+pub const MIN_PERIODS: f64 = 2.0;
+
+/// How the maximum of J(ω) is searched.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FreqMethod {
+    /// FFT coarse search over the summed per-phase spectra, Candan's interpolator, then
+    /// Newton steps on the exact J (default; ~100× cheaper than the grid).
+    #[default]
+    Fast,
+    /// The paper's "simple search": J on `grid_points` evenly spaced frequencies from
+    /// `min_hz` to `max_hz`, the best one wins (the reference implementation).
+    Grid,
+}
+
+/// Configuration of the supply-frequency estimator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FreqConfig {
+    /// Lowest searched supply frequency, Hz (default 20).
+    pub min_hz: f64,
+    /// Highest searched supply frequency, Hz (default 60).
+    pub max_hz: f64,
+    /// Search method (default [`FreqMethod::Fast`]).
+    pub method: FreqMethod,
+    /// Grid points for [`FreqMethod::Grid`] (default 5000, at least 2).
+    pub grid_points: usize,
+    /// Fit a DC offset per phase together with the sinusoid (default true).
+    ///
+    /// With `false` the model is the paper's G(ω) = [g, g*] (eq. 8) and a sensor offset leaks
+    /// into J near DC; with `true` the basis is {1, cos, sin}, the estimate is the exact
+    /// maximum-likelihood one for a sinusoid plus offset in white noise, and the offset is
+    /// reported. Removing the mean first is not the same: a window holding a non-integer
+    /// number of periods has a non-zero mean of its own, which the subtraction would distort.
+    pub fit_offset: bool,
+}
+
+impl Default for FreqConfig {
+    fn default() -> Self {
+        FreqConfig {
+            min_hz: 20.0,
+            max_hz: 60.0,
+            method: FreqMethod::Fast,
+            grid_points: 5000,
+            fit_offset: true,
+        }
+    }
+}
+
+/// Least-squares fit of one phase at the estimated frequency:
+/// x[n] ≈ `offset` + `amplitude`·cos(2π f̂ n / Fs + `phase_rad`), n = 0 at the window's first
+/// sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PhaseFit {
+    /// Peak amplitude, unit of the input (A).
+    pub amplitude: f64,
+    /// Phase angle at the window's first sample, rad, in (−π, π].
+    pub phase_rad: f64,
+    /// DC offset, unit of the input (0 when `fit_offset` is false).
+    pub offset: f64,
+    /// RMS of the residual after the fit, unit of the input.
+    pub residual_rms: f64,
+}
+
+/// The supply-frequency estimate of one window.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SupplyEstimate {
+    /// Estimated supply frequency f̂, Hz.
+    pub frequency_hz: f64,
+    /// Per-phase fits at f̂ (a, b, c).
+    pub phases: [PhaseFit; 3],
+    /// J(ω̂) = (1/3) Σ_k x_kᵀ P x_k: mean projected energy per phase, unit² (summed over
+    /// samples; the mean-removed part when `fit_offset` is true).
+    pub cost: f64,
+}
+
+/// A validated supply-frequency estimator for windows of one length at one sample rate.
+///
+/// Construct once (validates the configuration, plans the FFT), use for many windows; it is
+/// `Send + Sync`, so windows can be estimated in parallel.
+#[derive(Clone)]
+pub struct FrequencyEstimator {
+    cfg: FreqConfig,
+    sample_rate_hz: f64,
+    len: usize,
+    fft: Arc<dyn RealToComplex<f64>>,
+}
+
+impl std::fmt::Debug for FrequencyEstimator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FrequencyEstimator")
+            .field("cfg", &self.cfg)
+            .field("sample_rate_hz", &self.sample_rate_hz)
+            .field("len", &self.len)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Highest admissible search bound at `fs` for `len` samples: Nyquist less two bins.
+fn upper_limit_hz(fs: f64, len: usize) -> f64 {
+    0.5 * fs - MIN_PERIODS * fs / len as f64
+}
+
+impl FrequencyEstimator {
+    /// Validates `cfg` for windows of `len` samples at `sample_rate_hz`.
+    ///
+    /// Errors: bad sample rate; a range that is empty, not finite, or reaches DC or Nyquist
+    /// less two bins; a window spanning fewer than [`MIN_PERIODS`] periods of `min_hz`;
+    /// `grid_points < 2`.
+    pub fn new(cfg: &FreqConfig, sample_rate_hz: f64, len: usize) -> Result<Self> {
+        check_sample_rate(sample_rate_hz)?;
+        let periods = len as f64 * cfg.min_hz / sample_rate_hz;
+        let limit_hz = upper_limit_hz(sample_rate_hz, len.max(1));
+        if !(cfg.min_hz.is_finite() && cfg.max_hz.is_finite())
+            || cfg.min_hz <= 0.0
+            || cfg.max_hz <= cfg.min_hz
+            || cfg.max_hz > limit_hz
+        {
+            // A too-short window also shrinks the limit: report the cause that applies.
+            if cfg.min_hz > 0.0 && cfg.min_hz.is_finite() && periods < MIN_PERIODS {
+                return Err(too_short(len, sample_rate_hz, cfg.min_hz, periods));
+            }
+            return Err(FeatureError::BadFrequencyRange {
+                min_hz: cfg.min_hz,
+                max_hz: cfg.max_hz,
+                sample_rate_hz,
+                limit_hz,
+            });
+        }
+        if periods < MIN_PERIODS {
+            return Err(too_short(len, sample_rate_hz, cfg.min_hz, periods));
+        }
+        if cfg.grid_points < 2 {
+            return Err(FeatureError::BadConfig {
+                field: "freq.grid_points",
+                value: cfg.grid_points.to_string(),
+                reason: "the grid needs at least 2 points",
+            });
+        }
+        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(len);
+        Ok(FrequencyEstimator {
+            cfg: cfg.clone(),
+            sample_rate_hz,
+            len,
+            fft,
+        })
+    }
+
+    /// The validated configuration.
+    pub fn config(&self) -> &FreqConfig {
+        &self.cfg
+    }
+
+    /// Window length in samples this estimator accepts.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Always false: a valid estimator has a window of at least a few samples.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Estimates f̂ and the per-phase fits with the configured method.
+    pub fn estimate(&self, phases: [&[f64]; 3]) -> Result<SupplyEstimate> {
+        match self.cfg.method {
+            FreqMethod::Fast => self.estimate_fast(phases),
+            FreqMethod::Grid => self.estimate_grid(phases),
+        }
+    }
+
+    /// The cost J at `frequency_hz`: (1/3) Σ_k x_kᵀ P(ω) x_k (eq. 6), unit² summed over samples.
+    pub fn cost(&self, phases: [&[f64]; 3], frequency_hz: f64) -> Result<f64> {
+        let p = self.prepare(phases)?;
+        let w = self.omega(frequency_hz);
+        Ok(p.cost_many([w])[0])
+    }
+
+    /// The fast path: FFT coarse search, Candan interpolation, Newton refinement on J.
+    pub fn estimate_fast(&self, phases: [&[f64]; 3]) -> Result<SupplyEstimate> {
+        let p = self.prepare(phases)?;
+        let n = self.len;
+        let bin = 2.0 * PI / n as f64;
+        let (w_lo, w_hi) = (self.omega(self.cfg.min_hz), self.omega(self.cfg.max_hz));
+
+        // Coarse: the largest summed power bin in the range (one bin of slack each side).
+        let spectra = self.spectra(&p.centred)?;
+        let k_lo = ((w_lo / bin).floor() as usize).max(1);
+        let k_hi = ((w_hi / bin).ceil() as usize).min(n / 2 - 1);
+        let power = |k: usize| spectra.iter().map(|s| s[k].norm_sqr()).sum::<f64>();
+        let mut k_best = k_lo;
+        let mut p_best = f64::NEG_INFINITY;
+        for k in k_lo..=k_hi {
+            let pk = power(k);
+            if pk > p_best {
+                p_best = pk;
+                k_best = k;
+            }
+        }
+        // Candan (2011): Jacobsen's estimator with the tan(π/N)/(π/N) bias correction,
+        // weighted over the phases by their peak power.
+        let corr = (PI / n as f64).tan() / (PI / n as f64);
+        let (mut num, mut den) = (0.0, 0.0);
+        for s in &spectra {
+            let (xm, x0, xp) = (s[k_best - 1], s[k_best], s[k_best + 1]);
+            let d = 2.0 * x0 - xm - xp;
+            if d.norm_sqr() > 0.0 {
+                let delta = corr * ((xm - xp) / d).re;
+                let wgt = x0.norm_sqr();
+                num += wgt * delta.clamp(-1.0, 1.0);
+                den += wgt;
+            }
+        }
+        let delta = if den > 0.0 { num / den } else { 0.0 };
+        let w0 = ((k_best as f64 + delta) * bin).clamp(w_lo, w_hi);
+
+        // Newton on the exact J with central differences, safeguarded: uphill steps of a
+        // quarter bin where J is not concave, steps capped at half a bin, best point kept.
+        let h = 0.05 * bin;
+        let mut w = w0;
+        let mut best = (f64::NEG_INFINITY, w0);
+        for _ in 0..12 {
+            let [jm, j0, jp] = p.cost_many([w - h, w, w + h]);
+            if j0 > best.0 {
+                best = (j0, w);
+            }
+            let d1 = (jp - jm) / (2.0 * h);
+            let d2 = (jp - 2.0 * j0 + jm) / (h * h);
+            let step = if d2 < 0.0 {
+                (-d1 / d2).clamp(-0.5 * bin, 0.5 * bin)
+            } else {
+                0.25 * bin * d1.signum()
+            };
+            let next = (w + step).clamp(w_lo, w_hi);
+            if (next - w).abs() < 1e-7 * bin {
+                w = next;
+                break;
+            }
+            w = next;
+        }
+        let [jw] = p.cost_many([w]);
+        let w_final = if jw >= best.0 { w } else { best.1 };
+        Ok(p.finish(w_final, self.sample_rate_hz))
+    }
+
+    /// The reference: J on the configured grid, the best grid point wins (no polishing).
+    pub fn estimate_grid(&self, phases: [&[f64]; 3]) -> Result<SupplyEstimate> {
+        let p = self.prepare(phases)?;
+        let (w_lo, w_hi) = (self.omega(self.cfg.min_hz), self.omega(self.cfg.max_hz));
+        let g = self.cfg.grid_points;
+        let step = (w_hi - w_lo) / (g - 1) as f64;
+        let at = |i: usize| {
+            if i + 1 == g {
+                w_hi
+            } else {
+                w_lo + i as f64 * step
+            }
+        };
+        let mut best = (f64::NEG_INFINITY, w_lo);
+        let mut i = 0;
+        // Four frequencies per pass over the data: independent dependency chains.
+        while i < g {
+            let ws = [
+                at(i),
+                at((i + 1).min(g - 1)),
+                at((i + 2).min(g - 1)),
+                at((i + 3).min(g - 1)),
+            ];
+            for (j, w) in p.cost_many(ws).into_iter().zip(ws) {
+                if j > best.0 {
+                    best = (j, w);
+                }
+            }
+            i += 4;
+        }
+        Ok(p.finish(best.1, self.sample_rate_hz))
+    }
+
+    fn omega(&self, f_hz: f64) -> f64 {
+        2.0 * PI * f_hz / self.sample_rate_hz
+    }
+
+    fn prepare<'a>(&self, phases: [&'a [f64]; 3]) -> Result<Prepared<'a>> {
+        let n = check_phases(phases)?;
+        if n != self.len {
+            return Err(FeatureError::TooShort {
+                samples: n,
+                needed: self.len,
+                what: "the window length the frequency estimator was built for",
+            });
+        }
+        let means = phases.map(|x| x.iter().sum::<f64>() / n as f64);
+        let centred: [Vec<f64>; 3] =
+            std::array::from_fn(|k| phases[k].iter().map(|v| v - means[k]).collect());
+        if centred.iter().all(|c| c.iter().all(|&v| v == 0.0)) {
+            return Err(FeatureError::ConstantSignal {
+                signal: "ia, ib and ic",
+                value: phases[0][0],
+            });
+        }
+        Ok(Prepared {
+            raw: phases,
+            centred,
+            means,
+            fit_offset: self.cfg.fit_offset,
+        })
+    }
+
+    fn spectra(&self, centred: &[Vec<f64>; 3]) -> Result<Vec<Vec<Complex64>>> {
+        let mut scratch = self.fft.make_scratch_vec();
+        let mut out = Vec::with_capacity(3);
+        for c in centred {
+            let mut input = c.clone();
+            let mut spec = self.fft.make_output_vec();
+            self.fft
+                .process_with_scratch(&mut input, &mut spec, &mut scratch)
+                .map_err(|_| FeatureError::TooShort {
+                    samples: c.len(),
+                    needed: self.len,
+                    what: "the FFT length",
+                })?;
+            out.push(spec);
+        }
+        Ok(out)
+    }
+}
+
+fn too_short(len: usize, fs: f64, min_hz: f64, periods: f64) -> FeatureError {
+    FeatureError::WindowTooShort {
+        samples: len,
+        sample_rate_hz: fs,
+        min_hz,
+        periods,
+        min_periods: MIN_PERIODS,
+    }
+}
+
+/// Checked phases of one window, centred copies ready for the fits.
+struct Prepared<'a> {
+    raw: [&'a [f64]; 3],
+    centred: [Vec<f64>; 3],
+    means: [f64; 3],
+    fit_offset: bool,
+}
+
+impl Prepared<'_> {
+    /// The series the fit works on: centred (the offset fit is invariant to a constant, and
+    /// centring keeps the sums small) or raw (the paper's model without an offset).
+    fn series(&self) -> [&[f64]; 3] {
+        if self.fit_offset {
+            [&self.centred[0], &self.centred[1], &self.centred[2]]
+        } else {
+            self.raw
+        }
+    }
+
+    fn sum_x(&self) -> [f64; 3] {
+        if self.fit_offset {
+            [0.0; 3]
+        } else {
+            let n = self.centred[0].len() as f64;
+            self.means.map(|m| m * n)
+        }
+    }
+
+    fn cost_many<const M: usize>(&self, ws: [f64; M]) -> [f64; M] {
+        let sums = dft_sums(self.series(), ws);
+        let sx = self.sum_x();
+        let n = self.centred[0].len();
+        std::array::from_fn(|m| {
+            let g = Gram::new(ws[m], n);
+            (0..3)
+                .map(|k| {
+                    g.solve(sx[k], sums[m][k].0, sums[m][k].1, self.fit_offset)
+                        .energy
+                })
+                .sum::<f64>()
+                / 3.0
+        })
+    }
+
+    fn finish(&self, w: f64, fs: f64) -> SupplyEstimate {
+        let [sums] = dft_sums(self.series(), [w]);
+        let sx = self.sum_x();
+        let n = self.centred[0].len();
+        let g = Gram::new(w, n);
+        let mut cost = 0.0;
+        let phases = std::array::from_fn(|k| {
+            let fit = g.solve(sx[k], sums[k].0, sums[k].1, self.fit_offset);
+            cost += fit.energy / 3.0;
+            let total: f64 = self.series()[k].iter().map(|v| v * v).sum();
+            let offset = if self.fit_offset {
+                self.means[k] + fit.offset
+            } else {
+                0.0
+            };
+            PhaseFit {
+                amplitude: fit.amplitude(),
+                phase_rad: fit.phase(),
+                offset,
+                residual_rms: ((total - fit.energy).max(0.0) / n as f64).sqrt(),
+            }
+        });
+        SupplyEstimate {
+            frequency_hz: w * fs / (2.0 * PI),
+            phases,
+            cost,
+        }
+    }
+}
+
+/// Estimates the supply frequency and per-phase fits of one window (validates `cfg` first).
+///
+/// For many windows of one length, build a [`FrequencyEstimator`] once instead.
+pub fn estimate_supply(
+    phases: [&[f64]; 3],
+    sample_rate_hz: f64,
+    cfg: &FreqConfig,
+) -> Result<SupplyEstimate> {
+    FrequencyEstimator::new(cfg, sample_rate_hz, phases[0].len())?.estimate(phases)
+}

@@ -1,0 +1,82 @@
+//! Park's vector (eq. 1) and its modulus (eq. 3).
+
+use crate::error::{check_phases, Result};
+
+/// √(2/3): weight of phase a in the d component.
+const SQRT_2_3: f64 = 0.816_496_580_927_726;
+/// 1/√6: weight of phases b and c in the d component.
+const INV_SQRT_6: f64 = 0.408_248_290_463_863;
+/// 1/√2: weight of phases b and c in the q component.
+const INV_SQRT_2: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// Park's vector components of a three-phase current set, same unit as the currents (A).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Park {
+    /// Direct component I_d = √(2/3) i_a − i_b/√6 − i_c/√6.
+    pub d: Vec<f64>,
+    /// Quadrature component I_q = (i_b − i_c)/√2.
+    pub q: Vec<f64>,
+}
+
+/// Park's vector (eq. 1) of three equally long phase-current slices.
+///
+/// The transform is power invariant: balanced sinusoids of amplitude i_M give a circle of
+/// radius (√6/2)·i_M (eq. 2). Errors on mismatched lengths and non-finite samples.
+pub fn park(ia: &[f64], ib: &[f64], ic: &[f64]) -> Result<Park> {
+    check_phases([ia, ib, ic])?;
+    let d = ia
+        .iter()
+        .zip(ib)
+        .zip(ic)
+        .map(|((&a, &b), &c)| SQRT_2_3 * a - INV_SQRT_6 * (b + c))
+        .collect();
+    let q = ib
+        .iter()
+        .zip(ic)
+        .map(|(&b, &c)| INV_SQRT_2 * (b - c))
+        .collect();
+    Ok(Park { d, q })
+}
+
+/// Park's vector modulus I_M = √(I_d² + I_q²) (eq. 3), in the unit of the currents.
+///
+/// Errors on mismatched lengths and non-finite samples.
+pub fn park_modulus(ia: &[f64], ib: &[f64], ic: &[f64]) -> Result<Vec<f64>> {
+    check_phases([ia, ib, ic])?;
+    let mut out = vec![0.0; ia.len()];
+    park_modulus_unchecked(ia, ib, ic, &mut out);
+    Ok(out)
+}
+
+/// The modulus kernel: the caller guarantees four equally long slices. Written as one zip
+/// over slices without bounds checks so that it vectorises (sqrt included).
+pub(crate) fn park_modulus_unchecked(ia: &[f64], ib: &[f64], ic: &[f64], out: &mut [f64]) {
+    for (((o, &a), &b), &c) in out.iter_mut().zip(ia).zip(ib).zip(ic) {
+        let d = SQRT_2_3 * a - INV_SQRT_6 * (b + c);
+        let q = INV_SQRT_2 * (b - c);
+        *o = (d * d + q * q).sqrt();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constants_are_what_they_say() {
+        assert!((SQRT_2_3 - (2.0f64 / 3.0).sqrt()).abs() < 1e-15);
+        assert!((INV_SQRT_6 - 1.0 / 6.0f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn modulus_equals_norm_of_vector() {
+        let ia = [1.0, -0.3, 2.0];
+        let ib = [0.5, 0.1, -1.0];
+        let ic = [-2.0, 0.7, 0.25];
+        let p = park(&ia, &ib, &ic).expect("equal lengths");
+        let m = park_modulus(&ia, &ib, &ic).expect("equal lengths");
+        for i in 0..3 {
+            assert!((m[i] - p.d[i].hypot(p.q[i])).abs() < 1e-14);
+        }
+    }
+}

@@ -1,0 +1,245 @@
+//! Least-squares sinusoid fits at a given angular frequency, in closed form.
+//!
+//! For a series x[n], n = 0..N−1, and angular frequency ω (rad/sample), the model is
+//! x[n] ≈ c + a·cos(ωn) + b·sin(ωn) (or without c). The normal equations need only the sums
+//! Σx, Σx·cos ωn, Σx·sin ωn (one pass over the data) and the Gram matrix of the basis, whose
+//! entries are geometric series with closed forms:
+//! Σ cos ωn = cos(ω(N−1)/2)·sin(Nω/2)/sin(ω/2), Σ sin ωn likewise with sin, and
+//! Σ cos² ωn = (N + Σ cos 2ωn)/2, Σ sin² ωn = (N − Σ cos 2ωn)/2, Σ cos·sin = Σ sin 2ωn / 2.
+//! The projected energy xᵀP x = bᵀθ with Mθ = b is the paper's x_kᵀ P_G(ω) x_k (eq. 7).
+
+/// Samples between exact re-evaluations of the rotating phasor (bounds round-off drift).
+const BLOCK: usize = 512;
+
+/// Σ x·cos(ωn) and Σ x·sin(ωn) for K series at M angular frequencies, in one pass.
+///
+/// The phasor e^{jωn} is advanced by a complex rotation and re-seeded exactly with
+/// `sin_cos` every [`BLOCK`] samples, so the error stays near machine precision for any N.
+/// Several frequencies per pass give the CPU independent dependency chains.
+pub(crate) fn dft_sums<const K: usize, const M: usize>(
+    series: [&[f64]; K],
+    omegas: [f64; M],
+) -> [[(f64, f64); K]; M] {
+    let n = series.first().map_or(0, |s| s.len());
+    let mut acc = [[(0.0f64, 0.0f64); K]; M];
+    let steps: [(f64, f64); M] = omegas.map(|w| {
+        let (s, c) = w.sin_cos();
+        (c, s)
+    });
+    let mut start = 0;
+    while start < n {
+        let end = (start + BLOCK).min(n);
+        let mut rot: [(f64, f64); M] = omegas.map(|w| {
+            let (s, c) = (w * start as f64).sin_cos();
+            (c, s)
+        });
+        for i in start..end {
+            for m in 0..M {
+                let (c, s) = rot[m];
+                for k in 0..K {
+                    let x = series[k][i];
+                    acc[m][k].0 += x * c;
+                    acc[m][k].1 += x * s;
+                }
+                let (cw, sw) = steps[m];
+                rot[m] = (c * cw - s * sw, s * cw + c * sw);
+            }
+        }
+        start = end;
+    }
+    acc
+}
+
+/// Gram matrix entries of the basis {1, cos ωn, sin ωn} over n = 0..N−1.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Gram {
+    n: f64,
+    sc: f64,
+    ss: f64,
+    scc: f64,
+    sss: f64,
+    scs: f64,
+}
+
+/// Σ_{n<N} cos(θn) and Σ_{n<N} sin(θn) in closed form.
+fn geometric(theta: f64, n: f64) -> (f64, f64) {
+    let half = 0.5 * theta;
+    let den = half.sin();
+    if den.abs() < 1e-300 {
+        // θ a multiple of 2π: every term is 1 (cos) and 0 (sin).
+        return (n, 0.0);
+    }
+    let amp = (n * half).sin() / den;
+    let (s, c) = ((n - 1.0) * half).sin_cos();
+    (c * amp, s * amp)
+}
+
+impl Gram {
+    /// The Gram matrix at angular frequency `omega` (rad/sample) for `n` samples.
+    pub(crate) fn new(omega: f64, n: usize) -> Self {
+        let nf = n as f64;
+        let (sc, ss) = geometric(omega, nf);
+        let (s2c, s2s) = geometric(2.0 * omega, nf);
+        Gram {
+            n: nf,
+            sc,
+            ss,
+            scc: 0.5 * (nf + s2c),
+            sss: 0.5 * (nf - s2c),
+            scs: 0.5 * s2s,
+        }
+    }
+
+    /// Least-squares coefficients and projected energy for one series.
+    ///
+    /// `sum_x` = Σx, `(sxc, sxs)` = (Σx cos ωn, Σx sin ωn). With `fit_offset` the basis is
+    /// {1, cos, sin}, otherwise {cos, sin} (the paper's G(ω), eq. 8).
+    pub(crate) fn solve(&self, sum_x: f64, sxc: f64, sxs: f64, fit_offset: bool) -> Fit {
+        if fit_offset {
+            let m = [
+                [self.n, self.sc, self.ss],
+                [self.sc, self.scc, self.scs],
+                [self.ss, self.scs, self.sss],
+            ];
+            let rhs = [sum_x, sxc, sxs];
+            let theta = solve3(m, rhs);
+            Fit {
+                offset: theta[0],
+                cos: theta[1],
+                sin: theta[2],
+                energy: rhs[0] * theta[0] + rhs[1] * theta[1] + rhs[2] * theta[2],
+                cov_unit: inverse_ab3(m),
+            }
+        } else {
+            let det = self.scc * self.sss - self.scs * self.scs;
+            let a = (self.sss * sxc - self.scs * sxs) / det;
+            let b = (self.scc * sxs - self.scs * sxc) / det;
+            Fit {
+                offset: 0.0,
+                cos: a,
+                sin: b,
+                energy: sxc * a + sxs * b,
+                cov_unit: [self.sss / det, -self.scs / det, self.scc / det],
+            }
+        }
+    }
+}
+
+/// One least-squares fit x ≈ offset + cos·cos(ωn) + sin·sin(ωn).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Fit {
+    pub offset: f64,
+    pub cos: f64,
+    pub sin: f64,
+    /// Projected energy xᵀPx (unit of x squared, summed over samples).
+    pub energy: f64,
+    /// (M⁻¹)_{aa}, (M⁻¹)_{ab}, (M⁻¹)_{bb} of the cos/sin coefficients: times σ² gives
+    /// their covariance under white noise.
+    pub cov_unit: [f64; 3],
+}
+
+impl Fit {
+    /// Amplitude √(a² + b²).
+    pub fn amplitude(&self) -> f64 {
+        self.cos.hypot(self.sin)
+    }
+    /// φ in x = A cos(ωn + φ): A cos φ = a, −A sin φ = b.
+    pub fn phase(&self) -> f64 {
+        (-self.sin).atan2(self.cos)
+    }
+}
+
+/// Solves a 3×3 symmetric positive definite system by Cholesky.
+fn solve3(m: [[f64; 3]; 3], b: [f64; 3]) -> [f64; 3] {
+    let l00 = m[0][0].sqrt();
+    let l10 = m[1][0] / l00;
+    let l20 = m[2][0] / l00;
+    let l11 = (m[1][1] - l10 * l10).sqrt();
+    let l21 = (m[2][1] - l20 * l10) / l11;
+    let l22 = (m[2][2] - l20 * l20 - l21 * l21).sqrt();
+    let y0 = b[0] / l00;
+    let y1 = (b[1] - l10 * y0) / l11;
+    let y2 = (b[2] - l20 * y0 - l21 * y1) / l22;
+    let x2 = y2 / l22;
+    let x1 = (y1 - l21 * x2) / l11;
+    let x0 = (y0 - l10 * x1 - l20 * x2) / l00;
+    [x0, x1, x2]
+}
+
+/// The (1,1), (1,2), (2,2) entries of the inverse of a symmetric 3×3 matrix (cofactors).
+fn inverse_ab3(m: [[f64; 3]; 3]) -> [f64; 3] {
+    let c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+    let c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+    let c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+    let det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02;
+    let i11 = (m[0][0] * m[2][2] - m[0][2] * m[2][0]) / det;
+    let i12 = -(m[0][0] * m[1][2] - m[0][2] * m[1][0]) / det;
+    let i22 = (m[0][0] * m[1][1] - m[0][1] * m[1][0]) / det;
+    [i11, i12, i22]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Naive sums with `cos`/`sin` per sample: an independent reference.
+    fn naive(x: &[f64], w: f64) -> (f64, f64) {
+        x.iter().enumerate().fold((0.0, 0.0), |(c, s), (i, &v)| {
+            let t = w * i as f64;
+            (c + v * t.cos(), s + v * t.sin())
+        })
+    }
+
+    #[test]
+    fn sums_match_naive_over_many_blocks() {
+        let x: Vec<f64> = (0..5000)
+            .map(|i| ((i * 7919) % 113) as f64 - 56.0)
+            .collect();
+        let w = 0.0314159;
+        let [[(c, s)]] = dft_sums([&x], [w]);
+        let (rc, rs) = naive(&x, w);
+        assert!((c - rc).abs() < 1e-8 * rc.abs().max(1.0), "{c} vs {rc}");
+        assert!((s - rs).abs() < 1e-8 * rs.abs().max(1.0), "{s} vs {rs}");
+    }
+
+    #[test]
+    fn gram_matches_direct_sums() {
+        let n = 777;
+        let w = 0.9;
+        let g = Gram::new(w, n);
+        let (mut sc, mut scc, mut scs) = (0.0, 0.0, 0.0);
+        for i in 0..n {
+            let (s, c) = (w * i as f64).sin_cos();
+            sc += c;
+            scc += c * c;
+            scs += c * s;
+        }
+        assert!((g.sc - sc).abs() < 1e-9);
+        assert!((g.scc - scc).abs() < 1e-9);
+        assert!((g.scs - scs).abs() < 1e-9);
+    }
+
+    #[test]
+    fn two_parameter_energy_matches_design_closed_form() {
+        // DESIGN.md §3: xᵀP_G x = [2N|X|² − 2 Re(D* X²)] / (N² − |D|²).
+        let n = 400;
+        let x: Vec<f64> = (0..n)
+            .map(|i| (0.13 * i as f64).cos() * 2.0 + ((i % 7) as f64) * 0.1)
+            .collect();
+        let w = 0.127;
+        let [[(sxc, sxs)]] = dft_sums([&x], [w]);
+        let fit = Gram::new(w, n).solve(x.iter().sum(), sxc, sxs, false);
+        let (xr, xi) = (sxc, -sxs); // X = Σ x e^{-jωn}
+        let (dr, di) = geometric(-2.0 * w, n as f64); // D = Σ e^{-j2ωn}
+        let x2 = (xr * xr - xi * xi, 2.0 * xr * xi);
+        let re_dconj_x2 = dr * x2.0 + di * x2.1;
+        let nf = n as f64;
+        let closed =
+            (2.0 * nf * (xr * xr + xi * xi) - 2.0 * re_dconj_x2) / (nf * nf - dr * dr - di * di);
+        assert!(
+            (fit.energy - closed).abs() < 1e-9 * closed,
+            "{} vs {closed}",
+            fit.energy
+        );
+    }
+}

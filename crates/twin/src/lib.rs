@@ -1,1 +1,91 @@
-//! motordiag-twin (placeholder, being written).
+//! # motordiag-twin: a digital twin of a three-phase induction motor
+//!
+//! Simulates a star-connected (floating neutral) squirrel-cage induction motor on a V/f
+//! voltage supply, healthy or with a stator inter-turn short circuit, and returns the three
+//! line currents a current sensor would see, plus speed, electromagnetic torque and the fault
+//! current, sampled at an output rate (10 kHz by default).
+//!
+//! ## The model
+//!
+//! Stationary αβ frame (amplitude-invariant Clarke), rotor referred to the stator,
+//! `Ls = Lls + Lm`, `Lr = Llr + Lm`, `ω_r = p ω_m`:
+//!
+//! ```text
+//! v_s = Rs i_s + dψ_s/dt,           ψ_s = Ls i_s + Lm i_r
+//! 0   = Rr i_r + dψ_r/dt − jω_r ψ_r, ψ_r = Lr i_r + Lm i_s
+//! T_e = 1.5 p Lm (i_sβ i_rα − i_sα i_rβ),   J dω_m/dt = T_e − T_L(ω_m) − B ω_m
+//! ```
+//!
+//! **Fault** (Tallam et al. 2002): a fraction μ of phase a's turns is shorted through r_f.
+//! With `k = 2μ/3` the coupled 5-current model (states `i_sα, i_sβ, i_rα, i_rβ, i_f`, see
+//! the design notes) has the exact property that, in the variable `i'_sα = i_sα − k i_f`,
+//! its first four rows and the torque are *those of the healthy machine*, and its fifth row
+//! becomes a scalar loop driven by the supply alone:
+//!
+//! ```text
+//! μ' Lls di_f/dt = μ v_α − (r_f + μ' Rs) i_f,     μ' = μ (1 − 2μ/3)
+//! i_a = i'_sα + (2/3) μ i_f,   i_b,c = healthy − (1/3) μ i_f
+//! ```
+//!
+//! This holds for any ideal voltage supply (ramps, unbalance and harmonics included). The
+//! twin uses it: the healthy machine is integrated by fixed-step RK4 ([`ode`]), and the fault
+//! loop, whose time constant `τ_f = μ' Lls / (r_f + μ' Rs)` falls to 25 ns at μ = 0.5 %,
+//! r_f = 1000 Ω (RK4 would need steps below 70 ns), is advanced by its exact exponential
+//! solution for a supply voltage interpolated quadratically through the RK4 nodes, which is
+//! stable for any step. μ = 0 or r_f = ∞ simply switch the loop off (no division by zero).
+//! The tests check this against a fine-step RK4 of the full coupled model, stiff case
+//! included. A consequence worth knowing: with an ideal voltage supply the fault changes
+//! neither torque nor speed, only the line currents.
+//!
+//! **Steady state.** For a supply space vector `A e^{jωt}` at constant `ω_r` the currents
+//! are `I_s e^{jωt}`, `I_r e^{jωt}` with `Rr I_r + j(ω − ω_r) ψ_r = 0`, which, divided by the
+//! slip `s = (ω − ω_r)/ω`, is the per-phase T-equivalent circuit ([`equivalent_circuit`]).
+//! [`operating_point`] solves `T_e(s) = T_L + B ω_m` on the stable side of pull-out; the run
+//! starts from it, so a short simulation is in steady state from sample 0. The fault loop's
+//! steady state is `I_f = μ V / (r_f + μ'(Rs + jω Lls))` ([`fault_current_steady_state`]).
+//! Its footprint on Park's vector is a modulus ripple at 2f of about `√1.5 · k · |I_f|`
+//! peak to peak.
+//!
+//! **Supply** ([`Supply`]): V/f, `V = scale · V_rated · f / f_rated`, a linear frequency
+//! ramp with the exact angle `θ = 2π ∫ f dt`, unbalance as a negative-sequence fraction,
+//! harmonics. **Sensor** ([`SensorModel`]): seeded Gaussian noise and ADC quantisation on
+//! the phase currents.
+//!
+//! ## Example
+//!
+//! ```
+//! use motordiag_twin::{simulate, Fault, SimConfig, SensorModel};
+//!
+//! let cfg = SimConfig {
+//!     duration_s: 0.1,
+//!     fault: Fault { fraction: 0.05, resistance_ohm: 0.2 },
+//!     sensor: SensorModel { noise_std_a: 0.01, seed: 7, ..SensorModel::default() },
+//!     ..SimConfig::default()
+//! };
+//! let out = simulate(&cfg)?;
+//! assert_eq!(out.len(), 1000); // 0.1 s at 10 kHz
+//! // The line currents of a star winding with a floating neutral sum to zero (up to noise).
+//! let k = 500;
+//! assert!((out.ia[k] + out.ib[k] + out.ic[k]).abs() < 0.1);
+//! // Below synchronous speed of the 2-pole, 50 Hz default (314.16 rad/s): slip ≈ 9 %.
+//! assert!(out.speed_rad_s[k] > 250.0 && out.speed_rad_s[k] < 314.16);
+//! # Ok::<(), motordiag_twin::TwinError>(())
+//! ```
+
+mod complex;
+mod error;
+mod machine;
+pub mod ode;
+mod params;
+mod sensor;
+mod sim;
+mod steady;
+mod supply;
+
+pub use complex::Phasor;
+pub use error::TwinError;
+pub use params::{Fault, Load, Motor, MotorParams};
+pub use sensor::SensorModel;
+pub use sim::{simulate, SimConfig, SimOutput, Simulation, Start, MAX_AUTO_STEP_S, MAX_SAMPLES};
+pub use steady::{equivalent_circuit, fault_current_steady_state, operating_point, CircuitPoint};
+pub use supply::{Harmonic, Ramp, Supply};

@@ -1,0 +1,250 @@
+//! The machine models: the healthy 5-state machine integrated by RK4, and the exact update of
+//! the decoupled fault loop.
+
+use std::cell::Cell;
+
+use crate::ode::System;
+use crate::params::{Fault, Load, Motor};
+use crate::supply::SupplyModel;
+use crate::Phasor;
+
+/// The healthy induction machine in the stationary αβ frame, states
+/// `y = [i_sα, i_sβ, i_rα, i_rβ, ω_m]` (A, A, A, A, rad/s), driven by an ideal voltage supply.
+///
+/// With a fault, `i_sα` here is the *magnetising-side* current `i_sα − k i_f` (k = 2μ/3): the
+/// coupled 5×5 fault model reduces exactly to this healthy machine in that variable plus the
+/// scalar fault loop ([`FaultLoop`]), so torque and speed are those of the healthy machine.
+#[derive(Debug)]
+pub(crate) struct HealthyMachine<'a> {
+    motor: &'a Motor,
+    supply: &'a SupplyModel,
+    load: Load,
+    /// Two-entry cache of supply evaluations `(t, v_α, v_β)`: RK4 evaluates the midpoint
+    /// twice and the next step starts where this one ended.
+    cache: [Cell<(f64, f64, f64)>; 2],
+    last: Cell<usize>,
+}
+
+impl<'a> HealthyMachine<'a> {
+    pub(crate) fn new(motor: &'a Motor, supply: &'a SupplyModel, load: Load) -> Self {
+        Self {
+            motor,
+            supply,
+            load,
+            cache: [
+                Cell::new((f64::NAN, 0.0, 0.0)),
+                Cell::new((f64::NAN, 0.0, 0.0)),
+            ],
+            last: Cell::new(0),
+        }
+    }
+
+    /// Supply voltage `[v_α, v_β]` at t, from the cache when t was just evaluated.
+    #[inline]
+    pub(crate) fn voltage(&self, t: f64) -> [f64; 2] {
+        for (i, c) in self.cache.iter().enumerate() {
+            let (tc, a, b) = c.get();
+            if tc == t {
+                self.last.set(i);
+                return [a, b];
+            }
+        }
+        let v = self.supply.voltage_ab(t);
+        let slot = 1 - self.last.get();
+        self.cache[slot].set((t, v[0], v[1]));
+        self.last.set(slot);
+        v
+    }
+
+    /// Electromagnetic torque (N·m) of a state: `1.5 p Lm (i_sβ i_rα − i_sα i_rβ)`.
+    #[inline]
+    pub(crate) fn torque(&self, y: &[f64; 5]) -> f64 {
+        1.5 * self.motor.p() * self.motor.params().magnetizing_h * (y[1] * y[2] - y[0] * y[3])
+    }
+}
+
+impl System<5> for HealthyMachine<'_> {
+    #[inline]
+    fn derivative(&self, t: f64, y: &[f64; 5], d: &mut [f64; 5]) {
+        let m = self.motor.params();
+        let (rs, rr, lm) = (
+            m.stator_resistance_ohm,
+            m.rotor_resistance_ohm,
+            m.magnetizing_h,
+        );
+        let (ls, lr, det) = (self.motor.ls, self.motor.lr, self.motor.det);
+        let [va, vb] = self.voltage(t);
+        let wr = self.motor.p() * y[4];
+        let psi_ra = lr * y[2] + lm * y[0];
+        let psi_rb = lr * y[3] + lm * y[1];
+        let b1 = va - rs * y[0];
+        let b2 = vb - rs * y[1];
+        let b3 = -rr * y[2] - wr * psi_rb;
+        let b4 = -rr * y[3] + wr * psi_ra;
+        let inv = 1.0 / det;
+        d[0] = (lr * b1 - lm * b3) * inv;
+        d[1] = (lr * b2 - lm * b4) * inv;
+        d[2] = (ls * b3 - lm * b1) * inv;
+        d[3] = (ls * b4 - lm * b2) * inv;
+        let te = self.torque(y);
+        d[4] = (te - self.load.torque_nm(y[4]) - m.friction_nm_s_per_rad * y[4]) / m.inertia_kg_m2;
+    }
+}
+
+/// Eigenvalues (1/s) of the healthy machine's electrical system at electrical rotor speed
+/// `wr` (rad/s): those of the 2×2 complex space-vector system; the real 4×4 system has these
+/// and their conjugates.
+pub(crate) fn electrical_eigenvalues(motor: &Motor, wr: f64) -> [Phasor; 2] {
+    let m = motor.params();
+    let (rs, rr, lm) = (
+        m.stator_resistance_ohm,
+        m.rotor_resistance_ohm,
+        m.magnetizing_h,
+    );
+    let (ls, lr, det) = (motor.ls, motor.lr, motor.det);
+    // L d/dt [i_s; i_r] = -R [i_s; i_r], R = [[Rs, 0], [-j wr Lm, Rr - j wr Lr]].
+    let j = Phasor::new(0.0, 1.0);
+    let r = [
+        [Phasor::from(rs), Phasor::default()],
+        [-(j.scale(wr * lm)), Phasor::from(rr) - j.scale(wr * lr)],
+    ];
+    let linv = [[lr / det, -lm / det], [-lm / det, ls / det]];
+    let mut a = [[Phasor::default(); 2]; 2];
+    for (i, row) in a.iter_mut().enumerate() {
+        for (k, e) in row.iter_mut().enumerate() {
+            *e = -(r[0][k].scale(linv[i][0]) + r[1][k].scale(linv[i][1]));
+        }
+    }
+    let tr = a[0][0] + a[1][1];
+    let dt = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    let half = tr.scale(0.5);
+    let disc = (half * half - dt).sqrt();
+    [half + disc, half - disc]
+}
+
+/// The decoupled fault loop `μ' Lls di_f/dt = μ v_α − (r_f + μ' Rs) i_f`, i.e.
+/// `di_f/dt = −a i_f + c v_α(t)`, advanced exactly for a v_α that is quadratic over the step
+/// (interpolated through the RK4 nodes t₀, t₀+h/2, t₀+h). The update
+/// `i_f ← e^{−ah} i_f + w₀ v₀ + w_m v_m + w₁ v₁` is unconditionally stable, however stiff the
+/// loop (τ_f = 1/a down to nanoseconds).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FaultLoop {
+    /// k = 2μ/3: line-current share of i_f in phase a.
+    pub(crate) k: f64,
+    decay: f64,
+    w0: f64,
+    wm: f64,
+    w1: f64,
+    /// a (1/s) and c (1/H) of the ODE.
+    pub(crate) a: f64,
+    pub(crate) c: f64,
+}
+
+/// `I_n(z) = ∫₀¹ e^{−z(1−σ)} σⁿ dσ` for n = 0, 1, 2.
+fn exp_moments(z: f64) -> [f64; 3] {
+    if z < 1.0 {
+        // Series I_n = Σ_m (−z)^m n! / (m+n+1)!, converges fast for z < 1.
+        let mut out = [0.0; 3];
+        for (n, o) in out.iter_mut().enumerate() {
+            let nf: f64 = (1..=n).map(|x| x as f64).product();
+            // term_m = (−z)^m / (m+n+1)!
+            let mut denom: f64 = (1..=n + 1).map(|x| x as f64).product();
+            let mut pow = 1.0;
+            let mut sum = 0.0;
+            for m in 0..30 {
+                if m > 0 {
+                    pow *= -z;
+                    denom *= (m + n + 1) as f64;
+                }
+                sum += pow / denom;
+            }
+            *o = nf * sum;
+        }
+        out
+    } else {
+        // Recurrence I_n = (1 − n I_{n−1}) / z, stable for z ≥ 1.
+        let i0 = -(-z).exp_m1() / z;
+        let i1 = (1.0 - i0) / z;
+        let i2 = (1.0 - 2.0 * i1) / z;
+        [i0, i1, i2]
+    }
+}
+
+impl FaultLoop {
+    /// `None` when the fault carries no current (μ = 0 or r_f = ∞).
+    pub(crate) fn new(motor: &Motor, fault: &Fault, h: f64) -> Option<Self> {
+        if fault.is_healthy() {
+            return None;
+        }
+        let m = motor.params();
+        let mu = fault.fraction;
+        let mup = fault.effective_fraction();
+        let l = mup * m.stator_leakage_h;
+        let a = (fault.resistance_ohm + mup * m.stator_resistance_ohm) / l;
+        let c = mu / l;
+        let z = a * h;
+        let [i0, i1, i2] = exp_moments(z);
+        // v(σ) = v0 + b1 σ + b2 σ², b1 = −3v0 + 4vm − v1, b2 = 2v0 − 4vm + 2v1.
+        let ch = c * h;
+        Some(Self {
+            k: 2.0 * mu / 3.0,
+            decay: (-z).exp(),
+            w0: ch * (i0 - 3.0 * i1 + 2.0 * i2),
+            wm: ch * (4.0 * i1 - 4.0 * i2),
+            w1: ch * (2.0 * i2 - i1),
+            a,
+            c,
+        })
+    }
+
+    /// One step: fault current after the step from the one before and v_α at the nodes.
+    #[inline]
+    pub(crate) fn step(&self, i_f: f64, v0: f64, vm: f64, v1: f64) -> f64 {
+        self.decay * i_f + self.w0 * v0 + self.wm * vm + self.w1 * v1
+    }
+
+    /// Steady-state response to `v_α = Re(A e^{jωt})`: `i_f = Re(H A e^{jωt})`,
+    /// `H = c / (a + jω)`.
+    pub(crate) fn response(&self, w: f64) -> Phasor {
+        Phasor::from(self.c) / Phasor::new(self.a, w)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn series_and_recurrence_agree_at_the_switch() {
+        let a = exp_moments(1.0 - 1e-12);
+        let b = exp_moments(1.0);
+        for i in 0..3 {
+            assert!((a[i] - b[i]).abs() < 1e-12, "{i}: {a:?} {b:?}");
+        }
+        // Quadrature check at z = 0.3 and z = 7.
+        for z in [0.3, 7.0] {
+            let m = exp_moments(z);
+            let n = 20000;
+            for (k, mk) in m.iter().enumerate() {
+                let mut s = 0.0;
+                for i in 0..n {
+                    let x = (i as f64 + 0.5) / n as f64;
+                    s += (-z * (1.0 - x)).exp() * x.powi(k as i32) / n as f64;
+                }
+                assert!((s - mk).abs() < 1e-8, "z={z} k={k}");
+            }
+        }
+    }
+
+    #[test]
+    fn eigenvalues_match_the_design_notes() {
+        let motor = crate::MotorParams::paper_500w().check().expect("valid");
+        // Near synchronous speed of the default (slip a few %).
+        let ev = electrical_eigenvalues(&motor, 2.0 * std::f64::consts::PI * 50.0 * 0.97);
+        let mut re: Vec<f64> = ev.iter().map(|e| e.re).collect();
+        re.sort_by(f64::total_cmp);
+        // DESIGN.md: about -883 ± 184j and -41 ± 126j s⁻¹.
+        assert!((re[0] + 883.0).abs() < 30.0, "{ev:?}");
+        assert!((re[1] + 41.0).abs() < 10.0, "{ev:?}");
+    }
+}

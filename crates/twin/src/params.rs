@@ -1,0 +1,295 @@
+//! Motor parameters, presets, loads and the fault description.
+
+use serde::{Deserialize, Serialize};
+
+use crate::TwinError;
+
+/// Per-phase parameters of a star-connected (floating neutral) squirrel-cage induction motor,
+/// rotor quantities referred to the stator. Peak, not RMS, voltages throughout.
+///
+/// Plain data: build it, then call [`MotorParams::check`] once to get a validated [`Motor`].
+/// `Default` is the paper's 500 W twin ([`MotorParams::paper_500w`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorParams {
+    /// Stator resistance per phase Rs (Ω), > 0.
+    pub stator_resistance_ohm: f64,
+    /// Rotor resistance per phase referred to the stator Rr' (Ω), > 0.
+    pub rotor_resistance_ohm: f64,
+    /// Stator leakage inductance Lls (H), > 0.
+    pub stator_leakage_h: f64,
+    /// Rotor leakage inductance referred to the stator Llr' (H), > 0.
+    pub rotor_leakage_h: f64,
+    /// Magnetising inductance Lm (H), > 0.
+    pub magnetizing_h: f64,
+    /// Pole pairs p (1 for a 2-pole machine), ≥ 1.
+    pub pole_pairs: u32,
+    /// Moment of inertia of rotor and load J (kg·m²), > 0.
+    pub inertia_kg_m2: f64,
+    /// Viscous friction B (N·m·s/rad), ≥ 0; friction torque B·ω_m.
+    #[serde(default)]
+    pub friction_nm_s_per_rad: f64,
+    /// Rated phase voltage, peak, line to neutral (V), > 0; sets the V/f ratio.
+    pub rated_voltage_peak_v: f64,
+    /// Rated supply frequency (Hz), > 0.
+    pub rated_frequency_hz: f64,
+}
+
+impl Default for MotorParams {
+    fn default() -> Self {
+        Self::paper_500w()
+    }
+}
+
+impl MotorParams {
+    /// The paper's own twin: the 500 W preset of the Şahin–Bayazit–Keysan Simulink model
+    /// (Rs 2.3 Ω, Rr' 3.1 Ω, Lls 5 mH, Llr' 1 mH, Lm 90 mH, 1 pole pair, J 0.005 kg·m²,
+    /// 80 V peak phase voltage at 50 Hz).
+    pub fn paper_500w() -> Self {
+        Self {
+            stator_resistance_ohm: 2.3,
+            rotor_resistance_ohm: 3.1,
+            stator_leakage_h: 5e-3,
+            rotor_leakage_h: 1e-3,
+            magnetizing_h: 90e-3,
+            pole_pairs: 1,
+            inertia_kg_m2: 0.005,
+            friction_nm_s_per_rad: 0.0,
+            rated_voltage_peak_v: 80.0,
+            rated_frequency_hz: 50.0,
+        }
+    }
+
+    /// The ABB 2.2 kW, 400 V (line, RMS), 50 Hz, 4-pole motor used as an example by public
+    /// simulators: Rs 3.7 Ω, Rr' 2.296 Ω, Lls = Llr' = 10.7 mH, Lm 234.2 mH, J 0.0155 kg·m²;
+    /// rated 14.6 N·m at 1436 rpm. Phase peak voltage 400·√2/√3 ≈ 326.6 V.
+    pub fn abb_2k2() -> Self {
+        Self {
+            stator_resistance_ohm: 3.7,
+            rotor_resistance_ohm: 2.296,
+            stator_leakage_h: 10.7e-3,
+            rotor_leakage_h: 10.7e-3,
+            magnetizing_h: 234.2e-3,
+            pole_pairs: 2,
+            inertia_kg_m2: 0.0155,
+            friction_nm_s_per_rad: 0.0,
+            rated_voltage_peak_v: 400.0 * std::f64::consts::SQRT_2 / 3f64.sqrt(),
+            rated_frequency_hz: 50.0,
+        }
+    }
+
+    /// Parses parameters from TOML text (field names as in this struct).
+    pub fn from_toml_str(text: &str) -> Result<Self, TwinError> {
+        toml::from_str(text).map_err(|e| TwinError::Parse {
+            format: "TOML",
+            message: e.to_string(),
+        })
+    }
+
+    /// Parses parameters from JSON text (field names as in this struct).
+    pub fn from_json_str(text: &str) -> Result<Self, TwinError> {
+        serde_json::from_str(text).map_err(|e| TwinError::Parse {
+            format: "JSON",
+            message: e.to_string(),
+        })
+    }
+
+    /// Validates the parameters once and precomputes the derived inductances.
+    pub fn check(&self) -> Result<Motor, TwinError> {
+        positive("stator_resistance_ohm", self.stator_resistance_ohm)?;
+        positive("rotor_resistance_ohm", self.rotor_resistance_ohm)?;
+        positive("stator_leakage_h", self.stator_leakage_h)?;
+        positive("rotor_leakage_h", self.rotor_leakage_h)?;
+        positive("magnetizing_h", self.magnetizing_h)?;
+        if self.pole_pairs == 0 {
+            return Err(TwinError::InvalidParameter {
+                name: "pole_pairs",
+                value: 0.0,
+                requirement: "must be at least 1",
+            });
+        }
+        positive("inertia_kg_m2", self.inertia_kg_m2)?;
+        non_negative("friction_nm_s_per_rad", self.friction_nm_s_per_rad)?;
+        positive("rated_voltage_peak_v", self.rated_voltage_peak_v)?;
+        positive("rated_frequency_hz", self.rated_frequency_hz)?;
+        let ls = self.stator_leakage_h + self.magnetizing_h;
+        let lr = self.rotor_leakage_h + self.magnetizing_h;
+        Ok(Motor {
+            params: self.clone(),
+            ls,
+            lr,
+            det: ls * lr - self.magnetizing_h * self.magnetizing_h,
+        })
+    }
+}
+
+/// Validated motor parameters with derived quantities. Obtain it from [`MotorParams::check`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Motor {
+    params: MotorParams,
+    /// Ls = Lls + Lm (H).
+    pub(crate) ls: f64,
+    /// Lr = Llr + Lm (H).
+    pub(crate) lr: f64,
+    /// Ls·Lr − Lm² (H²), > 0.
+    pub(crate) det: f64,
+}
+
+impl Motor {
+    /// The validated parameters.
+    pub fn params(&self) -> &MotorParams {
+        &self.params
+    }
+
+    /// Stator self inductance Ls = Lls + Lm (H).
+    pub fn stator_inductance_h(&self) -> f64 {
+        self.ls
+    }
+
+    /// Rotor self inductance Lr = Llr' + Lm (H).
+    pub fn rotor_inductance_h(&self) -> f64 {
+        self.lr
+    }
+
+    /// Pole pairs as a float.
+    pub(crate) fn p(&self) -> f64 {
+        f64::from(self.params.pole_pairs)
+    }
+}
+
+/// Mechanical load on the shaft. `Default` is the paper's fan, T_L = ω_m / 400.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Load {
+    /// Fan-like load T_L = k·ω_m (N·m), k ≥ 0 in N·m·s/rad.
+    Fan {
+        /// k (N·m·s/rad).
+        coefficient_nm_s_per_rad: f64,
+    },
+    /// Constant torque T_L (N·m), ≥ 0.
+    Constant {
+        /// T_L (N·m).
+        torque_nm: f64,
+    },
+}
+
+impl Default for Load {
+    fn default() -> Self {
+        Load::Fan {
+            coefficient_nm_s_per_rad: 1.0 / 400.0,
+        }
+    }
+}
+
+impl Load {
+    /// A fan through a given operating point: k = torque / speed.
+    pub fn fan_through(torque_nm: f64, speed_rpm: f64) -> Self {
+        Load::Fan {
+            coefficient_nm_s_per_rad: torque_nm / (speed_rpm * std::f64::consts::PI / 30.0),
+        }
+    }
+
+    /// The ABB 2.2 kW preset's rated load as a fan: 14.6 N·m at 1436 rpm.
+    pub fn abb_2k2_rated_fan() -> Self {
+        Self::fan_through(14.6, 1436.0)
+    }
+
+    /// Load torque (N·m) at mechanical speed `speed_rad_s`.
+    pub fn torque_nm(&self, speed_rad_s: f64) -> f64 {
+        match *self {
+            Load::Fan {
+                coefficient_nm_s_per_rad: k,
+            } => k * speed_rad_s,
+            Load::Constant { torque_nm } => torque_nm,
+        }
+    }
+
+    pub(crate) fn check(&self) -> Result<(), TwinError> {
+        match *self {
+            Load::Fan {
+                coefficient_nm_s_per_rad,
+            } => non_negative("load.coefficient_nm_s_per_rad", coefficient_nm_s_per_rad),
+            Load::Constant { torque_nm } => non_negative("load.torque_nm", torque_nm),
+        }
+    }
+}
+
+/// Stator inter-turn short circuit: a fraction μ of phase a's turns shorted through r_f.
+/// `Default` is the healthy machine (μ = 0).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fault {
+    /// μ, fraction of phase a's turns in the shorted section, in [0, 1]; 0 = healthy.
+    pub fraction: f64,
+    /// r_f, resistance of the short (Ω), ≥ 0; `f64::INFINITY` is an open circuit (healthy).
+    pub resistance_ohm: f64,
+}
+
+impl Default for Fault {
+    fn default() -> Self {
+        Self::healthy()
+    }
+}
+
+impl Fault {
+    /// No fault (μ = 0; r_f = 0.2 Ω is kept only as the value a later μ would use).
+    pub fn healthy() -> Self {
+        Self {
+            fraction: 0.0,
+            resistance_ohm: 0.2,
+        }
+    }
+
+    /// True when the fault loop carries no current (μ = 0 or r_f = ∞).
+    pub fn is_healthy(&self) -> bool {
+        self.fraction == 0.0 || self.resistance_ohm == f64::INFINITY
+    }
+
+    /// μ' = μ(1 − 2μ/3), the fraction that scales the fault loop's own impedance.
+    pub fn effective_fraction(&self) -> f64 {
+        self.fraction * (1.0 - 2.0 * self.fraction / 3.0)
+    }
+
+    pub(crate) fn check(&self) -> Result<(), TwinError> {
+        let mu = self.fraction;
+        if !(0.0..=1.0).contains(&mu) {
+            return Err(TwinError::InvalidParameter {
+                name: "fault.fraction",
+                value: mu,
+                requirement: "must be in [0, 1] (0 = healthy)",
+            });
+        }
+        if self.resistance_ohm.is_nan() || self.resistance_ohm < 0.0 {
+            return Err(TwinError::InvalidParameter {
+                name: "fault.resistance_ohm",
+                value: self.resistance_ohm,
+                requirement: "must be >= 0 (infinity = open circuit)",
+            });
+        }
+        Ok(())
+    }
+}
+
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), TwinError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(TwinError::InvalidParameter {
+            name,
+            value,
+            requirement: "must be positive and finite",
+        })
+    }
+}
+
+pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<(), TwinError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(TwinError::InvalidParameter {
+            name,
+            value,
+            requirement: "must be finite and >= 0",
+        })
+    }
+}

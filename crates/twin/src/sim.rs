@@ -1,0 +1,329 @@
+//! The simulation: configuration, validation, the integration loop, the output.
+
+use serde::{Deserialize, Serialize};
+
+use crate::machine::{electrical_eigenvalues, FaultLoop, HealthyMachine};
+use crate::ode::{midpoint, rk4_max_stable_step, rk4_step};
+use crate::params::{non_negative, positive, Fault, Load, Motor};
+use crate::steady::{component_torque, equivalent_circuit, solve_slip, space_vector_response};
+use crate::supply::SupplyModel;
+use crate::{CircuitPoint, MotorParams, SensorModel, Supply, TwinError};
+
+/// Largest internal step chosen automatically (s). The machine's fastest mode (≈ −900 s⁻¹
+/// for the presets) and a 50 Hz supply are integrated to ~1e-9 relative at this step.
+pub const MAX_AUTO_STEP_S: f64 = 25e-6;
+
+/// The most output samples one run may hold (≈ 5.5 h at 10 kHz).
+pub const MAX_SAMPLES: usize = 200_000_000;
+
+/// Initial state of the run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Start {
+    /// The equivalent-circuit steady state at the initial supply: speed from the operating
+    /// point, currents (and fault current) from the phasors of every supply component.
+    #[default]
+    SteadyState,
+    /// Standstill, zero currents (a direct-on-line start).
+    Standstill,
+}
+
+/// Everything one simulation needs. `Default`: the paper's 500 W motor at 50 Hz with its fan
+/// load, healthy, ideal sensor, 1 s at 10 kHz from steady state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimConfig {
+    /// The motor.
+    pub motor: MotorParams,
+    /// The supply.
+    pub supply: Supply,
+    /// The shaft load.
+    pub load: Load,
+    /// The stator inter-turn fault (μ = 0: healthy).
+    pub fault: Fault,
+    /// The current sensor.
+    pub sensor: SensorModel,
+    /// Length of the recorded output (s), > 0; `round(duration_s · sample_rate_hz)` samples.
+    pub duration_s: f64,
+    /// Output sample rate (Hz), > 0.
+    pub sample_rate_hz: f64,
+    /// Internal RK4 step (s). `None`: the largest step ≤ [`MAX_AUTO_STEP_S`] that divides the
+    /// output period. Must divide the output period and lie inside RK4's stability region.
+    pub internal_step_s: Option<f64>,
+    /// Simulated time discarded before the first output sample (s), ≥ 0, rounded to whole
+    /// output samples. Output times are clock times, so they start at this value.
+    pub settling_s: f64,
+    /// Initial state.
+    pub start: Start,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            motor: MotorParams::default(),
+            supply: Supply::default(),
+            load: Load::default(),
+            fault: Fault::default(),
+            sensor: SensorModel::default(),
+            duration_s: 1.0,
+            sample_rate_hz: 10_000.0,
+            internal_step_s: None,
+            settling_s: 0.0,
+            start: Start::SteadyState,
+        }
+    }
+}
+
+/// The result of a run: samples at `sample_rate_hz`, sample k at clock time
+/// `start_time_s + k / sample_rate_hz`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimOutput {
+    /// Output sample rate (Hz).
+    pub sample_rate_hz: f64,
+    /// Clock time of sample 0 (s).
+    pub start_time_s: f64,
+    /// Internal RK4 step used (s).
+    pub internal_step_s: f64,
+    /// Line current of phase a, after the sensor model (A).
+    pub ia: Vec<f64>,
+    /// Line current of phase b, after the sensor model (A).
+    pub ib: Vec<f64>,
+    /// Line current of phase c, after the sensor model (A).
+    pub ic: Vec<f64>,
+    /// Mechanical rotor speed ω_m (rad/s).
+    pub speed_rad_s: Vec<f64>,
+    /// Electromagnetic torque T_e (N·m).
+    pub torque_nm: Vec<f64>,
+    /// Current in the shorted section's fault resistor i_f (A); zeros when healthy.
+    pub fault_current_a: Vec<f64>,
+}
+
+impl SimOutput {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.ia.len()
+    }
+
+    /// True when no samples were produced.
+    pub fn is_empty(&self) -> bool {
+        self.ia.is_empty()
+    }
+
+    /// Clock time of sample `k` (s).
+    pub fn time_s(&self, k: usize) -> f64 {
+        self.start_time_s + k as f64 / self.sample_rate_hz
+    }
+}
+
+/// A validated simulation, ready to [`run`](Simulation::run).
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    motor: Motor,
+    supply: SupplyModel,
+    load: Load,
+    fault: Fault,
+    sensor: SensorModel,
+    sample_rate_hz: f64,
+    substeps: usize,
+    h: f64,
+    settle_samples: usize,
+    samples: usize,
+    start: Start,
+    initial: ([f64; 5], f64),
+    operating_point: Option<CircuitPoint>,
+}
+
+impl Simulation {
+    /// Validates the configuration once: parameters, step divisibility and RK4 stability,
+    /// and (for [`Start::SteadyState`]) the operating point.
+    pub fn new(cfg: &SimConfig) -> Result<Self, TwinError> {
+        let motor = cfg.motor.check()?;
+        let supply = cfg.supply.check(&cfg.motor)?;
+        cfg.load.check()?;
+        cfg.fault.check()?;
+        cfg.sensor.check()?;
+        positive("duration_s", cfg.duration_s)?;
+        positive("sample_rate_hz", cfg.sample_rate_hz)?;
+        non_negative("settling_s", cfg.settling_s)?;
+        let period = 1.0 / cfg.sample_rate_hz;
+        let (substeps, h) = match cfg.internal_step_s {
+            None => {
+                let n = (period / MAX_AUTO_STEP_S).ceil().max(1.0);
+                (n as usize, period / n)
+            }
+            Some(h) => {
+                positive("internal_step_s", h)?;
+                let n = (period / h).round();
+                if n < 1.0 || (n * h - period).abs() > 1e-9 * period {
+                    return Err(TwinError::StepNotDivisor {
+                        internal_step_s: h,
+                        output_period_s: period,
+                    });
+                }
+                (n as usize, period / n)
+            }
+        };
+        let max_h = max_stable_step(&motor, &supply);
+        if h > max_h {
+            return Err(TwinError::UnstableStep {
+                internal_step_s: h,
+                max_stable_step_s: max_h,
+            });
+        }
+        let samples_f = (cfg.duration_s * cfg.sample_rate_hz).round();
+        let settle_f = (cfg.settling_s * cfg.sample_rate_hz).round();
+        if samples_f + settle_f > MAX_SAMPLES as f64 || samples_f < 1.0 {
+            return Err(TwinError::TooManySamples {
+                samples: samples_f,
+                limit: MAX_SAMPLES,
+            });
+        }
+        let mut sim = Self {
+            motor,
+            supply,
+            load: cfg.load,
+            fault: cfg.fault,
+            sensor: cfg.sensor,
+            sample_rate_hz: cfg.sample_rate_hz,
+            substeps,
+            h,
+            settle_samples: settle_f as usize,
+            samples: samples_f as usize,
+            start: cfg.start,
+            initial: ([0.0; 5], 0.0),
+            operating_point: None,
+        };
+        if sim.start == Start::SteadyState {
+            sim.steady_initial_state()?;
+        }
+        Ok(sim)
+    }
+
+    /// The internal RK4 step (s).
+    pub fn internal_step_s(&self) -> f64 {
+        self.h
+    }
+
+    /// The fundamental's equivalent-circuit operating point the run starts from
+    /// (`None` for [`Start::Standstill`]).
+    pub fn operating_point(&self) -> Option<&CircuitPoint> {
+        self.operating_point.as_ref()
+    }
+
+    /// Initial state from the steady state of every supply component at constant speed.
+    fn steady_initial_state(&mut self) -> Result<(), TwinError> {
+        let comps = self.supply.components_at_start();
+        let w0 = comps[0].1;
+        let f0 = w0 / std::f64::consts::TAU;
+        let motor = &self.motor;
+        // Average torque of all components at the speed of slip s (cross terms average out).
+        let torque_at = |s: f64| {
+            let wr = (1.0 - s) * w0;
+            comps
+                .iter()
+                .map(|&(a, w)| {
+                    let (is, ir) = space_vector_response(motor, a, w, wr);
+                    component_torque(motor, is, ir)
+                })
+                .sum::<f64>()
+        };
+        let s = solve_slip(motor, f0, &self.load, torque_at)?;
+        let wr = (1.0 - s) * w0;
+        let mut y = [0.0; 5];
+        y[4] = wr / motor.p();
+        let mut i_f = 0.0;
+        let fl = FaultLoop::new(motor, &self.fault, self.h);
+        for &(a, w) in &comps {
+            let (is, ir) = space_vector_response(motor, a, w, wr);
+            y[0] += is.re;
+            y[1] += is.im;
+            y[2] += ir.re;
+            y[3] += ir.im;
+            if let Some(fl) = &fl {
+                // v_α = Re(A e^{jωt}) drives the loop.
+                i_f += (fl.response(w) * a).re;
+            }
+        }
+        self.initial = (y, i_f);
+        self.operating_point = Some(equivalent_circuit(
+            motor,
+            self.supply.amplitude_at(f0),
+            f0,
+            s,
+        ));
+        Ok(())
+    }
+
+    /// Runs the simulation: RK4 on the healthy machine, the exact update of the decoupled
+    /// fault loop, decimation to the output rate, then the sensor model.
+    pub fn run(&self) -> Result<SimOutput, TwinError> {
+        let machine = HealthyMachine::new(&self.motor, &self.supply, self.load);
+        let fault = FaultLoop::new(&self.motor, &self.fault, self.h);
+        let n = self.samples;
+        let mut out = SimOutput {
+            sample_rate_hz: self.sample_rate_hz,
+            start_time_s: self.settle_samples as f64 / self.sample_rate_hz,
+            internal_step_s: self.h,
+            ia: Vec::with_capacity(n),
+            ib: Vec::with_capacity(n),
+            ic: Vec::with_capacity(n),
+            speed_rad_s: Vec::with_capacity(n),
+            torque_nm: Vec::with_capacity(n),
+            fault_current_a: Vec::with_capacity(n),
+        };
+        let (mut y, mut i_f) = self.initial;
+        let total = self.settle_samples + n;
+        let sqrt3_2 = 3f64.sqrt() / 2.0;
+        let mut step: u64 = 0;
+        let mut v0 = machine.voltage(0.0)[0];
+        for k in 0..total {
+            if k >= self.settle_samples {
+                let k_f = fault.map_or(0.0, |f| f.k);
+                let ialpha = y[0] + k_f * i_f;
+                out.ia.push(ialpha);
+                out.ib.push(-0.5 * ialpha + sqrt3_2 * y[1]);
+                out.ic.push(-0.5 * ialpha - sqrt3_2 * y[1]);
+                out.speed_rad_s.push(y[4]);
+                out.torque_nm.push(machine.torque(&y));
+                out.fault_current_a.push(i_f);
+            }
+            if k + 1 == total {
+                break;
+            }
+            for _ in 0..self.substeps {
+                let t0 = step as f64 * self.h;
+                let t1 = (step + 1) as f64 * self.h;
+                rk4_step(&machine, t0, t1, &mut y);
+                if let Some(f) = &fault {
+                    // Both come from the machine's cache of this step's supply evaluations.
+                    let vm = machine.voltage(midpoint(t0, t1))[0];
+                    let v1 = machine.voltage(t1)[0];
+                    i_f = f.step(i_f, v0, vm, v1);
+                    v0 = v1;
+                }
+                step += 1;
+            }
+        }
+        self.sensor.apply(&mut out.ia, &mut out.ib, &mut out.ic)?;
+        Ok(out)
+    }
+}
+
+/// Largest stable RK4 step over the electrical modes at rotor speeds from standstill to 10 %
+/// above the highest synchronous speed the supply reaches (s).
+fn max_stable_step(motor: &Motor, supply: &SupplyModel) -> f64 {
+    let wmax = 1.1 * std::f64::consts::TAU * supply.max_frequency_hz();
+    let mut h = f64::INFINITY;
+    for i in 0..=32 {
+        let wr = wmax * f64::from(i) / 32.0;
+        for ev in electrical_eigenvalues(motor, wr) {
+            h = h.min(rk4_max_stable_step(ev));
+        }
+    }
+    h
+}
+
+/// Validates `cfg` and runs it: see [`Simulation::new`] and [`Simulation::run`].
+pub fn simulate(cfg: &SimConfig) -> Result<SimOutput, TwinError> {
+    Simulation::new(cfg)?.run()
+}

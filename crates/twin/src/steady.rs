@@ -1,0 +1,253 @@
+//! Steady state: the per-phase T-equivalent circuit, the operating point, the fault current.
+
+use std::f64::consts::TAU;
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::{Fault, Load, Motor};
+use crate::{Phasor, TwinError};
+
+/// The per-phase T-equivalent circuit solved at one slip. Phasors are peak values relative to
+/// the phase voltage `V∠0`; powers are three-phase totals (W), `1.5·Re(V I*)` with peaks.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CircuitPoint {
+    /// Slip s = (ω − p ω_m) / ω.
+    pub slip: f64,
+    /// Supply frequency (Hz).
+    pub frequency_hz: f64,
+    /// Phase voltage, peak (V).
+    pub voltage_peak_v: f64,
+    /// Mechanical speed ω_m = (1 − s) ω / p (rad/s).
+    pub speed_rad_s: f64,
+    /// Stator (line) current phasor (A, peak).
+    pub stator_current: Phasor,
+    /// Rotor current phasor, referred to the stator (A, peak).
+    pub rotor_current: Phasor,
+    /// Electromagnetic torque (N·m).
+    pub torque_nm: f64,
+    /// Electrical input power (W).
+    pub input_power_w: f64,
+    /// Stator copper loss 1.5 Rs |I_s|² (W).
+    pub stator_copper_loss_w: f64,
+    /// Rotor copper loss 1.5 Rr |I_r|² (W).
+    pub rotor_copper_loss_w: f64,
+    /// Air-gap power T_e ω / p (W).
+    pub airgap_power_w: f64,
+    /// Mechanical power T_e ω_m (W).
+    pub mechanical_power_w: f64,
+}
+
+impl CircuitPoint {
+    /// RMS of the line current (A).
+    pub fn stator_current_rms_a(&self) -> f64 {
+        self.stator_current.abs() / std::f64::consts::SQRT_2
+    }
+
+    /// Power factor cos φ = P / (1.5 V |I|).
+    pub fn power_factor(&self) -> f64 {
+        self.input_power_w / (1.5 * self.voltage_peak_v * self.stator_current.abs())
+    }
+}
+
+/// Steady-state stator and rotor space-vector amplitudes for a supply space vector
+/// `A e^{jωt}` (any sign of ω) at constant electrical rotor speed `wr`:
+/// `(Rs + jωLs) I_s + jωLm I_r = A`, `Rr I_r + j(ω − ω_r)(Lr I_r + Lm I_s) = 0`.
+pub(crate) fn space_vector_response(motor: &Motor, a: Phasor, w: f64, wr: f64) -> (Phasor, Phasor) {
+    let m = motor.params();
+    let (rs, rr, lm) = (
+        m.stator_resistance_ohm,
+        m.rotor_resistance_ohm,
+        m.magnetizing_h,
+    );
+    let dw = w - wr;
+    // I_r = ρ I_s with ρ = −j Δω Lm / (Rr + j Δω Lr).
+    let rho = Phasor::new(0.0, -dw * lm) / Phasor::new(rr, dw * motor.lr);
+    let z = Phasor::new(rs, w * motor.ls) + Phasor::new(0.0, w * lm) * rho;
+    let is = a / z;
+    (is, is * rho)
+}
+
+/// Torque of one steady rotating component: `1.5 p Lm Im(I_s conj(I_r))` (N·m).
+pub(crate) fn component_torque(motor: &Motor, is: Phasor, ir: Phasor) -> f64 {
+    1.5 * motor.p() * motor.params().magnetizing_h * (is * ir.conj()).im
+}
+
+/// Solves the per-phase T-equivalent circuit (Rs + jωLls, jωLm, Rr/s + jωLlr) at `slip` for
+/// a balanced supply of `voltage_peak_v` (phase, peak) at `frequency_hz`. `slip = 0` is
+/// synchronous speed (no rotor current; no division by zero).
+pub fn equivalent_circuit(
+    motor: &Motor,
+    voltage_peak_v: f64,
+    frequency_hz: f64,
+    slip: f64,
+) -> CircuitPoint {
+    let w = TAU * frequency_hz;
+    let wr = (1.0 - slip) * w;
+    let v = Phasor::new(voltage_peak_v, 0.0);
+    let (is, ir) = space_vector_response(motor, v, w, wr);
+    let m = motor.params();
+    let torque = component_torque(motor, is, ir);
+    let speed = wr / motor.p();
+    CircuitPoint {
+        slip,
+        frequency_hz,
+        voltage_peak_v,
+        speed_rad_s: speed,
+        stator_current: is,
+        rotor_current: ir,
+        torque_nm: torque,
+        input_power_w: 1.5 * (v * is.conj()).re,
+        stator_copper_loss_w: 1.5 * m.stator_resistance_ohm * is.norm_sqr(),
+        rotor_copper_loss_w: 1.5 * m.rotor_resistance_ohm * ir.norm_sqr(),
+        airgap_power_w: torque * w / motor.p(),
+        mechanical_power_w: torque * speed,
+    }
+}
+
+/// Finds the stable motoring slip where `torque(s) = load(ω_m) + B ω_m`: the first sign
+/// change scanning up from s = 0 (the small-slip side of pull-out), refined by bisection.
+pub(crate) fn solve_slip(
+    motor: &Motor,
+    frequency_hz: f64,
+    load: &Load,
+    torque_at: impl Fn(f64) -> f64,
+) -> Result<f64, TwinError> {
+    let w = TAU * frequency_hz;
+    let b = motor.params().friction_nm_s_per_rad;
+    let excess = |s: f64| {
+        let wm = (1.0 - s) * w / motor.p();
+        torque_at(s) - load.torque_nm(wm) - b * wm
+    };
+    let mut s_prev = 0.0;
+    let mut f_prev = excess(0.0);
+    if f_prev >= 0.0 {
+        return Ok(0.0);
+    }
+    let mut best = f64::NEG_INFINITY;
+    // Geometric grid from 1e-7 to 1: fine where the torque–slip curve is steep.
+    let n = 600;
+    for i in 0..=n {
+        let s = 1e-7 * (1e7f64).powf(i as f64 / n as f64);
+        let f = excess(s);
+        best = best.max(torque_at(s));
+        if f >= 0.0 {
+            let (mut lo, mut hi) = (s_prev, s);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                if excess(mid) >= 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return Ok(0.5 * (lo + hi));
+        }
+        s_prev = s;
+        f_prev = f;
+    }
+    let _ = f_prev;
+    Err(TwinError::NoOperatingPoint {
+        frequency_hz,
+        load_torque_nm: -excess(1.0) + torque_at(1.0),
+        pullout_torque_nm: best,
+    })
+}
+
+/// The steady operating point of the motor on a balanced sinusoidal supply
+/// (`voltage_peak_v` phase peak at `frequency_hz`) driving `load`: the slip where the
+/// equivalent-circuit torque equals load plus friction torque, then the circuit at that slip.
+pub fn operating_point(
+    motor: &Motor,
+    voltage_peak_v: f64,
+    frequency_hz: f64,
+    load: &Load,
+) -> Result<CircuitPoint, TwinError> {
+    crate::params::positive("voltage_peak_v", voltage_peak_v)?;
+    crate::params::positive("frequency_hz", frequency_hz)?;
+    load.check()?;
+    let s = solve_slip(motor, frequency_hz, load, |s| {
+        equivalent_circuit(motor, voltage_peak_v, frequency_hz, s).torque_nm
+    })?;
+    Ok(equivalent_circuit(motor, voltage_peak_v, frequency_hz, s))
+}
+
+/// Steady-state fault current phasor of the decoupled fault loop (A, peak, relative to the
+/// phase-a voltage `V∠0`): `I_f = μ V / (r_f + μ'(Rs + jω Lls))`, μ' = μ(1 − 2μ/3).
+/// Zero for a healthy fault description (μ = 0 or r_f = ∞).
+pub fn fault_current_steady_state(
+    motor: &Motor,
+    fault: &Fault,
+    voltage_peak_v: f64,
+    frequency_hz: f64,
+) -> Result<Phasor, TwinError> {
+    fault.check()?;
+    if fault.is_healthy() {
+        return Ok(Phasor::default());
+    }
+    let m = motor.params();
+    let mup = fault.effective_fraction();
+    let z = Phasor::new(
+        fault.resistance_ohm + mup * m.stator_resistance_ohm,
+        mup * TAU * frequency_hz * m.stator_leakage_h,
+    );
+    Ok(Phasor::from(fault.fraction * voltage_peak_v) / z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::MotorParams;
+
+    /// The textbook per-phase circuit written out independently.
+    fn textbook(m: &MotorParams, v: f64, f: f64, s: f64) -> (f64, f64) {
+        let w = TAU * f;
+        let zs = Phasor::new(m.stator_resistance_ohm, w * m.stator_leakage_h);
+        let zm = Phasor::new(0.0, w * m.magnetizing_h);
+        let zr = Phasor::new(m.rotor_resistance_ohm / s, w * m.rotor_leakage_h);
+        let z = zs + zm * zr / (zm + zr);
+        let is = Phasor::from(v) / z;
+        let ir = is * zm / (zm + zr);
+        // T = 3 p |I_r,rms|² Rr / (s ω) with peak phasors -> 1.5.
+        let t = 1.5 * f64::from(m.pole_pairs) * ir.norm_sqr() * m.rotor_resistance_ohm / (s * w);
+        (is.abs(), t)
+    }
+
+    #[test]
+    fn circuit_matches_textbook_and_balances_power() {
+        for p in [MotorParams::paper_500w(), MotorParams::abb_2k2()] {
+            let m = p.check().expect("valid");
+            for s in [0.01, 0.05, 0.3, 1.0, 1.7] {
+                let c = equivalent_circuit(&m, 200.0, 40.0, s);
+                let (i, t) = textbook(&p, 200.0, 40.0, s);
+                assert!((c.stator_current.abs() - i).abs() < 1e-9 * i);
+                assert!((c.torque_nm - t).abs() < 1e-9 * t.abs());
+                let lhs = c.input_power_w;
+                let rhs = c.stator_copper_loss_w + c.airgap_power_w;
+                assert!((lhs - rhs).abs() < 1e-9 * lhs.abs());
+                let rhs2 = c.rotor_copper_loss_w + c.mechanical_power_w;
+                assert!((c.airgap_power_w - rhs2).abs() < 1e-9 * c.airgap_power_w.abs());
+            }
+        }
+    }
+
+    #[test]
+    fn operating_point_balances_torque() {
+        let p = MotorParams::abb_2k2();
+        let m = p.check().expect("valid");
+        let load = crate::Load::abb_2k2_rated_fan();
+        let op = operating_point(&m, p.rated_voltage_peak_v, 50.0, &load).expect("carries");
+        assert!((op.torque_nm - load.torque_nm(op.speed_rad_s)).abs() < 1e-9);
+        // Rated point within a few percent of the nameplate (1436 rpm, 14.6 N·m).
+        let rpm = op.speed_rad_s * 30.0 / std::f64::consts::PI;
+        assert!((rpm - 1436.0).abs() < 30.0, "{rpm}");
+        let heavy = crate::Load::Constant { torque_nm: 500.0 };
+        let e = operating_point(&m, p.rated_voltage_peak_v, 50.0, &heavy);
+        assert!(
+            matches!(e, Err(TwinError::NoOperatingPoint { .. })),
+            "{e:?}"
+        );
+    }
+}

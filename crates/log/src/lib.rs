@@ -1,1 +1,114 @@
-//! motordiag-log (placeholder, being written).
+//! # motordiag-log: three-phase current logs in MCAP
+//!
+//! Writes, reads and inspects [MCAP](https://mcap.dev) files that hold the line currents
+//! `ia, ib, ic` (amperes) of a three-phase motor, sampled uniformly at `sample_rate_hz`.
+//! The files open in Foxglove and in the official MCAP readers.
+//!
+//! ## Layouts
+//!
+//! | layout | schema encoding | message encoding | one message holds |
+//! |---|---|---|---|
+//! | [`Layout::Cdr`] (default) | `ros2msg` | `cdr` | one sample: `float64 ia, ib, ic` |
+//! | [`Layout::Json`] | `jsonschema` | `json` | one sample: `{"ia":…,"ib":…,"ic":…}` |
+//! | [`Layout::Block`] | `ros2msg` | `cdr` | `float64 sample_rate_hz` + three `float64[]` |
+//!
+//! Per-sample messages exist because Foxglove plots a scalar field over time only from one
+//! value per message; the block layout is ~2× smaller and faster to read.
+//!
+//! **Time.** Sample `i` is logged at `t_i = t_0 + round(i · 10⁹ / f_s)` ns (log time =
+//! publish time), computed from the index so that it never drifts. In the block layout the
+//! message time is that of its first sample and sample `j` of the block is at
+//! `t_block + round(j · 10⁹ / f_s)`. The writer stores `f_s` in the channel metadata key
+//! `sample_rate_hz` (Rust's shortest round-trip formatting), so the rate reads back bit for
+//! bit; without it the reader infers the nominal period `P` as the median of the first
+//! 1024 spacings and `f_s = (N − 1) · 10⁹ / (t_{N−1} − t_0)` when there are no gaps.
+//!
+//! **CDR.** A ROS 2 CDR message starts with the 4-byte encapsulation header
+//! `00 01 00 00` (little-endian CDR); each primitive is aligned to its size relative to the
+//! byte after that header, so three `float64` make 4 + 24 = 28 bytes. A sequence is a `u32`
+//! count (4-aligned) followed by its elements (8-aligned for `float64`).
+//!
+//! **Why float64, not float32.** Simulated currents are `f64`, and a round trip must be
+//! bit-identical so that features computed before and after saving agree exactly.
+//! float32 keeps about 7 significant digits: a 10 A current would be quantised to about
+//! 1 µA, harmless for a 16-bit DAQ but a silent loss for simulated data whose noise may be
+//! set far below that. zstd recovers part of the doubled size.
+//!
+//! ## Checks on reading
+//!
+//! With `d = t_{i+1} − t_i` and nominal period `P`:
+//!
+//! | finding | rule | outcome |
+//! |---|---|---|
+//! | backwards time | `d < 0` | error: the log cannot be analysed as a time series |
+//! | duplicate time | `d = 0` | error |
+//! | gap | `d > gap_factor · P` (1.5) | error with its position, or a warning when allowed |
+//! | jitter | `abs(d − P) > max(tol · P, 2 ns)` | warning with max and rms figures |
+//! | NaN or ±∞ | any phase | error with phase and index |
+//! | missing phase | schema or message lacks a field | error |
+//!
+//! Errors are for data that would give wrong features if used; warnings for data that are
+//! usable but imperfect. Nothing is ever resampled, filled or dropped.
+//!
+//! Reading streams through the file with the `mcap` crate's sans-io reader: memory is one
+//! chunk plus the decoded samples. Chunks must be zstd or uncompressed; lz4 gives
+//! [`LogError::UnsupportedCompression`].
+//!
+//! ## Example
+//!
+//! ```
+//! use std::io::Cursor;
+//! use motordiag_log::{read_currents, write_log, CurrentLog, MetadataRecord, ReadConfig, WriterConfig};
+//!
+//! let fs = 10_000.0;
+//! let n = 500;
+//! let phase = |k: f64| -> Vec<f64> {
+//!     (0..n)
+//!         .map(|i| 2.0 * (2.0 * std::f64::consts::PI * 50.0 * i as f64 / fs - k).sin())
+//!         .collect()
+//! };
+//! let third = 2.0 * std::f64::consts::PI / 3.0;
+//! let mut condition = MetadataRecord { name: "condition".into(), ..Default::default() };
+//! condition.entries.insert("supply_hz".into(), "50".into());
+//! let log = CurrentLog {
+//!     sample_rate_hz: fs,
+//!     start_time_ns: 0,
+//!     ia: phase(0.0),
+//!     ib: phase(third),
+//!     ic: phase(2.0 * third),
+//!     metadata: vec![condition],
+//! };
+//! let (file, stats) = write_log(Cursor::new(Vec::new()), &log, &WriterConfig::default())?;
+//! assert_eq!(stats.messages, 500); // one message per sample
+//!
+//! let config = ReadConfig::default().check()?;
+//! let back = read_currents(Cursor::new(file.into_inner()), &config)?;
+//! assert_eq!(back.log, log); // bit-identical samples, same rate and metadata
+//! assert_eq!(back.time_ns[1], 100_000); // 0.1 ms at 10 kHz
+//! assert!(back.warnings.is_empty());
+//! # Ok::<(), motordiag_log::LogError>(())
+//! ```
+
+mod codec;
+mod error;
+mod inspect;
+mod model;
+mod read;
+mod scan;
+mod timing;
+mod write;
+
+pub use error::LogError;
+pub use inspect::{inspect, inspect_file, ChannelInfo, CurrentsInfo, Inspection};
+pub use model::{
+    sample_time_ns, CurrentLog, FieldNames, Layout, MetadataRecord, Phase, BLOCK_RATE_FIELD,
+    BLOCK_SCHEMA_NAME, DEFAULT_TOPIC, JSON_SCHEMA_NAME, RATE_KEY, SAMPLE_SCHEMA_NAME,
+};
+pub use read::{
+    read_currents, read_currents_file, ReadConfig, ReadOutcome, ValidReadConfig, Warning,
+};
+pub use scan::{AttachmentInfo, SchemaInfo};
+pub use timing::{PeriodSource, TimeEvents, TimingStats};
+pub use write::{
+    write_log, write_log_file, AtomicFile, CurrentWriter, WriteStats, WriterConfig, MAX_BLOCK_LEN,
+};

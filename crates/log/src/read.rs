@@ -1,0 +1,411 @@
+//! Reading currents back: channel selection, decoding, and the time checks.
+
+use std::fmt;
+use std::fs::File;
+use std::io::{BufReader, Read};
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::model::{self, CurrentLog, FieldNames, Layout};
+use crate::scan::{self, Acc, ChannelState, Scan};
+use crate::timing::{PeriodSource, TimingStats};
+use crate::LogError;
+
+/// How to read currents from an MCAP file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReadConfig {
+    /// Topic to read; `None` picks the one channel whose schema has the three numeric
+    /// fields (preferring [`DEFAULT_TOPIC`](crate::DEFAULT_TOPIC) when several do).
+    pub topic: Option<String>,
+    /// Field names of the three phases (default `ia`, `ib`, `ic`).
+    pub fields: FieldNames,
+    /// Accept gaps (report them as a warning) instead of failing (default `false`).
+    pub allow_gaps: bool,
+    /// A spacing above `gap_factor` nominal periods is a gap (default 1.5; > 1).
+    pub gap_factor: f64,
+    /// Jitter above this fraction of the period is warned about (default 0.01; 0 ≤ x < 1).
+    pub jitter_tolerance: f64,
+    /// Largest record the reader buffers, bytes (default 256 MiB; guards memory against
+    /// corrupt lengths).
+    pub max_record_bytes: usize,
+}
+
+impl Default for ReadConfig {
+    fn default() -> Self {
+        Self {
+            topic: None,
+            fields: FieldNames::default(),
+            allow_gaps: false,
+            gap_factor: 1.5,
+            jitter_tolerance: 0.01,
+            max_record_bytes: 256 << 20,
+        }
+    }
+}
+
+/// A [`ReadConfig`] that passed [`ReadConfig::check`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidReadConfig(pub(crate) ReadConfig);
+
+impl ReadConfig {
+    /// Validates the configuration once.
+    pub fn check(&self) -> Result<ValidReadConfig, LogError> {
+        if self.topic.as_deref().is_some_and(str::is_empty) {
+            return Err(LogError::InvalidConfig {
+                field: "topic",
+                reason: "is empty; leave it unset to auto-detect".to_owned(),
+            });
+        }
+        self.fields.check()?;
+        if !(self.gap_factor.is_finite() && self.gap_factor > 1.0) {
+            return Err(LogError::InvalidConfig {
+                field: "gap_factor",
+                reason: format!("is {}; it must be finite and > 1", self.gap_factor),
+            });
+        }
+        if !(0.0..1.0).contains(&self.jitter_tolerance) {
+            return Err(LogError::InvalidConfig {
+                field: "jitter_tolerance",
+                reason: format!("is {}; use 0 ≤ x < 1", self.jitter_tolerance),
+            });
+        }
+        if self.max_record_bytes < 4096 {
+            return Err(LogError::InvalidConfig {
+                field: "max_record_bytes",
+                reason: format!("is {}; use at least 4096", self.max_record_bytes),
+            });
+        }
+        Ok(ValidReadConfig(self.clone()))
+    }
+}
+
+/// Something worth knowing that does not stop the read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Warning {
+    /// Sample spacings deviate from the nominal period by more than the tolerance.
+    Jitter {
+        /// Spacings beyond the tolerance.
+        count: u64,
+        /// Largest deviation, ns.
+        max_jitter_ns: f64,
+        /// RMS deviation over all regular spacings, ns.
+        rms_jitter_ns: f64,
+        /// Nominal period, ns.
+        nominal_period_ns: f64,
+    },
+    /// Gaps, accepted because [`ReadConfig::allow_gaps`] is set.
+    Gaps {
+        /// Number of gaps.
+        count: u64,
+        /// Sample before the first gap.
+        first_index: u64,
+        /// Largest spacing across a gap, ns.
+        largest_gap_ns: u64,
+        /// Nominal period, ns.
+        nominal_period_ns: f64,
+    },
+    /// The declared rate and the timestamps disagree by more than 1 %.
+    DeclaredRateDisagrees {
+        /// Rate in the channel metadata or block messages, Hz.
+        declared_hz: f64,
+        /// Rate from the first and last timestamps, Hz.
+        measured_hz: f64,
+    },
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Warning::Jitter {
+                count,
+                max_jitter_ns,
+                rms_jitter_ns,
+                nominal_period_ns,
+            } => write!(
+                f,
+                "timing jitter: {count} spacing(s) off the {nominal_period_ns:.1} ns period by more than the tolerance (max {max_jitter_ns:.1} ns, rms {rms_jitter_ns:.2} ns); samples were kept as they are, not resampled"
+            ),
+            Warning::Gaps {
+                count,
+                first_index,
+                largest_gap_ns,
+                nominal_period_ns,
+            } => write!(
+                f,
+                "{count} gap(s) accepted; the first after sample {first_index}, the largest {largest_gap_ns} ns (period {nominal_period_ns:.1} ns); nothing was filled in"
+            ),
+            Warning::DeclaredRateDisagrees {
+                declared_hz,
+                measured_hz,
+            } => write!(
+                f,
+                "declared sample rate {declared_hz} Hz but the timestamps give {measured_hz:.6} Hz; the declared rate is used"
+            ),
+        }
+    }
+}
+
+/// What [`read_currents`] returns.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReadOutcome {
+    /// The samples, the rate and every Metadata record of the file.
+    pub log: CurrentLog,
+    /// The time of each sample as found (per-sample layouts) or derived from the block time
+    /// and rate (block layout), ns.
+    pub time_ns: Vec<u64>,
+    /// The topic read.
+    pub topic: String,
+    /// The layout found.
+    pub layout: Layout,
+    /// Messages on the topic.
+    pub message_count: u64,
+    /// Results of the time checks.
+    pub timing: TimingStats,
+    /// Non-fatal findings.
+    pub warnings: Vec<Warning>,
+}
+
+/// Reads three-phase currents from an MCAP stream in one pass.
+///
+/// Memory: the decoded samples and their times (32 bytes per sample) plus one chunk.
+///
+/// Errors (the file is not usable as it is): no or several candidate channels, a wrong
+/// schema or missing phase, an undecodable message, NaN or infinite values, duplicate or
+/// backwards time, and gaps unless [`ReadConfig::allow_gaps`]. Warnings: jitter beyond the
+/// tolerance, accepted gaps, a declared rate the timestamps contradict. Nothing is
+/// resampled, filled or dropped.
+pub fn read_currents<R: Read>(input: R, config: &ValidReadConfig) -> Result<ReadOutcome, LogError> {
+    let mut scan = scan::scan(input, config, true)?;
+    let idx = select(&scan, config)?;
+    let metadata = std::mem::take(&mut scan.metadata);
+    let ch = &mut scan.channels[idx];
+    let message_count = ch.message_count;
+    let topic = ch.topic.clone();
+    let acc = ch.acc.take().ok_or_else(|| LogError::NoSamples {
+        topic: topic.clone(),
+    })?;
+    let layout = acc.decoder.layout();
+    let mut done = finish(acc, &topic, config)?;
+    let [ia, ib, ic] = std::mem::take(&mut done.samples);
+    Ok(ReadOutcome {
+        log: CurrentLog {
+            sample_rate_hz: done.rate_hz,
+            start_time_ns: done.timing.first_time_ns,
+            ia,
+            ib,
+            ic,
+            metadata,
+        },
+        time_ns: done.times,
+        topic,
+        layout,
+        message_count,
+        timing: done.timing,
+        warnings: done.warnings,
+    })
+}
+
+/// Opens `path` and reads it with [`read_currents`] (buffered, streaming).
+pub fn read_currents_file(path: &Path, config: &ValidReadConfig) -> Result<ReadOutcome, LogError> {
+    let file = File::open(path).map_err(|e| LogError::io("opening the MCAP file", e))?;
+    read_currents(BufReader::with_capacity(1 << 20, file), config)
+}
+
+/// Picks the currents channel.
+pub(crate) fn select(scan: &Scan, config: &ValidReadConfig) -> Result<usize, LogError> {
+    let with_acc: Vec<usize> = (0..scan.channels.len())
+        .filter(|&i| scan.channels[i].acc.is_some())
+        .collect();
+    if let Some(topic) = &config.0.topic {
+        let on_topic: Vec<&ChannelState> =
+            scan.channels.iter().filter(|c| c.topic == *topic).collect();
+        if on_topic.is_empty() {
+            let mut available: Vec<String> =
+                scan.channels.iter().map(|c| c.topic.clone()).collect();
+            available.dedup();
+            return Err(LogError::TopicNotFound {
+                topic: topic.clone(),
+                available,
+            });
+        }
+        return match with_acc.as_slice() {
+            [one] => Ok(*one),
+            [] => Err(LogError::WrongSchema {
+                topic: topic.clone(),
+                reason: on_topic[0]
+                    .decoder
+                    .clone()
+                    .err()
+                    .unwrap_or_else(|| "no usable schema".to_owned()),
+            }),
+            many => Err(LogError::AmbiguousChannel {
+                topics: many
+                    .iter()
+                    .map(|&i| {
+                        format!(
+                            "{} (channel id {})",
+                            scan.channels[i].topic, scan.channels[i].id
+                        )
+                    })
+                    .collect(),
+            }),
+        };
+    }
+    match with_acc.as_slice() {
+        [one] => Ok(*one),
+        [] => Err(LogError::NoCurrentChannel {
+            fields: config.0.fields.joined(),
+            channels: scan
+                .channels
+                .iter()
+                .map(|c| {
+                    format!(
+                        "{} ({}): {}",
+                        c.topic,
+                        c.message_encoding,
+                        c.decoder.clone().err().unwrap_or_default()
+                    )
+                })
+                .collect(),
+        }),
+        many => {
+            let default: Vec<usize> = many
+                .iter()
+                .copied()
+                .filter(|&i| scan.channels[i].topic == model::DEFAULT_TOPIC)
+                .collect();
+            match default.as_slice() {
+                [one] => Ok(*one),
+                _ => Err(LogError::AmbiguousChannel {
+                    topics: many
+                        .iter()
+                        .map(|&i| scan.channels[i].topic.clone())
+                        .collect(),
+                }),
+            }
+        }
+    }
+}
+
+/// The checked result of one channel.
+pub(crate) struct Finished {
+    pub(crate) samples: [Vec<f64>; 3],
+    pub(crate) times: Vec<u64>,
+    pub(crate) rate_hz: f64,
+    pub(crate) timing: TimingStats,
+    pub(crate) warnings: Vec<Warning>,
+}
+
+/// Turns an accumulator into samples, or the first error by severity.
+pub(crate) fn finish(
+    acc: Acc,
+    topic: &str,
+    config: &ValidReadConfig,
+) -> Result<Finished, LogError> {
+    let d = acc.data;
+    if let Some(err) = d.failure {
+        return Err(err);
+    }
+    if d.count == 0 {
+        return Err(LogError::NoSamples {
+            topic: topic.to_owned(),
+        });
+    }
+    let timing = d.timing.finish();
+    if let Some((phase, index, value)) = d.nonfinite {
+        return Err(LogError::NonFinite {
+            phase,
+            index,
+            value,
+            count: d.nonfinite_count,
+        });
+    }
+    let first = |e: &crate::TimeEvents| {
+        (
+            e.first_index.unwrap_or(0),
+            e.first_time_ns.unwrap_or(0),
+            e.next_time_ns.unwrap_or(0),
+        )
+    };
+    if timing.backwards.count > 0 {
+        let (i, prev, t) = first(&timing.backwards);
+        return Err(LogError::BackwardsTime {
+            index: i + 1,
+            previous_ns: prev,
+            time_ns: t,
+            count: timing.backwards.count,
+        });
+    }
+    if timing.duplicates.count > 0 {
+        let (i, _, t) = first(&timing.duplicates);
+        return Err(LogError::DuplicateTime {
+            index: i + 1,
+            time_ns: t,
+            count: timing.duplicates.count,
+        });
+    }
+    let mut warnings = Vec::new();
+    let period = timing.nominal_period_ns;
+    if timing.gaps.count > 0 {
+        let (i, prev, t) = first(&timing.gaps);
+        if !config.0.allow_gaps {
+            return Err(LogError::Gap {
+                index: i,
+                gap_ns: t - prev,
+                expected_ns: period.unwrap_or(f64::NAN),
+                count: timing.gaps.count,
+            });
+        }
+        warnings.push(Warning::Gaps {
+            count: timing.gaps.count,
+            first_index: i,
+            largest_gap_ns: timing.largest_gap_ns,
+            nominal_period_ns: period.unwrap_or(f64::NAN),
+        });
+    }
+    let span = timing.last_time_ns - timing.first_time_ns;
+    let measured = (d.count >= 2 && span > 0 && timing.gaps.count == 0)
+        .then(|| (d.count - 1) as f64 * 1e9 / span as f64);
+    let declared = match timing.period_source {
+        Some(PeriodSource::BlockField) => d.block_rate_hz,
+        Some(PeriodSource::ChannelMetadata) => d.declared_rate_hz,
+        _ => None,
+    };
+    let rate_hz = match (declared, measured, period) {
+        (Some(r), m, _) => {
+            if let Some(m) = m {
+                if ((m - r) / r).abs() > 0.01 {
+                    warnings.push(Warning::DeclaredRateDisagrees {
+                        declared_hz: r,
+                        measured_hz: m,
+                    });
+                }
+            }
+            r
+        }
+        (None, Some(m), _) => m,
+        (None, None, Some(p)) if d.count >= 2 => 1e9 / p,
+        _ => {
+            return Err(LogError::RateUnknown {
+                topic: topic.to_owned(),
+            })
+        }
+    };
+    if timing.excess_jitter_count > 0 {
+        warnings.push(Warning::Jitter {
+            count: timing.excess_jitter_count,
+            max_jitter_ns: timing.max_jitter_ns,
+            rms_jitter_ns: timing.rms_jitter_ns,
+            nominal_period_ns: period.unwrap_or(f64::NAN),
+        });
+    }
+    Ok(Finished {
+        samples: d.samples,
+        times: d.times,
+        rate_hz,
+        timing,
+        warnings,
+    })
+}

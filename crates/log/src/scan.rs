@@ -1,0 +1,477 @@
+//! The single streaming pass over an MCAP file that both the reader and the inspector use.
+
+use std::collections::{BTreeMap, HashMap};
+use std::io::Read;
+
+use mcap::records::op;
+use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
+use serde::{Deserialize, Serialize};
+
+use crate::codec::{self, Decoder};
+use crate::model::{self, MetadataRecord, Phase};
+use crate::read::ValidReadConfig;
+use crate::timing::{PeriodSource, Timing};
+use crate::LogError;
+
+/// Bytes asked from the input per read call.
+const READ_SIZE: usize = 1 << 20;
+
+/// A schema as found in the file.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SchemaInfo {
+    /// Schema id.
+    pub id: u16,
+    /// Schema name.
+    pub name: String,
+    /// Schema encoding (`ros2msg`, `jsonschema`, `protobuf`...).
+    pub encoding: String,
+    /// Size of the schema data, bytes.
+    pub size_bytes: u64,
+}
+
+/// An attachment as found in the file.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct AttachmentInfo {
+    /// Attachment name.
+    pub name: String,
+    /// Media type.
+    pub media_type: String,
+    /// Data size, bytes.
+    pub size_bytes: u64,
+    /// Log time, ns.
+    pub log_time_ns: u64,
+}
+
+pub(crate) struct ChannelState {
+    pub(crate) id: u16,
+    pub(crate) topic: String,
+    pub(crate) schema_id: u16,
+    pub(crate) message_encoding: String,
+    pub(crate) metadata: BTreeMap<String, String>,
+    pub(crate) message_count: u64,
+    pub(crate) first_log_time_ns: Option<u64>,
+    pub(crate) last_log_time_ns: Option<u64>,
+    /// The decoder, or why this channel cannot hold currents.
+    pub(crate) decoder: Result<(), String>,
+    pub(crate) acc: Option<Acc>,
+}
+
+/// Accumulated samples and checks of one candidate channel.
+pub(crate) struct Acc {
+    pub(crate) decoder: Decoder,
+    pub(crate) data: AccData,
+}
+
+pub(crate) struct AccData {
+    pub(crate) keep: bool,
+    pub(crate) samples: [Vec<f64>; 3],
+    pub(crate) times: Vec<u64>,
+    pub(crate) timing: Timing,
+    pub(crate) count: u64,
+    pub(crate) nonfinite: Option<(Phase, u64, f64)>,
+    pub(crate) nonfinite_count: u64,
+    pub(crate) failure: Option<LogError>,
+    pub(crate) declared_rate_hz: Option<f64>,
+    pub(crate) block_rate_hz: Option<f64>,
+}
+
+impl AccData {
+    #[inline]
+    fn sample(&mut self, t: u64, v: [f64; 3]) {
+        let index = self.count;
+        self.count += 1;
+        if !(v[0].is_finite() && v[1].is_finite() && v[2].is_finite()) {
+            for (phase, x) in [Phase::A, Phase::B, Phase::C].into_iter().zip(v) {
+                if !x.is_finite() {
+                    self.nonfinite_count += 1;
+                    if self.nonfinite.is_none() {
+                        self.nonfinite = Some((phase, index, x));
+                    }
+                }
+            }
+        }
+        self.timing.push(t);
+        if self.keep {
+            self.samples[0].push(v[0]);
+            self.samples[1].push(v[1]);
+            self.samples[2].push(v[2]);
+            self.times.push(t);
+        }
+    }
+}
+
+/// Everything one pass found.
+pub(crate) struct Scan {
+    pub(crate) profile: Option<String>,
+    pub(crate) library: Option<String>,
+    pub(crate) schemas: Vec<SchemaInfo>,
+    schema_data: HashMap<u16, (String, String, Vec<u8>)>,
+    pub(crate) channels: Vec<ChannelState>,
+    channel_index: HashMap<u16, usize>,
+    pub(crate) metadata: Vec<MetadataRecord>,
+    pub(crate) attachments: Vec<AttachmentInfo>,
+    pub(crate) chunk_count: u64,
+    pub(crate) compressions: Vec<String>,
+    pub(crate) has_summary: bool,
+    pub(crate) message_count: u64,
+    pub(crate) orphan_messages: u64,
+    pub(crate) problems: Vec<String>,
+    pub(crate) file_size_bytes: u64,
+    in_summary: bool,
+    last_channel: Option<(u16, usize)>,
+}
+
+/// Reads the whole input once.
+pub(crate) fn scan<R: Read>(
+    mut input: R,
+    config: &ValidReadConfig,
+    keep: bool,
+) -> Result<Scan, LogError> {
+    let mut state = Scan {
+        profile: None,
+        library: None,
+        schemas: Vec::new(),
+        schema_data: HashMap::new(),
+        channels: Vec::new(),
+        channel_index: HashMap::new(),
+        metadata: Vec::new(),
+        attachments: Vec::new(),
+        chunk_count: 0,
+        compressions: Vec::new(),
+        has_summary: false,
+        message_count: 0,
+        orphan_messages: 0,
+        problems: Vec::new(),
+        file_size_bytes: 0,
+        in_summary: false,
+        last_channel: None,
+    };
+    let options = LinearReaderOptions::default()
+        .with_validate_chunk_crcs(true)
+        .with_record_length_limit(config.0.max_record_bytes);
+    let mut reader = LinearReader::new_with_options(options);
+    let mut head = [0u8; 8];
+    let mut head_len = 0usize;
+    let fail = |err: mcap::McapError, total: u64, head: &[u8]| -> LogError {
+        if total == 0 {
+            return LogError::EmptyFile;
+        }
+        let magic_ok = mcap::MAGIC.starts_with(head);
+        match LogError::from_mcap(err) {
+            LogError::Truncated if !magic_ok => LogError::NotMcap,
+            other => other,
+        }
+    };
+    while let Some(event) = reader.next_event() {
+        let event = match event {
+            Ok(e) => e,
+            Err(e) => return Err(fail(e, state.file_size_bytes, &head[..head_len])),
+        };
+        match event {
+            LinearReadEvent::ReadRequest(need) => {
+                let n = need.clamp(1, READ_SIZE);
+                let buf = reader.insert(n);
+                let got = read_some(&mut input, buf)?;
+                if head_len < head.len() {
+                    let take = got.min(head.len() - head_len);
+                    head[head_len..head_len + take].copy_from_slice(&buf[..take]);
+                    head_len += take;
+                }
+                reader.notify_read(got);
+                state.file_size_bytes += got as u64;
+            }
+            LinearReadEvent::Record { opcode, data } => state.record(opcode, data, config, keep)?,
+        }
+    }
+    if state.file_size_bytes == 0 {
+        return Err(LogError::EmptyFile);
+    }
+    Ok(state)
+}
+
+fn read_some<R: Read>(input: &mut R, buf: &mut [u8]) -> Result<usize, LogError> {
+    loop {
+        match input.read(buf) {
+            Ok(n) => return Ok(n),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(LogError::io("reading the MCAP file", e)),
+        }
+    }
+}
+
+fn parse<'a>(opcode: u8, data: &'a [u8]) -> Result<mcap::records::Record<'a>, LogError> {
+    mcap::parse_record(opcode, data).map_err(LogError::from_mcap)
+}
+
+impl Scan {
+    fn record(
+        &mut self,
+        opcode: u8,
+        data: &[u8],
+        config: &ValidReadConfig,
+        keep: bool,
+    ) -> Result<(), LogError> {
+        use mcap::records::Record;
+        match opcode {
+            op::MESSAGE => self.message(data),
+            op::HEADER => {
+                if let Record::Header(h) = parse(opcode, data)? {
+                    self.profile = Some(h.profile);
+                    self.library = Some(h.library);
+                }
+            }
+            op::SCHEMA => {
+                if let Record::Schema { header, data } = parse(opcode, data)? {
+                    if header.id != 0 && !self.schema_data.contains_key(&header.id) {
+                        self.schemas.push(SchemaInfo {
+                            id: header.id,
+                            name: header.name.clone(),
+                            encoding: header.encoding.clone(),
+                            size_bytes: data.len() as u64,
+                        });
+                        self.schema_data
+                            .insert(header.id, (header.name, header.encoding, data.into_owned()));
+                    }
+                }
+            }
+            op::CHANNEL => {
+                if let Record::Channel(c) = parse(opcode, data)? {
+                    self.channel(c, config, keep);
+                }
+            }
+            op::METADATA => {
+                if let Record::Metadata(m) = parse(opcode, data)? {
+                    self.metadata.push(MetadataRecord {
+                        name: m.name,
+                        entries: m.metadata,
+                    });
+                }
+            }
+            op::ATTACHMENT => self.attachments.push(parse_attachment(data)?),
+            op::CHUNK_INDEX => {
+                if let Record::ChunkIndex(c) = parse(opcode, data)? {
+                    self.chunk_count += 1;
+                    let name = if c.compression.is_empty() {
+                        "none".to_owned()
+                    } else {
+                        c.compression
+                    };
+                    if !self.compressions.contains(&name) {
+                        self.compressions.push(name);
+                    }
+                }
+            }
+            op::DATA_END => self.in_summary = true,
+            op::FOOTER => {
+                if let Record::Footer(f) = parse(opcode, data)? {
+                    self.has_summary = f.summary_start != 0;
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn channel(&mut self, c: mcap::records::Channel, config: &ValidReadConfig, keep: bool) {
+        if self.channel_index.contains_key(&c.id) {
+            return; // repeated in the summary section
+        }
+        let names = &config.0.fields;
+        let decoder = if c.schema_id == 0 {
+            Decoder::for_channel(None, &c.message_encoding, names)
+        } else {
+            match self.schema_data.get(&c.schema_id) {
+                Some((name, encoding, data)) => {
+                    Decoder::for_channel(Some((name, encoding, data)), &c.message_encoding, names)
+                }
+                None => Err(format!(
+                    "its schema id {} is not defined before it",
+                    c.schema_id
+                )),
+            }
+        };
+        let wanted = match &config.0.topic {
+            Some(t) => *t == c.topic,
+            None => true,
+        };
+        let declared_rate_hz = c
+            .metadata
+            .get(model::RATE_KEY)
+            .and_then(|s| s.trim().parse::<f64>().ok())
+            .filter(|r| model::check_rate(*r).is_ok());
+        let acc = match (&decoder, wanted) {
+            (Ok(d), true) => {
+                let mut timing = Timing::new(config.0.gap_factor, config.0.jitter_tolerance);
+                if let Some(r) = declared_rate_hz {
+                    timing.set_nominal(1e9 / r, PeriodSource::ChannelMetadata);
+                }
+                Some(Acc {
+                    decoder: d.clone(),
+                    data: AccData {
+                        keep,
+                        samples: Default::default(),
+                        times: Vec::new(),
+                        timing,
+                        count: 0,
+                        nonfinite: None,
+                        nonfinite_count: 0,
+                        failure: None,
+                        declared_rate_hz,
+                        block_rate_hz: None,
+                    },
+                })
+            }
+            _ => None,
+        };
+        self.channel_index.insert(c.id, self.channels.len());
+        self.channels.push(ChannelState {
+            id: c.id,
+            topic: c.topic,
+            schema_id: c.schema_id,
+            message_encoding: c.message_encoding,
+            metadata: c.metadata,
+            message_count: 0,
+            first_log_time_ns: None,
+            last_log_time_ns: None,
+            decoder: decoder.map(|_| ()),
+            acc,
+        });
+    }
+
+    #[inline]
+    fn message(&mut self, data: &[u8]) {
+        // Message record: channel_id u16, sequence u32, log_time u64, publish_time u64, data.
+        if data.len() < 22 {
+            self.problems.push(format!(
+                "a message record of {} bytes is too short",
+                data.len()
+            ));
+            return;
+        }
+        let channel_id = u16::from_le_bytes([data[0], data[1]]);
+        let mut lt = [0u8; 8];
+        lt.copy_from_slice(&data[6..14]);
+        let log_time = u64::from_le_bytes(lt);
+        let payload = &data[22..];
+        self.message_count += 1;
+        let idx = match self.last_channel {
+            Some((id, idx)) if id == channel_id => idx,
+            _ => match self.channel_index.get(&channel_id) {
+                Some(&idx) => {
+                    self.last_channel = Some((channel_id, idx));
+                    idx
+                }
+                None => {
+                    self.orphan_messages += 1;
+                    return;
+                }
+            },
+        };
+        let ch = &mut self.channels[idx];
+        let index = ch.message_count;
+        ch.message_count += 1;
+        if ch.first_log_time_ns.is_none() {
+            ch.first_log_time_ns = Some(log_time);
+        }
+        ch.last_log_time_ns = Some(log_time);
+        let Some(acc) = ch.acc.as_mut() else {
+            return;
+        };
+        let d = &mut acc.data;
+        if d.failure.is_some() {
+            return;
+        }
+        let bad = |reason: String| LogError::BadMessage {
+            topic: ch.topic.clone(),
+            index,
+            log_time_ns: log_time,
+            reason,
+        };
+        match &acc.decoder {
+            Decoder::Cdr(plan) => match codec::decode_cdr_sample(plan, payload) {
+                Ok(v) => d.sample(log_time, v),
+                Err(reason) => d.failure = Some(bad(reason)),
+            },
+            Decoder::Json(names) => match codec::decode_json_sample(names, payload) {
+                Ok(v) => d.sample(log_time, v),
+                Err(reason) => d.failure = Some(bad(reason)),
+            },
+            Decoder::Block(plan) => {
+                // Validate the rate before accepting the block's samples.
+                let mut scratch: Vec<[f64; 3]> = Vec::new();
+                match codec::decode_cdr_block(plan, payload, |v| scratch.push(v)) {
+                    Err(reason) => d.failure = Some(bad(reason)),
+                    Ok((rate, _)) => {
+                        if model::check_rate(rate).is_err() {
+                            d.failure = Some(bad(format!(
+                                "sample_rate_hz is {rate}; it must be finite, > 0 and ≤ 1e9"
+                            )));
+                            return;
+                        }
+                        match d.block_rate_hz {
+                            None => {
+                                d.block_rate_hz = Some(rate);
+                                d.timing.set_nominal(1e9 / rate, PeriodSource::BlockField);
+                            }
+                            Some(first) if first.to_bits() != rate.to_bits() => {
+                                d.failure = Some(LogError::RateChanges {
+                                    first_hz: first,
+                                    other_hz: rate,
+                                    index,
+                                });
+                                return;
+                            }
+                            Some(_) => {}
+                        }
+                        for (j, v) in scratch.into_iter().enumerate() {
+                            match model::sample_time_ns(log_time, j as u64, rate) {
+                                Some(t) => d.sample(t, v),
+                                None => {
+                                    d.failure = Some(bad("sample times overflow u64 ns".into()));
+                                    return;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Parses an attachment record without trusting its lengths (the `mcap` crate's parser can
+/// slice out of range on a malformed record).
+fn parse_attachment(data: &[u8]) -> Result<AttachmentInfo, LogError> {
+    let bad = |reason: &str| LogError::MalformedRecord {
+        record: "attachment",
+        reason: reason.to_owned(),
+    };
+    let mut pos = 0usize;
+    let mut take = |n: usize| -> Result<&[u8], LogError> {
+        let end = pos
+            .checked_add(n)
+            .filter(|&e| e <= data.len())
+            .ok_or_else(|| bad("a length runs past the end of the record"))?;
+        let s = &data[pos..end];
+        pos = end;
+        Ok(s)
+    };
+    let u64_at = |b: &[u8]| u64::from_le_bytes(b.try_into().unwrap_or([0; 8]));
+    let u32_at = |b: &[u8]| u32::from_le_bytes(b.try_into().unwrap_or([0; 4]));
+    let log_time_ns = u64_at(take(8)?);
+    let _create_time = take(8)?;
+    let name_len = u32_at(take(4)?) as usize;
+    let name = String::from_utf8_lossy(take(name_len)?).into_owned();
+    let media_len = u32_at(take(4)?) as usize;
+    let media_type = String::from_utf8_lossy(take(media_len)?).into_owned();
+    let size_bytes = u64_at(take(8)?);
+    let size = usize::try_from(size_bytes).map_err(|_| bad("data length too large"))?;
+    take(size)?;
+    take(4)?; // crc
+    Ok(AttachmentInfo {
+        name,
+        media_type,
+        size_bytes,
+        log_time_ns,
+    })
+}

@@ -1,0 +1,261 @@
+//! Streaming checks of sample times: spacing, jitter, gaps, duplicates, backwards time.
+
+use serde::{Deserialize, Serialize};
+
+/// Samples buffered to find the median spacing when no nominal rate is declared.
+const WARMUP: usize = 1024;
+
+/// Where the nominal sample spacing came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PeriodSource {
+    /// The channel metadata key `sample_rate_hz` (our writer puts it there).
+    ChannelMetadata,
+    /// The `sample_rate_hz` field of block messages.
+    BlockField,
+    /// The median of the first 1024 spacings between timestamps.
+    MedianSpacing,
+}
+
+/// The first occurrence and count of one kind of time problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct TimeEvents {
+    /// How many spacings show the problem.
+    pub count: u64,
+    /// Index of the first sample after which it shows (the spacing `index → index + 1`).
+    pub first_index: Option<u64>,
+    /// Time of the sample at `first_index`, ns.
+    pub first_time_ns: Option<u64>,
+    /// Time of the sample at `first_index + 1`, ns.
+    pub next_time_ns: Option<u64>,
+}
+
+impl TimeEvents {
+    fn note(&mut self, index: u64, prev: u64, t: u64) {
+        if self.count == 0 {
+            self.first_index = Some(index);
+            self.first_time_ns = Some(prev);
+            self.next_time_ns = Some(t);
+        }
+        self.count += 1;
+    }
+}
+
+/// What the time checks found on one channel.
+///
+/// A spacing `d = t[i+1] - t[i]` is compared with the nominal period `P`: `d < 0` is
+/// backwards time, `d = 0` a duplicate, `d > gap_factor · P` a gap, and otherwise
+/// `|d - P|` is jitter, counted as excessive when above `max(jitter_tolerance · P, 2 ns)`
+/// (2 ns absorbs the rounding of times to whole nanoseconds).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TimingStats {
+    /// Samples seen.
+    pub sample_count: u64,
+    /// Time of the first sample, ns.
+    pub first_time_ns: u64,
+    /// Time of the last sample, ns.
+    pub last_time_ns: u64,
+    /// Nominal spacing, ns (`None` with fewer than two samples and no declared rate).
+    pub nominal_period_ns: Option<f64>,
+    /// Where the nominal spacing came from.
+    pub period_source: Option<PeriodSource>,
+    /// Largest |spacing − nominal| among regular spacings, ns.
+    pub max_jitter_ns: f64,
+    /// Root mean square of (spacing − nominal) among regular spacings, ns.
+    pub rms_jitter_ns: f64,
+    /// Regular spacings whose jitter exceeds the tolerance.
+    pub excess_jitter_count: u64,
+    /// Spacings longer than `gap_factor` periods.
+    pub gaps: TimeEvents,
+    /// Largest spacing across a gap, ns.
+    pub largest_gap_ns: u64,
+    /// Spacings of zero.
+    pub duplicates: TimeEvents,
+    /// Negative spacings.
+    pub backwards: TimeEvents,
+}
+
+/// The streaming analyser.
+#[derive(Debug, Clone)]
+pub(crate) struct Timing {
+    stats: TimingStats,
+    gap_factor: f64,
+    jitter_tolerance: f64,
+    warmup: Vec<u64>,
+    prev: u64,
+    sum_sq: f64,
+    regular: u64,
+}
+
+impl Timing {
+    pub(crate) fn new(gap_factor: f64, jitter_tolerance: f64) -> Self {
+        Self {
+            stats: TimingStats::default(),
+            gap_factor,
+            jitter_tolerance,
+            warmup: Vec::new(),
+            prev: 0,
+            sum_sq: 0.0,
+            regular: 0,
+        }
+    }
+
+    /// Declares the nominal period before (or while) samples arrive.
+    pub(crate) fn set_nominal(&mut self, period_ns: f64, source: PeriodSource) {
+        if self.stats.nominal_period_ns.is_none() {
+            self.stats.nominal_period_ns = Some(period_ns);
+            self.stats.period_source = Some(source);
+            self.replay_warmup();
+        }
+    }
+
+    /// Feeds the next sample time.
+    #[inline]
+    pub(crate) fn push(&mut self, t: u64) {
+        if self.stats.nominal_period_ns.is_none() {
+            self.warmup.push(t);
+            if self.warmup.len() > WARMUP {
+                self.nominal_from_median();
+            }
+            return;
+        }
+        self.check(t);
+    }
+
+    #[inline]
+    fn check(&mut self, t: u64) {
+        let n = self.stats.sample_count;
+        self.stats.sample_count += 1;
+        if n == 0 {
+            self.stats.first_time_ns = t;
+            self.stats.last_time_ns = t;
+            self.prev = t;
+            return;
+        }
+        let prev = self.prev;
+        self.prev = t;
+        self.stats.last_time_ns = t;
+        let period = self.stats.nominal_period_ns.unwrap_or(f64::NAN);
+        let index = n - 1;
+        if t < prev {
+            self.stats.backwards.note(index, prev, t);
+            return;
+        }
+        let d = t - prev;
+        if d == 0 {
+            self.stats.duplicates.note(index, prev, t);
+        } else if d as f64 > self.gap_factor * period {
+            self.stats.gaps.note(index, prev, t);
+            self.stats.largest_gap_ns = self.stats.largest_gap_ns.max(d);
+        } else {
+            let dev = d as f64 - period;
+            self.sum_sq += dev * dev;
+            self.regular += 1;
+            let abs = dev.abs();
+            if abs > self.stats.max_jitter_ns {
+                self.stats.max_jitter_ns = abs;
+            }
+            if abs > (self.jitter_tolerance * period).max(2.0) {
+                self.stats.excess_jitter_count += 1;
+            }
+        }
+    }
+
+    fn nominal_from_median(&mut self) {
+        let mut deltas: Vec<i128> = self
+            .warmup
+            .windows(2)
+            .map(|w| i128::from(w[1]) - i128::from(w[0]))
+            .collect();
+        if deltas.is_empty() {
+            return;
+        }
+        let mid = deltas.len() / 2;
+        let (_, median, _) = deltas.select_nth_unstable(mid);
+        // A non-positive median leaves the period at 1 ns so that the checks still count the
+        // duplicates and backward steps that caused it.
+        let median = (*median).max(1) as f64;
+        self.stats.nominal_period_ns = Some(median);
+        self.stats.period_source = Some(PeriodSource::MedianSpacing);
+        self.replay_warmup();
+    }
+
+    fn replay_warmup(&mut self) {
+        for t in std::mem::take(&mut self.warmup) {
+            self.check(t);
+        }
+    }
+
+    /// Ends the analysis.
+    pub(crate) fn finish(mut self) -> TimingStats {
+        if self.stats.nominal_period_ns.is_none() {
+            if self.warmup.len() >= 2 {
+                self.nominal_from_median();
+            } else {
+                // Zero or one sample and no declared rate: nothing to compare.
+                for t in std::mem::take(&mut self.warmup) {
+                    self.check(t);
+                }
+            }
+        }
+        if self.regular > 0 {
+            self.stats.rms_jitter_ns = (self.sum_sq / self.regular as f64).sqrt();
+        }
+        self.stats
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(times: &[u64], nominal: Option<f64>) -> TimingStats {
+        let mut t = Timing::new(1.5, 1e-3);
+        if let Some(p) = nominal {
+            t.set_nominal(p, PeriodSource::ChannelMetadata);
+        }
+        for &x in times {
+            t.push(x);
+        }
+        t.finish()
+    }
+
+    #[test]
+    fn median_ignores_a_few_gaps() {
+        let mut times: Vec<u64> = (0..100).map(|i| i * 100).collect();
+        times.extend((0..100).map(|i| 20_000 + i * 100));
+        let s = run(&times, None);
+        assert_eq!(s.nominal_period_ns, Some(100.0));
+        assert_eq!(s.gaps.count, 1);
+        assert_eq!(s.gaps.first_index, Some(99));
+        assert_eq!(s.largest_gap_ns, 20_000 - 9_900);
+        assert_eq!(s.sample_count, 200);
+    }
+
+    #[test]
+    fn backwards_and_duplicates_are_located() {
+        let s = run(&[0, 10, 20, 20, 30, 25, 40], Some(10.0));
+        assert_eq!(s.duplicates.count, 1);
+        assert_eq!(s.duplicates.first_index, Some(2));
+        assert_eq!(s.backwards.count, 1);
+        assert_eq!(s.backwards.first_index, Some(4));
+        assert_eq!(s.backwards.next_time_ns, Some(25));
+    }
+
+    #[test]
+    fn jitter_rms_matches_closed_form() {
+        // Spacings alternate P+j and P-j: rms = max = j.
+        let mut times = vec![0u64];
+        for i in 0..2000u64 {
+            let last = *times.last().unwrap();
+            times.push(last + if i % 2 == 0 { 1030 } else { 970 });
+        }
+        let s = run(&times, None);
+        // Median of alternating spacings is one of them: rms deviation from it is then the
+        // rms of {0, 60}, i.e. 60/√2.
+        let p = s.nominal_period_ns.unwrap();
+        assert!(p == 970.0 || p == 1030.0);
+        assert!((s.rms_jitter_ns - 60.0 / 2f64.sqrt()).abs() < 0.1, "{s:?}");
+        assert_eq!(s.max_jitter_ns, 60.0);
+    }
+}

@@ -1,0 +1,447 @@
+//! The streaming writer and the atomic-file helper.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Seek, Write};
+use std::path::{Path, PathBuf};
+
+use mcap::records::MessageHeader;
+use serde::{Deserialize, Serialize};
+
+use crate::codec::{self, JsonKeys};
+use crate::model::{self, sample_time_ns, CurrentLog, FieldNames, Layout, MetadataRecord, Phase};
+use crate::LogError;
+
+/// Largest block the writer accepts, samples per phase (keeps one message under ~200 MB).
+pub const MAX_BLOCK_LEN: usize = 1 << 23;
+
+/// How to write a current log.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WriterConfig {
+    /// Topic of the currents channel (default [`DEFAULT_TOPIC`](crate::DEFAULT_TOPIC)).
+    pub topic: String,
+    /// Message layout (default [`Layout::Cdr`], one message per sample).
+    pub layout: Layout,
+    /// Field names of the three phases (default `ia`, `ib`, `ic`).
+    pub fields: FieldNames,
+    /// Samples per message in [`Layout::Block`] (default 1000; 1 ..= [`MAX_BLOCK_LEN`]).
+    pub block_len: usize,
+    /// Target uncompressed chunk size, bytes (default 1 MiB; ≥ 1 KiB). Larger chunks
+    /// compress a little better; smaller ones let viewers seek more finely.
+    pub chunk_size_bytes: u64,
+    /// zstd level (default 1: the fastest standard level; the data are very regular).
+    pub zstd_level: u32,
+}
+
+impl Default for WriterConfig {
+    fn default() -> Self {
+        Self {
+            topic: model::DEFAULT_TOPIC.to_owned(),
+            layout: Layout::Cdr,
+            fields: FieldNames::default(),
+            block_len: 1000,
+            chunk_size_bytes: 1 << 20,
+            zstd_level: 1,
+        }
+    }
+}
+
+impl WriterConfig {
+    /// Validates the configuration.
+    pub fn check(&self) -> Result<(), LogError> {
+        if self.topic.is_empty() {
+            return Err(LogError::InvalidConfig {
+                field: "topic",
+                reason: "is empty; give a topic such as /motor/currents".to_owned(),
+            });
+        }
+        self.fields.check()?;
+        if !(1..=MAX_BLOCK_LEN).contains(&self.block_len) {
+            return Err(LogError::InvalidConfig {
+                field: "block_len",
+                reason: format!("is {}; use 1 ..= {MAX_BLOCK_LEN}", self.block_len),
+            });
+        }
+        if self.chunk_size_bytes < 1024 {
+            return Err(LogError::InvalidConfig {
+                field: "chunk_size_bytes",
+                reason: format!("is {}; use at least 1024", self.chunk_size_bytes),
+            });
+        }
+        if !(1..=19).contains(&self.zstd_level) {
+            return Err(LogError::InvalidConfig {
+                field: "zstd_level",
+                reason: format!("is {}; use 1 ..= 19", self.zstd_level),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// What a finished writer wrote.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct WriteStats {
+    /// Samples per phase.
+    pub samples: u64,
+    /// Messages on the currents channel.
+    pub messages: u64,
+    /// Metadata records.
+    pub metadata_records: u64,
+}
+
+/// Streams a current log into an MCAP file: zstd chunks, message indexes, summary.
+///
+/// Samples arrive in batches through [`push`](Self::push) (uniform time from the sample
+/// index) or [`push_timed`](Self::push_timed) (explicit, strictly increasing times); memory
+/// stays bounded by one chunk. Every value must be finite (the reader rejects NaN, and JSON
+/// cannot hold it). Call [`finish`](Self::finish): dropping the writer without it leaves an
+/// incomplete file.
+pub struct CurrentWriter<W: Write + Seek> {
+    inner: mcap::Writer<W>,
+    channel_id: u16,
+    layout: Layout,
+    sample_rate_hz: f64,
+    start_time_ns: u64,
+    block_len: usize,
+    keys: JsonKeys,
+    buf: Vec<u8>,
+    block: [Vec<f64>; 3],
+    block_time_ns: u64,
+    samples: u64,
+    messages: u64,
+    metadata_records: u64,
+    last_time_ns: Option<u64>,
+}
+
+impl<W: Write + Seek> CurrentWriter<W> {
+    /// Starts a file: header, schema, channel (with `sample_rate_hz` as channel metadata).
+    ///
+    /// `sample_rate_hz` is the nominal rate (finite, > 0, ≤ 1 GHz); `start_time_ns` the time
+    /// of sample 0 for [`push`](Self::push).
+    pub fn new(
+        writer: W,
+        config: &WriterConfig,
+        sample_rate_hz: f64,
+        start_time_ns: u64,
+    ) -> Result<Self, LogError> {
+        config.check()?;
+        model::check_rate(sample_rate_hz)?;
+        let options = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .compression_level(config.zstd_level)
+            .compression_threads(0)
+            .chunk_size(Some(config.chunk_size_bytes))
+            .library(concat!("motordiag-log/", env!("CARGO_PKG_VERSION")));
+        let mut inner = options.create(writer).map_err(LogError::from_mcap)?;
+        let (schema_name, schema_encoding, schema, message_encoding) = match config.layout {
+            Layout::Cdr => (
+                model::SAMPLE_SCHEMA_NAME,
+                "ros2msg",
+                codec::cdr_sample_schema(&config.fields),
+                "cdr",
+            ),
+            Layout::Block => (
+                model::BLOCK_SCHEMA_NAME,
+                "ros2msg",
+                codec::cdr_block_schema(&config.fields),
+                "cdr",
+            ),
+            Layout::Json => (
+                model::JSON_SCHEMA_NAME,
+                "jsonschema",
+                codec::json_schema(&config.fields),
+                "json",
+            ),
+        };
+        let schema_id = inner
+            .add_schema(schema_name, schema_encoding, schema.as_bytes())
+            .map_err(LogError::from_mcap)?;
+        let mut channel_meta = BTreeMap::new();
+        channel_meta.insert(model::RATE_KEY.to_owned(), format!("{sample_rate_hz}"));
+        let channel_id = inner
+            .add_channel(schema_id, &config.topic, message_encoding, &channel_meta)
+            .map_err(LogError::from_mcap)?;
+        Ok(Self {
+            inner,
+            channel_id,
+            layout: config.layout,
+            sample_rate_hz,
+            start_time_ns,
+            block_len: config.block_len,
+            keys: JsonKeys::new(&config.fields),
+            buf: Vec::with_capacity(64),
+            block: Default::default(),
+            block_time_ns: start_time_ns,
+            samples: 0,
+            messages: 0,
+            metadata_records: 0,
+            last_time_ns: None,
+        })
+    }
+
+    /// Writes a Metadata record (name → map of strings).
+    pub fn write_metadata(&mut self, record: &MetadataRecord) -> Result<(), LogError> {
+        self.inner
+            .write_metadata(&mcap::records::Metadata {
+                name: record.name.clone(),
+                metadata: record.entries.clone(),
+            })
+            .map_err(LogError::from_mcap)?;
+        self.metadata_records += 1;
+        Ok(())
+    }
+
+    /// Appends samples at uniform times `start + round(i · 10⁹ / fs)`, `i` counting all
+    /// samples pushed so far.
+    pub fn push(&mut self, ia: &[f64], ib: &[f64], ic: &[f64]) -> Result<(), LogError> {
+        model::check_lengths(ia, ib, ic)?;
+        check_finite(self.samples, ia, ib, ic)?;
+        for i in 0..ia.len() {
+            let index = self.samples;
+            let t = sample_time_ns(self.start_time_ns, index, self.sample_rate_hz)
+                .ok_or(LogError::TimeOverflow { index })?;
+            self.put(t, [ia[i], ib[i], ic[i]])?;
+        }
+        Ok(())
+    }
+
+    /// Appends samples with explicit times, ns (strictly increasing across all calls). Only
+    /// the per-sample layouts keep per-sample times; the block layout returns
+    /// [`LogError::TimedBlock`].
+    pub fn push_timed(
+        &mut self,
+        time_ns: &[u64],
+        ia: &[f64],
+        ib: &[f64],
+        ic: &[f64],
+    ) -> Result<(), LogError> {
+        if self.layout == Layout::Block {
+            return Err(LogError::TimedBlock);
+        }
+        model::check_lengths(ia, ib, ic)?;
+        if time_ns.len() != ia.len() {
+            return Err(LogError::InvalidConfig {
+                field: "time_ns",
+                reason: format!(
+                    "has {} times for {} samples; pass one time per sample",
+                    time_ns.len(),
+                    ia.len()
+                ),
+            });
+        }
+        check_finite(self.samples, ia, ib, ic)?;
+        for i in 0..ia.len() {
+            let t = time_ns[i];
+            if let Some(prev) = self.last_time_ns {
+                let index = self.samples;
+                if t == prev {
+                    return Err(LogError::DuplicateTime {
+                        index,
+                        time_ns: t,
+                        count: 1,
+                    });
+                }
+                if t < prev {
+                    return Err(LogError::BackwardsTime {
+                        index,
+                        previous_ns: prev,
+                        time_ns: t,
+                        count: 1,
+                    });
+                }
+            }
+            self.put(t, [ia[i], ib[i], ic[i]])?;
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn put(&mut self, t: u64, v: [f64; 3]) -> Result<(), LogError> {
+        self.last_time_ns = Some(t);
+        match self.layout {
+            Layout::Cdr => {
+                codec::encode_cdr_sample(&mut self.buf, v[0], v[1], v[2]);
+                self.emit(t)?;
+            }
+            Layout::Json => {
+                codec::encode_json_sample(&mut self.buf, &self.keys, v);
+                self.emit(t)?;
+            }
+            Layout::Block => {
+                if self.block[0].is_empty() {
+                    self.block_time_ns = t;
+                }
+                for (b, x) in self.block.iter_mut().zip(v) {
+                    b.push(x);
+                }
+                if self.block[0].len() >= self.block_len {
+                    self.flush_block()?;
+                }
+            }
+        }
+        self.samples += 1;
+        Ok(())
+    }
+
+    fn emit(&mut self, t: u64) -> Result<(), LogError> {
+        let header = MessageHeader {
+            channel_id: self.channel_id,
+            sequence: self.messages as u32,
+            log_time: t,
+            publish_time: t,
+        };
+        self.inner
+            .write_to_known_channel(&header, &self.buf)
+            .map_err(LogError::from_mcap)?;
+        self.messages += 1;
+        Ok(())
+    }
+
+    fn flush_block(&mut self) -> Result<(), LogError> {
+        if self.block[0].is_empty() {
+            return Ok(());
+        }
+        let [a, b, c] = &self.block;
+        codec::encode_cdr_block(&mut self.buf, self.sample_rate_hz, [a, b, c]);
+        self.emit(self.block_time_ns)?;
+        for b in &mut self.block {
+            b.clear();
+        }
+        Ok(())
+    }
+
+    /// Writes the last block, the chunk indexes, statistics and summary; returns the stream
+    /// (flush and sync it yourself, or use [`write_log_file`] / [`AtomicFile`]).
+    pub fn finish(mut self) -> Result<(W, WriteStats), LogError> {
+        self.flush_block()?;
+        self.inner.finish().map_err(LogError::from_mcap)?;
+        let stats = WriteStats {
+            samples: self.samples,
+            messages: self.messages,
+            metadata_records: self.metadata_records,
+        };
+        Ok((self.inner.into_inner(), stats))
+    }
+}
+
+fn check_finite(offset: u64, ia: &[f64], ib: &[f64], ic: &[f64]) -> Result<(), LogError> {
+    let mut first = None;
+    let mut count = 0u64;
+    for (phase, values) in [(Phase::A, ia), (Phase::B, ib), (Phase::C, ic)] {
+        for (i, v) in values.iter().enumerate() {
+            if !v.is_finite() {
+                count += 1;
+                if first.is_none_or(|(_, j, _)| (i as u64) < j) {
+                    first = Some((phase, i as u64, *v));
+                }
+            }
+        }
+    }
+    match first {
+        None => Ok(()),
+        Some((phase, index, value)) => Err(LogError::NonFinite {
+            phase,
+            index: offset + index,
+            value,
+            count,
+        }),
+    }
+}
+
+/// Writes a whole in-memory log (its metadata records first) into `writer`.
+pub fn write_log<W: Write + Seek>(
+    writer: W,
+    log: &CurrentLog,
+    config: &WriterConfig,
+) -> Result<(W, WriteStats), LogError> {
+    log.check()?;
+    let mut w = CurrentWriter::new(writer, config, log.sample_rate_hz, log.start_time_ns)?;
+    for record in &log.metadata {
+        w.write_metadata(record)?;
+    }
+    // Batches keep the check-then-encode loop cache friendly.
+    const BATCH: usize = 1 << 16;
+    let mut start = 0;
+    while start < log.len() {
+        let end = (start + BATCH).min(log.len());
+        w.push(
+            &log.ia[start..end],
+            &log.ib[start..end],
+            &log.ic[start..end],
+        )?;
+        start = end;
+    }
+    w.finish()
+}
+
+/// Writes a whole log to `path` atomically (see [`AtomicFile`]).
+pub fn write_log_file(
+    path: &Path,
+    log: &CurrentLog,
+    config: &WriterConfig,
+) -> Result<WriteStats, LogError> {
+    let mut file = AtomicFile::create(path)?;
+    let (mut buffered, stats) = write_log(BufWriter::new(file.file()), log, config)?;
+    buffered
+        .flush()
+        .map_err(|e| LogError::io("writing the output file", e))?;
+    drop(buffered);
+    file.commit()?;
+    Ok(stats)
+}
+
+/// An output file that appears only when complete.
+///
+/// Data go to a temporary file in the target's folder (same file system, so the final
+/// rename is atomic). [`commit`](Self::commit) syncs it to disk and renames it over the
+/// target; dropping it uncommitted (an error, a panic) deletes it, leaving no partial output.
+#[derive(Debug)]
+pub struct AtomicFile {
+    temp: tempfile::NamedTempFile,
+    target: PathBuf,
+}
+
+impl AtomicFile {
+    /// Creates the temporary file next to `target` (named `.<name>.<random>.tmp`).
+    pub fn create(target: &Path) -> Result<Self, LogError> {
+        let dir = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let temp = tempfile::Builder::new()
+            .prefix(&format!(".{name}."))
+            .suffix(".tmp")
+            .tempfile_in(dir)
+            .map_err(|e| LogError::io("creating a temporary file in the output folder", e))?;
+        Ok(Self {
+            temp,
+            target: target.to_path_buf(),
+        })
+    }
+
+    /// The open temporary file, for writing.
+    pub fn file(&mut self) -> &mut File {
+        self.temp.as_file_mut()
+    }
+
+    /// Path of the temporary file (for messages and tests).
+    pub fn temp_path(&self) -> &Path {
+        self.temp.path()
+    }
+
+    /// Syncs the data to disk and renames the file onto the target (replacing it).
+    pub fn commit(self) -> Result<(), LogError> {
+        self.temp
+            .as_file()
+            .sync_all()
+            .map_err(|e| LogError::io("syncing the output file to disk", e))?;
+        self.temp
+            .persist(&self.target)
+            .map_err(|e| LogError::io("renaming the temporary file onto the output", e.error))?;
+        Ok(())
+    }
+}

@@ -1,0 +1,689 @@
+//! Integration tests of motordiag-log: round trips, bad input, interoperability with the
+//! official Python reader, and the MCAP conformance files.
+
+use std::collections::BTreeMap;
+use std::io::Cursor;
+use std::path::{Path, PathBuf};
+
+use motordiag_log::{
+    inspect, read_currents, write_log, write_log_file, CurrentLog, CurrentWriter, FieldNames,
+    Layout, LogError, MetadataRecord, Phase, ReadConfig, Warning, WriterConfig,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn noisy_log(n: usize, fs: f64, seed: u64) -> CurrentLog {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut phase = || -> Vec<f64> { (0..n).map(|_| rng.random_range(-20.0..20.0)).collect() };
+    let (ia, ib, mut ic) = (phase(), phase(), phase());
+    // Values that break careless encoders: signed zero, subnormal, extremes, many digits.
+    let special = [
+        -0.0,
+        f64::MIN_POSITIVE / 4.0,
+        1e300,
+        -1e-300,
+        0.1 + 0.2,
+        f64::MAX,
+    ];
+    for (x, s) in ic.iter_mut().zip(special) {
+        *x = s;
+    }
+    let mut motor = MetadataRecord {
+        name: "motor".into(),
+        ..Default::default()
+    };
+    motor.entries.insert("rs_ohm".into(), "2.3".into());
+    motor
+        .entries
+        .insert("note".into(), "μ = 0.5 %, \"quoted\"\n".into());
+    let mut condition = MetadataRecord {
+        name: "condition".into(),
+        ..Default::default()
+    };
+    condition.entries.insert("supply_hz".into(), "50".into());
+    condition.entries.insert("seed".into(), seed.to_string());
+    CurrentLog {
+        sample_rate_hz: fs,
+        start_time_ns: 1_700_000_000_000_000_000,
+        ia,
+        ib,
+        ic,
+        metadata: vec![motor, condition],
+    }
+}
+
+fn write_mem(log: &CurrentLog, config: &WriterConfig) -> Vec<u8> {
+    write_log(Cursor::new(Vec::new()), log, config)
+        .expect("write")
+        .0
+        .into_inner()
+}
+
+fn read_mem(bytes: &[u8], config: &ReadConfig) -> Result<motordiag_log::ReadOutcome, LogError> {
+    read_currents(Cursor::new(bytes), &config.check().expect("config"))
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+fn layout_config(layout: Layout) -> WriterConfig {
+    WriterConfig {
+        layout,
+        block_len: 333, // does not divide the sample count: a short last block
+        ..Default::default()
+    }
+}
+
+#[test]
+fn every_layout_round_trips_bit_identically_with_metadata() {
+    // 3333.3 Hz: times are rounded to ns, the rate must still come back exactly.
+    let log = noisy_log(2500, 3333.3, 7);
+    for layout in [Layout::Cdr, Layout::Json, Layout::Block] {
+        let bytes = write_mem(&log, &layout_config(layout));
+        let back = read_mem(&bytes, &ReadConfig::default()).expect("read");
+        assert_eq!(back.layout, layout);
+        assert_eq!(bits(&back.log.ia), bits(&log.ia), "{layout}");
+        assert_eq!(bits(&back.log.ib), bits(&log.ib), "{layout}");
+        assert_eq!(bits(&back.log.ic), bits(&log.ic), "{layout}");
+        assert_eq!(
+            back.log.sample_rate_hz.to_bits(),
+            log.sample_rate_hz.to_bits()
+        );
+        assert_eq!(back.log.start_time_ns, log.start_time_ns);
+        assert_eq!(back.log.metadata, log.metadata);
+        assert!(back.warnings.is_empty(), "{layout}: {:?}", back.warnings);
+        // Times from the index, independently: t_i = t0 + round(i·1e9/fs).
+        for i in [0usize, 1, 332, 333, 334, 2499] {
+            let expect = log.start_time_ns + (i as f64 * 1e9 / 3333.3).round() as u64;
+            assert_eq!(back.time_ns[i], expect, "{layout} sample {i}");
+        }
+        let expected_messages = if layout == Layout::Block { 8 } else { 2500 };
+        assert_eq!(back.message_count, expected_messages);
+    }
+}
+
+#[test]
+fn streaming_writer_in_uneven_batches_matches_the_whole_log() {
+    let log = noisy_log(1000, 10_000.0, 3);
+    for layout in [Layout::Cdr, Layout::Block] {
+        let config = layout_config(layout);
+        let mut w =
+            CurrentWriter::new(Cursor::new(Vec::new()), &config, 10_000.0, 5).expect("writer");
+        let mut start = 0;
+        for len in [1usize, 7, 300, 0, 692] {
+            let r = start..start + len;
+            w.push(&log.ia[r.clone()], &log.ib[r.clone()], &log.ic[r])
+                .expect("push");
+            start += len;
+        }
+        let (cursor, stats) = w.finish().expect("finish");
+        assert_eq!(stats.samples, 1000);
+        let back = read_mem(&cursor.into_inner(), &ReadConfig::default()).expect("read");
+        assert_eq!(bits(&back.log.ia), bits(&log.ia));
+        assert_eq!(back.log.start_time_ns, 5);
+        assert_eq!(back.time_ns[999], 5 + 999 * 100_000);
+    }
+}
+
+#[test]
+fn custom_topic_and_field_names_round_trip_and_are_auto_detected() {
+    let log = noisy_log(50, 1000.0, 1);
+    let fields = FieldNames {
+        ia: "current_a".into(),
+        ib: "current_b".into(),
+        ic: "current_c".into(),
+    };
+    for layout in [Layout::Cdr, Layout::Json] {
+        let config = WriterConfig {
+            topic: "/rig/phase_currents".into(),
+            fields: fields.clone(),
+            layout,
+            ..Default::default()
+        };
+        let bytes = write_mem(&log, &config);
+        // Default names do not match: no current channel, and the message says why.
+        let err = read_mem(&bytes, &ReadConfig::default()).unwrap_err();
+        assert!(matches!(err, LogError::NoCurrentChannel { .. }), "{err}");
+        assert!(err.to_string().contains("/rig/phase_currents"), "{err}");
+        let read = ReadConfig {
+            fields: fields.clone(),
+            ..Default::default()
+        };
+        let back = read_mem(&bytes, &read).expect("read");
+        assert_eq!(back.topic, "/rig/phase_currents");
+        assert_eq!(bits(&back.log.ib), bits(&log.ib));
+    }
+}
+
+/// A raw MCAP writer for files our writer would refuse to produce.
+fn raw_file(
+    schema: Option<(&str, &str, &str)>,
+    message_encoding: &str,
+    channel_meta: &[(&str, &str)],
+    messages: &[(u64, Vec<u8>)],
+) -> Vec<u8> {
+    let mut w = mcap::Writer::new(Cursor::new(Vec::new())).expect("writer");
+    let schema_id = match schema {
+        Some((name, enc, text)) => w.add_schema(name, enc, text.as_bytes()).expect("schema"),
+        None => 0,
+    };
+    let meta: BTreeMap<String, String> = channel_meta
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    let ch = w
+        .add_channel(schema_id, "/motor/currents", message_encoding, &meta)
+        .expect("channel");
+    for (i, (t, data)) in messages.iter().enumerate() {
+        let header = mcap::records::MessageHeader {
+            channel_id: ch,
+            sequence: i as u32,
+            log_time: *t,
+            publish_time: *t,
+        };
+        w.write_to_known_channel(&header, data).expect("message");
+    }
+    w.finish().expect("finish");
+    w.into_inner().into_inner()
+}
+
+const CDR_SCHEMA: (&str, &str, &str) = (
+    "motordiag_msgs/msg/PhaseCurrents",
+    "ros2msg",
+    "float64 ia\nfloat64 ib\nfloat64 ic\n",
+);
+
+fn cdr(a: f64, b: f64, c: f64) -> Vec<u8> {
+    let mut v = vec![0, 1, 0, 0];
+    for x in [a, b, c] {
+        v.extend_from_slice(&x.to_le_bytes());
+    }
+    v
+}
+
+fn uniform(n: u64, period: u64) -> Vec<(u64, Vec<u8>)> {
+    (0..n)
+        .map(|i| (1000 + i * period, cdr(i as f64, -(i as f64), 0.5)))
+        .collect()
+}
+
+#[test]
+fn rate_is_inferred_from_timestamps_without_metadata() {
+    // 3 kHz rounded to ns: spacings alternate 333333/333334 ns.
+    let msgs: Vec<_> = (0..3000u64)
+        .map(|i| ((i as f64 * 1e9 / 3000.0).round() as u64, cdr(1.0, 2.0, 3.0)))
+        .collect();
+    let bytes = raw_file(Some(CDR_SCHEMA), "cdr", &[], &msgs);
+    let back = read_mem(&bytes, &ReadConfig::default()).expect("read");
+    let rel = (back.log.sample_rate_hz - 3000.0).abs() / 3000.0;
+    assert!(rel < 1e-9, "{}", back.log.sample_rate_hz);
+    assert_eq!(
+        back.timing.period_source,
+        Some(motordiag_log::PeriodSource::MedianSpacing)
+    );
+    assert!(back.warnings.is_empty(), "{:?}", back.warnings);
+}
+
+#[test]
+fn jitter_is_a_warning_with_figures_and_samples_are_kept() {
+    // Period 100 µs; every 10th sample 5 µs late (5 % of the period).
+    let msgs: Vec<_> = (0..1000u64)
+        .map(|i| {
+            let late = if i % 10 == 5 { 5_000 } else { 0 };
+            (i * 100_000 + late, cdr(i as f64, 0.0, 0.0))
+        })
+        .collect();
+    let bytes = raw_file(
+        Some(CDR_SCHEMA),
+        "cdr",
+        &[("sample_rate_hz", "10000")],
+        &msgs,
+    );
+    let back = read_mem(&bytes, &ReadConfig::default()).expect("read");
+    assert_eq!(back.log.len(), 1000);
+    assert_eq!(back.time_ns[5], 505_000);
+    // Each late sample makes two spacings off by 5 µs: 100 of them (minus none at the end).
+    match back.warnings.as_slice() {
+        [Warning::Jitter {
+            count,
+            max_jitter_ns,
+            ..
+        }] => {
+            assert_eq!(*count, 200);
+            assert_eq!(*max_jitter_ns, 5_000.0);
+        }
+        other => panic!("expected one jitter warning, got {other:?}"),
+    }
+}
+
+#[test]
+fn gap_is_an_error_with_position_unless_allowed() {
+    let mut msgs = uniform(100, 100_000);
+    msgs.drain(40..43); // three samples missing after sample 39
+    let bytes = raw_file(Some(CDR_SCHEMA), "cdr", &[], &msgs);
+    let err = read_mem(&bytes, &ReadConfig::default()).unwrap_err();
+    match &err {
+        LogError::Gap {
+            index,
+            gap_ns,
+            count,
+            ..
+        } => {
+            assert_eq!((*index, *gap_ns, *count), (39, 400_000, 1));
+        }
+        other => panic!("expected a gap, got {other}"),
+    }
+    assert!(err.to_string().contains("after sample 39"), "{err}");
+    let allow = ReadConfig {
+        allow_gaps: true,
+        ..Default::default()
+    };
+    let back = read_mem(&bytes, &allow).expect("gaps allowed");
+    assert_eq!(back.log.len(), 97, "nothing filled in");
+    assert!(matches!(back.warnings[0], Warning::Gaps { count: 1, .. }));
+    // With a gap, the rate comes from the median spacing.
+    assert_eq!(back.log.sample_rate_hz, 10_000.0);
+}
+
+#[test]
+fn backwards_and_duplicate_times_are_errors() {
+    let mut msgs = uniform(50, 1000);
+    msgs[20].0 = msgs[19].0 - 10;
+    let err = read_mem(
+        &raw_file(Some(CDR_SCHEMA), "cdr", &[], &msgs),
+        &ReadConfig::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, LogError::BackwardsTime { index: 20, .. }),
+        "{err}"
+    );
+    let mut msgs = uniform(50, 1000);
+    msgs[31].0 = msgs[30].0;
+    let err = read_mem(
+        &raw_file(Some(CDR_SCHEMA), "cdr", &[], &msgs),
+        &ReadConfig::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, LogError::DuplicateTime { index: 31, .. }),
+        "{err}"
+    );
+    // The writer refuses to produce such files in the first place.
+    let mut w = CurrentWriter::new(Cursor::new(Vec::new()), &WriterConfig::default(), 1e3, 0)
+        .expect("writer");
+    let e = w
+        .push_timed(&[5, 4], &[0.0; 2], &[0.0; 2], &[0.0; 2])
+        .unwrap_err();
+    assert!(matches!(e, LogError::BackwardsTime { index: 1, .. }), "{e}");
+}
+
+#[test]
+fn nan_is_reported_with_phase_and_index() {
+    let mut msgs = uniform(30, 1000);
+    msgs[12].1 = cdr(0.0, f64::NAN, 1.0);
+    let err = read_mem(
+        &raw_file(Some(CDR_SCHEMA), "cdr", &[], &msgs),
+        &ReadConfig::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            LogError::NonFinite {
+                phase: Phase::B,
+                index: 12,
+                count: 1,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    // JSON null reads as NaN and is reported the same way.
+    let json_schema = (
+        "x",
+        "jsonschema",
+        r#"{"type":"object","properties":{"ia":{},"ib":{},"ic":{}}}"#,
+    );
+    let msgs = vec![
+        (1, br#"{"ia":1,"ib":2,"ic":3}"#.to_vec()),
+        (2, br#"{"ia":1,"ib":2,"ic":null}"#.to_vec()),
+    ];
+    let err = read_mem(
+        &raw_file(Some(json_schema), "json", &[], &msgs),
+        &ReadConfig::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            LogError::NonFinite {
+                phase: Phase::C,
+                index: 1,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    // And the writer refuses NaN.
+    let mut log = noisy_log(10, 1e3, 1);
+    log.ia[4] = f64::INFINITY;
+    let e = write_log(Cursor::new(Vec::new()), &log, &WriterConfig::default()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            LogError::NonFinite {
+                phase: Phase::A,
+                index: 4,
+                ..
+            }
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn missing_phase_and_wrong_schema_are_named() {
+    let two = ("m", "ros2msg", "float64 ia\nfloat64 ib\n");
+    let bytes = raw_file(Some(two), "cdr", &[], &[(1, cdr(0.0, 0.0, 0.0))]);
+    let topic = ReadConfig {
+        topic: Some("/motor/currents".into()),
+        ..Default::default()
+    };
+    let err = read_mem(&bytes, &topic).unwrap_err();
+    assert!(matches!(err, LogError::WrongSchema { .. }), "{err}");
+    assert!(err.to_string().contains("no field `ic`"), "{err}");
+    let err = read_mem(&bytes, &ReadConfig::default()).unwrap_err();
+    assert!(matches!(err, LogError::NoCurrentChannel { .. }), "{err}");
+
+    // A phase missing from one JSON message.
+    let json = (
+        "x",
+        "jsonschema",
+        r#"{"type":"object","properties":{"ia":{"type":"number"},"ib":{"type":"number"},"ic":{"type":"number"}}}"#,
+    );
+    let msgs = vec![
+        (1, br#"{"ia":1,"ib":2,"ic":3}"#.to_vec()),
+        (2, br#"{"ia":1,"ib":2}"#.to_vec()),
+    ];
+    let err = read_mem(
+        &raw_file(Some(json), "json", &[], &msgs),
+        &ReadConfig::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, LogError::BadMessage { index: 1, .. }),
+        "{err}"
+    );
+    assert!(err.to_string().contains("`ic` is missing"), "{err}");
+
+    // Text in a numeric JSON field.
+    let msgs = vec![(1, br#"{"ia":"1.0","ib":2,"ic":3}"#.to_vec())];
+    let err = read_mem(
+        &raw_file(Some(json), "json", &[], &msgs),
+        &ReadConfig::default(),
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("not a number"), "{err}");
+
+    // A string-typed field in the schema.
+    let s = ("m", "ros2msg", "float64 ia\nfloat64 ib\nstring ic\n");
+    let err = read_mem(&raw_file(Some(s), "cdr", &[], &[]), &topic).unwrap_err();
+    assert!(err.to_string().contains("float64/float32"), "{err}");
+
+    // A protobuf channel.
+    let p = ("m", "protobuf", "");
+    let err = read_mem(&raw_file(Some(p), "protobuf", &[], &[]), &topic).unwrap_err();
+    assert!(err.to_string().contains("protobuf"), "{err}");
+
+    // A short CDR message.
+    let msgs = vec![(1, vec![0, 1, 0, 0, 1, 2, 3])];
+    let err = read_mem(&raw_file(Some(CDR_SCHEMA), "cdr", &[], &msgs), &topic).unwrap_err();
+    assert!(
+        matches!(err, LogError::BadMessage { index: 0, .. }),
+        "{err}"
+    );
+}
+
+#[test]
+fn file_without_the_topic_lists_what_is_there() {
+    let mut w = mcap::Writer::new(Cursor::new(Vec::new())).expect("writer");
+    let s = w.add_schema("t", "jsonschema", b"{}").expect("schema");
+    w.add_channel(s, "/imu", "json", &BTreeMap::new())
+        .expect("channel");
+    w.finish().expect("finish");
+    let bytes = w.into_inner().into_inner();
+    let topic = ReadConfig {
+        topic: Some("/motor/currents".into()),
+        ..Default::default()
+    };
+    let err = read_mem(&bytes, &topic).unwrap_err();
+    assert!(matches!(err, LogError::TopicNotFound { .. }), "{err}");
+    assert!(err.to_string().contains("/imu"), "{err}");
+    // Inspect still describes it.
+    let info = inspect(
+        Cursor::new(&bytes),
+        &ReadConfig::default().check().expect("config"),
+    )
+    .expect("inspect");
+    assert_eq!(info.channels.len(), 1);
+    assert!(info.currents.is_none());
+    assert!(info.problems[0].contains("no three-phase current channel"));
+}
+
+#[test]
+fn empty_random_and_truncated_inputs_give_clear_errors() {
+    let err = read_mem(&[], &ReadConfig::default()).unwrap_err();
+    assert!(matches!(err, LogError::EmptyFile), "{err}");
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for len in [1usize, 7, 8, 100, 5000] {
+        let junk: Vec<u8> = (0..len).map(|_| rng.random()).collect();
+        let err = read_mem(&junk, &ReadConfig::default()).unwrap_err();
+        assert!(matches!(err, LogError::NotMcap), "{len}: {err}");
+    }
+    let good = write_mem(&noisy_log(3000, 1e4, 2), &WriterConfig::default());
+    for cut in (9..good.len()).step_by(good.len() / 97) {
+        let err = read_mem(&good[..cut], &ReadConfig::default()).unwrap_err();
+        assert!(matches!(err, LogError::Truncated), "cut {cut}: {err}");
+        assert!(
+            inspect(
+                Cursor::new(&good[..cut]),
+                &ReadConfig::default().check().expect("c")
+            )
+            .is_err(),
+            "cut {cut}"
+        );
+    }
+    // A flipped byte inside a chunk: a CRC or decoding error, never a panic.
+    let mut bad = good.clone();
+    let mid = bad.len() / 3;
+    bad[mid] ^= 0x55;
+    assert!(read_mem(&bad, &ReadConfig::default()).is_err());
+}
+
+#[test]
+fn lz4_chunks_give_an_unsupported_compression_error() {
+    // Magic, Header record, then a Chunk record claiming lz4 compression.
+    let mut f = b"\x89MCAP0\r\n".to_vec();
+    let mut header = Vec::new();
+    for s in ["", "hand-made"] {
+        header.extend_from_slice(&(s.len() as u32).to_le_bytes());
+        header.extend_from_slice(s.as_bytes());
+    }
+    f.push(0x01);
+    f.extend_from_slice(&(header.len() as u64).to_le_bytes());
+    f.extend_from_slice(&header);
+    let payload = [1u8, 2, 3, 4];
+    let mut chunk = Vec::new();
+    chunk.extend_from_slice(&0u64.to_le_bytes()); // start time
+    chunk.extend_from_slice(&0u64.to_le_bytes()); // end time
+    chunk.extend_from_slice(&100u64.to_le_bytes()); // uncompressed size
+    chunk.extend_from_slice(&0u32.to_le_bytes()); // crc
+    chunk.extend_from_slice(&3u32.to_le_bytes());
+    chunk.extend_from_slice(b"lz4");
+    chunk.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    chunk.extend_from_slice(&payload);
+    f.push(0x06);
+    f.extend_from_slice(&(chunk.len() as u64).to_le_bytes());
+    f.extend_from_slice(&chunk);
+    let err = read_mem(&f, &ReadConfig::default()).unwrap_err();
+    assert!(
+        matches!(&err, LogError::UnsupportedCompression { compression } if compression == "lz4"),
+        "{err}"
+    );
+}
+
+#[test]
+fn inspect_reports_our_file() {
+    let log = noisy_log(2000, 10_000.0, 5);
+    let bytes = write_mem(&log, &WriterConfig::default());
+    let info = inspect(
+        Cursor::new(&bytes),
+        &ReadConfig::default().check().expect("c"),
+    )
+    .expect("inspect");
+    assert_eq!(info.file_size_bytes, bytes.len() as u64);
+    assert!(info.has_summary);
+    assert!(info.chunk_count >= 1);
+    assert_eq!(info.compressions, ["zstd"]);
+    assert_eq!(info.message_count, 2000);
+    assert_eq!(info.metadata, log.metadata);
+    assert_eq!(info.schemas[0].encoding, "ros2msg");
+    assert_eq!(info.channels[0].message_encoding, "cdr");
+    assert_eq!(
+        info.channels[0]
+            .metadata
+            .get("sample_rate_hz")
+            .map(String::as_str),
+        Some("10000")
+    );
+    let c = info.currents.expect("currents");
+    assert_eq!(c.sample_count, 2000);
+    assert_eq!(c.sample_rate_hz, Some(10_000.0));
+    assert_eq!(c.duration_s, Some(0.2));
+    assert!(info.problems.is_empty(), "{:?}", info.problems);
+    // It serialises (the CLI's --json).
+    let json = serde_json::to_string(&c).expect("json");
+    assert!(json.contains("\"layout\":\"cdr\""), "{json}");
+}
+
+#[test]
+fn the_cdr_message_is_the_documented_28_bytes() {
+    // Independent of our decoder: parse the file with the mcap crate's own reader.
+    let mut log = noisy_log(3, 1e3, 9);
+    log.ia = vec![1.0, 2.0, 3.0];
+    let bytes = write_mem(&log, &WriterConfig::default());
+    let messages: Vec<_> = mcap::MessageStream::new(&bytes)
+        .expect("stream")
+        .collect::<Result<_, _>>()
+        .expect("messages");
+    assert_eq!(messages.len(), 3);
+    let m = &messages[1];
+    assert_eq!(m.data.len(), 28);
+    assert_eq!(&m.data[..4], &[0, 1, 0, 0]);
+    assert_eq!(f64::from_le_bytes(m.data[4..12].try_into().unwrap()), 2.0);
+    assert_eq!(m.log_time, m.publish_time);
+    assert_eq!(m.log_time - log.start_time_ns, 1_000_000);
+    let schema = m.channel.schema.as_ref().expect("schema");
+    assert_eq!(schema.encoding, "ros2msg");
+    assert_eq!(schema.name, "motordiag_msgs/msg/PhaseCurrents");
+    assert!(String::from_utf8_lossy(&schema.data).contains("float64 ia\nfloat64 ib\nfloat64 ic"));
+}
+
+#[test]
+fn atomic_file_leaves_nothing_on_error_and_replaces_on_success() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("out.mcap");
+    let mut bad = noisy_log(100, 1e3, 1);
+    bad.ib[50] = f64::NAN;
+    assert!(write_log_file(&out, &bad, &WriterConfig::default()).is_err());
+    assert_eq!(std::fs::read_dir(dir.path()).expect("ls").count(), 0);
+    let good = noisy_log(100, 1e3, 1);
+    write_log_file(&out, &good, &WriterConfig::default()).expect("write");
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .expect("ls")
+        .map(|e| e.expect("entry").file_name())
+        .collect();
+    assert_eq!(names, ["out.mcap"]);
+    let back = motordiag_log::read_currents_file(&out, &ReadConfig::default().check().expect("c"))
+        .expect("read");
+    assert_eq!(back.log.len(), 100);
+}
+
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+#[test]
+fn conformance_files_never_panic() {
+    let dir = workspace_root().join("../shared/mcap-conformance");
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        eprintln!("skipping: {} not found", dir.display());
+        return;
+    };
+    let config = ReadConfig::default().check().expect("c");
+    let mut files = 0;
+    for entry in entries {
+        let path = entry.expect("entry").path();
+        if path.extension().is_none_or(|e| e != "mcap") {
+            continue;
+        }
+        files += 1;
+        let info = motordiag_log::inspect_file(&path, &config);
+        let read = motordiag_log::read_currents_file(&path, &config);
+        // None of them holds currents: reading must fail with a clear message.
+        let err = read.expect_err("no currents in conformance files");
+        assert!(!err.to_string().is_empty());
+        if let Ok(info) = info {
+            assert!(info.currents.is_none(), "{}", path.display());
+        }
+    }
+    assert!(files > 400, "only {files} files");
+}
+
+/// The official Python reader (`mcap` + `mcap-ros2-support`) decodes our CDR and JSON files
+/// to the same samples.
+#[test]
+fn python_mcap_reader_decodes_our_files() {
+    let Some(python) = std::env::var_os("MOTORDIAG_PYTHON") else {
+        if std::env::var_os("CI").is_some() {
+            panic!("MOTORDIAG_PYTHON is not set but CI is: run .ci/run, which creates the venv");
+        }
+        eprintln!("skipping: set MOTORDIAG_PYTHON to a python with tests/python/requirements.txt");
+        return;
+    };
+    let script = workspace_root().join("tests/python/read_currents.py");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let log = noisy_log(400, 2000.0, 21);
+    for layout in [Layout::Cdr, Layout::Json] {
+        let path = dir.path().join(format!("{layout}.mcap"));
+        write_log_file(&path, &log, &layout_config(layout)).expect("write");
+        let out = std::process::Command::new(&python)
+            .arg(&script)
+            .arg(&path)
+            .output()
+            .expect("run python");
+        assert!(
+            out.status.success(),
+            "python failed on {layout}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let parsed: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+        let times = parsed["log_time_ns"].as_array().expect("times");
+        assert_eq!(times.len(), 400);
+        for (k, phase) in [("ia", &log.ia), ("ib", &log.ib), ("ic", &log.ic)] {
+            // Python prints repr(float), the shortest round-trip form: exact comparison.
+            let got: Vec<f64> = parsed[k]
+                .as_array()
+                .expect("array")
+                .iter()
+                .map(|v| v.as_f64().expect("number"))
+                .collect();
+            assert_eq!(bits(&got), bits(phase), "{layout} {k}");
+        }
+        let t5 = times[5].as_u64().expect("u64");
+        assert_eq!(t5, log.start_time_ns + 5 * 500_000);
+        assert_eq!(parsed["metadata"]["condition"]["seed"], "21");
+    }
+}

@@ -57,9 +57,9 @@ const PHASE_COLOURS: [RGBColor; 3] = [
 const REGION_COLOUR: RGBColor = RGBColor(170, 20, 60);
 const FONT: &str = "sans-serif";
 const CAPTION_PX: u32 = 24;
-const AXIS_TITLE_PX: u32 = 18;
-const TICK_PX: u32 = 15;
-const LEGEND_PX: u32 = 15;
+const AXIS_TITLE_PX: u32 = 19;
+const TICK_PX: u32 = 16;
+const LEGEND_PX: u32 = 16;
 /// At most this many points per drawn curve: enough for a 900 px wide figure.
 const MAX_LINE_POINTS: usize = 3000;
 /// At most this many points of a locus (stride-thinned; the ratio uses all of them).
@@ -121,6 +121,13 @@ fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), Re
 fn check_finite(what: &'static str, values: &[f64]) -> Result<(), ReportError> {
     match values.iter().position(|v| !v.is_finite()) {
         Some(index) => Err(ReportError::NonFinite { what, index }),
+        None => Ok(()),
+    }
+}
+
+fn check_increasing(what: &'static str, values: &[f64]) -> Result<(), ReportError> {
+    match values.windows(2).position(|w| w[1] < w[0]) {
+        Some(i) => Err(ReportError::NotIncreasing { what, index: i + 1 }),
         None => Ok(()),
     }
 }
@@ -243,6 +250,7 @@ pub fn phase_currents_svg(series: &Series) -> Result<Svg, ReportError> {
         check_finite(WHAT, v)?;
     }
     check_finite(WHAT, &series.t_s)?;
+    check_increasing(WHAT, &series.t_s)?;
     let t_ms: Vec<f64> = series.t_s.iter().map(|t| t * 1e3).collect();
     let phases = [
         ("i_a", &series.ia_amp),
@@ -252,6 +260,7 @@ pub fn phase_currents_svg(series: &Series) -> Result<Svg, ReportError> {
     let x_range = padded(bounds([t_ms.as_slice()]), 0.0, 0.0);
     // Headroom on top for the legend.
     let y_range = padded(bounds(phases.iter().map(|(_, v)| v.as_slice())), 0.06, 0.30);
+    let (x_decimals, y_decimals) = (tick_decimals(&x_range), tick_decimals(&y_range));
     render(WHAT, (960, 440), |root| {
         let mut chart = ChartBuilder::on(root)
             .caption("Phase currents (excerpt)", caption_style())
@@ -265,6 +274,8 @@ pub fn phase_currents_svg(series: &Series) -> Result<Svg, ReportError> {
             .y_desc("phase current [A]")
             .axis_desc_style(axis_title_style())
             .label_style(tick_style())
+            .x_label_formatter(&|v| format!("{v:.x_decimals$}"))
+            .y_label_formatter(&|v| format!("{v:.y_decimals$}"))
             .max_light_lines(0)
             .bold_line_style(BLACK.mix(0.1))
             .draw()?;
@@ -376,6 +387,8 @@ pub fn locus_svg(
             .plotting_area()
             .dim_in_pixel();
         let (x_range, y_range) = equal_aspect_ranges(x_bounds, y_bounds, pixels, 0.12);
+        // One step for both axes, so equal spans read alike.
+        let decimals = tick_decimals(&x_range).max(tick_decimals(&y_range));
         let mut chart = builder().build_cartesian_2d(x_range, y_range)?;
         chart
             .configure_mesh()
@@ -383,6 +396,8 @@ pub fn locus_svg(
             .y_desc("I_q [A]")
             .axis_desc_style(axis_title_style())
             .label_style(tick_style())
+            .x_label_formatter(&|v| format!("{v:.decimals$}"))
+            .y_label_formatter(&|v| format!("{v:.decimals$}"))
             .max_light_lines(0)
             .bold_line_style(BLACK.mix(0.1))
             .draw()?;
@@ -425,6 +440,7 @@ fn prepare_time_series(
     check_min_points(what, 2, series.t_s.len())?;
     check_len(what, series.t_s.len(), series.values.len())?;
     check_finite(what, &series.t_s)?;
+    check_increasing(what, &series.t_s)?;
     check_finite(what, &series.values)?;
     Ok(decimate_min_max(
         &series.t_s,
@@ -454,7 +470,7 @@ pub fn modulus_svg(log: &TimeSeries, reference: Option<&TimeSeries>) -> Result<S
     }
     let x_range = padded(bounds(t_slices), 0.0, 0.0);
     let y_range = padded(bounds(y_slices), 0.08, 0.35);
-    let y_decimals = tick_decimals(&y_range);
+    let (x_decimals, y_decimals) = (tick_decimals(&x_range), tick_decimals(&y_range));
     render(WHAT, (960, 440), |root| {
         let mut chart = ChartBuilder::on(root)
             .caption("Park modulus over time", caption_style())
@@ -468,6 +484,7 @@ pub fn modulus_svg(log: &TimeSeries, reference: Option<&TimeSeries>) -> Result<S
             .y_desc("Park modulus |I| [A]")
             .axis_desc_style(axis_title_style())
             .label_style(tick_style())
+            .x_label_formatter(&|v| format!("{v:.x_decimals$}"))
             .y_label_formatter(&|v| format!("{v:.y_decimals$}"))
             .max_light_lines(0)
             .bold_line_style(BLACK.mix(0.1))
@@ -497,6 +514,9 @@ fn prepare_ami(what: &'static str, curve: &AmiCurve) -> Result<Vec<(f64, f64)>, 
     check_min_points(what, 2, curve.lags.len())?;
     check_len(what, curve.lags.len(), curve.ami_nats.len())?;
     check_finite(what, &curve.ami_nats)?;
+    if let Some(i) = curve.lags.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(ReportError::NotIncreasing { what, index: i + 1 });
+    }
     Ok(curve
         .lags
         .iter()
@@ -770,7 +790,7 @@ pub fn confusion_svg(confusion: &Confusion) -> Result<Svg, ReportError> {
                     .style(FontStyle::Bold)
                     .color(&ink)
                     .pos(Pos::new(HPos::Center, VPos::Center));
-                let small = (FONT, 15)
+                let small = (FONT, 16)
                     .into_font()
                     .color(&ink)
                     .pos(Pos::new(HPos::Center, VPos::Center));

@@ -116,6 +116,13 @@ pub enum ReportError {
         /// Index of the first bad sample.
         index: usize,
     },
+    /// Times or lags that should increase go backwards.
+    NotIncreasing {
+        /// What was being drawn.
+        what: &'static str,
+        /// Index of the first value smaller than the one before it.
+        index: usize,
+    },
     /// The locus has no area (all points on a line or at one point): no ellipse to fit.
     DegenerateLocus {
         /// What was being drawn.
@@ -170,6 +177,11 @@ impl std::fmt::Display for ReportError {
                 f,
                 "{what}: value {index} is NaN or infinite; check the log for gaps or a failed \
                  estimate"
+            ),
+            Self::NotIncreasing { what, index } => write!(
+                f,
+                "{what}: value {index} is smaller than the one before it; pass times and lags \
+                 in increasing order"
             ),
             Self::DegenerateLocus { what } => write!(
                 f,

@@ -438,6 +438,30 @@ fn figures_reject_bad_data_with_the_figure_named() {
             index: 1
         }
     );
+    let e = modulus_svg(
+        &TimeSeries {
+            t_s: vec![0.0, 2.0, 1.0],
+            values: vec![1.0, 1.0, 1.0],
+        },
+        None,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, ReportError::NotIncreasing { index: 2, .. }),
+        "{e}"
+    );
+    let backwards = AmiCurve {
+        lags: vec![0, 2, 1],
+        ami_nats: vec![1.0, 0.5, 0.4],
+    };
+    let e = ami_svg(&ami(100.0, 0.0), Some(&backwards), &region()).unwrap_err();
+    assert_eq!(
+        e,
+        ReportError::NotIncreasing {
+            what: "auto mutual information figure (reference)",
+            index: 2
+        }
+    );
     let good = park(&sequences(1.0, 0.0, 0.01));
     let flat = LocusData {
         id_amp: vec![1.0, 2.0, 3.0],

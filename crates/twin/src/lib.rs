@@ -89,3 +89,5 @@ pub use sensor::SensorModel;
 pub use sim::{simulate, SimConfig, SimOutput, Simulation, Start, MAX_AUTO_STEP_S, MAX_SAMPLES};
 pub use steady::{equivalent_circuit, fault_current_steady_state, operating_point, CircuitPoint};
 pub use supply::{Harmonic, Ramp, Supply};
+#[cfg(test)]
+mod verify;

@@ -129,7 +129,7 @@ pub struct Simulation {
     settle_samples: usize,
     samples: usize,
     start: Start,
-    initial: ([f64; 5], f64),
+    pub(crate) initial: ([f64; 5], f64),
     operating_point: Option<CircuitPoint>,
 }
 

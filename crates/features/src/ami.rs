@@ -154,7 +154,7 @@ impl Binned {
         self.bins
     }
 
-    /// Mutual information between x[n] and x[n+lag] over the N − lag pairs, nats.
+    /// Mutual information between x\[n\] and x\[n+lag\] over the N − lag pairs, nats.
     ///
     /// Uses the pairs' own marginals, so the value is the mutual information of the empirical
     /// joint distribution: non-negative, and at lag 0 the entropy of the binned series.
@@ -222,13 +222,13 @@ impl Binned {
         let mut rows = vec![0u32; b];
         let mut cols = vec![0u32; b];
         let mut sum_joint = 0.0;
-        for i in 0..b {
-            for j in 0..b {
+        for (i, row) in rows.iter_mut().enumerate() {
+            for (j, col) in cols.iter_mut().enumerate() {
                 let k = i * b + j;
                 let c = h0[k] + h1[k] + h2[k] + h3[k];
                 if c > 0 {
-                    rows[i] += c;
-                    cols[j] += c;
+                    *row += c;
+                    *col += c;
                     sum_joint += xlnx(c);
                 }
             }

@@ -65,7 +65,7 @@ impl Default for FreqConfig {
 }
 
 /// Least-squares fit of one phase at the estimated frequency:
-/// x[n] ≈ `offset` + `amplitude`·cos(2π f̂ n / Fs + `phase_rad`), n = 0 at the window's first
+/// x\[n\] ≈ `offset` + `amplitude`·cos(2π f̂ n / Fs + `phase_rad`), n = 0 at the window's first
 /// sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PhaseFit {
@@ -233,7 +233,10 @@ impl FrequencyEstimator {
 
         // Newton on the exact J with central differences, safeguarded: uphill steps of a
         // quarter bin where J is not concave, steps capped at half a bin, best point kept.
-        let h = 0.05 * bin;
+        // The difference step shrinks with the Newton step: a fixed step would bias the
+        // fixed point by h^2 J'''/(6 J''), which is not small near DC where the
+        // negative-frequency image makes J asymmetric. 1e-4 bin keeps round-off negligible.
+        let mut h = 0.05 * bin;
         let mut w = w0;
         let mut best = (f64::NEG_INFINITY, w0);
         for _ in 0..12 {
@@ -249,11 +252,12 @@ impl FrequencyEstimator {
                 0.25 * bin * d1.signum()
             };
             let next = (w + step).clamp(w_lo, w_hi);
-            if (next - w).abs() < 1e-7 * bin {
-                w = next;
+            let moved = (next - w).abs();
+            w = next;
+            if moved < 1e-7 * bin {
                 break;
             }
-            w = next;
+            h = moved.clamp(1e-4 * bin, 0.05 * bin);
         }
         let [jw] = p.cost_many([w]);
         let w_final = if jw >= best.0 { w } else { best.1 };

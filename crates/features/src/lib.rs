@@ -38,7 +38,7 @@
 //! ## Auto mutual information (eq. 4)
 //!
 //! The modulus is binned once into B equal bins (edges from the window's min/max, or fixed);
-//! for each lag τ a joint histogram of (b[n], b[n+τ]) over the N − τ pairs gives
+//! for each lag τ a joint histogram of (b\[n\], b\[n+τ\]) over the N − τ pairs gives
 //! I(τ) = Σ p_ij ln(p_ij / (p_i p_j)) in nats with the pairs' own marginals. At τ = 0 this
 //! is the entropy of the binned series; for independent samples it is not zero but about
 //! (B − 1)²/(2N), the estimator's bias.

@@ -75,8 +75,8 @@ mod tests {
         let ic = [-2.0, 0.7, 0.25];
         let p = park(&ia, &ib, &ic).expect("equal lengths");
         let m = park_modulus(&ia, &ib, &ic).expect("equal lengths");
-        for i in 0..3 {
-            assert!((m[i] - p.d[i].hypot(p.q[i])).abs() < 1e-14);
+        for ((m, d), q) in m.iter().zip(&p.d).zip(&p.q) {
+            assert!((m - d.hypot(*q)).abs() < 1e-14);
         }
     }
 }

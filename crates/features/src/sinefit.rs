@@ -16,6 +16,8 @@ const BLOCK: usize = 512;
 /// The phasor e^{jωn} is advanced by a complex rotation and re-seeded exactly with
 /// `sin_cos` every [`BLOCK`] samples, so the error stays near machine precision for any N.
 /// Several frequencies per pass give the CPU independent dependency chains.
+// Indexing K series by the sample index is the clearest form of this kernel.
+#[allow(clippy::needless_range_loop)]
 pub(crate) fn dft_sums<const K: usize, const M: usize>(
     series: [&[f64]; K],
     omegas: [f64; M],

@@ -1,0 +1,181 @@
+//! Auto mutual information against independent references.
+
+use std::collections::HashMap;
+use std::f64::consts::PI;
+
+use motordiag_features::{ami, AmiConfig, BinEdges, Binned};
+use rand::Rng;
+use rand_distr::{Distribution, Normal};
+
+use crate::common::rng;
+
+/// Direct evaluation of eq. (4) with hash maps: bins from min/max, marginals of the pairs.
+fn naive_ami(x: &[f64], bins: usize, lag: usize) -> f64 {
+    let lo = x.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = x.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let bin = |v: f64| (((v - lo) / (hi - lo) * bins as f64).floor() as usize).min(bins - 1);
+    let m = x.len() - lag;
+    let mut joint: HashMap<(usize, usize), f64> = HashMap::new();
+    let mut px: HashMap<usize, f64> = HashMap::new();
+    let mut py: HashMap<usize, f64> = HashMap::new();
+    for n in 0..m {
+        let (a, b) = (bin(x[n]), bin(x[n + lag]));
+        *joint.entry((a, b)).or_default() += 1.0 / m as f64;
+        *px.entry(a).or_default() += 1.0 / m as f64;
+        *py.entry(b).or_default() += 1.0 / m as f64;
+    }
+    joint
+        .iter()
+        .map(|(&(a, b), &p)| p * (p / (px[&a] * py[&b])).ln())
+        .sum()
+}
+
+#[test]
+fn matches_naive_implementation_on_random_data() {
+    let mut r = rng(11);
+    let normal = Normal::new(0.0, 1.0).expect("unit normal");
+    // An AR(1) series so that the AMI is not trivially zero; odd length and odd bin count.
+    let mut x = vec![0.0f64; 3001];
+    for i in 1..x.len() {
+        x[i] = 0.9 * x[i - 1] + normal.sample(&mut r);
+    }
+    for &bins in &[2usize, 7, 16, 40] {
+        let cfg = AmiConfig {
+            bins,
+            ..AmiConfig::default()
+        };
+        let got = ami(&x, 30, &cfg).expect("valid");
+        for lag in [0usize, 1, 2, 5, 13, 30] {
+            let want = naive_ami(&x, bins, lag);
+            assert!(
+                (got[lag] - want).abs() < 1e-12,
+                "bins {bins} lag {lag}: {} vs {want}",
+                got[lag]
+            );
+        }
+    }
+}
+
+#[test]
+fn independent_samples_give_the_estimator_bias() {
+    // Uniform samples fill B equal bins evenly: E[I] ≈ (B−1)²/(2N) (Roulston 1999), with
+    // 2N·I ~ χ²((B−1)²), so the mean over 60 lags has a standard error of about 2 %.
+    let mut r = rng(5);
+    let n = 10_000;
+    let x: Vec<f64> = (0..n).map(|_| r.random::<f64>()).collect();
+    for &bins in &[8usize, 16, 32] {
+        let cfg = AmiConfig {
+            bins,
+            ..AmiConfig::default()
+        };
+        let v = ami(&x, 60, &cfg).expect("valid");
+        let mean = v[1..].iter().sum::<f64>() / 60.0;
+        let bias = ((bins - 1) * (bins - 1)) as f64 / (2.0 * n as f64);
+        assert!(
+            (mean / bias - 1.0).abs() < 0.1,
+            "bins {bins}: mean {mean} vs bias {bias}"
+        );
+    }
+}
+
+#[test]
+fn lag_zero_is_the_entropy_of_the_binned_signal() {
+    let x: Vec<f64> = (0..5000)
+        .map(|i| ((i as f64) * 0.37).sin().powi(3) + 0.1 * (i as f64 * 0.011).cos())
+        .collect();
+    let cfg = AmiConfig::default();
+    let b = Binned::new(&x, &cfg).expect("valid");
+    let mut counts = vec![0usize; cfg.bins];
+    for &i in b.indices() {
+        counts[i as usize] += 1;
+    }
+    let n = x.len() as f64;
+    let h: f64 = counts
+        .iter()
+        .filter(|&&c| c > 0)
+        .map(|&c| {
+            let p = c as f64 / n;
+            -p * p.ln()
+        })
+        .sum();
+    let got = b.at_lag(0).expect("lag 0");
+    assert!((got - h).abs() < 1e-12, "{got} vs {h}");
+    // A deterministic, invertible-on-bins function of the signal (scaling and offset) is
+    // binned identically with per-window edges: same AMI at every lag.
+    let y: Vec<f64> = x.iter().map(|v| 3.0 * v - 7.0).collect();
+    let a1 = ami(&x, 20, &cfg).expect("valid");
+    let a2 = ami(&y, 20, &cfg).expect("valid");
+    for (p, q) in a1.iter().zip(&a2) {
+        assert!((p - q).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn noisy_sinusoid_peaks_again_at_one_period() {
+    let mut r = rng(9);
+    let normal = Normal::new(0.0, 0.2).expect("normal");
+    let period = 200.0;
+    let x: Vec<f64> = (0..10_000)
+        .map(|i| (2.0 * PI * i as f64 / period).sin() + normal.sample(&mut r))
+        .collect();
+    let v = ami(&x, 300, &AmiConfig::default()).expect("valid");
+    let (best, _) = v
+        .iter()
+        .enumerate()
+        .skip(120)
+        .fold(
+            (0, f64::NEG_INFINITY),
+            |acc, (i, &y)| if y > acc.1 { (i, y) } else { acc },
+        );
+    assert!((best as f64 - period).abs() <= 3.0, "peak at lag {best}");
+    // and the half-period lag sees the mirrored signal: also informative, but the quarter
+    // period (sin vs cos) is the minimum in between.
+    let quarter = v[40..=60].iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(
+        quarter < 0.5 * v[200],
+        "quarter {quarter} vs period {}",
+        v[200]
+    );
+}
+
+#[test]
+fn fixed_edges_and_mean_removal() {
+    let x: Vec<f64> = (0..4000).map(|i| ((i * 37 % 101) as f64).sqrt()).collect();
+    let lo = x.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = x.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let per_window = ami(&x, 10, &AmiConfig::default()).expect("valid");
+    let fixed = AmiConfig {
+        edges: BinEdges::Fixed { min: lo, max: hi },
+        ..AmiConfig::default()
+    };
+    let same = ami(&x, 10, &fixed).expect("valid");
+    for (a, b) in per_window.iter().zip(&same) {
+        assert!((a - b).abs() < 1e-12);
+    }
+    // Mean removal makes fixed edges relative to the mean: a shifted copy bins alike.
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let centred = AmiConfig {
+        edges: BinEdges::Fixed {
+            min: lo - mean,
+            max: hi - mean,
+        },
+        remove_mean: true,
+        ..AmiConfig::default()
+    };
+    let shifted: Vec<f64> = x.iter().map(|v| v + 100.0).collect();
+    let c = ami(&shifted, 10, &centred).expect("valid");
+    for (a, b) in per_window.iter().zip(&c) {
+        assert!((a - b).abs() < 1e-9);
+    }
+    // Samples beyond fixed edges are clamped into the end bins, not dropped.
+    let narrow = AmiConfig {
+        edges: BinEdges::Fixed {
+            min: lo + 1.0,
+            max: hi - 1.0,
+        },
+        ..AmiConfig::default()
+    };
+    let b = Binned::new(&x, &narrow).expect("valid");
+    assert_eq!(b.len(), x.len());
+    assert!(b.indices().iter().all(|&i| (i as usize) < narrow.bins));
+}

@@ -1,0 +1,10 @@
+//! Integration tests of motordiag-features: physical identities, independent references,
+//! Cramér–Rao bounds and error paths.
+
+mod common;
+
+mod ami;
+mod errors;
+mod freq;
+mod park;
+mod windows;

@@ -6,6 +6,10 @@
 
 mod cli;
 mod commands;
+mod condition;
+mod files;
+mod manifest;
+mod pipeline;
 mod report;
 
 use std::process::ExitCode;

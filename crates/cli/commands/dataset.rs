@@ -1,0 +1,244 @@
+//! `motordiag dataset`: a grid of labelled twin runs written as MCAP logs plus `manifest.csv`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use motordiag_log::{CurrentLog, Layout, WriterConfig};
+use rayon::prelude::*;
+
+use crate::condition::{trim_float, Condition, LoadSpec, MotorSpec, Noise};
+use crate::manifest::{Entry, Manifest, CONDITION_COLUMNS};
+use crate::pipeline::progress;
+
+/// Arguments of `dataset`.
+#[derive(Debug, Clone, clap::Args)]
+#[command(after_help = "\
+Examples:
+  motordiag dataset -o data/                       # the paper's grid at 0.5 % noise
+  motordiag dataset -o data/ --fault-resistances-ohm 0.2 --noise-pct 0.1
+  motordiag dataset -o data/ --unbalance-pct 0,1 --seeds 5
+
+Healthy runs are repeated once per fault resistance so that classes stay balanced. Each run
+is one MCAP log named after its condition; an interrupted run continues where it stopped
+(complete logs are kept: they are written to a temporary file and renamed when done).")]
+pub struct Args {
+    /// Output folder (created if missing).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Motor preset (paper-500w, abb-2k2) or a .toml/.json parameter file.
+    #[arg(long, default_value = "paper-500w")]
+    pub motor: String,
+    /// Supply frequencies (Hz), V/f.
+    #[arg(long, value_delimiter = ',', default_value = "20,30,40,50")]
+    pub supply_hz: Vec<f64>,
+    /// Fault fractions μ (0 = healthy).
+    #[arg(long, value_delimiter = ',', default_value = "0,0.005,0.05,0.1")]
+    pub fault_fractions: Vec<f64>,
+    /// Fault resistances r_f (Ω).
+    #[arg(long, value_delimiter = ',', default_value = "0.2,1,5")]
+    pub fault_resistances_ohm: Vec<f64>,
+    /// Loads: fan (the motor's default), fan:K or const:T.
+    #[arg(long, value_delimiter = ',', default_value = "fan")]
+    pub loads: Vec<String>,
+    /// Sensor noise levels, % of the healthy peak current.
+    #[arg(long, value_delimiter = ',', default_value = "0.5")]
+    pub noise_pct: Vec<f64>,
+    /// Supply voltage unbalance levels |V-|/|V+| (%).
+    #[arg(long, value_delimiter = ',', default_value = "0")]
+    pub unbalance_pct: Vec<f64>,
+    /// Number of noise seeds per condition (seeds 0..N, offset by --seed-offset).
+    #[arg(long, default_value_t = 3)]
+    pub seeds: u64,
+    /// First seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed_offset: u64,
+    /// Duration of each run (s).
+    #[arg(long, default_value_t = 2.0)]
+    pub duration_s: f64,
+    /// Output sample rate (Hz).
+    #[arg(long, default_value_t = 10_000.0)]
+    pub sample_rate_hz: f64,
+    /// Message layout of the logs (block is the most compact and fastest).
+    #[arg(long, default_value = "block")]
+    pub encoding: Layout,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// One planned run: its condition and file name.
+#[derive(Debug, Clone)]
+pub struct Planned {
+    /// The condition.
+    pub condition: Condition,
+    /// File name within the output folder.
+    pub file: String,
+    /// Condition columns for the manifest.
+    pub columns: BTreeMap<String, String>,
+}
+
+/// The runs of the grid, in a stable order.
+pub fn plan(args: &Args) -> Result<Vec<Planned>> {
+    let motor = MotorSpec::resolve(&args.motor)?;
+    if args.seeds == 0 {
+        bail!("--seeds must be at least 1");
+    }
+    if args.supply_hz.is_empty() || args.fault_fractions.is_empty() {
+        bail!("give at least one supply frequency and one fault fraction");
+    }
+    let loads: Vec<LoadSpec> = args
+        .loads
+        .iter()
+        .map(|l| l.parse())
+        .collect::<Result<_>>()?;
+    let mut runs = Vec::new();
+    for &f in &args.supply_hz {
+        for load in &loads {
+            for &noise in &args.noise_pct {
+                for &unb in &args.unbalance_pct {
+                    for &mu in &args.fault_fractions {
+                        for &rf in &args.fault_resistances_ohm {
+                            let combo = runs.len() as u64 / args.seeds;
+                            for s in 0..args.seeds {
+                                // Every run gets its own noise stream.
+                                let seed = args.seed_offset + combo * args.seeds + s;
+                                let healthy = mu == 0.0;
+                                let condition = Condition {
+                                    motor: motor.clone(),
+                                    supply_hz: f,
+                                    load: *load,
+                                    fault_fraction: mu,
+                                    fault_resistance_ohm: rf,
+                                    noise: Noise::PercentOfPeak(noise),
+                                    unbalance_pct: unb,
+                                    duration_s: args.duration_s,
+                                    sample_rate_hz: args.sample_rate_hz,
+                                    seed,
+                                };
+                                let label = condition.label();
+                                let file = format!(
+                                    "{label}_f{}_rf{}_{}_n{}_u{}_s{seed}.mcap",
+                                    trim_float(f),
+                                    if healthy { "-".into() } else { trim_float(rf) },
+                                    load.to_string().replace(':', "-"),
+                                    trim_float(noise),
+                                    trim_float(unb),
+                                );
+                                let columns = BTreeMap::from([
+                                    ("supply_hz".into(), trim_float(f)),
+                                    ("load".into(), load.to_string()),
+                                    ("fault_fraction".into(), trim_float(mu)),
+                                    (
+                                        "fault_resistance_ohm".into(),
+                                        if healthy { String::new() } else { trim_float(rf) },
+                                    ),
+                                    ("noise_pct".into(), trim_float(noise)),
+                                    ("unbalance_pct".into(), trim_float(unb)),
+                                    ("seed".into(), condition.seed.to_string()),
+                                ]);
+                                runs.push(Planned {
+                                    condition,
+                                    file,
+                                    columns,
+                                });
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(runs)
+}
+
+/// Simulates one condition and writes its log atomically to `path`.
+pub fn write_run(condition: &Condition, path: &Path, layout: Layout) -> Result<()> {
+    let cfg = condition.sim_config()?;
+    let out = motordiag_twin::simulate(&cfg)
+        .with_context(|| format!("simulating {}", path.display()))?;
+    let log = CurrentLog {
+        sample_rate_hz: out.sample_rate_hz,
+        start_time_ns: 0,
+        ia: out.ia,
+        ib: out.ib,
+        ic: out.ic,
+        metadata: condition.metadata()?,
+    };
+    let wcfg = WriterConfig {
+        layout,
+        ..WriterConfig::default()
+    };
+    motordiag_log::write_log_file(path, &log, &wcfg)
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+/// What a dataset run did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Summary {
+    /// Logs simulated now.
+    pub written: usize,
+    /// Logs found complete from an earlier run and kept.
+    pub kept: usize,
+}
+
+/// Writes the dataset; returns the manifest path and what was done.
+pub fn generate(args: &Args) -> Result<(PathBuf, Summary)> {
+    let runs = plan(args)?;
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("creating the output folder {}", args.output.display()))?;
+    let bar = progress(runs.len() as u64, "simulate", args.quiet);
+    let written: Vec<bool> = runs
+        .par_iter()
+        .map(|r| -> Result<bool> {
+            let path = args.output.join(&r.file);
+            // Logs are renamed into place only when complete, so an existing one is whole.
+            let fresh = if path.exists() {
+                false
+            } else {
+                write_run(&r.condition, &path, args.encoding)?;
+                true
+            };
+            bar.inc(1);
+            Ok(fresh)
+        })
+        .collect::<Result<_>>()?;
+    bar.finish_and_clear();
+    let manifest = Manifest {
+        base: args.output.clone(),
+        columns: CONDITION_COLUMNS.iter().map(|c| c.to_string()).collect(),
+        entries: runs
+            .iter()
+            .map(|r| Entry {
+                path: r.file.clone(),
+                label: r.condition.label(),
+                group: r.file.trim_end_matches(".mcap").to_string(),
+                extra: r.columns.clone(),
+            })
+            .collect(),
+    };
+    let manifest_path = args.output.join("manifest.csv");
+    crate::files::write_atomic(&manifest_path, manifest.to_csv()?.as_bytes())?;
+    let n_written = written.iter().filter(|&&w| w).count();
+    Ok((
+        manifest_path,
+        Summary {
+            written: n_written,
+            kept: written.len() - n_written,
+        },
+    ))
+}
+
+/// Runs `dataset`.
+pub fn run(args: Args) -> Result<()> {
+    let (manifest, summary) = generate(&args)?;
+    println!(
+        "dataset: {} logs ({} simulated, {} kept from an earlier run); manifest {}",
+        summary.written + summary.kept,
+        summary.written,
+        summary.kept,
+        manifest.display()
+    );
+    Ok(())
+}

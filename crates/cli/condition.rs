@@ -1,0 +1,357 @@
+//! One operating condition of the twin: what `simulate`, `dataset` and `report` run, and what
+//! travels with a log as MCAP Metadata so that labels stay with the data.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::Path;
+use std::str::FromStr;
+
+use anyhow::{bail, Context, Result};
+use motordiag_log::MetadataRecord;
+use motordiag_twin::{Fault, Load, MotorParams, SensorModel, SimConfig, Supply};
+
+/// Name of the Metadata record holding the simulated condition.
+pub const CONDITION_RECORD: &str = "condition";
+/// Name of the Metadata record holding the motor parameters.
+pub const MOTOR_RECORD: &str = "motor";
+/// Name of the Metadata record naming the software that wrote the file.
+pub const SOFTWARE_RECORD: &str = "software";
+
+/// A motor: a preset name or a parameter file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotorSpec {
+    /// What the user wrote (`paper-500w`, `abb-2k2`, or a path).
+    pub name: String,
+    /// The parameters.
+    pub params: MotorParams,
+}
+
+impl MotorSpec {
+    /// The preset names.
+    pub const PRESETS: [&'static str; 2] = ["paper-500w", "abb-2k2"];
+
+    /// Resolves a preset name or reads a `.toml` / `.json` parameter file.
+    pub fn resolve(spec: &str) -> Result<Self> {
+        let params = match spec {
+            "paper-500w" | "paper" | "default" => MotorParams::paper_500w(),
+            "abb-2k2" | "abb" => MotorParams::abb_2k2(),
+            path => {
+                let p = Path::new(path);
+                let text = std::fs::read_to_string(p).with_context(|| {
+                    format!(
+                        "reading motor parameters (give a preset: {} or a .toml/.json file) from {path}",
+                        Self::PRESETS.join(", ")
+                    )
+                })?;
+                let parsed = match p.extension().and_then(|e| e.to_str()) {
+                    Some("json") => MotorParams::from_json_str(&text),
+                    _ => MotorParams::from_toml_str(&text),
+                };
+                parsed.with_context(|| format!("parsing motor parameters from {path}"))?
+            }
+        };
+        Ok(Self {
+            name: spec.to_string(),
+            params,
+        })
+    }
+
+    /// The default load of this motor: the paper's fan for the 500 W twin, a fan through the
+    /// rated point for the ABB motor, and the paper's fan scaled by rated power otherwise.
+    pub fn default_load(&self) -> Load {
+        if self.params == MotorParams::abb_2k2() {
+            Load::abb_2k2_rated_fan()
+        } else {
+            Load::default()
+        }
+    }
+}
+
+/// A load as written on the command line: `fan` (the motor's default fan), `fan:K`
+/// (T_L = K·ω_m, N·m·s/rad) or `const:T` (T_L = T N·m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LoadSpec {
+    /// The motor's default fan load.
+    DefaultFan,
+    /// A given load.
+    Given(Load),
+}
+
+impl FromStr for LoadSpec {
+    type Err = anyhow::Error;
+    fn from_str(s: &str) -> Result<Self> {
+        let s = s.trim();
+        if s == "fan" || s.is_empty() {
+            return Ok(Self::DefaultFan);
+        }
+        let (kind, value) = s
+            .split_once(':')
+            .with_context(|| format!("load {s:?}: write fan, fan:K (N·m·s/rad) or const:T (N·m)"))?;
+        let v: f64 = value
+            .trim()
+            .parse()
+            .with_context(|| format!("load {s:?}: {value:?} is not a number"))?;
+        if !(v.is_finite() && v >= 0.0) {
+            bail!("load {s:?}: the value must be finite and >= 0");
+        }
+        match kind.trim() {
+            "fan" => Ok(Self::Given(Load::Fan {
+                coefficient_nm_s_per_rad: v,
+            })),
+            "const" | "constant" => Ok(Self::Given(Load::Constant { torque_nm: v })),
+            other => bail!("load {s:?}: unknown kind {other:?}; use fan, fan:K or const:T"),
+        }
+    }
+}
+
+impl fmt::Display for LoadSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::DefaultFan => f.write_str("fan"),
+            Self::Given(Load::Fan {
+                coefficient_nm_s_per_rad,
+            }) => write!(f, "fan:{coefficient_nm_s_per_rad}"),
+            Self::Given(Load::Constant { torque_nm }) => write!(f, "const:{torque_nm}"),
+        }
+    }
+}
+
+impl LoadSpec {
+    /// The load for `motor`.
+    pub fn resolve(&self, motor: &MotorSpec) -> Load {
+        match self {
+            Self::DefaultFan => motor.default_load(),
+            Self::Given(load) => *load,
+        }
+    }
+}
+
+/// Sensor noise: absolute (A) or relative to the healthy motor's peak phase current (%).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Noise {
+    /// Standard deviation in amperes.
+    Amperes(f64),
+    /// Standard deviation as a percentage of the healthy peak current at the same supply and
+    /// load (equivalent circuit).
+    PercentOfPeak(f64),
+}
+
+/// One twin run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Condition {
+    /// The motor.
+    pub motor: MotorSpec,
+    /// Supply frequency (Hz), V/f.
+    pub supply_hz: f64,
+    /// The load.
+    pub load: LoadSpec,
+    /// Fault fraction μ in [0, 1].
+    pub fault_fraction: f64,
+    /// Fault resistance r_f (Ω).
+    pub fault_resistance_ohm: f64,
+    /// Sensor noise.
+    pub noise: Noise,
+    /// Supply voltage unbalance |V₋|/|V₊| (%).
+    pub unbalance_pct: f64,
+    /// Recorded duration (s).
+    pub duration_s: f64,
+    /// Output sample rate (Hz).
+    pub sample_rate_hz: f64,
+    /// Noise seed.
+    pub seed: u64,
+}
+
+impl Condition {
+    /// The healthy motor's peak phase current at this supply and load (A), from the
+    /// equivalent circuit.
+    pub fn healthy_peak_current_a(&self) -> Result<f64> {
+        let motor = self.motor.params.check().context("checking the motor parameters")?;
+        let p = &self.motor.params;
+        let v = p.rated_voltage_peak_v * self.supply_hz / p.rated_frequency_hz;
+        let op = motordiag_twin::operating_point(
+            &motor,
+            v,
+            self.supply_hz,
+            &self.load.resolve(&self.motor),
+        )
+        .with_context(|| format!("solving the operating point at {} Hz", self.supply_hz))?;
+        Ok(op.stator_current.abs())
+    }
+
+    /// The noise standard deviation in amperes.
+    pub fn noise_std_a(&self) -> Result<f64> {
+        match self.noise {
+            Noise::Amperes(a) => Ok(a),
+            Noise::PercentOfPeak(pct) => Ok(pct / 100.0 * self.healthy_peak_current_a()?),
+        }
+    }
+
+    /// The twin's configuration for this run.
+    pub fn sim_config(&self) -> Result<SimConfig> {
+        Ok(SimConfig {
+            motor: self.motor.params.clone(),
+            supply: Supply {
+                frequency_hz: self.supply_hz,
+                negative_sequence_fraction: self.unbalance_pct / 100.0,
+                ..Supply::default()
+            },
+            load: self.load.resolve(&self.motor),
+            fault: Fault {
+                fraction: self.fault_fraction,
+                resistance_ohm: self.fault_resistance_ohm,
+            },
+            sensor: SensorModel {
+                noise_std_a: self.noise_std_a()?,
+                adc_lsb_a: 0.0,
+                seed: self.seed,
+            },
+            duration_s: self.duration_s,
+            sample_rate_hz: self.sample_rate_hz,
+            ..SimConfig::default()
+        })
+    }
+
+    /// The class label of this condition: `healthy`, or `mu<percent>` (e.g. `mu5`).
+    pub fn label(&self) -> String {
+        severity_label(self.fault_fraction)
+    }
+
+    /// The Metadata records that describe this run (condition, motor, software).
+    pub fn metadata(&self) -> Result<Vec<MetadataRecord>> {
+        let noise_std_a = self.noise_std_a()?;
+        let mut condition = BTreeMap::new();
+        let mut put = |k: &str, v: String| {
+            condition.insert(k.to_string(), v);
+        };
+        put("label", self.label());
+        put("motor", self.motor.name.clone());
+        put("supply_hz", self.supply_hz.to_string());
+        put("load", self.load.to_string());
+        put("fault_fraction", self.fault_fraction.to_string());
+        put("fault_resistance_ohm", self.fault_resistance_ohm.to_string());
+        put("noise_std_a", noise_std_a.to_string());
+        if let Noise::PercentOfPeak(pct) = self.noise {
+            put("noise_pct", pct.to_string());
+        }
+        put("unbalance_pct", self.unbalance_pct.to_string());
+        put("duration_s", self.duration_s.to_string());
+        put("sample_rate_hz", self.sample_rate_hz.to_string());
+        put("seed", self.seed.to_string());
+        let motor_json = serde_json::to_value(&self.motor.params)?;
+        let motor = motor_json
+            .as_object()
+            .map(|m| {
+                m.iter()
+                    .map(|(k, v)| (k.clone(), v.to_string()))
+                    .collect::<BTreeMap<_, _>>()
+            })
+            .unwrap_or_default();
+        Ok(vec![
+            MetadataRecord {
+                name: CONDITION_RECORD.into(),
+                entries: condition,
+            },
+            MetadataRecord {
+                name: MOTOR_RECORD.into(),
+                entries: motor,
+            },
+            software_record(),
+        ])
+    }
+}
+
+/// The `software` Metadata record: name and version of this build.
+pub fn software_record() -> MetadataRecord {
+    MetadataRecord {
+        name: SOFTWARE_RECORD.into(),
+        entries: BTreeMap::from([
+            ("name".to_string(), env!("CARGO_PKG_NAME").to_string()),
+            ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+        ]),
+    }
+}
+
+/// The class label of a fault fraction: `healthy` for μ = 0, else `mu` and the percentage
+/// with trailing zeros removed (`mu0.5`, `mu5`, `mu10`).
+pub fn severity_label(fault_fraction: f64) -> String {
+    if fault_fraction == 0.0 {
+        "healthy".to_string()
+    } else {
+        format!("mu{}", trim_float(fault_fraction * 100.0))
+    }
+}
+
+/// Formats a float compactly: at most 6 decimals, trailing zeros removed.
+pub fn trim_float(x: f64) -> String {
+    let s = format!("{x:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cond() -> Condition {
+        Condition {
+            motor: MotorSpec::resolve("paper-500w").unwrap(),
+            supply_hz: 50.0,
+            load: LoadSpec::DefaultFan,
+            fault_fraction: 0.05,
+            fault_resistance_ohm: 0.2,
+            noise: Noise::PercentOfPeak(0.5),
+            unbalance_pct: 0.0,
+            duration_s: 0.1,
+            sample_rate_hz: 10_000.0,
+            seed: 3,
+        }
+    }
+
+    #[test]
+    fn labels_are_compact() {
+        assert_eq!(severity_label(0.0), "healthy");
+        assert_eq!(severity_label(0.005), "mu0.5");
+        assert_eq!(severity_label(0.05), "mu5");
+        assert_eq!(severity_label(0.1), "mu10");
+    }
+
+    #[test]
+    fn load_specs_parse_and_print_back() {
+        for s in ["fan", "fan:0.0025", "const:1.5"] {
+            let spec: LoadSpec = s.parse().unwrap();
+            assert_eq!(spec.to_string(), s);
+        }
+        for bad in ["fan:x", "wind:3", "const:-1", "const:nan"] {
+            assert!(bad.parse::<LoadSpec>().is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn relative_noise_matches_the_simulated_peak() {
+        // The equivalent circuit's peak current must match the twin's own noiseless output.
+        let mut c = cond();
+        c.fault_fraction = 0.0;
+        let peak = c.healthy_peak_current_a().unwrap();
+        let mut cfg = c.sim_config().unwrap();
+        cfg.sensor.noise_std_a = 0.0;
+        let out = motordiag_twin::simulate(&cfg).unwrap();
+        let max = out.ia.iter().fold(0.0f64, |m, &x| m.max(x.abs()));
+        assert!((max - peak).abs() / peak < 0.01, "sim {max} vs circuit {peak}");
+        assert!((c.noise_std_a().unwrap() - 0.005 * peak).abs() < 1e-12);
+    }
+
+    #[test]
+    fn metadata_carries_the_label_and_condition() {
+        let md = cond().metadata().unwrap();
+        let c = md.iter().find(|r| r.name == CONDITION_RECORD).unwrap();
+        assert_eq!(c.entries["label"], "mu5");
+        assert_eq!(c.entries["fault_resistance_ohm"], "0.2");
+        assert_eq!(c.entries["noise_pct"], "0.5");
+        let m = md.iter().find(|r| r.name == MOTOR_RECORD).unwrap();
+        assert_eq!(m.entries["stator_resistance_ohm"], "2.3");
+    }
+}

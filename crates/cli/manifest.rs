@@ -1,0 +1,207 @@
+//! `manifest.csv`: the list of logs of a dataset, with their labels, groups and conditions.
+//!
+//! Columns `path` and `label` are required; `group` (the unit that never straddles train and
+//! test) defaults to the path. Any other column is kept as a condition key (the dataset
+//! command writes `supply_hz`, `load`, `fault_fraction`, `fault_resistance_ohm`, `noise_pct`,
+//! `unbalance_pct`, `seed`), so that a hand-written manifest of real logs works as well as a
+//! generated one. Relative paths are relative to the manifest's folder.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+
+/// One log of a dataset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Entry {
+    /// The log's path as written in the manifest.
+    pub path: String,
+    /// The class label (`healthy`, `mu5`, ...).
+    pub label: String,
+    /// The group (defaults to the path).
+    pub group: String,
+    /// Every other column, by name (empty values kept as empty strings).
+    pub extra: BTreeMap<String, String>,
+}
+
+impl Entry {
+    /// A condition column, `None` when absent or empty.
+    pub fn get(&self, key: &str) -> Option<&str> {
+        self.extra
+            .get(key)
+            .map(String::as_str)
+            .filter(|v| !v.is_empty())
+    }
+}
+
+/// A manifest read from (or to be written to) a file.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Manifest {
+    /// The folder relative paths are resolved against.
+    pub base: PathBuf,
+    /// The extra column names, in file order.
+    pub columns: Vec<String>,
+    /// The logs.
+    pub entries: Vec<Entry>,
+}
+
+/// The condition columns the dataset command writes, in order.
+pub const CONDITION_COLUMNS: [&str; 7] = [
+    "supply_hz",
+    "load",
+    "fault_fraction",
+    "fault_resistance_ohm",
+    "noise_pct",
+    "unbalance_pct",
+    "seed",
+];
+
+impl Manifest {
+    /// Reads a manifest file.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("reading the manifest {}", path.display()))?;
+        let base = path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
+        Self::parse(&text, base).with_context(|| format!("parsing the manifest {}", path.display()))
+    }
+
+    /// Parses manifest text; `base` is the folder of relative paths.
+    pub fn parse(text: &str, base: PathBuf) -> Result<Self> {
+        let mut reader = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let headers = reader.headers().context("reading the header row")?.clone();
+        let col = |name: &str| headers.iter().position(|h| h == name);
+        let path_col = col("path").context("no `path` column (need path,label[,group,...])")?;
+        let label_col = col("label").context("no `label` column (need path,label[,group,...])")?;
+        let group_col = col("group");
+        let columns: Vec<String> = headers
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| ![Some(path_col), Some(label_col), group_col].contains(&Some(*i)))
+            .map(|(_, h)| h.to_string())
+            .collect();
+        let mut entries = Vec::new();
+        for (line, record) in reader.records().enumerate() {
+            let record = record.with_context(|| format!("row {}", line + 2))?;
+            let field = |i: usize| record.get(i).unwrap_or("").to_string();
+            let path = field(path_col);
+            let label = field(label_col);
+            if path.is_empty() || label.is_empty() {
+                bail!("row {}: empty path or label", line + 2);
+            }
+            let group = group_col
+                .map(field)
+                .filter(|g| !g.is_empty())
+                .unwrap_or_else(|| path.clone());
+            let extra = headers
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| ![Some(path_col), Some(label_col), group_col].contains(&Some(*i)))
+                .map(|(i, h)| (h.to_string(), field(i)))
+                .collect();
+            entries.push(Entry {
+                path,
+                label,
+                group,
+                extra,
+            });
+        }
+        if entries.is_empty() {
+            bail!("the manifest lists no logs");
+        }
+        Ok(Self {
+            base,
+            columns,
+            entries,
+        })
+    }
+
+    /// The resolved path of an entry.
+    pub fn resolve(&self, entry: &Entry) -> PathBuf {
+        let p = Path::new(&entry.path);
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            self.base.join(p)
+        }
+    }
+
+    /// The manifest as CSV text: `path,label,group`, then the extra columns.
+    pub fn to_csv(&self) -> Result<String> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let mut header = vec!["path", "label", "group"];
+        header.extend(self.columns.iter().map(String::as_str));
+        w.write_record(&header)?;
+        for e in &self.entries {
+            let mut row = vec![e.path.as_str(), e.label.as_str(), e.group.as_str()];
+            row.extend(
+                self.columns
+                    .iter()
+                    .map(|c| e.extra.get(c).map(String::as_str).unwrap_or("")),
+            );
+            w.write_record(&row)?;
+        }
+        let bytes = w.into_inner().context("finishing the manifest")?;
+        Ok(String::from_utf8(bytes)?)
+    }
+
+    /// The class names in a stable order: `healthy` first, then `mu<p>` by increasing p, then
+    /// any other labels alphabetically.
+    pub fn class_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = self.entries.iter().map(|e| e.label.clone()).collect();
+        names.sort_by(|a, b| class_order(a).partial_cmp(&class_order(b)).expect("no NaN"));
+        names.dedup();
+        names
+    }
+}
+
+/// Sort key of a label: healthy, then by fault percentage, then the rest.
+fn class_order(label: &str) -> (u8, f64, String) {
+    if label == "healthy" {
+        (0, 0.0, String::new())
+    } else if let Some(p) = label.strip_prefix("mu").and_then(|p| p.parse::<f64>().ok()) {
+        (1, p, String::new())
+    } else {
+        (2, 0.0, label.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_and_defaults() {
+        let text = "path,label,supply_hz\nlogs/a.mcap,healthy,50\nb.mcap,mu5,\n";
+        let m = Manifest::parse(text, PathBuf::from("/data")).unwrap();
+        assert_eq!(m.entries.len(), 2);
+        assert_eq!(m.entries[0].group, "logs/a.mcap");
+        assert_eq!(m.entries[0].get("supply_hz"), Some("50"));
+        assert_eq!(m.entries[1].get("supply_hz"), None);
+        assert_eq!(
+            m.resolve(&m.entries[0]),
+            PathBuf::from("/data/logs/a.mcap")
+        );
+        let again = Manifest::parse(&m.to_csv().unwrap(), PathBuf::from("/data")).unwrap();
+        assert_eq!(again, m);
+    }
+
+    #[test]
+    fn class_order_is_healthy_then_severity() {
+        let text = "path,label\na,mu10\nb,healthy\nc,mu0.5\nd,mu5\ne,mu5\n";
+        let m = Manifest::parse(text, PathBuf::new()).unwrap();
+        assert_eq!(m.class_names(), ["healthy", "mu0.5", "mu5", "mu10"]);
+    }
+
+    #[test]
+    fn missing_columns_are_clear_errors() {
+        let err = Manifest::parse("file,label\na,b\n", PathBuf::new()).unwrap_err();
+        assert!(format!("{err:#}").contains("no `path` column"));
+        let err = Manifest::parse("path,label\n", PathBuf::new()).unwrap_err();
+        assert!(format!("{err:#}").contains("no logs"));
+    }
+}

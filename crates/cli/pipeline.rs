@@ -1,0 +1,268 @@
+//! The composition of the crates: log → windows → feature vectors → dataset, with the
+//! feature specification that a model file carries.
+
+use std::path::Path;
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use motordiag_classify::Dataset;
+use motordiag_features::{FeatureConfig, FeatureExtractor, FeatureSet, WindowFeatures};
+use motordiag_log::{CurrentLog, ReadConfig, ReadOutcome};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::manifest::Manifest;
+
+/// What turns a log into feature vectors; stored in the model file as its feature
+/// configuration, so that prediction rebuilds exactly the training features.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct FeatureSpec {
+    /// Windowing, frequency estimator, AMI estimator, fault window.
+    pub config: FeatureConfig,
+    /// Which features form the vector.
+    pub set: FeatureSet,
+}
+
+impl FeatureSpec {
+    /// The extractor for logs at `sample_rate_hz`.
+    pub fn extractor(&self, sample_rate_hz: f64) -> Result<FeatureExtractor> {
+        FeatureExtractor::new(&self.config, sample_rate_hz).with_context(|| {
+            format!("setting up feature extraction at {sample_rate_hz} Hz sample rate")
+        })
+    }
+}
+
+/// Parses a feature-set name: `ami` (the paper's), `ami+ripple`, `physics`, `all`.
+pub fn parse_feature_set(name: &str) -> Result<FeatureSet> {
+    Ok(match name.trim() {
+        "ami" => FeatureSet::Ami,
+        "ami+ripple" | "ami-ripple" => FeatureSet::AmiRipple,
+        "physics" => FeatureSet::Physics,
+        "all" => FeatureSet::All,
+        other => bail!("unknown feature set {other:?}; use ami, ami+ripple, physics or all"),
+    })
+}
+
+/// The command-line name of a feature set.
+pub fn feature_set_name(set: FeatureSet) -> &'static str {
+    match set {
+        FeatureSet::Ami => "ami",
+        FeatureSet::AmiRipple => "ami+ripple",
+        FeatureSet::Physics => "physics",
+        FeatureSet::All => "all",
+    }
+}
+
+/// Reads the currents of an MCAP log with the default reader settings.
+pub fn read_log(path: &Path) -> Result<ReadOutcome> {
+    let cfg = ReadConfig::default().check()?;
+    motordiag_log::read_currents_file(path, &cfg)
+        .with_context(|| format!("reading currents from {}", path.display()))
+}
+
+/// Features of every window of a log.
+pub fn log_windows(log: &CurrentLog, config: &FeatureConfig) -> Result<Vec<WindowFeatures>> {
+    let ex = FeatureExtractor::new(config, log.sample_rate_hz).with_context(|| {
+        format!(
+            "setting up feature extraction at {} Hz sample rate",
+            log.sample_rate_hz
+        )
+    })?;
+    let windows = ex
+        .windows([&log.ia, &log.ib, &log.ic])
+        .context("extracting features")?;
+    if windows.is_empty() {
+        bail!(
+            "the log holds {} samples ({:.3} s), shorter than one feature window of {} samples ({:.3} s); give a shorter --window-s",
+            log.len(),
+            log.duration_s(),
+            ex.window_len(),
+            ex.window_len() as f64 / log.sample_rate_hz
+        );
+    }
+    Ok(windows)
+}
+
+/// The windows of one manifest entry, with the entry's index.
+pub struct LogFeatures {
+    /// Index of the entry in the manifest.
+    pub entry: usize,
+    /// Per-window features.
+    pub windows: Vec<WindowFeatures>,
+}
+
+/// Reads every log of a manifest and extracts its windows, in parallel, with a progress bar
+/// on standard error (hidden when `quiet`).
+pub fn manifest_windows(
+    manifest: &Manifest,
+    config: &FeatureConfig,
+    quiet: bool,
+) -> Result<Vec<LogFeatures>> {
+    let bar = progress(manifest.entries.len() as u64, "features", quiet);
+    let out = manifest
+        .entries
+        .par_iter()
+        .enumerate()
+        .map(|(i, e)| -> Result<LogFeatures> {
+            let path = manifest.resolve(e);
+            let log = read_log(&path)?;
+            let windows = log_windows(&log.log, config)
+                .with_context(|| format!("extracting features of {}", path.display()))?;
+            bar.inc(1);
+            Ok(LogFeatures { entry: i, windows })
+        })
+        .collect::<Result<Vec<_>>>();
+    bar.finish_and_clear();
+    out
+}
+
+/// One row of a dataset: which log and window it came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RowOrigin {
+    /// Manifest entry.
+    pub entry: usize,
+    /// Window within the log.
+    pub window: usize,
+}
+
+/// Builds the classifier's dataset from extracted windows: one row per window, label and
+/// group from the manifest, classes in [`Manifest::class_names`] order.
+pub fn build_dataset(
+    manifest: &Manifest,
+    logs: &[LogFeatures],
+    set: FeatureSet,
+) -> Result<(Dataset, Vec<RowOrigin>)> {
+    let class_names = manifest.class_names();
+    let mut features = Vec::new();
+    let mut labels = Vec::new();
+    let mut groups = Vec::new();
+    let mut origins = Vec::new();
+    let mut names = None;
+    for lf in logs {
+        let e = &manifest.entries[lf.entry];
+        let label = class_names
+            .iter()
+            .position(|c| *c == e.label)
+            .context("label missing from class list")?;
+        for (w, win) in lf.windows.iter().enumerate() {
+            if names.is_none() {
+                names = Some(set.names(win.ami.values.len()));
+            }
+            features.push(win.vector(set));
+            labels.push(label);
+            groups.push(e.group.clone());
+            origins.push(RowOrigin {
+                entry: lf.entry,
+                window: w,
+            });
+        }
+    }
+    let data = Dataset::new(
+        features,
+        labels,
+        class_names,
+        groups,
+        names.unwrap_or_default(),
+    )
+    .context("assembling the feature dataset")?;
+    Ok((data, origins))
+}
+
+/// A progress bar on standard error; hidden when `quiet` or when stderr is not a terminal.
+pub fn progress(len: u64, what: &str, quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(len);
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} ({eta})")
+            .expect("a valid progress template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(what.to_string());
+    bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn feature_set_names_round_trip() {
+        for set in [
+            FeatureSet::Ami,
+            FeatureSet::AmiRipple,
+            FeatureSet::Physics,
+            FeatureSet::All,
+        ] {
+            assert_eq!(parse_feature_set(feature_set_name(set)).unwrap(), set);
+        }
+        assert!(parse_feature_set("fft").is_err());
+    }
+}
+
+/// What the CLI stores in a model file beside the model: the feature specification and the
+/// range of conditions seen in training (a verdict outside it is "cannot tell").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelMeta {
+    /// How feature vectors are built.
+    pub features: FeatureSpec,
+    /// Lowest estimated supply frequency among the training windows (Hz).
+    pub supply_hz_min: f64,
+    /// Highest estimated supply frequency among the training windows (Hz).
+    pub supply_hz_max: f64,
+    /// Label of the healthy class, if the model has one.
+    pub healthy_label: Option<String>,
+}
+
+impl ModelMeta {
+    /// The metadata of a model trained on `logs` with `features`.
+    pub fn from_training(
+        features: FeatureSpec,
+        logs: &[LogFeatures],
+        class_names: &[String],
+    ) -> Self {
+        let freqs = logs
+            .iter()
+            .flat_map(|l| l.windows.iter().map(|w| w.supply.frequency_hz));
+        let (lo, hi) = freqs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), f| {
+            (a.min(f), b.max(f))
+        });
+        Self {
+            features,
+            supply_hz_min: lo,
+            supply_hz_max: hi,
+            healthy_label: class_names.iter().find(|c| *c == "healthy").cloned(),
+        }
+    }
+}
+
+/// A model file as the CLI uses it.
+pub struct LoadedModel {
+    /// The model file.
+    pub file: motordiag_classify::ModelFile,
+    /// Its metadata.
+    pub meta: ModelMeta,
+}
+
+impl LoadedModel {
+    /// Parses model-file JSON (`source` names it in errors).
+    pub fn from_json(text: &str, source: &str) -> Result<Self> {
+        let file = motordiag_classify::ModelFile::from_json(text)
+            .with_context(|| format!("loading the model {source}"))?;
+        let meta: ModelMeta = serde_json::from_value(file.feature_config.clone())
+            .with_context(|| {
+                format!("loading the model {source}: its feature configuration is not one this motordiag understands")
+            })?;
+        Ok(Self { file, meta })
+    }
+
+    /// Reads a model file.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("reading the model {}", path.display()))?;
+        Self::from_json(&text, &path.display().to_string())
+    }
+}

@@ -18,4 +18,10 @@ pub struct Cli {
 pub enum Command {
     /// Run the motor twin and write its phase currents.
     Simulate(crate::commands::simulate::Args),
+    /// Describe an MCAP file: channels, schemas, metadata, the current log and its problems.
+    Inspect(crate::commands::inspect::Args),
+    /// Convert a CSV of phase currents into an MCAP current log.
+    Import(crate::commands::import::Args),
+    /// Convert an MCAP current log into CSV.
+    Export(crate::commands::export::Args),
 }

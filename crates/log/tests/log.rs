@@ -624,12 +624,17 @@ fn conformance_files_never_panic() {
     };
     let config = ReadConfig::default().check().expect("c");
     let mut files = 0;
+    let mut lfs_pointers = 0;
     for entry in entries {
         let path = entry.expect("entry").path();
         if path.extension().is_none_or(|e| e != "mcap") {
             continue;
         }
         files += 1;
+        let head = std::fs::read(&path).expect("read");
+        if head.starts_with(b"version https://git-lfs") {
+            lfs_pointers += 1;
+        }
         let info = motordiag_log::inspect_file(&path, &config);
         let read = motordiag_log::read_currents_file(&path, &config);
         // None of them holds currents: reading must fail with a clear message.
@@ -639,7 +644,111 @@ fn conformance_files_never_panic() {
             assert!(info.currents.is_none(), "{}", path.display());
         }
     }
+    if lfs_pointers > 0 {
+        eprintln!(
+            "note: {lfs_pointers} of {files} conformance files are Git LFS pointers, not MCAP; \
+             they only test the not-MCAP path (see generated_variants_never_panic)"
+        );
+    }
     assert!(files > 400, "only {files} files");
+}
+
+/// A home-made conformance matrix (the shared conformance files may be LFS pointers): every
+/// combination of chunking, compression, summary, indexes and record kinds, written with the
+/// mcap crate, goes through `inspect` and the reader.
+#[test]
+fn generated_variants_never_panic() {
+    let config = ReadConfig::default().check().expect("c");
+    let mut n = 0;
+    for bits in 0u32..64 {
+        let chunked = bits & 1 != 0;
+        let zstd = bits & 2 != 0;
+        let summary = bits & 4 != 0;
+        let indexes = bits & 8 != 0;
+        let extras = bits & 16 != 0;
+        let currents = bits & 32 != 0;
+        let opts = mcap::WriteOptions::new()
+            .use_chunks(chunked)
+            .compression(zstd.then_some(mcap::Compression::Zstd))
+            .emit_summary_records(summary)
+            .emit_summary_offsets(summary)
+            .emit_statistics(summary)
+            .emit_message_indexes(indexes)
+            .emit_chunk_indexes(indexes)
+            .emit_metadata_indexes(indexes)
+            .emit_attachment_indexes(indexes);
+        let mut w = opts.create(Cursor::new(Vec::new())).expect("writer");
+        if extras {
+            w.attach(&mcap::Attachment {
+                log_time: 1,
+                create_time: 2,
+                name: "motor.toml".into(),
+                media_type: "application/toml".into(),
+                data: std::borrow::Cow::Borrowed(b"rs_ohm = 2.3"),
+            })
+            .expect("attach");
+            w.write_metadata(&mcap::records::Metadata {
+                name: "condition".into(),
+                metadata: [("mu".to_string(), "0.01".to_string())].into(),
+            })
+            .expect("metadata");
+            // A schemaless channel with binary messages.
+            let ch = w
+                .add_channel(0, "/raw", "application/octet-stream", &BTreeMap::new())
+                .expect("channel");
+            for i in 0..5u64 {
+                let h = mcap::records::MessageHeader {
+                    channel_id: ch,
+                    sequence: i as u32,
+                    log_time: i,
+                    publish_time: i,
+                };
+                w.write_to_known_channel(&h, &[1, 2, 3]).expect("msg");
+            }
+        }
+        if currents {
+            let s = w
+                .add_schema(CDR_SCHEMA.0, CDR_SCHEMA.1, CDR_SCHEMA.2.as_bytes())
+                .expect("schema");
+            let ch = w
+                .add_channel(s, "/motor/currents", "cdr", &BTreeMap::new())
+                .expect("channel");
+            for (i, (t, data)) in uniform(20, 1000).into_iter().enumerate() {
+                let h = mcap::records::MessageHeader {
+                    channel_id: ch,
+                    sequence: i as u32,
+                    log_time: t,
+                    publish_time: t,
+                };
+                w.write_to_known_channel(&h, &data).expect("msg");
+            }
+        }
+        w.finish().expect("finish");
+        let bytes = w.into_inner().into_inner();
+        n += 1;
+        let info = inspect(Cursor::new(&bytes), &config).expect("inspect a valid file");
+        // Index records alone also make a summary section; summary records always do.
+        assert!(info.has_summary || !summary, "variant {bits}");
+        assert_eq!(
+            info.attachments.len(),
+            usize::from(extras),
+            "variant {bits}"
+        );
+        assert_eq!(info.metadata.len(), usize::from(extras), "variant {bits}");
+        let read = read_mem(&bytes, &ReadConfig::default());
+        if currents {
+            let back = read.expect("currents variant reads");
+            assert_eq!(back.log.len(), 20);
+            assert_eq!(back.log.ib[3], -3.0);
+            assert_eq!(back.log.sample_rate_hz, 1e6);
+        } else {
+            assert!(
+                matches!(read, Err(LogError::NoCurrentChannel { .. })),
+                "variant {bits}"
+            );
+        }
+    }
+    assert_eq!(n, 64);
 }
 
 /// The official Python reader (`mcap` + `mcap-ros2-support`) decodes our CDR and JSON files

@@ -451,7 +451,8 @@ fn prepare_time_series(
 
 /// Figure 3: the Park modulus `|I|` \[A\] over time \[s\], eq. (3), of the log and of the
 /// optional healthy twin reference. The y axis spans the data (not zero), so that the 2f
-/// ripple of a fault is visible.
+/// ripple of a fault is visible, but at least 5 % of the mean modulus, so that a healthy
+/// motor's tiny ripple or noise is not magnified to look like one.
 ///
 /// # Errors
 /// Mismatched lengths, fewer than 2 samples, or a non-finite value.
@@ -469,7 +470,17 @@ pub fn modulus_svg(log: &TimeSeries, reference: Option<&TimeSeries>) -> Result<S
         y_slices.push(y);
     }
     let x_range = padded(bounds(t_slices), 0.0, 0.0);
-    let y_range = padded(bounds(y_slices), 0.08, 0.35);
+    // At least 5 % of the mean modulus on the axis: a healthy motor's tiny ripple (or noise)
+    // must not be blown up to look like a fault's.
+    let (lo, hi) = bounds(y_slices);
+    let min_span = 0.05 * (0.5 * (lo + hi)).abs();
+    let (lo, hi) = if hi - lo < min_span {
+        let mid = 0.5 * (lo + hi);
+        (mid - 0.5 * min_span, mid + 0.5 * min_span)
+    } else {
+        (lo, hi)
+    };
+    let y_range = padded((lo, hi), 0.08, 0.35);
     let (x_decimals, y_decimals) = (tick_decimals(&x_range), tick_decimals(&y_range));
     render(WHAT, (960, 440), |root| {
         let mut chart = ChartBuilder::on(root)
@@ -658,15 +669,26 @@ fn cell(x: i32, y: i32, nx: i32, ny: i32) -> [(SegmentValue<i32>, SegmentValue<i
     ]
 }
 
-/// Decimals for tick labels of an axis spanning `range`, with about ten ticks: enough to
-/// tell neighbouring ticks apart, no more.
+/// Decimals for the tick labels of an axis spanning `range`: those of the tick step, found
+/// as plotters finds it for its default of at most 10 labels (the finest of 1, 0.5, 0.2,
+/// 0.1 × 10^k that leaves at most 10 ticks), so labels are distinct and carry no idle zeros.
 fn tick_decimals(range: &std::ops::Range<f64>) -> usize {
-    let step = (range.end - range.start).abs() / 10.0;
-    if step > 0.0 && step.is_finite() {
-        (-step.log10().floor()).clamp(0.0, 6.0) as usize
-    } else {
-        2
+    let span = (range.end - range.start).abs();
+    if !(span > 0.0 && span.is_finite()) {
+        return 2;
     }
+    let fits = |step: f64| (span / step).floor() + 1.0 <= 10.0;
+    let mut step = 10f64.powf(span.log10().ceil());
+    'finer: loop {
+        let coarse = step;
+        for divisor in [2.0, 5.0, 10.0] {
+            if !fits(coarse / divisor) {
+                break 'finer;
+            }
+            step = coarse / divisor;
+        }
+    }
+    (-step.log10() - 1e-9).ceil().clamp(0.0, 9.0) as usize
 }
 
 /// Linear blend of two colours, `w` in \[0, 1\] from `a` to `b`.

@@ -595,6 +595,25 @@ fn page_is_self_contained_xml_with_the_verdict_first_and_every_figure() {
         let dir = std::path::Path::new(&path).with_extension("svg.d");
         let named: Vec<(&str, &Svg)> = f.all().iter().map(|(n, s, ..)| (*n, *s)).collect();
         write_svg_files(&dir, &named).unwrap();
+        // And a healthy log beside it, for the look of a green report.
+        let healthy = sequences(10.0, 0.03, 0.2);
+        let reference = sequences(10.0, 0.0, 0.2);
+        let g = Figures {
+            currents: phase_currents_svg(&healthy.excerpt(0.0, 0.06)).unwrap(),
+            locus: locus_svg(&park(&healthy), Some(&park(&reference))).unwrap(),
+            modulus: modulus_svg(&modulus(&healthy), Some(&modulus(&reference))).unwrap(),
+            ami: ami_svg(&ami(100.0, 0.02), Some(&ami(100.0, 0.0)), &region()).unwrap(),
+            confusion: f.confusion.clone(),
+            heat_map: f.heat_map.clone(),
+        };
+        let mut report = sample_report(&g);
+        report.title = "motordiag report: sample healthy log".into();
+        if let Some(v) = report.verdict.as_mut() {
+            v.headline = "No stator fault found".into();
+            v.level = VerdictLevel::Healthy;
+            v.facts[0].1 = "healthy".into();
+        }
+        std::fs::write(format!("{path}.healthy.html"), render_html(&report)).unwrap();
     }
     let doc = parse(&html);
     assert_eq!(doc.root_element().tag_name().name(), "html");
@@ -795,5 +814,57 @@ fn grid_cells_tile_the_plotting_area_without_a_spare_column() {
     assert!(
         axis_right <= right + 2.0,
         "axis runs on to {axis_right}, cells end at {right}"
+    );
+}
+
+#[test]
+fn a_tiny_modulus_ripple_is_drawn_small_not_blown_up_to_the_full_height() {
+    // ±0.1 % of a 12 A modulus: the axis keeps a span of at least 5 % of the mean (0.6 A),
+    // so the line covers at most 0.024/0.6 = 4 % of the plotting height (plus padding).
+    let t_s: Vec<f64> = (0..2000).map(|i| i as f64 / FS_HZ).collect();
+    let small = TimeSeries {
+        values: t_s
+            .iter()
+            .map(|t| 12.0 + 0.012 * (TAU * 100.0 * t).sin())
+            .collect(),
+        t_s: t_s.clone(),
+    };
+    let big = TimeSeries {
+        values: t_s
+            .iter()
+            .map(|t| 12.0 + 1.2 * (TAU * 100.0 * t).sin())
+            .collect(),
+        t_s,
+    };
+    let extent = |s: &TimeSeries| {
+        let svg = modulus_svg(s, None).unwrap();
+        let line = polylines(svg.as_str(), "#1F77B4", 100).remove(0);
+        let ys: Vec<f64> = line.iter().map(|p| p.1).collect();
+        ys.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - ys.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    let (e_small, e_big) = (extent(&small), extent(&big));
+    assert!(e_big > 200.0, "{e_big}");
+    assert!(e_small < 0.06 * e_big + 2.0, "{e_small} vs {e_big}");
+}
+
+#[test]
+fn tick_labels_have_the_decimals_of_the_step() {
+    // The modulus of the healthy sample spans about 0.9 A: ticks every 0.1 A, so one decimal.
+    let t_s: Vec<f64> = (0..200).map(|i| i as f64 / FS_HZ).collect();
+    let flat = TimeSeries {
+        values: t_s
+            .iter()
+            .map(|t| 12.0 + 0.01 * (TAU * 100.0 * t).sin())
+            .collect(),
+        t_s,
+    };
+    let t = texts(&parse(modulus_svg(&flat, None).unwrap().as_str()));
+    assert!(t.contains(&"12.0".to_owned()), "{t:?}");
+    assert!(!t.iter().any(|x| x.starts_with("12.00")), "{t:?}");
+    // Time over 20 ms: ticks every 2 ms = 0.002 s, three decimals.
+    assert!(
+        t.contains(&"0.002".to_owned()) || t.contains(&"0.004".to_owned()),
+        "{t:?}"
     );
 }

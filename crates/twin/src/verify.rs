@@ -111,8 +111,8 @@ impl System<6> for Coupled<'_> {
                 self.rf * y[4] - self.mu * rs * (y[0] - y[4])
             },
         ];
-        for i in 0..5 {
-            d[i] = (0..5).map(|j| self.linv[i][j] * b[j]).sum();
+        for (di, row) in d.iter_mut().zip(&self.linv) {
+            *di = row.iter().zip(&b).map(|(l, x)| l * x).sum();
         }
         d[5] = (self.torque(y) - self.load.torque_nm(y[5]) - m.friction_nm_s_per_rad * y[5])
             / m.inertia_kg_m2;
@@ -318,7 +318,7 @@ fn energy_balance_in_steady_state() {
         let (pin, loss, mech) = coupled_powers(p, l, f, 5);
         let err = (pin - loss - mech).abs() / pin;
         assert!(
-            err < 1e-3,
+            err < 1e-6,
             "{f:?}: in {pin} loss {loss} mech {mech} rel {err:e}"
         );
     }

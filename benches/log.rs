@@ -1,2 +1,100 @@
-//! Benchmarks of motordiag-log (being written).
-fn main() {}
+//! MCAP current-log throughput: write and read+decode, per layout.
+//!
+//! `cargo bench --bench log -- --warm-up-time 1 --measurement-time 3`
+//!
+//! Setup prints the file size per layout and per hour of 10 kHz log, and leaves the default
+//! layout file at `target/bench-log-cdr.mcap` for the Python comparison
+//! (`tests/python/bench_read.py`).
+
+use std::hint::black_box;
+use std::io::Cursor;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use motordiag_log::{read_currents, write_log, CurrentLog, Layout, ReadConfig, WriterConfig};
+
+const FS: f64 = 10_000.0;
+/// 100 s of 10 kHz log.
+const N: usize = 1_000_000;
+
+fn log() -> CurrentLog {
+    // Sines plus a deterministic pseudo-noise (an LCG), like a measured current: the low
+    // mantissa bits are not compressible.
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut noise = move || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let w = 2.0 * std::f64::consts::PI * 50.0 / FS;
+    let third = 2.0 * std::f64::consts::PI / 3.0;
+    let mut phase = |k: f64| -> Vec<f64> {
+        (0..N)
+            .map(|i| 5.0 * (w * i as f64 - k).sin() + 0.01 * noise())
+            .collect()
+    };
+    CurrentLog {
+        sample_rate_hz: FS,
+        start_time_ns: 0,
+        ia: phase(0.0),
+        ib: phase(third),
+        ic: phase(2.0 * third),
+        metadata: Vec::new(),
+    }
+}
+
+fn config(layout: Layout) -> WriterConfig {
+    WriterConfig {
+        layout,
+        ..Default::default()
+    }
+}
+
+fn write(log: &CurrentLog, layout: Layout) -> Vec<u8> {
+    write_log(Cursor::new(Vec::new()), log, &config(layout))
+        .expect("write")
+        .0
+        .into_inner()
+}
+
+fn benches(c: &mut Criterion) {
+    let log = log();
+    let read_config = ReadConfig::default().check().expect("config");
+    let mut files = Vec::new();
+    for layout in [Layout::Cdr, Layout::Json, Layout::Block] {
+        let bytes = write(&log, layout);
+        let per_hour = bytes.len() as f64 * 3600.0 / (N as f64 / FS);
+        eprintln!(
+            "{layout}: {} bytes for {N} samples ({:.2} B/sample), {:.1} MB per hour at 10 kHz",
+            bytes.len(),
+            bytes.len() as f64 / N as f64,
+            per_hour / 1e6
+        );
+        files.push((layout, bytes));
+    }
+    let target = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target");
+    let _ = std::fs::write(target.join("bench-log-cdr.mcap"), &files[0].1);
+
+    let mut group = c.benchmark_group("log");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(N as u64));
+    for (layout, bytes) in &files {
+        if *layout == Layout::Json {
+            continue; // JSON is the interoperable option, not the fast one
+        }
+        group.bench_function(format!("read_{layout}_1M_samples"), |b| {
+            b.iter(|| {
+                let out = read_currents(Cursor::new(black_box(bytes.as_slice())), &read_config)
+                    .expect("read");
+                black_box(out.log.ia.len())
+            })
+        });
+        group.bench_function(format!("write_{layout}_1M_samples"), |b| {
+            b.iter(|| black_box(write(&log, *layout).len()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(log_benches, benches);
+criterion_main!(log_benches);

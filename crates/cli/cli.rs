@@ -24,4 +24,15 @@ pub enum Command {
     Import(crate::commands::import::Args),
     /// Convert an MCAP current log into CSV.
     Export(crate::commands::export::Args),
+    /// Simulate a grid of labelled twin runs: MCAP logs plus manifest.csv.
+    Dataset(crate::commands::dataset::Args),
+    /// Train a classifier on the logs of a manifest and write a model file.
+    Train(crate::commands::train::Args),
+    /// Compare classifiers and feature sets on grouped splits: Table 1, confusion matrices,
+    /// detectability map.
+    Evaluate(crate::commands::evaluate::Args),
+    /// Diagnose MCAP current logs: healthy, or fault with severity, per window and per file.
+    Diagnose(crate::commands::diagnose::Args),
+    /// The whole paper in one command: dataset, evaluation (Table 1), training, diagnosis.
+    Demo(crate::commands::demo::Args),
 }

@@ -1,9 +1,14 @@
 //! One module per subcommand, each with `run(args) -> anyhow::Result<()>`.
 
+pub mod dataset;
+pub mod demo;
+pub mod diagnose;
+pub mod evaluate;
 pub mod export;
 pub mod import;
 pub mod inspect;
 pub mod simulate;
+pub mod train;
 
 use crate::cli::{Cli, Command};
 
@@ -14,5 +19,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Inspect(args) => inspect::run(args),
         Command::Import(args) => import::run(args),
         Command::Export(args) => export::run(args),
+        Command::Dataset(args) => dataset::run(args),
+        Command::Train(args) => train::run(args),
+        Command::Evaluate(args) => evaluate::run(args),
+        Command::Diagnose(args) => diagnose::run(args),
+        Command::Demo(args) => demo::run(args),
     }
 }

@@ -1,0 +1,132 @@
+//! `motordiag demo`: the whole paper in one command on built-in defaults.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Parser;
+
+use crate::commands::{dataset, diagnose, evaluate, train};
+use crate::condition::{Condition, LoadSpec, MotorSpec, Noise};
+
+/// Arguments of `demo`.
+#[derive(Debug, Clone, clap::Args)]
+#[command(after_help = "\
+Runs, on the paper's 500 W twin at 0.5 % sensor noise (of the healthy peak current):
+  1. dataset   healthy and mu = 0.5 %, 5 %, 10 % at r_f = 0.2, 1, 5 ohm, 20/30/40/50 Hz
+  2. evaluate  SVM, cosine kNN, LDA, tree on the paper's AMI features and on the physics
+               features; grouped CV over logs and leave-one-supply-frequency-out
+  3. train     an SVM on the physics features
+  4. diagnose  two new logs (other seeds, 45 Hz: a frequency not in the training grid):
+               healthy, and mu = 5 % through 0.5 ohm
+Everything goes to --dir (default: a fresh folder under the system's temp folder).")]
+pub struct Args {
+    /// Working folder for the logs and the model.
+    #[arg(long)]
+    pub dir: Option<PathBuf>,
+    /// Noise seeds per condition in the dataset.
+    #[arg(long, default_value_t = 2)]
+    pub seeds: u64,
+    /// No progress bars.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Parses `dataset` arguments with that command's defaults.
+#[derive(Debug, Parser)]
+struct DatasetDefaults {
+    #[command(flatten)]
+    args: dataset::Args,
+}
+
+/// Runs `demo`.
+pub fn run(args: Args) -> Result<()> {
+    let dir = match &args.dir {
+        Some(d) => d.clone(),
+        None => std::env::temp_dir().join(format!("motordiag-demo-{}", std::process::id())),
+    };
+    let data = dir.join("dataset");
+    println!("motordiag demo: working in {}\n", dir.display());
+
+    println!("1. Dataset from the twin (0.5 % noise, balanced supply) ...");
+    let data_str = data
+        .to_str()
+        .context("the demo folder must be valid UTF-8")?;
+    // The dataset command's own defaults: the paper's grid.
+    let mut ds = DatasetDefaults::try_parse_from(["dataset", "-o", data_str])?.args;
+    ds.seeds = args.seeds;
+    ds.quiet = args.quiet;
+    let (manifest, summary) = dataset::generate(&ds)?;
+    println!(
+        "   {} logs of {} s at {} Hz in {}\n",
+        summary.written + summary.kept,
+        ds.duration_s,
+        ds.sample_rate_hz,
+        data.display()
+    );
+
+    println!("2. Evaluation (Table 1 of this run) ...");
+    let ev = evaluate::Args {
+        manifest: manifest.clone(),
+        test: None,
+        cv: 5,
+        splits: vec!["cv".into(), "supply".into()],
+        classifiers: vec!["svm".into(), "knn".into(), "lda".into(), "tree".into()],
+        features: vec!["ami".into(), "physics".into()],
+        window_s: 1.0,
+        false_alarm: 0.01,
+        seed: 0,
+        json: false,
+        quiet: args.quiet,
+    };
+    let result = evaluate::evaluate(&ev)?;
+    let text = evaluate::render(&result);
+    // The tables and the detectability maps; the confusion matrices stay in `evaluate`.
+    for block in text.split("\n\n") {
+        if !block.starts_with("Confusion") {
+            println!("{block}\n");
+        }
+    }
+
+    println!("3. Training an SVM on the physics features ...");
+    let model_path = dir.join("model.json");
+    let tr = train::Args {
+        manifest,
+        output: model_path.clone(),
+        features: "physics".into(),
+        classifier: "svm".into(),
+        window_s: 1.0,
+        seed: 0,
+        quiet: args.quiet,
+    };
+    let file = train::train(&tr)?;
+    crate::files::write_atomic(&model_path, file.to_json()?.as_bytes())?;
+    println!("   model {}\n", model_path.display());
+
+    println!("4. Diagnosis of two new logs at 45 Hz (not in the training grid) ...");
+    let motor = MotorSpec::resolve("paper-500w")?;
+    let mut files = Vec::new();
+    for (name, mu, rf) in [("healthy", 0.0, 0.2), ("faulty-mu5-rf0.5", 0.05, 0.5)] {
+        let c = Condition {
+            motor: motor.clone(),
+            supply_hz: 45.0,
+            load: LoadSpec::DefaultFan,
+            fault_fraction: mu,
+            fault_resistance_ohm: rf,
+            noise: Noise::PercentOfPeak(0.5),
+            unbalance_pct: 0.0,
+            duration_s: 3.0,
+            sample_rate_hz: 10_000.0,
+            seed: 987_654,
+        };
+        let path = dir.join(format!("{name}.mcap"));
+        dataset::write_run(&c, &path, motordiag_log::Layout::Cdr)?;
+        files.push(path);
+    }
+    let model = diagnose::load_model(Some(&model_path))?;
+    let verdicts: Vec<_> = files
+        .iter()
+        .map(|f| diagnose::diagnose_file(&model, f))
+        .collect::<Result<_>>()?;
+    print!("{}", diagnose::render(&verdicts));
+    Ok(())
+}

@@ -1,0 +1,251 @@
+//! End-to-end tests of the diagnosis pipeline: `dataset`, `train`, `evaluate`, `diagnose`,
+//! run as the real binary in temporary folders.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn motordiag(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_motordiag"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the motordiag binary runs")
+}
+
+fn ok(dir: &Path, args: &[&str]) -> String {
+    let out = motordiag(dir, args);
+    assert!(
+        out.status.success(),
+        "motordiag {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("UTF-8 output")
+}
+
+fn json(dir: &Path, args: &[&str]) -> serde_json::Value {
+    serde_json::from_str(&ok(dir, args)).expect("valid JSON output")
+}
+
+#[test]
+fn builtin_model_rebuilds_identically() {
+    // The commands of models/README.md, on the debug binary: IEEE arithmetic without
+    // fast-math gives the same bits at every optimisation level.
+    let dir = tempfile::tempdir().unwrap();
+    ok(dir.path(), &["dataset", "-o", "data", "-q"]);
+    ok(
+        dir.path(),
+        &[
+            "train",
+            "data/manifest.csv",
+            "--features",
+            "physics",
+            "-o",
+            "model.json",
+            "-q",
+        ],
+    );
+    let rebuilt = std::fs::read_to_string(dir.path().join("model.json")).unwrap();
+    let shipped =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("models/builtin.json"))
+            .unwrap();
+    assert!(
+        rebuilt == shipped,
+        "models/builtin.json is stale: rebuild it with the commands in models/README.md"
+    );
+}
+
+#[test]
+fn tiny_dataset_tells_healthy_from_mu10_on_held_out_seeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = [
+        "--supply-hz",
+        "30,50",
+        "--fault-fractions",
+        "0,0.1",
+        "--fault-resistances-ohm",
+        "0.2",
+        "--noise-pct",
+        "1",
+        "--duration-s",
+        "1",
+        "-q",
+    ];
+    let mut train_args = vec!["dataset", "-o", "train", "--seeds", "3"];
+    train_args.extend(grid);
+    ok(dir.path(), &train_args);
+    let mut test_args = vec!["dataset", "-o", "test", "--seeds", "2", "--seed-offset", "100"];
+    test_args.extend(grid);
+    ok(dir.path(), &test_args);
+    // The paper's features and classifier.
+    ok(
+        dir.path(),
+        &["train", "train/manifest.csv", "-o", "m.json", "-q"],
+    );
+    let manifest = std::fs::read_to_string(dir.path().join("test/manifest.csv")).unwrap();
+    let mut files = Vec::new();
+    let mut labels = Vec::new();
+    for line in manifest.lines().skip(1) {
+        let cols: Vec<&str> = line.split(',').collect();
+        files.push(format!("test/{}", cols[0]));
+        labels.push(cols[1].to_string());
+    }
+    assert_eq!(files.len(), 8);
+    let mut args = vec!["diagnose", "--model", "m.json", "--json"];
+    args.extend(files.iter().map(String::as_str));
+    let v = json(dir.path(), &args);
+    let verdicts = v.as_array().unwrap();
+    assert_eq!(verdicts.len(), files.len());
+    for (verdict, label) in verdicts.iter().zip(&labels) {
+        assert_eq!(verdict["verdict"], label.as_str(), "{verdict}");
+        assert_eq!(verdict["fault"], label != "healthy");
+    }
+}
+
+#[test]
+fn builtin_model_flags_an_unseen_fault_and_passes_a_healthy_motor() {
+    let dir = tempfile::tempdir().unwrap();
+    // 45 Hz and r_f = 0.5 ohm are not in the built-in model's training grid.
+    let common = [
+        "--supply-hz",
+        "45",
+        "--fault-resistances-ohm",
+        "0.5",
+        "--seeds",
+        "1",
+        "--seed-offset",
+        "777",
+        "--duration-s",
+        "2",
+        "-q",
+    ];
+    let mut a = vec!["dataset", "-o", "d", "--fault-fractions", "0,0.05"];
+    a.extend(common);
+    ok(dir.path(), &a);
+    let manifest = std::fs::read_to_string(dir.path().join("d/manifest.csv")).unwrap();
+    for line in manifest.lines().skip(1) {
+        let cols: Vec<&str> = line.split(',').collect();
+        let v = json(dir.path(), &["diagnose", "--json", &format!("d/{}", cols[0])]);
+        let fault = cols[1] != "healthy";
+        assert_eq!(v[0]["fault"], fault, "{}", v[0]["sentence"]);
+        assert_eq!(v[0]["windows"], 2);
+        assert!((v[0]["supply_hz"].as_f64().unwrap() - 45.0).abs() < 0.01);
+    }
+}
+
+#[test]
+fn a_log_shorter_than_a_window_cannot_tell() {
+    let dir = tempfile::tempdir().unwrap();
+    ok(
+        dir.path(),
+        &[
+            "dataset",
+            "-o",
+            "d",
+            "--supply-hz",
+            "50",
+            "--fault-fractions",
+            "0",
+            "--fault-resistances-ohm",
+            "0.2",
+            "--seeds",
+            "1",
+            "--duration-s",
+            "0.5",
+            "-q",
+        ],
+    );
+    let name = std::fs::read_dir(dir.path().join("d"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().into_string().unwrap())
+        .find(|n| n.ends_with(".mcap"))
+        .unwrap();
+    let v = json(dir.path(), &["diagnose", "--json", &format!("d/{name}")]);
+    assert_eq!(v[0]["verdict"], "cannot tell");
+    assert!(v[0]["sentence"].as_str().unwrap().contains("shorter than"));
+}
+
+#[test]
+fn bad_inputs_fail_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("junk.mcap"), b"\x89MCAP0\r\nnot really").unwrap();
+    let out = motordiag(dir.path(), &["diagnose", "junk.mcap"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.starts_with("error: reading currents from junk.mcap"), "{err}");
+
+    std::fs::write(dir.path().join("m.csv"), "file,class\na,b\n").unwrap();
+    let out = motordiag(dir.path(), &["train", "m.csv", "-o", "model.json"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no `path` column"));
+    assert!(!dir.path().join("model.json").exists());
+
+    std::fs::write(dir.path().join("bad-model.json"), "{\"format_version\": 99}").unwrap();
+    let out = motordiag(dir.path(), &["diagnose", "--model", "bad-model.json", "junk.mcap"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("version"));
+
+    let out = motordiag(dir.path(), &["dataset", "-o", "d", "--seeds", "zero"]);
+    assert_eq!(out.status.code(), Some(2), "bad flags are usage errors");
+}
+
+#[test]
+fn dataset_continues_where_it_stopped_and_evaluate_reports_grouped_splits() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "dataset",
+        "-o",
+        "d",
+        "--supply-hz",
+        "30,50",
+        "--fault-fractions",
+        "0,0.1",
+        "--fault-resistances-ohm",
+        "0.2",
+        "--seeds",
+        "3",
+        "--duration-s",
+        "1",
+        "-q",
+    ];
+    let first = ok(dir.path(), &args);
+    assert!(first.contains("12 logs (12 simulated, 0 kept"), "{first}");
+    // Lose one log, as an interrupted run would.
+    let victim = std::fs::read_dir(dir.path().join("d"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .find(|e| e.file_name().to_string_lossy().ends_with(".mcap"))
+        .unwrap()
+        .path();
+    std::fs::remove_file(&victim).unwrap();
+    let second = ok(dir.path(), &args);
+    assert!(second.contains("12 logs (1 simulated, 11 kept"), "{second}");
+
+    let v = json(
+        dir.path(),
+        &[
+            "evaluate",
+            "d/manifest.csv",
+            "--classifiers",
+            "knn,lda",
+            "--splits",
+            "cv,supply,noise",
+            "--cv",
+            "3",
+            "--json",
+            "-q",
+        ],
+    );
+    let rows = v["rows"].as_array().unwrap();
+    // noise has a single value, so it is skipped with a note.
+    assert_eq!(rows.len(), 4);
+    assert!(v["notes"][0].as_str().unwrap().contains("noise_pct"));
+    for r in rows {
+        let m = &r["report"]["metrics"];
+        for k in ["accuracy", "precision", "recall", "f1", "balanced_accuracy"] {
+            let x = m[k].as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&x), "{k} = {x}");
+        }
+        assert_eq!(r["report"]["n_test"], 12, "every window tested exactly once");
+    }
+}

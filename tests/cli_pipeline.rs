@@ -99,6 +99,27 @@ fn tiny_dataset_tells_healthy_from_mu10_on_held_out_seeds() {
         assert_eq!(verdict["verdict"], label.as_str(), "{verdict}");
         assert_eq!(verdict["fault"], label != "healthy");
     }
+    // The same split through `evaluate --test`: one fold, every test window scored once.
+    let v = json(
+        dir.path(),
+        &[
+            "evaluate",
+            "train/manifest.csv",
+            "--test",
+            "test/manifest.csv",
+            "--classifiers",
+            "svm,knn",
+            "--json",
+            "-q",
+        ],
+    );
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for r in rows {
+        assert_eq!(r["split"], "test");
+        assert_eq!(r["report"]["n_test"], 8);
+        assert_eq!(r["report"]["metrics"]["accuracy"], 1.0, "{}", r["report"]["classifier"]);
+    }
 }
 
 #[test]

@@ -160,6 +160,7 @@ fn folds_for(
     manifest: &Manifest,
     data: &Dataset,
     origins: &[RowOrigin],
+    n_train: usize,
 ) -> Result<std::result::Result<Vec<Fold>, String>> {
     let leave_out = |column: &str, fill_empty: bool| -> Result<std::result::Result<Vec<Fold>, String>> {
         let mut keys = key_column(manifest, origins, column);
@@ -204,8 +205,52 @@ fn folds_for(
         "supply" => leave_out("supply_hz", false),
         "rf" => leave_out("fault_resistance_ohm", true),
         "noise" => leave_out("noise_pct", false),
+        "test" => {
+            let (train, test): (Vec<usize>, Vec<usize>) =
+                (0..origins.len()).partition(|&i| origins[i].entry < n_train);
+            if train.is_empty() || test.is_empty() {
+                bail!("the training or the test manifest yields no windows");
+            }
+            Ok(Ok(vec![Fold {
+                name: "test".into(),
+                train,
+                test,
+            }]))
+        }
         other => bail!("unknown split {other:?}; use cv, supply, rf, noise"),
     }
+}
+
+/// One manifest of the training logs followed by the test logs (paths resolved, groups
+/// prefixed so that the two sides never share one), and the number of training entries.
+fn merged(train: &Manifest, test: &Manifest) -> (Manifest, usize) {
+    let mut columns = train.columns.clone();
+    for c in &test.columns {
+        if !columns.contains(c) {
+            columns.push(c.clone());
+        }
+    }
+    let side = |m: &Manifest, tag: &str| -> Vec<crate::manifest::Entry> {
+        m.entries
+            .iter()
+            .map(|e| crate::manifest::Entry {
+                path: m.resolve(e).display().to_string(),
+                group: format!("{tag}:{}", e.group),
+                ..e.clone()
+            })
+            .collect()
+    };
+    let mut entries = side(train, "train");
+    let n = entries.len();
+    entries.extend(side(test, "test"));
+    (
+        Manifest {
+            base: std::path::PathBuf::new(),
+            columns,
+            entries,
+        },
+        n,
+    )
 }
 
 fn mean_sd(x: &[f64]) -> (f64, f64) {
@@ -296,10 +341,19 @@ fn detectability(
 
 /// Runs the evaluation.
 pub fn evaluate(args: &Args) -> Result<Evaluation> {
-    if args.test.is_some() {
-        bail!("--test is not supported yet: merge the manifests and use a split instead");
-    }
-    let manifest = Manifest::read(&args.manifest)?;
+    let (manifest, n_train) = match &args.test {
+        None => {
+            let m = Manifest::read(&args.manifest)?;
+            let n = m.entries.len();
+            (m, n)
+        }
+        Some(test) => merged(&Manifest::read(&args.manifest)?, &Manifest::read(test)?),
+    };
+    let splits: Vec<String> = if args.test.is_some() {
+        vec!["test".into()]
+    } else {
+        args.splits.clone()
+    };
     let base_spec = feature_spec("ami", args.window_s)?;
     let logs = pipeline::manifest_windows(&manifest, &base_spec.config, args.quiet)?;
     let sets: Vec<FeatureSet> = args
@@ -346,8 +400,8 @@ pub fn evaluate(args: &Args) -> Result<Evaluation> {
         let (data, origins) = pipeline::build_dataset(&manifest, &logs, set)?;
         out.windows = data.len();
         out.windows_per_class = data.class_counts();
-        for split in &args.splits {
-            let folds = match folds_for(split, args, &manifest, &data, &origins)? {
+        for split in &splits {
+            let folds = match folds_for(split, args, &manifest, &data, &origins, n_train)? {
                 Ok(f) => f,
                 Err(note) => {
                     if !out.notes.contains(&note) {

@@ -3,9 +3,8 @@
 
 use motordiag_classify::{
     detection_at_false_alarm, evaluate_folds, group_k_fold, hold_out_keys, leave_one_key_out,
-    ClassifierConfig, ClassifierKind, ClassifyError, ConfusionMatrix, Dataset,
-    EvaluationOptions, KnnConfig, LdaConfig, Metrics, ModelFile, SvmConfig, TrainedClassifier,
-    TreeConfig,
+    ClassifierConfig, ClassifierKind, ClassifyError, ConfusionMatrix, Dataset, EvaluationOptions,
+    KnnConfig, LdaConfig, Metrics, ModelFile, SvmConfig, TrainedClassifier, TreeConfig,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -56,8 +55,8 @@ fn well_separated_blobs_svm_near_perfect_and_knn_agrees() {
     let data = blobs(4, 12, 6, 10, 8.0, 1);
     let folds = group_k_fold(data.labels(), data.groups(), 3, 7).expect("folds");
     let opts = EvaluationOptions::default();
-    let svm = evaluate_folds(&small_svm().check().expect("ok"), &data, &folds, &opts)
-        .expect("svm cv");
+    let svm =
+        evaluate_folds(&small_svm().check().expect("ok"), &data, &folds, &opts).expect("svm cv");
     let knn = evaluate_folds(
         &ClassifierConfig::from_name("knn")
             .expect("knn")
@@ -97,9 +96,12 @@ fn lda_and_tree_learn_separable_blobs() {
     let folds = group_k_fold(data.labels(), data.groups(), 5, 3).expect("folds");
     for kind in [ClassifierKind::Lda, ClassifierKind::Tree] {
         let cfg = ClassifierConfig::default_for(kind).check().expect("ok");
-        let cv = evaluate_folds(&cfg, &data, &folds, &EvaluationOptions::default())
-            .expect("cv");
-        assert!(cv.report.metrics.accuracy >= 0.95, "{kind}: {:?}", cv.report.metrics);
+        let cv = evaluate_folds(&cfg, &data, &folds, &EvaluationOptions::default()).expect("cv");
+        assert!(
+            cv.report.metrics.accuracy >= 0.95,
+            "{kind}: {:?}",
+            cv.report.metrics
+        );
     }
 }
 
@@ -136,7 +138,11 @@ fn two_point_svm_matches_closed_form_dual() {
         let dv = svm.decision_values(&[z]);
         assert_eq!(dv.len(), 1);
         assert_eq!((dv[0].0, dv[0].1), (0, 1));
-        assert!((dv[0].2 - expect).abs() < 1e-6, "z={z}: {} vs {expect}", dv[0].2);
+        assert!(
+            (dv[0].2 - expect).abs() < 1e-6,
+            "z={z}: {} vs {expect}",
+            dv[0].2
+        );
     }
     assert_eq!(model.predict(&[0.5]).expect("p").class, 0);
     assert_eq!(model.predict(&[1.5]).expect("p").class, 1);
@@ -206,7 +212,7 @@ fn detection_threshold_is_set_on_healthy_scores() {
     assert_eq!(d.threshold, 0.8);
     assert!((d.false_alarm_rate - 0.1).abs() < 1e-12);
     assert!((d.detection_rate - 0.5).abs() < 1e-12); // 0.85 and 0.95; a tie at 0.8 is missed
-    // At 0 % no healthy sample may alarm: threshold is the maximum.
+                                                     // At 0 % no healthy sample may alarm: threshold is the maximum.
     let d0 = detection_at_false_alarm(&healthy, &faulty, 0.0).expect("det");
     assert_eq!(d0.threshold, 0.9);
     assert_eq!(d0.false_alarm_rate, 0.0);
@@ -243,12 +249,19 @@ fn group_k_fold_never_leaks_a_group_and_is_deterministic() {
                 f.train.iter().map(|&i| &groups[i]).collect();
             for &i in &f.test {
                 tested[i] += 1;
-                assert!(!train_groups.contains(&groups[i]), "group {} leaks", groups[i]);
+                assert!(
+                    !train_groups.contains(&groups[i]),
+                    "group {} leaks",
+                    groups[i]
+                );
             }
             assert_eq!(f.train.len() + f.test.len(), labels.len());
         }
         assert!(tested.iter().all(|&t| t == 1), "every sample tested once");
-        assert_eq!(folds, group_k_fold(&labels, &groups, 5, seed).expect("again"));
+        assert_eq!(
+            folds,
+            group_k_fold(&labels, &groups, 5, seed).expect("again")
+        );
     }
     let (labels, groups) = random_groups(300, 17, 1);
     assert_ne!(
@@ -426,7 +439,11 @@ fn dataset_validation_names_the_problem() {
     x[0][1] = f64::INFINITY;
     assert!(matches!(
         Dataset::new(x, y, c, g, f),
-        Err(ClassifyError::NonFinite { row: 0, column: 1, .. })
+        Err(ClassifyError::NonFinite {
+            row: 0,
+            column: 1,
+            ..
+        })
     ));
     let (x, y, _, g, f) = ok();
     assert!(matches!(

@@ -1,0 +1,129 @@
+//! Side-by-side timing against LIBSVM: writes the bench's synthetic feature matrix
+//! (standardised, so both solvers see identical inputs) to CSV and times our one-vs-one SVM
+//! training at a fixed (C, γ).
+//!
+//! ```text
+//! cargo run --release -p motordiag-classify --example libsvm_compare -- /tmp/svm_features.csv
+//! /tmp/skl/bin/python crates/classify/scripts/libsvm_compare.py /tmp/svm_features.csv
+//! ```
+
+use std::io::Write;
+use std::time::Instant;
+
+use motordiag_classify::{ClassifierConfig, Dataset, SvmConfig, TrainedClassifier};
+
+/// SplitMix64: a tiny seeded generator, so that the bench and this example need no extra
+/// dependencies and produce the same matrix.
+struct SplitMix(u64);
+impl SplitMix {
+    fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        let u = self.next_f64().max(f64::MIN_POSITIVE);
+        let v = self.next_f64();
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+}
+
+/// 4 classes × 15 runs × 10 windows = 600 rows of 101 AMI-like features: a class-dependent
+/// bump over the lags, a per-run offset, and AR(1) noise (adjacent lags correlated, ρ = 0.9).
+fn synthetic() -> Dataset {
+    let (k, runs, per_run, d) = (4, 15, 10, 101);
+    let mut rng = SplitMix(2024);
+    let (mut x, mut y, mut g) = (vec![], vec![], vec![]);
+    for c in 0..k {
+        for r in 0..runs {
+            let offset = 0.3 * rng.normal();
+            for _ in 0..per_run {
+                let mut e = rng.normal();
+                let row = (0..d)
+                    .map(|j| {
+                        e = 0.9 * e + (1.0f64 - 0.81).sqrt() * rng.normal();
+                        let bump = (-((j as f64 - 50.0) / 20.0).powi(2)).exp();
+                        0.6 * c as f64 * bump + offset + e
+                    })
+                    .collect();
+                x.push(row);
+                y.push(c);
+                g.push(format!("c{c}r{r}"));
+            }
+        }
+    }
+    let names = |p: &str, n: usize| (0..n).map(|i| format!("{p}{i}")).collect();
+    Dataset::new(x, y, names("class", k), g, names("ami", d)).expect("valid synthetic data")
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let path = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "/tmp/svm_features.csv".into());
+    let data = synthetic();
+    let (c, gamma_rel) = (10.0, 1.0);
+    let gamma = gamma_rel / data.n_features() as f64;
+    let cfg = ClassifierConfig::Svm(SvmConfig {
+        c_grid: vec![c],
+        gamma_relative_grid: vec![gamma_rel],
+        ..SvmConfig::default()
+    });
+    // Standardise exactly as the model does, and write label + features.
+    let model = cfg.fit(&data)?;
+    let scaler = model.scaler().clone();
+    let mut out = std::io::BufWriter::new(std::fs::File::create(&path)?);
+    let mut z = vec![0.0; data.n_features()];
+    for i in 0..data.len() {
+        scaler.transform_into(data.row(i), &mut z);
+        write!(out, "{}", data.labels()[i])?;
+        for v in &z {
+            write!(out, ",{v:.17e}")?;
+        }
+        writeln!(out)?;
+    }
+    out.flush()?;
+    // Time training: best of 7 and median, single thread and default pool.
+    let reps = 7;
+    for threads in [1usize, 0] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        let mut times: Vec<f64> = (0..reps)
+            .map(|_| {
+                let t = Instant::now();
+                let m = pool.install(|| cfg.fit(&data)).expect("fit");
+                std::hint::black_box(&m);
+                t.elapsed().as_secs_f64() * 1e3
+            })
+            .collect();
+        times.sort_by(f64::total_cmp);
+        let label = if threads == 1 {
+            "1 thread"
+        } else {
+            "all cores"
+        };
+        println!(
+            "ours ({label}): train 600x101, 4 classes, C={c}, gamma={gamma:.6}: best {:.2} ms, median {:.2} ms",
+            times[0],
+            times[reps / 2]
+        );
+    }
+    let TrainedClassifier::Svm(svm) = model.classifier() else {
+        unreachable!("configured as SVM")
+    };
+    let preds = model.predict_dataset(&data)?;
+    let acc = preds
+        .iter()
+        .zip(data.labels())
+        .filter(|(p, &l)| p.class == l)
+        .count() as f64
+        / data.len() as f64;
+    println!(
+        "ours: {} distinct support vectors, training accuracy {:.4}; wrote {path}",
+        svm.n_support_vectors(),
+        acc
+    );
+    Ok(())
+}

@@ -24,15 +24,20 @@ pub enum Command {
     Import(crate::commands::import::Args),
     /// Convert an MCAP current log into CSV.
     Export(crate::commands::export::Args),
+    /// Per window: supply frequency, per-phase fits, Park modulus, physics features, AMI window.
+    Features(crate::commands::features::Args),
     /// Simulate a grid of labelled twin runs: MCAP logs plus manifest.csv.
     Dataset(crate::commands::dataset::Args),
     /// Train a classifier on the logs of a manifest and write a model file.
     Train(crate::commands::train::Args),
     /// Compare classifiers and feature sets on grouped splits: Table 1, confusion matrices,
     /// detectability map.
-    Evaluate(crate::commands::evaluate::Args),
+    Evaluate(crate::commands::evaluate::CommandArgs),
     /// Diagnose MCAP current logs: healthy, or fault with severity, per window and per file.
     Diagnose(crate::commands::diagnose::Args),
     /// The whole paper in one command: dataset, evaluation (Table 1), training, diagnosis.
     Demo(crate::commands::demo::Args),
+    /// Draw a diagnosis report of one log as a self-contained HTML page: the verdict, the
+    /// phase currents, Park's vector locus, Park modulus and AMI beside a healthy twin.
+    Report(crate::commands::report::Args),
 }

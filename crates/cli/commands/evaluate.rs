@@ -69,6 +69,21 @@ pub struct Args {
     pub quiet: bool,
 }
 
+/// The command line of `evaluate`: the evaluation's [`Args`] plus the report outputs (kept
+/// apart so that code which runs an evaluation, like `demo`, need not name them).
+#[derive(Debug, Clone, clap::Args)]
+pub struct CommandArgs {
+    /// What to evaluate.
+    #[command(flatten)]
+    pub eval: Args,
+    /// Also write an HTML report: Table 1, confusion matrices, detectability heat maps.
+    #[arg(long, value_name = "REPORT.html")]
+    pub report: Option<PathBuf>,
+    /// With --report: also write each figure as its own SVG file into this folder.
+    #[arg(long, value_name = "DIR", requires = "report")]
+    pub svg: Option<PathBuf>,
+}
+
 /// One classifier on one split with one feature set.
 #[derive(Debug, Clone, Serialize)]
 pub struct Row {
@@ -549,8 +564,12 @@ pub fn render(ev: &Evaluation) -> String {
 }
 
 /// Runs `evaluate`.
-pub fn run(args: Args) -> Result<()> {
+pub fn run(cmd: CommandArgs) -> Result<()> {
+    let args = cmd.eval;
     let ev = evaluate(&args)?;
+    if let Some(html) = &cmd.report {
+        crate::commands::report::write_evaluation_report(&ev, &args, html, cmd.svg.as_deref())?;
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&ev)?);
     } else {

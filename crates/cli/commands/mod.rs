@@ -5,8 +5,10 @@ pub mod demo;
 pub mod diagnose;
 pub mod evaluate;
 pub mod export;
+pub mod features;
 pub mod import;
 pub mod inspect;
+pub mod report;
 pub mod simulate;
 pub mod train;
 
@@ -19,10 +21,12 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Inspect(args) => inspect::run(args),
         Command::Import(args) => import::run(args),
         Command::Export(args) => export::run(args),
+        Command::Features(args) => features::run(args),
         Command::Dataset(args) => dataset::run(args),
         Command::Train(args) => train::run(args),
         Command::Evaluate(args) => evaluate::run(args),
         Command::Diagnose(args) => diagnose::run(args),
         Command::Demo(args) => demo::run(args),
+        Command::Report(args) => report::run(args),
     }
 }

@@ -26,10 +26,6 @@ impl Svg {
         &self.0
     }
 
-    /// The SVG text, by value.
-    pub fn into_string(self) -> String {
-        self.0
-    }
 }
 
 /// The locus figure with the numbers written on it.
@@ -236,12 +232,19 @@ fn swatch(colour: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
     move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(3))
 }
 
-/// Figure 1: the three phase currents \[A\] over time \[ms\]. Pass a short excerpt (a few supply
-/// periods, see [`Series::excerpt`]); longer series are thinned by [`decimate_min_max`].
+/// Figure 1: the three phase currents \[A\] over time \[ms\], titled `title`. Pass a short
+/// excerpt (a few supply periods, see [`Series::excerpt`]); longer series are thinned by
+/// [`decimate_min_max`]. `y_limits_amp` optionally gives current-axis limits `(low, high)`
+/// \[A\] (padded as usual), so that a log and its reference drawn side by side share one
+/// scale; limits that do not hold the data are widened to hold it.
 ///
 /// # Errors
-/// Mismatched lengths, fewer than 2 samples, or a non-finite value.
-pub fn phase_currents_svg(series: &Series) -> Result<Svg, ReportError> {
+/// Mismatched lengths, fewer than 2 samples, a non-finite value or limit.
+pub fn phase_currents_titled_svg(
+    series: &Series,
+    title: &str,
+    y_limits_amp: Option<(f64, f64)>,
+) -> Result<Svg, ReportError> {
     const WHAT: &str = "phase currents figure";
     let n = series.t_s.len();
     check_min_points(WHAT, 2, n)?;
@@ -259,11 +262,16 @@ pub fn phase_currents_svg(series: &Series) -> Result<Svg, ReportError> {
     ];
     let x_range = padded(bounds([t_ms.as_slice()]), 0.0, 0.0);
     // Headroom on top for the legend.
-    let y_range = padded(bounds(phases.iter().map(|(_, v)| v.as_slice())), 0.06, 0.30);
+    let (mut y_lo, mut y_hi) = bounds(phases.iter().map(|(_, v)| v.as_slice()));
+    if let Some((lo, hi)) = y_limits_amp {
+        check_finite(WHAT, &[lo, hi])?;
+        (y_lo, y_hi) = (y_lo.min(lo.min(hi)), y_hi.max(lo.max(hi)));
+    }
+    let y_range = padded((y_lo, y_hi), 0.06, 0.30);
     let (x_decimals, y_decimals) = (tick_decimals(&x_range), tick_decimals(&y_range));
     render(WHAT, (960, 440), |root| {
         let mut chart = ChartBuilder::on(root)
-            .caption("Phase currents (excerpt)", caption_style())
+            .caption(title, caption_style())
             .margin(14)
             .x_label_area_size(52)
             .y_label_area_size(72)

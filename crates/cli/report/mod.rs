@@ -6,7 +6,7 @@
 //!
 //! # The figures (after the paper's Figures 4, 6, 7 and 8)
 //!
-//! 1. [`phase_currents_svg`]: `i_a, i_b, i_c` \[A\] over time \[ms\], a short excerpt.
+//! 1. [`phase_currents_titled_svg`]: `i_a, i_b, i_c` \[A\] over time \[ms\], a short excerpt.
 //! 2. [`locus_svg`]: the Park's vector locus `I_q` over `I_d` \[A\] with equal aspect, so that a
 //!    healthy motor draws a circle and a faulty one an ellipse. With the Park transform of
 //!    eq. (1),
@@ -62,11 +62,6 @@
 //! report::write_svg_files(dir, &[("locus", &locus.svg)])?;
 //! ```
 
-// Not wired into the commands yet: the lead adds `report`, `evaluate --report` and `--svg`
-// on top of this module (until then nothing uses the items or their re-exports). Remove this
-// allow when it is.
-#![allow(dead_code, unused_imports)]
-
 mod data;
 mod ellipse;
 mod figures;
@@ -80,13 +75,20 @@ pub use data::{
     AmiCurve, Confusion, FaultRegion, HeatMap, LocusData, MetricsRow, Series, TimeSeries, Verdict,
     VerdictLevel,
 };
-pub use ellipse::axis_ratio;
 pub use figures::{
-    ami_svg, confusion_svg, decimate_min_max, heat_map_svg, locus_svg, modulus_svg,
-    phase_currents_svg, LocusFigure, Svg,
+    ami_svg, confusion_svg, heat_map_svg, locus_svg, modulus_svg, phase_currents_titled_svg,
+    Svg,
 };
 pub use files::write_svg_files;
-pub use html::{escape, render_html, Block, Report, Section};
+pub use html::{render_html, Block, Report, Section};
+// The helpers the figures are built on: part of this module's documented surface and used
+// by its tests, though the commands do not call them directly.
+#[allow(unused_imports)]
+pub use {
+    ellipse::axis_ratio,
+    figures::{decimate_min_max, LocusFigure},
+    html::escape,
+};
 
 /// What went wrong while rendering a figure or the report.
 #[derive(Debug, Clone, PartialEq)]

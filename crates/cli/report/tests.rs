@@ -9,6 +9,11 @@ use std::f64::consts::TAU;
 
 use super::*;
 
+/// The phase-currents figure as a lone excerpt draws it.
+fn phase_currents_svg(series: &Series) -> Result<Svg, ReportError> {
+    phase_currents_titled_svg(series, "Phase currents (excerpt)", None)
+}
+
 const FS_HZ: f64 = 10_000.0;
 const F_HZ: f64 = 50.0;
 

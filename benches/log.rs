@@ -6,6 +6,9 @@
 //! layout file at `target/bench-log-cdr.mcap` for the Python comparison
 //! (`tests/python/bench_read.py`).
 
+// criterion_group! expands to an undocumented `pub fn`.
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 use std::io::Cursor;
 

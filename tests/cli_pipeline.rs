@@ -270,3 +270,45 @@ fn dataset_continues_where_it_stopped_and_evaluate_reports_grouped_splits() {
         assert_eq!(r["report"]["n_test"], 12, "every window tested exactly once");
     }
 }
+
+#[test]
+fn features_report_the_supply_and_a_consistent_2f_ripple() {
+    let dir = tempfile::tempdir().unwrap();
+    ok(
+        dir.path(),
+        &[
+            "dataset",
+            "-o",
+            "d",
+            "--supply-hz",
+            "35",
+            "--fault-fractions",
+            "0.05",
+            "--fault-resistances-ohm",
+            "0.5",
+            "--seeds",
+            "1",
+            "--duration-s",
+            "1",
+            "-q",
+        ],
+    );
+    let manifest = std::fs::read_to_string(dir.path().join("d/manifest.csv")).unwrap();
+    let file = manifest.lines().nth(1).unwrap().split(',').next().unwrap();
+    let v = json(
+        dir.path(),
+        &["features", "--json", &format!("d/{file}")],
+    );
+    let w = &v["windows"][0];
+    assert!((w["supply"]["frequency_hz"].as_f64().unwrap() - 35.0).abs() < 0.01);
+    // For currents I1 + I2 (positive and negative sequence), the Park modulus is
+    // |I1| + |I2| cos(2ωt + φ) to first order: its 2f amplitude over its mean is |I2|/|I1|.
+    let ripple = w["twice_supply"]["amplitude"].as_f64().unwrap()
+        / w["modulus"]["mean"].as_f64().unwrap();
+    let neg = w["sequence"]["ratio"].as_f64().unwrap();
+    assert!(neg > 0.005, "a 5 % fault unbalances the currents: {neg}");
+    assert!((ripple - neg).abs() < 0.05 * neg, "ripple {ripple} vs I2/I1 {neg}");
+    assert_eq!(w["ami"]["values"].as_array().unwrap().len(), 101);
+    let text = ok(dir.path(), &["features", &format!("d/{file}")]);
+    assert!(text.contains("f = 35.0"), "{text}");
+}

@@ -233,10 +233,11 @@ impl FrequencyEstimator {
 
         // Newton on the exact J with central differences, safeguarded: uphill steps of a
         // quarter bin where J is not concave, steps capped at half a bin, best point kept.
-        // The difference step shrinks with the Newton step: a fixed step would bias the
-        // fixed point by h^2 J'''/(6 J''), which is not small near DC where the
-        // negative-frequency image makes J asymmetric. 1e-4 bin keeps round-off negligible.
-        let mut h = 0.05 * bin;
+        // Central differences with a small step: their bias h^2 J'''/(6 J'') does not vanish
+        // at the maximum near DC, where the negative-frequency image makes J asymmetric, so
+        // h starts at 1e-3 bin (bias ~1e-7 bin) and follows the Newton step down to 1e-4 bin;
+        // round-off stays ~1e-13 bin.
+        let mut h = 1e-3 * bin;
         let mut w = w0;
         let mut best = (f64::NEG_INFINITY, w0);
         for _ in 0..12 {
@@ -254,10 +255,12 @@ impl FrequencyEstimator {
             let next = (w + step).clamp(w_lo, w_hi);
             let moved = (next - w).abs();
             w = next;
-            if moved < 1e-7 * bin {
+            // Newton converges quadratically: after a step of 1e-4 bin the remaining error
+            // is of order 1e-8 bin, far below the Cramer-Rao spread at any realistic SNR.
+            if moved < 1e-4 * bin {
                 break;
             }
-            h = moved.clamp(1e-4 * bin, 0.05 * bin);
+            h = moved.clamp(1e-4 * bin, 1e-3 * bin);
         }
         let [jw] = p.cost_many([w]);
         let w_final = if jw >= best.0 { w } else { best.1 };

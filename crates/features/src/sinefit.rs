@@ -8,48 +8,72 @@
 //! Σ cos² ωn = (N + Σ cos 2ωn)/2, Σ sin² ωn = (N − Σ cos 2ωn)/2, Σ cos·sin = Σ sin 2ωn / 2.
 //! The projected energy xᵀP x = bᵀθ with Mθ = b is the paper's x_kᵀ P_G(ω) x_k (eq. 7).
 
-/// Samples between exact re-evaluations of the rotating phasor (bounds round-off drift).
+/// Samples per block: the phasor e^{jωn} of a block is e^{jω·start}·e^{jωi}, with the
+/// table e^{jωi}, i < BLOCK, shared by all blocks and the block's base phasor exact.
 const BLOCK: usize = 512;
 
-/// Σ x·cos(ωn) and Σ x·sin(ωn) for K series at M angular frequencies, in one pass.
+/// Σ x·cos(ωn) and Σ x·sin(ωn) for K series at M angular frequencies.
 ///
-/// The phasor e^{jωn} is advanced by a complex rotation and re-seeded exactly with
-/// `sin_cos` every [`BLOCK`] samples, so the error stays near machine precision for any N.
-/// Several frequencies per pass give the CPU independent dependency chains.
-// Indexing K series by the sample index is the clearest form of this kernel.
-#[allow(clippy::needless_range_loop)]
+/// Per block, Σ_i x[s+i] e^{jω(s+i)} = e^{jωs} · Σ_i x[s+i] e^{jωi}: the inner sums are
+/// plain dot products with a table (they vectorise), and the base phasor comes from
+/// `sin_cos`, so the round-off stays near machine precision for any N. The table is built
+/// by a complex rotation, re-seeded exactly every 64 entries.
 pub(crate) fn dft_sums<const K: usize, const M: usize>(
     series: [&[f64]; K],
     omegas: [f64; M],
 ) -> [[(f64, f64); K]; M] {
     let n = series.first().map_or(0, |s| s.len());
     let mut acc = [[(0.0f64, 0.0f64); K]; M];
-    let steps: [(f64, f64); M] = omegas.map(|w| {
-        let (s, c) = w.sin_cos();
-        (c, s)
-    });
-    let mut start = 0;
-    while start < n {
-        let end = (start + BLOCK).min(n);
-        let mut rot: [(f64, f64); M] = omegas.map(|w| {
-            let (s, c) = (w * start as f64).sin_cos();
-            (c, s)
-        });
-        for i in start..end {
-            for m in 0..M {
-                let (c, s) = rot[m];
-                for k in 0..K {
-                    let x = series[k][i];
-                    acc[m][k].0 += x * c;
-                    acc[m][k].1 += x * s;
-                }
-                let (cw, sw) = steps[m];
-                rot[m] = (c * cw - s * sw, s * cw + c * sw);
+    let width = BLOCK.min(n);
+    let mut tc = vec![0.0; width];
+    let mut ts = vec![0.0; width];
+    for (m, &w) in omegas.iter().enumerate() {
+        let (sw, cw) = w.sin_cos();
+        for i in 0..width {
+            if i % 64 == 0 {
+                (ts[i], tc[i]) = (w * i as f64).sin_cos();
+            } else {
+                let (c, s) = (tc[i - 1], ts[i - 1]);
+                tc[i] = c * cw - s * sw;
+                ts[i] = s * cw + c * sw;
             }
         }
-        start = end;
+        let mut start = 0;
+        while start < n {
+            let end = (start + BLOCK).min(n);
+            let (bs, bc) = (w * start as f64).sin_cos();
+            for k in 0..K {
+                let (sc, ss) = dot2(&series[k][start..end], &tc, &ts);
+                acc[m][k].0 += bc * sc - bs * ss;
+                acc[m][k].1 += bs * sc + bc * ss;
+            }
+            start = end;
+        }
     }
     acc
+}
+
+/// (Σ x·c, Σ x·s) over the length of `x` (`c`, `s` at least as long), with eight independent
+/// accumulators per sum so that the compiler can vectorise without reassociating.
+fn dot2(x: &[f64], c: &[f64], s: &[f64]) -> (f64, f64) {
+    let (c, s) = (&c[..x.len()], &s[..x.len()]);
+    let mut ac = [0.0f64; 8];
+    let mut as_ = [0.0f64; 8];
+    let (xs, cs, ss) = (x.chunks_exact(8), c.chunks_exact(8), s.chunks_exact(8));
+    let (xr, cr, sr) = (xs.remainder(), cs.remainder(), ss.remainder());
+    for ((xx, cc), sc) in xs.zip(cs).zip(ss) {
+        for l in 0..8 {
+            ac[l] += xx[l] * cc[l];
+            as_[l] += xx[l] * sc[l];
+        }
+    }
+    let mut rc: f64 = ac.iter().sum();
+    let mut rs: f64 = as_.iter().sum();
+    for ((&xv, &cv), &sv) in xr.iter().zip(cr).zip(sr) {
+        rc += xv * cv;
+        rs += xv * sv;
+    }
+    (rc, rs)
 }
 
 /// Gram matrix entries of the basis {1, cos ωn, sin ωn} over n = 0..N−1.

@@ -10,8 +10,9 @@ use crate::supply::SupplyModel;
 use crate::{CircuitPoint, MotorParams, SensorModel, Supply, TwinError};
 
 /// Largest internal step chosen automatically (s). The machine's fastest mode (≈ −900 s⁻¹
-/// for the presets) and a 50 Hz supply are integrated to ~1e-9 relative at this step.
-pub const MAX_AUTO_STEP_S: f64 = 25e-6;
+/// for the presets) and a 50 Hz supply are integrated to a few 1e-8 relative at this step
+/// (2 steps per sample at 10 kHz).
+pub const MAX_AUTO_STEP_S: f64 = 50e-6;
 
 /// The most output samples one run may hold (≈ 5.5 h at 10 kHz).
 pub const MAX_SAMPLES: usize = 200_000_000;
@@ -172,7 +173,15 @@ impl Simulation {
         }
         let samples_f = (cfg.duration_s * cfg.sample_rate_hz).round();
         let settle_f = (cfg.settling_s * cfg.sample_rate_hz).round();
-        if samples_f + settle_f > MAX_SAMPLES as f64 || samples_f < 1.0 {
+        if samples_f < 1.0 {
+            return Err(TwinError::InvalidParameter {
+                name: "duration_s",
+                value: cfg.duration_s,
+                requirement:
+                    "must cover at least one output sample (duration_s x sample_rate_hz >= 0.5)",
+            });
+        }
+        if samples_f + settle_f > MAX_SAMPLES as f64 {
             return Err(TwinError::TooManySamples {
                 samples: samples_f,
                 limit: MAX_SAMPLES,

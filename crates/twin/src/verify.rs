@@ -212,7 +212,7 @@ fn coupled_model_agrees_with_decoupled_exact_loop() {
 #[test]
 fn coupled_model_agrees_in_the_stiff_case() {
     // μ = 0.5 %, r_f = 1000 Ω: τ_f ≈ 25 ns. The reference needs a 5 ns step; the twin runs at
-    // its default 25 µs step with the exact loop update.
+    // its default step (50 µs) with the exact loop update.
     let fault = Fault {
         fraction: 0.005,
         resistance_ohm: 1000.0,

@@ -510,12 +510,14 @@ fn explicit_step_and_output_rate_are_respected() {
     let out = simulate(&cfg).expect("runs");
     assert_eq!(out.len(), 2000);
     assert_eq!(out.internal_step_s, 12.5e-6);
-    // Finer step gives the same steady state (RK4 error far below 1e-9 here).
+    // A 3.3x finer step gives the same currents: the auto step (41.7 µs here) is accurate to
+    // a few 1e-8 of the current (RK4 global error ∝ h⁴).
     let coarse = simulate(&SimConfig {
         internal_step_s: None,
         ..cfg.clone()
     })
     .expect("runs");
-    assert!(max_diff(&out.ia, &coarse.ia) < 1e-8 * rms(&out.ia));
+    let d = max_diff(&out.ia, &coarse.ia) / rms(&out.ia);
+    assert!(d < 1e-7, "{d:e}");
     assert!((out.time_s(8000 / 50) - 0.02).abs() < 1e-15);
 }

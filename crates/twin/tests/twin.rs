@@ -521,3 +521,75 @@ fn explicit_step_and_output_rate_are_respected() {
     assert!(d < 1e-7, "{d:e}");
     assert!((out.time_s(8000 / 50) - 0.02).abs() < 1e-15);
 }
+
+#[test]
+fn harmonics_start_steady_and_appear_in_the_currents() {
+    use motordiag_twin::Harmonic;
+    let cfg = SimConfig {
+        supply: Supply {
+            harmonics: vec![
+                Harmonic {
+                    order: 5,
+                    fraction: 0.05,
+                    phase_rad: 0.0,
+                },
+                Harmonic {
+                    order: 7,
+                    fraction: 0.03,
+                    phase_rad: 1.0,
+                },
+            ],
+            ..Supply::default()
+        },
+        duration_s: 0.2,
+        ..SimConfig::default()
+    };
+    let out = simulate(&cfg).expect("runs");
+    let first = rms(&out.ia[..200]);
+    let last = rms(&out.ia[out.len() - 200..]);
+    assert!((first - last).abs() < 1e-3 * last, "{first} vs {last}");
+    // 5th-harmonic current amplitude by correlation over 10 whole periods, against the
+    // T circuit at 250 Hz: the 5th is a negative sequence, so it sees the rotor turning
+    // backwards, slip (5ω + ω_r)/(5ω).
+    let n = out.len();
+    let w5 = TAU * 250.0;
+    let (mut c, mut s) = (0.0, 0.0);
+    for k in 0..n {
+        let t = out.time_s(k);
+        c += out.ia[k] * (w5 * t).cos();
+        s += out.ia[k] * (w5 * t).sin();
+    }
+    let amp5 = 2.0 * c.hypot(s) / n as f64;
+    let m = MotorParams::default().check().expect("valid");
+    let speed = mean(&out.speed_rad_s);
+    let slip5_neg = (w5 + speed) / w5;
+    let want = equivalent_circuit(&m, 0.05 * 80.0, 250.0, slip5_neg)
+        .stator_current
+        .abs();
+    assert!(
+        (amp5 - want).abs() < 0.02 * want,
+        "{amp5} vs {want} (slip {slip5_neg})"
+    );
+}
+
+#[test]
+fn friction_is_part_of_the_torque_balance() {
+    let motor = MotorParams {
+        friction_nm_s_per_rad: 1e-3,
+        ..MotorParams::default()
+    };
+    let m = motor.check().expect("valid");
+    let cfg = SimConfig {
+        motor: motor.clone(),
+        start: Start::Standstill,
+        settling_s: 2.5,
+        duration_s: 0.2,
+        ..SimConfig::default()
+    };
+    let out = simulate(&cfg).expect("runs");
+    let speed = mean(&out.speed_rad_s);
+    let op = operating_point(&m, 80.0, 50.0, &Load::default()).expect("op");
+    assert!((speed - op.speed_rad_s).abs() < 0.01 * op.speed_rad_s);
+    let balance = Load::default().torque_nm(speed) + 1e-3 * speed;
+    assert!((mean(&out.torque_nm) - balance).abs() < 0.01 * balance);
+}

@@ -300,11 +300,18 @@ fn verdict_block(v: &FileVerdict, model_name: &str) -> Result<Verdict> {
         ),
         (
             "relative 2f ripple of the Park modulus".to_string(),
-            format!(
-                "{:.3} % ± {:.3} %",
-                100.0 * v.ripple_2f_rel.0,
-                100.0 * v.ripple_2f_rel.1
-            ),
+            if v.ripple_2f_rel.1.is_finite() {
+                format!(
+                    "{:.3} % ± {:.3} % (mean ± standard error over windows)",
+                    100.0 * v.ripple_2f_rel.0,
+                    100.0 * v.ripple_2f_rel.1
+                )
+            } else {
+                format!(
+                    "{:.3} % (one window: no standard error)",
+                    100.0 * v.ripple_2f_rel.0
+                )
+            },
         ),
         ("model".to_string(), model_name.to_string()),
     ];
@@ -393,7 +400,19 @@ pub fn diagnosis_report(
     let currents_twin =
         report::phase_currents_titled_svg(&twin_excerpt, "Phase currents: healthy twin", limits)?;
     let locus = report::locus_svg(&log_curves.locus, Some(&twin_curves.locus))?;
-    let modulus = report::modulus_svg(&log_curves.modulus, Some(&twin_curves.modulus))?;
+    // The modulus over the excerpt too: a whole second holds 100 ripple periods at 50 Hz,
+    // which draw as a solid band; a tenth of it shows each period.
+    let modulus_excerpt = |m: &TimeSeries| {
+        let keep = m.t_s.iter().take_while(|&&t| t < excerpt_s).count().max(2);
+        TimeSeries {
+            t_s: m.t_s[..keep.min(m.t_s.len())].to_vec(),
+            values: m.values[..keep.min(m.values.len())].to_vec(),
+        }
+    };
+    let modulus = report::modulus_svg(
+        &modulus_excerpt(&log_curves.modulus),
+        Some(&modulus_excerpt(&twin_curves.modulus)),
+    )?;
     let region = FaultRegion {
         location_lags: location,
         window_lags,
@@ -451,20 +470,20 @@ pub fn diagnosis_report(
         },
         Section {
             heading: "Phase currents".into(),
-            blocks: vec![Block::FigureGrid(vec![
-                (
-                    currents_log.clone(),
+            blocks: vec![
+                figure(
+                    &currents_log,
                     format!(
                         "The log's three phase currents, first {:.0} ms of the analysed window.",
                         1e3 * excerpt_s.min(window_s)
                     ),
                 ),
-                (
-                    currents_twin.clone(),
-                    "The healthy twin at the same supply frequency and load, same current scale."
-                        .to_string(),
+                figure(
+                    &currents_twin,
+                    "The healthy twin at the same supply frequency and load, on the same \
+                     current scale.",
                 ),
-            ])],
+            ],
         },
         Section {
             heading: "Park's vector locus".into(),
@@ -494,8 +513,12 @@ pub fn diagnosis_report(
             blocks: vec![
                 figure(
                     &modulus,
-                    "|I| = sqrt(I_d² + I_q²) over time, eq. (3): flat when healthy, rippling at \
-                     twice the supply frequency with a fault. Orange: the healthy twin.",
+                    format!(
+                        "|I| = sqrt(I_d² + I_q²) over the first {:.0} ms, eq. (3): flat when \
+                         healthy, rippling at twice the supply frequency with a fault. Orange: \
+                         the healthy twin. The numbers below are over the whole analysed window.",
+                        1e3 * excerpt_s.min(window_s)
+                    ),
                 ),
                 Block::Facts(vec![
                     (
@@ -636,7 +659,7 @@ fn heat_maps(d: &evaluate::Detectability) -> Vec<((String, String), HeatMap)> {
             let mut y_labels = Vec::new();
             let mut values = Vec::new();
             if has_healthy {
-                y_labels.push("healthy (μ = 0)".to_string());
+                y_labels.push("0 (healthy)".to_string());
                 let mut row = vec![f64::NAN; x_labels.len()];
                 let h: Vec<&&evaluate::Cell> = cells.iter().filter(|c| healthy(c)).collect();
                 let windows: usize = h.iter().map(|c| c.windows).sum();
@@ -645,7 +668,7 @@ fn heat_maps(d: &evaluate::Detectability) -> Vec<((String, String), HeatMap)> {
                 values.push(row);
             }
             for (mu, label) in &rows {
-                y_labels.push(format!("μ = {mu} ({label})"));
+                y_labels.push(format!("{mu} ({label})"));
                 let row = x_labels
                     .iter()
                     .map(|x| {

@@ -917,7 +917,10 @@ pub fn heat_map_svg(map: &HeatMap) -> Result<Svg, ReportError> {
     let decimals = map.decimals.min(6);
     let cell_w = 84;
     let cell_h = 56;
-    let width = (300 + nx as u32 * cell_w).max(640);
+    // Room for the longest row label (about 0.6 em per character) beside the axis title.
+    let longest = map.y_labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as u32;
+    let y_label_px = (40 + longest * TICK_PX * 6 / 10).max(96);
+    let width = (204 + y_label_px + nx as u32 * cell_w).max(640);
     let height = 190 + ny as u32 * cell_h;
     render(WHAT, (width, height), |root| {
         let titled = root.titled(&map.title, caption_style())?;
@@ -926,7 +929,7 @@ pub fn heat_map_svg(map: &HeatMap) -> Result<Svg, ReportError> {
         let mut chart = ChartBuilder::on(&area)
             .margin(14)
             .x_label_area_size(56)
-            .y_label_area_size(96)
+            .y_label_area_size(y_label_px)
             .build_cartesian_2d(
                 (0..nx_i32 - 1).into_segmented(),
                 (0..ny_i32 - 1).into_segmented(),

@@ -1,0 +1,492 @@
+//! End-to-end tests of `motordiag report` and `motordiag evaluate --report`, run as the real
+//! binary on twin logs made by `motordiag dataset` in temporary folders (issue 6).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn motordiag(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_motordiag"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the motordiag binary runs")
+}
+
+fn ok(dir: &Path, args: &[&str]) -> String {
+    let out = motordiag(dir, args);
+    assert!(
+        out.status.success(),
+        "motordiag {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("UTF-8 output")
+}
+
+/// Parses XML (the page starts with `<!DOCTYPE html>`, so a DTD is allowed).
+fn parse(xml: &str) -> roxmltree::Document<'_> {
+    let options = roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..roxmltree::ParsingOptions::default()
+    };
+    roxmltree::Document::parse_with_options(xml, options).expect("well-formed XML")
+}
+
+/// All text inside a node, concatenated.
+fn text_of(node: roxmltree::Node<'_, '_>) -> String {
+    node.descendants()
+        .filter(|n| n.is_text())
+        .filter_map(|n| n.text())
+        .collect()
+}
+
+/// The texts of an SVG's `<text>` elements.
+fn svg_texts(node: roxmltree::Node<'_, '_>) -> Vec<String> {
+    node.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| text_of(n).trim().to_string())
+        .collect()
+}
+
+/// The value (`<dd>`) of the fact labelled `label` (`<dt>`).
+fn fact(doc: &roxmltree::Document<'_>, label: &str) -> String {
+    let dt = doc
+        .descendants()
+        .find(|n| n.has_tag_name("dt") && text_of(*n) == label)
+        .unwrap_or_else(|| panic!("no fact {label:?} in the page"));
+    let dd = dt
+        .next_siblings()
+        .find(|n| n.has_tag_name("dd"))
+        .expect("a <dd> after the <dt>");
+    text_of(dd)
+}
+
+/// One healthy log and two faulty ones (μ = 0.05 and 0.1 through 0.2 Ω), 1 s at 50 Hz.
+fn logs(dir: &Path) -> [PathBuf; 3] {
+    ok(
+        dir,
+        &[
+            "dataset",
+            "-o",
+            "d",
+            "--supply-hz",
+            "50",
+            "--fault-fractions",
+            "0,0.05,0.1",
+            "--fault-resistances-ohm",
+            "0.2",
+            "--seeds",
+            "1",
+            "--duration-s",
+            "1",
+            "-q",
+        ],
+    );
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir.join("d"))
+        .expect("the dataset folder")
+        .map(|e| e.expect("a folder entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .map(|p| p.strip_prefix(dir).expect("inside the dir").to_path_buf())
+        .collect();
+    found.sort();
+    let pick = |prefix: &str| {
+        found
+            .iter()
+            .find(|p| {
+                p.file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.starts_with(prefix))
+            })
+            .unwrap_or_else(|| panic!("no {prefix} log in {found:?}"))
+            .clone()
+    };
+    [pick("healthy_"), pick("mu5_"), pick("mu10_")]
+}
+
+/// The figures of a diagnosis report: file stem, title, axis titles, legend entries.
+const DIAGNOSIS_FIGURES: [(&str, &str, [&str; 2], &[&str]); 5] = [
+    (
+        "currents",
+        "Phase currents: log",
+        ["time [ms]", "phase current [A]"],
+        &["i_a", "i_b", "i_c"],
+    ),
+    (
+        "currents-twin",
+        "Phase currents: healthy twin",
+        ["time [ms]", "phase current [A]"],
+        &["i_a", "i_b", "i_c"],
+    ),
+    (
+        "locus",
+        "Park's vector locus",
+        ["I_d [A]", "I_q [A]"],
+        &["healthy twin reference: axis ratio"],
+    ),
+    (
+        "modulus",
+        "Park modulus over time",
+        ["time [s]", "Park modulus |I| [A]"],
+        &["healthy twin reference", "log"],
+    ),
+    (
+        "ami",
+        "Auto mutual information of the Park modulus",
+        ["lag τ [samples]", "auto mutual information [nats]"],
+        &[
+            "healthy twin reference",
+            "location = Fs/(2 f",
+            "feature window",
+        ],
+    ),
+];
+
+fn assert_figure(texts: &[String], title: &str, axes: &[&str], legend: &[&str], whose: &str) {
+    for want in std::iter::once(&title).chain(axes) {
+        assert!(
+            texts.iter().any(|t| t == want),
+            "{whose}: no text {want:?} in {texts:?}"
+        );
+    }
+    for want in legend {
+        assert!(
+            texts.iter().any(|t| t.starts_with(want)),
+            "{whose}: no legend entry {want:?} in {texts:?}"
+        );
+    }
+}
+
+/// Axis ratio of the points of the log's locus as drawn (the thin blue polyline), by PCA
+/// in pixel coordinates: the figure has equal scales, so the ratio survives the mapping.
+fn drawn_axis_ratio(svg: &roxmltree::Document<'_>) -> f64 {
+    let line = svg
+        .descendants()
+        .filter(|n| {
+            n.has_tag_name("polyline")
+                && n.attribute("stroke")
+                    .is_some_and(|s| s.eq_ignore_ascii_case("#1f77b4"))
+        })
+        .max_by_key(|n| n.attribute("points").map_or(0, str::len))
+        .expect("the log's locus polyline");
+    let pts: Vec<(f64, f64)> = line
+        .attribute("points")
+        .expect("points")
+        .split_whitespace()
+        .map(|p| {
+            let (x, y) = p.split_once(',').expect("x,y");
+            (x.parse().expect("x"), y.parse().expect("y"))
+        })
+        .collect();
+    assert!(pts.len() > 1000, "{} points drawn", pts.len());
+    let n = pts.len() as f64;
+    let (mx, my) = pts
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
+    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+    for (x, y) in &pts {
+        sxx += (x - mx) * (x - mx) / n;
+        syy += (y - my) * (y - my) / n;
+        sxy += (x - mx) * (y - my) / n;
+    }
+    let half_trace = 0.5 * (sxx + syy);
+    let disc = (0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy).sqrt();
+    ((half_trace + disc) / (half_trace - disc)).sqrt()
+}
+
+#[test]
+fn diagnosis_reports_show_every_figure_the_diagnose_verdict_and_the_locus_shape() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let d = dir.path();
+    let mut ratios = Vec::new();
+    for (k, log) in logs(d).iter().enumerate() {
+        let log_s = log.to_str().expect("a UTF-8 path");
+        let html_name = format!("r{k}.html");
+        let svg_dir = format!("figs{k}");
+        ok(d, &["report", log_s, "-o", &html_name, "--svg", &svg_dir]);
+        let html = std::fs::read_to_string(d.join(&html_name)).expect("the report");
+        let doc = parse(&html);
+        assert!(!html.contains("<script"), "no script in the page");
+        assert!(
+            !html.contains("src=\"http") && !html.contains("href=\"http"),
+            "no network reference in the page"
+        );
+
+        // The verdict: first thing after the header, and exactly `diagnose --json`'s.
+        let verdict = doc
+            .descendants()
+            .find(|n| n.attribute("id") == Some("verdict"))
+            .expect("a verdict block");
+        let first_section = doc
+            .descendants()
+            .find(|n| n.has_tag_name("section"))
+            .expect("sections");
+        assert_eq!(first_section, verdict, "the verdict comes first");
+        let embedded = doc
+            .descendants()
+            .find(|n| n.attribute("id") == Some("verdict-json"))
+            .map(text_of)
+            .expect("the verdict JSON");
+        let embedded: serde_json::Value =
+            serde_json::from_str(&embedded).expect("the embedded verdict is JSON");
+        let diagnosed: serde_json::Value =
+            serde_json::from_str(&ok(d, &["diagnose", log_s, "--json"])).expect("diagnose JSON");
+        assert_eq!(embedded, diagnosed[0], "{log_s}");
+        let expected_class = if k == 0 { "healthy" } else { "fault" };
+        let class = verdict.attribute("class").expect("a class");
+        assert_eq!(
+            class.contains("verdict-fault"),
+            diagnosed[0]["fault"] == serde_json::Value::Bool(true),
+            "{log_s}: colour {class} vs verdict {} (expected {expected_class})",
+            diagnosed[0]["verdict"]
+        );
+
+        // Every figure, inline in the page and as its own file, with title, axes, legend.
+        let page_svgs: Vec<Vec<String>> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("svg"))
+            .map(svg_texts)
+            .collect();
+        assert_eq!(page_svgs.len(), DIAGNOSIS_FIGURES.len());
+        let mut files: Vec<String> = std::fs::read_dir(d.join(&svg_dir))
+            .expect("the figure folder")
+            .map(|e| {
+                e.expect("an entry")
+                    .file_name()
+                    .to_string_lossy()
+                    .into_owned()
+            })
+            .collect();
+        files.sort();
+        let mut expected: Vec<String> = DIAGNOSIS_FIGURES
+            .iter()
+            .map(|f| format!("{}.svg", f.0))
+            .collect();
+        expected.sort();
+        assert_eq!(files, expected, "one file per figure and nothing else");
+        for (stem, title, axes, legend) in DIAGNOSIS_FIGURES {
+            let text = std::fs::read_to_string(d.join(&svg_dir).join(format!("{stem}.svg")))
+                .expect("a figure file");
+            let svg = parse(&text);
+            assert_eq!(svg.root_element().tag_name().name(), "svg");
+            assert_figure(&svg_texts(svg.root_element()), title, &axes, legend, stem);
+            let inline = page_svgs
+                .iter()
+                .find(|t| t.iter().any(|s| s == title))
+                .unwrap_or_else(|| panic!("figure {title:?} missing from the page"));
+            assert_figure(inline, title, &axes, legend, &format!("page {stem}"));
+            if stem == "locus" {
+                let stated: f64 = fact(&doc, "axis ratio of the log's locus")
+                    .parse()
+                    .expect("a number");
+                let drawn = drawn_axis_ratio(&svg);
+                assert!(
+                    (drawn - stated).abs() < 0.02 * stated,
+                    "{log_s}: stated axis ratio {stated} but the drawn locus has {drawn}"
+                );
+                let twin: f64 = fact(&doc, "axis ratio of the healthy twin's locus")
+                    .parse()
+                    .expect("a number");
+                assert!((twin - 1.0).abs() < 0.01, "healthy twin ratio {twin}");
+                ratios.push(stated);
+            }
+        }
+    }
+    let [healthy, mu5, mu10] = [ratios[0], ratios[1], ratios[2]];
+    assert!((healthy - 1.0).abs() < 0.01, "healthy axis ratio {healthy}");
+    assert!(mu5 > healthy + 0.03, "μ = 0.05: {mu5} vs healthy {healthy}");
+    assert!(mu10 > mu5 + 0.03, "μ = 0.1: {mu10} vs μ = 0.05: {mu5}");
+}
+
+#[test]
+fn bad_input_fails_with_exit_1_and_leaves_no_output() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let d = dir.path();
+    std::fs::write(
+        d.join("corrupt.mcap"),
+        b"\x89MCAP0\r\nnot really an MCAP file",
+    )
+    .expect("write");
+    let [healthy, ..] = logs(d);
+    let bytes = std::fs::read(d.join(&healthy)).expect("read");
+    std::fs::write(d.join("truncated.mcap"), &bytes[..bytes.len() / 2]).expect("write");
+    for (input, why) in [
+        ("missing.mcap", "reading currents"),
+        ("corrupt.mcap", "reading currents"),
+        ("truncated.mcap", "reading currents"),
+    ] {
+        let out = motordiag(d, &["report", input, "-o", "out.html", "--svg", "figs"]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{input}: {stderr}");
+        assert!(
+            stderr.contains(why) && stderr.contains(input),
+            "{input}: {stderr}"
+        );
+        assert!(!d.join("out.html").exists(), "{input}: a report was left");
+        assert!(!d.join("figs").exists(), "{input}: figures were left");
+    }
+    let healthy = healthy.to_str().expect("UTF-8");
+    // A bad excerpt and a missing model are errors too, before anything is written.
+    let out = motordiag(
+        d,
+        &["report", healthy, "-o", "out.html", "--excerpt-s", "0"],
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let out = motordiag(
+        d,
+        &["report", healthy, "-o", "out.html", "--model", "no.json"],
+    );
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no.json"));
+    assert!(!d.join("out.html").exists());
+    // Usage errors are clap's: exit 2.
+    let out = motordiag(d, &["report", healthy]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = motordiag(d, &["evaluate", "d/manifest.csv", "--svg", "figs"]);
+    assert_eq!(out.status.code(), Some(2), "--svg needs --report");
+}
+
+#[test]
+fn evaluation_report_has_conditions_table_1_confusion_matrices_and_heat_maps() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let d = dir.path();
+    ok(
+        d,
+        &[
+            "dataset",
+            "-o",
+            "e",
+            "--supply-hz",
+            "50",
+            "--fault-fractions",
+            "0,0.1",
+            "--fault-resistances-ohm",
+            "0.2,1",
+            "--noise-pct",
+            "0.5",
+            "--seeds",
+            "3",
+            "--duration-s",
+            "2",
+            "-q",
+        ],
+    );
+    let stdout = ok(
+        d,
+        &[
+            "evaluate",
+            "e/manifest.csv",
+            "--classifiers",
+            "knn,lda",
+            "--splits",
+            "cv",
+            "--cv",
+            "3",
+            "--json",
+            "-q",
+            "--report",
+            "eval.html",
+            "--svg",
+            "figs",
+        ],
+    );
+    let ev: serde_json::Value = serde_json::from_str(&stdout).expect("evaluate JSON");
+    let html = std::fs::read_to_string(d.join("eval.html")).expect("the report");
+    let doc = parse(&html);
+
+    // The conditions are stated in text.
+    assert_eq!(
+        fact(&doc, "sensor noise [% of the healthy peak current]"),
+        "0.5"
+    );
+    assert_eq!(fact(&doc, "fault resistance r_f [Ω]"), "0.2, 1");
+    assert!(fact(&doc, "splits").starts_with("cv"));
+    assert!(fact(&doc, "classes (windows)").contains("healthy"));
+
+    // Table 1: one row per classifier with the JSON's metrics, as percentages.
+    let table = doc
+        .descendants()
+        .find(|n| n.has_tag_name("table"))
+        .expect("Table 1");
+    let rows: Vec<Vec<String>> = table
+        .descendants()
+        .filter(|n| n.has_tag_name("tr"))
+        .skip(1)
+        .map(|tr| {
+            tr.children()
+                .filter(|c| c.has_tag_name("td"))
+                .map(text_of)
+                .collect()
+        })
+        .collect();
+    let json_rows = ev["rows"].as_array().expect("rows");
+    assert_eq!(rows.len(), json_rows.len());
+    for (row, j) in rows.iter().zip(json_rows) {
+        let acc = j["report"]["metrics"]["accuracy"]
+            .as_f64()
+            .expect("accuracy");
+        let bal = j["report"]["metrics"]["balanced_accuracy"]
+            .as_f64()
+            .expect("balanced accuracy");
+        assert_eq!(row[1], format!("{:.1}", 100.0 * acc), "{row:?}");
+        assert_eq!(row[5], format!("{:.1}", 100.0 * bal), "{row:?}");
+    }
+
+    // Confusion matrices (one per classifier) and the detectability heat map, as files
+    // and inline, with titles and axis labels; the counts drawn are the JSON's.
+    let svgs: Vec<roxmltree::Node<'_, '_>> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("svg"))
+        .collect();
+    assert_eq!(svgs.len(), 3, "two confusion matrices and one heat map");
+    for (j, name) in json_rows.iter().zip(["knn", "lda"]) {
+        let file = format!("figs/confusion-ami-cv-{name}.svg");
+        let text = std::fs::read_to_string(d.join(&file)).expect("a confusion file");
+        let texts = svg_texts(parse(&text).root_element());
+        assert!(
+            texts.iter().any(|t| t.starts_with("Confusion matrix:")),
+            "{texts:?}"
+        );
+        for label in ["predicted class", "true class", "healthy", "mu10"] {
+            assert!(texts.iter().any(|t| t == label), "{file}: {label:?}");
+        }
+        let counts = &j["report"]["confusion"]["counts"];
+        let diagonal: u64 = (0..2).filter_map(|i| counts[i][i].as_u64()).sum();
+        let total: u64 = (0..2)
+            .flat_map(|i| (0..2).filter_map(move |k| counts[i][k].as_u64()))
+            .sum();
+        let footer = format!("{diagonal} of {total} correct");
+        assert!(
+            texts.iter().any(|t| t.starts_with(&footer)),
+            "{file}: {footer}"
+        );
+    }
+    let text = std::fs::read_to_string(d.join("figs/detectability-ami-cv-noise0p5-unbalance0.svg"))
+        .expect("the heat map file");
+    let texts = svg_texts(parse(&text).root_element());
+    for label in [
+        "Flagged windows: noise 0.5 %, unbalance 0 %",
+        "fault resistance r_f [Ω]",
+        "shorted fraction μ (class)",
+        "flagged windows [%]",
+        "0 (healthy)",
+        "0.1 (mu10)",
+        "none",
+        "0.2",
+        "1",
+    ] {
+        assert!(
+            texts.iter().any(|t| t == label),
+            "heat map: {label:?} in {texts:?}"
+        );
+    }
+    // Every cell value drawn is a flagged percentage of the JSON's map.
+    let cells = ev["detectability"][0]["cells"].as_array().expect("cells");
+    for c in cells {
+        let v = format!("{:.0}", 100.0 * c["flagged"].as_f64().expect("flagged"));
+        assert!(texts.contains(&v), "cell value {v} not drawn");
+    }
+    assert_eq!(
+        std::fs::read_dir(d.join("figs")).expect("figs").count(),
+        3,
+        "one file per figure"
+    );
+}

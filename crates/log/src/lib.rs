@@ -94,6 +94,7 @@ mod error;
 mod inspect;
 mod model;
 mod read;
+mod records;
 mod scan;
 mod timing;
 mod write;

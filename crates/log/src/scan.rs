@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::codec::{self, Decoder};
 use crate::model::{self, MetadataRecord, Phase};
 use crate::read::ValidReadConfig;
+use crate::records;
 use crate::timing::{PeriodSource, Timing};
 use crate::LogError;
 
@@ -199,10 +200,6 @@ fn read_some<R: Read>(input: &mut R, buf: &mut [u8]) -> Result<usize, LogError> 
     }
 }
 
-fn parse<'a>(opcode: u8, data: &'a [u8]) -> Result<mcap::records::Record<'a>, LogError> {
-    mcap::parse_record(opcode, data).map_err(LogError::from_mcap)
-}
-
 impl Scan {
     fn record(
         &mut self,
@@ -211,68 +208,54 @@ impl Scan {
         config: &ValidReadConfig,
         keep: bool,
     ) -> Result<(), LogError> {
-        use mcap::records::Record;
         match opcode {
             op::MESSAGE => self.message(data),
             op::HEADER => {
-                if let Record::Header(h) = parse(opcode, data)? {
-                    self.profile = Some(h.profile);
-                    self.library = Some(h.library);
-                }
+                let (profile, library) = records::header(data)?;
+                self.profile = Some(profile);
+                self.library = Some(library);
             }
             op::SCHEMA => {
-                if let Record::Schema { header, data } = parse(opcode, data)? {
-                    if header.id != 0 && !self.schema_data.contains_key(&header.id) {
-                        self.schemas.push(SchemaInfo {
-                            id: header.id,
-                            name: header.name.clone(),
-                            encoding: header.encoding.clone(),
-                            size_bytes: data.len() as u64,
-                        });
-                        self.schema_data
-                            .insert(header.id, (header.name, header.encoding, data.into_owned()));
-                    }
+                let (id, name, encoding, data) = records::schema(data)?;
+                if id != 0 && !self.schema_data.contains_key(&id) {
+                    self.schemas.push(SchemaInfo {
+                        id,
+                        name: name.clone(),
+                        encoding: encoding.clone(),
+                        size_bytes: data.len() as u64,
+                    });
+                    self.schema_data.insert(id, (name, encoding, data.to_vec()));
                 }
             }
             op::CHANNEL => {
-                if let Record::Channel(c) = parse(opcode, data)? {
-                    self.channel(c, config, keep);
-                }
+                let c = records::channel(data)?;
+                self.channel(c, config, keep);
             }
             op::METADATA => {
-                if let Record::Metadata(m) = parse(opcode, data)? {
-                    self.metadata.push(MetadataRecord {
-                        name: m.name,
-                        entries: m.metadata,
-                    });
-                }
+                let (name, entries) = records::metadata(data)?;
+                self.metadata.push(MetadataRecord { name, entries });
             }
             op::ATTACHMENT => self.attachments.push(parse_attachment(data)?),
             op::CHUNK_INDEX => {
-                if let Record::ChunkIndex(c) = parse(opcode, data)? {
-                    self.chunk_count += 1;
-                    let name = if c.compression.is_empty() {
-                        "none".to_owned()
-                    } else {
-                        c.compression
-                    };
-                    if !self.compressions.contains(&name) {
-                        self.compressions.push(name);
-                    }
+                let compression = records::chunk_index_compression(data)?;
+                self.chunk_count += 1;
+                let name = if compression.is_empty() {
+                    "none".to_owned()
+                } else {
+                    compression
+                };
+                if !self.compressions.contains(&name) {
+                    self.compressions.push(name);
                 }
             }
             op::DATA_END => self.in_summary = true,
-            op::FOOTER => {
-                if let Record::Footer(f) = parse(opcode, data)? {
-                    self.has_summary = f.summary_start != 0;
-                }
-            }
+            op::FOOTER => self.has_summary = records::footer_summary_start(data)? != 0,
             _ => {}
         }
         Ok(())
     }
 
-    fn channel(&mut self, c: mcap::records::Channel, config: &ValidReadConfig, keep: bool) {
+    fn channel(&mut self, c: records::ChannelRec, config: &ValidReadConfig, keep: bool) {
         if self.channel_index.contains_key(&c.id) {
             return; // repeated in the summary section
         }

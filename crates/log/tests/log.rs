@@ -796,3 +796,15 @@ fn python_mcap_reader_decodes_our_files() {
         assert_eq!(parsed["metadata"]["condition"]["seed"], "21");
     }
 }
+
+/// Regression (found by `fuzz/` in its first run): a Header record declaring a 4 GiB string
+/// made the `mcap` crate's parser try to allocate it and abort the process.
+#[test]
+fn fuzz_oom_header_with_huge_string_length_is_a_clean_error() {
+    let mut bytes = vec![
+        137, 77, 67, 65, 80, 48, 13, 10, 1, 6, 0, 0, 0, 0, 0, 0, 0, 0,
+    ];
+    bytes.extend_from_slice(&[255; 34]);
+    let err = read_mem(&bytes, &ReadConfig::default()).unwrap_err();
+    assert!(err.to_string().contains("malformed header record"), "{err}");
+}

@@ -81,7 +81,7 @@ impl FromStr for LoadSpec {
     type Err = anyhow::Error;
     fn from_str(s: &str) -> Result<Self> {
         let s = s.trim();
-        if s == "fan" || s.is_empty() {
+        if s == "fan" || s == "preset" || s.is_empty() {
             return Ok(Self::DefaultFan);
         }
         let (kind, value) = s
@@ -153,6 +153,8 @@ pub struct Condition {
     pub noise: Noise,
     /// Supply voltage unbalance |V₋|/|V₊| (%).
     pub unbalance_pct: f64,
+    /// ADC step of the current sensor (A); 0 = no quantisation.
+    pub adc_lsb_a: f64,
     /// Recorded duration (s).
     pub duration_s: f64,
     /// Output sample rate (Hz).
@@ -202,7 +204,7 @@ impl Condition {
             },
             sensor: SensorModel {
                 noise_std_a: self.noise_std_a()?,
-                adc_lsb_a: 0.0,
+                adc_lsb_a: self.adc_lsb_a,
                 seed: self.seed,
             },
             duration_s: self.duration_s,
@@ -234,6 +236,7 @@ impl Condition {
             put("noise_pct", pct.to_string());
         }
         put("unbalance_pct", self.unbalance_pct.to_string());
+        put("adc_lsb_a", self.adc_lsb_a.to_string());
         put("duration_s", self.duration_s.to_string());
         put("sample_rate_hz", self.sample_rate_hz.to_string());
         put("seed", self.seed.to_string());
@@ -305,6 +308,7 @@ mod tests {
             fault_resistance_ohm: 0.2,
             noise: Noise::PercentOfPeak(0.5),
             unbalance_pct: 0.0,
+            adc_lsb_a: 0.0,
             duration_s: 0.1,
             sample_rate_hz: 10_000.0,
             seed: 3,

@@ -112,6 +112,7 @@ pub fn plan(args: &Args) -> Result<Vec<Planned>> {
                                     fault_resistance_ohm: rf,
                                     noise: Noise::PercentOfPeak(noise),
                                     unbalance_pct: unb,
+                                    adc_lsb_a: 0.0,
                                     duration_s: args.duration_s,
                                     sample_rate_hz: args.sample_rate_hz,
                                     seed,

@@ -1,28 +1,40 @@
 //! `motordiag simulate`: run the motor twin and write its phase currents.
 
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::io::Write;
+use std::path::PathBuf;
 
 use anyhow::{bail, Context};
-use motordiag_twin::{Fault, Load, MotorParams, SensorModel, SimConfig, SimOutput, Supply};
+use motordiag_log::{CurrentLog, Layout, WriterConfig};
+use motordiag_twin::SimOutput;
+
+use crate::condition::{Condition, MotorSpec, Noise};
 
 /// Arguments of `simulate`.
 #[derive(Debug, Clone, clap::Args)]
 #[command(
     about = "Run the motor twin (healthy or with a stator inter-turn fault) and write its phase currents",
     after_help = "Examples:\n  \
-        motordiag simulate --csv healthy.csv\n  \
-        motordiag simulate --csv fault.csv --fault-fraction 0.05 --fault-resistance-ohm 0.2 \\\n      \
-        --supply-hz 30 --noise-std-a 0.005 --seed 7\n  \
+        motordiag simulate -o healthy.mcap\n  \
+        motordiag simulate -o fault.mcap --fault-fraction 0.05 --fault-resistance-ohm 0.2 \\\n      \
+        --supply-hz 30 --noise-pct 0.5 --seed 7\n  \
         motordiag simulate --csv abb.csv --motor abb-2k2 --load const:10\n\n\
+        MCAP: topic /motor/currents, one CDR message per sample (--encoding cdr, opens in \
+        Foxglove), json, or block; the motor parameters and the condition (supply, load, mu, \
+        r_f, noise, seed, software version) are stored as Metadata records. \
         CSV columns: t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a (SI units; floats \
         written so they read back bit-exact). The run starts in the equivalent-circuit \
-        steady state, so every sample is steady state."
+        steady state, so every sample is steady state. Outputs appear only when complete."
 )]
 pub struct Args {
-    /// Write the samples to this CSV file (written to OUT.tmp, renamed on success).
+    /// Write the currents to this MCAP file.
+    #[arg(short, long, value_name = "OUT.mcap")]
+    pub output: Option<PathBuf>,
+    /// Write all outputs (currents, speed, torque, fault current) to this CSV file.
     #[arg(long, value_name = "OUT.csv")]
     pub csv: Option<PathBuf>,
+    /// MCAP message layout: cdr (one message per sample), json, or block.
+    #[arg(long, default_value = "cdr")]
+    pub encoding: Layout,
     /// Motor: a preset (`paper-500w`, `abb-2k2`) or a .toml/.json file of motor parameters.
     #[arg(long, default_value = "paper-500w", value_name = "PRESET|FILE")]
     pub motor: String,
@@ -32,10 +44,10 @@ pub struct Args {
     /// Recorded duration (s).
     #[arg(long, default_value_t = 1.0, value_name = "S")]
     pub duration_s: f64,
-    /// Load: `preset` (the motor preset's fan: k = 1/400 N·m·s/rad for paper-500w, rated
+    /// Load: `fan` (the motor preset's fan: k = 1/400 N·m·s/rad for paper-500w, rated
     /// 14.6 N·m at 1436 rpm for abb-2k2), `fan:K` (T = K·ω_m, K in N·m·s/rad) or `const:T`
     /// (T in N·m).
-    #[arg(long, default_value = "preset", value_name = "preset|fan:K|const:T")]
+    #[arg(long, default_value = "fan", value_name = "fan|fan:K|const:T")]
     pub load: String,
     /// Fraction μ of phase a's turns shorted, 0..1 (0 = healthy).
     #[arg(long, default_value_t = 0.0, value_name = "MU")]
@@ -44,8 +56,15 @@ pub struct Args {
     #[arg(long, default_value_t = 0.2, value_name = "OHM")]
     pub fault_resistance_ohm: f64,
     /// Standard deviation of the sensor's Gaussian noise on each phase current (A).
-    #[arg(long, default_value_t = 0.0, value_name = "A")]
+    #[arg(long, default_value_t = 0.0, value_name = "A", conflicts_with = "noise_pct")]
     pub noise_std_a: f64,
+    /// Sensor noise as a percentage of the healthy motor's peak current at this supply and
+    /// load (instead of --noise-std-a).
+    #[arg(long, value_name = "PCT")]
+    pub noise_pct: Option<f64>,
+    /// Supply voltage unbalance |V-|/|V+| (%).
+    #[arg(long, default_value_t = 0.0, value_name = "PCT")]
+    pub unbalance_pct: f64,
     /// ADC step of the current sensor (A); 0 = no quantisation.
     #[arg(long, default_value_t = 0.0, value_name = "A")]
     pub adc_lsb_a: f64,
@@ -57,73 +76,23 @@ pub struct Args {
     pub seed: u64,
 }
 
-/// The motor named by `--motor` and the load its preset implies.
-fn motor_and_preset_load(spec: &str) -> anyhow::Result<(MotorParams, Load)> {
-    match spec {
-        "paper-500w" => Ok((MotorParams::paper_500w(), Load::default())),
-        "abb-2k2" => Ok((MotorParams::abb_2k2(), Load::abb_2k2_rated_fan())),
-        path => {
-            let p = Path::new(path);
-            let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
-            if ext != "toml" && ext != "json" {
-                bail!(
-                    "unknown motor `{path}`: use a preset (paper-500w, abb-2k2) or a .toml/.json \
-                     file of motor parameters"
-                );
-            }
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("reading motor parameters from {path}"))?;
-            let motor = if ext == "toml" {
-                MotorParams::from_toml_str(&text)
-            } else {
-                MotorParams::from_json_str(&text)
-            }
-            .with_context(|| format!("reading motor parameters from {path}"))?;
-            Ok((motor, Load::default()))
-        }
-    }
-}
-
-/// Parses `--load`.
-fn parse_load(spec: &str, preset: Load) -> anyhow::Result<Load> {
-    let number = |v: &str| {
-        v.parse::<f64>()
-            .with_context(|| format!("`--load {spec}`: `{v}` is not a number"))
-    };
-    match spec.split_once(':') {
-        None if spec == "preset" || spec == "fan" => Ok(preset),
-        Some(("fan", k)) => Ok(Load::Fan {
-            coefficient_nm_s_per_rad: number(k)?,
-        }),
-        Some(("const", t)) => Ok(Load::Constant {
-            torque_nm: number(t)?,
-        }),
-        _ => bail!("`--load {spec}`: expected `preset`, `fan:K` (N·m·s/rad) or `const:T` (N·m)"),
-    }
-}
-
-/// Builds the twin configuration from the command line (reused by other outputs).
-pub fn build_config(args: &Args) -> anyhow::Result<SimConfig> {
-    let (motor, preset_load) = motor_and_preset_load(&args.motor)?;
-    Ok(SimConfig {
-        motor,
-        supply: Supply {
-            frequency_hz: args.supply_hz,
-            ..Supply::default()
+/// The twin run described by the command line.
+pub fn condition(args: &Args) -> anyhow::Result<Condition> {
+    Ok(Condition {
+        motor: MotorSpec::resolve(&args.motor)?,
+        supply_hz: args.supply_hz,
+        load: args.load.parse()?,
+        fault_fraction: args.fault_fraction,
+        fault_resistance_ohm: args.fault_resistance_ohm,
+        noise: match args.noise_pct {
+            Some(p) => Noise::PercentOfPeak(p),
+            None => Noise::Amperes(args.noise_std_a),
         },
-        load: parse_load(&args.load, preset_load)?,
-        fault: Fault {
-            fraction: args.fault_fraction,
-            resistance_ohm: args.fault_resistance_ohm,
-        },
-        sensor: SensorModel {
-            noise_std_a: args.noise_std_a,
-            adc_lsb_a: args.adc_lsb_a,
-            seed: args.seed,
-        },
+        unbalance_pct: args.unbalance_pct,
+        adc_lsb_a: args.adc_lsb_a,
         duration_s: args.duration_s,
         sample_rate_hz: args.sample_rate_hz,
-        ..SimConfig::default()
+        seed: args.seed,
     })
 }
 
@@ -147,41 +116,47 @@ fn write_csv(out: &SimOutput, w: &mut impl Write) -> std::io::Result<()> {
     Ok(())
 }
 
-/// Writes to `path` + `.tmp` in the same folder, then renames onto `path`.
-fn write_atomically(
-    path: &Path,
-    f: impl FnOnce(&mut BufWriter<std::fs::File>) -> std::io::Result<()>,
-) -> anyhow::Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    let result = (|| -> std::io::Result<()> {
-        let mut w = BufWriter::new(std::fs::File::create(&tmp)?);
-        f(&mut w)?;
-        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e).with_context(|| format!("writing {}", path.display()));
-    }
-    Ok(())
-}
-
 /// Runs `simulate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let Some(csv) = &args.csv else {
-        bail!("nothing to write: give `--csv OUT.csv`");
-    };
-    let cfg = build_config(&args)?;
+    if args.output.is_none() && args.csv.is_none() {
+        bail!("nothing to write: give -o OUT.mcap and/or --csv OUT.csv");
+    }
+    let condition = condition(&args)?;
+    let cfg = condition.sim_config()?;
     let out = motordiag_twin::simulate(&cfg).context("running the motor twin")?;
-    write_atomically(csv, |w| write_csv(&out, w))
+    if let Some(csv) = &args.csv {
+        let mut text = Vec::with_capacity(out.len() * 120);
+        write_csv(&out, &mut text)?;
+        crate::files::write_atomic(csv, &text)?;
+    }
+    if let Some(path) = &args.output {
+        let log = CurrentLog {
+            sample_rate_hz: out.sample_rate_hz,
+            start_time_ns: 0,
+            ia: out.ia,
+            ib: out.ib,
+            ic: out.ic,
+            metadata: condition.metadata()?,
+        };
+        let wcfg = WriterConfig {
+            layout: args.encoding,
+            ..WriterConfig::default()
+        };
+        motordiag_log::write_log_file(path, &log, &wcfg)
+            .with_context(|| format!("writing currents to {}", path.display()))?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use clap::Parser;
+    use motordiag_twin::{Load, MotorParams, SimConfig};
+
+    fn build_config(args: &Args) -> anyhow::Result<SimConfig> {
+        condition(args)?.sim_config()
+    }
 
     #[derive(Parser)]
     struct Wrap {
@@ -221,19 +196,19 @@ mod tests {
         assert_eq!(cfg.fault.fraction, 0.05);
         let preset = build_config(&parse(&["--motor", "abb-2k2"])).expect("builds");
         assert_eq!(preset.load, Load::abb_2k2_rated_fan());
-        let fan = parse_load("fan:0.0025", Load::default()).expect("parses");
+        let fan = build_config(&parse(&["--load", "fan:0.0025"])).expect("builds");
         assert_eq!(
-            fan,
+            fan.load,
             Load::Fan {
                 coefficient_nm_s_per_rad: 0.0025
             }
         );
-        let e = parse_load("spring:3", Load::default()).expect_err("unknown kind");
-        assert!(e.to_string().contains("fan:K"), "{e}");
-        let e = parse_load("fan:abc", Load::default()).expect_err("not a number");
-        assert!(e.to_string().contains("abc"), "{e}");
+        let e = build_config(&parse(&["--load", "spring:3"])).expect_err("unknown kind");
+        assert!(format!("{e:#}").contains("fan:K"), "{e:#}");
+        let e = build_config(&parse(&["--load", "fan:abc"])).expect_err("not a number");
+        assert!(format!("{e:#}").contains("abc"), "{e:#}");
         let e = build_config(&parse(&["--motor", "nope"])).expect_err("unknown motor");
-        assert!(e.to_string().contains("paper-500w"), "{e}");
+        assert!(format!("{e:#}").contains("paper-500w"), "{e:#}");
     }
 
     #[test]

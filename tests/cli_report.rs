@@ -490,3 +490,96 @@ fn evaluation_report_has_conditions_table_1_confusion_matrices_and_heat_maps() {
         "one file per figure"
     );
 }
+
+/// `(log, twin)` from a fact written `"{log} A, {twin} A"`.
+fn pair_a(text: &str) -> (f64, f64) {
+    let mut it = text.split(',').map(|s| {
+        s.trim()
+            .trim_end_matches('A')
+            .trim()
+            .parse::<f64>()
+            .expect("a number of amperes")
+    });
+    (it.next().expect("log"), it.next().expect("twin"))
+}
+
+#[test]
+fn twin_reference_follows_the_logs_motor_metadata_and_falls_back_without_it() {
+    // A healthy ABB 2.2 kW log at 40 Hz: the healthy twin at the same motor, load and
+    // supply must draw the same current (the log is the twin, with another noise seed).
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let d = dir.path();
+    ok(
+        d,
+        &[
+            "dataset",
+            "-o",
+            "abb",
+            "--motor",
+            "abb-2k2",
+            "--supply-hz",
+            "40",
+            "--fault-fractions",
+            "0",
+            "--seeds",
+            "1",
+            "--duration-s",
+            "1",
+            "-q",
+        ],
+    );
+    let log = std::fs::read_dir(d.join("abb"))
+        .expect("the dataset")
+        .map(|e| e.expect("an entry").path())
+        .find(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .expect("a log");
+    let log = log.to_str().expect("UTF-8");
+    ok(d, &["report", log, "-o", "abb.html"]);
+    let html = std::fs::read_to_string(d.join("abb.html")).expect("the report");
+    let doc = parse(&html);
+    assert!(
+        fact(&doc, "motor").starts_with("abb-2k2"),
+        "{}",
+        fact(&doc, "motor")
+    );
+    assert!(
+        fact(&doc, "supply").starts_with("40.0"),
+        "{}",
+        fact(&doc, "supply")
+    );
+    let (log_a, twin_a) = pair_a(&fact(&doc, "mean modulus: log, twin"));
+    assert!(
+        (log_a - twin_a).abs() < 0.005 * log_a,
+        "log {log_a} A vs twin {twin_a} A"
+    );
+
+    // The same currents without metadata (through CSV): the default 500 W motor, no noise,
+    // and a visibly different current, stated as such.
+    ok(d, &["export", log, "-o", "abb.csv"]);
+    ok(
+        d,
+        &[
+            "import",
+            "abb.csv",
+            "--sample-rate-hz",
+            "10000",
+            "-o",
+            "bare.mcap",
+        ],
+    );
+    ok(d, &["report", "bare.mcap", "-o", "bare.html"]);
+    let html = std::fs::read_to_string(d.join("bare.html")).expect("the report");
+    let doc = parse(&html);
+    assert!(
+        fact(&doc, "motor").contains("default"),
+        "{}",
+        fact(&doc, "motor")
+    );
+    assert!(fact(&doc, "sensor noise").starts_with("none"));
+    let (bare_log, bare_twin) = pair_a(&fact(&doc, "mean modulus: log, twin"));
+    assert!((bare_log - log_a).abs() < 1e-3 * log_a, "same currents");
+    assert!(
+        (bare_log - bare_twin).abs() > 0.2 * bare_log,
+        "{bare_log} vs {bare_twin}"
+    );
+}

@@ -198,6 +198,14 @@ fn reference_condition(log: &CurrentLog, supply_hz: f64, samples: usize) -> Resu
             0.0
         }
     };
+    // The ADC step is part of the sensor: quantise the twin like the log when it says how.
+    let adc_lsb_a = match get("adc_lsb_a").map(|n| n.parse::<f64>()) {
+        Some(Ok(a)) if a.is_finite() && a > 0.0 => {
+            sources.push(("ADC step".into(), format!("{a} A (log metadata)")));
+            a
+        }
+        _ => 0.0,
+    };
     let fs = log.sample_rate_hz;
     sources.push((
         "supply".into(),
@@ -221,6 +229,7 @@ fn reference_condition(log: &CurrentLog, supply_hz: f64, samples: usize) -> Resu
             fault_resistance_ohm: healthy.resistance_ohm,
             noise: Noise::Amperes(noise_a),
             unbalance_pct: 0.0,
+            adc_lsb_a,
             duration_s: samples as f64 / fs,
             sample_rate_hz: fs,
             seed: REFERENCE_SEED,

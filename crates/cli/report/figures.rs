@@ -25,7 +25,6 @@ impl Svg {
     pub fn as_str(&self) -> &str {
         &self.0
     }
-
 }
 
 /// The locus figure with the numbers written on it.
@@ -918,7 +917,12 @@ pub fn heat_map_svg(map: &HeatMap) -> Result<Svg, ReportError> {
     let cell_w = 84;
     let cell_h = 56;
     // Room for the longest row label (about 0.6 em per character) beside the axis title.
-    let longest = map.y_labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as u32;
+    let longest = map
+        .y_labels
+        .iter()
+        .map(|l| l.chars().count())
+        .max()
+        .unwrap_or(0) as u32;
     let y_label_px = (40 + longest * TICK_PX * 6 / 10).max(96);
     let width = (204 + y_label_px + nx as u32 * cell_w).max(640);
     let height = 190 + ny as u32 * cell_h;

@@ -76,8 +76,7 @@ pub use data::{
     VerdictLevel,
 };
 pub use figures::{
-    ami_svg, confusion_svg, heat_map_svg, locus_svg, modulus_svg, phase_currents_titled_svg,
-    Svg,
+    ami_svg, confusion_svg, heat_map_svg, locus_svg, modulus_svg, phase_currents_titled_svg, Svg,
 };
 pub use files::write_svg_files;
 pub use html::{render_html, Block, Report, Section};

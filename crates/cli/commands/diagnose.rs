@@ -141,7 +141,7 @@ pub fn diagnose_file(model: &LoadedModel, path: &std::path::Path) -> Result<File
     let read = pipeline::read_log(path)?;
     let log = &read.log;
     let ex = model.meta.features.extractor(log.sample_rate_hz)?;
-    let windows = ex.windows([&log.ia, &log.ib, &log.ic])?;
+    let windows = ex.windows_for([&log.ia, &log.ib, &log.ic], model.meta.features.set)?;
     let per_window: Vec<WindowVerdict> = windows
         .iter()
         .map(|w| window_verdict(model, w, log.sample_rate_hz))

@@ -236,6 +236,11 @@ const PHYSICS: [&str; 8] = [
 ];
 
 impl FeatureSet {
+    /// Whether the vector holds AMI values.
+    pub fn uses_ami(&self) -> bool {
+        !matches!(self, FeatureSet::Physics)
+    }
+
     /// Feature names in vector order, for AMI windows of `ami_len` values.
     pub fn names(&self, ami_len: usize) -> Vec<String> {
         let ami = (0..ami_len).map(|i| format!("ami_{i:03}"));
@@ -356,22 +361,15 @@ impl FeatureExtractor {
 
     /// Features of one window; the phases must be exactly [`Self::window_len`] samples.
     pub fn window(&self, phases: [&[f64]; 3]) -> Result<WindowFeatures> {
-        self.window_at(phases, 0)
+        self.window_at(phases, 0, true)
     }
 
-    fn window_at(&self, phases: [&[f64]; 3], start_sample: usize) -> Result<WindowFeatures> {
-        let n = check_phases(phases)?;
-        let supply = self.freq.estimate(phases)?;
-        let fs = self.sample_rate_hz;
-        let mut modulus = vec![0.0; n];
-        park_modulus_unchecked(phases[0], phases[1], phases[2], &mut modulus);
-        let stats = ModulusStats::of(&modulus);
-
-        let location_lags = fs / (2.0 * supply.frequency_hz);
+    /// The fault-region AMI values: lags and AMI (nats) interpolated between integer lags.
+    fn ami_window(&self, modulus: &[f64], location_lags: f64) -> Result<(Vec<f64>, Vec<f64>)> {
         let lags = self.cfg.fault_window.lags(location_lags);
         let lo = lags.iter().fold(f64::INFINITY, |a, &b| a.min(b)).floor() as usize;
         let hi = lags.iter().fold(0.0f64, |a, &b| a.max(b)).ceil() as usize;
-        let binned = Binned::new(&modulus, &self.cfg.ami)?;
+        let binned = Binned::new(modulus, &self.cfg.ami)?;
         let curve = binned.at_lags(lo..=hi)?;
         let values = lags
             .iter()
@@ -384,6 +382,28 @@ impl FeatureExtractor {
                 }
             })
             .collect();
+        Ok((lags, values))
+    }
+
+    fn window_at(
+        &self,
+        phases: [&[f64]; 3],
+        start_sample: usize,
+        with_ami: bool,
+    ) -> Result<WindowFeatures> {
+        let n = check_phases(phases)?;
+        let supply = self.freq.estimate(phases)?;
+        let fs = self.sample_rate_hz;
+        let mut modulus = vec![0.0; n];
+        park_modulus_unchecked(phases[0], phases[1], phases[2], &mut modulus);
+        let stats = ModulusStats::of(&modulus);
+
+        let location_lags = fs / (2.0 * supply.frequency_hz);
+        let (lags, values) = if with_ami {
+            self.ami_window(&modulus, location_lags)?
+        } else {
+            (Vec::new(), Vec::new())
+        };
 
         // The ripple sits at 2f̂; above Nyquist it aliases. Keep the fit resolvable.
         let bin_hz = fs / n as f64;
@@ -418,6 +438,17 @@ impl FeatureExtractor {
     /// tail shorter than a window is dropped) and extracts every window, in parallel.
     /// Returns an empty vector when the signal is shorter than one window.
     pub fn windows(&self, phases: [&[f64]; 3]) -> Result<Vec<WindowFeatures>> {
+        self.windows_with(phases, true)
+    }
+
+    /// Like [`windows`](Self::windows), computing only what the feature vector of `set`
+    /// needs: without AMI features ([`FeatureSet::uses_ami`] false) the AMI window, the
+    /// costliest part, is skipped and left empty (its `location_lags` is still set).
+    pub fn windows_for(&self, phases: [&[f64]; 3], set: FeatureSet) -> Result<Vec<WindowFeatures>> {
+        self.windows_with(phases, set.uses_ami())
+    }
+
+    fn windows_with(&self, phases: [&[f64]; 3], with_ami: bool) -> Result<Vec<WindowFeatures>> {
         let total = check_phases(phases)?;
         let count = if total < self.len {
             0
@@ -429,7 +460,11 @@ impl FeatureExtractor {
             .map(|i| {
                 let s = i * self.hop;
                 let e = s + self.len;
-                self.window_at([&phases[0][s..e], &phases[1][s..e], &phases[2][s..e]], s)
+                self.window_at(
+                    [&phases[0][s..e], &phases[1][s..e], &phases[2][s..e]],
+                    s,
+                    with_ami,
+                )
             })
             .collect()
     }

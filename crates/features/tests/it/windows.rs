@@ -255,3 +255,28 @@ fn pipeline_2f_standard_error_reflects_phase_noise() {
         w.twice_supply
     );
 }
+
+#[test]
+fn windows_for_physics_skips_only_the_ami_window() {
+    let fs = 10_000.0;
+    let n = 20_000;
+    let w = std::f64::consts::TAU * 43.0 / fs;
+    let ph = |k: f64, amp: f64| -> Vec<f64> {
+        (0..n)
+            .map(|i| amp * (w * i as f64 - k * std::f64::consts::TAU / 3.0).cos())
+            .collect()
+    };
+    let (a, b, c) = (ph(0.0, 3.0), ph(1.0, 2.9), ph(2.0, 3.05));
+    let ex = FeatureExtractor::new(&FeatureConfig::default(), fs).unwrap();
+    let all = ex.windows([&a, &b, &c]).unwrap();
+    let lean = ex.windows_for([&a, &b, &c], FeatureSet::Physics).unwrap();
+    assert_eq!(all.len(), 2);
+    for (x, y) in all.iter().zip(&lean) {
+        assert_eq!(x.vector(FeatureSet::Physics), y.vector(FeatureSet::Physics));
+        assert!(y.ami.values.is_empty());
+        assert_eq!(x.ami.values.len(), 101);
+        assert_eq!(x.ami.location_lags, y.ami.location_lags);
+    }
+    let with_ami = ex.windows_for([&a, &b, &c], FeatureSet::Ami).unwrap();
+    assert_eq!(with_ami, all);
+}

@@ -120,6 +120,9 @@ pub(crate) struct Scan {
     pub(crate) file_size_bytes: u64,
     in_summary: bool,
     last_channel: Option<(u16, usize)>,
+    chunk_buf: Vec<u8>,
+    zstd: Option<zstd::bulk::Decompressor<'static>>,
+    max_record_bytes: usize,
 }
 
 /// Reads the whole input once.
@@ -146,9 +149,12 @@ pub(crate) fn scan<R: Read>(
         file_size_bytes: 0,
         in_summary: false,
         last_channel: None,
+        chunk_buf: Vec::new(),
+        zstd: None,
+        max_record_bytes: config.0.max_record_bytes,
     };
     let options = LinearReaderOptions::default()
-        .with_validate_chunk_crcs(true)
+        .with_emit_chunks(true)
         .with_record_length_limit(config.0.max_record_bytes);
     let mut reader = LinearReader::new_with_options(options);
     let mut head = [0u8; 8];
@@ -210,6 +216,7 @@ impl Scan {
     ) -> Result<(), LogError> {
         match opcode {
             op::MESSAGE => self.message(data),
+            op::CHUNK => self.chunk(data, config, keep)?,
             op::HEADER => {
                 let (profile, library) = records::header(data)?;
                 self.profile = Some(profile);
@@ -253,6 +260,105 @@ impl Scan {
             _ => {}
         }
         Ok(())
+    }
+
+    /// Decodes a whole chunk at once and walks its records with bounds checks.
+    ///
+    /// Whole-chunk decoding replaces the `mcap` sans-io reader's record-by-record streaming
+    /// decompression, which is several times slower for small messages and whose
+    /// uncompressed-chunk path panics on a record longer than its chunk (found by fuzzing).
+    fn chunk(&mut self, data: &[u8], config: &ValidReadConfig, keep: bool) -> Result<(), LogError> {
+        let mut c = records::Cur::new(data, "chunk");
+        c.take(16)?; // message start and end time
+        let uncompressed_size = c.u64()?;
+        let crc = c.u32()?;
+        let compression = c.string()?;
+        let compressed_size = c.u64()?;
+        let compressed = c.take(usize::try_from(compressed_size).unwrap_or(usize::MAX))?;
+        let size = usize::try_from(uncompressed_size)
+            .ok()
+            .filter(|&n| n <= self.max_record_bytes)
+            .ok_or_else(|| LogError::MalformedRecord {
+                record: "chunk",
+                reason: format!(
+                    "uncompressed size {uncompressed_size} exceeds the {} byte limit",
+                    self.max_record_bytes
+                ),
+            })?;
+        let mut buf = std::mem::take(&mut self.chunk_buf);
+        buf.clear();
+        match compression.as_str() {
+            "" => buf.extend_from_slice(compressed),
+            "zstd" => {
+                if self.zstd.is_none() {
+                    self.zstd = Some(
+                        zstd::bulk::Decompressor::new()
+                            .map_err(|e| LogError::io("creating a zstd decoder", e))?,
+                    );
+                }
+                buf.reserve(size);
+                let dec = self.zstd.as_mut().ok_or(LogError::Truncated)?;
+                dec.decompress_to_buffer(compressed, &mut buf)
+                    .map_err(|e| LogError::MalformedRecord {
+                        record: "chunk",
+                        reason: format!("zstd data do not decode: {e}"),
+                    })?;
+            }
+            other => {
+                return Err(LogError::UnsupportedCompression {
+                    compression: other.to_owned(),
+                })
+            }
+        }
+        if buf.len() != size {
+            return Err(LogError::MalformedRecord {
+                record: "chunk",
+                reason: format!(
+                    "decodes to {} bytes, its header says {uncompressed_size}",
+                    buf.len()
+                ),
+            });
+        }
+        if crc != 0 {
+            let calculated = crc32fast::hash(&buf);
+            if calculated != crc {
+                return Err(LogError::Mcap {
+                    source: mcap::McapError::BadChunkCrc {
+                        saved: crc,
+                        calculated,
+                    },
+                });
+            }
+        }
+        let mut pos = 0usize;
+        let result = (|| {
+            while pos < buf.len() {
+                let head = buf.get(pos..pos + 9).ok_or(LogError::MalformedRecord {
+                    record: "chunk",
+                    reason: "ends inside a record header".to_owned(),
+                })?;
+                let opcode = head[0];
+                let mut l = [0u8; 8];
+                l.copy_from_slice(&head[1..9]);
+                let len = u64::from_le_bytes(l);
+                let start = pos + 9;
+                let end = usize::try_from(len)
+                    .ok()
+                    .and_then(|n| start.checked_add(n))
+                    .filter(|&e| e <= buf.len())
+                    .ok_or(LogError::MalformedRecord {
+                        record: "chunk",
+                        reason: format!("a record of {len} bytes runs past the end of its chunk"),
+                    })?;
+                if opcode != op::CHUNK {
+                    self.record(opcode, &buf[start..end], config, keep)?;
+                }
+                pos = end;
+            }
+            Ok(())
+        })();
+        self.chunk_buf = buf;
+        result
     }
 
     fn channel(&mut self, c: records::ChannelRec, config: &ValidReadConfig, keep: bool) {

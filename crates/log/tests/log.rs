@@ -808,3 +808,19 @@ fn fuzz_oom_header_with_huge_string_length_is_a_clean_error() {
     let err = read_mem(&bytes, &ReadConfig::default()).unwrap_err();
     assert!(err.to_string().contains("malformed header record"), "{err}");
 }
+
+/// Regression (found by `fuzz/` in its second run): a record inside an uncompressed chunk
+/// that is longer than the chunk made the `mcap` sans-io reader panic (subtract overflow).
+#[test]
+fn fuzz_record_longer_than_its_chunk_is_a_clean_error() {
+    let bytes: Vec<u8> = vec![
+        137, 77, 67, 65, 80, 48, 13, 10, 0, 9, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 64, 0, 0, 0, 0, 0, 6,
+        0, 0, 6, 0, 0, 0, 0, 0, 0, 137, 77, 67, 65, 48, 13, 10, 0, 0, 0, 0, 0, 0, 255, 4, 0, 0, 0,
+        0, 0, 9, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 15, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+        0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 36, 0, 0, 0, 10,
+        48, 0, 0,
+    ];
+    assert!(read_mem(&bytes, &ReadConfig::default()).is_err());
+    let config = ReadConfig::default().check().expect("c");
+    assert!(inspect(Cursor::new(&bytes), &config).is_err());
+}

@@ -4,6 +4,9 @@
 //!
 //! `cargo bench --bench classify -- --warm-up-time 1 --measurement-time 3`
 
+// criterion_group! generates an undocumented public function.
+#![allow(missing_docs)]
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use motordiag_classify::{ClassifierConfig, ClassifierKind, Dataset, SvmConfig};
 

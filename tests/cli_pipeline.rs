@@ -73,7 +73,15 @@ fn tiny_dataset_tells_healthy_from_mu10_on_held_out_seeds() {
     let mut train_args = vec!["dataset", "-o", "train", "--seeds", "3"];
     train_args.extend(grid);
     ok(dir.path(), &train_args);
-    let mut test_args = vec!["dataset", "-o", "test", "--seeds", "2", "--seed-offset", "100"];
+    let mut test_args = vec![
+        "dataset",
+        "-o",
+        "test",
+        "--seeds",
+        "2",
+        "--seed-offset",
+        "100",
+    ];
     test_args.extend(grid);
     ok(dir.path(), &test_args);
     // The paper's features and classifier.
@@ -118,7 +126,11 @@ fn tiny_dataset_tells_healthy_from_mu10_on_held_out_seeds() {
     for r in rows {
         assert_eq!(r["split"], "test");
         assert_eq!(r["report"]["n_test"], 8);
-        assert_eq!(r["report"]["metrics"]["accuracy"], 1.0, "{}", r["report"]["classifier"]);
+        assert_eq!(
+            r["report"]["metrics"]["accuracy"], 1.0,
+            "{}",
+            r["report"]["classifier"]
+        );
     }
 }
 
@@ -145,7 +157,10 @@ fn builtin_model_flags_an_unseen_fault_and_passes_a_healthy_motor() {
     let manifest = std::fs::read_to_string(dir.path().join("d/manifest.csv")).unwrap();
     for line in manifest.lines().skip(1) {
         let cols: Vec<&str> = line.split(',').collect();
-        let v = json(dir.path(), &["diagnose", "--json", &format!("d/{}", cols[0])]);
+        let v = json(
+            dir.path(),
+            &["diagnose", "--json", &format!("d/{}", cols[0])],
+        );
         let fault = cols[1] != "healthy";
         assert_eq!(v[0]["fault"], fault, "{}", v[0]["sentence"]);
         assert_eq!(v[0]["windows"], 2);
@@ -193,7 +208,10 @@ fn bad_inputs_fail_cleanly() {
     let out = motordiag(dir.path(), &["diagnose", "junk.mcap"]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.starts_with("error: reading currents from junk.mcap"), "{err}");
+    assert!(
+        err.starts_with("error: reading currents from junk.mcap"),
+        "{err}"
+    );
 
     std::fs::write(dir.path().join("m.csv"), "file,class\na,b\n").unwrap();
     let out = motordiag(dir.path(), &["train", "m.csv", "-o", "model.json"]);
@@ -201,8 +219,15 @@ fn bad_inputs_fail_cleanly() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("no `path` column"));
     assert!(!dir.path().join("model.json").exists());
 
-    std::fs::write(dir.path().join("bad-model.json"), "{\"format_version\": 99}").unwrap();
-    let out = motordiag(dir.path(), &["diagnose", "--model", "bad-model.json", "junk.mcap"]);
+    std::fs::write(
+        dir.path().join("bad-model.json"),
+        "{\"format_version\": 99}",
+    )
+    .unwrap();
+    let out = motordiag(
+        dir.path(),
+        &["diagnose", "--model", "bad-model.json", "junk.mcap"],
+    );
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("version"));
 
@@ -267,7 +292,10 @@ fn dataset_continues_where_it_stopped_and_evaluate_reports_grouped_splits() {
             let x = m[k].as_f64().unwrap();
             assert!((0.0..=1.0).contains(&x), "{k} = {x}");
         }
-        assert_eq!(r["report"]["n_test"], 12, "every window tested exactly once");
+        assert_eq!(
+            r["report"]["n_test"], 12,
+            "every window tested exactly once"
+        );
     }
 }
 
@@ -295,19 +323,19 @@ fn features_report_the_supply_and_a_consistent_2f_ripple() {
     );
     let manifest = std::fs::read_to_string(dir.path().join("d/manifest.csv")).unwrap();
     let file = manifest.lines().nth(1).unwrap().split(',').next().unwrap();
-    let v = json(
-        dir.path(),
-        &["features", "--json", &format!("d/{file}")],
-    );
+    let v = json(dir.path(), &["features", "--json", &format!("d/{file}")]);
     let w = &v["windows"][0];
     assert!((w["supply"]["frequency_hz"].as_f64().unwrap() - 35.0).abs() < 0.01);
     // For currents I1 + I2 (positive and negative sequence), the Park modulus is
     // |I1| + |I2| cos(2ωt + φ) to first order: its 2f amplitude over its mean is |I2|/|I1|.
-    let ripple = w["twice_supply"]["amplitude"].as_f64().unwrap()
-        / w["modulus"]["mean"].as_f64().unwrap();
+    let ripple =
+        w["twice_supply"]["amplitude"].as_f64().unwrap() / w["modulus"]["mean"].as_f64().unwrap();
     let neg = w["sequence"]["ratio"].as_f64().unwrap();
     assert!(neg > 0.005, "a 5 % fault unbalances the currents: {neg}");
-    assert!((ripple - neg).abs() < 0.05 * neg, "ripple {ripple} vs I2/I1 {neg}");
+    assert!(
+        (ripple - neg).abs() < 0.05 * neg,
+        "ripple {ripple} vs I2/I1 {neg}"
+    );
     assert_eq!(w["ami"]["values"].as_array().unwrap().len(), 101);
     let text = ok(dir.path(), &["features", &format!("d/{file}")]);
     assert!(text.contains("f = 35.0"), "{text}");

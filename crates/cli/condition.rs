@@ -84,9 +84,9 @@ impl FromStr for LoadSpec {
         if s == "fan" || s == "preset" || s.is_empty() {
             return Ok(Self::DefaultFan);
         }
-        let (kind, value) = s
-            .split_once(':')
-            .with_context(|| format!("load {s:?}: write fan, fan:K (N·m·s/rad) or const:T (N·m)"))?;
+        let (kind, value) = s.split_once(':').with_context(|| {
+            format!("load {s:?}: write fan, fan:K (N·m·s/rad) or const:T (N·m)")
+        })?;
         let v: f64 = value
             .trim()
             .parse()
@@ -167,7 +167,11 @@ impl Condition {
     /// The healthy motor's peak phase current at this supply and load (A), from the
     /// equivalent circuit.
     pub fn healthy_peak_current_a(&self) -> Result<f64> {
-        let motor = self.motor.params.check().context("checking the motor parameters")?;
+        let motor = self
+            .motor
+            .params
+            .check()
+            .context("checking the motor parameters")?;
         let p = &self.motor.params;
         let v = p.rated_voltage_peak_v * self.supply_hz / p.rated_frequency_hz;
         let op = motordiag_twin::operating_point(
@@ -230,7 +234,10 @@ impl Condition {
         put("supply_hz", self.supply_hz.to_string());
         put("load", self.load.to_string());
         put("fault_fraction", self.fault_fraction.to_string());
-        put("fault_resistance_ohm", self.fault_resistance_ohm.to_string());
+        put(
+            "fault_resistance_ohm",
+            self.fault_resistance_ohm.to_string(),
+        );
         put("noise_std_a", noise_std_a.to_string());
         if let Noise::PercentOfPeak(pct) = self.noise {
             put("noise_pct", pct.to_string());
@@ -344,7 +351,10 @@ mod tests {
         cfg.sensor.noise_std_a = 0.0;
         let out = motordiag_twin::simulate(&cfg).unwrap();
         let max = out.ia.iter().fold(0.0f64, |m, &x| m.max(x.abs()));
-        assert!((max - peak).abs() / peak < 0.01, "sim {max} vs circuit {peak}");
+        assert!(
+            (max - peak).abs() / peak < 0.01,
+            "sim {max} vs circuit {peak}"
+        );
         assert!((c.noise_std_a().unwrap() - 0.005 * peak).abs() < 1e-12);
     }
 

@@ -9,7 +9,8 @@ use motordiag_log::AtomicFile;
 /// Writes `bytes` to `path` through a temporary file in the same folder, renamed into place
 /// only when complete (see [`AtomicFile`]); on error no output is left.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut file = AtomicFile::create(path).with_context(|| format!("creating {}", path.display()))?;
+    let mut file =
+        AtomicFile::create(path).with_context(|| format!("creating {}", path.display()))?;
     file.file()
         .write_all(bytes)
         .with_context(|| format!("writing {}", path.display()))?;

@@ -182,10 +182,7 @@ mod tests {
         assert_eq!(m.entries[0].group, "logs/a.mcap");
         assert_eq!(m.entries[0].get("supply_hz"), Some("50"));
         assert_eq!(m.entries[1].get("supply_hz"), None);
-        assert_eq!(
-            m.resolve(&m.entries[0]),
-            PathBuf::from("/data/logs/a.mcap")
-        );
+        assert_eq!(m.resolve(&m.entries[0]), PathBuf::from("/data/logs/a.mcap"));
         let again = Manifest::parse(&m.to_csv().unwrap(), PathBuf::from("/data")).unwrap();
         assert_eq!(again, m);
     }

@@ -132,7 +132,11 @@ pub fn plan(args: &Args) -> Result<Vec<Planned>> {
                                     ("fault_fraction".into(), trim_float(mu)),
                                     (
                                         "fault_resistance_ohm".into(),
-                                        if healthy { String::new() } else { trim_float(rf) },
+                                        if healthy {
+                                            String::new()
+                                        } else {
+                                            trim_float(rf)
+                                        },
                                     ),
                                     ("noise_pct".into(), trim_float(noise)),
                                     ("unbalance_pct".into(), trim_float(unb)),
@@ -156,8 +160,8 @@ pub fn plan(args: &Args) -> Result<Vec<Planned>> {
 /// Simulates one condition and writes its log atomically to `path`.
 pub fn write_run(condition: &Condition, path: &Path, layout: Layout) -> Result<()> {
     let cfg = condition.sim_config()?;
-    let out = motordiag_twin::simulate(&cfg)
-        .with_context(|| format!("simulating {}", path.display()))?;
+    let out =
+        motordiag_twin::simulate(&cfg).with_context(|| format!("simulating {}", path.display()))?;
     let log = CurrentLog {
         sample_rate_hz: out.sample_rate_hz,
         start_time_ns: 0,

@@ -100,20 +100,20 @@ fn window_verdict(model: &LoadedModel, w: &WindowFeatures, fs: f64) -> Result<Wi
         .map(|p| p.residual_rms * std::f64::consts::SQRT_2 / p.amplitude.max(f64::MIN_POSITIVE))
         .fold(0.0, f64::max);
     let meta = &model.meta;
-    let reason = if f < meta.supply_hz_min - FREQ_MARGIN_HZ || f > meta.supply_hz_max + FREQ_MARGIN_HZ
-    {
-        Some(format!(
-            "supply {f:.2} Hz is outside the model's training range {:.1}-{:.1} Hz",
-            meta.supply_hz_min, meta.supply_hz_max
-        ))
-    } else if residual > MAX_RESIDUAL_REL {
-        Some(format!(
-            "currents too noisy or distorted: fit residual {:.0} % of the fundamental",
-            residual * 100.0
-        ))
-    } else {
-        None
-    };
+    let reason =
+        if f < meta.supply_hz_min - FREQ_MARGIN_HZ || f > meta.supply_hz_max + FREQ_MARGIN_HZ {
+            Some(format!(
+                "supply {f:.2} Hz is outside the model's training range {:.1}-{:.1} Hz",
+                meta.supply_hz_min, meta.supply_hz_max
+            ))
+        } else if residual > MAX_RESIDUAL_REL {
+            Some(format!(
+                "currents too noisy or distorted: fit residual {:.0} % of the fundamental",
+                residual * 100.0
+            ))
+        } else {
+            None
+        };
     let start_s = w.start_sample as f64 / fs;
     if let Some(reason) = reason {
         return Ok(WindowVerdict {
@@ -203,7 +203,12 @@ fn aggregate(model: &LoadedModel, path: String, per_window: Vec<WindowVerdict>) 
     }
     let votes: Vec<usize> = classes
         .iter()
-        .map(|c| decided.iter().filter(|w| w.class.as_ref() == Some(c)).count())
+        .map(|c| {
+            decided
+                .iter()
+                .filter(|w| w.class.as_ref() == Some(c))
+                .count()
+        })
         .collect();
     let best = (0..classes.len())
         .max_by_key(|&i| (votes[i], std::cmp::Reverse(i)))

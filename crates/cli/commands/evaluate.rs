@@ -177,39 +177,40 @@ fn folds_for(
     origins: &[RowOrigin],
     n_train: usize,
 ) -> Result<std::result::Result<Vec<Fold>, String>> {
-    let leave_out = |column: &str, fill_empty: bool| -> Result<std::result::Result<Vec<Fold>, String>> {
-        let mut keys = key_column(manifest, origins, column);
-        let distinct: std::collections::BTreeSet<&String> =
-            keys.iter().filter(|k| !k.is_empty()).collect();
-        if distinct.len() < 2 {
-            return Ok(Err(format!(
-                "split {split}: column {column} has {} distinct value(s); skipped",
-                distinct.len()
-            )));
-        }
-        if keys.iter().any(String::is_empty) {
-            if !fill_empty {
+    let leave_out =
+        |column: &str, fill_empty: bool| -> Result<std::result::Result<Vec<Fold>, String>> {
+            let mut keys = key_column(manifest, origins, column);
+            let distinct: std::collections::BTreeSet<&String> =
+                keys.iter().filter(|k| !k.is_empty()).collect();
+            if distinct.len() < 2 {
                 return Ok(Err(format!(
-                    "split {split}: some logs have no {column}; skipped"
+                    "split {split}: column {column} has {} distinct value(s); skipped",
+                    distinct.len()
                 )));
             }
-            // Logs without a value (healthy logs have no fault resistance) are dealt to the
-            // folds in turn, one whole log at a time.
-            let values: Vec<String> = distinct.into_iter().cloned().collect();
-            let mut group_fold: BTreeMap<String, String> = BTreeMap::new();
-            for (i, k) in keys.iter_mut().enumerate() {
-                if k.is_empty() {
-                    let g = &data.groups()[i];
-                    let next = group_fold.len();
-                    let v = group_fold
-                        .entry(g.clone())
-                        .or_insert_with(|| values[next % values.len()].clone());
-                    *k = v.clone();
+            if keys.iter().any(String::is_empty) {
+                if !fill_empty {
+                    return Ok(Err(format!(
+                        "split {split}: some logs have no {column}; skipped"
+                    )));
+                }
+                // Logs without a value (healthy logs have no fault resistance) are dealt to the
+                // folds in turn, one whole log at a time.
+                let values: Vec<String> = distinct.into_iter().cloned().collect();
+                let mut group_fold: BTreeMap<String, String> = BTreeMap::new();
+                for (i, k) in keys.iter_mut().enumerate() {
+                    if k.is_empty() {
+                        let g = &data.groups()[i];
+                        let next = group_fold.len();
+                        let v = group_fold
+                            .entry(g.clone())
+                            .or_insert_with(|| values[next % values.len()].clone());
+                        *k = v.clone();
+                    }
                 }
             }
-        }
-        Ok(Ok(leave_one_key_out(&keys)?))
-    };
+            Ok(Ok(leave_one_key_out(&keys)?))
+        };
     match split {
         "cv" => Ok(Ok(group_k_fold(
             data.labels(),
@@ -340,17 +341,19 @@ fn detectability(
     }
     Ok(cells
         .into_iter()
-        .map(|((noise, unb, label, mu, rf), (n, flagged, right, ripples))| Cell {
-            label,
-            fault_fraction: mu,
-            fault_resistance_ohm: rf,
-            noise_pct: noise,
-            unbalance_pct: unb,
-            windows: n,
-            flagged: flagged as f64 / n as f64,
-            class_right: right as f64 / n as f64,
-            ripple_2f_rel: mean_sd(&ripples),
-        })
+        .map(
+            |((noise, unb, label, mu, rf), (n, flagged, right, ripples))| Cell {
+                label,
+                fault_fraction: mu,
+                fault_resistance_ohm: rf,
+                noise_pct: noise,
+                unbalance_pct: unb,
+                windows: n,
+                flagged: flagged as f64 / n as f64,
+                class_right: right as f64 / n as f64,
+                ripple_2f_rel: mean_sd(&ripples),
+            },
+        )
         .collect())
 }
 
@@ -428,7 +431,10 @@ pub fn evaluate(args: &Args) -> Result<Evaluation> {
             for (ci, &kind) in kinds.iter().enumerate() {
                 let cfg = classifier_config(kind.name(), args.seed)?.check()?;
                 let cv = evaluate_folds(&cfg, &data, &folds, &options).with_context(|| {
-                    format!("evaluating {kind} on split {split} with {} features", feature_set_name(set))
+                    format!(
+                        "evaluating {kind} on split {split} with {} features",
+                        feature_set_name(set)
+                    )
                 })?;
                 if ci == 0 && options.healthy_class.is_some() {
                     out.detectability.push(Detectability {
@@ -541,7 +547,15 @@ pub fn render(ev: &Evaluation) -> String {
         let _ = writeln!(
             s,
             "  {:>6} {:>6} {:>8} {:>6} {:>7} {:>7} {:>9} {:>11} {:>18}",
-            "noise%", "unbal%", "label", "mu", "rf_ohm", "windows", "flagged%", "class_ok%", "ripple_2f% (sd)"
+            "noise%",
+            "unbal%",
+            "label",
+            "mu",
+            "rf_ohm",
+            "windows",
+            "flagged%",
+            "class_ok%",
+            "ripple_2f% (sd)"
         );
         for c in &d.cells {
             let _ = writeln!(
@@ -550,8 +564,16 @@ pub fn render(ev: &Evaluation) -> String {
                 c.noise_pct,
                 c.unbalance_pct,
                 c.label,
-                if c.fault_fraction == "0" { "-" } else { &c.fault_fraction },
-                if c.fault_resistance_ohm.is_empty() { "-" } else { &c.fault_resistance_ohm },
+                if c.fault_fraction == "0" {
+                    "-"
+                } else {
+                    &c.fault_fraction
+                },
+                if c.fault_resistance_ohm.is_empty() {
+                    "-"
+                } else {
+                    &c.fault_resistance_ohm
+                },
                 c.windows,
                 c.flagged * 100.0,
                 c.class_right * 100.0,

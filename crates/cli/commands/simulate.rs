@@ -56,7 +56,12 @@ pub struct Args {
     #[arg(long, default_value_t = 0.2, value_name = "OHM")]
     pub fault_resistance_ohm: f64,
     /// Standard deviation of the sensor's Gaussian noise on each phase current (A).
-    #[arg(long, default_value_t = 0.0, value_name = "A", conflicts_with = "noise_pct")]
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "A",
+        conflicts_with = "noise_pct"
+    )]
     pub noise_std_a: f64,
     /// Sensor noise as a percentage of the healthy motor's peak current at this supply and
     /// load (instead of --noise-std-a).

@@ -222,11 +222,19 @@ fn aggregate(model: &LoadedModel, path: String, per_window: Vec<WindowVerdict>) 
     let agreement = voters.len() as f64 / decided.len() as f64;
     let healthy = model.meta.healthy_label.as_deref();
     let fault = healthy.map(|h| verdict != h);
-    let ripple_txt = format!(
-        "relative 2f ripple of the Park modulus {:.3} % ± {:.3} %",
-        ripple.0 * 100.0,
-        ripple.1 * 100.0
-    );
+    let ripple_txt = if ripple.1.is_finite() {
+        format!(
+            "relative 2f ripple of the Park modulus {:.3} % ± {:.3} %",
+            ripple.0 * 100.0,
+            ripple.1 * 100.0
+        )
+    } else {
+        // One window: no spread to give a standard error from.
+        format!(
+            "relative 2f ripple of the Park modulus {:.3} %",
+            ripple.0 * 100.0
+        )
+    };
     let sentence = match fault {
         Some(false) => format!(
             "Healthy: no stator inter-turn fault seen in {} of {} windows (supply {supply_hz:.2} Hz, confidence {confidence:.2}, {ripple_txt}).",

@@ -7,8 +7,8 @@ use std::path::Path;
 use std::str::FromStr;
 
 use anyhow::{bail, Context, Result};
-use motordiag_log::MetadataRecord;
-use motordiag_twin::{Fault, Load, MotorParams, SensorModel, SimConfig, Supply};
+use motordiag_log::{CurrentLog, Layout, MetadataRecord, WriterConfig};
+use motordiag_twin::{Fault, Load, MotorParams, SensorModel, SimConfig, SimOutput, Supply};
 
 /// Name of the Metadata record holding the simulated condition.
 pub const CONDITION_RECORD: &str = "condition";
@@ -215,6 +215,26 @@ impl Condition {
             sample_rate_hz: self.sample_rate_hz,
             ..SimConfig::default()
         })
+    }
+
+    /// Writes the currents of a run of this condition to an MCAP log at `path` (atomically),
+    /// with the condition, motor and software Metadata records.
+    pub fn write_mcap(&self, out: SimOutput, path: &Path, layout: Layout) -> Result<()> {
+        let log = CurrentLog {
+            sample_rate_hz: out.sample_rate_hz,
+            start_time_ns: 0,
+            ia: out.ia,
+            ib: out.ib,
+            ic: out.ic,
+            metadata: self.metadata()?,
+        };
+        let cfg = WriterConfig {
+            layout,
+            ..WriterConfig::default()
+        };
+        motordiag_log::write_log_file(path, &log, &cfg)
+            .with_context(|| format!("writing currents to {}", path.display()))?;
+        Ok(())
     }
 
     /// The class label of this condition: `healthy`, or `mu<percent>` (e.g. `mu5`).

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use motordiag_log::{CurrentLog, Layout, WriterConfig};
+use motordiag_log::Layout;
 use rayon::prelude::*;
 
 use crate::condition::{trim_float, Condition, LoadSpec, MotorSpec, Noise};
@@ -162,21 +162,7 @@ pub fn write_run(condition: &Condition, path: &Path, layout: Layout) -> Result<(
     let cfg = condition.sim_config()?;
     let out =
         motordiag_twin::simulate(&cfg).with_context(|| format!("simulating {}", path.display()))?;
-    let log = CurrentLog {
-        sample_rate_hz: out.sample_rate_hz,
-        start_time_ns: 0,
-        ia: out.ia,
-        ib: out.ib,
-        ic: out.ic,
-        metadata: condition.metadata()?,
-    };
-    let wcfg = WriterConfig {
-        layout,
-        ..WriterConfig::default()
-    };
-    motordiag_log::write_log_file(path, &log, &wcfg)
-        .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
+    condition.write_mcap(out, path, layout)
 }
 
 /// What a dataset run did.

@@ -4,7 +4,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context};
-use motordiag_log::{CurrentLog, Layout, WriterConfig};
+use motordiag_log::Layout;
 use motordiag_twin::SimOutput;
 
 use crate::condition::{Condition, MotorSpec, Noise};
@@ -135,20 +135,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         crate::files::write_atomic(csv, &text)?;
     }
     if let Some(path) = &args.output {
-        let log = CurrentLog {
-            sample_rate_hz: out.sample_rate_hz,
-            start_time_ns: 0,
-            ia: out.ia,
-            ib: out.ib,
-            ic: out.ic,
-            metadata: condition.metadata()?,
-        };
-        let wcfg = WriterConfig {
-            layout: args.encoding,
-            ..WriterConfig::default()
-        };
-        motordiag_log::write_log_file(path, &log, &wcfg)
-            .with_context(|| format!("writing currents to {}", path.display()))?;
+        condition.write_mcap(out, path, args.encoding)?;
     }
     Ok(())
 }

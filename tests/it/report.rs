@@ -2,25 +2,8 @@
 //! binary on twin logs made by `motordiag dataset` in temporary folders (issue 6).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn motordiag(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_motordiag"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the motordiag binary runs")
-}
-
-fn ok(dir: &Path, args: &[&str]) -> String {
-    let out = motordiag(dir, args);
-    assert!(
-        out.status.success(),
-        "motordiag {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).expect("UTF-8 output")
-}
+use crate::common::{motordiag, ok};
 
 /// Parses XML (the page starts with `<!DOCTYPE html>`, so a DTD is allowed).
 fn parse(xml: &str) -> roxmltree::Document<'_> {

@@ -2,29 +2,8 @@
 //! run as the real binary in temporary folders.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn motordiag(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_motordiag"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the motordiag binary runs")
-}
-
-fn ok(dir: &Path, args: &[&str]) -> String {
-    let out = motordiag(dir, args);
-    assert!(
-        out.status.success(),
-        "motordiag {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).expect("UTF-8 output")
-}
-
-fn json(dir: &Path, args: &[&str]) -> serde_json::Value {
-    serde_json::from_str(&ok(dir, args)).expect("valid JSON output")
-}
+use crate::common::{json, motordiag, ok};
 
 #[test]
 fn builtin_model_rebuilds_identically() {

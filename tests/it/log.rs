@@ -2,15 +2,9 @@
 //! temporary folder.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn motordiag(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_motordiag"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run motordiag")
-}
+use crate::common::motordiag;
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()

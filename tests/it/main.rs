@@ -1,0 +1,7 @@
+//! End-to-end tests: the real `motordiag` binary, run in temporary folders on files the
+//! tests make (one test binary, one module per area).
+
+mod common;
+mod log;
+mod pipeline;
+mod report;

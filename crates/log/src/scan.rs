@@ -333,10 +333,12 @@ impl Scan {
         let mut pos = 0usize;
         let result = (|| {
             while pos < buf.len() {
-                let head = buf.get(pos..pos + 9).ok_or(LogError::MalformedRecord {
-                    record: "chunk",
-                    reason: "ends inside a record header".to_owned(),
-                })?;
+                let head = buf
+                    .get(pos..pos + 9)
+                    .ok_or_else(|| LogError::MalformedRecord {
+                        record: "chunk",
+                        reason: "ends inside a record header".to_owned(),
+                    })?;
                 let opcode = head[0];
                 let mut l = [0u8; 8];
                 l.copy_from_slice(&head[1..9]);
@@ -346,7 +348,7 @@ impl Scan {
                     .ok()
                     .and_then(|n| start.checked_add(n))
                     .filter(|&e| e <= buf.len())
-                    .ok_or(LogError::MalformedRecord {
+                    .ok_or_else(|| LogError::MalformedRecord {
                         record: "chunk",
                         reason: format!("a record of {len} bytes runs past the end of its chunk"),
                     })?;

@@ -1,0 +1,154 @@
+//! A loop to profile the current-log reader and writer under `perf`.
+//!
+//! ```text
+//! cargo build --release -p motordiag-log --example log_profile
+//! perf record -g target/release/examples/log_profile read 20
+//! perf record -g target/release/examples/log_profile write 10
+//! target/release/examples/log_profile zstd 3   # zstd levels on the chunk bytes alone
+//! ```
+//!
+//! The log is the bench's: 1 M samples (100 s at 10 kHz) of sines plus pseudo-noise.
+
+use std::io::Cursor;
+use std::time::Instant;
+
+use motordiag_log::{read_currents, write_log, CurrentLog, Layout, ReadConfig, WriterConfig};
+
+const FS: f64 = 10_000.0;
+const N: usize = 1_000_000;
+
+fn log() -> CurrentLog {
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut noise = move || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let w = 2.0 * std::f64::consts::PI * 50.0 / FS;
+    let third = 2.0 * std::f64::consts::PI / 3.0;
+    let mut phase = |k: f64| -> Vec<f64> {
+        (0..N)
+            .map(|i| 5.0 * (w * i as f64 - k).sin() + 0.01 * noise())
+            .collect()
+    };
+    CurrentLog {
+        sample_rate_hz: FS,
+        start_time_ns: 0,
+        ia: phase(0.0),
+        ib: phase(third),
+        ic: phase(2.0 * third),
+        metadata: Vec::new(),
+    }
+}
+
+fn write(log: &CurrentLog, layout: Layout) -> Vec<u8> {
+    let config = WriterConfig {
+        layout,
+        ..Default::default()
+    };
+    write_log(Cursor::new(Vec::new()), log, &config)
+        .expect("write")
+        .0
+        .into_inner()
+}
+
+fn rate(what: &str, iterations: usize, start: Instant, bytes: usize) {
+    let s = start.elapsed().as_secs_f64() / iterations as f64;
+    println!(
+        "{what}: {:.1} ms per 1 M samples, {:.2} M samples/s, {:.0} MB/s of file",
+        s * 1e3,
+        N as f64 / s / 1e6,
+        bytes as f64 / s / 1e6
+    );
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let mode = args.next().unwrap_or_else(|| "read".to_owned());
+    let iterations: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(10);
+    let layout = match args.next().as_deref() {
+        Some("block") => Layout::Block,
+        Some("json") => Layout::Json,
+        _ => Layout::Cdr,
+    };
+    let log = log();
+    let bytes = write(&log, layout);
+    let config = ReadConfig::default().check().expect("config");
+    match mode.as_str() {
+        "read" => {
+            let start = Instant::now();
+            for _ in 0..iterations {
+                let out = read_currents(Cursor::new(bytes.as_slice()), &config).expect("read");
+                assert_eq!(out.log.ia.len(), N);
+            }
+            rate("read", iterations, start, bytes.len());
+        }
+        "write" => {
+            let start = Instant::now();
+            for _ in 0..iterations {
+                assert_eq!(write(&log, layout).len(), bytes.len());
+            }
+            rate("write", iterations, start, bytes.len());
+        }
+        "zstd" => {
+            // The uncompressed record stream of a per-sample file: 59 bytes per sample.
+            let mut raw = Vec::with_capacity(N * 59);
+            for i in 0..N {
+                let t = i as u64 * 100_000;
+                raw.push(0x05);
+                raw.extend_from_slice(&50u64.to_le_bytes());
+                raw.extend_from_slice(&1u16.to_le_bytes());
+                raw.extend_from_slice(&(i as u32).to_le_bytes());
+                raw.extend_from_slice(&t.to_le_bytes());
+                raw.extend_from_slice(&t.to_le_bytes());
+                raw.extend_from_slice(&[0, 1, 0, 0]);
+                for v in [log.ia[i], log.ib[i], log.ic[i]] {
+                    raw.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+            for level in [-5, -3, -1, 1, 2, 3] {
+                let mut c = zstd::bulk::Compressor::new(level).expect("zstd");
+                let mut d = zstd::bulk::Decompressor::new().expect("zstd");
+                let mut packed = Vec::new();
+                let mut out = Vec::with_capacity(1 << 20);
+                let mut total = 0usize;
+                let start = Instant::now();
+                for _ in 0..iterations {
+                    packed.clear();
+                    total = 0;
+                    for chunk in raw.chunks(1 << 20) {
+                        let z = c.compress(chunk).expect("compress");
+                        total += z.len();
+                        packed.push(z);
+                    }
+                }
+                let tc = start.elapsed().as_secs_f64() / iterations as f64;
+                let start = Instant::now();
+                for _ in 0..iterations {
+                    for z in &packed {
+                        out.clear();
+                        d.decompress_to_buffer(z, &mut out).expect("decompress");
+                    }
+                }
+                let td = start.elapsed().as_secs_f64() / iterations as f64;
+                let start = Instant::now();
+                let mut crc = 0;
+                for _ in 0..iterations {
+                    crc ^= crc32fast::hash(&raw);
+                }
+                let tcrc = start.elapsed().as_secs_f64() / iterations as f64;
+                println!(
+                    "level {level:>2}: {:.2} B/sample, compress {:.0} MB/s ({:.1} M samples/s), decompress {:.0} MB/s ({:.1} M samples/s), crc {:.0} MB/s [{crc:x}]",
+                    total as f64 / N as f64,
+                    raw.len() as f64 / tc / 1e6,
+                    N as f64 / tc / 1e6,
+                    raw.len() as f64 / td / 1e6,
+                    N as f64 / td / 1e6,
+                    raw.len() as f64 / tcrc / 1e6,
+                );
+            }
+        }
+        other => eprintln!("unknown mode {other}; use read, write or zstd"),
+    }
+}

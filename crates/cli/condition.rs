@@ -153,6 +153,8 @@ pub struct Condition {
     pub noise: Noise,
     /// Supply voltage unbalance |V₋|/|V₊| (%).
     pub unbalance_pct: f64,
+    /// Angle of the negative-sequence voltage relative to the positive sequence (degrees).
+    pub unbalance_angle_deg: f64,
     /// ADC step of the current sensor (A); 0 = no quantisation.
     pub adc_lsb_a: f64,
     /// Recorded duration (s).
@@ -199,6 +201,7 @@ impl Condition {
             supply: Supply {
                 frequency_hz: self.supply_hz,
                 negative_sequence_fraction: self.unbalance_pct / 100.0,
+                negative_sequence_angle_rad: self.unbalance_angle_deg.to_radians(),
                 ..Supply::default()
             },
             load: self.load.resolve(&self.motor),
@@ -263,6 +266,7 @@ impl Condition {
             put("noise_pct", pct.to_string());
         }
         put("unbalance_pct", self.unbalance_pct.to_string());
+        put("unbalance_angle_deg", self.unbalance_angle_deg.to_string());
         put("adc_lsb_a", self.adc_lsb_a.to_string());
         put("duration_s", self.duration_s.to_string());
         put("sample_rate_hz", self.sample_rate_hz.to_string());
@@ -335,6 +339,7 @@ mod tests {
             fault_resistance_ohm: 0.2,
             noise: Noise::PercentOfPeak(0.5),
             unbalance_pct: 0.0,
+            unbalance_angle_deg: 0.0,
             adc_lsb_a: 0.0,
             duration_s: 0.1,
             sample_rate_hz: 10_000.0,

@@ -46,13 +46,14 @@ pub struct Manifest {
 }
 
 /// The condition columns the dataset command writes, in order.
-pub const CONDITION_COLUMNS: [&str; 7] = [
+pub const CONDITION_COLUMNS: [&str; 8] = [
     "supply_hz",
     "load",
     "fault_fraction",
     "fault_resistance_ohm",
     "noise_pct",
     "unbalance_pct",
+    "unbalance_angle_deg",
     "seed",
 ];
 

@@ -112,6 +112,7 @@ pub fn plan(args: &Args) -> Result<Vec<Planned>> {
                                     fault_resistance_ohm: rf,
                                     noise: Noise::PercentOfPeak(noise),
                                     unbalance_pct: unb,
+                                    unbalance_angle_deg: unbalance_angle_deg(seed, unb),
                                     adc_lsb_a: 0.0,
                                     duration_s: args.duration_s,
                                     sample_rate_hz: args.sample_rate_hz,
@@ -140,6 +141,10 @@ pub fn plan(args: &Args) -> Result<Vec<Planned>> {
                                     ),
                                     ("noise_pct".into(), trim_float(noise)),
                                     ("unbalance_pct".into(), trim_float(unb)),
+                                    (
+                                        "unbalance_angle_deg".into(),
+                                        trim_float(unbalance_angle_deg(seed, unb)),
+                                    ),
                                     ("seed".into(), condition.seed.to_string()),
                                 ]);
                                 runs.push(Planned {
@@ -155,6 +160,17 @@ pub fn plan(args: &Args) -> Result<Vec<Planned>> {
         }
     }
     Ok(runs)
+}
+
+/// The angle of a run's supply unbalance: spread over the circle by the golden ratio of its
+/// seed, so that no classifier can learn a fixed unbalance direction (a real supply's
+/// negative sequence can point anywhere). 0 for a balanced supply.
+pub fn unbalance_angle_deg(seed: u64, unbalance_pct: f64) -> f64 {
+    if unbalance_pct == 0.0 {
+        return 0.0;
+    }
+    let golden = 0.618_033_988_749_894_9_f64;
+    ((seed as f64 * golden).fract() * 360.0 * 1e6).round() / 1e6
 }
 
 /// Simulates one condition and writes its log atomically to `path`.

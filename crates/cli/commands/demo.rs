@@ -114,6 +114,7 @@ pub fn run(args: Args) -> Result<()> {
             fault_resistance_ohm: rf,
             noise: Noise::PercentOfPeak(0.5),
             unbalance_pct: 0.0,
+            unbalance_angle_deg: 0.0,
             adc_lsb_a: 0.0,
             duration_s: 3.0,
             sample_rate_hz: 10_000.0,

@@ -396,7 +396,7 @@ pub fn evaluate(args: &Args) -> Result<Evaluation> {
             .collect();
         v.sort();
         v.dedup();
-        if c != "seed" {
+        if c != "seed" && c != "unbalance_angle_deg" {
             conditions.insert(c.clone(), v);
         }
     }

@@ -229,6 +229,7 @@ fn reference_condition(log: &CurrentLog, supply_hz: f64, samples: usize) -> Resu
             fault_resistance_ohm: healthy.resistance_ohm,
             noise: Noise::Amperes(noise_a),
             unbalance_pct: 0.0,
+            unbalance_angle_deg: 0.0,
             adc_lsb_a,
             duration_s: samples as f64 / fs,
             sample_rate_hz: fs,

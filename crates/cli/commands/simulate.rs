@@ -70,6 +70,14 @@ pub struct Args {
     /// Supply voltage unbalance |V-|/|V+| (%).
     #[arg(long, default_value_t = 0.0, value_name = "PCT")]
     pub unbalance_pct: f64,
+    /// Angle of the negative-sequence voltage relative to the positive sequence (degrees).
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "DEG",
+        allow_negative_numbers = true
+    )]
+    pub unbalance_angle_deg: f64,
     /// ADC step of the current sensor (A); 0 = no quantisation.
     #[arg(long, default_value_t = 0.0, value_name = "A")]
     pub adc_lsb_a: f64,
@@ -94,6 +102,7 @@ pub fn condition(args: &Args) -> anyhow::Result<Condition> {
             None => Noise::Amperes(args.noise_std_a),
         },
         unbalance_pct: args.unbalance_pct,
+        unbalance_angle_deg: args.unbalance_angle_deg,
         adc_lsb_a: args.adc_lsb_a,
         duration_s: args.duration_s,
         sample_rate_hz: args.sample_rate_hz,

@@ -470,6 +470,41 @@ impl CdrPlan {
     }
 }
 
+/// The fast path of a per-sample CDR channel: three `float64` phases at fixed offsets.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FixedF64 {
+    /// Offsets of ia, ib, ic from the start of the message data (CDR header included).
+    offsets: [usize; 3],
+    /// Smallest message data length (CDR header included) that holds all three.
+    min_len: usize,
+}
+
+impl FixedF64 {
+    /// The fast path of `plan`, when its three phases are `float64` at fixed offsets.
+    pub(crate) fn of(plan: &CdrPlan) -> Option<Self> {
+        let fixed = plan.fixed?;
+        fixed.iter().all(|f| f.1 == Prim::F64).then(|| Self {
+            offsets: fixed.map(|f| f.0 + 4),
+            min_len: plan.fixed_len + 4,
+        })
+    }
+
+    /// Decodes a little-endian CDR message, or `None` when it is not the plain case (wrong
+    /// header or too short); the caller then takes [`decode_cdr_sample`] for the error.
+    #[inline(always)]
+    pub(crate) fn decode(&self, data: &[u8]) -> Option<[f64; 3]> {
+        if data.len() < self.min_len || data[0] != 0x00 || data[1] != 0x01 {
+            return None;
+        }
+        let f = |o: usize| {
+            let mut b = [0u8; 8];
+            b.copy_from_slice(&data[o..o + 8]);
+            f64::from_le_bytes(b)
+        };
+        Some([f(self.offsets[0]), f(self.offsets[1]), f(self.offsets[2])])
+    }
+}
+
 /// Decodes one per-sample CDR message.
 #[inline]
 pub(crate) fn decode_cdr_sample(plan: &CdrPlan, data: &[u8]) -> Result<[f64; 3], String> {

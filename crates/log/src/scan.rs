@@ -17,6 +17,9 @@ use crate::LogError;
 /// Bytes asked from the input per read call.
 const READ_SIZE: usize = 1 << 20;
 
+/// Fast-path samples held before their checks run (bounds memory when samples are not kept).
+const SETTLE_EVERY: usize = 1 << 16;
+
 /// A schema as found in the file.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SchemaInfo {
@@ -74,11 +77,69 @@ pub(crate) struct AccData {
     pub(crate) failure: Option<LogError>,
     pub(crate) declared_rate_hz: Option<f64>,
     pub(crate) block_rate_hz: Option<f64>,
+    /// Fixed-offset float64 decoding of a per-sample CDR channel.
+    pub(crate) fast: Option<codec::FixedF64>,
+    /// Trailing samples in `samples`/`times` pushed by the fast path whose finite and time
+    /// checks have not run yet ([`AccData::settle`] runs them).
+    pub(crate) unchecked: usize,
 }
 
 impl AccData {
+    /// Appends a sample whose checks [`settle`](Self::settle) runs later, in order.
+    #[inline(always)]
+    fn push_unchecked(&mut self, t: u64, v: [f64; 3]) {
+        self.samples[0].push(v[0]);
+        self.samples[1].push(v[1]);
+        self.samples[2].push(v[2]);
+        self.times.push(t);
+        self.count += 1;
+        self.unchecked += 1;
+        if self.unchecked >= SETTLE_EVERY {
+            self.settle();
+        }
+    }
+
+    /// Runs the finite and time checks over the samples [`push_unchecked`] appended: the
+    /// same findings, in the same order, as [`sample`](Self::sample) on each.
+    ///
+    /// [`push_unchecked`]: Self::push_unchecked
+    pub(crate) fn settle(&mut self) {
+        if self.unchecked == 0 {
+            return;
+        }
+        let end = self.times.len();
+        let from = end - self.unchecked;
+        let base = self.count - self.unchecked as u64;
+        let [a, b, c] = &self.samples;
+        let (a, b, c) = (&a[from..end], &b[from..end], &c[from..end]);
+        let finite = a.iter().zip(b).zip(c).fold(true, |ok, ((x, y), z)| {
+            ok & (x.is_finite() & y.is_finite() & z.is_finite())
+        });
+        if !finite {
+            for (j, ((&x, &y), &z)) in a.iter().zip(b).zip(c).enumerate() {
+                for (phase, v) in [Phase::A, Phase::B, Phase::C].into_iter().zip([x, y, z]) {
+                    if !v.is_finite() {
+                        self.nonfinite_count += 1;
+                        if self.nonfinite.is_none() {
+                            self.nonfinite = Some((phase, base + j as u64, v));
+                        }
+                    }
+                }
+            }
+        }
+        self.timing.push_slice(&self.times[from..end]);
+        self.unchecked = 0;
+        if !self.keep {
+            for s in &mut self.samples {
+                s.clear();
+            }
+            self.times.clear();
+        }
+    }
+
     #[inline]
     fn sample(&mut self, t: u64, v: [f64; 3]) {
+        self.settle();
         let index = self.count;
         self.count += 1;
         if !(v[0].is_finite() && v[1].is_finite() && v[2].is_finite()) {
@@ -193,6 +254,7 @@ pub(crate) fn scan<R: Read>(
     if state.file_size_bytes == 0 {
         return Err(LogError::EmptyFile);
     }
+    state.settle();
     Ok(state)
 }
 
@@ -360,7 +422,17 @@ impl Scan {
             Ok(())
         })();
         self.chunk_buf = buf;
+        self.settle();
         result
+    }
+
+    /// Runs the pending checks of every channel.
+    fn settle(&mut self) {
+        for ch in &mut self.channels {
+            if let Some(acc) = ch.acc.as_mut() {
+                acc.data.settle();
+            }
+        }
     }
 
     fn channel(&mut self, c: records::ChannelRec, config: &ValidReadConfig, keep: bool) {
@@ -409,6 +481,11 @@ impl Scan {
                         failure: None,
                         declared_rate_hz,
                         block_rate_hz: None,
+                        fast: match d {
+                            Decoder::Cdr(plan) => codec::FixedF64::of(plan),
+                            _ => None,
+                        },
+                        unchecked: 0,
                     },
                 })
             }
@@ -479,10 +556,16 @@ impl Scan {
             reason,
         };
         match &acc.decoder {
-            Decoder::Cdr(plan) => match codec::decode_cdr_sample(plan, payload) {
-                Ok(v) => d.sample(log_time, v),
-                Err(reason) => d.failure = Some(bad(reason)),
-            },
+            Decoder::Cdr(plan) => {
+                if let Some(v) = d.fast.and_then(|f| f.decode(payload)) {
+                    d.push_unchecked(log_time, v);
+                    return;
+                }
+                match codec::decode_cdr_sample(plan, payload) {
+                    Ok(v) => d.sample(log_time, v),
+                    Err(reason) => d.failure = Some(bad(reason)),
+                }
+            }
             Decoder::Json(names) => match codec::decode_json_sample(names, payload) {
                 Ok(v) => d.sample(log_time, v),
                 Err(reason) => d.failure = Some(bad(reason)),
@@ -493,6 +576,7 @@ impl Scan {
                 match codec::decode_cdr_block(plan, payload, |v| scratch.push(v)) {
                     Err(reason) => d.failure = Some(bad(reason)),
                     Ok((rate, _)) => {
+                        d.settle();
                         if model::check_rate(rate).is_err() {
                             d.failure = Some(bad(format!(
                                 "sample_rate_hz is {rate}; it must be finite, > 0 and ≤ 1e9"

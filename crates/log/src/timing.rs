@@ -122,6 +122,68 @@ impl Timing {
         self.check(t);
     }
 
+    /// Feeds consecutive sample times; the same results as [`push`](Self::push) on each,
+    /// in the same order (so the jitter sums are bit-identical), with the state in registers.
+    pub(crate) fn push_slice(&mut self, times: &[u64]) {
+        let mut rest = times;
+        // Warm-up, and the first sample, go the general way.
+        while let Some((&t, tail)) = rest.split_first() {
+            if self.stats.nominal_period_ns.is_some() && self.stats.sample_count > 0 {
+                break;
+            }
+            self.push(t);
+            rest = tail;
+        }
+        if rest.is_empty() {
+            return;
+        }
+        let period = self.stats.nominal_period_ns.unwrap_or(f64::NAN);
+        let gap_limit = self.gap_factor * period;
+        let jitter_limit = (self.jitter_tolerance * period).max(2.0);
+        let mut prev = self.prev;
+        let mut n = self.stats.sample_count;
+        let mut sum_sq = self.sum_sq;
+        let mut regular = self.regular;
+        let mut max_jitter = self.stats.max_jitter_ns;
+        let mut excess = self.stats.excess_jitter_count;
+        for &t in rest {
+            let index = n - 1;
+            n += 1;
+            if t <= prev {
+                if t < prev {
+                    self.stats.backwards.note(index, prev, t);
+                } else {
+                    self.stats.duplicates.note(index, prev, t);
+                }
+            } else {
+                let d = t - prev;
+                if d as f64 > gap_limit {
+                    self.stats.gaps.note(index, prev, t);
+                    self.stats.largest_gap_ns = self.stats.largest_gap_ns.max(d);
+                } else {
+                    let dev = d as f64 - period;
+                    sum_sq += dev * dev;
+                    regular += 1;
+                    let abs = dev.abs();
+                    if abs > max_jitter {
+                        max_jitter = abs;
+                    }
+                    if abs > jitter_limit {
+                        excess += 1;
+                    }
+                }
+            }
+            prev = t;
+        }
+        self.prev = prev;
+        self.stats.sample_count = n;
+        self.stats.last_time_ns = prev;
+        self.sum_sq = sum_sq;
+        self.regular = regular;
+        self.stats.max_jitter_ns = max_jitter;
+        self.stats.excess_jitter_count = excess;
+    }
+
     #[inline]
     fn check(&mut self, t: u64) {
         let n = self.stats.sample_count;
@@ -218,6 +280,37 @@ mod tests {
             t.push(x);
         }
         t.finish()
+    }
+
+    #[test]
+    fn push_slice_matches_push_one_by_one() {
+        // Jitter, a gap, a duplicate and a backward step, with and without a declared period,
+        // fed in uneven slices: every statistic must agree bit for bit.
+        let mut times = Vec::new();
+        let mut t = 1_000u64;
+        for i in 0..5000u64 {
+            t += match i {
+                1500 => 350,
+                2500 => 0,
+                _ => 100 + (i * 7919 % 13),
+            };
+            times.push(if i == 3500 { t - 250 } else { t });
+        }
+        for nominal in [None, Some(104.0)] {
+            let one = run(&times, nominal);
+            let mut s = Timing::new(1.5, 1e-3);
+            if let Some(p) = nominal {
+                s.set_nominal(p, PeriodSource::ChannelMetadata);
+            }
+            for part in times.chunks(777) {
+                s.push_slice(part);
+            }
+            let sliced = s.finish();
+            assert_eq!(sliced, one);
+            assert_eq!(sliced.rms_jitter_ns.to_bits(), one.rms_jitter_ns.to_bits());
+            assert!(one.gaps.count >= 1 && one.duplicates.count == 1, "{one:?}");
+            assert_eq!(one.backwards.count, 1);
+        }
     }
 
     #[test]

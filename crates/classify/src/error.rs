@@ -113,7 +113,8 @@ pub enum ClassifyError {
         /// The name given.
         name: String,
     },
-    /// linfa-svm failed.
+    /// SVM training failed (kept for callers that match on it; the SMO solver itself cannot
+    /// fail on validated parameters).
     #[error("SVM training failed: {0}")]
     Svm(String),
     /// linfa-trees failed.

@@ -18,7 +18,10 @@
 //! ## Classifiers
 //!
 //! * **SVM** ([`SvmConfig`]): C-SVC with the Gaussian kernel `K(x, y) = exp(−γ‖x − y‖²)`,
-//!   solved per class pair by linfa-svm's SMO. Multi-class by **one-vs-one**: `K(K−1)/2`
+//!   solved per class pair by LIBSVM's SMO (second-order working-set selection) on a
+//!   kernel matrix computed once per γ for all training rows from one matrix product and
+//!   sliced for every pair, fold and C (tests check it against linfa-svm's solver and the
+//!   KKT conditions). Multi-class by **one-vs-one**: `K(K−1)/2`
 //!   machines `f_ab(z) = Σ_j α_j y_j K(z_j, z) − ρ_ab`, each votes, the most votes win. OvO is
 //!   LIBSVM's choice and ours: each machine trains on two classes only (total cost lower than
 //!   one-vs-rest's `K` machines on all data, since SMO costs grow faster than linearly), the
@@ -100,10 +103,12 @@
 mod cv;
 mod dataset;
 mod error;
+mod kernel;
 mod knn;
 mod lda;
 mod metrics;
 mod model;
+mod smo;
 mod svm;
 mod tree;
 

@@ -1,15 +1,15 @@
-//! Multi-class SVM: one-vs-one composition of linfa-svm's binary C-SVC with a Gaussian
-//! kernel, and the (C, γ) grid search by grouped cross-validation.
+//! Multi-class SVM: one-vs-one composition of binary C-SVCs (LIBSVM's SMO on a precomputed
+//! Gaussian kernel, [`crate::smo`]; linfa-svm is the reference in the tests), and the
+//! (C, γ) grid search by grouped cross-validation.
 
-use linfa::prelude::*;
-use linfa_svm::Svm;
-use ndarray::{Array1, Array2};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::cv::group_k_fold;
 use crate::error::{ClassifyError, Result};
+use crate::kernel::{exp_nonpos, gaussian_from_sq_dist, sq_dist_matrix};
 use crate::metrics::{ConfusionMatrix, Metrics};
+use crate::smo::solve_c_svc;
 
 /// Hyper-parameters of the SVM and of its grid search.
 ///
@@ -192,9 +192,45 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     s
 }
 
-/// linfa-svm's own threshold for "this α is a support vector".
+/// Dual coefficients at or below this magnitude are not support vectors (linfa-svm's own
+/// threshold).
 const ALPHA_EPS: f64 = 100.0 * f64::EPSILON;
 
+/// Training sets up to this many rows get one shared `n × n` kernel matrix per γ (8 n²
+/// bytes, 128 MiB at the limit, plus as much for the squared distances), sliced for every
+/// class pair, fold and C. Larger sets compute each binary problem's own `m × m` matrix (as
+/// linfa-svm does).
+const SHARED_KERNEL_MAX_ROWS: usize = 4096;
+
+/// The Gaussian kernel over all rows of a [`TrainView`], row-major `n × n`.
+struct SharedKernel {
+    n: usize,
+    k: Vec<f64>,
+}
+
+impl SharedKernel {
+    fn new(gamma: f64, d2: &[f64], n: usize) -> Self {
+        let mut k = vec![0.0; n * n];
+        gaussian_from_sq_dist(gamma, d2, &mut k);
+        Self { n, k }
+    }
+    fn row(&self, i: usize) -> &[f64] {
+        &self.k[i * self.n..(i + 1) * self.n]
+    }
+}
+
+/// The listed rows of `data`, row-major.
+fn gather_rows(data: &TrainView<'_>, rows: &[usize]) -> Vec<f64> {
+    let mut x = Vec::with_capacity(rows.len() * data.d);
+    for &i in rows {
+        x.extend_from_slice(data.row(i));
+    }
+    x
+}
+
+/// One binary C-SVC on the rows of `rows` labelled `positive` or `negative`: returns `ρ`
+/// and the support vectors as (row of `data`, signed coefficient).
+#[allow(clippy::too_many_arguments)]
 fn fit_binary(
     data: &TrainView<'_>,
     rows: &[usize],
@@ -203,53 +239,55 @@ fn fit_binary(
     c: f64,
     gamma: f64,
     tolerance: f64,
-) -> Result<(f64, Vec<(usize, f64)>)> {
+    shared: Option<&SharedKernel>,
+) -> (f64, Vec<(usize, f64)>) {
     let sub: Vec<usize> = rows
         .iter()
         .copied()
         .filter(|&i| data.labels[i] == positive || data.labels[i] == negative)
         .collect();
-    let mut records = Array2::<f64>::zeros((sub.len(), data.d));
-    for (r, &i) in sub.iter().enumerate() {
-        records
-            .row_mut(r)
-            .iter_mut()
-            .zip(data.row(i))
-            .for_each(|(o, v)| *o = *v);
-    }
-    let targets: Array1<bool> = sub.iter().map(|&i| data.labels[i] == positive).collect();
-    let ds = linfa::DatasetBase::new(records, targets);
-    let params = Svm::<f64, bool>::params()
-        .pos_neg_weights(c, c)
-        .gaussian_kernel(1.0 / gamma)
-        .eps(tolerance)
-        // linfa-svm 0.8.1's shrinking underflows `nactive` (solver_smo.rs:655, `attempt to
-        // subtract with overflow`) on easy problems, so it stays off.
-        .shrinking(false)
-        .check()
-        .map_err(|e| ClassifyError::Svm(e.to_string()))?;
-    let svm = params
-        .fit(&ds)
-        .map_err(|e| ClassifyError::Svm(e.to_string()))?;
-    let svs = svm
-        .alpha
+    let m = sub.len();
+    let kmat = match shared {
+        Some(s) => {
+            let mut k = Vec::with_capacity(m * m);
+            for &i in &sub {
+                let row = s.row(i);
+                k.extend(sub.iter().map(|&j| row[j]));
+            }
+            k
+        }
+        None => {
+            let d2 = sq_dist_matrix(gather_rows(data, &sub), m, data.d);
+            let mut k = vec![0.0; m * m];
+            gaussian_from_sq_dist(gamma, &d2, &mut k);
+            k
+        }
+    };
+    let diag: Vec<f64> = (0..m).map(|i| kmat[i * m + i]).collect();
+    let y: Vec<bool> = sub.iter().map(|&i| data.labels[i] == positive).collect();
+    let sol = solve_c_svc(|i| &kmat[i * m..(i + 1) * m], &diag, &y, c, tolerance);
+    let svs = sol
+        .coef
         .iter()
         .zip(&sub)
         .filter(|(a, _)| a.abs() > ALPHA_EPS)
         .map(|(&a, &i)| (i, a))
         .collect();
-    Ok((svm.rho, svs))
+    (sol.rho, svs)
 }
 
 impl SvmModel {
-    /// Fits the one-vs-one set on the given rows at fixed (C, γ).
+    /// Fits the one-vs-one set on the given rows at fixed (C, γ); `shared`, when given, is
+    /// the kernel at this γ over all rows of `data`. Also returns the row of `data` behind
+    /// each support-vector slot.
     fn fit_fixed(
         data: &TrainView<'_>,
         rows: &[usize],
         c: f64,
         gamma: f64,
         tolerance: f64,
-    ) -> Result<Self> {
+        shared: Option<&SharedKernel>,
+    ) -> Result<(Self, Vec<usize>)> {
         let present = data.present(rows);
         if present.len() < 2 {
             return Err(ClassifyError::TooFewTrainingClasses {
@@ -264,20 +302,20 @@ impl SvmModel {
         }
         let fitted: Vec<(f64, Vec<(usize, f64)>)> = pairs
             .par_iter()
-            .map(|&(a, b)| fit_binary(data, rows, a, b, c, gamma, tolerance))
-            .collect::<Result<_>>()?;
+            .map(|&(a, b)| fit_binary(data, rows, a, b, c, gamma, tolerance, shared))
+            .collect();
         // Shared support-vector matrix: union of all machines' support vectors.
         let mut slot = vec![u32::MAX; data.n()];
         let mut support_vectors = Vec::new();
-        let mut n_sv = 0u32;
+        let mut sv_rows = Vec::new();
         let mut machines = Vec::with_capacity(pairs.len());
         for (&(a, b), (rho, svs)) in pairs.iter().zip(fitted) {
             let mut sv = Vec::with_capacity(svs.len());
             let mut coef = Vec::with_capacity(svs.len());
             for (i, alpha) in svs {
                 if slot[i] == u32::MAX {
-                    slot[i] = n_sv;
-                    n_sv += 1;
+                    slot[i] = sv_rows.len() as u32;
+                    sv_rows.push(i);
                     support_vectors.extend_from_slice(data.row(i));
                 }
                 sv.push(slot[i]);
@@ -291,28 +329,34 @@ impl SvmModel {
                 coef,
             });
         }
-        Ok(Self {
+        let model = Self {
             c,
             gamma,
             search: Vec::new(),
             n_features: data.d,
             support_vectors,
             machines,
-        })
+        };
+        Ok((model, sv_rows))
     }
 
     /// Grid search by grouped CV on all rows of `data`, then a refit on all of them.
+    ///
+    /// The squared distances between all training rows are computed once (one matrix
+    /// product), the kernel matrix once per γ; every fold, class pair and C reads its block,
+    /// and the held-out predictions read their kernel values from it too.
     pub(crate) fn fit(cfg: &SvmConfig, data: &TrainView<'_>) -> Result<Self> {
+        let n = data.n();
         let d = data.d as f64;
-        let grid: Vec<(f64, f64)> = cfg
-            .c_grid
-            .iter()
-            .flat_map(|&c| cfg.gamma_relative_grid.iter().map(move |&g| (c, g / d)))
-            .collect();
-        let all: Vec<usize> = (0..data.n()).collect();
-        if grid.len() == 1 {
-            let (c, gamma) = grid[0];
-            return Self::fit_fixed(data, &all, c, gamma, cfg.tolerance);
+        let gammas: Vec<f64> = cfg.gamma_relative_grid.iter().map(|&g| g / d).collect();
+        let all: Vec<usize> = (0..n).collect();
+        let d2 = (n <= SHARED_KERNEL_MAX_ROWS)
+            .then(|| sq_dist_matrix(gather_rows(data, &all), n, data.d));
+        let kernel_at = |gamma: f64| d2.as_ref().map(|d2| SharedKernel::new(gamma, d2, n));
+        if cfg.c_grid.len() * gammas.len() == 1 {
+            let (c, gamma) = (cfg.c_grid[0], gammas[0]);
+            let shared = kernel_at(gamma);
+            return Ok(Self::fit_fixed(data, &all, c, gamma, cfg.tolerance, shared.as_ref())?.0);
         }
         let n_groups = {
             let mut g: Vec<&String> = data.groups.iter().collect();
@@ -327,47 +371,67 @@ impl SvmModel {
             cfg.seed,
         )?;
         let class_names: Vec<String> = (0..data.n_classes).map(|c| c.to_string()).collect();
-        let search: Vec<GridPoint> = grid
-            .par_iter()
-            .map(|&(c, gamma)| -> Result<GridPoint> {
-                let per_fold: Vec<(Vec<usize>, Vec<usize>)> = folds
-                    .par_iter()
-                    .map(|f| -> Result<(Vec<usize>, Vec<usize>)> {
-                        let m = Self::fit_fixed(data, &f.train, c, gamma, cfg.tolerance)?;
-                        let mut kbuf = Vec::new();
-                        let pred = f
-                            .test
-                            .iter()
-                            .map(|&i| m.predict_std(data.row(i), data.n_classes, &mut kbuf).0)
-                            .collect();
-                        Ok((f.test.iter().map(|&i| data.labels[i]).collect(), pred))
-                    })
-                    .collect::<Result<_>>()?;
-                let (truth, pred): (Vec<usize>, Vec<usize>) = per_fold
-                    .into_iter()
-                    .flat_map(|(t, p)| t.into_iter().zip(p))
+        // Grid order: C outer, γ inner.
+        let mut search: Vec<Option<GridPoint>> = vec![None; cfg.c_grid.len() * gammas.len()];
+        for (gi, &gamma) in gammas.iter().enumerate() {
+            let shared = kernel_at(gamma);
+            let jobs: Vec<(usize, usize)> = (0..cfg.c_grid.len())
+                .flat_map(|ci| (0..folds.len()).map(move |fi| (ci, fi)))
+                .collect();
+            let per_job: Vec<(Vec<usize>, Vec<usize>)> = jobs
+                .par_iter()
+                .map(|&(ci, fi)| -> Result<(Vec<usize>, Vec<usize>)> {
+                    let f = &folds[fi];
+                    let (m, sv_rows) = Self::fit_fixed(
+                        data,
+                        &f.train,
+                        cfg.c_grid[ci],
+                        gamma,
+                        cfg.tolerance,
+                        shared.as_ref(),
+                    )?;
+                    let mut kbuf = Vec::new();
+                    let pred = f
+                        .test
+                        .iter()
+                        .map(|&i| match &shared {
+                            Some(s) => {
+                                let row = s.row(i);
+                                kbuf.clear();
+                                kbuf.extend(sv_rows.iter().map(|&j| row[j]));
+                                m.vote(&kbuf, data.n_classes).0
+                            }
+                            None => m.predict_std(data.row(i), data.n_classes, &mut kbuf).0,
+                        })
+                        .collect();
+                    Ok((f.test.iter().map(|&i| data.labels[i]).collect(), pred))
+                })
+                .collect::<Result<_>>()?;
+            for (ci, &c) in cfg.c_grid.iter().enumerate() {
+                let (truth, pred): (Vec<usize>, Vec<usize>) = jobs
+                    .iter()
+                    .zip(&per_job)
+                    .filter(|((cj, _), _)| *cj == ci)
+                    .flat_map(|(_, (t, p))| t.iter().copied().zip(p.iter().copied()))
                     .unzip();
                 let cm = ConfusionMatrix::new(&class_names, &truth, &pred)?;
-                Ok(GridPoint {
+                search[ci * gammas.len() + gi] = Some(GridPoint {
                     c,
                     gamma,
                     cv_balanced_accuracy: Metrics::from_confusion(&cm).balanced_accuracy,
-                })
-            })
-            .collect::<Result<_>>()?;
+                });
+            }
+        }
+        let search: Vec<GridPoint> = search.into_iter().flatten().collect();
         let mut best = 0;
         for (i, p) in search.iter().enumerate() {
             if p.cv_balanced_accuracy > search[best].cv_balanced_accuracy {
                 best = i;
             }
         }
-        let mut model = Self::fit_fixed(
-            data,
-            &all,
-            search[best].c,
-            search[best].gamma,
-            cfg.tolerance,
-        )?;
+        let (c, gamma) = (search[best].c, search[best].gamma);
+        let shared = kernel_at(gamma);
+        let (mut model, _) = Self::fit_fixed(data, &all, c, gamma, cfg.tolerance, shared.as_ref())?;
         model.search = search;
         Ok(model)
     }
@@ -388,13 +452,17 @@ impl SvmModel {
             .collect()
     }
 
+    /// `kbuf[j] = K(sv_j, z)` for every distinct support vector: one pass over the shared
+    /// matrix for the squared distances, then one vectorised pass of [`exp_nonpos`].
     fn kernel_values(&self, z: &[f64], kbuf: &mut Vec<f64>) {
         kbuf.clear();
         kbuf.extend(
             self.support_vectors
                 .chunks_exact(self.n_features)
-                .map(|s| (-self.gamma * sq_dist(s, z)).exp()),
+                .map(|s| sq_dist(s, z)),
         );
+        let g = self.gamma;
+        kbuf.iter_mut().for_each(|v| *v = exp_nonpos(-g * *v));
     }
 
     fn machine_value(m: &BinarySvm, kbuf: &[f64]) -> f64 {
@@ -418,6 +486,12 @@ impl SvmModel {
         kbuf: &mut Vec<f64>,
     ) -> (usize, Vec<f64>) {
         self.kernel_values(z, kbuf);
+        self.vote(kbuf, n_classes)
+    }
+
+    /// Class and scores from the kernel values of all support vectors (see
+    /// [`Self::predict_std`]).
+    fn vote(&self, kbuf: &[f64], n_classes: usize) -> (usize, Vec<f64>) {
         let mut votes = vec![0u32; n_classes];
         let mut scores = vec![0.0; n_classes];
         for m in &self.machines {
@@ -480,5 +554,163 @@ impl SvmModel {
             return bad("support vectors are not finite".into());
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use linfa::prelude::*;
+    use ndarray::{Array1, Array2};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Two overlapping Gaussian classes in `d` dimensions (so that the solution has free,
+    /// bounded and zero coefficients), `n` points each, plus `n` held-out points.
+    fn overlapping(n: usize, d: usize, seed: u64) -> (Vec<f64>, Vec<usize>, Vec<f64>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut normal = || -> f64 {
+            let u: f64 = rng.random::<f64>().max(f64::MIN_POSITIVE);
+            let v: f64 = rng.random();
+            (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+        };
+        let (mut x, mut y, mut test) = (vec![], vec![], vec![]);
+        for i in 0..2 * n {
+            let class = i % 2;
+            for j in 0..d {
+                x.push(normal() + if j == 0 { 1.5 * class as f64 } else { 0.0 });
+            }
+            y.push(class);
+        }
+        for _ in 0..n * d {
+            test.push(1.5 * normal());
+        }
+        (x, y, test)
+    }
+
+    fn linfa_binary(
+        x: &[f64],
+        d: usize,
+        y: &[usize],
+        c: f64,
+        gamma: f64,
+        eps: f64,
+    ) -> (f64, Vec<f64>) {
+        let records = Array2::from_shape_vec((y.len(), d), x.to_vec()).expect("shape");
+        let targets: Array1<bool> = y.iter().map(|&l| l == 0).collect();
+        let svm = linfa_svm::Svm::<f64, bool>::params()
+            .pos_neg_weights(c, c)
+            .gaussian_kernel(1.0 / gamma)
+            .eps(eps)
+            .shrinking(false)
+            .fit(&linfa::DatasetBase::new(records, targets))
+            .expect("linfa fit");
+        (svm.rho, svm.alpha.to_vec())
+    }
+
+    fn decision(
+        x: &[f64],
+        d: usize,
+        coef: &[(usize, f64)],
+        rho: f64,
+        gamma: f64,
+        z: &[f64],
+    ) -> f64 {
+        coef.iter()
+            .map(|&(i, a)| {
+                let s: f64 = (0..d).map(|k| (x[i * d + k] - z[k]).powi(2)).sum();
+                a * (-gamma * s).exp()
+            })
+            .sum::<f64>()
+            - rho
+    }
+
+    #[test]
+    fn smo_matches_linfa_svm_decisions_and_support_set() {
+        let (n, d) = (60, 4);
+        let (x, y, test) = overlapping(n, d, 3);
+        let groups: Vec<String> = (0..y.len()).map(|i| i.to_string()).collect();
+        let view = TrainView {
+            x: &x,
+            d,
+            labels: &y,
+            groups: &groups,
+            n_classes: 2,
+        };
+        let rows: Vec<usize> = (0..y.len()).collect();
+        let d2 = sq_dist_matrix(x.clone(), y.len(), d);
+        for (c, gamma) in [(0.5, 0.2), (10.0, 0.25), (1000.0, 1.0)] {
+            let eps = 1e-8;
+            let shared = SharedKernel::new(gamma, &d2, y.len());
+            for sk in [None, Some(&shared)] {
+                let (rho, svs) = fit_binary(&view, &rows, 0, 1, c, gamma, eps, sk);
+                let (rho_ref, alpha_ref) = linfa_binary(&x, d, &y, c, gamma, eps);
+                let svs_ref: Vec<(usize, f64)> = alpha_ref
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, a)| a.abs() > ALPHA_EPS)
+                    .map(|(i, &a)| (i, a))
+                    .collect();
+                let ours: Vec<usize> = svs.iter().map(|s| s.0).collect();
+                let theirs: Vec<usize> = svs_ref.iter().map(|s| s.0).collect();
+                assert_eq!(ours, theirs, "support set at C={c}, γ={gamma}");
+                assert!((rho - rho_ref).abs() < 1e-5, "ρ {rho} vs {rho_ref}");
+                for z in test.chunks_exact(d).chain(x.chunks_exact(d)) {
+                    let f = decision(&x, d, &svs, rho, gamma, z);
+                    let f_ref = decision(&x, d, &svs_ref, rho_ref, gamma, z);
+                    assert!(
+                        (f - f_ref).abs() < 1e-5,
+                        "C={c}, γ={gamma}: f {f} vs {f_ref}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The KKT conditions of the C-SVC dual, checked on the solution independently of the
+    /// solver: `Σ y_i α_i = 0`, `0 ≤ α_i ≤ C`, and `y_i f(x_i) ≥ 1` where `α_i = 0`, `= 1` where
+    /// `0 < α_i < C`, `≤ 1` where `α_i = C` (each up to the stopping tolerance).
+    #[test]
+    fn smo_solution_satisfies_kkt_conditions() {
+        let (n, d) = (80, 3);
+        let (x, y, _) = overlapping(n, d, 11);
+        let groups: Vec<String> = (0..y.len()).map(|i| i.to_string()).collect();
+        let view = TrainView {
+            x: &x,
+            d,
+            labels: &y,
+            groups: &groups,
+            n_classes: 2,
+        };
+        let rows: Vec<usize> = (0..y.len()).collect();
+        let (c, gamma, eps) = (5.0, 0.3, 1e-6);
+        let (rho, svs) = fit_binary(&view, &rows, 0, 1, c, gamma, eps, None);
+        let sum: f64 = svs.iter().map(|s| s.1).sum();
+        assert!(sum.abs() < 1e-9, "Σ y α = {sum}");
+        let mut alpha = vec![0.0; y.len()];
+        for &(i, a) in &svs {
+            alpha[i] = a.abs();
+            assert_eq!(a > 0.0, y[i] == 0, "sign of coefficient {i}");
+        }
+        let (mut n_free, mut n_bound) = (0, 0);
+        for i in 0..y.len() {
+            let yi = if y[i] == 0 { 1.0 } else { -1.0 };
+            let m = yi * decision(&x, d, &svs, rho, gamma, &x[i * d..(i + 1) * d]);
+            let a = alpha[i];
+            assert!(a <= c + 1e-12, "α_{i} = {a} > C");
+            if a <= ALPHA_EPS {
+                assert!(m >= 1.0 - 2.0 * eps, "α_{i} = 0 but y f = {m}");
+            } else if a >= c - 1e-12 {
+                n_bound += 1;
+                assert!(m <= 1.0 + 2.0 * eps, "α_{i} = C but y f = {m}");
+            } else {
+                n_free += 1;
+                assert!((m - 1.0).abs() <= 2.0 * eps, "free α_{i} but y f = {m}");
+            }
+        }
+        assert!(
+            n_free > 0 && n_bound > 0,
+            "free {n_free}, bounded {n_bound}"
+        );
     }
 }

@@ -319,3 +319,51 @@ fn features_report_the_supply_and_a_consistent_2f_ripple() {
     let text = ok(dir.path(), &["features", &format!("d/{file}")]);
     assert!(text.contains("f = 35.0"), "{text}");
 }
+
+#[test]
+fn a_1_khz_60_hz_dataset_trains_and_diagnoses() {
+    // Low sample rate: location = Fs / (2 f) ≈ 8 lags, so the ±50-lag AMI window is rescaled
+    // onto lags 1..15 and keeps its 101 values.
+    let dir = tempfile::tempdir().unwrap();
+    ok(
+        dir.path(),
+        &[
+            "dataset",
+            "-o",
+            "d",
+            "--sample-rate-hz",
+            "1000",
+            "--supply-hz",
+            "50,60",
+            "--fault-fractions",
+            "0,0.05",
+            "--fault-resistances-ohm",
+            "0.2",
+            "--seeds",
+            "2",
+            "--duration-s",
+            "2",
+            "-q",
+        ],
+    );
+    let out = ok(
+        dir.path(),
+        &["train", "d/manifest.csv", "-o", "m.json", "-q"],
+    );
+    assert!(out.contains("101 features"), "{out}");
+    let manifest = std::fs::read_to_string(dir.path().join("d/manifest.csv")).unwrap();
+    for line in manifest.lines().skip(1) {
+        let cols: Vec<&str> = line.split(',').collect();
+        let v = json(
+            dir.path(),
+            &[
+                "diagnose",
+                "--model",
+                "m.json",
+                "--json",
+                &format!("d/{}", cols[0]),
+            ],
+        );
+        assert_eq!(v[0]["verdict"], cols[1], "{}", v[0]["sentence"]);
+    }
+}

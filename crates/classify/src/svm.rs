@@ -114,7 +114,12 @@ struct BinarySvm {
 ///
 /// The support vectors of all binary machines are stored once (LIBSVM's layout), so that
 /// prediction evaluates each kernel value once per window however many pairs share it.
+///
+/// In memory the support vectors are also held feature-major (`n_features × n_sv`), so that
+/// the distances from a query to all of them are one vertical SIMD loop per feature; that
+/// copy is derived on construction and loading and is not part of the file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "SvmModelFile", into = "SvmModelFile")]
 pub struct SvmModel {
     /// Chosen box constraint.
     pub c: f64,
@@ -123,8 +128,61 @@ pub struct SvmModel {
     /// The grid search, in grid order (empty when the grid had one point).
     pub search: Vec<GridPoint>,
     n_features: usize,
+    /// Row-major `n_sv × n_features`.
     support_vectors: Vec<f64>,
     machines: Vec<BinarySvm>,
+    /// Feature-major copy of `support_vectors` (empty if its shape is invalid, which
+    /// [`SvmModel::validate`] reports).
+    sv_by_feature: Vec<f64>,
+}
+
+/// The stored form of [`SvmModel`] (unchanged since model format 1).
+#[derive(Clone, Serialize, Deserialize)]
+struct SvmModelFile {
+    c: f64,
+    gamma: f64,
+    search: Vec<GridPoint>,
+    n_features: usize,
+    support_vectors: Vec<f64>,
+    machines: Vec<BinarySvm>,
+}
+
+impl From<SvmModelFile> for SvmModel {
+    fn from(f: SvmModelFile) -> Self {
+        let d = f.n_features;
+        let mut sv_by_feature = Vec::new();
+        if d > 0 && f.support_vectors.len() % d == 0 {
+            let n_sv = f.support_vectors.len() / d;
+            sv_by_feature = vec![0.0; n_sv * d];
+            for (j, row) in f.support_vectors.chunks_exact(d).enumerate() {
+                for (k, &v) in row.iter().enumerate() {
+                    sv_by_feature[k * n_sv + j] = v;
+                }
+            }
+        }
+        Self {
+            c: f.c,
+            gamma: f.gamma,
+            search: f.search,
+            n_features: d,
+            support_vectors: f.support_vectors,
+            machines: f.machines,
+            sv_by_feature,
+        }
+    }
+}
+
+impl From<SvmModel> for SvmModelFile {
+    fn from(m: SvmModel) -> Self {
+        Self {
+            c: m.c,
+            gamma: m.gamma,
+            search: m.search,
+            n_features: m.n_features,
+            support_vectors: m.support_vectors,
+            machines: m.machines,
+        }
+    }
 }
 
 /// Row-major training matrix (already standardised) with labels and groups.
@@ -152,28 +210,8 @@ impl TrainView<'_> {
     }
 }
 
-/// Squared Euclidean distance with eight independent accumulators: breaks the add latency
-/// chain and lets the compiler use SIMD (a plain `.sum()` is a serial chain).
-#[inline]
-pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 8];
-    let ca = a.chunks_exact(8);
-    let cb = b.chunks_exact(8);
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for k in 0..8 {
-            let t = x[k] - y[k];
-            acc[k] += t * t;
-        }
-    }
-    let mut s = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
-    for (x, y) in ra.iter().zip(rb) {
-        s += (x - y) * (x - y);
-    }
-    s
-}
-
-/// Inner product with eight independent accumulators (see [`sq_dist`]).
+/// Inner product with eight independent accumulators: breaks the add latency chain and lets
+/// the compiler use SIMD (a plain `.sum()` is a serial chain).
 #[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0f64; 8];
@@ -329,14 +367,14 @@ impl SvmModel {
                 coef,
             });
         }
-        let model = Self {
+        let model = Self::from(SvmModelFile {
             c,
             gamma,
             search: Vec::new(),
             n_features: data.d,
             support_vectors,
             machines,
-        };
+        });
         Ok((model, sv_rows))
     }
 
@@ -443,6 +481,8 @@ impl SvmModel {
 
     /// Decision values of every binary machine for a standardised `z`, as
     /// `(positive class, negative class, f)`; `f ≥ 0` votes for the positive class.
+    /// `z` has one value per feature (features beyond that are ignored, missing ones
+    /// contribute nothing to the distances).
     pub fn decision_values(&self, z: &[f64]) -> Vec<(usize, usize, f64)> {
         let mut kbuf = Vec::new();
         self.kernel_values(z, &mut kbuf);
@@ -452,15 +492,38 @@ impl SvmModel {
             .collect()
     }
 
-    /// `kbuf[j] = K(sv_j, z)` for every distinct support vector: one pass over the shared
-    /// matrix for the squared distances, then one vectorised pass of [`exp_nonpos`].
+    /// `kbuf[j] = K(sv_j, z)` for every distinct support vector: squared distances by
+    /// vertical loops over the feature-major copy (four features per pass over `kbuf`),
+    /// then one vectorised pass of [`exp_nonpos`].
     fn kernel_values(&self, z: &[f64], kbuf: &mut Vec<f64>) {
+        let d = self.n_features.max(1);
+        let n_sv = self.sv_by_feature.len() / d;
+        let z = &z[..z.len().min(self.n_features)];
         kbuf.clear();
-        kbuf.extend(
-            self.support_vectors
-                .chunks_exact(self.n_features)
-                .map(|s| sq_dist(s, z)),
-        );
+        kbuf.resize(n_sv, 0.0);
+        let col = |k: usize| &self.sv_by_feature[k * n_sv..(k + 1) * n_sv];
+        let mut quads = z.chunks_exact(4);
+        for (q, zq) in quads.by_ref().enumerate() {
+            let k = 4 * q;
+            let (z0, z1, z2, z3) = (zq[0], zq[1], zq[2], zq[3]);
+            for ((((o, &a), &b), &c), &e) in kbuf
+                .iter_mut()
+                .zip(col(k))
+                .zip(col(k + 1))
+                .zip(col(k + 2))
+                .zip(col(k + 3))
+            {
+                let (a, b, c, e) = (a - z0, b - z1, c - z2, e - z3);
+                *o += (a * a + b * b) + (c * c + e * e);
+            }
+        }
+        let done = z.len() - quads.remainder().len();
+        for (k, &zk) in quads.remainder().iter().enumerate() {
+            for (o, &a) in kbuf.iter_mut().zip(col(done + k)) {
+                let t = a - zk;
+                *o += t * t;
+            }
+        }
         let g = self.gamma;
         kbuf.iter_mut().for_each(|v| *v = exp_nonpos(-g * *v));
     }
@@ -712,5 +775,58 @@ mod tests {
             n_free > 0 && n_bound > 0,
             "free {n_free}, bounded {n_bound}"
         );
+    }
+
+    /// Prediction's kernel path (feature-major, four features per pass, fast exp) against a
+    /// direct evaluation of `Σ coef_j exp(−γ‖sv_j − z‖²) − ρ` from the stored form, and the
+    /// stored form survives a JSON round trip without the derived copy.
+    #[test]
+    fn decision_values_match_direct_kernel_sums_and_round_trip() {
+        let (n, d) = (30, 7); // 7 = one block of four + a remainder of three
+        let (x, y, test) = overlapping(n, d, 5);
+        let y3: Vec<usize> = y
+            .iter()
+            .enumerate()
+            .map(|(i, &l)| l + (i % 3 == 0) as usize)
+            .collect();
+        let groups: Vec<String> = (0..y.len()).map(|i| i.to_string()).collect();
+        let view = TrainView {
+            x: &x,
+            d,
+            labels: &y3,
+            groups: &groups,
+            n_classes: 3,
+        };
+        let rows: Vec<usize> = (0..y.len()).collect();
+        let (model, _) = SvmModel::fit_fixed(&view, &rows, 3.0, 0.2, 1e-3, None).expect("fit");
+        assert_eq!(model.machines.len(), 3);
+        for z in test.chunks_exact(d) {
+            let got = model.decision_values(z);
+            for (m, &(p, q, f)) in model.machines.iter().zip(&got) {
+                assert_eq!((m.positive, m.negative), (p, q));
+                let direct =
+                    m.sv.iter()
+                        .zip(&m.coef)
+                        .map(|(&j, &a)| {
+                            let s = &model.support_vectors[j as usize * d..(j as usize + 1) * d];
+                            let d2: f64 = s.iter().zip(z).map(|(u, v)| (u - v) * (u - v)).sum();
+                            a * (-model.gamma * d2).exp()
+                        })
+                        .sum::<f64>()
+                        - m.rho;
+                assert!(
+                    (f - direct).abs() < 1e-12 * (1.0 + direct.abs()),
+                    "{f} vs {direct}"
+                );
+            }
+        }
+        let json = serde_json::to_value(&model).expect("serialise");
+        assert!(
+            json.get("sv_by_feature").is_none(),
+            "derived copy is not stored"
+        );
+        assert!(json.get("support_vectors").is_some());
+        let back: SvmModel = serde_json::from_value(json).expect("deserialise");
+        assert_eq!(back, model);
     }
 }

@@ -4,6 +4,7 @@
 //! cargo build --release -p motordiag-log --example log_profile
 //! perf record -g target/release/examples/log_profile read 20
 //! perf record -g target/release/examples/log_profile write 10
+//! target/release/examples/log_profile read 20 cdr 1   # a file written at zstd level 1
 //! target/release/examples/log_profile zstd 3   # zstd levels on the chunk bytes alone
 //! ```
 //!
@@ -42,9 +43,10 @@ fn log() -> CurrentLog {
     }
 }
 
-fn write(log: &CurrentLog, layout: Layout) -> Vec<u8> {
+fn write(log: &CurrentLog, layout: Layout, zstd_level: i32) -> Vec<u8> {
     let config = WriterConfig {
         layout,
+        zstd_level,
         ..Default::default()
     };
     write_log(Cursor::new(Vec::new()), log, &config)
@@ -72,8 +74,17 @@ fn main() {
         Some("json") => Layout::Json,
         _ => Layout::Cdr,
     };
+    let level: i32 = args
+        .next()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(WriterConfig::default().zstd_level);
     let log = log();
-    let bytes = write(&log, layout);
+    let bytes = write(&log, layout, level);
+    println!(
+        "{layout}, zstd level {level}: {:.2} B/sample, {:.0} MB per hour at 10 kHz",
+        bytes.len() as f64 / N as f64,
+        bytes.len() as f64 * 3600.0 / (N as f64 / FS) / 1e6
+    );
     let config = ReadConfig::default().check().expect("config");
     match mode.as_str() {
         "read" => {
@@ -87,7 +98,7 @@ fn main() {
         "write" => {
             let start = Instant::now();
             for _ in 0..iterations {
-                assert_eq!(write(&log, layout).len(), bytes.len());
+                assert_eq!(write(&log, layout, level).len(), bytes.len());
             }
             rate("write", iterations, start, bytes.len());
         }

@@ -92,6 +92,7 @@
 mod codec;
 mod error;
 mod inspect;
+mod mcap_out;
 mod model;
 mod read;
 mod records;

@@ -2,13 +2,13 @@
 
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::{BufWriter, Seek, Write};
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use mcap::records::MessageHeader;
 use serde::{Deserialize, Serialize};
 
 use crate::codec::{self, JsonKeys};
+use crate::mcap_out::McapOut;
 use crate::model::{self, sample_time_ns, CurrentLog, FieldNames, Layout, MetadataRecord, Phase};
 use crate::LogError;
 
@@ -29,8 +29,9 @@ pub struct WriterConfig {
     /// Target uncompressed chunk size, bytes (default 1 MiB; ≥ 1 KiB). Larger chunks
     /// compress a little better; smaller ones let viewers seek more finely.
     pub chunk_size_bytes: u64,
-    /// zstd level (default 1: the fastest standard level; the data are very regular).
-    pub zstd_level: u32,
+    /// zstd level: -100 ..= -1 (zstd's fast levels: matches only, literals stored as they
+    /// are) or 1 ..= 19 (default -1; see the crate docs for size and speed per level).
+    pub zstd_level: i32,
 }
 
 impl Default for WriterConfig {
@@ -41,7 +42,7 @@ impl Default for WriterConfig {
             fields: FieldNames::default(),
             block_len: 1000,
             chunk_size_bytes: 1 << 20,
-            zstd_level: 1,
+            zstd_level: -1,
         }
     }
 }
@@ -68,10 +69,13 @@ impl WriterConfig {
                 reason: format!("is {}; use at least 1024", self.chunk_size_bytes),
             });
         }
-        if !(1..=19).contains(&self.zstd_level) {
+        if !((-100..=-1).contains(&self.zstd_level) || (1..=19).contains(&self.zstd_level)) {
             return Err(LogError::InvalidConfig {
                 field: "zstd_level",
-                reason: format!("is {}; use 1 ..= 19", self.zstd_level),
+                reason: format!(
+                    "is {}; use -100 ..= -1 (fast) or 1 ..= 19 (smaller)",
+                    self.zstd_level
+                ),
             });
         }
         Ok(())
@@ -96,8 +100,8 @@ pub struct WriteStats {
 /// stays bounded by one chunk. Every value must be finite (the reader rejects NaN, and JSON
 /// cannot hold it). Call [`finish`](Self::finish): dropping the writer without it leaves an
 /// incomplete file.
-pub struct CurrentWriter<W: Write + Seek> {
-    inner: mcap::Writer<W>,
+pub struct CurrentWriter<W: Write> {
+    inner: McapOut<W>,
     channel_id: u16,
     layout: Layout,
     sample_rate_hz: f64,
@@ -113,7 +117,7 @@ pub struct CurrentWriter<W: Write + Seek> {
     last_time_ns: Option<u64>,
 }
 
-impl<W: Write + Seek> CurrentWriter<W> {
+impl<W: Write> CurrentWriter<W> {
     /// Starts a file: header, schema, channel (with `sample_rate_hz` as channel metadata).
     ///
     /// `sample_rate_hz` is the nominal rate (finite, > 0, ≤ 1 GHz); `start_time_ns` the time
@@ -126,13 +130,13 @@ impl<W: Write + Seek> CurrentWriter<W> {
     ) -> Result<Self, LogError> {
         config.check()?;
         model::check_rate(sample_rate_hz)?;
-        let options = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .compression_level(config.zstd_level)
-            .compression_threads(0)
-            .chunk_size(Some(config.chunk_size_bytes))
-            .library(concat!("motordiag-log/", env!("CARGO_PKG_VERSION")));
-        let mut inner = options.create(writer).map_err(LogError::from_mcap)?;
+        let chunk_size = usize::try_from(config.chunk_size_bytes).unwrap_or(usize::MAX);
+        let mut inner = McapOut::new(
+            writer,
+            concat!("motordiag-log/", env!("CARGO_PKG_VERSION")),
+            config.zstd_level,
+            chunk_size,
+        )?;
         let (schema_name, schema_encoding, schema, message_encoding) = match config.layout {
             Layout::Cdr => (
                 model::SAMPLE_SCHEMA_NAME,
@@ -153,14 +157,11 @@ impl<W: Write + Seek> CurrentWriter<W> {
                 "json",
             ),
         };
-        let schema_id = inner
-            .add_schema(schema_name, schema_encoding, schema.as_bytes())
-            .map_err(LogError::from_mcap)?;
+        let schema_id = inner.add_schema(schema_name, schema_encoding, schema.as_bytes())?;
         let mut channel_meta = BTreeMap::new();
         channel_meta.insert(model::RATE_KEY.to_owned(), format!("{sample_rate_hz}"));
-        let channel_id = inner
-            .add_channel(schema_id, &config.topic, message_encoding, &channel_meta)
-            .map_err(LogError::from_mcap)?;
+        let channel_id =
+            inner.add_channel(schema_id, &config.topic, message_encoding, &channel_meta)?;
         Ok(Self {
             inner,
             channel_id,
@@ -181,12 +182,7 @@ impl<W: Write + Seek> CurrentWriter<W> {
 
     /// Writes a Metadata record (name → map of strings).
     pub fn write_metadata(&mut self, record: &MetadataRecord) -> Result<(), LogError> {
-        self.inner
-            .write_metadata(&mcap::records::Metadata {
-                name: record.name.clone(),
-                metadata: record.entries.clone(),
-            })
-            .map_err(LogError::from_mcap)?;
+        self.inner.write_metadata(&record.name, &record.entries)?;
         self.metadata_records += 1;
         Ok(())
     }
@@ -284,15 +280,8 @@ impl<W: Write + Seek> CurrentWriter<W> {
     }
 
     fn emit(&mut self, t: u64) -> Result<(), LogError> {
-        let header = MessageHeader {
-            channel_id: self.channel_id,
-            sequence: self.messages as u32,
-            log_time: t,
-            publish_time: t,
-        };
         self.inner
-            .write_to_known_channel(&header, &self.buf)
-            .map_err(LogError::from_mcap)?;
+            .message(self.channel_id, self.messages as u32, t, t, &self.buf)?;
         self.messages += 1;
         Ok(())
     }
@@ -314,13 +303,12 @@ impl<W: Write + Seek> CurrentWriter<W> {
     /// (flush and sync it yourself, or use [`write_log_file`] / [`AtomicFile`]).
     pub fn finish(mut self) -> Result<(W, WriteStats), LogError> {
         self.flush_block()?;
-        self.inner.finish().map_err(LogError::from_mcap)?;
         let stats = WriteStats {
             samples: self.samples,
             messages: self.messages,
             metadata_records: self.metadata_records,
         };
-        Ok((self.inner.into_inner(), stats))
+        Ok((self.inner.finish()?, stats))
     }
 }
 
@@ -349,7 +337,7 @@ fn check_finite(offset: u64, ia: &[f64], ib: &[f64], ic: &[f64]) -> Result<(), L
 }
 
 /// Writes a whole in-memory log (its metadata records first) into `writer`.
-pub fn write_log<W: Write + Seek>(
+pub fn write_log<W: Write>(
     writer: W,
     log: &CurrentLog,
     config: &WriterConfig,

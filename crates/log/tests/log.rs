@@ -824,3 +824,164 @@ fn fuzz_record_longer_than_its_chunk_is_a_clean_error() {
     let config = ReadConfig::default().check().expect("c");
     assert!(inspect(Cursor::new(&bytes), &config).is_err());
 }
+
+/// Our MCAP writer, checked record by record against the `mcap` crate's readers and the spec:
+/// many chunks, metadata in the data section, statistics, chunk and message indexes that
+/// point at the right bytes, and the three CRCs (chunk, data section, summary).
+#[test]
+fn written_files_are_valid_mcap_with_indexes_and_crcs() {
+    let crc = crc32fast::hash;
+    let u64_at = |b: &[u8], at: usize| u64::from_le_bytes(b[at..at + 8].try_into().expect("8"));
+    let log = noisy_log(3000, 10_000.0, 5);
+    let expected_times: Vec<u64> = (0..3000)
+        .map(|i| motordiag_log::sample_time_ns(log.start_time_ns, i, 10_000.0).expect("time"))
+        .collect();
+    for layout in [Layout::Cdr, Layout::Json, Layout::Block] {
+        let config = WriterConfig {
+            layout,
+            chunk_size_bytes: 4096, // dozens of chunks
+            block_len: 100,
+            ..Default::default()
+        };
+        let bytes = write_mem(&log, &config);
+        let messages = if layout == Layout::Block { 30 } else { 3000 };
+        let summary = mcap::Summary::read(&bytes)
+            .expect("summary parses")
+            .expect("summary present");
+        let stats = summary.stats.as_ref().expect("statistics");
+        assert_eq!(stats.message_count, messages, "{layout}");
+        assert_eq!(stats.metadata_count, 2);
+        assert_eq!(stats.schema_count, 1);
+        assert_eq!(stats.channel_count, 1);
+        assert_eq!(stats.chunk_count as usize, summary.chunk_indexes.len());
+        assert!(summary.chunk_indexes.len() > 2, "{layout}: one chunk only");
+        assert_eq!(stats.message_start_time, expected_times[0]);
+        let last = if layout == Layout::Block {
+            expected_times[2900]
+        } else {
+            expected_times[2999]
+        };
+        assert_eq!(stats.message_end_time, last);
+        let (&id, channel) = summary.channels.iter().next().expect("channel");
+        assert_eq!(channel.topic, "/motor/currents");
+        assert_eq!(stats.channel_message_counts.get(&id), Some(&messages));
+
+        // Chunk indexes point at chunks whose messages the message indexes locate.
+        let mut times = Vec::new();
+        for index in &summary.chunk_indexes {
+            let streamed: Vec<u64> = summary
+                .stream_chunk(&bytes, index)
+                .expect("chunk")
+                .map(|m| m.expect("message").log_time)
+                .collect();
+            let entries = summary.read_message_indexes(&bytes, index).expect("index");
+            let entries = &entries[channel];
+            let indexed: Vec<u64> = entries.iter().map(|e| e.log_time).collect();
+            assert_eq!(indexed, streamed, "{layout}");
+            assert_eq!(index.message_start_time, streamed[0]);
+            assert_eq!(index.message_end_time, *streamed.last().expect("one"));
+            assert_eq!(index.compression, "zstd");
+            // The chunk record's opcode sits at the indexed offset.
+            assert_eq!(bytes[index.chunk_start_offset as usize], 0x06);
+            times.extend(streamed);
+        }
+        let step = if layout == Layout::Block { 100 } else { 1 };
+        let want: Vec<u64> = expected_times.iter().step_by(step).copied().collect();
+        assert_eq!(times, want, "{layout}");
+
+        // Linear reading with chunk CRC checks sees every message in order.
+        let options = mcap::read::Options::ValidateChunkCrcs.into();
+        let linear: Vec<u64> = mcap::MessageStream::new_with_options(&bytes, options)
+            .expect("stream")
+            .map(|m| m.expect("message, chunk CRC ok").log_time)
+            .collect();
+        assert_eq!(linear, want);
+
+        // Metadata indexes point at the Metadata records.
+        assert_eq!(summary.metadata_indexes.len(), 2);
+        for m in &summary.metadata_indexes {
+            let at = m.offset as usize;
+            assert_eq!(bytes[at], 0x0c);
+            assert_eq!(u64_at(&bytes, at + 1) + 9, m.length);
+        }
+
+        // Footer (last 8 bytes are the magic): summary start, summary offset start, CRC of
+        // the summary section through the footer's summary_offset_start field.
+        let footer = bytes.len() - 8 - 29;
+        assert_eq!(bytes[footer], 0x02);
+        assert_eq!(u64_at(&bytes, footer + 1), 20);
+        let summary_start = u64_at(&bytes, footer + 9) as usize;
+        let summary_crc =
+            u32::from_le_bytes(bytes[footer + 25..footer + 29].try_into().expect("4"));
+        assert_eq!(summary_crc, crc(&bytes[summary_start..footer + 25]));
+        // Data End sits just before the summary, with the CRC of everything before it.
+        let data_end = summary_start - 13;
+        assert_eq!(bytes[data_end], 0x0f);
+        let data_crc =
+            u32::from_le_bytes(bytes[data_end + 9..data_end + 13].try_into().expect("4"));
+        assert_eq!(data_crc, crc(&bytes[..data_end]));
+    }
+}
+
+/// The official Python reader, both ways: the linear reader with chunk and data-section CRC
+/// checks, and the indexed reader through the summary, on a many-chunk file.
+#[test]
+fn python_mcap_reader_validates_crcs_and_indexes_of_many_chunks() {
+    let Some(python) = std::env::var_os("MOTORDIAG_PYTHON") else {
+        if std::env::var_os("CI").is_some() {
+            panic!("MOTORDIAG_PYTHON is not set but CI is: run .ci/run, which creates the venv");
+        }
+        eprintln!("skipping: set MOTORDIAG_PYTHON to a python with tests/python/requirements.txt");
+        return;
+    };
+    let script = r#"
+import sys
+from mcap.reader import NonSeekingReader, SeekingReader
+path, want = sys.argv[1], int(sys.argv[2])
+with open(path, "rb") as f:
+    linear = [m.log_time for _, _, m in NonSeekingReader(f, validate_crcs=True).iter_messages()]
+with open(path, "rb") as f:
+    r = SeekingReader(f, validate_crcs=True)
+    s = r.get_summary()
+    indexed = [m.log_time for _, _, m in r.iter_messages(start_time=linear[1])]
+    backwards = [m.log_time for _, _, m in r.iter_messages(reverse=True)]
+    meta = sorted(m.name for m in r.iter_metadata())
+assert len(linear) == want, len(linear)
+assert indexed == linear[1:], "indexed read differs"
+assert backwards == linear[::-1], "reverse read differs"
+assert s.statistics.message_count == want
+assert len(s.chunk_indexes) == s.statistics.chunk_count > 2
+assert meta == ["condition", "motor"], meta
+print("ok")
+"#;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let log = noisy_log(3000, 10_000.0, 8);
+    for layout in [Layout::Cdr, Layout::Block] {
+        let path = dir.path().join(format!("{layout}.mcap"));
+        let config = WriterConfig {
+            layout,
+            chunk_size_bytes: 4096,
+            block_len: 100,
+            ..Default::default()
+        };
+        write_log_file(&path, &log, &config).expect("write");
+        let want = if layout == Layout::Block {
+            "30"
+        } else {
+            "3000"
+        };
+        let out = std::process::Command::new(&python)
+            .arg("-c")
+            .arg(script)
+            .arg(&path)
+            .arg(want)
+            .output()
+            .expect("run python");
+        assert!(
+            out.status.success() && out.stdout.starts_with(b"ok"),
+            "python on {layout}: {}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}

@@ -1,0 +1,471 @@
+//! A small MCAP writer for one-channel current logs: the records of the
+//! [MCAP spec](https://mcap.dev/spec) that our files hold, with whole-chunk compression.
+//!
+//! The `mcap` crate's writer costs ~0.8 µs per 28-byte message (every record field is a
+//! separate write through a CRC and a streaming zstd call, and every message index entry goes
+//! through a map), which caps a per-sample log at ~1 M samples/s. Here a chunk's records are
+//! appended to one buffer, its CRC taken once and compressed in one zstd call with a reused
+//! context, then written with its message index; the summary (schemas, channels,
+//! statistics, metadata and chunk indexes, summary offsets) and the footer follow the spec.
+//!
+//! File layout: magic, Header, Schema, Channel, (Metadata | Chunk + Message Index)*,
+//! Data End (with the data section CRC), summary groups, Summary Offsets, Footer (with the
+//! summary CRC), magic.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+
+use mcap::records::op;
+
+use crate::LogError;
+
+/// Compression name of zstd chunks.
+const ZSTD: &str = "zstd";
+
+/// Appends MCAP primitives to a byte buffer.
+trait Put {
+    fn u8(&mut self, v: u8);
+    fn u16(&mut self, v: u16);
+    fn u32(&mut self, v: u32);
+    fn u64(&mut self, v: u64);
+    fn str(&mut self, s: &str);
+    fn bytes32(&mut self, b: &[u8]);
+    fn map(&mut self, m: &BTreeMap<String, String>);
+    /// Opcode and a placeholder length; returns where the length goes.
+    fn open(&mut self, opcode: u8) -> usize;
+    /// Fills the length left by [`open`](Put::open).
+    fn close(&mut self, at: usize);
+}
+
+impl Put for Vec<u8> {
+    fn u8(&mut self, v: u8) {
+        self.push(v);
+    }
+    fn u16(&mut self, v: u16) {
+        self.extend_from_slice(&v.to_le_bytes());
+    }
+    fn u32(&mut self, v: u32) {
+        self.extend_from_slice(&v.to_le_bytes());
+    }
+    fn u64(&mut self, v: u64) {
+        self.extend_from_slice(&v.to_le_bytes());
+    }
+    fn str(&mut self, s: &str) {
+        self.bytes32(s.as_bytes());
+    }
+    fn bytes32(&mut self, b: &[u8]) {
+        self.u32(b.len() as u32);
+        self.extend_from_slice(b);
+    }
+    fn map(&mut self, m: &BTreeMap<String, String>) {
+        let at = self.len();
+        self.u32(0);
+        for (k, v) in m {
+            self.str(k);
+            self.str(v);
+        }
+        let n = (self.len() - at - 4) as u32;
+        self[at..at + 4].copy_from_slice(&n.to_le_bytes());
+    }
+    fn open(&mut self, opcode: u8) -> usize {
+        self.push(opcode);
+        self.u64(0);
+        self.len()
+    }
+    fn close(&mut self, at: usize) {
+        let n = (self.len() - at) as u64;
+        self[at - 8..at].copy_from_slice(&n.to_le_bytes());
+    }
+}
+
+/// A schema or channel kept for the summary.
+struct Channel {
+    id: u16,
+    schema_id: u16,
+    topic: String,
+    message_encoding: String,
+    metadata: BTreeMap<String, String>,
+}
+
+/// Writes an MCAP file front to back (no seeking).
+pub(crate) struct McapOut<W: Write> {
+    out: W,
+    /// Bytes written so far (the offset of the next record).
+    pos: u64,
+    data_crc: crc32fast::Hasher,
+    schemas: Vec<(u16, String, String, Vec<u8>)>,
+    channels: Vec<Channel>,
+    /// Encoded Metadata Index records.
+    metadata_index: Vec<u8>,
+    metadata_count: u32,
+    /// Encoded Chunk Index records.
+    chunk_index: Vec<u8>,
+    chunk_count: u32,
+    message_count: u64,
+    channel_counts: BTreeMap<u16, u64>,
+    time_bounds: Option<(u64, u64)>,
+    // The open chunk.
+    chunk: Vec<u8>,
+    chunk_bounds: Option<(u64, u64)>,
+    /// Message index entries of the open chunk, per channel: (log time, offset) as bytes.
+    chunk_entries: Vec<(u16, Vec<u8>)>,
+    chunk_target: usize,
+    zstd: zstd::bulk::Compressor<'static>,
+    compressed: Vec<u8>,
+    scratch: Vec<u8>,
+}
+
+fn io(e: std::io::Error) -> LogError {
+    LogError::io("writing the MCAP file", e)
+}
+
+impl<W: Write> McapOut<W> {
+    /// Writes the magic and the Header record.
+    pub(crate) fn new(
+        out: W,
+        library: &str,
+        zstd_level: i32,
+        chunk_target_bytes: usize,
+    ) -> Result<Self, LogError> {
+        let zstd = zstd::bulk::Compressor::new(zstd_level)
+            .map_err(|e| LogError::io("creating a zstd encoder", e))?;
+        let mut w = Self {
+            out,
+            pos: 0,
+            data_crc: crc32fast::Hasher::new(),
+            schemas: Vec::new(),
+            channels: Vec::new(),
+            metadata_index: Vec::new(),
+            metadata_count: 0,
+            chunk_index: Vec::new(),
+            chunk_count: 0,
+            message_count: 0,
+            channel_counts: BTreeMap::new(),
+            time_bounds: None,
+            chunk: Vec::with_capacity(chunk_target_bytes + 4096),
+            chunk_bounds: None,
+            chunk_entries: Vec::new(),
+            chunk_target: chunk_target_bytes,
+            zstd,
+            compressed: Vec::new(),
+            scratch: Vec::new(),
+        };
+        let mut b = mcap::MAGIC.to_vec();
+        let at = b.open(op::HEADER);
+        b.str(""); // profile
+        b.str(library);
+        b.close(at);
+        w.emit(&b)?;
+        Ok(w)
+    }
+
+    /// Writes bytes of the data section.
+    fn emit(&mut self, bytes: &[u8]) -> Result<(), LogError> {
+        self.data_crc.update(bytes);
+        self.out.write_all(bytes).map_err(io)?;
+        self.pos += bytes.len() as u64;
+        Ok(())
+    }
+
+    /// Writes a Schema record; ids count from 1.
+    pub(crate) fn add_schema(
+        &mut self,
+        name: &str,
+        encoding: &str,
+        data: &[u8],
+    ) -> Result<u16, LogError> {
+        let id = self.schemas.len() as u16 + 1;
+        let mut b = std::mem::take(&mut self.scratch);
+        b.clear();
+        schema_record(&mut b, id, name, encoding, data);
+        let r = self.emit(&b);
+        self.scratch = b;
+        r?;
+        self.schemas
+            .push((id, name.to_owned(), encoding.to_owned(), data.to_vec()));
+        Ok(id)
+    }
+
+    /// Writes a Channel record; ids count from 1, like the `mcap` crate's.
+    pub(crate) fn add_channel(
+        &mut self,
+        schema_id: u16,
+        topic: &str,
+        message_encoding: &str,
+        metadata: &BTreeMap<String, String>,
+    ) -> Result<u16, LogError> {
+        let c = Channel {
+            id: self.channels.len() as u16 + 1,
+            schema_id,
+            topic: topic.to_owned(),
+            message_encoding: message_encoding.to_owned(),
+            metadata: metadata.clone(),
+        };
+        let mut b = std::mem::take(&mut self.scratch);
+        b.clear();
+        channel_record(&mut b, &c);
+        let r = self.emit(&b);
+        self.scratch = b;
+        r?;
+        let id = c.id;
+        self.channels.push(c);
+        Ok(id)
+    }
+
+    /// Writes a Metadata record (after closing the open chunk) and indexes it.
+    pub(crate) fn write_metadata(
+        &mut self,
+        name: &str,
+        entries: &BTreeMap<String, String>,
+    ) -> Result<(), LogError> {
+        self.finish_chunk()?;
+        let mut b = std::mem::take(&mut self.scratch);
+        b.clear();
+        let at = b.open(op::METADATA);
+        b.str(name);
+        b.map(entries);
+        b.close(at);
+        let offset = self.pos;
+        let r = self.emit(&b);
+        let length = b.len() as u64;
+        self.scratch = b;
+        r?;
+        let m = &mut self.metadata_index;
+        let at = m.open(op::METADATA_INDEX);
+        m.u64(offset);
+        m.u64(length);
+        m.str(name);
+        m.close(at);
+        self.metadata_count += 1;
+        Ok(())
+    }
+
+    /// Appends a Message record to the open chunk (closing it first when full).
+    #[inline]
+    pub(crate) fn message(
+        &mut self,
+        channel_id: u16,
+        sequence: u32,
+        log_time: u64,
+        publish_time: u64,
+        data: &[u8],
+    ) -> Result<(), LogError> {
+        if self.chunk.len() >= self.chunk_target {
+            self.finish_chunk()?;
+        }
+        let offset = self.chunk.len() as u64;
+        let mut head = [0u8; 31];
+        head[0] = op::MESSAGE;
+        head[1..9].copy_from_slice(&(22 + data.len() as u64).to_le_bytes());
+        head[9..11].copy_from_slice(&channel_id.to_le_bytes());
+        head[11..15].copy_from_slice(&sequence.to_le_bytes());
+        head[15..23].copy_from_slice(&log_time.to_le_bytes());
+        head[23..31].copy_from_slice(&publish_time.to_le_bytes());
+        self.chunk.extend_from_slice(&head);
+        self.chunk.extend_from_slice(data);
+        let entries = match self.chunk_entries.last_mut() {
+            Some((id, e)) if *id == channel_id => e,
+            _ => {
+                let i = match self
+                    .chunk_entries
+                    .iter()
+                    .position(|(id, _)| *id == channel_id)
+                {
+                    Some(i) => i,
+                    None => {
+                        self.chunk_entries.push((channel_id, Vec::new()));
+                        self.chunk_entries.len() - 1
+                    }
+                };
+                // Keep the channel in use last, for the check above.
+                let n = self.chunk_entries.len();
+                self.chunk_entries.swap(i, n - 1);
+                &mut self.chunk_entries[n - 1].1
+            }
+        };
+        let mut entry = [0u8; 16];
+        entry[..8].copy_from_slice(&log_time.to_le_bytes());
+        entry[8..].copy_from_slice(&offset.to_le_bytes());
+        entries.extend_from_slice(&entry);
+        self.chunk_bounds = Some(match self.chunk_bounds {
+            None => (log_time, log_time),
+            Some((a, b)) => (a.min(log_time), b.max(log_time)),
+        });
+        Ok(())
+    }
+
+    /// Compresses and writes the open chunk, its message indexes, and indexes it.
+    pub(crate) fn finish_chunk(&mut self) -> Result<(), LogError> {
+        let Some((start, end)) = self.chunk_bounds.take() else {
+            return Ok(()); // no messages
+        };
+        let crc = crc32fast::hash(&self.chunk);
+        self.compressed.clear();
+        self.compressed
+            .reserve(zstd::zstd_safe::compress_bound(self.chunk.len()));
+        self.zstd
+            .compress_to_buffer(&self.chunk, &mut self.compressed)
+            .map_err(|e| LogError::io("compressing a chunk with zstd", e))?;
+        let chunk_offset = self.pos;
+        let mut b = std::mem::take(&mut self.scratch);
+        b.clear();
+        let at = b.open(op::CHUNK);
+        b.u64(start);
+        b.u64(end);
+        b.u64(self.chunk.len() as u64);
+        b.u32(crc);
+        b.str(ZSTD);
+        b.u64(self.compressed.len() as u64);
+        let head_len = b.len();
+        // The compressed bytes are written straight from their buffer.
+        let record_len = (head_len - at + self.compressed.len()) as u64;
+        b[at - 8..at].copy_from_slice(&record_len.to_le_bytes());
+        let mut r = self.emit(&b);
+        if r.is_ok() {
+            let compressed = std::mem::take(&mut self.compressed);
+            r = self.emit(&compressed);
+            self.compressed = compressed;
+        }
+        let chunk_length = self.pos - chunk_offset;
+        // Message indexes, one per channel, in channel id order.
+        self.chunk_entries.sort_by_key(|(id, _)| *id);
+        let index_start = self.pos;
+        let mut index_offsets = BTreeMap::new();
+        for (id, entries) in &self.chunk_entries {
+            if r.is_err() {
+                break;
+            }
+            b.clear();
+            let at = b.open(op::MESSAGE_INDEX);
+            b.u16(*id);
+            b.bytes32(entries);
+            b.close(at);
+            index_offsets.insert(*id, self.pos);
+            self.data_crc.update(&b);
+            r = self.out.write_all(&b).map_err(io);
+            self.pos += b.len() as u64;
+            let count = (entries.len() / 16) as u64;
+            *self.channel_counts.entry(*id).or_insert(0) += count;
+            self.message_count += count;
+        }
+        self.scratch = b;
+        r?;
+        let c = &mut self.chunk_index;
+        let at = c.open(op::CHUNK_INDEX);
+        c.u64(start);
+        c.u64(end);
+        c.u64(chunk_offset);
+        c.u64(chunk_length);
+        c.u32((index_offsets.len() * 10) as u32);
+        for (id, offset) in &index_offsets {
+            c.u16(*id);
+            c.u64(*offset);
+        }
+        c.u64(self.pos - index_start);
+        c.str(ZSTD);
+        c.u64(self.compressed.len() as u64);
+        c.u64(self.chunk.len() as u64);
+        c.close(at);
+        self.chunk_count += 1;
+        self.time_bounds = Some(match self.time_bounds {
+            None => (start, end),
+            Some((a, b)) => (a.min(start), b.max(end)),
+        });
+        self.chunk.clear();
+        for (_, e) in &mut self.chunk_entries {
+            e.clear();
+        }
+        Ok(())
+    }
+
+    /// Writes the last chunk, Data End, the summary and the footer; returns the stream.
+    pub(crate) fn finish(mut self) -> Result<W, LogError> {
+        self.finish_chunk()?;
+        let mut b = Vec::new();
+        let at = b.open(op::DATA_END);
+        b.u32(self.data_crc.clone().finalize());
+        b.close(at);
+        self.out.write_all(&b).map_err(io)?;
+        let summary_start = self.pos + b.len() as u64;
+
+        // Summary groups, each followed by its Summary Offset.
+        let mut s = Vec::new();
+        let mut offsets = Vec::new();
+        let mut group = |s: &mut Vec<u8>, opcode: u8, start: usize| {
+            if s.len() > start {
+                offsets.push((opcode, start, s.len() - start));
+            }
+        };
+        let g = s.len();
+        for (id, name, encoding, data) in &self.schemas {
+            schema_record(&mut s, *id, name, encoding, data);
+        }
+        group(&mut s, op::SCHEMA, g);
+        let g = s.len();
+        for c in &self.channels {
+            channel_record(&mut s, c);
+        }
+        group(&mut s, op::CHANNEL, g);
+        let g = s.len();
+        let at = s.open(op::STATISTICS);
+        let (start, end) = self.time_bounds.unwrap_or((0, 0));
+        s.u64(self.message_count);
+        s.u16(self.schemas.len() as u16);
+        s.u32(self.channels.len() as u32);
+        s.u32(0); // attachments
+        s.u32(self.metadata_count);
+        s.u32(self.chunk_count);
+        s.u64(start);
+        s.u64(end);
+        s.u32((self.channel_counts.len() * 10) as u32);
+        for (id, n) in &self.channel_counts {
+            s.u16(*id);
+            s.u64(*n);
+        }
+        s.close(at);
+        group(&mut s, op::STATISTICS, g);
+        let g = s.len();
+        s.extend_from_slice(&self.metadata_index);
+        group(&mut s, op::METADATA_INDEX, g);
+        let g = s.len();
+        s.extend_from_slice(&self.chunk_index);
+        group(&mut s, op::CHUNK_INDEX, g);
+        let summary_offset_start = summary_start + s.len() as u64;
+        for (opcode, start, len) in offsets {
+            let at = s.open(op::SUMMARY_OFFSET);
+            s.u8(opcode);
+            s.u64(summary_start + start as u64);
+            s.u64(len as u64);
+            s.close(at);
+        }
+        // The summary CRC covers the footer's opcode and length too, so those go in first.
+        let at = s.open(op::FOOTER);
+        s[at - 8..at].copy_from_slice(&20u64.to_le_bytes());
+        s.u64(summary_start);
+        s.u64(summary_offset_start);
+        let crc = crc32fast::hash(&s);
+        s.u32(crc);
+        s.extend_from_slice(mcap::MAGIC);
+        self.out.write_all(&s).map_err(io)?;
+        Ok(self.out)
+    }
+}
+
+fn schema_record(b: &mut Vec<u8>, id: u16, name: &str, encoding: &str, data: &[u8]) {
+    let at = b.open(op::SCHEMA);
+    b.u16(id);
+    b.str(name);
+    b.str(encoding);
+    b.bytes32(data);
+    b.close(at);
+}
+
+fn channel_record(b: &mut Vec<u8>, c: &Channel) {
+    let at = b.open(op::CHANNEL);
+    b.u16(c.id);
+    b.u16(c.schema_id);
+    b.str(&c.topic);
+    b.str(&c.message_encoding);
+    b.map(&c.metadata);
+    b.close(at);
+}

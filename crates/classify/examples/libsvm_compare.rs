@@ -120,8 +120,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .filter(|(p, &l)| p.class == l)
         .count() as f64
         / data.len() as f64;
+    // FNV-1a of the model file: equal across builds (debug/release) and machines when the
+    // training arithmetic is reproducible.
+    let json =
+        motordiag_classify::ModelFile::new(model.clone(), serde_json::Value::Null).to_json()?;
+    let hash = json.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
+    });
     println!(
-        "ours: {} distinct support vectors, training accuracy {:.4}; wrote {path}",
+        "ours: {} distinct support vectors, training accuracy {:.4}, model hash {hash:016x}; wrote {path}",
         svm.n_support_vectors(),
         acc
     );

@@ -1,29 +1,52 @@
-//! Gaussian kernel matrices: squared distances from one matrix product, and a branch-free
-//! `exp` that the compiler vectorises.
+//! Gaussian kernel matrices: squared distances in parallel and a branch-free `exp` that the
+//! compiler vectorises, both bit-reproducible.
 
-use ndarray::Array2;
+use rayon::prelude::*;
 
 /// Squared Euclidean distances between all pairs of `m` rows of length `d` (`x` row-major,
-/// `m × d`), as an `m × m` row-major matrix.
+/// `m × d`), as an `m × m` row-major matrix, rows in parallel.
 ///
-/// Uses `‖a − b‖² = ‖a‖² + ‖b‖² − 2 a·b` with the Gram matrix `X Xᵀ` from one matrix product
-/// (matrixmultiply's blocked kernel through ndarray), so the `O(m² d)` part runs at matrix-
-/// product speed. The result is exactly symmetric, zero on the diagonal and clamped at 0
-/// (rounding of the difference can go slightly negative for near-identical rows; the
-/// absolute error is about `ε (‖a‖² + ‖b‖²)`).
-pub(crate) fn sq_dist_matrix(x: Vec<f64>, m: usize, d: usize) -> Vec<f64> {
-    let a = Array2::from_shape_vec((m, d), x).expect("callers pass an m × d buffer");
-    let g = a.dot(&a.t());
-    let norms: Vec<f64> = (0..m).map(|i| g[[i, i]]).collect();
+/// Each entry is the direct sum `Σ_k (a_k − b_k)²` ([`sq_dist`]; no `‖a‖² + ‖b‖² − 2a·b`
+/// cancellation) in a fixed order in plain IEEE arithmetic: the same bits on every machine,
+/// thread count and optimisation level (a BLAS-style product would pick FMA or AVX-512
+/// kernels at run time and change the last bits, and with them the trained model). The
+/// matrix is exactly symmetric with a zero diagonal.
+pub(crate) fn sq_dist_matrix(x: &[f64], m: usize, d: usize) -> Vec<f64> {
+    debug_assert_eq!(x.len(), m * d);
+    let row = |i: usize| &x[i * d..(i + 1) * d];
     let mut out = vec![0.0; m * m];
+    out.par_chunks_mut(m.max(1)).enumerate().for_each(|(i, o)| {
+        for (j, v) in o.iter_mut().enumerate().skip(i + 1) {
+            *v = sq_dist(row(i), row(j));
+        }
+    });
     for i in 0..m {
-        for j in i + 1..m {
-            let v = (norms[i] + norms[j] - 2.0 * g[[i, j]]).max(0.0);
-            out[i * m + j] = v;
-            out[j * m + i] = v;
+        for j in 0..i {
+            out[i * m + j] = out[j * m + i];
         }
     }
     out
+}
+
+/// Squared Euclidean distance with eight independent accumulators: breaks the add latency
+/// chain and lets the compiler use SIMD (a plain `.sum()` is a serial chain).
+#[inline]
+pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let ca = a.chunks_exact(8);
+    let cb = b.chunks_exact(8);
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..8 {
+            let t = x[k] - y[k];
+            acc[k] += t * t;
+        }
+    }
+    let mut s = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+    for (x, y) in ra.iter().zip(rb) {
+        s += (x - y) * (x - y);
+    }
+    s
 }
 
 /// `out[i] = exp(−γ · d2[i])` for every element, with [`exp_nonpos`].
@@ -115,13 +138,13 @@ mod tests {
         let x: Vec<f64> = (0..m * d)
             .map(|i| ((i * 37 % 11) as f64 - 5.0) * 0.7 + if i % d == 0 { 100.0 } else { 0.0 })
             .collect();
-        let d2 = sq_dist_matrix(x.clone(), m, d);
+        let d2 = sq_dist_matrix(&x, m, d);
         for i in 0..m {
             for j in 0..m {
                 let direct: f64 = (0..d).map(|k| (x[i * d + k] - x[j * d + k]).powi(2)).sum();
                 let got = d2[i * m + j];
                 assert!(
-                    (got - direct).abs() <= 1e-12 * (1.0 + direct) * 1e2,
+                    (got - direct).abs() <= 1e-13 * direct,
                     "{i},{j}: {got} vs {direct}"
                 );
                 assert_eq!(got, d2[j * m + i]);

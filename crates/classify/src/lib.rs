@@ -19,7 +19,7 @@
 //!
 //! * **SVM** ([`SvmConfig`]): C-SVC with the Gaussian kernel `K(x, y) = exp(−γ‖x − y‖²)`,
 //!   solved per class pair by LIBSVM's SMO (second-order working-set selection) on a
-//!   kernel matrix computed once per γ for all training rows from one matrix product and
+//!   kernel matrix computed once per γ for all training rows (bit-reproducible) and
 //!   sliced for every pair, fold and C (tests check it against linfa-svm's solver and the
 //!   KKT conditions). Multi-class by **one-vs-one**: `K(K−1)/2`
 //!   machines `f_ab(z) = Σ_j α_j y_j K(z_j, z) − ρ_ab`, each votes, the most votes win. OvO is

@@ -295,7 +295,7 @@ fn fit_binary(
             k
         }
         None => {
-            let d2 = sq_dist_matrix(gather_rows(data, &sub), m, data.d);
+            let d2 = sq_dist_matrix(&gather_rows(data, &sub), m, data.d);
             let mut k = vec![0.0; m * m];
             gaussian_from_sq_dist(gamma, &d2, &mut k);
             k
@@ -380,16 +380,15 @@ impl SvmModel {
 
     /// Grid search by grouped CV on all rows of `data`, then a refit on all of them.
     ///
-    /// The squared distances between all training rows are computed once (one matrix
-    /// product), the kernel matrix once per γ; every fold, class pair and C reads its block,
+    /// The squared distances between all training rows are computed once, the kernel
+    /// matrix once per γ; every fold, class pair and C reads its block,
     /// and the held-out predictions read their kernel values from it too.
     pub(crate) fn fit(cfg: &SvmConfig, data: &TrainView<'_>) -> Result<Self> {
         let n = data.n();
         let d = data.d as f64;
         let gammas: Vec<f64> = cfg.gamma_relative_grid.iter().map(|&g| g / d).collect();
         let all: Vec<usize> = (0..n).collect();
-        let d2 = (n <= SHARED_KERNEL_MAX_ROWS)
-            .then(|| sq_dist_matrix(gather_rows(data, &all), n, data.d));
+        let d2 = (n <= SHARED_KERNEL_MAX_ROWS).then(|| sq_dist_matrix(data.x, n, data.d));
         let kernel_at = |gamma: f64| d2.as_ref().map(|d2| SharedKernel::new(gamma, d2, n));
         if cfg.c_grid.len() * gammas.len() == 1 {
             let (c, gamma) = (cfg.c_grid[0], gammas[0]);
@@ -701,7 +700,7 @@ mod tests {
             n_classes: 2,
         };
         let rows: Vec<usize> = (0..y.len()).collect();
-        let d2 = sq_dist_matrix(x.clone(), y.len(), d);
+        let d2 = sq_dist_matrix(&x, y.len(), d);
         for (c, gamma) in [(0.5, 0.2), (10.0, 0.25), (1000.0, 1.0)] {
             let eps = 1e-8;
             let shared = SharedKernel::new(gamma, &d2, y.len());

@@ -75,6 +75,24 @@ fn benches(c: &mut Criterion) {
         );
         files.push((layout, bytes));
     }
+    // A default-layout file at zstd level 1 (the level of files written before the default
+    // became -1): reading it measures the decoder on slower-to-decompress chunks.
+    let level1 = write_log(
+        Cursor::new(Vec::new()),
+        &log,
+        &WriterConfig {
+            zstd_level: Some(1),
+            ..config(Layout::Cdr)
+        },
+    )
+    .expect("write")
+    .0
+    .into_inner();
+    eprintln!(
+        "cdr at zstd level 1: {} bytes ({:.2} B/sample)",
+        level1.len(),
+        level1.len() as f64 / N as f64
+    );
     let target = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target");
     let _ = std::fs::write(target.join("bench-log-cdr.mcap"), &files[0].1);
 
@@ -96,6 +114,13 @@ fn benches(c: &mut Criterion) {
             b.iter(|| black_box(write(&log, *layout).len()))
         });
     }
+    group.bench_function("read_cdr_zstd1_1M_samples", |b| {
+        b.iter(|| {
+            let out = read_currents(Cursor::new(black_box(level1.as_slice())), &read_config)
+                .expect("read");
+            black_box(out.log.ia.len())
+        })
+    });
     group.finish();
 }
 

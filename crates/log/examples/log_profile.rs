@@ -43,7 +43,7 @@ fn log() -> CurrentLog {
     }
 }
 
-fn write(log: &CurrentLog, layout: Layout, zstd_level: i32) -> Vec<u8> {
+fn write(log: &CurrentLog, layout: Layout, zstd_level: Option<i32>) -> Vec<u8> {
     let config = WriterConfig {
         layout,
         zstd_level,
@@ -74,14 +74,11 @@ fn main() {
         Some("json") => Layout::Json,
         _ => Layout::Cdr,
     };
-    let level: i32 = args
-        .next()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(WriterConfig::default().zstd_level);
+    let level: Option<i32> = args.next().and_then(|s| s.parse().ok());
     let log = log();
     let bytes = write(&log, layout, level);
     println!(
-        "{layout}, zstd level {level}: {:.2} B/sample, {:.0} MB per hour at 10 kHz",
+        "{layout}, zstd level {level:?}: {:.2} B/sample, {:.0} MB per hour at 10 kHz",
         bytes.len() as f64 / N as f64,
         bytes.len() as f64 * 3600.0 / (N as f64 / FS) / 1e6
     );
@@ -118,8 +115,22 @@ fn main() {
                     raw.extend_from_slice(&v.to_le_bytes());
                 }
             }
-            for level in [-5, -3, -1, 1, 2, 3] {
+            let tuned = std::env::var("TUNE").ok();
+            let levels: Vec<i32> = if tuned.is_some() {
+                vec![1, -1, -3]
+            } else {
+                vec![-5, -3, -1, 1, 2, 3]
+            };
+            for level in levels {
                 let mut c = zstd::bulk::Compressor::new(level).expect("zstd");
+                if let Some(t) = &tuned {
+                    // TUNE=windowLog,hashLog,minMatch
+                    let v: Vec<u32> = t.split(',').filter_map(|x| x.parse().ok()).collect();
+                    use zstd::zstd_safe::CParameter as P;
+                    c.set_parameter(P::WindowLog(v[0])).expect("window");
+                    c.set_parameter(P::HashLog(v[1])).expect("hash");
+                    c.set_parameter(P::MinMatch(v[2])).expect("minmatch");
+                }
                 let mut d = zstd::bulk::Decompressor::new().expect("zstd");
                 let mut packed = Vec::new();
                 let mut out = Vec::with_capacity(1 << 20);

@@ -54,6 +54,29 @@
 //! chunk plus the decoded samples. Chunks must be zstd or uncompressed; lz4 gives
 //! [`LogError::UnsupportedCompression`].
 //!
+//! ## Writing, and the zstd level
+//!
+//! The writer builds each chunk (1 MiB of records by default) in one buffer, takes its CRC
+//! and compresses it in one zstd call, then writes its message index; `finish` writes the
+//! summary (schema, channel, statistics, metadata and chunk indexes, summary offsets) and
+//! the footer, with data-section and summary CRCs. A per-sample message is a 59-byte record
+//! (9 record header, 22 message header, 28 CDR) plus a 16-byte message index entry, which
+//! MCAP keeps uncompressed outside the chunk.
+//!
+//! [`WriterConfig::zstd_level`] trades size for speed. Measured on the bench log (sines plus
+//! noise in the low mantissa bits, 1 M samples, one shared core):
+//!
+//! | level | bytes per sample | MB per hour at 10 kHz | zstd decompression |
+//! |---|---|---|---|
+//! | 1 | 47.8 | 1720 | ~0.6 GB/s (Huffman-coded literals) |
+//! | −1 (default for cdr and block) | 49.1 | 1767 | ~1.1 GB/s (literals stored) |
+//! | −5 | 54.6 | 1964 | ~1.3 GB/s |
+//!
+//! The noise bytes barely compress, so the fast levels cost 3 % in size and halve the time
+//! zstd takes to read a file back; the default is therefore −1 for the binary layouts. JSON
+//! text is different (Huffman coding saves 30 %: 57.5 against 80 B per sample), so JSON
+//! defaults to level 1.
+//!
 //! ## Example
 //!
 //! ```

@@ -29,9 +29,11 @@ pub struct WriterConfig {
     /// Target uncompressed chunk size, bytes (default 1 MiB; ≥ 1 KiB). Larger chunks
     /// compress a little better; smaller ones let viewers seek more finely.
     pub chunk_size_bytes: u64,
-    /// zstd level: -100 ..= -1 (zstd's fast levels: matches only, literals stored as they
-    /// are) or 1 ..= 19 (default -1; see the crate docs for size and speed per level).
-    pub zstd_level: i32,
+    /// zstd level: -100 ..= -1 (zstd's fast levels: literals stored as they are) or
+    /// 1 ..= 19. `None` (default) picks per layout: -1 for the binary layouts, whose noisy
+    /// float bytes Huffman coding barely shrinks, 1 for JSON text, which it shrinks by 30 %
+    /// (see the crate docs for size and speed per level).
+    pub zstd_level: Option<i32>,
 }
 
 impl Default for WriterConfig {
@@ -42,7 +44,7 @@ impl Default for WriterConfig {
             fields: FieldNames::default(),
             block_len: 1000,
             chunk_size_bytes: 1 << 20,
-            zstd_level: -1,
+            zstd_level: None,
         }
     }
 }
@@ -69,16 +71,24 @@ impl WriterConfig {
                 reason: format!("is {}; use at least 1024", self.chunk_size_bytes),
             });
         }
-        if !((-100..=-1).contains(&self.zstd_level) || (1..=19).contains(&self.zstd_level)) {
-            return Err(LogError::InvalidConfig {
-                field: "zstd_level",
-                reason: format!(
-                    "is {}; use -100 ..= -1 (fast) or 1 ..= 19 (smaller)",
-                    self.zstd_level
-                ),
-            });
+        if let Some(level) = self.zstd_level {
+            if !((-100..=-1).contains(&level) || (1..=19).contains(&level)) {
+                return Err(LogError::InvalidConfig {
+                    field: "zstd_level",
+                    reason: format!("is {level}; use -100 ..= -1 (fast) or 1 ..= 19 (smaller)"),
+                });
+            }
         }
         Ok(())
+    }
+
+    /// The zstd level used: [`zstd_level`](Self::zstd_level) or the layout's default.
+    pub fn effective_zstd_level(&self) -> i32 {
+        match (self.zstd_level, self.layout) {
+            (Some(level), _) => level,
+            (None, Layout::Json) => 1,
+            (None, Layout::Cdr | Layout::Block) => -1,
+        }
     }
 }
 
@@ -134,7 +144,7 @@ impl<W: Write> CurrentWriter<W> {
         let mut inner = McapOut::new(
             writer,
             concat!("motordiag-log/", env!("CARGO_PKG_VERSION")),
-            config.zstd_level,
+            config.effective_zstd_level(),
             chunk_size,
         )?;
         let (schema_name, schema_encoding, schema, message_encoding) = match config.layout {

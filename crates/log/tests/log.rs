@@ -985,3 +985,35 @@ print("ok")
         );
     }
 }
+
+/// Every zstd level reads back the same samples; levels outside zstd's ranges are refused.
+#[test]
+fn zstd_levels_round_trip_and_bad_levels_are_refused() {
+    let log = noisy_log(2000, 10_000.0, 3);
+    let mut sizes = Vec::new();
+    for level in [Some(-7), Some(-1), None, Some(1), Some(5)] {
+        let config = WriterConfig {
+            zstd_level: level,
+            ..Default::default()
+        };
+        let bytes = write_mem(&log, &config);
+        let back = read_mem(&bytes, &ReadConfig::default()).expect("read");
+        assert_eq!(back.log, log, "level {level:?}");
+        sizes.push(bytes.len());
+    }
+    // None is -1 for the CDR layout: the same bytes.
+    assert_eq!(sizes[1], sizes[2]);
+    for bad in [0, 20, -101] {
+        let config = WriterConfig {
+            zstd_level: Some(bad),
+            ..Default::default()
+        };
+        let err = config.check().unwrap_err();
+        assert!(err.to_string().contains("zstd_level"), "{err}");
+    }
+    let json = WriterConfig {
+        layout: Layout::Json,
+        ..Default::default()
+    };
+    assert_eq!(json.effective_zstd_level(), 1);
+}

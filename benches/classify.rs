@@ -71,6 +71,11 @@ fn bench_train(c: &mut Criterion) {
     group.bench_function("svm_fixed_c_gamma", |b| {
         b.iter(|| fixed_svm().fit(&data).expect("fit"))
     });
+    // The default search: 4 C × 4 γ, grouped 5-fold CV, then the refit (81 OvO fits).
+    let grid = ClassifierConfig::Svm(SvmConfig::default());
+    group.bench_function("svm_grid_4x4_cv5", |b| {
+        b.iter(|| grid.fit(&data).expect("fit"))
+    });
     for kind in [
         ClassifierKind::Knn,
         ClassifierKind::Lda,

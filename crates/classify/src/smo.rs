@@ -43,20 +43,23 @@ pub(crate) fn solve_c_svc<'k>(
     let m = y.len();
     let sign = |t: usize| if y[t] { 1.0 } else { -1.0 };
     let mut alpha = vec![0.0f64; m];
-    let mut grad = vec![-1.0f64; m];
+    // f_t = y_t G_t: the sign-free form of the gradient (LIBSVM's `-y_t G_t` is `-f_t`),
+    // so that the update is a plain axpy, f += Δ_i K_i + Δ_j K_j with Δ = y Δα.
+    let mut f: Vec<f64> = (0..m).map(|t| -sign(t)).collect();
+    // I_up and I_low membership, kept up to date for the two changed variables.
+    let up_of = |a: f64, p: bool| if p { a < c } else { a > 0.0 };
+    let low_of = |a: f64, p: bool| if p { a > 0.0 } else { a < c };
+    let mut up: Vec<bool> = y.iter().map(|&p| up_of(0.0, p)).collect();
+    let mut low: Vec<bool> = y.iter().map(|&p| low_of(0.0, p)).collect();
+    let mut obj = vec![0.0f64; m];
     let max_iter = (100 * m).max(10_000_000);
     for _ in 0..max_iter {
         // Working set selection 2 (second-order), as LIBSVM's select_working_set.
         let mut gmax = f64::NEG_INFINITY;
         let mut i_sel = usize::MAX;
-        for t in 0..m {
-            if y[t] {
-                if alpha[t] < c && -grad[t] >= gmax {
-                    gmax = -grad[t];
-                    i_sel = t;
-                }
-            } else if alpha[t] > 0.0 && grad[t] >= gmax {
-                gmax = grad[t];
+        for (t, (&u, &ft)) in up.iter().zip(&f).enumerate() {
+            if u && -ft >= gmax {
+                gmax = -ft;
                 i_sel = t;
             }
         }
@@ -66,29 +69,27 @@ pub(crate) fn solve_c_svc<'k>(
         let i = i_sel;
         let k_i = kernel(i);
         let yi = sign(i);
+        // −b²/a for every candidate in one branch-free (vectorisable) pass, +∞ elsewhere;
+        // then the scalar arg-min (last index on ties, as LIBSVM's `<=`).
+        let kii = diag[i];
+        for ((((o, &l), &ft), &kit), &dt) in obj.iter_mut().zip(&low).zip(&f).zip(k_i).zip(diag) {
+            let b = gmax + ft;
+            let a = kii + dt - 2.0 * kit;
+            let v = -(b * b) / if a > 0.0 { a } else { TAU };
+            *o = if l && b > 0.0 { v } else { f64::INFINITY };
+        }
         let mut gmax2 = f64::NEG_INFINITY;
+        for (&l, &ft) in low.iter().zip(&f) {
+            if l && ft >= gmax2 {
+                gmax2 = ft;
+            }
+        }
         let mut j_sel = usize::MAX;
         let mut obj_min = f64::INFINITY;
-        for t in 0..m {
-            let (in_low, yg) = if y[t] {
-                (alpha[t] > 0.0, grad[t])
-            } else {
-                (alpha[t] < c, -grad[t])
-            };
-            if !in_low {
-                continue;
-            }
-            if yg >= gmax2 {
-                gmax2 = yg;
-            }
-            let b = gmax + yg;
-            if b > 0.0 {
-                let a = diag[i] + diag[t] - 2.0 * k_i[t];
-                let obj = -(b * b) / if a > 0.0 { a } else { TAU };
-                if obj <= obj_min {
-                    j_sel = t;
-                    obj_min = obj;
-                }
+        for (t, &v) in obj.iter().enumerate() {
+            if v <= obj_min && v < f64::INFINITY {
+                j_sel = t;
+                obj_min = v;
             }
         }
         if gmax + gmax2 < eps || j_sel == usize::MAX {
@@ -99,10 +100,11 @@ pub(crate) fn solve_c_svc<'k>(
         let yj = sign(j);
         // Two-variable sub-problem, clipped to the box (LIBSVM's update).
         let (old_i, old_j) = (alpha[i], alpha[j]);
+        let (grad_i, grad_j) = (yi * f[i], yj * f[j]);
         let q_ij = yi * yj * k_i[j];
         if y[i] != y[j] {
             let quad = diag[i] + diag[j] + 2.0 * q_ij;
-            let delta = (-grad[i] - grad[j]) / if quad > 0.0 { quad } else { TAU };
+            let delta = (-grad_i - grad_j) / if quad > 0.0 { quad } else { TAU };
             let diff = alpha[i] - alpha[j];
             alpha[i] += delta;
             alpha[j] += delta;
@@ -127,7 +129,7 @@ pub(crate) fn solve_c_svc<'k>(
             }
         } else {
             let quad = diag[i] + diag[j] - 2.0 * q_ij;
-            let delta = (grad[i] - grad[j]) / if quad > 0.0 { quad } else { TAU };
+            let delta = (grad_i - grad_j) / if quad > 0.0 { quad } else { TAU };
             let sum = alpha[i] + alpha[j];
             alpha[i] -= delta;
             alpha[j] += delta;
@@ -150,19 +152,22 @@ pub(crate) fn solve_c_svc<'k>(
                 alpha[j] = sum;
             }
         }
-        // G += Q_i Δα_i + Q_j Δα_j, with Q_it = y_i y_t K_it.
+        // G += Q_i Δα_i + Q_j Δα_j with Q_it = y_i y_t K_it, i.e. f += Δ_i K_i + Δ_j K_j.
         let di = yi * (alpha[i] - old_i);
         let dj = yj * (alpha[j] - old_j);
-        for t in 0..m {
-            let kt = di * k_i[t] + dj * k_j[t];
-            grad[t] += if y[t] { kt } else { -kt };
+        for ((ft, &a), &b) in f.iter_mut().zip(k_i).zip(k_j) {
+            *ft += di * a + dj * b;
+        }
+        for t in [i, j] {
+            up[t] = up_of(alpha[t], y[t]);
+            low[t] = low_of(alpha[t], y[t]);
         }
     }
     // ρ: mean of y_t G_t over free α, else the middle of the feasible interval.
     let (mut ub, mut lb) = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut n_free, mut sum_free) = (0usize, 0.0f64);
     for t in 0..m {
-        let yg = sign(t) * grad[t];
+        let yg = f[t];
         if alpha[t] >= c {
             if y[t] {
                 lb = lb.max(yg);

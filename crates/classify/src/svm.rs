@@ -384,11 +384,20 @@ impl SvmModel {
     /// matrix once per γ; every fold, class pair and C reads its block,
     /// and the held-out predictions read their kernel values from it too.
     pub(crate) fn fit(cfg: &SvmConfig, data: &TrainView<'_>) -> Result<Self> {
+        Self::fit_shared_up_to(cfg, data, SHARED_KERNEL_MAX_ROWS)
+    }
+
+    /// [`Self::fit`] with the shared kernel used only up to `max_shared_rows` rows.
+    fn fit_shared_up_to(
+        cfg: &SvmConfig,
+        data: &TrainView<'_>,
+        max_shared_rows: usize,
+    ) -> Result<Self> {
         let n = data.n();
         let d = data.d as f64;
         let gammas: Vec<f64> = cfg.gamma_relative_grid.iter().map(|&g| g / d).collect();
         let all: Vec<usize> = (0..n).collect();
-        let d2 = (n <= SHARED_KERNEL_MAX_ROWS).then(|| sq_dist_matrix(data.x, n, data.d));
+        let d2 = (n <= max_shared_rows).then(|| sq_dist_matrix(data.x, n, data.d));
         let kernel_at = |gamma: f64| d2.as_ref().map(|d2| SharedKernel::new(gamma, d2, n));
         if cfg.c_grid.len() * gammas.len() == 1 {
             let (c, gamma) = (cfg.c_grid[0], gammas[0]);
@@ -827,5 +836,36 @@ mod tests {
         assert!(json.get("support_vectors").is_some());
         let back: SvmModel = serde_json::from_value(json).expect("deserialise");
         assert_eq!(back, model);
+    }
+
+    /// The shared-kernel path (one matrix per γ, sliced) and the per-problem path give the
+    /// same model bit for bit, grid search and CV predictions included.
+    #[test]
+    fn shared_and_per_problem_kernels_give_identical_models() {
+        let (n, d) = (24, 5);
+        let (x, y, _) = overlapping(n, d, 8);
+        let y3: Vec<usize> = y
+            .iter()
+            .enumerate()
+            .map(|(i, &l)| l + usize::from(i % 4 == 0))
+            .collect();
+        let groups: Vec<String> = (0..y.len()).map(|i| format!("g{}", i / 3)).collect();
+        let view = TrainView {
+            x: &x,
+            d,
+            labels: &y3,
+            groups: &groups,
+            n_classes: 3,
+        };
+        let cfg = SvmConfig {
+            c_grid: vec![1.0, 30.0],
+            gamma_relative_grid: vec![0.5, 2.0],
+            cv_folds: 3,
+            ..SvmConfig::default()
+        };
+        let shared = SvmModel::fit_shared_up_to(&cfg, &view, usize::MAX).expect("shared");
+        let own = SvmModel::fit_shared_up_to(&cfg, &view, 0).expect("per problem");
+        assert_eq!(shared.search.len(), 4);
+        assert_eq!(shared, own);
     }
 }

@@ -3,8 +3,8 @@
 `cargo run --release -p motordiag-classify --example libsvm_compare -- FILE`.
 
 Same inputs as ours: already standardised features, Gaussian kernel, one-vs-one, C = 10,
-gamma = 1 / n_features, tol = 1e-3. LIBSVM shrinking is on by default (ours cannot use
-linfa's, see svm.rs); both settings are timed.
+gamma = 1 / n_features, tol = 1e-3. LIBSVM shrinking is on by default; ours has none (its
+SMO, src/smo.rs, works on a kernel matrix held in memory), so both settings are timed.
 
     python3 -m venv /tmp/skl && /tmp/skl/bin/pip install scikit-learn
     /tmp/skl/bin/python crates/classify/scripts/libsvm_compare.py /tmp/svm_features.csv

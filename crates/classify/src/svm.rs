@@ -235,10 +235,10 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 const ALPHA_EPS: f64 = 100.0 * f64::EPSILON;
 
 /// Training sets up to this many rows get one shared `n × n` kernel matrix per γ (8 n²
-/// bytes, 128 MiB at the limit, plus as much for the squared distances), sliced for every
+/// bytes, 72 MB at the limit, plus as much for the squared distances), sliced for every
 /// class pair, fold and C. Larger sets compute each binary problem's own `m × m` matrix (as
 /// linfa-svm does).
-const SHARED_KERNEL_MAX_ROWS: usize = 4096;
+const SHARED_KERNEL_MAX_ROWS: usize = 3000;
 
 /// The Gaussian kernel over all rows of a [`TrainView`], row-major `n × n`.
 struct SharedKernel {

@@ -609,6 +609,15 @@ fn atomic_file_leaves_nothing_on_error_and_replaces_on_success() {
     let back = motordiag_log::read_currents_file(&out, &ReadConfig::default().check().expect("c"))
         .expect("read");
     assert_eq!(back.log.len(), 100);
+    // An ordinary output file, not a private temporary one: readable by the group and others
+    // unless the umask says otherwise (the usual umask 022 keeps these bits).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(&out).expect("stat").permissions().mode();
+        assert_eq!(mode & 0o600, 0o600, "mode {mode:o}");
+        assert_ne!(mode & 0o044, 0, "mode {mode:o}: the output stayed private");
+    }
 }
 
 fn workspace_root() -> PathBuf {

@@ -110,6 +110,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             times[reps / 2]
         );
     }
+    // The default search (4 C × 4 γ, grouped 5-fold CV, refit), all cores: what `train` runs.
+    let grid = ClassifierConfig::Svm(SvmConfig::default());
+    let mut times: Vec<f64> = (0..3)
+        .map(|_| {
+            let t = Instant::now();
+            std::hint::black_box(grid.fit(&data).expect("fit"));
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    println!(
+        "ours (all cores): default grid 4x4, 5-fold grouped CV + refit: best {:.1} ms, median {:.1} ms",
+        times[0], times[1]
+    );
     let TrainedClassifier::Svm(svm) = model.classifier() else {
         unreachable!("configured as SVM")
     };

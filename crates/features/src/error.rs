@@ -104,6 +104,13 @@ pub type Result<T> = std::result::Result<T, FeatureError>;
 
 /// Checks that every sample of `x` is finite.
 pub(crate) fn check_finite(signal: &'static str, x: &[f64]) -> Result<()> {
+    // A branch-free pass per block vectorises; the position is searched only on failure.
+    let finite = x
+        .chunks(512)
+        .all(|block| block.iter().fold(true, |ok, v| ok & v.is_finite()));
+    if finite {
+        return Ok(());
+    }
     match x.iter().position(|v| !v.is_finite()) {
         Some(index) => Err(FeatureError::NonFinite {
             signal,

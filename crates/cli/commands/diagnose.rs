@@ -21,7 +21,11 @@ Examples:
 Without --model the built-in model is used (trained on the paper's 500 W twin, 20-50 Hz,
 0.5 % noise; see models/README.md). A window gets no verdict (\"cannot tell\") when its
 estimated supply frequency lies outside the model's training range, or when the currents are
-too noisy or distorted for the fit (residual above 10 % of the fundamental).")]
+too noisy or distorted for the fit (residual above 10 % of the fundamental).
+The confidence is the classifier's score of the verdict class, averaged over the windows
+that voted for it (for the SVM: soft one-vs-one votes; 1/number of classes means no
+preference). The relative 2f ripple of the Park modulus is the severity the currents
+identify; the class names the training fault that looks alike.")]
 pub struct Args {
     /// MCAP logs of three-phase currents.
     #[arg(required = true)]

@@ -27,10 +27,15 @@ pub struct FeatureSpec {
 impl FeatureSpec {
     /// The extractor for logs at `sample_rate_hz`.
     pub fn extractor(&self, sample_rate_hz: f64) -> Result<FeatureExtractor> {
-        FeatureExtractor::new(&self.config, sample_rate_hz).with_context(|| {
-            format!("setting up feature extraction at {sample_rate_hz} Hz sample rate")
-        })
+        extractor(&self.config, sample_rate_hz)
     }
+}
+
+/// The feature extractor for logs at `sample_rate_hz`.
+fn extractor(config: &FeatureConfig, sample_rate_hz: f64) -> Result<FeatureExtractor> {
+    FeatureExtractor::new(config, sample_rate_hz).with_context(|| {
+        format!("setting up feature extraction at {sample_rate_hz} Hz sample rate")
+    })
 }
 
 /// Parses a feature-set name: `ami` (the paper's), `ami+ripple`, `physics`, `all`.
@@ -63,12 +68,7 @@ pub fn read_log(path: &Path) -> Result<ReadOutcome> {
 
 /// Features of every window of a log.
 pub fn log_windows(log: &CurrentLog, config: &FeatureConfig) -> Result<Vec<WindowFeatures>> {
-    let ex = FeatureExtractor::new(config, log.sample_rate_hz).with_context(|| {
-        format!(
-            "setting up feature extraction at {} Hz sample rate",
-            log.sample_rate_hz
-        )
-    })?;
+    let ex = extractor(config, log.sample_rate_hz)?;
     let windows = ex
         .windows([&log.ia, &log.ib, &log.ic])
         .context("extracting features")?;
@@ -84,16 +84,12 @@ pub fn log_windows(log: &CurrentLog, config: &FeatureConfig) -> Result<Vec<Windo
     Ok(windows)
 }
 
-/// The windows of one manifest entry, with the entry's index.
-pub struct LogFeatures {
-    /// Index of the entry in the manifest.
-    pub entry: usize,
-    /// Per-window features.
-    pub windows: Vec<WindowFeatures>,
-}
+/// The per-window features of one log.
+pub type LogFeatures = Vec<WindowFeatures>;
 
 /// Reads every log of a manifest and extracts its windows, in parallel, with a progress bar
-/// on standard error (hidden when `quiet`).
+/// on standard error (hidden when `quiet`). Element `i` holds the windows of manifest entry
+/// `i`.
 pub fn manifest_windows(
     manifest: &Manifest,
     config: &FeatureConfig,
@@ -103,14 +99,13 @@ pub fn manifest_windows(
     let out = manifest
         .entries
         .par_iter()
-        .enumerate()
-        .map(|(i, e)| -> Result<LogFeatures> {
+        .map(|e| -> Result<LogFeatures> {
             let path = manifest.resolve(e);
             let log = read_log(&path)?;
             let windows = log_windows(&log.log, config)
                 .with_context(|| format!("extracting features of {}", path.display()))?;
             bar.inc(1);
-            Ok(LogFeatures { entry: i, windows })
+            Ok(windows)
         })
         .collect::<Result<Vec<_>>>();
     bar.finish_and_clear();
@@ -139,23 +134,20 @@ pub fn build_dataset(
     let mut groups = Vec::new();
     let mut origins = Vec::new();
     let mut names = None;
-    for lf in logs {
-        let e = &manifest.entries[lf.entry];
+    for (entry, windows) in logs.iter().enumerate() {
+        let e = &manifest.entries[entry];
         let label = class_names
             .iter()
             .position(|c| *c == e.label)
             .context("label missing from class list")?;
-        for (w, win) in lf.windows.iter().enumerate() {
+        for (window, win) in windows.iter().enumerate() {
             if names.is_none() {
                 names = Some(set.names(win.ami.values.len()));
             }
             features.push(win.vector(set));
             labels.push(label);
             groups.push(e.group.clone());
-            origins.push(RowOrigin {
-                entry: lf.entry,
-                window: w,
-            });
+            origins.push(RowOrigin { entry, window });
         }
     }
     let data = Dataset::new(
@@ -226,7 +218,7 @@ impl ModelMeta {
     ) -> Self {
         let freqs = logs
             .iter()
-            .flat_map(|l| l.windows.iter().map(|w| w.supply.frequency_hz));
+            .flat_map(|l| l.iter().map(|w| w.supply.frequency_hz));
         let (lo, hi) = freqs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), f| {
             (a.min(f), b.max(f))
         });

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use motordiag_features::WindowFeatures;
+use motordiag_log::CurrentLog;
 use serde::Serialize;
 
 use crate::pipeline::{self, LoadedModel};
@@ -143,14 +144,18 @@ fn window_verdict(model: &LoadedModel, w: &WindowFeatures, fs: f64) -> Result<Wi
 /// Diagnoses one file.
 pub fn diagnose_file(model: &LoadedModel, path: &std::path::Path) -> Result<FileVerdict> {
     let read = pipeline::read_log(path)?;
-    let log = &read.log;
+    diagnose_log(model, &read.log, &path.display().to_string())
+}
+
+/// Diagnoses a log already in memory; `path` names it in the verdict.
+pub fn diagnose_log(model: &LoadedModel, log: &CurrentLog, path: &str) -> Result<FileVerdict> {
     let ex = model.meta.features.extractor(log.sample_rate_hz)?;
     let windows = ex.windows_for([&log.ia, &log.ib, &log.ic], model.meta.features.set)?;
     let per_window: Vec<WindowVerdict> = windows
         .iter()
         .map(|w| window_verdict(model, w, log.sample_rate_hz))
         .collect::<Result<_>>()?;
-    let path_s = path.display().to_string();
+    let path_s = path.to_string();
     if per_window.is_empty() {
         let sentence = format!(
             "Cannot tell: the log is {:.2} s long, shorter than one {:.2} s analysis window.",

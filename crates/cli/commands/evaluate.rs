@@ -328,11 +328,7 @@ fn detectability(
             col(i, "fault_fraction"),
             col(i, "fault_resistance_ohm"),
         );
-        let w = &logs
-            .iter()
-            .find(|l| l.entry == origins[i].entry)
-            .context("window of an unknown log")?
-            .windows[origins[i].window];
+        let w = &logs[origins[i].entry][origins[i].window];
         let e = cells.entry(key).or_insert((0, 0, 0, Vec::new()));
         e.0 += 1;
         e.1 += usize::from(p.prediction.fault_score(healthy) > t);

@@ -15,7 +15,7 @@ use motordiag_features::{ami, extract_window, park, park_modulus, WindowFeatures
 use motordiag_log::{CurrentLog, MetadataRecord};
 use motordiag_twin::{Fault, MotorParams};
 
-use crate::commands::diagnose::{diagnose_file, load_model, FileVerdict};
+use crate::commands::diagnose::{diagnose_log, load_model, FileVerdict};
 use crate::commands::evaluate::{self, Evaluation};
 use crate::condition::{Condition, LoadSpec, MotorSpec, Noise, CONDITION_RECORD, MOTOR_RECORD};
 use crate::pipeline::{self, LoadedModel};
@@ -345,7 +345,7 @@ fn ripple_rel(w: &WindowFeatures) -> f64 {
 }
 
 /// Builds the diagnosis report of the log at `path` with `model` (named `model_name` on the
-/// page): reads the log, diagnoses it with [`diagnose_file`], analyses its first feature
+/// page): reads the log, diagnoses it with [`diagnose_log`], analyses its first feature
 /// window and simulates the healthy twin reference.
 ///
 /// # Errors
@@ -356,9 +356,9 @@ pub fn diagnosis_report(
     path: &Path,
     excerpt_s: f64,
 ) -> Result<(BuiltReport, DiagnosisFigures)> {
-    let verdict = diagnose_file(model, path)?;
     let read = pipeline::read_log(path)?;
     let log = &read.log;
+    let verdict = diagnose_log(model, log, &path.display().to_string())?;
     let fs = log.sample_rate_hz;
     let config = &model.meta.features.config;
     let window_len = model.meta.features.extractor(fs)?.window_len();

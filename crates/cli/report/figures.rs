@@ -6,6 +6,7 @@
 
 use std::error::Error;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
@@ -62,6 +63,31 @@ const MAX_LOCUS_POINTS: usize = 4000;
 
 type DrawResult = Result<(), Box<dyn Error>>;
 type Root<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+type LineChart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The mesh of every line figure: axis titles, tick labels with the given decimals, a light
+/// grid without minor lines.
+fn line_mesh(
+    chart: &mut LineChart<'_, '_>,
+    x_desc: &str,
+    y_desc: &str,
+    x_decimals: usize,
+    y_decimals: usize,
+) -> DrawResult {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .axis_desc_style(axis_title_style())
+        .label_style(tick_style())
+        .x_label_formatter(&|v| format!("{v:.x_decimals$}"))
+        .y_label_formatter(&|v| format!("{v:.y_decimals$}"))
+        .max_light_lines(0)
+        .bold_line_style(BLACK.mix(0.1))
+        .draw()?;
+    Ok(())
+}
 
 /// Draws into an in-memory SVG of `size` pixels with a white background.
 fn render(
@@ -275,17 +301,13 @@ pub fn phase_currents_titled_svg(
             .x_label_area_size(52)
             .y_label_area_size(72)
             .build_cartesian_2d(x_range, y_range)?;
-        chart
-            .configure_mesh()
-            .x_desc("time [ms]")
-            .y_desc("phase current [A]")
-            .axis_desc_style(axis_title_style())
-            .label_style(tick_style())
-            .x_label_formatter(&|v| format!("{v:.x_decimals$}"))
-            .y_label_formatter(&|v| format!("{v:.y_decimals$}"))
-            .max_light_lines(0)
-            .bold_line_style(BLACK.mix(0.1))
-            .draw()?;
+        line_mesh(
+            &mut chart,
+            "time [ms]",
+            "phase current [A]",
+            x_decimals,
+            y_decimals,
+        )?;
         for ((name, values), colour) in phases.iter().zip(PHASE_COLOURS) {
             let (t, y) = decimate_min_max(&t_ms, values, MAX_LINE_POINTS);
             chart
@@ -397,17 +419,7 @@ pub fn locus_svg(
         // One step for both axes, so equal spans read alike.
         let decimals = tick_decimals(&x_range).max(tick_decimals(&y_range));
         let mut chart = builder().build_cartesian_2d(x_range, y_range)?;
-        chart
-            .configure_mesh()
-            .x_desc("I_d [A]")
-            .y_desc("I_q [A]")
-            .axis_desc_style(axis_title_style())
-            .label_style(tick_style())
-            .x_label_formatter(&|v| format!("{v:.decimals$}"))
-            .y_label_formatter(&|v| format!("{v:.decimals$}"))
-            .max_light_lines(0)
-            .bold_line_style(BLACK.mix(0.1))
-            .draw()?;
+        line_mesh(&mut chart, "I_d [A]", "I_q [A]", decimals, decimals)?;
         if let Some((points, r)) = &reference {
             chart
                 .draw_series(LineSeries::new(
@@ -496,17 +508,13 @@ pub fn modulus_svg(log: &TimeSeries, reference: Option<&TimeSeries>) -> Result<S
             .x_label_area_size(52)
             .y_label_area_size(80)
             .build_cartesian_2d(x_range, y_range)?;
-        chart
-            .configure_mesh()
-            .x_desc("time [s]")
-            .y_desc("Park modulus |I| [A]")
-            .axis_desc_style(axis_title_style())
-            .label_style(tick_style())
-            .x_label_formatter(&|v| format!("{v:.x_decimals$}"))
-            .y_label_formatter(&|v| format!("{v:.y_decimals$}"))
-            .max_light_lines(0)
-            .bold_line_style(BLACK.mix(0.1))
-            .draw()?;
+        line_mesh(
+            &mut chart,
+            "time [s]",
+            "Park modulus |I| [A]",
+            x_decimals,
+            y_decimals,
+        )?;
         if let Some((t, y)) = &reference {
             chart
                 .draw_series(LineSeries::new(
@@ -596,17 +604,13 @@ pub fn ami_svg(
             .x_label_area_size(52)
             .y_label_area_size(80)
             .build_cartesian_2d(x_range, y_range)?;
-        chart
-            .configure_mesh()
-            .x_desc("lag τ [samples]")
-            .y_desc("auto mutual information [nats]")
-            .axis_desc_style(axis_title_style())
-            .label_style(tick_style())
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_label_formatter(&|v| format!("{v:.y_decimals$}"))
-            .max_light_lines(0)
-            .bold_line_style(BLACK.mix(0.1))
-            .draw()?;
+        line_mesh(
+            &mut chart,
+            "lag τ [samples]",
+            "auto mutual information [nats]",
+            0,
+            y_decimals,
+        )?;
         chart
             .draw_series(std::iter::once(Rectangle::new(
                 [(w_lo, y_lo), (w_hi, y_hi)],

@@ -13,22 +13,50 @@ use std::hint::black_box;
 use std::io::Cursor;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use motordiag_log::{read_currents, write_log, CurrentLog, Layout, ReadConfig, WriterConfig};
+use motordiag_log::{
+    read_currents, write_log, Compression, CurrentLog, Layout, ReadConfig, WriterConfig,
+};
 
 #[path = "../crates/log/examples/common/bench_log.rs"]
 mod bench_log;
 
 use bench_log::{log, FS, N};
 
-fn config(layout: Layout) -> WriterConfig {
-    WriterConfig {
+/// The benched files: name, writer configuration, and whether to bench writing it.
+fn cases() -> Vec<(&'static str, WriterConfig, bool)> {
+    let with = |layout, compression, zstd_level| WriterConfig {
         layout,
+        compression,
+        zstd_level,
         ..Default::default()
-    }
+    };
+    vec![
+        ("cdr", with(Layout::Cdr, Compression::Zstd, None), true),
+        (
+            "cdr_uncompressed",
+            with(Layout::Cdr, Compression::None, None),
+            true,
+        ),
+        // Level 1, the level of files written before the default became -1: reading it
+        // measures the decoder on slower-to-decompress chunks.
+        (
+            "cdr_zstd1",
+            with(Layout::Cdr, Compression::Zstd, Some(1)),
+            false,
+        ),
+        ("block", with(Layout::Block, Compression::Zstd, None), true),
+        (
+            "block_uncompressed",
+            with(Layout::Block, Compression::None, None),
+            true,
+        ),
+        // JSON is the interoperable option, not the fast one: its size only.
+        ("json", with(Layout::Json, Compression::Zstd, None), false),
+    ]
 }
 
-fn write(log: &CurrentLog, layout: Layout) -> Vec<u8> {
-    write_log(Cursor::new(Vec::new()), log, &config(layout))
+fn write(log: &CurrentLog, config: &WriterConfig) -> Vec<u8> {
+    write_log(Cursor::new(Vec::new()), log, config)
         .expect("write")
         .0
         .into_inner()
@@ -38,63 +66,41 @@ fn benches(c: &mut Criterion) {
     let log = log();
     let read_config = ReadConfig::default().check().expect("config");
     let mut files = Vec::new();
-    for layout in [Layout::Cdr, Layout::Json, Layout::Block] {
-        let bytes = write(&log, layout);
+    for (name, config, bench_write) in cases() {
+        let bytes = write(&log, &config);
         let per_hour = bytes.len() as f64 * 3600.0 / (N as f64 / FS);
         eprintln!(
-            "{layout}: {} bytes for {N} samples ({:.2} B/sample), {:.1} MB per hour at 10 kHz",
+            "{name}: {} bytes for {N} samples ({:.2} B/sample), {:.1} MB per hour at 10 kHz",
             bytes.len(),
             bytes.len() as f64 / N as f64,
             per_hour / 1e6
         );
-        files.push((layout, bytes));
+        if name == "cdr" {
+            let target = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target");
+            let _ = std::fs::write(target.join("bench-log-cdr.mcap"), &bytes);
+        }
+        if name != "json" {
+            files.push((name, config, bench_write, bytes));
+        }
     }
-    // A default-layout file at zstd level 1 (the level of files written before the default
-    // became -1): reading it measures the decoder on slower-to-decompress chunks.
-    let level1 = write_log(
-        Cursor::new(Vec::new()),
-        &log,
-        &WriterConfig {
-            zstd_level: Some(1),
-            ..config(Layout::Cdr)
-        },
-    )
-    .expect("write")
-    .0
-    .into_inner();
-    eprintln!(
-        "cdr at zstd level 1: {} bytes ({:.2} B/sample)",
-        level1.len(),
-        level1.len() as f64 / N as f64
-    );
-    let target = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target");
-    let _ = std::fs::write(target.join("bench-log-cdr.mcap"), &files[0].1);
 
     let mut group = c.benchmark_group("log");
     group.sample_size(10);
     group.throughput(Throughput::Elements(N as u64));
-    for (layout, bytes) in &files {
-        if *layout == Layout::Json {
-            continue; // JSON is the interoperable option, not the fast one
-        }
-        group.bench_function(format!("read_{layout}_1M_samples"), |b| {
+    for (name, config, bench_write, bytes) in &files {
+        group.bench_function(format!("read_{name}_1M_samples"), |b| {
             b.iter(|| {
                 let out = read_currents(Cursor::new(black_box(bytes.as_slice())), &read_config)
                     .expect("read");
                 black_box(out.log.ia.len())
             })
         });
-        group.bench_function(format!("write_{layout}_1M_samples"), |b| {
-            b.iter(|| black_box(write(&log, *layout).len()))
-        });
+        if *bench_write {
+            group.bench_function(format!("write_{name}_1M_samples"), |b| {
+                b.iter(|| black_box(write(&log, config).len()))
+            });
+        }
     }
-    group.bench_function("read_cdr_zstd1_1M_samples", |b| {
-        b.iter(|| {
-            let out = read_currents(Cursor::new(black_box(level1.as_slice())), &read_config)
-                .expect("read");
-            black_box(out.log.ia.len())
-        })
-    });
     group.finish();
 }
 

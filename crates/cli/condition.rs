@@ -7,7 +7,7 @@ use std::path::Path;
 use std::str::FromStr;
 
 use anyhow::{bail, Context, Result};
-use motordiag_log::{CurrentLog, Layout, MetadataRecord, WriterConfig};
+use motordiag_log::{Compression, CurrentLog, Layout, MetadataRecord, WriterConfig};
 use motordiag_twin::{Fault, Load, MotorParams, SensorModel, SimConfig, SimOutput, Supply};
 
 /// Name of the Metadata record holding the simulated condition.
@@ -222,7 +222,13 @@ impl Condition {
 
     /// Writes the currents of a run of this condition to an MCAP log at `path` (atomically),
     /// with the condition, motor and software Metadata records.
-    pub fn write_mcap(&self, out: SimOutput, path: &Path, layout: Layout) -> Result<()> {
+    pub fn write_mcap(
+        &self,
+        out: SimOutput,
+        path: &Path,
+        layout: Layout,
+        compression: Compression,
+    ) -> Result<()> {
         let log = CurrentLog {
             sample_rate_hz: out.sample_rate_hz,
             start_time_ns: 0,
@@ -233,6 +239,7 @@ impl Condition {
         };
         let cfg = WriterConfig {
             layout,
+            compression,
             ..WriterConfig::default()
         };
         motordiag_log::write_log_file(path, &log, &cfg)

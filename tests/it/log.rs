@@ -55,8 +55,14 @@ fn import_inspect_export_round_trip_in_every_encoding() {
     let d = dir.path();
     let csv = sine_csv(1000, 10_000.0);
     std::fs::write(d.join("in.csv"), &csv).expect("write csv");
-    for enc in ["cdr", "json", "block"] {
-        let out = format!("{enc}.mcap");
+    let cases = [
+        ("cdr", "zstd"),
+        ("json", "zstd"),
+        ("block", "zstd"),
+        ("cdr", "none"),
+    ];
+    for (enc, compression) in cases {
+        let out = format!("{enc}-{compression}.mcap");
         let o = motordiag(
             d,
             &[
@@ -68,6 +74,8 @@ fn import_inspect_export_round_trip_in_every_encoding() {
                 &out,
                 "--encoding",
                 enc,
+                "--compression",
+                compression,
             ],
         );
         assert!(o.status.success(), "{enc}: {}", stderr(&o));
@@ -83,6 +91,7 @@ fn import_inspect_export_round_trip_in_every_encoding() {
         assert_eq!(info["currents"]["sample_count"], 1000);
         assert_eq!(info["currents"]["sample_rate_hz"], 10000.0);
         assert_eq!(info["currents"]["layout"], enc);
+        assert_eq!(info["compressions"][0], compression);
         assert_eq!(info["metadata"][0]["entries"]["source_file"], "in.csv");
         assert!(info["problems"].as_array().expect("array").is_empty());
 
@@ -93,7 +102,7 @@ fn import_inspect_export_round_trip_in_every_encoding() {
             stdout(&o)
         );
 
-        let back = format!("{enc}.csv");
+        let back = format!("{enc}-{compression}.csv");
         let o = motordiag(d, &["export", &out, "-o", &back]);
         assert!(o.status.success(), "{}", stderr(&o));
         // Same currents, bit for bit (both sides print shortest round-trip decimals).
@@ -113,7 +122,7 @@ fn import_inspect_export_round_trip_in_every_encoding() {
         d,
         &[
             "import",
-            "cdr.csv",
+            "cdr-zstd.csv",
             "--sample-rate-hz",
             "10000",
             "--time-column",

@@ -178,7 +178,7 @@ pub fn write_run(condition: &Condition, path: &Path, layout: Layout) -> Result<(
     let cfg = condition.sim_config()?;
     let out =
         motordiag_twin::simulate(&cfg).with_context(|| format!("simulating {}", path.display()))?;
-    condition.write_mcap(out, path, layout)
+    condition.write_mcap(out, path, layout, motordiag_log::Compression::Zstd)
 }
 
 /// What a dataset run did.

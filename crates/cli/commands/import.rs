@@ -4,7 +4,9 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context as _};
-use motordiag_log::{AtomicFile, CurrentWriter, Layout, MetadataRecord, ReadConfig, WriterConfig};
+use motordiag_log::{
+    AtomicFile, Compression, CurrentWriter, Layout, MetadataRecord, ReadConfig, WriterConfig,
+};
 
 /// Message layout on the command line (`--encoding`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -94,6 +96,9 @@ pub struct Args {
     /// Message layout.
     #[arg(long, value_enum, default_value = "cdr")]
     pub encoding: Encoding,
+    /// MCAP chunk compression: zstd, or none (1.5× larger, ~2× faster to write and read).
+    #[arg(long, default_value = "zstd", value_name = "zstd|none")]
+    pub compression: Compression,
     /// Topic of the currents.
     #[arg(long, default_value = motordiag_log::DEFAULT_TOPIC)]
     pub topic: String,
@@ -187,6 +192,7 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
     let config = WriterConfig {
         topic: args.topic.clone(),
         layout,
+        compression: args.compression,
         ..Default::default()
     };
     if time_col.is_some() && layout == Layout::Block {

@@ -4,7 +4,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context};
-use motordiag_log::Layout;
+use motordiag_log::{Compression, Layout};
 use motordiag_twin::SimOutput;
 
 use crate::condition::{Condition, MotorSpec, Noise};
@@ -35,6 +35,9 @@ pub struct Args {
     /// MCAP message layout: cdr (one message per sample), json, or block.
     #[arg(long, default_value = "cdr")]
     pub encoding: Layout,
+    /// MCAP chunk compression: zstd, or none (1.5× larger, ~2× faster to write and read).
+    #[arg(long, default_value = "zstd", value_name = "zstd|none")]
+    pub compression: Compression,
     /// Motor: a preset (`paper-500w`, `abb-2k2`) or a .toml/.json file of motor parameters.
     #[arg(long, default_value = "paper-500w", value_name = "PRESET|FILE")]
     pub motor: String,
@@ -144,7 +147,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         crate::files::write_atomic(csv, &text)?;
     }
     if let Some(path) = &args.output {
-        condition.write_mcap(out, path, args.encoding)?;
+        condition.write_mcap(out, path, args.encoding, args.compression)?;
     }
     Ok(())
 }

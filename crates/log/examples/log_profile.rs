@@ -5,6 +5,7 @@
 //! perf record -g target/release/examples/log_profile read 20
 //! perf record -g target/release/examples/log_profile write 10
 //! target/release/examples/log_profile read 20 cdr 1   # a file written at zstd level 1
+//! target/release/examples/log_profile write 10 cdr 0   # uncompressed chunks
 //! target/release/examples/log_profile zstd 3   # zstd levels on the chunk bytes alone
 //! ```
 //!
@@ -13,17 +14,24 @@
 use std::io::Cursor;
 use std::time::Instant;
 
-use motordiag_log::{read_currents, write_log, CurrentLog, Layout, ReadConfig, WriterConfig};
+use motordiag_log::{
+    read_currents, write_log, Compression, CurrentLog, Layout, ReadConfig, WriterConfig,
+};
 
 #[path = "common/bench_log.rs"]
 mod bench_log;
 
 use bench_log::{log, FS, N};
 
-fn write(log: &CurrentLog, layout: Layout, zstd_level: Option<i32>) -> Vec<u8> {
+/// `level`: a zstd level, `None` for the layout's default, `Some(0)` for uncompressed.
+fn write(log: &CurrentLog, layout: Layout, level: Option<i32>) -> Vec<u8> {
     let config = WriterConfig {
         layout,
-        zstd_level,
+        compression: match level {
+            Some(0) => Compression::None,
+            _ => Compression::Zstd,
+        },
+        zstd_level: level.filter(|&l| l != 0),
         ..Default::default()
     };
     write_log(Cursor::new(Vec::new()), log, &config)
@@ -93,11 +101,16 @@ fn main() {
                 }
             }
             let tuned = std::env::var("TUNE").ok();
-            let levels: Vec<i32> = if tuned.is_some() {
-                vec![1, -1, -3]
-            } else {
-                vec![-5, -3, -1, 1, 2, 3]
+            // LEVELS=-1,-5 picks the levels; CHUNK=262144 the chunk size in bytes.
+            let levels: Vec<i32> = match std::env::var("LEVELS") {
+                Ok(l) => l.split(',').filter_map(|x| x.parse().ok()).collect(),
+                Err(_) if tuned.is_some() => vec![1, -1, -3],
+                Err(_) => vec![-5, -3, -1, 1, 2, 3],
             };
+            let chunk_size: usize = std::env::var("CHUNK")
+                .ok()
+                .and_then(|c| c.parse().ok())
+                .unwrap_or(1 << 20);
             for level in levels {
                 let mut c = zstd::bulk::Compressor::new(level).expect("zstd");
                 if let Some(t) = &tuned {
@@ -110,13 +123,13 @@ fn main() {
                 }
                 let mut d = zstd::bulk::Decompressor::new().expect("zstd");
                 let mut packed = Vec::new();
-                let mut out = Vec::with_capacity(1 << 20);
+                let mut out = Vec::with_capacity(chunk_size);
                 let mut total = 0usize;
                 let start = Instant::now();
                 for _ in 0..iterations {
                     packed.clear();
                     total = 0;
-                    for chunk in raw.chunks(1 << 20) {
+                    for chunk in raw.chunks(chunk_size) {
                         let z = c.compress(chunk).expect("compress");
                         total += z.len();
                         packed.push(z);

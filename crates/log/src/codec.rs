@@ -38,13 +38,15 @@ pub(crate) fn json_schema(fields: &FieldNames) -> String {
     .to_string()
 }
 
-/// Writes one per-sample CDR message into `out` (cleared first).
-pub(crate) fn encode_cdr_sample(out: &mut Vec<u8>, a: f64, b: f64, c: f64) {
-    out.clear();
-    out.extend_from_slice(&CDR_LE_HEADER);
-    out.extend_from_slice(&a.to_le_bytes());
-    out.extend_from_slice(&b.to_le_bytes());
-    out.extend_from_slice(&c.to_le_bytes());
+/// One per-sample CDR message: the little-endian header and `ia, ib, ic` as float64.
+#[inline(always)]
+pub(crate) fn encode_cdr_sample(v: [f64; 3]) -> [u8; 28] {
+    let mut out = [0u8; 28];
+    out[..4].copy_from_slice(&CDR_LE_HEADER);
+    for (slot, x) in out[4..].chunks_exact_mut(8).zip(v) {
+        slot.copy_from_slice(&x.to_le_bytes());
+    }
+    out
 }
 
 /// Writes one block message into `out` (cleared first). Offsets are relative to the end of
@@ -487,6 +489,11 @@ impl FixedF64 {
             offsets: fixed.map(|f| f.0 + 4),
             min_len: plan.fixed_len + 4,
         })
+    }
+
+    /// Length of the message data (CDR header included) this path reads.
+    pub(crate) fn min_len(&self) -> usize {
+        self.min_len
     }
 
     /// Decodes a little-endian CDR message, or `None` when it is not the plain case (wrong

@@ -135,5 +135,6 @@ pub use read::{
 pub use scan::{AttachmentInfo, SchemaInfo};
 pub use timing::{PeriodSource, TimeEvents, TimingStats};
 pub use write::{
-    write_log, write_log_file, AtomicFile, CurrentWriter, WriteStats, WriterConfig, MAX_BLOCK_LEN,
+    write_log, write_log_file, AtomicFile, Compression, CurrentWriter, WriteStats, WriterConfig,
+    MAX_BLOCK_LEN,
 };

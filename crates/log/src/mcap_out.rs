@@ -110,7 +110,8 @@ pub(crate) struct McapOut<W: Write> {
     /// Message index entries of the open chunk, per channel: (log time, offset) as bytes.
     chunk_entries: Vec<(u16, Vec<u8>)>,
     chunk_target: usize,
-    zstd: zstd::bulk::Compressor<'static>,
+    /// The chunk compressor; `None` writes uncompressed chunks.
+    zstd: Option<zstd::bulk::Compressor<'static>>,
     compressed: Vec<u8>,
     scratch: Vec<u8>,
 }
@@ -124,10 +125,12 @@ impl<W: Write> McapOut<W> {
     pub(crate) fn new(
         out: W,
         library: &str,
-        zstd_level: i32,
+        zstd_level: Option<i32>,
         chunk_target_bytes: usize,
     ) -> Result<Self, LogError> {
-        let zstd = zstd::bulk::Compressor::new(zstd_level)
+        let zstd = zstd_level
+            .map(zstd::bulk::Compressor::new)
+            .transpose()
             .map_err(|e| LogError::io("creating a zstd encoder", e))?;
         let mut w = Self {
             out,
@@ -241,7 +244,7 @@ impl<W: Write> McapOut<W> {
     }
 
     /// Appends a Message record to the open chunk (closing it first when full).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn message(
         &mut self,
         channel_id: u16,
@@ -301,11 +304,21 @@ impl<W: Write> McapOut<W> {
         };
         let crc = crc32fast::hash(&self.chunk);
         self.compressed.clear();
-        self.compressed
-            .reserve(zstd::zstd_safe::compress_bound(self.chunk.len()));
-        self.zstd
-            .compress_to_buffer(&self.chunk, &mut self.compressed)
-            .map_err(|e| LogError::io("compressing a chunk with zstd", e))?;
+        let compression = match self.zstd.as_mut() {
+            Some(zstd) => {
+                self.compressed
+                    .reserve(zstd::zstd_safe::compress_bound(self.chunk.len()));
+                zstd.compress_to_buffer(&self.chunk, &mut self.compressed)
+                    .map_err(|e| LogError::io("compressing a chunk with zstd", e))?;
+                ZSTD
+            }
+            None => "",
+        };
+        // Uncompressed chunks are written straight from the chunk buffer.
+        let stored_len = match compression {
+            "" => self.chunk.len(),
+            _ => self.compressed.len(),
+        };
         let chunk_offset = self.pos;
         let mut b = std::mem::take(&mut self.scratch);
         b.clear();
@@ -314,17 +327,23 @@ impl<W: Write> McapOut<W> {
         b.u64(end);
         b.u64(self.chunk.len() as u64);
         b.u32(crc);
-        b.str(ZSTD);
-        b.u64(self.compressed.len() as u64);
+        b.str(compression);
+        b.u64(stored_len as u64);
         let head_len = b.len();
-        // The compressed bytes are written straight from their buffer.
-        let record_len = (head_len - at + self.compressed.len()) as u64;
+        // The stored bytes are written straight from their buffer.
+        let record_len = (head_len - at + stored_len) as u64;
         b[at - 8..at].copy_from_slice(&record_len.to_le_bytes());
         let mut r = self.emit(&b);
         if r.is_ok() {
-            let compressed = std::mem::take(&mut self.compressed);
-            r = self.emit(&compressed);
-            self.compressed = compressed;
+            let stored = std::mem::take(match compression {
+                "" => &mut self.chunk,
+                _ => &mut self.compressed,
+            });
+            r = self.emit(&stored);
+            match compression {
+                "" => self.chunk = stored,
+                _ => self.compressed = stored,
+            }
         }
         let chunk_length = self.pos - chunk_offset;
         // Message indexes, one per channel, in channel id order.
@@ -362,8 +381,8 @@ impl<W: Write> McapOut<W> {
             c.u64(*offset);
         }
         c.u64(self.pos - index_start);
-        c.str(ZSTD);
-        c.u64(self.compressed.len() as u64);
+        c.str(compression);
+        c.u64(stored_len as u64);
         c.u64(self.chunk.len() as u64);
         c.close(at);
         self.chunk_count += 1;

@@ -105,11 +105,66 @@ impl CurrentLog {
 ///
 /// Computed from the index, never accumulated, so it does not drift. `None` on overflow.
 pub fn sample_time_ns(start_ns: u64, index: u64, sample_rate_hz: f64) -> Option<u64> {
-    let offset = (index as f64 * 1e9 / sample_rate_hz).round();
+    let offset = round_non_negative(index as f64 * 1e9 / sample_rate_hz);
     if !(0.0..1.8e19).contains(&offset) {
         return None;
     }
     start_ns.checked_add(offset as u64)
+}
+
+/// [`sample_time_ns`] for consecutive indices of one stream, with an integer fast path.
+///
+/// When `f_s` is a whole number of hertz that divides 10⁹ (10 kHz, 25 kHz, 1 MHz...), the
+/// period `P = 10⁹ / f_s` is a whole number of ns and, for `index · 10⁹ < 2⁵³`, the f64
+/// formula is exact, so `index · P` gives the same time without a division.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SampleClock {
+    start_ns: u64,
+    sample_rate_hz: f64,
+    period_ns: Option<u64>,
+}
+
+impl SampleClock {
+    /// Largest index for which `index · 10⁹` is exact in f64.
+    const EXACT_INDEX: u64 = (1u64 << 53) / 1_000_000_000;
+
+    pub(crate) fn new(start_ns: u64, sample_rate_hz: f64) -> Self {
+        let whole = sample_rate_hz.fract() == 0.0 && (1.0..=1e9).contains(&sample_rate_hz);
+        let period_ns = whole
+            .then_some(sample_rate_hz as u64)
+            .filter(|&hz| 1_000_000_000 % hz == 0)
+            .map(|hz| 1_000_000_000 / hz);
+        Self {
+            start_ns,
+            sample_rate_hz,
+            period_ns,
+        }
+    }
+
+    /// Time of sample `index`, ns, as [`sample_time_ns`] gives it.
+    #[inline(always)]
+    pub(crate) fn time_ns(&self, index: u64) -> Option<u64> {
+        match self.period_ns {
+            Some(p) if index <= Self::EXACT_INDEX => self.start_ns.checked_add(index * p),
+            _ => sample_time_ns(self.start_ns, index, self.sample_rate_hz),
+        }
+    }
+}
+
+/// `x.round()` for `x ≥ 0` (and NaN), without the libm call that baseline x86-64 (no
+/// SSE4.1 `roundsd`) makes for `f64::round`; the writer calls it once per sample.
+#[inline(always)]
+fn round_non_negative(x: f64) -> f64 {
+    // From 2^52 on every f64 is an integer; below it `x - trunc(x)` is exact.
+    if x.is_nan() || x >= 4_503_599_627_370_496.0 {
+        return x;
+    }
+    let whole = (x as u64) as f64;
+    if x - whole >= 0.5 {
+        whole + 1.0
+    } else {
+        whole
+    }
 }
 
 pub(crate) fn check_rate(sample_rate_hz: f64) -> Result<(), LogError> {
@@ -241,5 +296,64 @@ impl FieldNames {
             });
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{round_non_negative, sample_time_ns, SampleClock};
+
+    #[test]
+    fn clock_matches_the_formula() {
+        // Integer periods (fast path) and others, around the exactness limit and near u64 max.
+        let limit = SampleClock::EXACT_INDEX;
+        let indices: Vec<u64> = (0..2000)
+            .chain(limit - 1000..limit + 1000)
+            .chain([u64::MAX / 4, u64::MAX])
+            .collect();
+        for rate in [
+            10_000.0, 25_000.0, 1e9, 1.0, 3.0, 7_000.0, 10_000.5, 48_000.0,
+        ] {
+            for start in [0u64, 1_700_000_000_000_000_000, u64::MAX - 10] {
+                let clock = SampleClock::new(start, rate);
+                for &i in &indices {
+                    assert_eq!(
+                        clock.time_ns(i),
+                        sample_time_ns(start, i, rate),
+                        "{rate} {i}"
+                    );
+                }
+            }
+        }
+        assert_eq!(SampleClock::new(0, 10_000.0).period_ns, Some(100_000));
+        assert_eq!(SampleClock::new(0, 3.0).period_ns, None);
+    }
+
+    #[test]
+    fn rounding_matches_f64_round() {
+        // Halves, their neighbours, the 2^52 and 2^53 boundaries, and sample-time offsets.
+        let mut xs = vec![
+            0.0,
+            0.5,
+            1.5,
+            2.5,
+            1e15 + 0.5,
+            1.8e19,
+            f64::MAX,
+            f64::INFINITY,
+        ];
+        for base in [
+            0.5f64,
+            2.5,
+            4_503_599_627_370_495.5,
+            9_007_199_254_740_993.0,
+        ] {
+            xs.extend([base, base.next_up(), base.next_down()]);
+        }
+        xs.extend((0..10_000u64).map(|i| i as f64 * 1e9 / 12_345.678));
+        for x in xs {
+            assert_eq!(round_non_negative(x).to_bits(), x.round().to_bits(), "{x}");
+        }
+        assert!(round_non_negative(f64::NAN).is_nan());
     }
 }

@@ -349,8 +349,9 @@ impl Scan {
             })?;
         let mut buf = std::mem::take(&mut self.chunk_buf);
         buf.clear();
-        match compression.as_str() {
-            "" => buf.extend_from_slice(compressed),
+        let records: &[u8] = match compression.as_str() {
+            // Stored as they are: walked in place, without a copy.
+            "" => compressed,
             "zstd" => {
                 if self.zstd.is_none() {
                     self.zstd = Some(
@@ -365,24 +366,25 @@ impl Scan {
                         record: "chunk",
                         reason: format!("zstd data do not decode: {e}"),
                     })?;
+                &buf
             }
             other => {
                 return Err(LogError::UnsupportedCompression {
                     compression: other.to_owned(),
                 })
             }
-        }
-        if buf.len() != size {
+        };
+        if records.len() != size {
             return Err(LogError::MalformedRecord {
                 record: "chunk",
                 reason: format!(
                     "decodes to {} bytes, its header says {uncompressed_size}",
-                    buf.len()
+                    records.len()
                 ),
             });
         }
         if crc != 0 {
-            let calculated = crc32fast::hash(&buf);
+            let calculated = crc32fast::hash(records);
             if calculated != crc {
                 return Err(LogError::Mcap {
                     source: mcap::McapError::BadChunkCrc {
@@ -394,8 +396,8 @@ impl Scan {
         }
         let mut pos = 0usize;
         let result = (|| {
-            while pos < buf.len() {
-                let head = buf
+            while pos < records.len() {
+                let head = records
                     .get(pos..pos + 9)
                     .ok_or_else(|| LogError::MalformedRecord {
                         record: "chunk",
@@ -409,13 +411,20 @@ impl Scan {
                 let end = usize::try_from(len)
                     .ok()
                     .and_then(|n| start.checked_add(n))
-                    .filter(|&e| e <= buf.len())
+                    .filter(|&e| e <= records.len())
                     .ok_or_else(|| LogError::MalformedRecord {
                         record: "chunk",
                         reason: format!("a record of {len} bytes runs past the end of its chunk"),
                     })?;
+                if opcode == op::MESSAGE {
+                    let run = self.fixed_run(&records[pos..]);
+                    if run > 0 {
+                        pos += run;
+                        continue;
+                    }
+                }
                 if opcode != op::CHUNK {
-                    self.record(opcode, &buf[start..end], config, keep)?;
+                    self.record(opcode, &records[start..end], config, keep)?;
                 }
                 pos = end;
             }
@@ -424,6 +433,63 @@ impl Scan {
         self.chunk_buf = buf;
         self.settle();
         result
+    }
+
+    /// Takes the run of per-sample CDR messages at the start of `records` (the decoded bytes
+    /// of a chunk) in one tight loop, when they all belong to the channel of the previous
+    /// message, have its fixed record length and decode by its fixed-offset path; returns the
+    /// bytes consumed (0 when the first record does not qualify, which leaves it to
+    /// [`Scan::record`]). The outcome is that of [`Scan::message`] on each record.
+    fn fixed_run(&mut self, records: &[u8]) -> usize {
+        /// Record header (opcode, length) and message header (channel, sequence, two times).
+        const HEAD: usize = 9 + 22;
+        let Some((channel_id, idx)) = self.last_channel else {
+            return 0;
+        };
+        let ch = &mut self.channels[idx];
+        let Some(acc) = ch.acc.as_mut() else {
+            return 0;
+        };
+        let d = &mut acc.data;
+        let Some(fast) = d.fast else {
+            return 0;
+        };
+        if d.failure.is_some() {
+            return 0;
+        }
+        let payload_len = fast.min_len();
+        let record_len = HEAD + payload_len;
+        let mut head = [0u8; 11];
+        head[0] = op::MESSAGE;
+        head[1..9].copy_from_slice(&((22 + payload_len) as u64).to_le_bytes());
+        head[9..11].copy_from_slice(&channel_id.to_le_bytes());
+        let mut taken = 0usize;
+        let mut first_time = None;
+        let mut last_time = 0u64;
+        for record in records.chunks_exact(record_len) {
+            if record[..11] != head {
+                break;
+            }
+            let mut lt = [0u8; 8];
+            lt.copy_from_slice(&record[15..23]);
+            let log_time = u64::from_le_bytes(lt);
+            let Some(v) = fast.decode(&record[HEAD..]) else {
+                break;
+            };
+            first_time.get_or_insert(log_time);
+            last_time = log_time;
+            d.push_unchecked(log_time, v);
+            taken += 1;
+        }
+        if taken > 0 {
+            self.message_count += taken as u64;
+            ch.message_count += taken as u64;
+            if ch.first_log_time_ns.is_none() {
+                ch.first_log_time_ns = first_time;
+            }
+            ch.last_log_time_ns = Some(last_time);
+        }
+        taken * record_len
     }
 
     /// Runs the pending checks of every channel.

@@ -9,11 +9,47 @@ use serde::{Deserialize, Serialize};
 
 use crate::codec::{self, JsonKeys};
 use crate::mcap_out::McapOut;
-use crate::model::{self, sample_time_ns, CurrentLog, FieldNames, Layout, MetadataRecord, Phase};
+use crate::model::{self, CurrentLog, FieldNames, Layout, MetadataRecord, Phase, SampleClock};
 use crate::LogError;
 
 /// Largest block the writer accepts, samples per phase (keeps one message under ~200 MB).
 pub const MAX_BLOCK_LEN: usize = 1 << 23;
+
+/// How chunks are stored.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Compression {
+    /// zstd at [`WriterConfig::zstd_level`] (the default).
+    #[default]
+    Zstd,
+    /// Uncompressed chunks: the fastest to write and to read, and 1.5× the size of zstd for
+    /// a per-sample log (see the crate docs).
+    None,
+}
+
+impl std::fmt::Display for Compression {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Compression::Zstd => "zstd",
+            Compression::None => "none",
+        })
+    }
+}
+
+impl std::str::FromStr for Compression {
+    type Err = LogError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "zstd" => Ok(Compression::Zstd),
+            "none" => Ok(Compression::None),
+            other => Err(LogError::InvalidConfig {
+                field: "compression",
+                reason: format!("is `{other}`; use zstd or none"),
+            }),
+        }
+    }
+}
 
 /// How to write a current log.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -29,6 +65,8 @@ pub struct WriterConfig {
     /// Target uncompressed chunk size, bytes (default 1 MiB; ≥ 1 KiB). Larger chunks
     /// compress a little better; smaller ones let viewers seek more finely.
     pub chunk_size_bytes: u64,
+    /// Chunk compression (default [`Compression::Zstd`]).
+    pub compression: Compression,
     /// zstd level: -100 ..= -1 (zstd's fast levels: literals stored as they are) or
     /// 1 ..= 19. `None` (default) picks per layout: -1 for the binary layouts, whose noisy
     /// float bytes Huffman coding barely shrinks, 1 for JSON text, which it shrinks by 30 %
@@ -44,6 +82,7 @@ impl Default for WriterConfig {
             fields: FieldNames::default(),
             block_len: 1000,
             chunk_size_bytes: 1 << 20,
+            compression: Compression::Zstd,
             zstd_level: None,
         }
     }
@@ -71,6 +110,12 @@ impl WriterConfig {
                 reason: format!("is {}; use at least 1024", self.chunk_size_bytes),
             });
         }
+        if let (Some(level), Compression::None) = (self.zstd_level, self.compression) {
+            return Err(LogError::InvalidConfig {
+                field: "zstd_level",
+                reason: format!("is {level} but chunks are uncompressed; drop one of the two"),
+            });
+        }
         if let Some(level) = self.zstd_level {
             if !((-100..=-1).contains(&level) || (1..=19).contains(&level)) {
                 return Err(LogError::InvalidConfig {
@@ -82,12 +127,14 @@ impl WriterConfig {
         Ok(())
     }
 
-    /// The zstd level used: [`zstd_level`](Self::zstd_level) or the layout's default.
-    pub fn effective_zstd_level(&self) -> i32 {
-        match (self.zstd_level, self.layout) {
-            (Some(level), _) => level,
-            (None, Layout::Json) => 1,
-            (None, Layout::Cdr | Layout::Block) => -1,
+    /// The zstd level used: [`zstd_level`](Self::zstd_level) or the layout's default;
+    /// `None` for uncompressed chunks.
+    pub fn effective_zstd_level(&self) -> Option<i32> {
+        match (self.compression, self.zstd_level, self.layout) {
+            (Compression::None, _, _) => None,
+            (Compression::Zstd, Some(level), _) => Some(level),
+            (Compression::Zstd, None, Layout::Json) => Some(1),
+            (Compression::Zstd, None, Layout::Cdr | Layout::Block) => Some(-1),
         }
     }
 }
@@ -202,9 +249,11 @@ impl<W: Write> CurrentWriter<W> {
     pub fn push(&mut self, ia: &[f64], ib: &[f64], ic: &[f64]) -> Result<(), LogError> {
         model::check_lengths(ia, ib, ic)?;
         check_finite(self.samples, ia, ib, ic)?;
+        let clock = SampleClock::new(self.start_time_ns, self.sample_rate_hz);
         for i in 0..ia.len() {
             let index = self.samples;
-            let t = sample_time_ns(self.start_time_ns, index, self.sample_rate_hz)
+            let t = clock
+                .time_ns(index)
                 .ok_or(LogError::TimeOverflow { index })?;
             self.put(t, [ia[i], ib[i], ic[i]])?;
         }
@@ -266,8 +315,11 @@ impl<W: Write> CurrentWriter<W> {
         self.last_time_ns = Some(t);
         match self.layout {
             Layout::Cdr => {
-                codec::encode_cdr_sample(&mut self.buf, v[0], v[1], v[2]);
-                self.emit(t)?;
+                // A fixed-size message: the record is assembled without a staging buffer.
+                let data = codec::encode_cdr_sample(v);
+                self.inner
+                    .message(self.channel_id, self.messages as u32, t, t, &data)?;
+                self.messages += 1;
             }
             Layout::Json => {
                 codec::encode_json_sample(&mut self.buf, &self.keys, v);

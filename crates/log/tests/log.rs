@@ -6,8 +6,8 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
 use motordiag_log::{
-    inspect, read_currents, write_log, write_log_file, CurrentLog, CurrentWriter, FieldNames,
-    Layout, LogError, MetadataRecord, Phase, ReadConfig, Warning, WriterConfig,
+    inspect, read_currents, write_log, write_log_file, Compression, CurrentLog, CurrentWriter,
+    FieldNames, Layout, LogError, MetadataRecord, Phase, ReadConfig, Warning, WriterConfig,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -845,14 +845,24 @@ fn written_files_are_valid_mcap_with_indexes_and_crcs() {
     let expected_times: Vec<u64> = (0..3000)
         .map(|i| motordiag_log::sample_time_ns(log.start_time_ns, i, 10_000.0).expect("time"))
         .collect();
-    for layout in [Layout::Cdr, Layout::Json, Layout::Block] {
+    let cases = [Layout::Cdr, Layout::Json, Layout::Block]
+        .into_iter()
+        .map(|l| (l, Compression::Zstd))
+        .chain([
+            (Layout::Cdr, Compression::None),
+            (Layout::Block, Compression::None),
+        ]);
+    for (layout, compression) in cases {
         let config = WriterConfig {
             layout,
             chunk_size_bytes: 4096, // dozens of chunks
             block_len: 100,
+            compression,
             ..Default::default()
         };
         let bytes = write_mem(&log, &config);
+        let back = read_mem(&bytes, &ReadConfig::default()).expect("read back");
+        assert_eq!(back.log, log, "{layout} {compression:?}");
         let messages = if layout == Layout::Block { 30 } else { 3000 };
         let summary = mcap::Summary::read(&bytes)
             .expect("summary parses")
@@ -889,7 +899,15 @@ fn written_files_are_valid_mcap_with_indexes_and_crcs() {
             assert_eq!(indexed, streamed, "{layout}");
             assert_eq!(index.message_start_time, streamed[0]);
             assert_eq!(index.message_end_time, *streamed.last().expect("one"));
-            assert_eq!(index.compression, "zstd");
+            let name = if compression == Compression::None {
+                ""
+            } else {
+                "zstd"
+            };
+            assert_eq!(index.compression, name);
+            if compression == Compression::None {
+                assert_eq!(index.compressed_size, index.uncompressed_size);
+            }
             // The chunk record's opcode sits at the indexed offset.
             assert_eq!(bytes[index.chunk_start_offset as usize], 0x06);
             times.extend(streamed);
@@ -965,12 +983,18 @@ print("ok")
 "#;
     let dir = tempfile::tempdir().expect("tempdir");
     let log = noisy_log(3000, 10_000.0, 8);
-    for layout in [Layout::Cdr, Layout::Block] {
-        let path = dir.path().join(format!("{layout}.mcap"));
+    let cases = [
+        (Layout::Cdr, Compression::Zstd),
+        (Layout::Block, Compression::Zstd),
+        (Layout::Cdr, Compression::None),
+    ];
+    for (layout, compression) in cases {
+        let path = dir.path().join(format!("{layout}-{compression:?}.mcap"));
         let config = WriterConfig {
             layout,
             chunk_size_bytes: 4096,
             block_len: 100,
+            compression,
             ..Default::default()
         };
         write_log_file(&path, &log, &config).expect("write");
@@ -1024,5 +1048,16 @@ fn zstd_levels_round_trip_and_bad_levels_are_refused() {
         layout: Layout::Json,
         ..Default::default()
     };
-    assert_eq!(json.effective_zstd_level(), 1);
+    assert_eq!(json.effective_zstd_level(), Some(1));
+    let none = WriterConfig {
+        compression: Compression::None,
+        ..Default::default()
+    };
+    assert_eq!(none.effective_zstd_level(), None);
+    let both = WriterConfig {
+        zstd_level: Some(3),
+        ..none
+    };
+    let err = both.check().unwrap_err().to_string();
+    assert!(err.contains("uncompressed"), "{err}");
 }

@@ -82,6 +82,8 @@ pub(crate) struct AccData {
     /// Trailing samples in `samples`/`times` pushed by the fast path whose finite and time
     /// checks have not run yet ([`AccData::settle`] runs them).
     pub(crate) unchecked: usize,
+    /// Reused buffer of one block message's samples.
+    pub(crate) block_scratch: Vec<[f64; 3]>,
 }
 
 impl AccData {
@@ -552,6 +554,7 @@ impl Scan {
                             _ => None,
                         },
                         unchecked: 0,
+                        block_scratch: Vec::new(),
                     },
                 })
             }
@@ -638,7 +641,8 @@ impl Scan {
             },
             Decoder::Block(plan) => {
                 // Validate the rate before accepting the block's samples.
-                let mut scratch: Vec<[f64; 3]> = Vec::new();
+                let mut scratch = std::mem::take(&mut d.block_scratch);
+                scratch.clear();
                 match codec::decode_cdr_block(plan, payload, |v| scratch.push(v)) {
                     Err(reason) => d.failure = Some(bad(reason)),
                     Ok((rate, _)) => {
@@ -664,17 +668,21 @@ impl Scan {
                             }
                             Some(_) => {}
                         }
-                        for (j, v) in scratch.into_iter().enumerate() {
-                            match model::sample_time_ns(log_time, j as u64, rate) {
-                                Some(t) => d.sample(t, v),
+                        // Checked later, in order, as the per-sample fast path is.
+                        let clock = model::SampleClock::new(log_time, rate);
+                        for (j, &v) in scratch.iter().enumerate() {
+                            match clock.time_ns(j as u64) {
+                                Some(t) => d.push_unchecked(t, v),
                                 None => {
+                                    d.settle();
                                     d.failure = Some(bad("sample times overflow u64 ns".into()));
-                                    return;
+                                    break;
                                 }
                             }
                         }
                     }
                 }
+                d.block_scratch = scratch;
             }
         }
     }

@@ -383,6 +383,81 @@ fn nan_is_reported_with_phase_and_index() {
     );
 }
 
+/// A block-layout message: CDR header, rate, then three float64 sequences.
+fn cdr_block(rate: f64, phases: [&[f64]; 3]) -> Vec<u8> {
+    let mut m = vec![0, 1, 0, 0];
+    m.extend_from_slice(&rate.to_le_bytes());
+    for p in phases {
+        m.extend_from_slice(&(p.len() as u32).to_le_bytes());
+        m.extend_from_slice(&[0; 4]); // align the float64 elements to 8
+        for x in p {
+            m.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    m
+}
+
+#[test]
+fn block_layout_findings_carry_sample_indices() {
+    let schema = (
+        "motordiag_msgs/msg/PhaseCurrentBlock",
+        "ros2msg",
+        "float64 sample_rate_hz\nfloat64[] ia\nfloat64[] ib\nfloat64[] ic\n",
+    );
+    let ones = [1.0; 5];
+    let mut with_nan = [2.0; 5];
+    with_nan[2] = f64::NAN;
+    // Two 5-sample blocks at 1 kHz; the second carries NaN in phase b at its sample 2.
+    let msgs = vec![
+        (0, cdr_block(1000.0, [&ones, &ones, &ones])),
+        (5_000_000, cdr_block(1000.0, [&ones, &with_nan, &ones])),
+    ];
+    let err = read_mem(
+        &raw_file(Some(schema), "cdr", &[], &msgs),
+        &ReadConfig::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            LogError::NonFinite {
+                phase: Phase::B,
+                index: 7,
+                count: 1,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    // A second block 3 ms late: a gap between samples 4 and 5.
+    let msgs = vec![
+        (0, cdr_block(1000.0, [&ones, &ones, &ones])),
+        (8_000_000, cdr_block(1000.0, [&ones, &ones, &ones])),
+    ];
+    let bytes = raw_file(Some(schema), "cdr", &[], &msgs);
+    let err = read_mem(&bytes, &ReadConfig::default()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            LogError::Gap {
+                index: 4,
+                gap_ns: 4_000_000,
+                count: 1,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let lenient = ReadConfig {
+        allow_gaps: true,
+        ..Default::default()
+    };
+    let out = read_mem(&bytes, &lenient).expect("gaps allowed");
+    assert_eq!(out.time_ns[5], 8_000_000);
+    assert_eq!(out.time_ns[9], 12_000_000);
+    assert_eq!(out.log.sample_rate_hz, 1000.0);
+}
+
 #[test]
 fn missing_phase_and_wrong_schema_are_named() {
     let two = ("m", "ros2msg", "float64 ia\nfloat64 ib\n");

@@ -14,7 +14,8 @@ use std::io::Cursor;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use motordiag_log::{
-    read_currents, write_log, Compression, CurrentLog, Layout, ReadConfig, WriterConfig,
+    read_currents, read_currents_seekable, write_log, Compression, CurrentLog, Layout, ReadConfig,
+    WriterConfig,
 };
 
 #[path = "../crates/log/examples/common/bench_log.rs"]
@@ -88,13 +89,24 @@ fn benches(c: &mut Criterion) {
     group.sample_size(10);
     group.throughput(Throughput::Elements(N as u64));
     for (name, config, bench_write, bytes) in &files {
+        // What `read_currents_file` does: the summary sizes the sample buffers.
         group.bench_function(format!("read_{name}_1M_samples"), |b| {
             b.iter(|| {
-                let out = read_currents(Cursor::new(black_box(bytes.as_slice())), &read_config)
-                    .expect("read");
+                let input = Cursor::new(black_box(bytes.as_slice()));
+                let out = read_currents_seekable(input, &read_config).expect("read");
                 black_box(out.log.ia.len())
             })
         });
+        if *name == "cdr" || *name == "cdr_uncompressed" {
+            // The plain streaming reader (any `Read`, buffers grown as samples arrive).
+            group.bench_function(format!("read_{name}_streamed_1M_samples"), |b| {
+                b.iter(|| {
+                    let input = Cursor::new(black_box(bytes.as_slice()));
+                    let out = read_currents(input, &read_config).expect("read");
+                    black_box(out.log.ia.len())
+                })
+            });
+        }
         if *bench_write {
             group.bench_function(format!("write_{name}_1M_samples"), |b| {
                 b.iter(|| black_box(write(&log, config).len()))

@@ -5,7 +5,7 @@
 use std::io::Cursor;
 
 use libfuzzer_sys::fuzz_target;
-use motordiag_log::{inspect, read_currents, ReadConfig};
+use motordiag_log::{inspect, read_currents, read_currents_seekable, ReadConfig};
 
 fuzz_target!(|data: &[u8]| {
     let strict = ReadConfig {
@@ -19,7 +19,14 @@ fuzz_target!(|data: &[u8]| {
     };
     for config in [strict, lenient] {
         let config = config.check().expect("valid config");
-        let _ = read_currents(Cursor::new(data), &config);
+        let streamed = read_currents(Cursor::new(data), &config);
+        // The summary-sized read must agree with the plain one, whatever the summary says.
+        let sized = read_currents_seekable(Cursor::new(data), &config);
+        match (&streamed, &sized) {
+            (Ok(a), Ok(b)) => assert!(a == b, "sized read differs"),
+            (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+            _ => panic!("one read failed, the other did not"),
+        }
         let _ = inspect(Cursor::new(data), &config);
     }
 });

@@ -15,7 +15,8 @@ use std::io::Cursor;
 use std::time::Instant;
 
 use motordiag_log::{
-    read_currents, write_log, Compression, CurrentLog, Layout, ReadConfig, WriterConfig,
+    read_currents, read_currents_seekable, write_log, Compression, CurrentLog, Layout, ReadConfig,
+    WriterConfig,
 };
 
 #[path = "common/bench_log.rs"]
@@ -72,7 +73,14 @@ fn main() {
         "read" => {
             let start = Instant::now();
             for _ in 0..iterations {
-                let out = read_currents(Cursor::new(bytes.as_slice()), &config).expect("read");
+                // STREAM=1: the plain streaming reader, without the summary's sizing.
+                let input = Cursor::new(bytes.as_slice());
+                let out = if std::env::var_os("STREAM").is_some() {
+                    read_currents(input, &config)
+                } else {
+                    read_currents_seekable(input, &config)
+                }
+                .expect("read");
                 assert_eq!(out.log.ia.len(), N);
             }
             rate("read", iterations, start, bytes.len());

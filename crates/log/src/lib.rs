@@ -130,7 +130,8 @@ pub use model::{
     BLOCK_SCHEMA_NAME, DEFAULT_TOPIC, JSON_SCHEMA_NAME, RATE_KEY, SAMPLE_SCHEMA_NAME,
 };
 pub use read::{
-    read_currents, read_currents_file, ReadConfig, ReadOutcome, ValidReadConfig, Warning,
+    read_currents, read_currents_file, read_currents_seekable, ReadConfig, ReadOutcome,
+    ValidReadConfig, Warning,
 };
 pub use scan::{AttachmentInfo, SchemaInfo};
 pub use timing::{PeriodSource, TimeEvents, TimingStats};

@@ -2,12 +2,15 @@
 
 use std::fmt;
 use std::fs::File;
-use std::io::{BufReader, Read};
+use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use crate::model::{self, CurrentLog, FieldNames, Layout};
+use mcap::records::op;
+
+use crate::records;
 use crate::scan::{self, Acc, ChannelState, Scan};
 use crate::timing::{PeriodSource, TimingStats};
 use crate::LogError;
@@ -177,7 +180,88 @@ pub struct ReadOutcome {
 /// tolerance, accepted gaps, a declared rate the timestamps contradict. Nothing is
 /// resampled, filled or dropped.
 pub fn read_currents<R: Read>(input: R, config: &ValidReadConfig) -> Result<ReadOutcome, LogError> {
-    let mut scan = scan::scan(input, config, true)?;
+    read_sized(input, config, Vec::new())
+}
+
+/// [`read_currents`] on a seekable input (a file, an in-memory buffer): it first reads the
+/// message counts from the file's summary, when it has one, and sizes the sample buffers of
+/// a per-sample log exactly. That saves the copies of growing them and keeps peak memory at
+/// the samples themselves instead of up to twice that. The input is read from its current
+/// position; a missing or unreadable summary only loses the sizing (the pass that follows
+/// reports what is wrong with the file).
+pub fn read_currents_seekable<R: Read + Seek>(
+    mut input: R,
+    config: &ValidReadConfig,
+) -> Result<ReadOutcome, LogError> {
+    let seek = |e| LogError::io("seeking in the MCAP file", e);
+    let start = input.stream_position().map_err(seek)?;
+    let counts = summary_message_counts(&mut input, start).unwrap_or_default();
+    input.seek(SeekFrom::Start(start)).map_err(seek)?;
+    read_sized(input, config, counts)
+}
+
+/// Largest summary section read for the message counts (a 1 MiB-chunk log needs ~80 bytes
+/// of chunk index per MiB of file).
+const MAX_SUMMARY_BYTES: u64 = 64 << 20;
+
+/// The Statistics record's per-channel message counts, each capped at one message per 16
+/// bytes of file (a per-sample message costs at least its 16-byte message index entry), so
+/// that a corrupt summary cannot make the reader reserve more than twice the file size.
+fn summary_message_counts<R: Read + Seek>(input: &mut R, start: u64) -> Option<Vec<(u16, u64)>> {
+    // Footer record (opcode, length 20, summary start, summary offset start, CRC) + magic.
+    const TAIL: u64 = 9 + 20 + 8;
+    let end = input.seek(SeekFrom::End(0)).ok()?;
+    let len = end.checked_sub(start)?;
+    if len < 8 + TAIL {
+        return None;
+    }
+    input.seek(SeekFrom::Start(end - TAIL)).ok()?;
+    let mut tail = [0u8; TAIL as usize];
+    input.read_exact(&mut tail).ok()?;
+    let u64_at = |at: usize| {
+        let mut b = [0u8; 8];
+        b.copy_from_slice(&tail[at..at + 8]);
+        u64::from_le_bytes(b)
+    };
+    if tail[0] != op::FOOTER || u64_at(1) != 20 || tail[29..] != *mcap::MAGIC {
+        return None;
+    }
+    let (summary_start, offsets_start) = (u64_at(9), u64_at(17));
+    let to = match offsets_start {
+        0 => len - TAIL,
+        o => o,
+    };
+    if summary_start == 0 || summary_start >= to || to > len - TAIL {
+        return None;
+    }
+    if to - summary_start > MAX_SUMMARY_BYTES {
+        return None;
+    }
+    input.seek(SeekFrom::Start(start + summary_start)).ok()?;
+    let mut summary = vec![0u8; usize::try_from(to - summary_start).ok()?];
+    input.read_exact(&mut summary).ok()?;
+    let mut rest = summary.as_slice();
+    while rest.len() >= 9 {
+        let mut l = [0u8; 8];
+        l.copy_from_slice(&rest[1..9]);
+        let body_len = usize::try_from(u64::from_le_bytes(l)).ok()?;
+        let body = rest.get(9..9usize.checked_add(body_len)?)?;
+        if rest[0] == op::STATISTICS {
+            let counts = records::statistics_channel_counts(body).ok()?;
+            let cap = len / 16;
+            return Some(counts.into_iter().map(|(id, n)| (id, n.min(cap))).collect());
+        }
+        rest = &rest[9 + body_len..];
+    }
+    None
+}
+
+fn read_sized(
+    input: impl Read,
+    config: &ValidReadConfig,
+    expected: Vec<(u16, u64)>,
+) -> Result<ReadOutcome, LogError> {
+    let mut scan = scan::scan(input, config, true, expected)?;
     let idx = select(&scan, config)?;
     let metadata = std::mem::take(&mut scan.metadata);
     let ch = &mut scan.channels[idx];
@@ -207,10 +291,10 @@ pub fn read_currents<R: Read>(input: R, config: &ValidReadConfig) -> Result<Read
     })
 }
 
-/// Opens `path` and reads it with [`read_currents`] (buffered, streaming).
+/// Opens `path` and reads it with [`read_currents_seekable`] (buffered, streaming).
 pub fn read_currents_file(path: &Path, config: &ValidReadConfig) -> Result<ReadOutcome, LogError> {
     let file = File::open(path).map_err(|e| LogError::io("opening the MCAP file", e))?;
-    read_currents(BufReader::with_capacity(1 << 20, file), config)
+    read_currents_seekable(BufReader::with_capacity(1 << 20, file), config)
 }
 
 /// Picks the currents channel.

@@ -139,6 +139,19 @@ pub(crate) fn footer_summary_start(data: &[u8]) -> Result<u64, LogError> {
     Cur::new(data, "footer").u64()
 }
 
+/// Statistics: the per-channel message counts (the other fields are skipped).
+pub(crate) fn statistics_channel_counts(data: &[u8]) -> Result<Vec<(u16, u64)>, LogError> {
+    let mut c = Cur::new(data, "statistics");
+    // message count, schema, channel, attachment, metadata and chunk counts, start and end.
+    c.take(8 + 2 + 4 + 4 + 4 + 4 + 8 + 8)?;
+    let mut map = Cur::new(c.bytes32()?, "statistics");
+    let mut counts = Vec::new();
+    while map.pos < map.data.len() {
+        counts.push((map.u16()?, map.u64()?));
+    }
+    Ok(counts)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -184,17 +184,24 @@ pub(crate) struct Scan {
     in_summary: bool,
     last_channel: Option<(u16, usize)>,
     chunk_buf: Vec<u8>,
+    /// Message counts per channel id announced by the summary (see [`scan`]).
+    expected: Vec<(u16, u64)>,
     zstd: Option<zstd::bulk::Decompressor<'static>>,
     max_record_bytes: usize,
 }
 
 /// Reads the whole input once.
+///
+/// `expected`: per-channel message counts from the file's summary, to size the sample
+/// buffers of per-sample channels exactly when `keep`; empty when unknown.
 pub(crate) fn scan<R: Read>(
     mut input: R,
     config: &ValidReadConfig,
     keep: bool,
+    expected: Vec<(u16, u64)>,
 ) -> Result<Scan, LogError> {
     let mut state = Scan {
+        expected,
         profile: None,
         library: None,
         schemas: Vec::new(),
@@ -532,6 +539,12 @@ impl Scan {
             .filter(|r| model::check_rate(*r).is_ok());
         let acc = match (&decoder, wanted) {
             (Ok(d), true) => {
+                let per_sample = matches!(d, Decoder::Cdr(_) | Decoder::Json(_));
+                let announced = self.expected.iter().find(|e| e.0 == c.id).map(|e| e.1);
+                let capacity = match (keep && per_sample, announced) {
+                    (true, Some(n)) => usize::try_from(n).unwrap_or(0),
+                    _ => 0,
+                };
                 let mut timing = Timing::new(config.0.gap_factor, config.0.jitter_tolerance);
                 if let Some(r) = declared_rate_hz {
                     timing.set_nominal(1e9 / r, PeriodSource::ChannelMetadata);
@@ -540,8 +553,8 @@ impl Scan {
                     decoder: d.clone(),
                     data: AccData {
                         keep,
-                        samples: Default::default(),
-                        times: Vec::new(),
+                        samples: std::array::from_fn(|_| Vec::with_capacity(capacity)),
+                        times: Vec::with_capacity(capacity),
                         timing,
                         count: 0,
                         nonfinite: None,

@@ -6,8 +6,9 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
 use motordiag_log::{
-    inspect, read_currents, write_log, write_log_file, Compression, CurrentLog, CurrentWriter,
-    FieldNames, Layout, LogError, MetadataRecord, Phase, ReadConfig, Warning, WriterConfig,
+    inspect, read_currents, read_currents_seekable, write_log, write_log_file, Compression,
+    CurrentLog, CurrentWriter, FieldNames, Layout, LogError, MetadataRecord, Phase, ReadConfig,
+    Warning, WriterConfig,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -1092,6 +1093,60 @@ print("ok")
             String::from_utf8_lossy(&out.stderr)
         );
     }
+}
+
+/// The seekable reader sizes its buffers from the summary and otherwise reads exactly what
+/// the streaming reader does, also when the summary is missing, truncated or lies.
+#[test]
+fn seekable_read_is_sized_by_the_summary_and_agrees_with_the_stream() {
+    let log = noisy_log(5000, 10_000.0, 11);
+    let config = ReadConfig::default().check().expect("config");
+    for layout in [Layout::Cdr, Layout::Json, Layout::Block] {
+        let bytes = write_mem(&log, &layout_config(layout));
+        let streamed = read_currents(Cursor::new(bytes.as_slice()), &config).expect("read");
+        let sized = read_currents_seekable(Cursor::new(bytes.as_slice()), &config).expect("read");
+        assert_eq!(sized, streamed, "{layout}");
+        if layout != Layout::Block {
+            // Exactly the announced count: no regrowth, no slack.
+            assert_eq!(sized.log.ia.capacity(), 5000, "{layout}");
+            assert_eq!(sized.time_ns.capacity(), 5000, "{layout}");
+        }
+        // From a non-zero stream position (a file embedded in a larger buffer).
+        let mut shifted = vec![0xAA; 100];
+        shifted.extend_from_slice(&bytes);
+        let mut input = Cursor::new(shifted.as_slice());
+        input.set_position(100);
+        let back = read_currents_seekable(input, &config).expect("shifted");
+        assert_eq!(back, streamed, "{layout} shifted");
+        assert_eq!(back.log.ia.capacity(), sized.log.ia.capacity());
+    }
+    // A summary whose Statistics announce 2^40 messages: the reservation is capped by the
+    // file size and the samples read are the real ones.
+    let bytes = write_mem(&log, &WriterConfig::default());
+    let summary = mcap::Summary::read(&bytes)
+        .expect("parse")
+        .expect("summary");
+    let stats = summary.stats.as_ref().expect("stats");
+    let needle: Vec<u8> = stats.message_count.to_le_bytes().to_vec();
+    let mut lying = bytes.clone();
+    let at = lying
+        .windows(8)
+        .rposition(|w| w == needle.as_slice())
+        .expect("the channel count in the statistics");
+    lying[at..at + 8].copy_from_slice(&(1u64 << 40).to_le_bytes());
+    let back = read_currents_seekable(Cursor::new(lying.as_slice()), &config)
+        .expect("the summary is only a hint");
+    assert_eq!(back.log, log);
+    let capacity = back.log.ia.capacity() as u64;
+    assert!(
+        capacity > 5000 && capacity <= lying.len() as u64 / 16,
+        "{capacity}"
+    );
+    // Truncated (no footer): the same error as the streaming reader.
+    let cut = &bytes[..bytes.len() - 100];
+    let a = read_currents(Cursor::new(cut), &config).unwrap_err();
+    let b = read_currents_seekable(Cursor::new(cut), &config).unwrap_err();
+    assert_eq!(a.to_string(), b.to_string());
 }
 
 /// Every zstd level reads back the same samples; levels outside zstd's ranges are refused.

@@ -54,7 +54,7 @@
 //! chunk plus the decoded samples. Chunks must be zstd or uncompressed; lz4 gives
 //! [`LogError::UnsupportedCompression`].
 //!
-//! ## Writing, and the zstd level
+//! ## Writing, compression and speed
 //!
 //! The writer builds each chunk (1 MiB of records by default) in one buffer, takes its CRC
 //! and compresses it in one zstd call, then writes its message index; `finish` writes the
@@ -63,19 +63,27 @@
 //! (9 record header, 22 message header, 28 CDR) plus a 16-byte message index entry, which
 //! MCAP keeps uncompressed outside the chunk.
 //!
-//! [`WriterConfig::zstd_level`] trades size for speed. Measured on the bench log (sines plus
-//! noise in the low mantissa bits, 1 M samples, one shared core):
+//! [`WriterConfig::compression`] and [`WriterConfig::zstd_level`] trade size for speed.
+//! Measured with `cargo bench --bench log` on the bench log (sines plus noise in the low
+//! mantissa bits, 1 M samples, one core of a 2-core AMD EPYC VM), reading with
+//! [`read_currents_seekable`] (what [`read_currents_file`] does):
 //!
-//! | level | bytes per sample | MB per hour at 10 kHz | zstd decompression |
-//! |---|---|---|---|
-//! | 1 | 47.8 | 1720 | ~0.6 GB/s (Huffman-coded literals) |
-//! | −1 (default for cdr and block) | 49.1 | 1767 | ~1.1 GB/s (literals stored) |
-//! | −5 | 54.6 | 1964 | ~1.3 GB/s |
+//! | CDR per-sample chunks | bytes per sample | MB per hour at 10 kHz | read, M samples/s | write, M samples/s |
+//! |---|---|---|---|---|
+//! | zstd level 1 | 47.8 | 1720 | 8.2 | |
+//! | zstd level −1 (the default) | 49.1 | 1767 | 11.8 | 4.6 |
+//! | uncompressed ([`Compression::None`]) | 75.0 | 2700 | 23.2 | 15.2 |
 //!
-//! The noise bytes barely compress, so the fast levels cost 3 % in size and halve the time
-//! zstd takes to read a file back; the default is therefore −1 for the binary layouts. JSON
-//! text is different (Huffman coding saves 30 %: 57.5 against 80 B per sample), so JSON
-//! defaults to level 1.
+//! zstd itself is the limit of the compressed rows: on the same 59-byte records and core,
+//! level −1 compresses 5.4 M samples/s and decompresses 21 M samples/s before any MCAP work
+//! is done (`log_profile zstd`), so a zstd per-sample log cannot be written at 10 M or read
+//! at 20 M samples/s on one core. The noise bytes barely compress, so the fast levels
+//! (literals stored, not Huffman-coded) cost 3 % in size and read 1.4× faster than level 1;
+//! the binary layouts therefore default to −1. JSON text is different (Huffman coding saves
+//! 30 %: 57.5 against 80 B per sample), so JSON defaults to level 1. The block layout
+//! (24.1 B per sample) reads at 21 M samples/s with zstd and 27 M uncompressed; its noisy
+//! float64 arrays do not compress at all at −1, so zstd buys it nothing but stays the default
+//! for uniformity.
 //!
 //! ## Example
 //!

@@ -1026,6 +1026,142 @@ fn written_files_are_valid_mcap_with_indexes_and_crcs() {
     }
 }
 
+/// A hand-built MCAP file whose records (all but messages and the footer) carry trailing
+/// bytes after their known fields, as the spec allows for fields added by later versions
+/// (the `pad` variants of the MCAP conformance suite): chunked (uncompressed or zstd) or
+/// not, with metadata and an attachment.
+fn padded_file(chunk: Option<&str>) -> Vec<u8> {
+    const PAD: &[u8] = b"\x07future";
+    fn rec(out: &mut Vec<u8>, op: u8, body: &[u8], pad: bool) {
+        out.push(op);
+        let extra = if pad { PAD.len() } else { 0 };
+        out.extend_from_slice(&((body.len() + extra) as u64).to_le_bytes());
+        out.extend_from_slice(body);
+        if pad {
+            out.extend_from_slice(PAD);
+        }
+    }
+    fn str32(b: &mut Vec<u8>, s: &[u8]) {
+        b.extend_from_slice(&(s.len() as u32).to_le_bytes());
+        b.extend_from_slice(s);
+    }
+    let mut f = mcap::MAGIC.to_vec();
+    let mut b = Vec::new();
+    str32(&mut b, b"");
+    str32(&mut b, b"pad-test");
+    rec(&mut f, 0x01, &b, true); // Header
+    b.clear();
+    b.extend_from_slice(&1u16.to_le_bytes());
+    str32(&mut b, CDR_SCHEMA.0.as_bytes());
+    str32(&mut b, CDR_SCHEMA.1.as_bytes());
+    str32(&mut b, CDR_SCHEMA.2.as_bytes());
+    rec(&mut f, 0x03, &b, true); // Schema
+    b.clear();
+    b.extend_from_slice(&1u16.to_le_bytes()); // channel id
+    b.extend_from_slice(&1u16.to_le_bytes()); // schema id
+    str32(&mut b, b"/motor/currents");
+    str32(&mut b, b"cdr");
+    b.extend_from_slice(&0u32.to_le_bytes()); // empty metadata map
+    rec(&mut f, 0x04, &b, true); // Channel
+    let mut messages = Vec::new();
+    let mut index = Vec::new();
+    for (i, (t, data)) in uniform(20, 1000).into_iter().enumerate() {
+        index.extend_from_slice(&t.to_le_bytes());
+        index.extend_from_slice(&(messages.len() as u64).to_le_bytes());
+        let mut m = 1u16.to_le_bytes().to_vec();
+        m.extend_from_slice(&(i as u32).to_le_bytes());
+        m.extend_from_slice(&t.to_le_bytes());
+        m.extend_from_slice(&t.to_le_bytes());
+        m.extend_from_slice(&data);
+        rec(&mut messages, 0x05, &m, false);
+    }
+    match chunk {
+        None => f.extend_from_slice(&messages),
+        Some(compression) => {
+            let stored = match compression {
+                "zstd" => zstd::bulk::compress(&messages, 3).expect("zstd"),
+                _ => messages.clone(),
+            };
+            b.clear();
+            b.extend_from_slice(&1000u64.to_le_bytes());
+            b.extend_from_slice(&20_000u64.to_le_bytes());
+            b.extend_from_slice(&(messages.len() as u64).to_le_bytes());
+            b.extend_from_slice(&crc32fast::hash(&messages).to_le_bytes());
+            str32(&mut b, compression.as_bytes());
+            b.extend_from_slice(&(stored.len() as u64).to_le_bytes());
+            b.extend_from_slice(&stored);
+            rec(&mut f, 0x06, &b, true); // Chunk
+            b.clear();
+            b.extend_from_slice(&1u16.to_le_bytes());
+            b.extend_from_slice(&(index.len() as u32).to_le_bytes());
+            b.extend_from_slice(&index);
+            rec(&mut f, 0x07, &b, true); // Message Index
+        }
+    }
+    b.clear();
+    str32(&mut b, b"condition");
+    let mut map = Vec::new();
+    str32(&mut map, b"label");
+    str32(&mut map, b"healthy");
+    b.extend_from_slice(&(map.len() as u32).to_le_bytes());
+    b.extend_from_slice(&map);
+    rec(&mut f, 0x0c, &b, true); // Metadata
+    b.clear();
+    b.extend_from_slice(&5u64.to_le_bytes()); // log time
+    b.extend_from_slice(&6u64.to_le_bytes()); // create time
+    str32(&mut b, b"notes.txt");
+    str32(&mut b, b"text/plain");
+    b.extend_from_slice(&3u64.to_le_bytes());
+    b.extend_from_slice(b"abc");
+    b.extend_from_slice(&crc32fast::hash(b"abc").to_le_bytes());
+    rec(&mut f, 0x09, &b, true); // Attachment
+    rec(&mut f, 0x0f, &0u32.to_le_bytes(), true); // Data End (no CRC)
+    rec(&mut f, 0x02, &[0; 20], false); // Footer: no summary
+    f.extend_from_slice(mcap::MAGIC);
+    f
+}
+
+#[test]
+fn records_with_trailing_fields_are_read_like_plain_ones() {
+    let config = ReadConfig::default().check().expect("config");
+    for chunk in [None, Some(""), Some("zstd")] {
+        let bytes = padded_file(chunk);
+        let back = read_mem(&bytes, &ReadConfig::default()).expect("padded file reads");
+        assert_eq!(back.log.len(), 20, "{chunk:?}");
+        assert_eq!(back.log.ib[3], -3.0);
+        assert_eq!(back.log.sample_rate_hz, 1e6);
+        assert_eq!(back.log.metadata[0].entries["label"], "healthy");
+        let sized = read_currents_seekable(Cursor::new(bytes.as_slice()), &config).expect("ok");
+        assert_eq!(sized, back);
+        let info = inspect(Cursor::new(&bytes), &config).expect("inspect");
+        assert_eq!(info.attachments.len(), 1, "{chunk:?}");
+        assert_eq!(info.attachments[0].name, "notes.txt");
+        assert!(info.problems.is_empty(), "{chunk:?}: {:?}", info.problems);
+        // The official reader agrees that the file is valid, when it is at hand.
+        if let Some(python) = std::env::var_os("MOTORDIAG_PYTHON") {
+            let dir = tempfile::tempdir().expect("tempdir");
+            let path = dir.path().join("padded.mcap");
+            std::fs::write(&path, &bytes).expect("write");
+            let script = "import sys\nfrom mcap.reader import NonSeekingReader\n\
+                with open(sys.argv[1], 'rb') as f:\n    \
+                n = sum(1 for _ in NonSeekingReader(f, validate_crcs=True).iter_messages())\n\
+                print(n)\n";
+            let out = std::process::Command::new(&python)
+                .arg("-c")
+                .arg(script)
+                .arg(&path)
+                .output()
+                .expect("python");
+            assert_eq!(
+                String::from_utf8_lossy(&out.stdout).trim(),
+                "20",
+                "{chunk:?}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+    }
+}
+
 /// The official Python reader, both ways: the linear reader with chunk and data-section CRC
 /// checks, and the indexed reader through the summary, on a many-chunk file.
 #[test]

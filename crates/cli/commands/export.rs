@@ -5,7 +5,7 @@ use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use motordiag_log::{AtomicFile, ReadConfig, ReadOutcome};
+use motordiag_log::{AtomicFile, LogError, ReadConfig, SampleBatch, StreamOutcome};
 
 /// Arguments of `export`.
 #[derive(Debug, clap::Args)]
@@ -48,13 +48,34 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ..Default::default()
     }
     .check()?;
-    let outcome = motordiag_log::read_currents_file(&args.file, &config)
-        .with_context(|| format!("reading currents from {}", args.file.display()))?;
+    // Streams: memory stays at one chunk plus a batch, whatever the length of the log.
+    let mut file = AtomicFile::create(&args.output)
+        .with_context(|| format!("creating {}", args.output.display()))?;
+    let outcome = {
+        let mut w = BufWriter::with_capacity(1 << 20, file.file());
+        let sink_err = |e: std::io::Error| LogError::sink(e);
+        writeln!(w, "time_ns,ia,ib,ic")
+            .map_err(sink_err)
+            .and_then(|()| {
+                let mut line = String::with_capacity(96);
+                motordiag_log::stream_currents_file(&args.file, &config, |batch| {
+                    write_rows(&mut w, &mut line, &batch).map_err(sink_err)
+                })
+            })
+            .and_then(|outcome| w.flush().map(|()| outcome).map_err(sink_err))
+            .with_context(|| {
+                format!(
+                    "exporting currents from {} to {}",
+                    args.file.display(),
+                    args.output.display()
+                )
+            })?
+    };
+    file.commit()
+        .with_context(|| format!("writing {}", args.output.display()))?;
     for w in &outcome.warnings {
         eprintln!("warning: {w}");
     }
-    write_csv(&outcome, &args.output)
-        .with_context(|| format!("writing {}", args.output.display()))?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary_json(&outcome))?);
     } else {
@@ -63,47 +84,47 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_csv(outcome: &ReadOutcome, path: &std::path::Path) -> anyhow::Result<()> {
-    let mut file = AtomicFile::create(path)?;
-    {
-        let mut w = BufWriter::with_capacity(1 << 20, file.file());
-        writeln!(w, "time_ns,ia,ib,ic")?;
-        let log = &outcome.log;
-        let mut line = String::with_capacity(96);
-        for i in 0..log.len() {
-            line.clear();
-            // f64 Display is the shortest representation that round-trips.
-            let _ = writeln!(
-                line,
-                "{},{},{},{}",
-                outcome.time_ns[i], log.ia[i], log.ib[i], log.ic[i]
-            );
-            w.write_all(line.as_bytes())?;
-        }
-        w.flush()?;
+/// Appends one CSV row per sample of `batch`.
+fn write_rows(
+    w: &mut impl Write,
+    line: &mut String,
+    batch: &SampleBatch<'_>,
+) -> std::io::Result<()> {
+    for i in 0..batch.time_ns.len() {
+        line.clear();
+        // f64 Display is the shortest representation that round-trips.
+        let _ = writeln!(
+            line,
+            "{},{},{},{}",
+            batch.time_ns[i], batch.ia[i], batch.ib[i], batch.ic[i]
+        );
+        w.write_all(line.as_bytes())?;
     }
-    file.commit()?;
     Ok(())
 }
 
-fn summary_json(o: &ReadOutcome) -> serde_json::Value {
+fn duration_s(o: &StreamOutcome) -> f64 {
+    o.samples as f64 / o.sample_rate_hz
+}
+
+fn summary_json(o: &StreamOutcome) -> serde_json::Value {
     serde_json::json!({
         "topic": o.topic,
         "layout": o.layout,
-        "samples": o.log.len(),
-        "sample_rate_hz": o.log.sample_rate_hz,
-        "duration_s": o.log.duration_s(),
+        "samples": o.samples,
+        "sample_rate_hz": o.sample_rate_hz,
+        "duration_s": duration_s(o),
         "warnings": o.warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
     })
 }
 
 /// One-line human summary of an export.
-pub fn render(o: &ReadOutcome, output: &str) -> String {
+pub fn render(o: &StreamOutcome, output: &str) -> String {
     format!(
         "exported {} samples ({} s at {} Hz) from {} ({} layout) to {output}\n",
-        o.log.len(),
-        o.log.duration_s(),
-        o.log.sample_rate_hz,
+        o.samples,
+        duration_s(o),
+        o.sample_rate_hz,
         o.topic,
         o.layout
     )

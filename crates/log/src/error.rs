@@ -195,9 +195,22 @@ pub enum LogError {
         /// Zero-based sample index.
         index: u64,
     },
+    /// The sink of a streaming read failed (see [`LogError::sink`]).
+    #[error("the sample sink failed: {source}")]
+    Sink {
+        /// What the sink reported.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
 }
 
 impl LogError {
+    /// The error a [`stream_currents`](crate::stream_currents) sink returns to stop the pass.
+    pub fn sink(source: impl Into<Box<dyn std::error::Error + Send + Sync>>) -> Self {
+        Self::Sink {
+            source: source.into(),
+        }
+    }
+
     pub(crate) fn io(action: &'static str, source: std::io::Error) -> Self {
         Self::Io { action, source }
     }

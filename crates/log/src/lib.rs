@@ -50,8 +50,12 @@
 //! Errors are for data that would give wrong features if used; warnings for data that are
 //! usable but imperfect. Nothing is ever resampled, filled or dropped.
 //!
-//! Reading streams through the file with the `mcap` crate's sans-io reader: memory is one
-//! chunk plus the decoded samples. Chunks must be zstd or uncompressed; lz4 gives
+//! Reading streams through the file in one pass (the `mcap` crate's sans-io reader frames
+//! the records). [`read_currents`] keeps the decoded samples, 32 bytes per sample (a 10 kHz
+//! hour is 1.15 GB); [`read_currents_seekable`] sizes them from the summary first.
+//! [`stream_currents`] hands them to a callback in batches instead, so memory stays at one
+//! chunk plus at most 65 536 samples for a log of any length (`motordiag export` streams a
+//! 600 s log in 11 MB against 195 MB). Chunks must be zstd or uncompressed; lz4 gives
 //! [`LogError::UnsupportedCompression`].
 //!
 //! ## Writing, compression and speed
@@ -138,8 +142,9 @@ pub use model::{
     BLOCK_SCHEMA_NAME, DEFAULT_TOPIC, JSON_SCHEMA_NAME, RATE_KEY, SAMPLE_SCHEMA_NAME,
 };
 pub use read::{
-    read_currents, read_currents_file, read_currents_seekable, ReadConfig, ReadOutcome,
-    ValidReadConfig, Warning,
+    read_currents, read_currents_file, read_currents_seekable, stream_currents,
+    stream_currents_file, ReadConfig, ReadOutcome, SampleBatch, StreamOutcome, ValidReadConfig,
+    Warning,
 };
 pub use scan::{AttachmentInfo, SchemaInfo};
 pub use timing::{PeriodSource, TimeEvents, TimingStats};

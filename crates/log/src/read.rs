@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::{self, CurrentLog, FieldNames, Layout};
+use crate::model::{self, CurrentLog, FieldNames, Layout, MetadataRecord};
 use mcap::records::op;
 
 use crate::records;
@@ -261,7 +261,7 @@ fn read_sized(
     config: &ValidReadConfig,
     expected: Vec<(u16, u64)>,
 ) -> Result<ReadOutcome, LogError> {
-    let mut scan = scan::scan(input, config, true, expected)?;
+    let mut scan = scan::scan(input, config, scan::Mode::Keep, expected, |_| Ok(()))?;
     let idx = select(&scan, config)?;
     let metadata = std::mem::take(&mut scan.metadata);
     let ch = &mut scan.channels[idx];
@@ -289,6 +289,108 @@ fn read_sized(
         timing: done.timing,
         warnings: done.warnings,
     })
+}
+
+/// Consecutive samples of a streaming read (see [`stream_currents`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleBatch<'a> {
+    /// Index of the batch's first sample in the whole log.
+    pub first_index: u64,
+    /// Time of each sample, ns, as [`ReadOutcome::time_ns`] gives it.
+    pub time_ns: &'a [u64],
+    /// Phase a, amperes.
+    pub ia: &'a [f64],
+    /// Phase b, amperes.
+    pub ib: &'a [f64],
+    /// Phase c, amperes.
+    pub ic: &'a [f64],
+}
+
+/// What a streaming read found: a [`ReadOutcome`] without the samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StreamOutcome {
+    /// Sample rate, Hz (declared, or measured from the timestamps).
+    pub sample_rate_hz: f64,
+    /// Time of the first sample, ns.
+    pub start_time_ns: u64,
+    /// Samples per phase handed to the sink.
+    pub samples: u64,
+    /// The file's Metadata records.
+    pub metadata: Vec<MetadataRecord>,
+    /// Topic read.
+    pub topic: String,
+    /// Layout found.
+    pub layout: Layout,
+    /// Messages on that topic.
+    pub message_count: u64,
+    /// Timing statistics.
+    pub timing: TimingStats,
+    /// Findings that did not stop the read.
+    pub warnings: Vec<Warning>,
+}
+
+/// Reads the currents like [`read_currents`], handing them to `sink` in batches of
+/// consecutive samples instead of keeping them: memory stays at one chunk plus up to
+/// 65 536 samples, whatever the length of the log.
+///
+/// The checks are those of [`read_currents`], and so are the errors, but a finding in the
+/// middle or at the end of the file (a gap, NaN, a second channel of currents) is known only
+/// when the pass gets there: batches already handed out belong to a log that is then
+/// refused, so on `Err` discard what the sink made of them (write to an
+/// [`AtomicFile`](crate::AtomicFile), for instance). The streamed channel is the first one
+/// that can hold currents (on [`ReadConfig::topic`] when set); if the file turns out to
+/// hold another that [`read_currents`] would pick instead, the read fails with
+/// [`LogError::AmbiguousChannel`]. An error returned by `sink` stops the pass and is
+/// returned.
+pub fn stream_currents<R: Read>(
+    input: R,
+    config: &ValidReadConfig,
+    mut sink: impl FnMut(SampleBatch<'_>) -> Result<(), LogError>,
+) -> Result<StreamOutcome, LogError> {
+    let mut samples = 0u64;
+    let mut scan = scan::scan(input, config, scan::Mode::Stream, Vec::new(), |batch| {
+        samples += batch.time_ns.len() as u64;
+        sink(batch)
+    })?;
+    let idx = select(&scan, config)?;
+    if scan.streamed != Some(idx) {
+        let topics = [scan.streamed, Some(idx)]
+            .into_iter()
+            .flatten()
+            .map(|i| scan.channels[i].topic.clone())
+            .collect();
+        return Err(LogError::AmbiguousChannel { topics });
+    }
+    let metadata = std::mem::take(&mut scan.metadata);
+    let ch = &mut scan.channels[idx];
+    let message_count = ch.message_count;
+    let topic = ch.topic.clone();
+    let acc = ch.acc.take().ok_or_else(|| LogError::NoSamples {
+        topic: topic.clone(),
+    })?;
+    let layout = acc.decoder.layout();
+    let done = finish(acc, &topic, config)?;
+    Ok(StreamOutcome {
+        sample_rate_hz: done.rate_hz,
+        start_time_ns: done.timing.first_time_ns,
+        samples,
+        metadata,
+        topic,
+        layout,
+        message_count,
+        timing: done.timing,
+        warnings: done.warnings,
+    })
+}
+
+/// Opens `path` and streams it with [`stream_currents`] (buffered).
+pub fn stream_currents_file(
+    path: &Path,
+    config: &ValidReadConfig,
+    sink: impl FnMut(SampleBatch<'_>) -> Result<(), LogError>,
+) -> Result<StreamOutcome, LogError> {
+    let file = File::open(path).map_err(|e| LogError::io("opening the MCAP file", e))?;
+    stream_currents(BufReader::with_capacity(1 << 20, file), config, sink)
 }
 
 /// Opens `path` and reads it with [`read_currents_seekable`] (buffered, streaming).

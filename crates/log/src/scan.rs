@@ -20,6 +20,21 @@ const READ_SIZE: usize = 1 << 20;
 /// Fast-path samples held before their checks run (bounds memory when samples are not kept).
 const SETTLE_EVERY: usize = 1 << 16;
 
+/// What the pass keeps of the samples it decodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Mode {
+    /// Every sample of every candidate channel (the reader picks one at the end).
+    Keep,
+    /// None: checks only (the inspector).
+    Check,
+    /// The samples of the first candidate channel, handed out in batches by [`Scan::drain`]
+    /// (the streaming reader); the other channels are only checked.
+    Stream,
+}
+
+/// Samples held by a streaming pass before they are handed out.
+const DRAIN_AT: usize = 1 << 16;
+
 /// A schema as found in the file.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SchemaInfo {
@@ -186,6 +201,8 @@ pub(crate) struct Scan {
     chunk_buf: Vec<u8>,
     /// Message counts per channel id announced by the summary (see [`scan`]).
     expected: Vec<(u16, u64)>,
+    /// Index in `channels` of the channel a [`Mode::Stream`] pass hands out.
+    pub(crate) streamed: Option<usize>,
     zstd: Option<zstd::bulk::Decompressor<'static>>,
     max_record_bytes: usize,
 }
@@ -193,15 +210,18 @@ pub(crate) struct Scan {
 /// Reads the whole input once.
 ///
 /// `expected`: per-channel message counts from the file's summary, to size the sample
-/// buffers of per-sample channels exactly when `keep`; empty when unknown.
+/// buffers of per-sample channels exactly in [`Mode::Keep`]; empty when unknown. `sink`
+/// receives the batches of [`Mode::Stream`] (it is not called in the other modes).
 pub(crate) fn scan<R: Read>(
     mut input: R,
     config: &ValidReadConfig,
-    keep: bool,
+    mode: Mode,
     expected: Vec<(u16, u64)>,
+    mut sink: impl FnMut(crate::SampleBatch<'_>) -> Result<(), LogError>,
 ) -> Result<Scan, LogError> {
     let mut state = Scan {
         expected,
+        streamed: None,
         profile: None,
         library: None,
         schemas: Vec::new(),
@@ -257,13 +277,21 @@ pub(crate) fn scan<R: Read>(
                 reader.notify_read(got);
                 state.file_size_bytes += got as u64;
             }
-            LinearReadEvent::Record { opcode, data } => state.record(opcode, data, config, keep)?,
+            LinearReadEvent::Record { opcode, data } => {
+                state.record(opcode, data, config, mode)?;
+                if mode == Mode::Stream {
+                    state.drain(&mut sink, false)?;
+                }
+            }
         }
     }
     if state.file_size_bytes == 0 {
         return Err(LogError::EmptyFile);
     }
     state.settle();
+    if mode == Mode::Stream {
+        state.drain(&mut sink, true)?;
+    }
     Ok(state)
 }
 
@@ -283,11 +311,11 @@ impl Scan {
         opcode: u8,
         data: &[u8],
         config: &ValidReadConfig,
-        keep: bool,
+        mode: Mode,
     ) -> Result<(), LogError> {
         match opcode {
             op::MESSAGE => self.message(data),
-            op::CHUNK => self.chunk(data, config, keep)?,
+            op::CHUNK => self.chunk(data, config, mode)?,
             op::HEADER => {
                 let (profile, library) = records::header(data)?;
                 self.profile = Some(profile);
@@ -307,7 +335,7 @@ impl Scan {
             }
             op::CHANNEL => {
                 let c = records::channel(data)?;
-                self.channel(c, config, keep);
+                self.channel(c, config, mode);
             }
             op::METADATA => {
                 let (name, entries) = records::metadata(data)?;
@@ -338,7 +366,7 @@ impl Scan {
     /// Whole-chunk decoding replaces the `mcap` sans-io reader's record-by-record streaming
     /// decompression, which is several times slower for small messages and whose
     /// uncompressed-chunk path panics on a record longer than its chunk (found by fuzzing).
-    fn chunk(&mut self, data: &[u8], config: &ValidReadConfig, keep: bool) -> Result<(), LogError> {
+    fn chunk(&mut self, data: &[u8], config: &ValidReadConfig, mode: Mode) -> Result<(), LogError> {
         let mut c = records::Cur::new(data, "chunk");
         c.take(16)?; // message start and end time
         let uncompressed_size = c.u64()?;
@@ -433,7 +461,7 @@ impl Scan {
                     }
                 }
                 if opcode != op::CHUNK {
-                    self.record(opcode, &records[start..end], config, keep)?;
+                    self.record(opcode, &records[start..end], config, mode)?;
                 }
                 pos = end;
             }
@@ -501,6 +529,36 @@ impl Scan {
         taken * record_len
     }
 
+    /// Hands the streamed channel's samples to `sink` once [`DRAIN_AT`] are held, or all of
+    /// them when `all` (end of file); nothing after a decoding failure.
+    fn drain(
+        &mut self,
+        sink: &mut impl FnMut(crate::SampleBatch<'_>) -> Result<(), LogError>,
+        all: bool,
+    ) -> Result<(), LogError> {
+        let Some(acc) = self.streamed.and_then(|i| self.channels[i].acc.as_mut()) else {
+            return Ok(());
+        };
+        let d = &mut acc.data;
+        if d.failure.is_some() || d.times.is_empty() || (!all && d.times.len() < DRAIN_AT) {
+            return Ok(());
+        }
+        d.settle();
+        let [a, b, c] = &d.samples;
+        sink(crate::SampleBatch {
+            first_index: d.count - d.times.len() as u64,
+            time_ns: &d.times,
+            ia: a,
+            ib: b,
+            ic: c,
+        })?;
+        for s in &mut d.samples {
+            s.clear();
+        }
+        d.times.clear();
+        Ok(())
+    }
+
     /// Runs the pending checks of every channel.
     fn settle(&mut self) {
         for ch in &mut self.channels {
@@ -510,7 +568,7 @@ impl Scan {
         }
     }
 
-    fn channel(&mut self, c: records::ChannelRec, config: &ValidReadConfig, keep: bool) {
+    fn channel(&mut self, c: records::ChannelRec, config: &ValidReadConfig, mode: Mode) {
         if self.channel_index.contains_key(&c.id) {
             return; // repeated in the summary section
         }
@@ -541,7 +599,15 @@ impl Scan {
             (Ok(d), true) => {
                 let per_sample = matches!(d, Decoder::Cdr(_) | Decoder::Json(_));
                 let announced = self.expected.iter().find(|e| e.0 == c.id).map(|e| e.1);
-                let capacity = match (keep && per_sample, announced) {
+                let keep = match mode {
+                    Mode::Keep => true,
+                    Mode::Check => false,
+                    Mode::Stream => self.streamed.is_none(),
+                };
+                if keep && mode == Mode::Stream {
+                    self.streamed = Some(self.channels.len());
+                }
+                let capacity = match (mode == Mode::Keep && per_sample, announced) {
                     (true, Some(n)) => usize::try_from(n).unwrap_or(0),
                     _ => 0,
                 };

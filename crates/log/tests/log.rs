@@ -6,9 +6,9 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
 use motordiag_log::{
-    inspect, read_currents, read_currents_seekable, write_log, write_log_file, Compression,
-    CurrentLog, CurrentWriter, FieldNames, Layout, LogError, MetadataRecord, Phase, ReadConfig,
-    Warning, WriterConfig,
+    inspect, read_currents, read_currents_seekable, stream_currents, write_log, write_log_file,
+    Compression, CurrentLog, CurrentWriter, FieldNames, Layout, LogError, MetadataRecord, Phase,
+    ReadConfig, Warning, WriterConfig,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -1283,6 +1283,146 @@ fn seekable_read_is_sized_by_the_summary_and_agrees_with_the_stream() {
     let a = read_currents(Cursor::new(cut), &config).unwrap_err();
     let b = read_currents_seekable(Cursor::new(cut), &config).unwrap_err();
     assert_eq!(a.to_string(), b.to_string());
+}
+
+/// Streams a file and gathers the batches back into one log, checking their continuity.
+fn stream_mem(
+    bytes: &[u8],
+    config: &ReadConfig,
+) -> (
+    Result<motordiag_log::StreamOutcome, LogError>,
+    Vec<u64>,
+    [Vec<f64>; 3],
+    usize,
+) {
+    let config = config.check().expect("config");
+    let mut times = Vec::new();
+    let mut phases: [Vec<f64>; 3] = Default::default();
+    let mut largest = 0;
+    let outcome = stream_currents(Cursor::new(bytes), &config, |b| {
+        assert_eq!(b.first_index, times.len() as u64, "batches are consecutive");
+        assert!(b.ia.len() == b.time_ns.len() && b.ib.len() == b.ic.len());
+        largest = largest.max(b.time_ns.len());
+        times.extend_from_slice(b.time_ns);
+        phases[0].extend_from_slice(b.ia);
+        phases[1].extend_from_slice(b.ib);
+        phases[2].extend_from_slice(b.ic);
+        Ok(())
+    });
+    (outcome, times, phases, largest)
+}
+
+#[test]
+fn streaming_read_hands_out_the_same_samples_in_bounded_batches() {
+    let log = noisy_log(150_000, 10_000.0, 21);
+    for layout in [Layout::Cdr, Layout::Json, Layout::Block] {
+        let bytes = write_mem(&log, &layout_config(layout));
+        let read = read_mem(&bytes, &ReadConfig::default()).expect("read");
+        let (outcome, times, [ia, ib, ic], largest) = stream_mem(&bytes, &ReadConfig::default());
+        let outcome = outcome.expect("stream");
+        assert_eq!(times, read.time_ns, "{layout}");
+        assert_eq!(
+            (ia, ib, ic),
+            (read.log.ia, read.log.ib, read.log.ic),
+            "{layout}"
+        );
+        assert_eq!(outcome.samples, 150_000);
+        assert_eq!(outcome.sample_rate_hz, read.log.sample_rate_hz);
+        assert_eq!(outcome.start_time_ns, read.log.start_time_ns);
+        assert_eq!(outcome.metadata, read.log.metadata);
+        assert_eq!(outcome.timing, read.timing);
+        assert_eq!(outcome.message_count, read.message_count);
+        assert_eq!((outcome.topic, outcome.layout), (read.topic, read.layout));
+        // Held at most 2^16 samples plus one chunk's worth (1 MiB of records).
+        assert!(
+            largest > 1000 && largest <= (1 << 16) + 50_000,
+            "{layout}: {largest}"
+        );
+    }
+}
+
+#[test]
+fn streaming_read_reports_what_the_reader_reports() {
+    let log = noisy_log(3000, 10_000.0, 22);
+    let bytes = write_mem(&log, &WriterConfig::default());
+    let same = |bytes: &[u8], config: &ReadConfig| {
+        let a = read_mem(bytes, config).unwrap_err().to_string();
+        let b = stream_mem(bytes, config).0.unwrap_err().to_string();
+        assert_eq!(a, b);
+    };
+    same(&bytes[..bytes.len() / 2], &ReadConfig::default()); // truncated
+    same(b"", &ReadConfig::default());
+    let mut msgs = uniform(30, 1000);
+    msgs[12].1 = cdr(0.0, f64::NAN, 1.0);
+    same(
+        &raw_file(Some(CDR_SCHEMA), "cdr", &[], &msgs),
+        &ReadConfig::default(),
+    );
+    msgs = uniform(30, 1000);
+    msgs.truncate(20);
+    msgs.extend(uniform(10, 1000).into_iter().map(|(t, d)| (t + 50_000, d)));
+    same(
+        &raw_file(Some(CDR_SCHEMA), "cdr", &[], &msgs),
+        &ReadConfig::default(),
+    );
+    let other_topic = ReadConfig {
+        topic: Some("/elsewhere".into()),
+        ..Default::default()
+    };
+    same(&bytes, &other_topic);
+
+    // A sink error stops the pass at once and comes back as it was.
+    let config = ReadConfig::default().check().expect("config");
+    let big = write_mem(&noisy_log(200_000, 10_000.0, 23), &WriterConfig::default());
+    let mut calls = 0;
+    let err = stream_currents(Cursor::new(big.as_slice()), &config, |_| {
+        calls += 1;
+        Err(LogError::sink("disk full"))
+    })
+    .unwrap_err();
+    assert_eq!(calls, 1);
+    assert_eq!(err.to_string(), "the sample sink failed: disk full");
+}
+
+#[test]
+fn streaming_read_refuses_a_file_whose_currents_channel_comes_second() {
+    // Two channels of currents: `/a` first, the default topic second. The reader picks the
+    // default topic; the stream has already handed out `/a`, so it must refuse.
+    let mut w = mcap::Writer::new(Cursor::new(Vec::new())).expect("writer");
+    let schema = w
+        .add_schema(CDR_SCHEMA.0, CDR_SCHEMA.1, CDR_SCHEMA.2.as_bytes())
+        .expect("schema");
+    let none = BTreeMap::new();
+    let a = w.add_channel(schema, "/a", "cdr", &none).expect("a");
+    let b = w
+        .add_channel(schema, "/motor/currents", "cdr", &none)
+        .expect("b");
+    for (i, (t, data)) in uniform(10, 1000).into_iter().enumerate() {
+        for ch in [a, b] {
+            let h = mcap::records::MessageHeader {
+                channel_id: ch,
+                sequence: i as u32,
+                log_time: t,
+                publish_time: t,
+            };
+            w.write_to_known_channel(&h, &data).expect("message");
+        }
+    }
+    w.finish().expect("finish");
+    let bytes = w.into_inner().into_inner();
+    let read = read_mem(&bytes, &ReadConfig::default()).expect("the reader picks the default");
+    assert_eq!(read.topic, "/motor/currents");
+    let err = stream_mem(&bytes, &ReadConfig::default()).0.unwrap_err();
+    assert!(matches!(err, LogError::AmbiguousChannel { .. }), "{err}");
+    assert!(err.to_string().contains("/a"), "{err}");
+    // Naming the topic streams it.
+    let on_topic = ReadConfig {
+        topic: Some("/motor/currents".into()),
+        ..Default::default()
+    };
+    let (outcome, times, _, _) = stream_mem(&bytes, &on_topic);
+    assert_eq!(outcome.expect("topic given").samples, 10);
+    assert_eq!(times, read.time_ns);
 }
 
 /// Every zstd level reads back the same samples; levels outside zstd's ranges are refused.

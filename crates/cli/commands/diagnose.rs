@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
-use motordiag_features::WindowFeatures;
-use motordiag_log::CurrentLog;
+use anyhow::{Context as _, Result};
+use motordiag_features::{WindowFeatures, WindowStream};
+use motordiag_log::{CurrentLog, LogError, ReadConfig};
 use serde::Serialize;
 
 use crate::pipeline::{self, LoadedModel};
@@ -142,9 +142,74 @@ fn window_verdict(model: &LoadedModel, w: &WindowFeatures, fs: f64) -> Result<Wi
 }
 
 /// Diagnoses one file.
+///
+/// Streams it when it declares its sample rate (our files do), so that memory does not grow
+/// with the length of the log: a second thread diagnoses each window as soon as its samples
+/// are in, while this one decodes the next ones. A file whose rate is only measurable from
+/// all its timestamps is read whole first.
 pub fn diagnose_file(model: &LoadedModel, path: &std::path::Path) -> Result<FileVerdict> {
-    let read = pipeline::read_log(path)?;
-    diagnose_log(model, &read.log, &path.display().to_string())
+    let cfg = ReadConfig::default().check()?;
+    let name = path.display().to_string();
+    /// Batches in flight between the reader and the feature thread.
+    const QUEUE: usize = 2;
+    let (outcome, undeclared, features) = std::thread::scope(|scope| {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(f64, [Vec<f64>; 3])>(QUEUE);
+        let worker = scope.spawn(move || -> Result<(Vec<WindowVerdict>, Option<usize>)> {
+            let mut stream: Option<WindowStream> = None;
+            let mut per_window = Vec::new();
+            for (fs, [a, b, c]) in rx {
+                let s = match &mut stream {
+                    Some(s) => s,
+                    None => stream.insert(
+                        model
+                            .meta
+                            .features
+                            .extractor(fs)?
+                            .stream(model.meta.features.set),
+                    ),
+                };
+                for w in s.push([&a, &b, &c])? {
+                    per_window.push(window_verdict(model, &w, fs)?);
+                }
+            }
+            Ok((per_window, stream.map(|s| s.extractor().window_len())))
+        });
+        let mut undeclared = false;
+        let outcome = motordiag_log::stream_currents_file(path, &cfg, |batch| {
+            let Some(fs) = batch.declared_rate_hz else {
+                undeclared = true;
+                return Err(LogError::sink("the sample rate is not declared"));
+            };
+            let phases = [batch.ia.to_vec(), batch.ib.to_vec(), batch.ic.to_vec()];
+            // A closed queue means the feature thread failed; its error is reported below.
+            tx.send((fs, phases))
+                .map_err(|_| LogError::sink("feature extraction stopped"))
+        });
+        drop(tx);
+        let features = worker
+            .join()
+            .unwrap_or_else(|_| Err(anyhow::anyhow!("the feature thread panicked")));
+        (outcome, undeclared, features)
+    });
+    if undeclared {
+        let read = pipeline::read_log(path)?;
+        return diagnose_log(model, &read.log, &name);
+    }
+    let (per_window, window_len) = features.with_context(|| format!("diagnosing {name}"))?;
+    let outcome = outcome.with_context(|| format!("reading currents from {name}"))?;
+    let fs = outcome.sample_rate_hz;
+    let window_len = match window_len {
+        Some(n) => n,
+        None => model.meta.features.extractor(fs)?.window_len(),
+    };
+    let duration_s = outcome.samples as f64 / fs;
+    Ok(verdict(
+        model,
+        name,
+        per_window,
+        duration_s,
+        window_len as f64 / fs,
+    ))
 }
 
 /// Diagnoses a log already in memory; `path` names it in the verdict.
@@ -155,14 +220,29 @@ pub fn diagnose_log(model: &LoadedModel, log: &CurrentLog, path: &str) -> Result
         .iter()
         .map(|w| window_verdict(model, w, log.sample_rate_hz))
         .collect::<Result<_>>()?;
-    let path_s = path.to_string();
+    let window_s = ex.window_len() as f64 / log.sample_rate_hz;
+    Ok(verdict(
+        model,
+        path.to_string(),
+        per_window,
+        log.duration_s(),
+        window_s,
+    ))
+}
+
+/// The file's verdict from its windows' (a log shorter than one window cannot tell).
+fn verdict(
+    model: &LoadedModel,
+    path_s: String,
+    per_window: Vec<WindowVerdict>,
+    duration_s: f64,
+    window_s: f64,
+) -> FileVerdict {
     if per_window.is_empty() {
         let sentence = format!(
-            "Cannot tell: the log is {:.2} s long, shorter than one {:.2} s analysis window.",
-            log.duration_s(),
-            ex.window_len() as f64 / log.sample_rate_hz
+            "Cannot tell: the log is {duration_s:.2} s long, shorter than one {window_s:.2} s analysis window."
         );
-        return Ok(FileVerdict {
+        return FileVerdict {
             path: path_s,
             verdict: "cannot tell".into(),
             fault: None,
@@ -173,9 +253,9 @@ pub fn diagnose_log(model: &LoadedModel, log: &CurrentLog, path: &str) -> Result
             ripple_2f_rel: (f64::NAN, f64::NAN),
             sentence,
             per_window,
-        });
+        };
     }
-    Ok(aggregate(model, path_s, per_window))
+    aggregate(model, path_s, per_window)
 }
 
 fn mean_se(x: &[f64]) -> (f64, f64) {
@@ -322,4 +402,102 @@ pub fn run(args: Args) -> Result<()> {
         print!("{}", render(&verdicts));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 3.5 s of 10 kHz currents at 47 Hz with a 2 % negative sequence.
+    fn log() -> CurrentLog {
+        let fs = 10_000.0;
+        let n = 35_000;
+        let w = 2.0 * std::f64::consts::PI * 47.0 / fs;
+        let phase = |k: f64| -> Vec<f64> {
+            (0..n)
+                .map(|i| {
+                    let t = w * i as f64;
+                    let third = 2.0 * std::f64::consts::PI / 3.0;
+                    3.0 * (t - k * third).sin() + 0.06 * (t + k * third + 0.3).sin()
+                })
+                .collect()
+        };
+        CurrentLog {
+            sample_rate_hz: fs,
+            start_time_ns: 0,
+            ia: phase(0.0),
+            ib: phase(1.0),
+            ic: phase(2.0),
+            metadata: Vec::new(),
+        }
+    }
+
+    fn json(v: &FileVerdict) -> String {
+        serde_json::to_string(v).expect("json")
+    }
+
+    #[test]
+    fn streamed_diagnosis_is_the_whole_log_diagnosis() {
+        let model = load_model(None).expect("builtin model");
+        let dir = tempfile::tempdir().expect("tempdir");
+        let log = log();
+        let name = |p: &std::path::Path| p.display().to_string();
+
+        // Declares its rate: streamed.
+        let path = dir.path().join("declared.mcap");
+        motordiag_log::write_log_file(&path, &log, &Default::default()).expect("write");
+        let streamed = diagnose_file(&model, &path).expect("streamed");
+        let whole = diagnose_log(&model, &log, &name(&path)).expect("whole");
+        assert_eq!(streamed.windows, 3);
+        assert_eq!(json(&streamed), json(&whole));
+
+        // Rate only measurable from the timestamps: read whole, same verdict.
+        let path = dir.path().join("undeclared.mcap");
+        let mut w = mcap::Writer::new(std::io::BufWriter::new(
+            std::fs::File::create(&path).expect("create"),
+        ))
+        .expect("writer");
+        let schema = w
+            .add_schema(
+                motordiag_log::SAMPLE_SCHEMA_NAME,
+                "ros2msg",
+                b"float64 ia\nfloat64 ib\nfloat64 ic\n",
+            )
+            .expect("schema");
+        let ch = w
+            .add_channel(schema, "/motor/currents", "cdr", &Default::default())
+            .expect("channel");
+        for i in 0..log.len() {
+            let t = i as u64 * 100_000;
+            let mut data = vec![0, 1, 0, 0];
+            for x in [log.ia[i], log.ib[i], log.ic[i]] {
+                data.extend_from_slice(&x.to_le_bytes());
+            }
+            let header = mcap::records::MessageHeader {
+                channel_id: ch,
+                sequence: i as u32,
+                log_time: t,
+                publish_time: t,
+            };
+            w.write_to_known_channel(&header, &data).expect("message");
+        }
+        w.finish().expect("finish");
+        drop(w);
+        let fallback = diagnose_file(&model, &path).expect("read whole");
+        let whole = diagnose_log(&model, &log, &name(&path)).expect("whole");
+        assert_eq!(json(&fallback), json(&whole));
+
+        // Shorter than a window: cannot tell, with its length.
+        let short = CurrentLog {
+            ia: log.ia[..5000].to_vec(),
+            ib: log.ib[..5000].to_vec(),
+            ic: log.ic[..5000].to_vec(),
+            ..log
+        };
+        let path = dir.path().join("short.mcap");
+        motordiag_log::write_log_file(&path, &short, &Default::default()).expect("write");
+        let v = diagnose_file(&model, &path).expect("short");
+        assert_eq!(v.verdict, "cannot tell");
+        assert!(v.sentence.contains("0.50 s long"), "{}", v.sentence);
+    }
 }

@@ -94,7 +94,7 @@ pub use ami::{ami, AmiConfig, BinEdges, Binned, MAX_BINS};
 pub use error::{FeatureError, Result};
 pub use extract::{
     extract_window, extract_windows, AmiWindow, FaultWindow, FeatureConfig, FeatureExtractor,
-    FeatureSet, Span, WindowConfig, WindowFeatures,
+    FeatureSet, Span, WindowConfig, WindowFeatures, WindowStream,
 };
 pub use freq::{
     estimate_supply, FreqConfig, FreqMethod, FrequencyEstimator, PhaseFit, SupplyEstimate,

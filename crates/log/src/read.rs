@@ -304,6 +304,10 @@ pub struct SampleBatch<'a> {
     pub ib: &'a [f64],
     /// Phase c, amperes.
     pub ic: &'a [f64],
+    /// The sample rate the file declares for the channel (its block field, else the channel
+    /// metadata `sample_rate_hz`), Hz: the rate the outcome reports. `None` when the rate
+    /// is only measured from the timestamps, which [`StreamOutcome`] gives at the end.
+    pub declared_rate_hz: Option<f64>,
 }
 
 /// What a streaming read found: a [`ReadOutcome`] without the samples.

@@ -551,6 +551,7 @@ impl Scan {
             ia: a,
             ib: b,
             ic: c,
+            declared_rate_hz: d.block_rate_hz.or(d.declared_rate_hz),
         })?;
         for s in &mut d.samples {
             s.clear();

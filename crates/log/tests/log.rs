@@ -1299,16 +1299,24 @@ fn stream_mem(
     let mut times = Vec::new();
     let mut phases: [Vec<f64>; 3] = Default::default();
     let mut largest = 0;
+    let mut rates = Vec::new();
     let outcome = stream_currents(Cursor::new(bytes), &config, |b| {
         assert_eq!(b.first_index, times.len() as u64, "batches are consecutive");
         assert!(b.ia.len() == b.time_ns.len() && b.ib.len() == b.ic.len());
         largest = largest.max(b.time_ns.len());
+        rates.push(b.declared_rate_hz);
         times.extend_from_slice(b.time_ns);
         phases[0].extend_from_slice(b.ia);
         phases[1].extend_from_slice(b.ib);
         phases[2].extend_from_slice(b.ic);
         Ok(())
     });
+    // A declared rate is the one the outcome reports, from the first batch on.
+    if let Ok(o) = &outcome {
+        for r in rates.into_iter().flatten() {
+            assert_eq!(r, o.sample_rate_hz);
+        }
+    }
     (outcome, times, phases, largest)
 }
 

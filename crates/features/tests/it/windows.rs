@@ -280,3 +280,44 @@ fn windows_for_physics_skips_only_the_ami_window() {
     let with_ami = ex.windows_for([&a, &b, &c], FeatureSet::Ami).unwrap();
     assert_eq!(with_ami, all);
 }
+
+#[test]
+fn window_stream_gives_the_windows_of_the_whole_signal() {
+    // Overlapping, adjacent and gapped windows; pieces of uneven size, some shorter than a
+    // hop, one longer than several windows.
+    let x = unbalanced(10_000.0, 47.0, 47_000, 9);
+    let cases = [(5000, 2500), (5000, 5000), (4000, 7000)];
+    for (length, hop) in cases {
+        let cfg = FeatureConfig {
+            window: WindowConfig {
+                length: Span::Samples(length),
+                hop: Span::Samples(hop),
+            },
+            ..FeatureConfig::default()
+        };
+        let fx = FeatureExtractor::new(&cfg, 10_000.0).expect("valid");
+        for set in [FeatureSet::Ami, FeatureSet::Physics] {
+            let whole = fx.windows_for(refs(&x), set).expect("whole");
+            let mut stream = fx.stream(set);
+            let mut got: Vec<WindowFeatures> = Vec::new();
+            let mut at = 0;
+            for (i, piece) in [1, 999, 2500, 3001, 20_000, 7].iter().cycle().enumerate() {
+                if at >= x[0].len() || i > 100 {
+                    break;
+                }
+                let end = (at + piece).min(x[0].len());
+                let part = [&x[0][at..end], &x[1][at..end], &x[2][at..end]];
+                got.extend(stream.push(part).expect("push"));
+                at = end;
+                // Held: less than a window plus the piece just pushed.
+                assert!(
+                    at - stream.held_from().min(at) < length + piece,
+                    "{length}/{hop}"
+                );
+            }
+            assert_eq!(got.len(), whole.len(), "{length}/{hop} {set:?}");
+            assert!(!got.is_empty());
+            assert_eq!(got, whole, "{length}/{hop} {set:?}");
+        }
+    }
+}

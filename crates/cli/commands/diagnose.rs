@@ -181,9 +181,11 @@ pub fn diagnose_file(model: &LoadedModel, path: &std::path::Path) -> Result<File
                 return Err(LogError::sink("the sample rate is not declared"));
             };
             let phases = [batch.ia.to_vec(), batch.ib.to_vec(), batch.ic.to_vec()];
-            // A closed queue means the feature thread failed; its error is reported below.
-            tx.send((fs, phases))
-                .map_err(|_| LogError::sink("feature extraction stopped"))
+            // A closed queue means the feature thread failed (its error is reported below);
+            // the pass goes on, so that the reader's own finding on the file (NaN, a bad
+            // message) is the one reported when there is one.
+            let _ = tx.send((fs, phases));
+            Ok(())
         });
         drop(tx);
         let features = worker
@@ -195,8 +197,8 @@ pub fn diagnose_file(model: &LoadedModel, path: &std::path::Path) -> Result<File
         let read = pipeline::read_log(path)?;
         return diagnose_log(model, &read.log, &name);
     }
-    let (per_window, window_len) = features.with_context(|| format!("diagnosing {name}"))?;
     let outcome = outcome.with_context(|| format!("reading currents from {name}"))?;
+    let (per_window, window_len) = features.with_context(|| format!("diagnosing {name}"))?;
     let fs = outcome.sample_rate_hz;
     let window_len = match window_len {
         Some(n) => n,
@@ -432,6 +434,42 @@ mod tests {
         }
     }
 
+    /// Writes `log` with the `mcap` crate's writer, which checks nothing (NaN passes), with
+    /// or without the channel metadata that declares the sample rate.
+    fn raw_mcap(path: &std::path::Path, log: &CurrentLog, declare_rate: bool) {
+        let file = std::fs::File::create(path).expect("create");
+        let mut w = mcap::Writer::new(std::io::BufWriter::new(file)).expect("writer");
+        let schema = w
+            .add_schema(
+                motordiag_log::SAMPLE_SCHEMA_NAME,
+                "ros2msg",
+                b"float64 ia\nfloat64 ib\nfloat64 ic\n",
+            )
+            .expect("schema");
+        let mut meta = std::collections::BTreeMap::new();
+        if declare_rate {
+            meta.insert("sample_rate_hz".to_string(), log.sample_rate_hz.to_string());
+        }
+        let ch = w
+            .add_channel(schema, "/motor/currents", "cdr", &meta)
+            .expect("channel");
+        for i in 0..log.len() {
+            let t = i as u64 * 100_000;
+            let mut data = vec![0, 1, 0, 0];
+            for x in [log.ia[i], log.ib[i], log.ic[i]] {
+                data.extend_from_slice(&x.to_le_bytes());
+            }
+            let header = mcap::records::MessageHeader {
+                channel_id: ch,
+                sequence: i as u32,
+                log_time: t,
+                publish_time: t,
+            };
+            w.write_to_known_channel(&header, &data).expect("message");
+        }
+        w.finish().expect("finish");
+    }
+
     fn json(v: &FileVerdict) -> String {
         serde_json::to_string(v).expect("json")
     }
@@ -453,39 +491,19 @@ mod tests {
 
         // Rate only measurable from the timestamps: read whole, same verdict.
         let path = dir.path().join("undeclared.mcap");
-        let mut w = mcap::Writer::new(std::io::BufWriter::new(
-            std::fs::File::create(&path).expect("create"),
-        ))
-        .expect("writer");
-        let schema = w
-            .add_schema(
-                motordiag_log::SAMPLE_SCHEMA_NAME,
-                "ros2msg",
-                b"float64 ia\nfloat64 ib\nfloat64 ic\n",
-            )
-            .expect("schema");
-        let ch = w
-            .add_channel(schema, "/motor/currents", "cdr", &Default::default())
-            .expect("channel");
-        for i in 0..log.len() {
-            let t = i as u64 * 100_000;
-            let mut data = vec![0, 1, 0, 0];
-            for x in [log.ia[i], log.ib[i], log.ic[i]] {
-                data.extend_from_slice(&x.to_le_bytes());
-            }
-            let header = mcap::records::MessageHeader {
-                channel_id: ch,
-                sequence: i as u32,
-                log_time: t,
-                publish_time: t,
-            };
-            w.write_to_known_channel(&header, &data).expect("message");
-        }
-        w.finish().expect("finish");
-        drop(w);
+        raw_mcap(&path, &log, false);
         let fallback = diagnose_file(&model, &path).expect("read whole");
         let whole = diagnose_log(&model, &log, &name(&path)).expect("whole");
         assert_eq!(json(&fallback), json(&whole));
+
+        // NaN deep in a log that declares its rate: the reader's finding (with the sample
+        // index in the log) is reported, not the feature thread's consequence of it.
+        let mut nan = log.clone();
+        nan.ib[20_000] = f64::NAN;
+        let path = dir.path().join("nan.mcap");
+        raw_mcap(&path, &nan, true);
+        let err = format!("{:#}", diagnose_file(&model, &path).unwrap_err());
+        assert!(err.contains("sample 20000 of phase b"), "{err}");
 
         // Shorter than a window: cannot tell, with its length.
         let short = CurrentLog {

@@ -100,7 +100,9 @@ pub struct Inspection {
 /// Errors only when the file itself cannot be read (not MCAP, truncated, corrupt); a valid
 /// file without currents gives `Ok` with a problem saying so.
 pub fn inspect<R: Read>(input: R, config: &ValidReadConfig) -> Result<Inspection, LogError> {
-    let mut scan = scan::scan(input, config, scan::Mode::Check, Vec::new(), |_| Ok(()))?;
+    let mut scan = scan::scan(input, config, scan::Mode::Check, Default::default(), |_| {
+        Ok(())
+    })?;
     let mut problems = std::mem::take(&mut scan.problems);
     if scan.orphan_messages > 0 {
         problems.push(format!(

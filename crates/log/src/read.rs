@@ -11,7 +11,7 @@ use crate::model::{self, CurrentLog, FieldNames, Layout, MetadataRecord};
 use mcap::records::op;
 
 use crate::records;
-use crate::scan::{self, Acc, ChannelState, Scan};
+use crate::scan::{self, Acc, ChannelState, Scan, Sizing};
 use crate::timing::{PeriodSource, TimingStats};
 use crate::LogError;
 
@@ -180,7 +180,7 @@ pub struct ReadOutcome {
 /// tolerance, accepted gaps, a declared rate the timestamps contradict. Nothing is
 /// resampled, filled or dropped.
 pub fn read_currents<R: Read>(input: R, config: &ValidReadConfig) -> Result<ReadOutcome, LogError> {
-    read_sized(input, config, Vec::new())
+    read_sized(input, config, Sizing::default())
 }
 
 /// [`read_currents`] on a seekable input (a file, an in-memory buffer): it first reads the
@@ -193,21 +193,26 @@ pub fn read_currents_seekable<R: Read + Seek>(
     mut input: R,
     config: &ValidReadConfig,
 ) -> Result<ReadOutcome, LogError> {
-    let seek = |e| LogError::io("seeking in the MCAP file", e);
-    let start = input.stream_position().map_err(seek)?;
-    let counts = summary_message_counts(&mut input, start).unwrap_or_default();
-    input.seek(SeekFrom::Start(start)).map_err(seek)?;
-    read_sized(input, config, counts)
+    // An input that cannot tell its position (a pipe) is read without the sizing.
+    let Ok(start) = input.stream_position() else {
+        return read_sized(input, config, Sizing::default());
+    };
+    let sizing = summary_message_counts(&mut input, start).unwrap_or_default();
+    input
+        .seek(SeekFrom::Start(start))
+        .map_err(|e| LogError::io("seeking in the MCAP file", e))?;
+    read_sized(input, config, sizing)
 }
 
 /// Largest summary section read for the message counts (a 1 MiB-chunk log needs ~80 bytes
 /// of chunk index per MiB of file).
 const MAX_SUMMARY_BYTES: u64 = 64 << 20;
 
-/// The Statistics record's per-channel message counts, each capped at one message per 16
-/// bytes of file (a per-sample message costs at least its 16-byte message index entry), so
-/// that a corrupt summary cannot make the reader reserve more than twice the file size.
-fn summary_message_counts<R: Read + Seek>(input: &mut R, start: u64) -> Option<Vec<(u16, u64)>> {
+/// The Statistics record's per-channel message counts, with a reservation budget of one
+/// sample per 16 bytes of file over all channels (a per-sample message costs at least its
+/// 16-byte message index entry), so that a corrupt summary cannot make the reader reserve
+/// more than twice the file's size (and a reservation that fails is skipped).
+fn summary_message_counts<R: Read + Seek>(input: &mut R, start: u64) -> Option<Sizing> {
     // Footer record (opcode, length 20, summary start, summary offset start, CRC) + magic.
     const TAIL: u64 = 9 + 20 + 8;
     let end = input.seek(SeekFrom::End(0)).ok()?;
@@ -248,8 +253,10 @@ fn summary_message_counts<R: Read + Seek>(input: &mut R, start: u64) -> Option<V
         let body = rest.get(9..9usize.checked_add(body_len)?)?;
         if rest[0] == op::STATISTICS {
             let counts = records::statistics_channel_counts(body).ok()?;
-            let cap = len / 16;
-            return Some(counts.into_iter().map(|(id, n)| (id, n.min(cap))).collect());
+            return Some(Sizing {
+                counts: counts.into_iter().collect(),
+                budget: len / 16,
+            });
         }
         rest = &rest[9 + body_len..];
     }
@@ -259,9 +266,9 @@ fn summary_message_counts<R: Read + Seek>(input: &mut R, start: u64) -> Option<V
 fn read_sized(
     input: impl Read,
     config: &ValidReadConfig,
-    expected: Vec<(u16, u64)>,
+    sizing: Sizing,
 ) -> Result<ReadOutcome, LogError> {
-    let mut scan = scan::scan(input, config, scan::Mode::Keep, expected, |_| Ok(()))?;
+    let mut scan = scan::scan(input, config, scan::Mode::Keep, sizing, |_| Ok(()))?;
     let idx = select(&scan, config)?;
     let metadata = std::mem::take(&mut scan.metadata);
     let ch = &mut scan.channels[idx];
@@ -352,10 +359,16 @@ pub fn stream_currents<R: Read>(
     mut sink: impl FnMut(SampleBatch<'_>) -> Result<(), LogError>,
 ) -> Result<StreamOutcome, LogError> {
     let mut samples = 0u64;
-    let mut scan = scan::scan(input, config, scan::Mode::Stream, Vec::new(), |batch| {
-        samples += batch.time_ns.len() as u64;
-        sink(batch)
-    })?;
+    let mut scan = scan::scan(
+        input,
+        config,
+        scan::Mode::Stream,
+        Sizing::default(),
+        |batch| {
+            samples += batch.time_ns.len() as u64;
+            sink(batch)
+        },
+    )?;
     let idx = select(&scan, config)?;
     if scan.streamed != Some(idx) {
         let topics = [scan.streamed, Some(idx)]

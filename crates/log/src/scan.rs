@@ -32,6 +32,16 @@ pub(crate) enum Mode {
     Stream,
 }
 
+/// Message counts announced by a file's summary, to size sample buffers up front.
+#[derive(Debug, Default)]
+pub(crate) struct Sizing {
+    /// Messages per channel id.
+    pub(crate) counts: HashMap<u16, u64>,
+    /// Samples that may still be reserved, over all channels (bounds what a corrupt
+    /// summary can make the reader allocate).
+    pub(crate) budget: u64,
+}
+
 /// Samples held by a streaming pass before they are handed out.
 const DRAIN_AT: usize = 1 << 16;
 
@@ -199,29 +209,32 @@ pub(crate) struct Scan {
     in_summary: bool,
     last_channel: Option<(u16, usize)>,
     chunk_buf: Vec<u8>,
-    /// Message counts per channel id announced by the summary (see [`scan`]).
-    expected: Vec<(u16, u64)>,
+    /// Message counts announced by the summary (see [`scan`]).
+    sizing: Sizing,
     /// Index in `channels` of the channel a [`Mode::Stream`] pass hands out.
     pub(crate) streamed: Option<usize>,
+    /// Whether a [`Mode::Stream`] pass has handed out samples (the channel is then fixed).
+    handed_out: bool,
     zstd: Option<zstd::bulk::Decompressor<'static>>,
     max_record_bytes: usize,
 }
 
 /// Reads the whole input once.
 ///
-/// `expected`: per-channel message counts from the file's summary, to size the sample
-/// buffers of per-sample channels exactly in [`Mode::Keep`]; empty when unknown. `sink`
-/// receives the batches of [`Mode::Stream`] (it is not called in the other modes).
+/// `sizing`: message counts from the file's summary, to size the sample buffers of
+/// per-sample channels in [`Mode::Keep`]; empty when unknown. `sink` receives the batches
+/// of [`Mode::Stream`] (it is not called in the other modes).
 pub(crate) fn scan<R: Read>(
     mut input: R,
     config: &ValidReadConfig,
     mode: Mode,
-    expected: Vec<(u16, u64)>,
+    sizing: Sizing,
     mut sink: impl FnMut(crate::SampleBatch<'_>) -> Result<(), LogError>,
 ) -> Result<Scan, LogError> {
     let mut state = Scan {
-        expected,
+        sizing,
         streamed: None,
+        handed_out: false,
         profile: None,
         library: None,
         schemas: Vec::new(),
@@ -544,6 +557,13 @@ impl Scan {
             return Ok(());
         }
         d.settle();
+        self.handed_out = true;
+        // The rate `read::finish` will report: the source that set the nominal period.
+        let declared_rate_hz = match d.timing.period_source() {
+            Some(PeriodSource::BlockField) => d.block_rate_hz,
+            Some(PeriodSource::ChannelMetadata) => d.declared_rate_hz,
+            _ => None,
+        };
         let [a, b, c] = &d.samples;
         sink(crate::SampleBatch {
             first_index: d.count - d.times.len() as u64,
@@ -551,13 +571,42 @@ impl Scan {
             ia: a,
             ib: b,
             ic: c,
-            declared_rate_hz: d.block_rate_hz.or(d.declared_rate_hz),
+            declared_rate_hz,
         })?;
         for s in &mut d.samples {
             s.clear();
         }
         d.times.clear();
         Ok(())
+    }
+
+    /// Whether a [`Mode::Stream`] pass hands out the new candidate channel on `topic`: the
+    /// first candidate, unless a candidate on the default topic comes before any sample was
+    /// handed out (the reader would pick that one). Switching drops the samples held for the
+    /// previous channel, which then is only checked.
+    fn stream_this(&mut self, topic: &str, config: &ValidReadConfig) -> bool {
+        let Some(current) = self.streamed else {
+            self.streamed = Some(self.channels.len());
+            return true;
+        };
+        let prefer = config.0.topic.is_none()
+            && !self.handed_out
+            && topic == model::DEFAULT_TOPIC
+            && self.channels[current].topic != model::DEFAULT_TOPIC;
+        if !prefer {
+            return false;
+        }
+        if let Some(acc) = self.channels[current].acc.as_mut() {
+            let d = &mut acc.data;
+            d.settle();
+            d.keep = false;
+            for s in &mut d.samples {
+                s.clear();
+            }
+            d.times.clear();
+        }
+        self.streamed = Some(self.channels.len());
+        true
     }
 
     /// Runs the pending checks of every channel.
@@ -599,19 +648,17 @@ impl Scan {
         let acc = match (&decoder, wanted) {
             (Ok(d), true) => {
                 let per_sample = matches!(d, Decoder::Cdr(_) | Decoder::Json(_));
-                let announced = self.expected.iter().find(|e| e.0 == c.id).map(|e| e.1);
+                let announced = self.sizing.counts.get(&c.id).copied();
                 let keep = match mode {
                     Mode::Keep => true,
                     Mode::Check => false,
-                    Mode::Stream => self.streamed.is_none(),
+                    Mode::Stream => self.stream_this(&c.topic, config),
                 };
-                if keep && mode == Mode::Stream {
-                    self.streamed = Some(self.channels.len());
-                }
                 let capacity = match (mode == Mode::Keep && per_sample, announced) {
-                    (true, Some(n)) => usize::try_from(n).unwrap_or(0),
+                    (true, Some(n)) => n.min(self.sizing.budget),
                     _ => 0,
                 };
+                self.sizing.budget -= capacity;
                 let mut timing = Timing::new(config.0.gap_factor, config.0.jitter_tolerance);
                 if let Some(r) = declared_rate_hz {
                     timing.set_nominal(1e9 / r, PeriodSource::ChannelMetadata);
@@ -620,8 +667,8 @@ impl Scan {
                     decoder: d.clone(),
                     data: AccData {
                         keep,
-                        samples: std::array::from_fn(|_| Vec::with_capacity(capacity)),
-                        times: Vec::with_capacity(capacity),
+                        samples: std::array::from_fn(|_| reserved(capacity)),
+                        times: reserved(capacity),
                         timing,
                         count: 0,
                         nonfinite: None,
@@ -766,6 +813,16 @@ impl Scan {
             }
         }
     }
+}
+
+/// An empty vector with room for `n` elements, or none when that much memory is not to be
+/// had (the capacity is only an optimisation).
+fn reserved<T>(n: u64) -> Vec<T> {
+    let mut v = Vec::new();
+    if let Ok(n) = usize::try_from(n) {
+        let _ = v.try_reserve_exact(n);
+    }
+    v
 }
 
 /// Parses an attachment record without trusting its lengths (the `mcap` crate's parser can

@@ -100,6 +100,11 @@ impl Timing {
         }
     }
 
+    /// Where the nominal period came from, once it is known.
+    pub(crate) fn period_source(&self) -> Option<PeriodSource> {
+        self.stats.period_source
+    }
+
     /// Declares the nominal period before (or while) samples arrive.
     pub(crate) fn set_nominal(&mut self, period_ns: f64, source: PeriodSource) {
         if self.stats.nominal_period_ns.is_none() {

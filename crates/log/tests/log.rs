@@ -1392,21 +1392,27 @@ fn streaming_read_reports_what_the_reader_reports() {
     assert_eq!(err.to_string(), "the sample sink failed: disk full");
 }
 
-#[test]
-fn streaming_read_refuses_a_file_whose_currents_channel_comes_second() {
-    // Two channels of currents: `/a` first, the default topic second. The reader picks the
-    // default topic; the stream has already handed out `/a`, so it must refuse.
-    let mut w = mcap::Writer::new(Cursor::new(Vec::new())).expect("writer");
+/// Two channels of currents, `/a` and the default topic, whose Channel records come
+/// `late_after` messages of `/a` apart.
+fn two_current_channels(late_after: usize, n: u64) -> Vec<u8> {
+    let mut w = mcap::WriteOptions::new()
+        .chunk_size(Some(64 << 10))
+        .create(Cursor::new(Vec::new()))
+        .expect("writer");
     let schema = w
         .add_schema(CDR_SCHEMA.0, CDR_SCHEMA.1, CDR_SCHEMA.2.as_bytes())
         .expect("schema");
     let none = BTreeMap::new();
     let a = w.add_channel(schema, "/a", "cdr", &none).expect("a");
-    let b = w
-        .add_channel(schema, "/motor/currents", "cdr", &none)
-        .expect("b");
-    for (i, (t, data)) in uniform(10, 1000).into_iter().enumerate() {
-        for ch in [a, b] {
+    let mut b = None;
+    for (i, (t, data)) in uniform(n, 1000).into_iter().enumerate() {
+        if i == late_after {
+            b = Some(
+                w.add_channel(schema, "/motor/currents", "cdr", &none)
+                    .expect("b"),
+            );
+        }
+        for ch in [Some(a), b].into_iter().flatten() {
             let h = mcap::records::MessageHeader {
                 channel_id: ch,
                 sequence: i as u32,
@@ -1417,9 +1423,28 @@ fn streaming_read_refuses_a_file_whose_currents_channel_comes_second() {
         }
     }
     w.finish().expect("finish");
-    let bytes = w.into_inner().into_inner();
+    w.into_inner().into_inner()
+}
+
+#[test]
+fn streaming_read_follows_the_readers_choice_of_channel() {
+    // The default topic is declared before any sample was handed out: streamed, like the
+    // reader picks it.
+    let bytes = two_current_channels(0, 10);
     let read = read_mem(&bytes, &ReadConfig::default()).expect("the reader picks the default");
     assert_eq!(read.topic, "/motor/currents");
+    let (outcome, times, _, _) = stream_mem(&bytes, &ReadConfig::default());
+    let outcome = outcome.expect("streams the default topic");
+    assert_eq!(outcome.topic, "/motor/currents");
+    assert_eq!(times, read.time_ns);
+
+    // Declared after 2^16 samples of `/a` were handed out: the stream cannot take them back.
+    let bytes = two_current_channels(70_000, 70_010);
+    let read = read_mem(&bytes, &ReadConfig::default()).expect("reader");
+    assert_eq!(
+        (read.topic.as_str(), read.log.len()),
+        ("/motor/currents", 10)
+    );
     let err = stream_mem(&bytes, &ReadConfig::default()).0.unwrap_err();
     assert!(matches!(err, LogError::AmbiguousChannel { .. }), "{err}");
     assert!(err.to_string().contains("/a"), "{err}");
@@ -1431,6 +1456,53 @@ fn streaming_read_refuses_a_file_whose_currents_channel_comes_second() {
     let (outcome, times, _, _) = stream_mem(&bytes, &on_topic);
     assert_eq!(outcome.expect("topic given").samples, 10);
     assert_eq!(times, read.time_ns);
+}
+
+#[test]
+fn streamed_batches_carry_the_rate_the_outcome_reports() {
+    // Channel metadata says 1000 Hz, the block field 1000.5 Hz: the metadata came first and
+    // is the rate reported (with a warning); the batches must say the same (stream_mem
+    // checks every batch against the outcome).
+    let schema = (
+        "motordiag_msgs/msg/PhaseCurrentBlock",
+        "ros2msg",
+        "float64 sample_rate_hz\nfloat64[] ia\nfloat64[] ib\nfloat64[] ic\n",
+    );
+    let ones = [1.0; 100];
+    let msgs: Vec<(u64, Vec<u8>)> = (0..5)
+        .map(|k| (k * 99_950_025, cdr_block(1000.5, [&ones, &ones, &ones])))
+        .collect();
+    let bytes = raw_file(Some(schema), "cdr", &[("sample_rate_hz", "1000")], &msgs);
+    let read = read_mem(&bytes, &ReadConfig::default()).expect("read");
+    let (outcome, times, _, _) = stream_mem(&bytes, &ReadConfig::default());
+    let outcome = outcome.expect("stream");
+    assert_eq!(outcome.sample_rate_hz, read.log.sample_rate_hz);
+    assert_eq!(times, read.time_ns);
+}
+
+/// A reader that cannot seek, like a pipe.
+struct Unseekable<R>(R);
+
+impl<R: std::io::Read> std::io::Read for Unseekable<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        self.0.read(buf)
+    }
+}
+
+impl<R> std::io::Seek for Unseekable<R> {
+    fn seek(&mut self, _: std::io::SeekFrom) -> std::io::Result<u64> {
+        Err(std::io::Error::from(std::io::ErrorKind::Unsupported))
+    }
+}
+
+#[test]
+fn seekable_read_of_an_unseekable_input_reads_it_plainly() {
+    let log = noisy_log(3000, 10_000.0, 12);
+    let bytes = write_mem(&log, &WriterConfig::default());
+    let config = ReadConfig::default().check().expect("config");
+    let back = read_currents_seekable(Unseekable(Cursor::new(bytes.as_slice())), &config)
+        .expect("a pipe reads without the sizing");
+    assert_eq!(back.log, log);
 }
 
 /// Every zstd level reads back the same samples; levels outside zstd's ranges are refused.

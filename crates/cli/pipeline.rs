@@ -6,8 +6,10 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use motordiag_classify::Dataset;
-use motordiag_features::{FeatureConfig, FeatureExtractor, FeatureSet, WindowFeatures};
-use motordiag_log::{CurrentLog, ReadConfig, ReadOutcome};
+use motordiag_features::{
+    FeatureConfig, FeatureExtractor, FeatureSet, WindowFeatures, WindowStream,
+};
+use motordiag_log::{CurrentLog, LogError, ReadConfig, ReadOutcome};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -66,6 +68,85 @@ pub fn read_log(path: &Path) -> Result<ReadOutcome> {
         .with_context(|| format!("reading currents from {}", path.display()))
 }
 
+/// What [`stream_windows`] read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Streamed {
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Samples per phase.
+    pub samples: u64,
+    /// Window length, samples.
+    pub window_len: usize,
+}
+
+/// Streams the log at `path` through feature extraction: `on_window` gets each window, in
+/// order, with the sample rate, on a second thread while this one decodes the next samples,
+/// so memory does not grow with the length of the log. `Ok(None)` when the file does not
+/// declare its sample rate (known then only from all its timestamps): read it whole.
+///
+/// Errors: the reader's finding on the file (NaN, a gap, a bad message) comes first; a
+/// feature or `on_window` error after it.
+pub fn stream_windows(
+    path: &Path,
+    config: &FeatureConfig,
+    set: FeatureSet,
+    mut on_window: impl FnMut(WindowFeatures, f64) -> Result<()> + Send,
+) -> Result<Option<Streamed>> {
+    /// Batches in flight between the reader and the feature thread.
+    const QUEUE: usize = 2;
+    let cfg = ReadConfig::default().check()?;
+    let (outcome, undeclared, features) = std::thread::scope(|scope| {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(f64, [Vec<f64>; 3])>(QUEUE);
+        let worker = scope.spawn(move || -> Result<Option<usize>> {
+            let mut stream: Option<WindowStream> = None;
+            for (fs, [a, b, c]) in rx {
+                let s = match &mut stream {
+                    Some(s) => s,
+                    None => stream.insert(extractor(config, fs)?.stream(set)),
+                };
+                for w in s.push([&a, &b, &c])? {
+                    on_window(w, fs)?;
+                }
+            }
+            Ok(stream.map(|s| s.extractor().window_len()))
+        });
+        let mut undeclared = false;
+        let outcome = motordiag_log::stream_currents_file(path, &cfg, |batch| {
+            let Some(fs) = batch.declared_rate_hz else {
+                undeclared = true;
+                return Err(LogError::sink("the sample rate is not declared"));
+            };
+            let phases = [batch.ia.to_vec(), batch.ib.to_vec(), batch.ic.to_vec()];
+            // A closed queue means the feature thread failed (its error is reported below);
+            // the pass goes on, so that the reader's own finding on the file (NaN, a bad
+            // message) is the one reported when there is one.
+            let _ = tx.send((fs, phases));
+            Ok(())
+        });
+        drop(tx);
+        let features = worker
+            .join()
+            .unwrap_or_else(|_| Err(anyhow::anyhow!("the feature thread panicked")));
+        (outcome, undeclared, features)
+    });
+    if undeclared {
+        return Ok(None);
+    }
+    let outcome = outcome.with_context(|| format!("reading currents from {}", path.display()))?;
+    let window_len =
+        features.with_context(|| format!("extracting features of {}", path.display()))?;
+    let fs = outcome.sample_rate_hz;
+    let window_len = match window_len {
+        Some(n) => n,
+        None => extractor(config, fs)?.window_len(),
+    };
+    Ok(Some(Streamed {
+        sample_rate_hz: fs,
+        samples: outcome.samples,
+        window_len,
+    }))
+}
+
 /// Features of every window of a log.
 pub fn log_windows(log: &CurrentLog, config: &FeatureConfig) -> Result<Vec<WindowFeatures>> {
     let ex = extractor(config, log.sample_rate_hz)?;
@@ -73,15 +154,22 @@ pub fn log_windows(log: &CurrentLog, config: &FeatureConfig) -> Result<Vec<Windo
         .windows([&log.ia, &log.ib, &log.ic])
         .context("extracting features")?;
     if windows.is_empty() {
-        bail!(
-            "the log holds {} samples ({:.3} s), shorter than one feature window of {} samples ({:.3} s); give a shorter --window-s",
-            log.len(),
-            log.duration_s(),
+        return Err(too_short(
+            log.len() as u64,
+            log.sample_rate_hz,
             ex.window_len(),
-            ex.window_len() as f64 / log.sample_rate_hz
-        );
+        ));
     }
     Ok(windows)
+}
+
+/// The error of a log of `samples` at `fs` shorter than one window of `window_len` samples.
+pub fn too_short(samples: u64, fs: f64, window_len: usize) -> anyhow::Error {
+    anyhow::anyhow!(
+        "the log holds {samples} samples ({:.3} s), shorter than one feature window of {window_len} samples ({:.3} s); give a shorter --window-s",
+        samples as f64 / fs,
+        window_len as f64 / fs
+    )
 }
 
 /// The per-window features of one log.

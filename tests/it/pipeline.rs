@@ -178,6 +178,14 @@ fn a_log_shorter_than_a_window_cannot_tell() {
     let v = json(dir.path(), &["diagnose", "--json", &format!("d/{name}")]);
     assert_eq!(v[0]["verdict"], "cannot tell");
     assert!(v[0]["sentence"].as_str().unwrap().contains("shorter than"));
+    // `features` has nothing to show: an error that says why, exit 1.
+    let o = motordiag(dir.path(), &["features", &format!("d/{name}")]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("5000 samples (0.500 s), shorter than one feature window of 10000"),
+        "{err}"
+    );
 }
 
 #[test]

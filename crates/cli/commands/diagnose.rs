@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context as _, Result};
-use motordiag_features::{WindowFeatures, WindowStream};
-use motordiag_log::{CurrentLog, LogError, ReadConfig};
+use anyhow::Result;
+use motordiag_features::WindowFeatures;
+use motordiag_log::CurrentLog;
 use serde::Serialize;
 
 use crate::pipeline::{self, LoadedModel};
@@ -144,73 +144,28 @@ fn window_verdict(model: &LoadedModel, w: &WindowFeatures, fs: f64) -> Result<Wi
 /// Diagnoses one file.
 ///
 /// Streams it when it declares its sample rate (our files do), so that memory does not grow
-/// with the length of the log: a second thread diagnoses each window as soon as its samples
-/// are in, while this one decodes the next ones. A file whose rate is only measurable from
-/// all its timestamps is read whole first.
+/// with the length of the log ([`pipeline::stream_windows`]). A file whose rate is only
+/// measurable from all its timestamps is read whole first.
 pub fn diagnose_file(model: &LoadedModel, path: &std::path::Path) -> Result<FileVerdict> {
-    let cfg = ReadConfig::default().check()?;
     let name = path.display().to_string();
-    /// Batches in flight between the reader and the feature thread.
-    const QUEUE: usize = 2;
-    let (outcome, undeclared, features) = std::thread::scope(|scope| {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<(f64, [Vec<f64>; 3])>(QUEUE);
-        let worker = scope.spawn(move || -> Result<(Vec<WindowVerdict>, Option<usize>)> {
-            let mut stream: Option<WindowStream> = None;
-            let mut per_window = Vec::new();
-            for (fs, [a, b, c]) in rx {
-                let s = match &mut stream {
-                    Some(s) => s,
-                    None => stream.insert(
-                        model
-                            .meta
-                            .features
-                            .extractor(fs)?
-                            .stream(model.meta.features.set),
-                    ),
-                };
-                for w in s.push([&a, &b, &c])? {
-                    per_window.push(window_verdict(model, &w, fs)?);
-                }
-            }
-            Ok((per_window, stream.map(|s| s.extractor().window_len())))
-        });
-        let mut undeclared = false;
-        let outcome = motordiag_log::stream_currents_file(path, &cfg, |batch| {
-            let Some(fs) = batch.declared_rate_hz else {
-                undeclared = true;
-                return Err(LogError::sink("the sample rate is not declared"));
-            };
-            let phases = [batch.ia.to_vec(), batch.ib.to_vec(), batch.ic.to_vec()];
-            // A closed queue means the feature thread failed (its error is reported below);
-            // the pass goes on, so that the reader's own finding on the file (NaN, a bad
-            // message) is the one reported when there is one.
-            let _ = tx.send((fs, phases));
-            Ok(())
-        });
-        drop(tx);
-        let features = worker
-            .join()
-            .unwrap_or_else(|_| Err(anyhow::anyhow!("the feature thread panicked")));
-        (outcome, undeclared, features)
-    });
-    if undeclared {
+    let features = &model.meta.features;
+    let mut per_window = Vec::new();
+    let streamed = pipeline::stream_windows(path, &features.config, features.set, |w, fs| {
+        per_window.push(window_verdict(model, &w, fs)?);
+        Ok(())
+    })?;
+    let Some(s) = streamed else {
         let read = pipeline::read_log(path)?;
         return diagnose_log(model, &read.log, &name);
-    }
-    let outcome = outcome.with_context(|| format!("reading currents from {name}"))?;
-    let (per_window, window_len) = features.with_context(|| format!("diagnosing {name}"))?;
-    let fs = outcome.sample_rate_hz;
-    let window_len = match window_len {
-        Some(n) => n,
-        None => model.meta.features.extractor(fs)?.window_len(),
     };
-    let duration_s = outcome.samples as f64 / fs;
+    let fs = s.sample_rate_hz;
+    let duration_s = s.samples as f64 / fs;
     Ok(verdict(
         model,
         name,
         per_window,
         duration_s,
-        window_len as f64 / fs,
+        s.window_len as f64 / fs,
     ))
 }
 

@@ -103,11 +103,30 @@ pub fn run(args: Args) -> Result<()> {
     let mut spec = feature_spec("ami", args.window_s)?;
     spec.config.freq.min_hz = args.min_hz;
     spec.config.freq.max_hz = args.max_hz;
-    let read = pipeline::read_log(&args.file)?;
-    let windows = pipeline::log_windows(&read.log, &spec.config)?;
+    // Streamed when the file declares its rate; read whole otherwise.
+    let mut windows = Vec::new();
+    let streamed = pipeline::stream_windows(&args.file, &spec.config, spec.set, |w, _| {
+        windows.push(w);
+        Ok(())
+    })?;
+    let sample_rate_hz = match streamed {
+        Some(s) if windows.is_empty() => {
+            return Err(pipeline::too_short(
+                s.samples,
+                s.sample_rate_hz,
+                s.window_len,
+            ));
+        }
+        Some(s) => s.sample_rate_hz,
+        None => {
+            let read = pipeline::read_log(&args.file)?;
+            windows = pipeline::log_windows(&read.log, &spec.config)?;
+            read.log.sample_rate_hz
+        }
+    };
     let out = Output {
         path: args.file.display().to_string(),
-        sample_rate_hz: read.log.sample_rate_hz,
+        sample_rate_hz,
         physics_names: motordiag_features::FeatureSet::Physics.names(0),
         windows,
     };

@@ -270,15 +270,13 @@ fn read_sized(
 ) -> Result<ReadOutcome, LogError> {
     let mut scan = scan::scan(input, config, scan::Mode::Keep, sizing, |_| Ok(()))?;
     let idx = select(&scan, config)?;
-    let metadata = std::mem::take(&mut scan.metadata);
-    let ch = &mut scan.channels[idx];
-    let message_count = ch.message_count;
-    let topic = ch.topic.clone();
-    let acc = ch.acc.take().ok_or_else(|| LogError::NoSamples {
-        topic: topic.clone(),
-    })?;
-    let layout = acc.decoder.layout();
-    let mut done = finish(acc, &topic, config)?;
+    let Taken {
+        metadata,
+        message_count,
+        topic,
+        layout,
+        mut done,
+    } = take(&mut scan, idx, config)?;
     let [ia, ib, ic] = std::mem::take(&mut done.samples);
     Ok(ReadOutcome {
         log: CurrentLog {
@@ -378,15 +376,13 @@ pub fn stream_currents<R: Read>(
             .collect();
         return Err(LogError::AmbiguousChannel { topics });
     }
-    let metadata = std::mem::take(&mut scan.metadata);
-    let ch = &mut scan.channels[idx];
-    let message_count = ch.message_count;
-    let topic = ch.topic.clone();
-    let acc = ch.acc.take().ok_or_else(|| LogError::NoSamples {
-        topic: topic.clone(),
-    })?;
-    let layout = acc.decoder.layout();
-    let done = finish(acc, &topic, config)?;
+    let Taken {
+        metadata,
+        message_count,
+        topic,
+        layout,
+        done,
+    } = take(&mut scan, idx, config)?;
     Ok(StreamOutcome {
         sample_rate_hz: done.rate_hz,
         start_time_ns: done.timing.first_time_ns,
@@ -414,6 +410,34 @@ pub fn stream_currents_file(
 pub fn read_currents_file(path: &Path, config: &ValidReadConfig) -> Result<ReadOutcome, LogError> {
     let file = File::open(path).map_err(|e| LogError::io("opening the MCAP file", e))?;
     read_currents_seekable(BufReader::with_capacity(1 << 20, file), config)
+}
+
+/// What a pass found on the chosen channel, checked.
+struct Taken {
+    metadata: Vec<MetadataRecord>,
+    message_count: u64,
+    topic: String,
+    layout: Layout,
+    done: Finished,
+}
+
+/// Takes channel `idx` (and the file's metadata) out of the pass and runs its checks.
+fn take(scan: &mut Scan, idx: usize, config: &ValidReadConfig) -> Result<Taken, LogError> {
+    let metadata = std::mem::take(&mut scan.metadata);
+    let ch = &mut scan.channels[idx];
+    let topic = ch.topic.clone();
+    let acc = ch.acc.take().ok_or_else(|| LogError::NoSamples {
+        topic: topic.clone(),
+    })?;
+    let layout = acc.decoder.layout();
+    let done = finish(acc, &topic, config)?;
+    Ok(Taken {
+        metadata,
+        message_count: ch.message_count,
+        topic,
+        layout,
+        done,
+    })
 }
 
 /// Picks the currents channel.

@@ -384,6 +384,12 @@ fn nan_is_reported_with_phase_and_index() {
     );
 }
 
+const BLOCK_SCHEMA: (&str, &str, &str) = (
+    "motordiag_msgs/msg/PhaseCurrentBlock",
+    "ros2msg",
+    "float64 sample_rate_hz\nfloat64[] ia\nfloat64[] ib\nfloat64[] ic\n",
+);
+
 /// A block-layout message: CDR header, rate, then three float64 sequences.
 fn cdr_block(rate: f64, phases: [&[f64]; 3]) -> Vec<u8> {
     let mut m = vec![0, 1, 0, 0];
@@ -400,11 +406,7 @@ fn cdr_block(rate: f64, phases: [&[f64]; 3]) -> Vec<u8> {
 
 #[test]
 fn block_layout_findings_carry_sample_indices() {
-    let schema = (
-        "motordiag_msgs/msg/PhaseCurrentBlock",
-        "ros2msg",
-        "float64 sample_rate_hz\nfloat64[] ia\nfloat64[] ib\nfloat64[] ic\n",
-    );
+    let schema = BLOCK_SCHEMA;
     let ones = [1.0; 5];
     let mut with_nan = [2.0; 5];
     with_nan[2] = f64::NAN;
@@ -1463,11 +1465,7 @@ fn streamed_batches_carry_the_rate_the_outcome_reports() {
     // Channel metadata says 1000 Hz, the block field 1000.5 Hz: the metadata came first and
     // is the rate reported (with a warning); the batches must say the same (stream_mem
     // checks every batch against the outcome).
-    let schema = (
-        "motordiag_msgs/msg/PhaseCurrentBlock",
-        "ros2msg",
-        "float64 sample_rate_hz\nfloat64[] ia\nfloat64[] ib\nfloat64[] ic\n",
-    );
+    let schema = BLOCK_SCHEMA;
     let ones = [1.0; 100];
     let msgs: Vec<(u64, Vec<u8>)> = (0..5)
         .map(|k| (k * 99_950_025, cdr_block(1000.5, [&ones, &ones, &ones])))

@@ -8,7 +8,7 @@ use crate::error::{check_phases, check_sample_rate, FeatureError, Result};
 use crate::freq::{FreqConfig, FrequencyEstimator, SupplyEstimate};
 use crate::park::park_modulus_unchecked;
 use crate::summary::{
-    fit_tone, rms_imbalance, sequence_components, ModulusStats, SequenceComponents, ToneFit,
+    fit_tone, rms_imbalance_valid, sequence_components, ModulusStats, SequenceComponents, ToneFit,
 };
 
 /// A length or hop, in samples or in seconds (rounded to the nearest sample).
@@ -361,6 +361,7 @@ impl FeatureExtractor {
 
     /// Features of one window; the phases must be exactly [`Self::window_len`] samples.
     pub fn window(&self, phases: [&[f64]; 3]) -> Result<WindowFeatures> {
+        check_phases(phases)?;
         self.window_at(phases, 0, true)
     }
 
@@ -385,14 +386,16 @@ impl FeatureExtractor {
         Ok((lags, values))
     }
 
+    /// Features of one window whose phases are checked (equal lengths, finite).
     fn window_at(
         &self,
         phases: [&[f64]; 3],
         start_sample: usize,
         with_ami: bool,
     ) -> Result<WindowFeatures> {
-        let n = check_phases(phases)?;
-        let supply = self.freq.estimate(phases)?;
+        // The callers checked the phases (equal lengths, finite) once for all windows.
+        let n = phases[0].len();
+        let supply = self.freq.estimate_valid(phases)?;
         let fs = self.sample_rate_hz;
         let mut modulus = vec![0.0; n];
         park_modulus_unchecked(phases[0], phases[1], phases[2], &mut modulus);
@@ -430,7 +433,7 @@ impl FeatureExtractor {
             },
             twice_supply,
             sequence: sequence_components(&supply.phases),
-            rms_imbalance: rms_imbalance(phases)?,
+            rms_imbalance: rms_imbalance_valid(phases)?,
         })
     }
 

@@ -180,9 +180,16 @@ impl FrequencyEstimator {
 
     /// Estimates f̂ and the per-phase fits with the configured method.
     pub fn estimate(&self, phases: [&[f64]; 3]) -> Result<SupplyEstimate> {
+        check_phases(phases)?;
+        self.estimate_valid(phases)
+    }
+
+    /// [`estimate`](Self::estimate) on phases already checked (equal lengths, finite).
+    pub(crate) fn estimate_valid(&self, phases: [&[f64]; 3]) -> Result<SupplyEstimate> {
+        let p = self.prepare_valid(phases)?;
         match self.cfg.method {
-            FreqMethod::Fast => self.estimate_fast(phases),
-            FreqMethod::Grid => self.estimate_grid(phases),
+            FreqMethod::Fast => self.fast(p),
+            FreqMethod::Grid => self.grid(p),
         }
     }
 
@@ -195,7 +202,10 @@ impl FrequencyEstimator {
 
     /// The fast path: FFT coarse search, Candan interpolation, Newton refinement on J.
     pub fn estimate_fast(&self, phases: [&[f64]; 3]) -> Result<SupplyEstimate> {
-        let p = self.prepare(phases)?;
+        self.fast(self.prepare(phases)?)
+    }
+
+    fn fast(&self, p: Prepared<'_>) -> Result<SupplyEstimate> {
         let n = self.len;
         let bin = 2.0 * PI / n as f64;
         let (w_lo, w_hi) = (self.omega(self.cfg.min_hz), self.omega(self.cfg.max_hz));
@@ -269,7 +279,10 @@ impl FrequencyEstimator {
 
     /// The reference: J on the configured grid, the best grid point wins (no polishing).
     pub fn estimate_grid(&self, phases: [&[f64]; 3]) -> Result<SupplyEstimate> {
-        let p = self.prepare(phases)?;
+        self.grid(self.prepare(phases)?)
+    }
+
+    fn grid(&self, p: Prepared<'_>) -> Result<SupplyEstimate> {
         let (w_lo, w_hi) = (self.omega(self.cfg.min_hz), self.omega(self.cfg.max_hz));
         let g = self.cfg.grid_points;
         let step = (w_hi - w_lo) / (g - 1) as f64;
@@ -305,7 +318,13 @@ impl FrequencyEstimator {
     }
 
     fn prepare<'a>(&self, phases: [&'a [f64]; 3]) -> Result<Prepared<'a>> {
-        let n = check_phases(phases)?;
+        check_phases(phases)?;
+        self.prepare_valid(phases)
+    }
+
+    /// [`prepare`](Self::prepare) on phases already checked (equal lengths, finite).
+    fn prepare_valid<'a>(&self, phases: [&'a [f64]; 3]) -> Result<Prepared<'a>> {
+        let n = phases[0].len();
         if n != self.len {
             return Err(FeatureError::TooShort {
                 samples: n,

@@ -120,7 +120,13 @@ pub fn sequence_components(phases: &[PhaseFit; 3]) -> SequenceComponents {
 /// Per-phase RMS imbalance: max_k |RMS_k − mean RMS| / mean RMS, RMS of the mean-removed
 /// samples (so sensor offsets do not count). Dimensionless; 0 when balanced.
 pub fn rms_imbalance(phases: [&[f64]; 3]) -> Result<f64> {
-    let n = crate::error::check_phases(phases)?;
+    crate::error::check_phases(phases)?;
+    rms_imbalance_valid(phases)
+}
+
+/// [`rms_imbalance`] on phases already checked (equal lengths, finite).
+pub(crate) fn rms_imbalance_valid(phases: [&[f64]; 3]) -> Result<f64> {
+    let n = phases[0].len();
     if n == 0 {
         return Err(FeatureError::TooShort {
             samples: 0,

@@ -301,3 +301,40 @@ fn usage_errors_exit_2_and_help_has_examples() {
         assert!(stdout(&o).contains("Examples:"), "{cmd}");
     }
 }
+
+#[test]
+fn simulate_writes_zstd_or_uncompressed_chunks_with_the_same_samples() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let d = dir.path();
+    for c in ["zstd", "none"] {
+        let out = format!("{c}.mcap");
+        let o = motordiag(
+            d,
+            &[
+                "simulate",
+                "-o",
+                &out,
+                "--duration-s",
+                "0.2",
+                "--noise-std-a",
+                "0.01",
+                "--compression",
+                c,
+            ],
+        );
+        assert!(o.status.success(), "{c}: {}", stderr(&o));
+        let o = motordiag(d, &["inspect", &out, "--json"]);
+        let info: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+        assert_eq!(info["compressions"], serde_json::json!([c]));
+        assert_eq!(info["currents"]["sample_count"], 2000);
+        let o = motordiag(d, &["export", &out, "-o", &format!("{c}.csv")]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let read = |n: &str| std::fs::read(d.join(n)).expect("read");
+    assert_eq!(read("zstd.csv"), read("none.csv"), "same samples and times");
+    assert!(read("none.mcap").len() > read("zstd.mcap").len());
+    let o = motordiag(d, &["simulate", "-o", "x.mcap", "--compression", "lz4"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("use zstd or none"), "{}", stderr(&o));
+    assert!(!d.join("x.mcap").exists());
+}

@@ -4,7 +4,8 @@
 //!
 //! Setup prints the file size per layout and per hour of 10 kHz log, and leaves the default
 //! layout file at `target/bench-log-cdr.mcap` for the Python comparison
-//! (`tests/python/bench_read.py`).
+//! (`tests/python/bench_read.py`). The `zstd_alone` group times zstd by itself on the same
+//! records, the ceiling of the zstd per-sample layout.
 
 // criterion_group! expands to an undocumented `pub fn`.
 #![allow(missing_docs)]
@@ -114,6 +115,65 @@ fn benches(c: &mut Criterion) {
         }
     }
     group.finish();
+
+    // The ceiling of a zstd per-sample log, in the same run: zstd alone (level −1, as the
+    // default) on the record bytes of the CDR chunks, 1 MiB at a time, with no MCAP work.
+    let records = cdr_records(&log);
+    let chunks: Vec<&[u8]> = records.chunks(1 << 20).collect();
+    let mut compressor = zstd::bulk::Compressor::new(-1).expect("zstd");
+    let packed: Vec<Vec<u8>> = chunks
+        .iter()
+        .map(|c| compressor.compress(c).expect("compress"))
+        .collect();
+    let mut group = c.benchmark_group("zstd_alone");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(N as u64));
+    group.bench_function("compress_cdr_records_1M_samples", |b| {
+        let mut out = Vec::with_capacity(2 << 20);
+        b.iter(|| {
+            for chunk in &chunks {
+                out.clear();
+                compressor
+                    .compress_to_buffer(black_box(*chunk), &mut out)
+                    .expect("compress");
+            }
+            black_box(out.len())
+        })
+    });
+    let mut decompressor = zstd::bulk::Decompressor::new().expect("zstd");
+    group.bench_function("decompress_cdr_records_1M_samples", |b| {
+        let mut out = Vec::with_capacity(1 << 20);
+        b.iter(|| {
+            for z in &packed {
+                out.clear();
+                decompressor
+                    .decompress_to_buffer(black_box(z.as_slice()), &mut out)
+                    .expect("decompress");
+            }
+            black_box(out.len())
+        })
+    });
+    group.finish();
+}
+
+/// The records our writer puts into the chunks of a per-sample CDR log: a 9-byte record
+/// header, a 22-byte message header and the 28-byte CDR message per sample.
+fn cdr_records(log: &CurrentLog) -> Vec<u8> {
+    let mut raw = Vec::with_capacity(log.len() * 59);
+    for i in 0..log.len() {
+        let t = i as u64 * 100_000;
+        raw.push(0x05); // Message
+        raw.extend_from_slice(&50u64.to_le_bytes());
+        raw.extend_from_slice(&1u16.to_le_bytes());
+        raw.extend_from_slice(&(i as u32).to_le_bytes());
+        raw.extend_from_slice(&t.to_le_bytes());
+        raw.extend_from_slice(&t.to_le_bytes());
+        raw.extend_from_slice(&[0, 1, 0, 0]);
+        for v in [log.ia[i], log.ib[i], log.ic[i]] {
+            raw.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    raw
 }
 
 criterion_group!(log_benches, benches);

@@ -22,7 +22,7 @@ use motordiag_log::{
 #[path = "../crates/log/examples/common/bench_log.rs"]
 mod bench_log;
 
-use bench_log::{log, FS, N};
+use bench_log::{cdr_records, log, FS, N};
 
 /// The benched files: name, writer configuration, and whether to bench writing it.
 fn cases() -> Vec<(&'static str, WriterConfig, bool)> {
@@ -154,26 +154,6 @@ fn benches(c: &mut Criterion) {
         })
     });
     group.finish();
-}
-
-/// The records our writer puts into the chunks of a per-sample CDR log: a 9-byte record
-/// header, a 22-byte message header and the 28-byte CDR message per sample.
-fn cdr_records(log: &CurrentLog) -> Vec<u8> {
-    let mut raw = Vec::with_capacity(log.len() * 59);
-    for i in 0..log.len() {
-        let t = i as u64 * 100_000;
-        raw.push(0x05); // Message
-        raw.extend_from_slice(&50u64.to_le_bytes());
-        raw.extend_from_slice(&1u16.to_le_bytes());
-        raw.extend_from_slice(&(i as u32).to_le_bytes());
-        raw.extend_from_slice(&t.to_le_bytes());
-        raw.extend_from_slice(&t.to_le_bytes());
-        raw.extend_from_slice(&[0, 1, 0, 0]);
-        for v in [log.ia[i], log.ib[i], log.ic[i]] {
-            raw.extend_from_slice(&v.to_le_bytes());
-        }
-    }
-    raw
 }
 
 criterion_group!(log_benches, benches);

@@ -28,25 +28,36 @@ pub(crate) fn sq_dist_matrix(x: &[f64], m: usize, d: usize) -> Vec<f64> {
     out
 }
 
-/// Squared Euclidean distance with eight independent accumulators: breaks the add latency
-/// chain and lets the compiler use SIMD (a plain `.sum()` is a serial chain).
-#[inline]
-pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
+/// `Σ term(a_k, b_k)` with eight independent accumulators: breaks the add latency chain and
+/// lets the compiler use SIMD (a plain `.sum()` is a serial chain).
+#[inline(always)]
+fn sum8(a: &[f64], b: &[f64], term: impl Fn(f64, f64) -> f64) -> f64 {
     let mut acc = [0.0f64; 8];
     let ca = a.chunks_exact(8);
     let cb = b.chunks_exact(8);
     let (ra, rb) = (ca.remainder(), cb.remainder());
     for (x, y) in ca.zip(cb) {
         for k in 0..8 {
-            let t = x[k] - y[k];
-            acc[k] += t * t;
+            acc[k] += term(x[k], y[k]);
         }
     }
     let mut s = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
-    for (x, y) in ra.iter().zip(rb) {
-        s += (x - y) * (x - y);
+    for (&x, &y) in ra.iter().zip(rb) {
+        s += term(x, y);
     }
     s
+}
+
+/// Squared Euclidean distance ([`sum8`] of `(a − b)²`).
+#[inline]
+pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
+    sum8(a, b, |x, y| (x - y) * (x - y))
+}
+
+/// Inner product ([`sum8`] of `a · b`).
+#[inline]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    sum8(a, b, |x, y| x * y)
 }
 
 /// `out[i] = exp(−γ · d2[i])` for every element, with [`exp_nonpos`].

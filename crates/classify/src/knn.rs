@@ -73,7 +73,7 @@ impl KnnModel {
         let mut sims: Vec<(f64, usize)> = self
             .rows
             .chunks_exact(self.n_features)
-            .map(|r| crate::svm::dot(r, &q))
+            .map(|r| crate::kernel::dot(r, &q))
             .zip(0..)
             .collect();
         // Total order (similarity descending, index ascending) keeps the result deterministic.

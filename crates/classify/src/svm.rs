@@ -210,26 +210,6 @@ impl TrainView<'_> {
     }
 }
 
-/// Inner product with eight independent accumulators: breaks the add latency chain and lets
-/// the compiler use SIMD (a plain `.sum()` is a serial chain).
-#[inline]
-pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 8];
-    let ca = a.chunks_exact(8);
-    let cb = b.chunks_exact(8);
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for k in 0..8 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    let mut s = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
-    for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
-    }
-    s
-}
-
 /// Dual coefficients at or below this magnitude are not support vectors (linfa-svm's own
 /// threshold).
 const ALPHA_EPS: f64 = 100.0 * f64::EPSILON;

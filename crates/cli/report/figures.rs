@@ -153,6 +153,19 @@ fn check_increasing(what: &'static str, values: &[f64]) -> Result<(), ReportErro
     }
 }
 
+/// Every row of a table holds `width` cells.
+fn check_rows<T>(what: &'static str, rows: &[Vec<T>], width: usize) -> Result<(), ReportError> {
+    match rows.iter().position(|r| r.len() != width) {
+        None => Ok(()),
+        Some(row) => Err(ReportError::RaggedRow {
+            what,
+            row,
+            expected: width,
+            found: rows[row].len(),
+        }),
+    }
+}
+
 fn check_min_points(what: &'static str, needed: usize, found: usize) -> Result<(), ReportError> {
     if found < needed {
         Err(ReportError::TooFewPoints {
@@ -733,16 +746,7 @@ pub fn confusion_svg(confusion: &Confusion) -> Result<Svg, ReportError> {
     let n = confusion.class_names.len();
     check_min_points(WHAT, 1, n)?;
     check_len(WHAT, n, confusion.counts.len())?;
-    for (row, counts) in confusion.counts.iter().enumerate() {
-        if counts.len() != n {
-            return Err(ReportError::RaggedRow {
-                what: WHAT,
-                row,
-                expected: n,
-                found: counts.len(),
-            });
-        }
-    }
+    check_rows(WHAT, &confusion.counts, n)?;
     let n_i32 = i32::try_from(n).map_err(|_| ReportError::TooFewPoints {
         what: WHAT,
         needed: 1,
@@ -863,15 +867,8 @@ pub fn heat_map_svg(map: &HeatMap) -> Result<Svg, ReportError> {
     check_min_points(WHAT, 1, nx)?;
     check_min_points(WHAT, 1, ny)?;
     check_len(WHAT, ny, map.values.len())?;
+    check_rows(WHAT, &map.values, nx)?;
     for (row, values) in map.values.iter().enumerate() {
-        if values.len() != nx {
-            return Err(ReportError::RaggedRow {
-                what: WHAT,
-                row,
-                expected: nx,
-                found: values.len(),
-            });
-        }
         // NaN is "no value"; infinities are errors.
         if let Some(index) = values.iter().position(|v| v.is_infinite()) {
             return Err(ReportError::NonFinite {

@@ -22,7 +22,7 @@ use motordiag_log::{
 #[path = "common/bench_log.rs"]
 mod bench_log;
 
-use bench_log::{log, FS, N};
+use bench_log::{cdr_records, log, FS, N};
 
 /// `level`: a zstd level, `None` for the layout's default, `Some(0)` for uncompressed.
 fn write(log: &CurrentLog, layout: Layout, level: Option<i32>) -> Vec<u8> {
@@ -94,20 +94,7 @@ fn main() {
         }
         "zstd" => {
             // The uncompressed record stream of a per-sample file: 59 bytes per sample.
-            let mut raw = Vec::with_capacity(N * 59);
-            for i in 0..N {
-                let t = i as u64 * 100_000;
-                raw.push(0x05);
-                raw.extend_from_slice(&50u64.to_le_bytes());
-                raw.extend_from_slice(&1u16.to_le_bytes());
-                raw.extend_from_slice(&(i as u32).to_le_bytes());
-                raw.extend_from_slice(&t.to_le_bytes());
-                raw.extend_from_slice(&t.to_le_bytes());
-                raw.extend_from_slice(&[0, 1, 0, 0]);
-                for v in [log.ia[i], log.ib[i], log.ic[i]] {
-                    raw.extend_from_slice(&v.to_le_bytes());
-                }
-            }
+            let raw = cdr_records(&log);
             let tuned = std::env::var("TUNE").ok();
             // LEVELS=-1,-5 picks the levels; CHUNK=262144 the chunk size in bytes.
             let levels: Vec<i32> = match std::env::var("LEVELS") {

@@ -223,15 +223,10 @@ fn summary_message_counts<R: Read + Seek>(input: &mut R, start: u64) -> Option<S
     input.seek(SeekFrom::Start(end - TAIL)).ok()?;
     let mut tail = [0u8; TAIL as usize];
     input.read_exact(&mut tail).ok()?;
-    let u64_at = |at: usize| {
-        let mut b = [0u8; 8];
-        b.copy_from_slice(&tail[at..at + 8]);
-        u64::from_le_bytes(b)
-    };
-    if tail[0] != op::FOOTER || u64_at(1) != 20 || tail[29..] != *mcap::MAGIC {
+    if tail[0] != op::FOOTER || tail[1..9] != 20u64.to_le_bytes() || tail[29..] != *mcap::MAGIC {
         return None;
     }
-    let (summary_start, offsets_start) = (u64_at(9), u64_at(17));
+    let (summary_start, offsets_start) = records::footer(&tail[9..29]).ok()?;
     let to = match offsets_start {
         0 => len - TAIL,
         o => o,

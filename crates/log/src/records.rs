@@ -134,9 +134,10 @@ pub(crate) fn chunk_index_compression(data: &[u8]) -> Result<String, LogError> {
     c.string()
 }
 
-/// Footer: summary start offset.
-pub(crate) fn footer_summary_start(data: &[u8]) -> Result<u64, LogError> {
-    Cur::new(data, "footer").u64()
+/// Footer: summary start and summary offset start (0 when absent).
+pub(crate) fn footer(data: &[u8]) -> Result<(u64, u64), LogError> {
+    let mut c = Cur::new(data, "footer");
+    Ok((c.u64()?, c.u64()?))
 }
 
 /// Statistics: the per-channel message counts (the other fields are skipped).

@@ -368,7 +368,7 @@ impl Scan {
                 }
             }
             op::DATA_END => self.in_summary = true,
-            op::FOOTER => self.has_summary = records::footer_summary_start(data)? != 0,
+            op::FOOTER => self.has_summary = records::footer(data)?.0 != 0,
             _ => {}
         }
         Ok(())

@@ -34,3 +34,25 @@ pub fn log() -> CurrentLog {
         metadata: Vec::new(),
     }
 }
+
+/// The records our writer puts into the chunks of a per-sample CDR log of `log` (sample `i`
+/// at `i` × 0.1 ms on channel 1): a 9-byte record header, a 22-byte message header and the
+/// 28-byte CDR message, 59 bytes per sample. zstd alone on these is the ceiling of the
+/// per-sample layout.
+pub fn cdr_records(log: &CurrentLog) -> Vec<u8> {
+    let mut raw = Vec::with_capacity(log.len() * 59);
+    for i in 0..log.len() {
+        let t = i as u64 * 100_000;
+        raw.push(0x05); // Message
+        raw.extend_from_slice(&50u64.to_le_bytes());
+        raw.extend_from_slice(&1u16.to_le_bytes());
+        raw.extend_from_slice(&(i as u32).to_le_bytes());
+        raw.extend_from_slice(&t.to_le_bytes());
+        raw.extend_from_slice(&t.to_le_bytes());
+        raw.extend_from_slice(&[0, 1, 0, 0]);
+        for v in [log.ia[i], log.ib[i], log.ic[i]] {
+            raw.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    raw
+}

@@ -102,10 +102,10 @@ pub fn stream_windows(
             for (fs, [a, b, c]) in rx {
                 let s = match &mut stream {
                     Some(s) => s,
-                    None => stream.insert(extractor(config, fs)?.stream(set)),
+                    None => stream.insert(extractor(config, fs)?.stream(set).parallel(true)),
                 };
                 for w in s.push([&a, &b, &c])? {
-                    on_window(w, fs)?;
+                    on_window(w.outcome?, fs)?;
                 }
             }
             Ok(stream.map(|s| s.extractor().window_len()))

@@ -7,6 +7,7 @@ use crate::ami::{AmiConfig, Binned};
 use crate::error::{check_phases, check_sample_rate, FeatureError, Result};
 use crate::freq::{FreqConfig, FrequencyEstimator, SupplyEstimate};
 use crate::park::park_modulus_unchecked;
+use crate::stream::WindowStream;
 use crate::summary::{
     fit_tone, rms_imbalance_valid, sequence_components, ModulusStats, SequenceComponents, ToneFit,
 };
@@ -485,70 +486,18 @@ impl FeatureExtractor {
 
     /// A [`WindowStream`] with (a copy of) this extractor, computing what `set` needs.
     pub fn stream(&self, set: FeatureSet) -> WindowStream {
-        WindowStream {
-            ex: self.clone(),
-            with_ami: set.uses_ami(),
-            buf: Default::default(),
-            offset: 0,
-            skip: 0,
-        }
-    }
-}
-
-/// The windows of a signal that arrives in pieces: [`push`](Self::push) returns each window
-/// as soon as its last sample is in, the same windows (same starts, same features) that
-/// [`FeatureExtractor::windows_for`] gives on the whole signal. It holds less than one
-/// window plus the last piece, whatever the length of the signal.
-#[derive(Debug, Clone)]
-pub struct WindowStream {
-    ex: FeatureExtractor,
-    with_ami: bool,
-    /// Samples from `offset` on, not yet behind every window that needs them.
-    buf: [Vec<f64>; 3],
-    /// Index in the signal of `buf`'s first sample (a multiple of the hop).
-    offset: usize,
-    /// Incoming samples to drop before `offset` (a hop longer than the window).
-    skip: usize,
-}
-
-impl WindowStream {
-    /// The extractor the windows come from.
-    pub fn extractor(&self) -> &FeatureExtractor {
-        &self.ex
+        WindowStream::new(self.clone(), set)
     }
 
-    /// Appends samples (three phases of equal length) and returns the windows they complete,
-    /// in order, extracted in parallel. A trailing part shorter than a window is never
-    /// returned, as in [`FeatureExtractor::windows`].
-    pub fn push(&mut self, phases: [&[f64]; 3]) -> Result<Vec<WindowFeatures>> {
-        let n = check_phases(phases)?;
-        let skip = self.skip.min(n);
-        self.skip -= skip;
-        for (b, p) in self.buf.iter_mut().zip(phases) {
-            b.extend_from_slice(&p[skip..]);
-        }
-        let held = self.buf[0].len();
-        if held < self.ex.len {
-            return Ok(Vec::new());
-        }
-        let [a, b, c] = &self.buf;
-        let windows = self
-            .ex
-            .windows_offset([a, b, c], self.offset, self.with_ami)?;
-        // The next window starts one hop after the last one returned.
-        let done = windows.len() * self.ex.hop;
-        for b in &mut self.buf {
-            b.drain(..done.min(held));
-        }
-        self.skip = done.saturating_sub(held);
-        self.offset += done;
-        Ok(windows)
-    }
-
-    /// Index in the signal of the first sample still held (or still to come, when the hop
-    /// is longer than a window).
-    pub fn held_from(&self) -> usize {
-        self.offset
+    /// Features of one window whose phases the caller checked (equal lengths, finite),
+    /// starting at sample `start_sample` of the signal.
+    pub(crate) fn window_checked(
+        &self,
+        phases: [&[f64]; 3],
+        start_sample: usize,
+        with_ami: bool,
+    ) -> Result<WindowFeatures> {
+        self.window_at(phases, start_sample, with_ami)
     }
 }
 

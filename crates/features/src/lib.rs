@@ -88,19 +88,23 @@ mod extract;
 mod freq;
 mod park;
 mod sinefit;
+mod stats;
+mod stream;
 mod summary;
 
 pub use ami::{ami, AmiConfig, BinEdges, Binned, MAX_BINS};
 pub use error::{FeatureError, Result};
 pub use extract::{
     extract_window, extract_windows, AmiWindow, FaultWindow, FeatureConfig, FeatureExtractor,
-    FeatureSet, Span, WindowConfig, WindowFeatures, WindowStream,
+    FeatureSet, Span, WindowConfig, WindowFeatures,
 };
 pub use freq::{
     estimate_supply, FreqConfig, FreqMethod, FrequencyEstimator, PhaseFit, SupplyEstimate,
     MIN_PERIODS,
 };
 pub use park::{park, park_modulus, Park};
+pub use stats::{mean_se, MeanSe};
+pub use stream::{StreamWindow, WindowIssue, WindowStream};
 pub use summary::{
     fit_tone, rms_imbalance, sequence_components, ModulusStats, SequenceComponents, ToneFit,
 };

@@ -7,4 +7,5 @@ mod ami;
 mod errors;
 mod freq;
 mod park;
+mod stream;
 mod windows;

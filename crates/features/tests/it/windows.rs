@@ -307,7 +307,13 @@ fn window_stream_gives_the_windows_of_the_whole_signal() {
                 }
                 let end = (at + piece).min(x[0].len());
                 let part = [&x[0][at..end], &x[1][at..end], &x[2][at..end]];
-                got.extend(stream.push(part).expect("push"));
+                got.extend(
+                    stream
+                        .push(part)
+                        .expect("push")
+                        .into_iter()
+                        .map(|w| w.outcome.expect("a readable window")),
+                );
                 at = end;
                 // Held: less than a window plus the piece just pushed.
                 assert!(

@@ -1,0 +1,238 @@
+//! Windows of a signal that arrives in pieces, with the windows that cannot be read said so.
+
+use rayon::prelude::*;
+
+use crate::error::{FeatureError, Result};
+use crate::extract::{FeatureExtractor, FeatureSet, WindowFeatures};
+
+/// Why a window of a stream has no features.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum WindowIssue {
+    /// A sample of the window is NaN or infinite.
+    #[error("sample {index} of {signal} is not finite ({value})")]
+    NonFinite {
+        /// Which phase (`"ia"`, `"ib"`, `"ic"`).
+        signal: &'static str,
+        /// Index of the first bad sample in the signal.
+        index: usize,
+        /// The bad value.
+        value: f64,
+    },
+    /// The signal stopped (a gap in the record) before the window was complete.
+    #[error("the record has a gap after sample {last_sample}; the window ends there with {len} of {needed} samples")]
+    Gap {
+        /// Index in the signal of the last sample before the gap.
+        last_sample: usize,
+        /// Samples the window holds.
+        len: usize,
+        /// Samples a window needs.
+        needed: usize,
+    },
+    /// The window's samples are there but its features could not be computed (for example
+    /// all three phases constant: a de-energised motor).
+    #[error(transparent)]
+    Features(FeatureError),
+}
+
+/// One window of a [`WindowStream`]: where it lies in the signal, and its features or why
+/// it has none.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StreamWindow {
+    /// Index in the signal of the window's first sample (samples pushed since the stream
+    /// began; a gap does not advance it).
+    pub start_sample: usize,
+    /// Samples the window covers (a full window, or fewer when a gap ended it).
+    pub len_samples: usize,
+    /// The window's features, or why it has none.
+    pub outcome: std::result::Result<WindowFeatures, WindowIssue>,
+}
+
+/// The windows of a signal that arrives in pieces: [`push`](Self::push) returns each window
+/// as soon as its last sample is in, in order, the same windows (same starts, same features)
+/// that [`FeatureExtractor::windows_for`] gives on the whole signal, whatever the sizes of
+/// the pieces. It holds less than one window plus the last piece, whatever the length of the
+/// signal; in steady state it allocates nothing per sample.
+///
+/// A window that cannot be read is returned too, with its [`WindowIssue`], and the stream
+/// goes on: a window holding a non-finite sample, a window whose features fail, and (on
+/// [`gap`](Self::gap)) the incomplete window before a gap in the record, after which the
+/// windows start afresh.
+#[derive(Debug, Clone)]
+pub struct WindowStream {
+    ex: FeatureExtractor,
+    with_ami: bool,
+    parallel: bool,
+    /// Samples from `offset` on, not yet behind every window that needs them.
+    buf: [Vec<f64>; 3],
+    /// Index in the signal of `buf`'s first sample.
+    offset: usize,
+    /// Incoming samples to drop before `offset` (a hop longer than the window).
+    skip: usize,
+    /// Non-finite samples at or after `offset`, in order: (index, phase, value).
+    bad: Vec<(usize, usize, f64)>,
+}
+
+const PHASE_NAMES: [&str; 3] = ["ia", "ib", "ic"];
+
+impl WindowStream {
+    /// A stream of `ex`'s windows computing what `set` needs, one window after another on
+    /// the calling thread.
+    pub fn new(ex: FeatureExtractor, set: FeatureSet) -> Self {
+        WindowStream {
+            ex,
+            with_ami: set.uses_ami(),
+            parallel: false,
+            buf: Default::default(),
+            offset: 0,
+            skip: 0,
+            bad: Vec::new(),
+        }
+    }
+
+    /// Extracts the windows that one push completes in parallel on rayon's pool (`true`) or
+    /// on the calling thread (`false`, the default). The windows are the same either way.
+    pub fn parallel(mut self, parallel: bool) -> Self {
+        self.parallel = parallel;
+        self
+    }
+
+    /// The extractor the windows come from.
+    pub fn extractor(&self) -> &FeatureExtractor {
+        &self.ex
+    }
+
+    /// Appends samples (three phases of equal length; any length, one sample to millions)
+    /// and returns the windows they complete, in order. A trailing part shorter than a window
+    /// is held for the next push. Errors only when the phases differ in length (then nothing
+    /// is appended).
+    pub fn push(&mut self, phases: [&[f64]; 3]) -> Result<Vec<StreamWindow>> {
+        let mut out = Vec::new();
+        self.push_into(phases, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`push`](Self::push) appending to `out` instead of a new vector.
+    pub fn push_into(&mut self, phases: [&[f64]; 3], out: &mut Vec<StreamWindow>) -> Result<()> {
+        let [a, b, c] = phases;
+        if a.len() != b.len() || a.len() != c.len() {
+            return Err(FeatureError::LengthMismatch {
+                ia: a.len(),
+                ib: b.len(),
+                ic: c.len(),
+            });
+        }
+        let n = a.len();
+        let skip = self.skip.min(n);
+        self.skip -= skip;
+        let first = self.offset + self.buf[0].len();
+        for (k, (buf, p)) in self.buf.iter_mut().zip(phases).enumerate() {
+            let p = &p[skip..];
+            // A branch-free pass per block vectorises; positions are searched only on failure.
+            let finite = p
+                .chunks(512)
+                .all(|block| block.iter().fold(true, |ok, v| ok & v.is_finite()));
+            if !finite {
+                for (i, &v) in p.iter().enumerate() {
+                    if !v.is_finite() {
+                        self.bad.push((first + i, k, v));
+                    }
+                }
+            }
+            buf.extend_from_slice(p);
+        }
+        if !self.bad.is_empty() {
+            // Sorted by sample, then phase, so that a window reports its first bad sample.
+            self.bad.sort_by_key(|&(i, k, _)| (i, k));
+        }
+        self.drain_windows(out);
+        Ok(())
+    }
+
+    /// Says that the record has a gap here (samples missing, or the clock jumped): the
+    /// incomplete window before it, if any, is returned with [`WindowIssue::Gap`], and the
+    /// next window starts at the next sample pushed.
+    pub fn gap(&mut self) -> Option<StreamWindow> {
+        let held = self.buf[0].len();
+        let out = (held > 0).then(|| StreamWindow {
+            start_sample: self.offset,
+            len_samples: held,
+            outcome: Err(WindowIssue::Gap {
+                last_sample: self.offset + held - 1,
+                len: held,
+                needed: self.ex.window_len(),
+            }),
+        });
+        self.offset += held;
+        for b in &mut self.buf {
+            b.clear();
+        }
+        self.skip = 0;
+        self.bad.clear();
+        out
+    }
+
+    /// Index in the signal of the first sample still held (or still to come, when the hop
+    /// is longer than a window).
+    pub fn held_from(&self) -> usize {
+        self.offset
+    }
+
+    /// Samples held, waiting for the window they complete.
+    pub fn held(&self) -> usize {
+        self.buf[0].len()
+    }
+
+    fn drain_windows(&mut self, out: &mut Vec<StreamWindow>) {
+        let (len, hop) = (self.ex.window_len(), self.ex.hop());
+        let held = self.buf[0].len();
+        if held < len {
+            return;
+        }
+        let count = (held - len) / hop + 1;
+        let [a, b, c] = &self.buf;
+        let (offset, bad, ex, with_ami) = (self.offset, &self.bad, &self.ex, self.with_ami);
+        let one = |i: usize| -> StreamWindow {
+            let s = i * hop;
+            let start = offset + s;
+            let first_bad = bad
+                .iter()
+                .find(|&&(j, _, _)| j >= start && j < start + len)
+                .copied();
+            let outcome = match first_bad {
+                Some((index, k, value)) => Err(WindowIssue::NonFinite {
+                    signal: PHASE_NAMES[k],
+                    index,
+                    value,
+                }),
+                None => ex
+                    .window_checked(
+                        [&a[s..s + len], &b[s..s + len], &c[s..s + len]],
+                        start,
+                        with_ami,
+                    )
+                    .map_err(WindowIssue::Features),
+            };
+            StreamWindow {
+                start_sample: start,
+                len_samples: len,
+                outcome,
+            }
+        };
+        if self.parallel && count > 1 {
+            let windows: Vec<StreamWindow> = (0..count).into_par_iter().map(one).collect();
+            out.extend(windows);
+        } else {
+            out.extend((0..count).map(one));
+        }
+        // The next window starts one hop after the last one returned.
+        let done = count * hop;
+        for b in &mut self.buf {
+            b.drain(..done.min(held));
+        }
+        self.skip = done.saturating_sub(held);
+        self.offset += done;
+        let offset = self.offset;
+        self.bad.retain(|&(j, _, _)| j >= offset);
+    }
+}

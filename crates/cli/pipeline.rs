@@ -6,32 +6,15 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use motordiag_classify::Dataset;
-use motordiag_features::{
-    FeatureConfig, FeatureExtractor, FeatureSet, WindowFeatures, WindowStream,
+use motordiag_diagnose::{
+    Diagnoser, DiagnoserConfig, DiagnosisModel, FeatureSpec, LogVerdict, ModelMeta, Verdict,
 };
+use motordiag_features::{FeatureConfig, FeatureExtractor, FeatureSet, WindowFeatures};
 use motordiag_log::{CurrentLog, LogError, ReadConfig, ReadOutcome};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::manifest::Manifest;
-
-/// What turns a log into feature vectors; stored in the model file as its feature
-/// configuration, so that prediction rebuilds exactly the training features.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct FeatureSpec {
-    /// Windowing, frequency estimator, AMI estimator, fault window.
-    pub config: FeatureConfig,
-    /// Which features form the vector.
-    pub set: FeatureSet,
-}
-
-impl FeatureSpec {
-    /// The extractor for logs at `sample_rate_hz`.
-    pub fn extractor(&self, sample_rate_hz: f64) -> Result<FeatureExtractor> {
-        extractor(&self.config, sample_rate_hz)
-    }
-}
 
 /// The feature extractor for logs at `sample_rate_hz`.
 fn extractor(config: &FeatureConfig, sample_rate_hz: f64) -> Result<FeatureExtractor> {
@@ -61,6 +44,25 @@ pub fn feature_set_name(set: FeatureSet) -> &'static str {
     }
 }
 
+/// Parses `--supply-range-hz LO:HI` (Hz): both finite, 0 < LO < HI.
+pub fn parse_supply_range(text: &str) -> std::result::Result<(f64, f64), String> {
+    let (lo, hi) = text
+        .split_once(':')
+        .ok_or_else(|| format!("{text:?} is not LO:HI in Hz (e.g. 5:120)"))?;
+    let num = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("{s:?} in {text:?} is not a finite number of Hz"))
+    };
+    let (lo, hi) = (num(lo)?, num(hi)?);
+    if !(lo > 0.0 && lo < hi) {
+        return Err(format!("{text:?}: the range needs 0 < LO < HI"));
+    }
+    Ok((lo, hi))
+}
+
 /// Reads the currents of an MCAP log with the default reader settings.
 pub fn read_log(path: &Path) -> Result<ReadOutcome> {
     let cfg = ReadConfig::default().check()?;
@@ -68,47 +70,36 @@ pub fn read_log(path: &Path) -> Result<ReadOutcome> {
         .with_context(|| format!("reading currents from {}", path.display()))
 }
 
-/// What [`stream_windows`] read.
+/// What [`stream_batches`] read.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Streamed {
     /// Sample rate, Hz.
     pub sample_rate_hz: f64,
     /// Samples per phase.
     pub samples: u64,
-    /// Window length, samples.
-    pub window_len: usize,
 }
 
-/// Streams the log at `path` through feature extraction: `on_window` gets each window, in
-/// order, with the sample rate, on a second thread while this one decodes the next samples,
-/// so memory does not grow with the length of the log. `Ok(None)` when the file does not
+/// Streams the currents of the log at `path`: `on_batch` gets each batch of samples with the
+/// sample rate, in order, on a second thread while this one decodes the next samples, so
+/// memory does not grow with the length of the log. `Ok(None)` when the file does not
 /// declare its sample rate (known then only from all its timestamps): read it whole.
 ///
-/// Errors: the reader's finding on the file (NaN, a gap, a bad message) comes first; a
-/// feature or `on_window` error after it.
-pub fn stream_windows(
+/// Errors: the reader's finding on the file (NaN, a gap, a bad message) comes first; an
+/// `on_batch` error after it.
+pub fn stream_batches(
     path: &Path,
-    config: &FeatureConfig,
-    set: FeatureSet,
-    mut on_window: impl FnMut(WindowFeatures, f64) -> Result<()> + Send,
+    mut on_batch: impl FnMut(f64, [&[f64]; 3]) -> Result<()> + Send,
 ) -> Result<Option<Streamed>> {
-    /// Batches in flight between the reader and the feature thread.
+    /// Batches in flight between the reader and the worker thread.
     const QUEUE: usize = 2;
     let cfg = ReadConfig::default().check()?;
-    let (outcome, undeclared, features) = std::thread::scope(|scope| {
+    let (outcome, undeclared, worked) = std::thread::scope(|scope| {
         let (tx, rx) = std::sync::mpsc::sync_channel::<(f64, [Vec<f64>; 3])>(QUEUE);
-        let worker = scope.spawn(move || -> Result<Option<usize>> {
-            let mut stream: Option<WindowStream> = None;
+        let worker = scope.spawn(move || -> Result<()> {
             for (fs, [a, b, c]) in rx {
-                let s = match &mut stream {
-                    Some(s) => s,
-                    None => stream.insert(extractor(config, fs)?.stream(set).parallel(true)),
-                };
-                for w in s.push([&a, &b, &c])? {
-                    on_window(w.outcome?, fs)?;
-                }
+                on_batch(fs, [&a, &b, &c])?;
             }
-            Ok(stream.map(|s| s.extractor().window_len()))
+            Ok(())
         });
         let mut undeclared = false;
         let outcome = motordiag_log::stream_currents_file(path, &cfg, |batch| {
@@ -117,34 +108,119 @@ pub fn stream_windows(
                 return Err(LogError::sink("the sample rate is not declared"));
             };
             let phases = [batch.ia.to_vec(), batch.ib.to_vec(), batch.ic.to_vec()];
-            // A closed queue means the feature thread failed (its error is reported below);
-            // the pass goes on, so that the reader's own finding on the file (NaN, a bad
-            // message) is the one reported when there is one.
+            // A closed queue means the worker failed (its error is reported below); the pass
+            // goes on, so that the reader's own finding on the file (NaN, a bad message) is
+            // the one reported when there is one.
             let _ = tx.send((fs, phases));
             Ok(())
         });
         drop(tx);
-        let features = worker
+        let worked = worker
             .join()
-            .unwrap_or_else(|_| Err(anyhow::anyhow!("the feature thread panicked")));
-        (outcome, undeclared, features)
+            .unwrap_or_else(|_| Err(anyhow::anyhow!("the worker thread panicked")));
+        (outcome, undeclared, worked)
     });
     if undeclared {
         return Ok(None);
     }
     let outcome = outcome.with_context(|| format!("reading currents from {}", path.display()))?;
-    let window_len =
-        features.with_context(|| format!("extracting features of {}", path.display()))?;
-    let fs = outcome.sample_rate_hz;
-    let window_len = match window_len {
-        Some(n) => n,
-        None => extractor(config, fs)?.window_len(),
-    };
+    worked.with_context(|| format!("analysing {}", path.display()))?;
     Ok(Some(Streamed {
-        sample_rate_hz: fs,
+        sample_rate_hz: outcome.sample_rate_hz,
         samples: outcome.samples,
-        window_len,
     }))
+}
+
+/// A model file given, or the built-in model.
+pub fn load_model(path: Option<&Path>) -> Result<DiagnosisModel> {
+    Ok(match path {
+        Some(p) => DiagnosisModel::from_path(p)?,
+        None => DiagnosisModel::builtin(),
+    })
+}
+
+/// The verdict of one file: its path and the library's [`LogVerdict`], as `diagnose --json`
+/// prints it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FileVerdict {
+    /// The file.
+    pub path: String,
+    /// The verdict over the file, with its windows'.
+    #[serde(flatten)]
+    pub verdict: LogVerdict,
+}
+
+fn diagnoser_config() -> DiagnoserConfig {
+    // One file's windows are extracted in parallel (the reader runs on a thread of its own).
+    DiagnoserConfig {
+        parallel: true,
+        ..DiagnoserConfig::default()
+    }
+}
+
+/// Diagnoses the log at `path`: streamed when it declares its sample rate (our files do), so
+/// that memory does not grow with the length of the log; read whole otherwise.
+pub fn diagnose_file(model: &DiagnosisModel, path: &Path) -> Result<FileVerdict> {
+    let name = path.display().to_string();
+    let mut diag: Option<Diagnoser> = None;
+    let streamed = stream_batches(path, |fs, [a, b, c]| {
+        let d = match &mut diag {
+            Some(d) => d,
+            None => diag.insert(Diagnoser::with_config(model, fs, diagnoser_config())?),
+        };
+        d.push(a, b, c)?;
+        Ok(())
+    })?;
+    let Some(s) = streamed else {
+        let read = read_log(path)?;
+        return diagnose_log(model, &read.log, &name);
+    };
+    let diag = match diag {
+        Some(d) => d,
+        // No sample at all: the empty log's verdict.
+        None => Diagnoser::with_config(model, s.sample_rate_hz, diagnoser_config())
+            .with_context(|| format!("diagnosing {name}"))?,
+    };
+    Ok(FileVerdict {
+        path: name,
+        verdict: diag.finish(),
+    })
+}
+
+/// Diagnoses a log already in memory; `name` names it in the verdict.
+pub fn diagnose_log(model: &DiagnosisModel, log: &CurrentLog, name: &str) -> Result<FileVerdict> {
+    let mut d = Diagnoser::with_config(model, log.sample_rate_hz, diagnoser_config())
+        .with_context(|| format!("diagnosing {name}"))?;
+    d.push(&log.ia, &log.ib, &log.ic)?;
+    Ok(FileVerdict {
+        path: name.to_string(),
+        verdict: d.finish(),
+    })
+}
+
+/// The verdicts as text: per file its verdict and sentence, then one line per window.
+pub fn render_verdicts(verdicts: &[FileVerdict]) -> String {
+    let mut s = String::new();
+    for v in verdicts {
+        let head = v.verdict.verdict.class().unwrap_or("cannot tell");
+        s.push_str(&format!("{}: {}\n  {}\n", v.path, head, v.verdict.sentence));
+        for w in &v.verdict.per_window {
+            let what = match &w.verdict {
+                Verdict::CannotTell { message, .. } => format!("{:<12} {message}", "cannot tell"),
+                other => format!(
+                    "{:<12} probability {:.2}",
+                    other.class().unwrap_or_default(),
+                    other.probability()
+                ),
+            };
+            let f = w
+                .supply_hz
+                .map(|f| format!("{f:>6.2} Hz"))
+                .unwrap_or_else(|| "     - Hz".into());
+            s.push_str(&format!("    t={:>7.2} s  f={f}  {what}\n", w.start_s));
+        }
+    }
+    s
 }
 
 /// Features of every window of a log.
@@ -183,21 +259,30 @@ pub fn manifest_windows(
     config: &FeatureConfig,
     quiet: bool,
 ) -> Result<Vec<LogFeatures>> {
+    Ok(manifest_windows_rates(manifest, config, quiet)?.0)
+}
+
+/// [`manifest_windows`], and the sample rate of each log.
+pub fn manifest_windows_rates(
+    manifest: &Manifest,
+    config: &FeatureConfig,
+    quiet: bool,
+) -> Result<(Vec<LogFeatures>, Vec<f64>)> {
     let bar = progress(manifest.entries.len() as u64, "features", quiet);
     let out = manifest
         .entries
         .par_iter()
-        .map(|e| -> Result<LogFeatures> {
+        .map(|e| -> Result<(LogFeatures, f64)> {
             let path = manifest.resolve(e);
             let log = read_log(&path)?;
             let windows = log_windows(&log.log, config)
                 .with_context(|| format!("extracting features of {}", path.display()))?;
             bar.inc(1);
-            Ok(windows)
+            Ok((windows, log.log.sample_rate_hz))
         })
         .collect::<Result<Vec<_>>>();
     bar.finish_and_clear();
-    out
+    Ok(out?.into_iter().unzip())
 }
 
 /// One row of a dataset: which log and window it came from.
@@ -264,6 +349,34 @@ pub fn progress(len: u64, what: &str, quiet: bool) -> ProgressBar {
     bar
 }
 
+/// The metadata of a model trained on `logs` (windows of logs sampled at `sample_rates_hz`)
+/// with `features`: the supply frequencies and sample rates seen.
+pub fn model_meta(
+    features: FeatureSpec,
+    logs: &[LogFeatures],
+    sample_rates_hz: &[f64],
+    class_names: &[String],
+) -> ModelMeta {
+    let range = |x: &mut dyn Iterator<Item = f64>| {
+        x.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), f| {
+            (a.min(f), b.max(f))
+        })
+    };
+    let (lo, hi) = range(
+        &mut logs
+            .iter()
+            .flat_map(|l| l.iter().map(|w| w.supply.frequency_hz)),
+    );
+    let (flo, fhi) = range(&mut sample_rates_hz.iter().copied());
+    ModelMeta {
+        features,
+        supply_hz_min: lo,
+        supply_hz_max: hi,
+        healthy_label: class_names.iter().find(|c| *c == "healthy").cloned(),
+        sample_rate_hz: (flo <= fhi).then_some([flo, fhi]),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -279,70 +392,5 @@ mod tests {
             assert_eq!(parse_feature_set(feature_set_name(set)).unwrap(), set);
         }
         assert!(parse_feature_set("fft").is_err());
-    }
-}
-
-/// What the CLI stores in a model file beside the model: the feature specification and the
-/// range of conditions seen in training (a verdict outside it is "cannot tell").
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ModelMeta {
-    /// How feature vectors are built.
-    pub features: FeatureSpec,
-    /// Lowest estimated supply frequency among the training windows (Hz).
-    pub supply_hz_min: f64,
-    /// Highest estimated supply frequency among the training windows (Hz).
-    pub supply_hz_max: f64,
-    /// Label of the healthy class, if the model has one.
-    pub healthy_label: Option<String>,
-}
-
-impl ModelMeta {
-    /// The metadata of a model trained on `logs` with `features`.
-    pub fn from_training(
-        features: FeatureSpec,
-        logs: &[LogFeatures],
-        class_names: &[String],
-    ) -> Self {
-        let freqs = logs
-            .iter()
-            .flat_map(|l| l.iter().map(|w| w.supply.frequency_hz));
-        let (lo, hi) = freqs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), f| {
-            (a.min(f), b.max(f))
-        });
-        Self {
-            features,
-            supply_hz_min: lo,
-            supply_hz_max: hi,
-            healthy_label: class_names.iter().find(|c| *c == "healthy").cloned(),
-        }
-    }
-}
-
-/// A model file as the CLI uses it.
-pub struct LoadedModel {
-    /// The model file.
-    pub file: motordiag_classify::ModelFile,
-    /// Its metadata.
-    pub meta: ModelMeta,
-}
-
-impl LoadedModel {
-    /// Parses model-file JSON (`source` names it in errors).
-    pub fn from_json(text: &str, source: &str) -> Result<Self> {
-        let file = motordiag_classify::ModelFile::from_json(text)
-            .with_context(|| format!("loading the model {source}"))?;
-        let meta: ModelMeta = serde_json::from_value(file.feature_config.clone())
-            .with_context(|| {
-                format!("loading the model {source}: its feature configuration is not one this motordiag understands")
-            })?;
-        Ok(Self { file, meta })
-    }
-
-    /// Reads a model file.
-    pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("reading the model {}", path.display()))?;
-        Self::from_json(&text, &path.display().to_string())
     }
 }

@@ -7,7 +7,7 @@ use crate::common::{json, motordiag, ok};
 
 #[test]
 fn builtin_model_rebuilds_identically() {
-    // The commands of models/README.md, on the debug binary: IEEE arithmetic without
+    // The commands of crates/diagnose/models/README.md, on the debug binary: IEEE arithmetic without
     // fast-math gives the same bits at every optimisation level.
     let dir = tempfile::tempdir().unwrap();
     ok(dir.path(), &["dataset", "-o", "data", "-q"]);
@@ -24,12 +24,13 @@ fn builtin_model_rebuilds_identically() {
         ],
     );
     let rebuilt = std::fs::read_to_string(dir.path().join("model.json")).unwrap();
-    let shipped =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("models/builtin.json"))
-            .unwrap();
+    let shipped = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/diagnose/models/builtin.json"),
+    )
+    .unwrap();
     assert!(
         rebuilt == shipped,
-        "models/builtin.json is stale: rebuild it with the commands in models/README.md"
+        "crates/diagnose/models/builtin.json is stale: rebuild it with the commands in crates/diagnose/models/README.md"
     );
 }
 
@@ -83,8 +84,13 @@ fn tiny_dataset_tells_healthy_from_mu10_on_held_out_seeds() {
     let verdicts = v.as_array().unwrap();
     assert_eq!(verdicts.len(), files.len());
     for (verdict, label) in verdicts.iter().zip(&labels) {
-        assert_eq!(verdict["verdict"], label.as_str(), "{verdict}");
-        assert_eq!(verdict["fault"], label != "healthy");
+        assert_eq!(verdict["class"], label.as_str(), "{verdict}");
+        let kind = if label == "healthy" {
+            "healthy"
+        } else {
+            "fault"
+        };
+        assert_eq!(verdict["verdict"], kind);
     }
     // The same split through `evaluate --test`: one fold, every test window scored once.
     let v = json(
@@ -141,7 +147,8 @@ fn builtin_model_flags_an_unseen_fault_and_passes_a_healthy_motor() {
             &["diagnose", "--json", &format!("d/{}", cols[0])],
         );
         let fault = cols[1] != "healthy";
-        assert_eq!(v[0]["fault"], fault, "{}", v[0]["sentence"]);
+        let kind = if fault { "fault" } else { "healthy" };
+        assert_eq!(v[0]["verdict"], kind, "{}", v[0]["sentence"]);
         assert_eq!(v[0]["windows"], 2);
         assert!((v[0]["supply_hz"].as_f64().unwrap() - 45.0).abs() < 0.01);
     }
@@ -176,7 +183,8 @@ fn a_log_shorter_than_a_window_cannot_tell() {
         .find(|n| n.ends_with(".mcap"))
         .unwrap();
     let v = json(dir.path(), &["diagnose", "--json", &format!("d/{name}")]);
-    assert_eq!(v[0]["verdict"], "cannot tell");
+    assert_eq!(v[0]["verdict"], "cannot_tell");
+    assert_eq!(v[0]["reason"]["kind"], "too_short");
     assert!(v[0]["sentence"].as_str().unwrap().contains("shorter than"));
     // `features` has nothing to show: an error that says why, exit 1.
     let o = motordiag(dir.path(), &["features", &format!("d/{name}")]);
@@ -372,6 +380,6 @@ fn a_1_khz_60_hz_dataset_trains_and_diagnoses() {
                 &format!("d/{}", cols[0]),
             ],
         );
-        assert_eq!(v[0]["verdict"], cols[1], "{}", v[0]["sentence"]);
+        assert_eq!(v[0]["class"], cols[1], "{}", v[0]["sentence"]);
     }
 }

@@ -217,7 +217,7 @@ fn diagnosis_reports_show_every_figure_the_diagnose_verdict_and_the_locus_shape(
         let class = verdict.attribute("class").expect("a class");
         assert_eq!(
             class.contains("verdict-fault"),
-            diagnosed[0]["fault"] == serde_json::Value::Bool(true),
+            diagnosed[0]["verdict"] == "fault",
             "{log_s}: colour {class} vs verdict {} (expected {expected_class})",
             diagnosed[0]["verdict"]
         );

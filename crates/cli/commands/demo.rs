@@ -5,8 +5,9 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Parser;
 
-use crate::commands::{dataset, diagnose, evaluate, train};
+use crate::commands::{dataset, evaluate, train};
 use crate::condition::{Condition, LoadSpec, MotorSpec, Noise};
+use crate::pipeline;
 
 /// Arguments of `demo`.
 #[derive(Debug, Clone, clap::Args)]
@@ -73,6 +74,7 @@ pub fn run(args: Args) -> Result<()> {
         classifiers: vec!["svm".into(), "knn".into(), "lda".into(), "tree".into()],
         features: vec!["ami".into(), "physics".into()],
         window_s: 1.0,
+        supply_range_hz: motordiag_diagnose::DEFAULT_SUPPLY_RANGE_HZ,
         false_alarm: 0.01,
         seed: 0,
         json: false,
@@ -95,6 +97,7 @@ pub fn run(args: Args) -> Result<()> {
         features: "physics".into(),
         classifier: "svm".into(),
         window_s: 1.0,
+        supply_range_hz: motordiag_diagnose::DEFAULT_SUPPLY_RANGE_HZ,
         seed: 0,
         quiet: args.quiet,
     };
@@ -124,11 +127,11 @@ pub fn run(args: Args) -> Result<()> {
         dataset::write_run(&c, &path, motordiag_log::Layout::Cdr)?;
         files.push(path);
     }
-    let model = diagnose::load_model(Some(&model_path))?;
+    let model = pipeline::load_model(Some(&model_path))?;
     let verdicts: Vec<_> = files
         .iter()
-        .map(|f| diagnose::diagnose_file(&model, f))
+        .map(|f| pipeline::diagnose_file(&model, f))
         .collect::<Result<_>>()?;
-    print!("{}", diagnose::render(&verdicts));
+    print!("{}", pipeline::render_verdicts(&verdicts));
     Ok(())
 }

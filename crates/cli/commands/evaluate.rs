@@ -55,6 +55,9 @@ pub struct Args {
     /// Window length and hop (s).
     #[arg(long, default_value_t = 1.0)]
     pub window_s: f64,
+    /// Supply frequencies searched, LO:HI in Hz.
+    #[arg(long, default_value = "5:120", value_parser = crate::pipeline::parse_supply_range)]
+    pub supply_range_hz: (f64, f64),
     /// False-alarm rate for the detection rate and the detectability map.
     #[arg(long, default_value_t = 0.01)]
     pub false_alarm: f64,
@@ -368,7 +371,7 @@ pub fn evaluate(args: &Args) -> Result<Evaluation> {
     } else {
         args.splits.clone()
     };
-    let base_spec = feature_spec("ami", args.window_s)?;
+    let base_spec = feature_spec("ami", args.window_s)?.with_supply_range(args.supply_range_hz);
     let logs = pipeline::manifest_windows(&manifest, &base_spec.config, args.quiet)?;
     let sets: Vec<FeatureSet> = args
         .features

@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use motordiag_features::WindowFeatures;
 use serde::Serialize;
 
@@ -26,12 +26,9 @@ pub struct Args {
     /// Window length and hop (s).
     #[arg(long, default_value_t = 1.0)]
     pub window_s: f64,
-    /// Lowest supply frequency searched (Hz).
-    #[arg(long, default_value_t = 20.0)]
-    pub min_hz: f64,
-    /// Highest supply frequency searched (Hz).
-    #[arg(long, default_value_t = 60.0)]
-    pub max_hz: f64,
+    /// Supply frequencies searched, LO:HI in Hz (covers 50/60 Hz mains and V/f drives).
+    #[arg(long, default_value = "5:120", value_parser = pipeline::parse_supply_range)]
+    pub supply_range_hz: (f64, f64),
     /// Machine-readable output (every field of every window).
     #[arg(long)]
     pub json: bool,
@@ -100,22 +97,30 @@ pub fn render(out: &Output) -> String {
 
 /// Runs `features`.
 pub fn run(args: Args) -> Result<()> {
-    let mut spec = feature_spec("ami", args.window_s)?;
-    spec.config.freq.min_hz = args.min_hz;
-    spec.config.freq.max_hz = args.max_hz;
+    let spec = feature_spec("ami", args.window_s)?.with_supply_range(args.supply_range_hz);
     // Streamed when the file declares its rate; read whole otherwise.
     let mut windows = Vec::new();
-    let streamed = pipeline::stream_windows(&args.file, &spec.config, spec.set, |w, _| {
-        windows.push(w);
+    let mut stream: Option<motordiag_features::WindowStream> = None;
+    let streamed = pipeline::stream_batches(&args.file, |fs, phases| {
+        let s = match &mut stream {
+            Some(s) => s,
+            None => stream.insert(spec.extractor(fs)?.stream(spec.set).parallel(true)),
+        };
+        for w in s.push(phases)? {
+            windows.push(w.outcome.with_context(|| {
+                format!(
+                    "window at sample {} of {}",
+                    w.start_sample,
+                    args.file.display()
+                )
+            })?);
+        }
         Ok(())
     })?;
     let sample_rate_hz = match streamed {
         Some(s) if windows.is_empty() => {
-            return Err(pipeline::too_short(
-                s.samples,
-                s.sample_rate_hz,
-                s.window_len,
-            ));
+            let window_len = spec.extractor(s.sample_rate_hz)?.window_len();
+            return Err(pipeline::too_short(s.samples, s.sample_rate_hz, window_len));
         }
         Some(s) => s.sample_rate_hz,
         None => {

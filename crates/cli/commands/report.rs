@@ -11,18 +11,18 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use motordiag_features::{ami, extract_window, park, park_modulus, WindowFeatures};
+use motordiag_features::{ami, extract_window, park, park_modulus};
 use motordiag_log::{CurrentLog, MetadataRecord};
 use motordiag_twin::{Fault, MotorParams};
 
-use crate::commands::diagnose::{diagnose_log, load_model, FileVerdict};
 use crate::commands::evaluate::{self, Evaluation};
 use crate::condition::{Condition, LoadSpec, MotorSpec, Noise, CONDITION_RECORD, MOTOR_RECORD};
-use crate::pipeline::{self, LoadedModel};
+use crate::pipeline::{self, diagnose_log, load_model, FileVerdict};
 use crate::report::{
     self, AmiCurve, Block, Confusion, FaultRegion, HeatMap, LocusData, MetricsRow, Section, Series,
     Svg, TimeSeries, Verdict, VerdictLevel,
 };
+use motordiag_diagnose::DiagnosisModel;
 
 /// Arguments of `report`.
 #[derive(Debug, Clone, clap::Args)]
@@ -247,13 +247,13 @@ struct Curves {
     ami: AmiCurve,
 }
 
-fn curves(phases: [&[f64]; 3], fs: f64, max_lag: usize, model: &LoadedModel) -> Result<Curves> {
+fn curves(phases: [&[f64]; 3], fs: f64, max_lag: usize, model: &DiagnosisModel) -> Result<Curves> {
     let n = phases[0].len();
     let t_s: Vec<f64> = (0..n).map(|i| i as f64 / fs).collect();
     let p = park(phases[0], phases[1], phases[2]).context("computing the Park's vector")?;
     let modulus =
         park_modulus(phases[0], phases[1], phases[2]).context("computing the Park modulus")?;
-    let ami_nats = ami(&modulus, max_lag, &model.meta.features.config.ami)
+    let ami_nats = ami(&modulus, max_lag, &model.features().config.ami)
         .context("computing the auto mutual information of the Park modulus")?;
     Ok(Curves {
         series: Series {
@@ -279,52 +279,63 @@ fn curves(phases: [&[f64]; 3], fs: f64, max_lag: usize, model: &LoadedModel) -> 
 
 /// The verdict block: `diagnose`'s verdict, with its JSON verbatim.
 fn verdict_block(v: &FileVerdict, model_name: &str) -> Result<Verdict> {
-    let (level, headline) = match v.fault {
-        Some(true) => (
+    use motordiag_diagnose::Verdict as V;
+    let lv = &v.verdict;
+    let (level, headline) = match &lv.verdict {
+        V::Fault { class, .. } => (
             VerdictLevel::Fault,
-            format!("Stator inter-turn fault (class {})", v.verdict),
+            format!("Stator inter-turn fault (class {class})"),
         ),
-        Some(false) => (
+        V::Healthy { .. } => (
             VerdictLevel::Healthy,
             "Healthy: no stator inter-turn fault found".to_string(),
         ),
-        None if v.verdict == "cannot tell" => (VerdictLevel::Unknown, "Cannot tell".to_string()),
-        None => (VerdictLevel::Unknown, format!("Class {}", v.verdict)),
+        V::CannotTell { .. } => (VerdictLevel::Unknown, "Cannot tell".to_string()),
     };
-    let decided = v.per_window.iter().filter(|w| w.class.is_some()).count();
-    let facts = vec![
-        ("diagnosis".to_string(), v.sentence.clone()),
-        ("class".to_string(), v.verdict.clone()),
-        ("confidence".to_string(), format!("{:.2}", v.confidence)),
+    let mut facts = vec![
+        ("diagnosis".to_string(), lv.sentence.clone()),
+        (
+            "class".to_string(),
+            lv.verdict.class().unwrap_or("cannot tell").to_string(),
+        ),
+        (
+            "probability".to_string(),
+            format!("{:.2}", lv.verdict.probability()),
+        ),
         (
             "windows".to_string(),
             format!(
-                "{} analysed, {decided} with a verdict, {:.0} % of those agree",
-                v.windows,
-                100.0 * v.agreement
+                "{} analysed, {} with a verdict, {:.0} % of those agree",
+                lv.windows,
+                lv.decided,
+                100.0 * lv.agreement
             ),
         ),
-        (
+    ];
+    if let Some(t) = lv.onset_s {
+        facts.push(("fault onset".to_string(), format!("{t:.2} s")));
+    }
+    if let Some(f) = lv.supply_hz {
+        facts.push((
             "supply frequency (mean over windows)".to_string(),
-            format!("{:.3} Hz", v.supply_hz),
-        ),
-        (
+            format!("{f:.3} Hz"),
+        ));
+    }
+    if let Some(r) = lv.ripple_2f_rel {
+        facts.push((
             "relative 2f ripple of the Park modulus".to_string(),
-            if v.ripple_2f_rel.1.is_finite() {
+            if r.se.is_finite() {
                 format!(
                     "{:.3} % ± {:.3} % (mean ± standard error over windows)",
-                    100.0 * v.ripple_2f_rel.0,
-                    100.0 * v.ripple_2f_rel.1
+                    100.0 * r.mean,
+                    100.0 * r.se
                 )
             } else {
-                format!(
-                    "{:.3} % (one window: no standard error)",
-                    100.0 * v.ripple_2f_rel.0
-                )
+                format!("{:.3} % (one window: no standard error)", 100.0 * r.mean)
             },
-        ),
-        ("model".to_string(), model_name.to_string()),
-    ];
+        ));
+    }
+    facts.push(("model".to_string(), model_name.to_string()));
     Ok(Verdict {
         headline,
         level,
@@ -340,10 +351,6 @@ fn figure(svg: &Svg, caption: impl Into<String>) -> Block {
     }
 }
 
-fn ripple_rel(w: &WindowFeatures) -> f64 {
-    w.twice_supply.amplitude / w.modulus.mean
-}
-
 /// Builds the diagnosis report of the log at `path` with `model` (named `model_name` on the
 /// page): reads the log, diagnoses it with [`diagnose_log`], analyses its first feature
 /// window and simulates the healthy twin reference.
@@ -351,7 +358,7 @@ fn ripple_rel(w: &WindowFeatures) -> f64 {
 /// # Errors
 /// An unreadable or corrupt log, a log too short for one analysis, or a twin failure.
 pub fn diagnosis_report(
-    model: &LoadedModel,
+    model: &DiagnosisModel,
     model_name: &str,
     path: &Path,
     excerpt_s: f64,
@@ -360,8 +367,8 @@ pub fn diagnosis_report(
     let log = &read.log;
     let verdict = diagnose_log(model, log, &path.display().to_string())?;
     let fs = log.sample_rate_hz;
-    let config = &model.meta.features.config;
-    let window_len = model.meta.features.extractor(fs)?.window_len();
+    let config = &model.features().config;
+    let window_len = model.features().extractor(fs)?.window_len();
     let n = window_len.min(log.len());
     let phases = [&log.ia[..n], &log.ib[..n], &log.ic[..n]];
     let features = extract_window(phases, fs, config).with_context(|| {
@@ -542,8 +549,8 @@ pub fn diagnosis_report(
                         "relative 2f ripple: log, twin".to_string(),
                         format!(
                             "{:.4} %, {:.4} %",
-                            100.0 * ripple_rel(&features),
-                            100.0 * ripple_rel(&twin_features)
+                            100.0 * features.ripple_2f_rel(),
+                            100.0 * twin_features.ripple_2f_rel()
                         ),
                     ),
                 ]),

@@ -3,10 +3,12 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use motordiag_classify::{ClassifierConfig, ModelFile};
+use motordiag_classify::ClassifierConfig;
 
 use crate::manifest::Manifest;
-use crate::pipeline::{self, FeatureSpec, ModelMeta};
+use motordiag_diagnose::{DiagnosisModel, FeatureSpec};
+
+use crate::pipeline;
 
 /// Arguments of `train`.
 #[derive(Debug, Clone, clap::Args)]
@@ -32,6 +34,9 @@ pub struct Args {
     /// Window length and hop (s).
     #[arg(long, default_value_t = 1.0)]
     pub window_s: f64,
+    /// Supply frequencies searched, LO:HI in Hz (covers 50/60 Hz mains and V/f drives).
+    #[arg(long, default_value = "5:120", value_parser = pipeline::parse_supply_range)]
+    pub supply_range_hz: (f64, f64),
     /// Seed of the inner cross-validation.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -42,17 +47,13 @@ pub struct Args {
 
 /// The feature specification for a set name and window length.
 pub fn feature_spec(set: &str, window_s: f64) -> Result<FeatureSpec> {
-    let mut spec = FeatureSpec {
-        set: pipeline::parse_feature_set(set)?,
-        ..FeatureSpec::default()
-    };
+    let set = pipeline::parse_feature_set(set)?;
     anyhow::ensure!(
-        window_s.is_finite() && window_s > 0.0,
-        "--window-s must be a positive number of seconds"
+        window_s.is_finite() && window_s > 0.0 && window_s <= motordiag_diagnose::MAX_WINDOW_S,
+        "--window-s must be a positive number of seconds, at most {}, not {window_s}",
+        motordiag_diagnose::MAX_WINDOW_S
     );
-    spec.config.window.length = motordiag_features::Span::Seconds(window_s);
-    spec.config.window.hop = motordiag_features::Span::Seconds(window_s);
-    Ok(spec)
+    Ok(FeatureSpec::new(set, window_s))
 }
 
 /// The classifier configuration for a name, seeded.
@@ -64,29 +65,30 @@ pub fn classifier_config(name: &str, seed: u64) -> Result<ClassifierConfig> {
     Ok(cfg)
 }
 
-/// Trains a model file from a manifest.
-pub fn train(args: &Args) -> Result<ModelFile> {
+/// Trains a model from a manifest.
+pub fn train(args: &Args) -> Result<DiagnosisModel> {
     let manifest = Manifest::read(&args.manifest)?;
-    let spec = feature_spec(&args.features, args.window_s)?;
-    let logs = pipeline::manifest_windows(&manifest, &spec.config, args.quiet)?;
+    let spec = feature_spec(&args.features, args.window_s)?.with_supply_range(args.supply_range_hz);
+    let (logs, rates) = pipeline::manifest_windows_rates(&manifest, &spec.config, args.quiet)?;
     let (data, _) = pipeline::build_dataset(&manifest, &logs, spec.set)?;
     let model = classifier_config(&args.classifier, args.seed)?
         .fit(&data)
         .context("training the classifier")?;
-    let meta = ModelMeta::from_training(spec, &logs, data.class_names());
-    Ok(ModelFile::new(model, serde_json::to_value(&meta)?))
+    let meta = pipeline::model_meta(spec, &logs, &rates, data.class_names());
+    DiagnosisModel::new(model, meta).context("checking the trained model")
 }
 
 /// Runs `train`.
 pub fn run(args: Args) -> Result<()> {
     let file = train(&args)?;
     crate::files::write_atomic(&args.output, file.to_json()?.as_bytes())?;
+    let c = file.classifier();
     println!(
         "trained {} on {} classes ({}), {} features; model {}",
-        file.model.kind(),
-        file.model.class_names().len(),
-        file.model.class_names().join(", "),
-        file.model.n_features(),
+        c.kind(),
+        c.class_names().len(),
+        c.class_names().join(", "),
+        c.n_features(),
         args.output.display()
     );
     Ok(())

@@ -1,0 +1,309 @@
+//! The streaming diagnosis: samples in, window verdicts out.
+
+use std::collections::VecDeque;
+
+use motordiag_features::{StreamWindow, WindowFeatures, WindowIssue, WindowStream};
+
+use crate::model::DiagnosisModel;
+use crate::verdict::{aggregate, AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict};
+use crate::DiagnoseError;
+
+/// Estimated supply frequencies this far outside the training range are still accepted (Hz).
+pub const FREQ_MARGIN_HZ: f64 = 2.0;
+
+/// Largest per-phase fit residual (RMS·√2) relative to the fundamental for a verdict.
+pub const MAX_RESIDUAL_REL: f64 = 0.10;
+
+/// Settings of a [`Diagnoser`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiagnoserConfig {
+    /// How window verdicts become a log verdict.
+    pub rule: AggregateRule,
+    /// Windows in the rolling verdict ([`Diagnoser::rolling`]).
+    pub rolling_windows: usize,
+    /// Extract the windows one push completes in parallel on rayon's pool (default: on the
+    /// calling thread; an embedder owns its threads).
+    pub parallel: bool,
+}
+
+impl Default for DiagnoserConfig {
+    fn default() -> Self {
+        DiagnoserConfig {
+            rule: AggregateRule::default(),
+            rolling_windows: 10,
+            parallel: false,
+        }
+    }
+}
+
+/// Diagnoses a stream of three-phase current samples with a [`DiagnosisModel`]:
+/// [`push`](Self::push) chunks of any size and get each window's verdict as the window
+/// completes; [`finish`](Self::finish) gives the verdict over everything pushed, and
+/// [`rolling`](Self::rolling) the verdict over the last windows, for long-running
+/// monitoring.
+///
+/// The windows and verdicts do not depend on how the samples are chunked. A window that
+/// cannot be read (a non-finite sample, a dead motor, a supply outside the model's range)
+/// gets a "cannot tell" verdict with its reason, and the stream goes on; [`gap`](Self::gap)
+/// ends the current window at a gap in the record. In steady state nothing is allocated per
+/// sample; the verdicts kept for [`finish`](Self::finish) grow by one per window.
+#[derive(Debug, Clone)]
+pub struct Diagnoser<'m> {
+    model: &'m DiagnosisModel,
+    stream: WindowStream,
+    cfg: DiagnoserConfig,
+    fs: f64,
+    window_s: f64,
+    /// Seconds of record missing before the samples now pushed (the sum of the gaps).
+    gap_s: f64,
+    samples: u64,
+    scratch: Vec<StreamWindow>,
+    windows: Vec<WindowVerdict>,
+    recent: VecDeque<WindowVerdict>,
+}
+
+impl<'m> Diagnoser<'m> {
+    /// A diagnoser for samples at `sample_rate_hz`, with the default settings.
+    ///
+    /// Errors when the model's features cannot be computed at this rate (a window too short
+    /// for the frequency search or the AMI lags), or when the model's features depend on the
+    /// sample rate (AMI) and it was trained at another.
+    pub fn new(model: &'m DiagnosisModel, sample_rate_hz: f64) -> Result<Self, DiagnoseError> {
+        Self::with_config(model, sample_rate_hz, DiagnoserConfig::default())
+    }
+
+    /// A diagnoser with explicit settings.
+    pub fn with_config(
+        model: &'m DiagnosisModel,
+        sample_rate_hz: f64,
+        cfg: DiagnoserConfig,
+    ) -> Result<Self, DiagnoseError> {
+        let spec = model.features();
+        if let (true, Some((lo, hi))) = (spec.set.uses_ami(), model.sample_rate_range_hz()) {
+            // AMI lags are counted in samples: a model's AMI values are those of its rate.
+            if sample_rate_hz < lo * 0.99 || sample_rate_hz > hi * 1.01 {
+                return Err(DiagnoseError::SampleRate(format!(
+                    "the model {} uses AMI features, which depend on the sample rate; it was trained on logs at {} Hz and this log is sampled at {sample_rate_hz} Hz: train a model at this rate, or use the physics features",
+                    model.source(),
+                    if lo == hi { format!("{lo}") } else { format!("{lo}-{hi}") }
+                )));
+            }
+        }
+        let ex = spec.extractor(sample_rate_hz)?;
+        let window_s = ex.window_len() as f64 / sample_rate_hz;
+        let stream = WindowStream::new(ex, spec.set).parallel(cfg.parallel);
+        Ok(Diagnoser {
+            model,
+            stream,
+            cfg,
+            fs: sample_rate_hz,
+            window_s,
+            gap_s: 0.0,
+            samples: 0,
+            scratch: Vec::new(),
+            windows: Vec::new(),
+            recent: VecDeque::with_capacity(cfg.rolling_windows.max(1)),
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &DiagnosisModel {
+        self.model
+    }
+
+    /// The sample rate (Hz).
+    pub fn sample_rate_hz(&self) -> f64 {
+        self.fs
+    }
+
+    /// The analysis window (s).
+    pub fn window_s(&self) -> f64 {
+        self.window_s
+    }
+
+    /// Samples pushed so far (per phase).
+    pub fn samples(&self) -> u64 {
+        self.samples
+    }
+
+    /// Appends samples of the three phases (equal lengths, any length) and returns the
+    /// verdicts of the windows they complete, in order. Errors only when the lengths differ
+    /// (then nothing is appended).
+    pub fn push(
+        &mut self,
+        ia: &[f64],
+        ib: &[f64],
+        ic: &[f64],
+    ) -> Result<Vec<WindowVerdict>, DiagnoseError> {
+        let mut out = Vec::new();
+        self.push_into(ia, ib, ic, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`push`](Self::push) appending to `out`.
+    pub fn push_into(
+        &mut self,
+        ia: &[f64],
+        ib: &[f64],
+        ic: &[f64],
+        out: &mut Vec<WindowVerdict>,
+    ) -> Result<(), DiagnoseError> {
+        self.scratch.clear();
+        self.stream
+            .push_into([ia, ib, ic], &mut self.scratch)
+            .map_err(DiagnoseError::Push)?;
+        self.samples += ia.len() as u64;
+        let windows = std::mem::take(&mut self.scratch);
+        for w in &windows {
+            let v = self.judge(w)?;
+            self.keep(&v);
+            out.push(v);
+        }
+        self.scratch = windows;
+        Ok(())
+    }
+
+    /// Says that `missing_s` seconds of record are missing here (a gap or a clock jump): the
+    /// incomplete window before it, if any, gets a "cannot tell" verdict (returned), and the
+    /// next window starts with the next sample pushed, its time `missing_s` later.
+    pub fn gap(&mut self, missing_s: f64) -> Result<Option<WindowVerdict>, DiagnoseError> {
+        let w = self.stream.gap();
+        let v = match w {
+            Some(w) => {
+                let v = self.judge(&w)?;
+                self.keep(&v);
+                Some(v)
+            }
+            None => None,
+        };
+        if missing_s.is_finite() && missing_s > 0.0 {
+            self.gap_s += missing_s;
+        }
+        Ok(v)
+    }
+
+    /// The verdict over the last [`DiagnoserConfig::rolling_windows`] windows.
+    pub fn rolling(&self) -> LogVerdict {
+        let windows: Vec<WindowVerdict> = self.recent.iter().cloned().collect();
+        let duration_s = windows.len() as f64 * self.window_s;
+        aggregate(
+            self.model,
+            windows,
+            duration_s,
+            self.window_s,
+            &self.cfg.rule,
+        )
+    }
+
+    /// The verdict over everything pushed (a log shorter than one window: cannot tell).
+    pub fn finish(self) -> LogVerdict {
+        let duration_s = self.samples as f64 / self.fs + self.gap_s;
+        aggregate(
+            self.model,
+            self.windows,
+            duration_s,
+            self.window_s,
+            &self.cfg.rule,
+        )
+    }
+
+    fn keep(&mut self, v: &WindowVerdict) {
+        self.windows.push(v.clone());
+        if self.cfg.rolling_windows > 0 {
+            if self.recent.len() == self.cfg.rolling_windows {
+                self.recent.pop_front();
+            }
+            self.recent.push_back(v.clone());
+        }
+    }
+
+    fn judge(&self, w: &StreamWindow) -> Result<WindowVerdict, DiagnoseError> {
+        let start_s = w.start_sample as f64 / self.fs + self.gap_s;
+        let duration_s = w.len_samples as f64 / self.fs;
+        let unread = |reason| WindowVerdict {
+            start_s,
+            duration_s,
+            supply_hz: None,
+            ripple_2f_rel: None,
+            verdict: Verdict::cannot_tell(reason),
+            class_index: None,
+        };
+        let f = match &w.outcome {
+            Ok(f) => f,
+            Err(WindowIssue::NonFinite { signal, index, .. }) => {
+                return Ok(unread(CannotTell::NonFinite {
+                    signal: signal.to_string(),
+                    sample: *index,
+                }))
+            }
+            Err(WindowIssue::Gap { len, needed, .. }) => {
+                return Ok(unread(CannotTell::Gap {
+                    samples: *len,
+                    needed: *needed,
+                }))
+            }
+            Err(e) => {
+                return Ok(unread(CannotTell::Unreadable {
+                    cause: e.to_string(),
+                }))
+            }
+        };
+        let supply_hz = f.supply.frequency_hz;
+        let ripple = f.ripple_2f_rel();
+        let judged = |verdict, class_index| WindowVerdict {
+            start_s,
+            duration_s,
+            supply_hz: Some(supply_hz),
+            ripple_2f_rel: Some(ripple),
+            verdict,
+            class_index,
+        };
+        if let Some(reason) = self.gate(f) {
+            return Ok(judged(Verdict::cannot_tell(reason), None));
+        }
+        let p = self
+            .model
+            .classifier()
+            .predict(&f.vector(self.model.features().set))
+            .map_err(DiagnoseError::Classify)?;
+        let verdict = Verdict::of_class(self.model, p.class, p.confidence());
+        Ok(judged(verdict, Some(p.class)))
+    }
+
+    /// Why the window's features are not to be classified, if they are not.
+    fn gate(&self, f: &WindowFeatures) -> Option<CannotTell> {
+        let supply_hz = f.supply.frequency_hz;
+        let search = &self.model.features().config.freq;
+        // The search clips its estimate to the range: an estimate on an edge is the edge of
+        // the search, not (or not only) the supply.
+        let on = |edge: f64| (supply_hz - edge).abs() <= 1e-6 * edge;
+        if on(search.min_hz) || on(search.max_hz) {
+            return Some(CannotTell::SupplyAtSearchEdge {
+                supply_hz,
+                search_min_hz: search.min_hz,
+                search_max_hz: search.max_hz,
+            });
+        }
+        let (lo, hi) = self.model.supply_range_hz();
+        if supply_hz < lo - FREQ_MARGIN_HZ || supply_hz > hi + FREQ_MARGIN_HZ {
+            return Some(CannotTell::OutsideSupplyRange {
+                supply_hz,
+                trained_min_hz: lo,
+                trained_max_hz: hi,
+            });
+        }
+        let residual_rel = f
+            .supply
+            .phases
+            .iter()
+            .map(|p| p.residual_rms * std::f64::consts::SQRT_2 / p.amplitude.max(f64::MIN_POSITIVE))
+            .fold(0.0, f64::max);
+        if residual_rel > MAX_RESIDUAL_REL {
+            return Some(CannotTell::Distorted {
+                residual_rel,
+                limit: MAX_RESIDUAL_REL,
+            });
+        }
+        None
+    }
+}

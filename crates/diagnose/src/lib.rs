@@ -1,0 +1,89 @@
+//! # motordiag-diagnose: stator inter-turn fault diagnosis as a library
+//!
+//! Composes `motordiag-features` (Park's vector, the supply-frequency estimate, AMI and the
+//! physics features of each window) and `motordiag-classify` (the trained classifier) into a
+//! diagnosis that a service can embed: a monitoring daemon that receives current samples
+//! from a DAQ or a socket pushes them into a [`Diagnoser`] in chunks of any size and gets a
+//! [`WindowVerdict`] as each analysis window completes, a rolling verdict over the last
+//! windows, and a [`LogVerdict`] over everything pushed.
+//!
+//! - [`DiagnosisModel`]: a model file, typed and checked on loading (feature set and window,
+//!   the supply range and sample rates it was trained on, classes with a [`ClassLabel`],
+//!   feature names equal to those its feature set produces). [`DiagnosisModel::builtin`] is
+//!   the model trained on the paper's twin (`models/README.md`).
+//! - [`Verdict`]: healthy, a fault with its class (severity and phase where the class states
+//!   them), or cannot tell with a typed [`CannotTell`] reason. A window is "cannot tell" when
+//!   it cannot be read (a non-finite sample, a gap, a dead motor), when its supply frequency
+//!   lies outside the model's training range or on the edge of the searched range, or when
+//!   the currents are too distorted for the fit.
+//! - [`aggregate`]: a log is flagged faulty when a sustained run of fault windows appears
+//!   (so a fault switched in partway through a recording is found, with its onset), or when
+//!   fault windows are the majority.
+//!
+//! The JSON of [`WindowVerdict`] and [`LogVerdict`] (serde) is what `motordiag diagnose
+//! --json` prints.
+//!
+//! ## Example
+//!
+//! ```
+//! use motordiag_diagnose::{DiagnosisModel, Diagnoser, Verdict};
+//!
+//! // 3 s of a balanced 47 Hz supply's currents at 10 kHz, 1 % negative sequence.
+//! let fs = 10_000.0;
+//! let w = 2.0 * std::f64::consts::PI * 47.0 / fs;
+//! let phase = |k: f64| -> Vec<f64> {
+//!     let third = 2.0 * std::f64::consts::PI / 3.0;
+//!     (0..30_000).map(|i| {
+//!         let t = w * i as f64;
+//!         3.0 * (t - k * third).sin() + 0.03 * (t + k * third + 0.3).sin()
+//!     }).collect()
+//! };
+//! let (ia, ib, ic) = (phase(0.0), phase(1.0), phase(2.0));
+//!
+//! let model = DiagnosisModel::builtin();              // or DiagnosisModel::from_path(p)?
+//! let mut diag = Diagnoser::new(&model, fs)?;         // sample rate in Hz
+//! let mut windows = Vec::new();
+//! for chunk in (0..ia.len()).collect::<Vec<_>>().chunks(4321) {
+//!     let (a, b) = (chunk[0], chunk[chunk.len() - 1] + 1);
+//!     for v in diag.push(&ia[a..b], &ib[a..b], &ic[a..b])? {
+//!         windows.push(v);                            // a WindowVerdict per window
+//!     }
+//! }
+//! assert_eq!(windows.len(), 3);
+//! let verdict = diag.finish();                        // LogVerdict over everything pushed
+//! assert_eq!(verdict.windows, 3);
+//! assert!(!matches!(verdict.verdict, Verdict::CannotTell { .. }));
+//! # Ok::<(), motordiag_diagnose::DiagnoseError>(())
+//! ```
+
+mod diagnoser;
+mod error;
+mod label;
+mod model;
+mod verdict;
+
+pub use diagnoser::{Diagnoser, DiagnoserConfig, FREQ_MARGIN_HZ, MAX_RESIDUAL_REL};
+pub use error::DiagnoseError;
+pub use label::{trim_float, ClassLabel, Phase};
+pub use model::{
+    DiagnosisModel, FeatureSpec, ModelMeta, BUILTIN_MODEL_JSON, DEFAULT_SUPPLY_RANGE_HZ,
+    MAX_WINDOW_S,
+};
+pub use verdict::{aggregate, AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn assert_send<T: Send>() {}
+
+    #[test]
+    fn the_diagnoser_is_send_and_the_builtin_model_loads() {
+        assert_send::<Diagnoser<'static>>();
+        assert_send::<DiagnosisModel>();
+        let m = DiagnosisModel::builtin();
+        assert_eq!(m.source(), "(built-in)");
+        assert!(m.classes()[m.healthy_class()].is_healthy());
+        assert_eq!(m.feature_names(), m.features().feature_names().as_slice());
+    }
+}

@@ -1,0 +1,309 @@
+//! The model a diagnosis runs on: a classifier with everything needed to rebuild its
+//! features and to know where it may speak.
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use motordiag_classify::{Model, ModelFile};
+use motordiag_features::{FeatureConfig, FeatureExtractor, FeatureSet, Span};
+use serde::{Deserialize, Serialize};
+
+use crate::label::ClassLabel;
+use crate::DiagnoseError;
+
+/// The built-in model's JSON, trained on twin data (`models/README.md` says how it is
+/// rebuilt, byte for byte).
+pub const BUILTIN_MODEL_JSON: &str = include_str!("../models/builtin.json");
+
+/// Longest analysis window a model may ask for (s). Longer windows are no diagnosis a motor
+/// needs, and their buffers would grow with the input.
+pub const MAX_WINDOW_S: f64 = 600.0;
+
+/// The supply frequencies searched by default (Hz): 50 and 60 Hz mains and the V/f drives
+/// that feed motors from a few hertz to twice their rated frequency.
+pub const DEFAULT_SUPPLY_RANGE_HZ: (f64, f64) = (5.0, 120.0);
+
+/// What turns a log into feature vectors; stored in the model file, so that prediction
+/// rebuilds exactly the training features.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct FeatureSpec {
+    /// Windowing, frequency estimator, AMI estimator, fault window.
+    pub config: FeatureConfig,
+    /// Which features form the vector.
+    pub set: FeatureSet,
+}
+
+impl FeatureSpec {
+    /// The specification of feature set `set` on windows (and hops) of `window_s` seconds,
+    /// the supply searched over [`DEFAULT_SUPPLY_RANGE_HZ`], other settings at their
+    /// defaults.
+    pub fn new(set: FeatureSet, window_s: f64) -> Self {
+        let mut spec = FeatureSpec {
+            set,
+            ..FeatureSpec::default()
+        };
+        spec.config.window.length = Span::Seconds(window_s);
+        spec.config.window.hop = Span::Seconds(window_s);
+        (spec.config.freq.min_hz, spec.config.freq.max_hz) = DEFAULT_SUPPLY_RANGE_HZ;
+        spec
+    }
+
+    /// This specification searching the supply over `lo_hz..=hi_hz`.
+    pub fn with_supply_range(mut self, (lo_hz, hi_hz): (f64, f64)) -> Self {
+        self.config.freq.min_hz = lo_hz;
+        self.config.freq.max_hz = hi_hz;
+        self
+    }
+
+    /// The feature names the set produces under this configuration.
+    pub fn feature_names(&self) -> Vec<String> {
+        self.set.names(self.config.fault_window.len())
+    }
+
+    /// The extractor for logs at `sample_rate_hz`.
+    pub fn extractor(&self, sample_rate_hz: f64) -> Result<FeatureExtractor, DiagnoseError> {
+        FeatureExtractor::new(&self.config, sample_rate_hz).map_err(|source| DiagnoseError::Setup {
+            sample_rate_hz,
+            source,
+        })
+    }
+}
+
+/// What a model file stores beside the classifier (as its `feature_config`): the feature
+/// specification and the conditions seen in training, outside which a window is
+/// "cannot tell".
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelMeta {
+    /// How feature vectors are built.
+    pub features: FeatureSpec,
+    /// Lowest estimated supply frequency among the training windows (Hz).
+    pub supply_hz_min: f64,
+    /// Highest estimated supply frequency among the training windows (Hz).
+    pub supply_hz_max: f64,
+    /// Label of the healthy class.
+    pub healthy_label: Option<String>,
+    /// Lowest and highest sample rate of the training logs (Hz), where recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_rate_hz: Option<[f64; 2]>,
+}
+
+/// A model ready to diagnose: a classifier, the features it was trained on, the conditions
+/// it has seen, and what its classes mean. Loading checks all of it and says which field is
+/// wrong.
+#[derive(Debug, Clone)]
+pub struct DiagnosisModel {
+    file: ModelFile,
+    meta: ModelMeta,
+    classes: Vec<ClassLabel>,
+    healthy: usize,
+    source: String,
+}
+
+impl DiagnosisModel {
+    /// The built-in model: the paper's 500 W twin, 20–50 Hz, 0.5 % noise, an RBF SVM on the
+    /// physics features (see `models/README.md`).
+    pub fn builtin() -> DiagnosisModel {
+        static BUILTIN: OnceLock<DiagnosisModel> = OnceLock::new();
+        BUILTIN
+            .get_or_init(|| {
+                DiagnosisModel::from_json(BUILTIN_MODEL_JSON, "(built-in)")
+                    .expect("the built-in model is checked by the crate's tests")
+            })
+            .clone()
+    }
+
+    /// Parses model-file JSON; `source` names it in errors.
+    pub fn from_json(text: &str, source: &str) -> Result<Self, DiagnoseError> {
+        let file = ModelFile::from_json(text).map_err(|e| DiagnoseError::ModelFile {
+            source_name: source.to_string(),
+            source: e,
+        })?;
+        let meta: ModelMeta = serde_json::from_value(file.feature_config.clone()).map_err(|e| {
+            DiagnoseError::ModelMeta {
+                source_name: source.to_string(),
+                source: e,
+            }
+        })?;
+        Self::check(file, meta, source)
+    }
+
+    /// Reads and checks a model file.
+    pub fn from_path(path: &Path) -> Result<Self, DiagnoseError> {
+        let name = path.display().to_string();
+        // A model file is a few MB at most; refuse to read a device or an endless stream.
+        let meta = std::fs::metadata(path).map_err(|source| DiagnoseError::ReadModel {
+            path: name.clone(),
+            source,
+        })?;
+        if !meta.is_file() {
+            return Err(DiagnoseError::BadModel {
+                source_name: name,
+                field: "(file)",
+                reason: "is not a regular file".into(),
+            });
+        }
+        let text = std::fs::read_to_string(path).map_err(|source| DiagnoseError::ReadModel {
+            path: name.clone(),
+            source,
+        })?;
+        Self::from_json(&text, &name)
+    }
+
+    /// A model from a trained classifier and its metadata (what `train` writes), checked.
+    pub fn new(classifier: Model, meta: ModelMeta) -> Result<Self, DiagnoseError> {
+        let value = serde_json::to_value(&meta).map_err(|e| DiagnoseError::ModelMeta {
+            source_name: "(new)".into(),
+            source: e,
+        })?;
+        Self::check(ModelFile::new(classifier, value), meta, "(new)")
+    }
+
+    fn check(file: ModelFile, meta: ModelMeta, source: &str) -> Result<Self, DiagnoseError> {
+        let bad = |field: &'static str, reason: String| DiagnoseError::BadModel {
+            source_name: source.to_string(),
+            field,
+            reason,
+        };
+        let names = file.model.class_names();
+        let classes = names
+            .iter()
+            .map(|c| c.parse::<ClassLabel>())
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| bad("model.class_names", e.to_string()))?;
+        let healthy = classes
+            .iter()
+            .position(ClassLabel::is_healthy)
+            .ok_or_else(|| {
+                bad(
+                    "model.class_names",
+                    format!("has no healthy class (classes: {})", names.join(", ")),
+                )
+            })?;
+        if let Some(h) = &meta.healthy_label {
+            if h != &names[healthy] {
+                return Err(bad(
+                    "feature_config.healthy_label",
+                    format!("is {h:?}, but the healthy class is {:?}", names[healthy]),
+                ));
+            }
+        }
+        let (lo, hi) = (meta.supply_hz_min, meta.supply_hz_max);
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
+            return Err(bad(
+                "feature_config.supply_hz_min/max",
+                format!("must be finite, positive and ordered (found {lo} and {hi})"),
+            ));
+        }
+        if let Some([a, b]) = meta.sample_rate_hz {
+            if !(a.is_finite() && b.is_finite() && a > 0.0 && a <= b) {
+                return Err(bad(
+                    "feature_config.sample_rate_hz",
+                    format!("must be finite, positive and ordered (found {a} and {b})"),
+                ));
+            }
+        }
+        let window = &meta.features.config.window;
+        for (field, span) in [
+            (
+                "feature_config.features.config.window.length",
+                window.length,
+            ),
+            ("feature_config.features.config.window.hop", window.hop),
+        ] {
+            if let Span::Seconds(s) = span {
+                if !(s.is_finite() && s > 0.0 && s <= MAX_WINDOW_S) {
+                    return Err(bad(
+                        field,
+                        format!("must be above 0 and at most {MAX_WINDOW_S} s (found {s} s)"),
+                    ));
+                }
+            }
+        }
+        let expected = meta.features.feature_names();
+        if file.model.feature_names() != expected.as_slice() {
+            return Err(bad(
+                "model.feature_names",
+                format!(
+                    "are not the {} features of the feature set {:?} ({} found, first {:?}; expected first {:?})",
+                    expected.len(),
+                    meta.features.set,
+                    file.model.feature_names().len(),
+                    file.model.feature_names().first(),
+                    expected.first()
+                ),
+            ));
+        }
+        Ok(DiagnosisModel {
+            file,
+            meta,
+            classes,
+            healthy,
+            source: source.to_string(),
+        })
+    }
+
+    /// The model file as JSON (what `train` writes; pretty, stable field order).
+    pub fn to_json(&self) -> Result<String, DiagnoseError> {
+        self.file.to_json().map_err(|e| DiagnoseError::ModelFile {
+            source_name: self.source.clone(),
+            source: e,
+        })
+    }
+
+    /// Where the model came from (a path, `(built-in)` or `(new)`).
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// The model file format version.
+    pub fn version(&self) -> u64 {
+        self.file.format_version
+    }
+
+    /// The classifier.
+    pub fn classifier(&self) -> &Model {
+        &self.file.model
+    }
+
+    /// The metadata: features and training conditions.
+    pub fn meta(&self) -> &ModelMeta {
+        &self.meta
+    }
+
+    /// How feature vectors are built.
+    pub fn features(&self) -> &FeatureSpec {
+        &self.meta.features
+    }
+
+    /// The supply frequencies seen in training (Hz): lowest, highest.
+    pub fn supply_range_hz(&self) -> (f64, f64) {
+        (self.meta.supply_hz_min, self.meta.supply_hz_max)
+    }
+
+    /// The sample rates of the training logs (Hz), where the model records them.
+    pub fn sample_rate_range_hz(&self) -> Option<(f64, f64)> {
+        self.meta.sample_rate_hz.map(|[a, b]| (a, b))
+    }
+
+    /// The meaning of each class, in the classifier's class order.
+    pub fn classes(&self) -> &[ClassLabel] {
+        &self.classes
+    }
+
+    /// The class names, in order.
+    pub fn class_names(&self) -> &[String] {
+        self.file.model.class_names()
+    }
+
+    /// Index of the healthy class.
+    pub fn healthy_class(&self) -> usize {
+        self.healthy
+    }
+
+    /// The feature names, in vector order.
+    pub fn feature_names(&self) -> &[String] {
+        self.file.model.feature_names()
+    }
+}

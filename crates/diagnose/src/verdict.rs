@@ -1,0 +1,498 @@
+//! Verdicts: per window, and over a log (or the last N windows) by a rule that a fault switched
+//! in partway through a recording still flags.
+
+use std::fmt;
+
+use motordiag_features::{mean_se, MeanSe};
+use serde::Serialize;
+
+use crate::label::{ClassLabel, Phase};
+use crate::model::DiagnosisModel;
+
+/// Why a window (or a log) gets no verdict.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum CannotTell {
+    /// The estimated supply frequency lies outside the range the model was trained on.
+    OutsideSupplyRange {
+        /// This window's estimate (Hz).
+        supply_hz: f64,
+        /// The training range (Hz).
+        trained_min_hz: f64,
+        /// The training range (Hz).
+        trained_max_hz: f64,
+    },
+    /// The estimate sits at an edge of the searched frequency range: the true supply may lie
+    /// beyond it.
+    SupplyAtSearchEdge {
+        /// This window's estimate (Hz).
+        supply_hz: f64,
+        /// The searched range (Hz).
+        search_min_hz: f64,
+        /// The searched range (Hz).
+        search_max_hz: f64,
+    },
+    /// What is left after the fitted fundamental is too large for the features to mean what
+    /// they mean on a motor's currents.
+    Distorted {
+        /// The largest per-phase residual RMS·√2 relative to that phase's fundamental.
+        residual_rel: f64,
+        /// The accepted limit.
+        limit: f64,
+    },
+    /// A sample of the window is NaN or infinite.
+    NonFinite {
+        /// The phase (`ia`, `ib`, `ic`).
+        signal: String,
+        /// Index of the sample in the log.
+        sample: usize,
+    },
+    /// The record has a gap; the window before it was incomplete.
+    Gap {
+        /// Samples the window held.
+        samples: usize,
+        /// Samples a window needs.
+        needed: usize,
+    },
+    /// The window's features could not be computed (for example a de-energised motor).
+    Unreadable {
+        /// What the feature extraction found.
+        cause: String,
+    },
+    /// The log is shorter than one analysis window.
+    TooShort {
+        /// The log's duration (s).
+        duration_s: f64,
+        /// The window's duration (s).
+        window_s: f64,
+    },
+}
+
+impl fmt::Display for CannotTell {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CannotTell::OutsideSupplyRange {
+                supply_hz,
+                trained_min_hz,
+                trained_max_hz,
+            } => write!(
+                f,
+                "outside the model's range (trained {trained_min_hz:.1}-{trained_max_hz:.1} Hz, this window {supply_hz:.2} Hz)"
+            ),
+            CannotTell::SupplyAtSearchEdge {
+                supply_hz,
+                search_min_hz,
+                search_max_hz,
+            } => write!(
+                f,
+                "the supply estimate {supply_hz:.3} Hz sits at an edge of the searched range {search_min_hz}-{search_max_hz} Hz; the supply may lie outside it"
+            ),
+            CannotTell::Distorted {
+                residual_rel,
+                limit,
+            } => write!(
+                f,
+                "currents too noisy or distorted: fit residual {:.0} % of the fundamental (limit {:.0} %)",
+                residual_rel * 100.0,
+                limit * 100.0
+            ),
+            CannotTell::NonFinite { signal, sample } => {
+                write!(f, "sample {sample} of {signal} is not a finite number")
+            }
+            CannotTell::Gap { samples, needed } => write!(
+                f,
+                "the record has a gap; the window before it holds {samples} of the {needed} samples it needs"
+            ),
+            CannotTell::Unreadable { cause } => write!(f, "no features: {cause}"),
+            CannotTell::TooShort {
+                duration_s,
+                window_s,
+            } => write!(
+                f,
+                "the log is {duration_s:.2} s long, shorter than one {window_s:.2} s analysis window"
+            ),
+        }
+    }
+}
+
+/// A verdict: healthy, a fault with its class, or cannot tell with its reason.
+///
+/// In JSON the kind is the `verdict` field (`"healthy"`, `"fault"`, `"cannot_tell"`) beside
+/// the variant's fields.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "verdict", rename_all = "snake_case")]
+pub enum Verdict {
+    /// No stator inter-turn fault seen.
+    Healthy {
+        /// The healthy class's name.
+        class: String,
+        /// Probability of the healthy class (window), or its mean over the healthy windows
+        /// (log).
+        probability: f64,
+    },
+    /// A stator inter-turn fault.
+    Fault {
+        /// The fault class's name (`mu5`, `b:mu20`): the training fault that looks alike.
+        class: String,
+        /// The faulted phase, where the class names it.
+        phase: Option<Phase>,
+        /// The class's severity in % of one phase's turns, where it states one.
+        severity_pct: Option<f64>,
+        /// Probability of the class (window), or its mean over the windows of that class
+        /// (log).
+        probability: f64,
+    },
+    /// No verdict.
+    CannotTell {
+        /// Why, typed.
+        reason: CannotTell,
+        /// Why, in words.
+        message: String,
+    },
+}
+
+impl Verdict {
+    /// The verdict for `reason`.
+    pub fn cannot_tell(reason: CannotTell) -> Self {
+        Verdict::CannotTell {
+            message: reason.to_string(),
+            reason,
+        }
+    }
+
+    /// The verdict of class `class` of `model` with probability `probability`.
+    pub fn of_class(model: &DiagnosisModel, class: usize, probability: f64) -> Self {
+        let name = model.class_names()[class].clone();
+        match model.classes()[class] {
+            ClassLabel::Healthy => Verdict::Healthy {
+                class: name,
+                probability,
+            },
+            ClassLabel::Fault {
+                phase,
+                severity_pct,
+            } => Verdict::Fault {
+                class: name,
+                phase,
+                severity_pct,
+                probability,
+            },
+        }
+    }
+
+    /// The class name, when there is a verdict.
+    pub fn class(&self) -> Option<&str> {
+        match self {
+            Verdict::Healthy { class, .. } | Verdict::Fault { class, .. } => Some(class),
+            Verdict::CannotTell { .. } => None,
+        }
+    }
+
+    /// Whether this is a fault verdict (`None`: cannot tell).
+    pub fn is_fault(&self) -> Option<bool> {
+        match self {
+            Verdict::Healthy { .. } => Some(false),
+            Verdict::Fault { .. } => Some(true),
+            Verdict::CannotTell { .. } => None,
+        }
+    }
+
+    /// The probability of the verdict's class (0 when cannot tell).
+    pub fn probability(&self) -> f64 {
+        match self {
+            Verdict::Healthy { probability, .. } | Verdict::Fault { probability, .. } => {
+                *probability
+            }
+            Verdict::CannotTell { .. } => 0.0,
+        }
+    }
+
+    /// The reason, when cannot tell.
+    pub fn reason(&self) -> Option<&CannotTell> {
+        match self {
+            Verdict::CannotTell { reason, .. } => Some(reason),
+            _ => None,
+        }
+    }
+}
+
+/// The verdict of one analysis window.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WindowVerdict {
+    /// Window start (s from the first sample, gaps included).
+    pub start_s: f64,
+    /// Window length (s).
+    pub duration_s: f64,
+    /// Estimated supply frequency (Hz), when the window could be read.
+    pub supply_hz: Option<f64>,
+    /// Relative 2f ripple of the Park modulus (amplitude / mean), the severity the currents
+    /// identify (μ and r_f are not separately identifiable), when the window could be read.
+    pub ripple_2f_rel: Option<f64>,
+    /// The verdict.
+    #[serde(flatten)]
+    pub verdict: Verdict,
+    /// Class index of the verdict (not serialised).
+    #[serde(skip)]
+    pub class_index: Option<usize>,
+}
+
+/// The verdict over a log, or over the last windows of a stream.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LogVerdict {
+    /// The verdict.
+    #[serde(flatten)]
+    pub verdict: Verdict,
+    /// Windows considered.
+    pub windows: usize,
+    /// Windows with a verdict (healthy or fault).
+    pub decided: usize,
+    /// Windows with a fault verdict.
+    pub fault_windows: usize,
+    /// `fault_windows / decided` (0 when nothing was decided).
+    pub fault_share: f64,
+    /// Windows of the verdict's class / windows with a verdict.
+    pub agreement: f64,
+    /// Start of the first sustained run of fault windows (s), when the log is flagged.
+    pub onset_s: Option<f64>,
+    /// Mean estimated supply frequency over the readable windows (Hz).
+    pub supply_hz: Option<f64>,
+    /// Mean relative 2f ripple of the Park modulus over the readable windows, with its
+    /// standard error.
+    pub ripple_2f_rel: Option<MeanSe>,
+    /// One sentence for a maintenance engineer.
+    pub sentence: String,
+    /// The windows' verdicts.
+    pub per_window: Vec<WindowVerdict>,
+}
+
+/// How window verdicts become a log verdict.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AggregateRule {
+    /// A run of this many consecutive fault windows (windows without a verdict skipped)
+    /// flags the log; with fewer decided windows than this, all of them must be faults.
+    pub min_fault_run: usize,
+}
+
+impl Default for AggregateRule {
+    fn default() -> Self {
+        AggregateRule { min_fault_run: 3 }
+    }
+}
+
+/// The verdict over `windows` of a log `duration_s` long (windows of `window_s`).
+///
+/// The log is flagged faulty when a sustained run of fault windows appears
+/// ([`AggregateRule::min_fault_run`]) or when fault windows are the majority of the decided
+/// ones; its onset is the start of the first such run, its class the most frequent fault
+/// class from the onset on. Otherwise it is healthy when any window was decided, and cannot
+/// tell (with the most frequent reason) when none was.
+pub fn aggregate(
+    model: &DiagnosisModel,
+    windows: Vec<WindowVerdict>,
+    duration_s: f64,
+    window_s: f64,
+    rule: &AggregateRule,
+) -> LogVerdict {
+    let n = windows.len();
+    let readable: Vec<&WindowVerdict> = windows.iter().filter(|w| w.supply_hz.is_some()).collect();
+    let supply_hz = (!readable.is_empty())
+        .then(|| readable.iter().filter_map(|w| w.supply_hz).sum::<f64>() / readable.len() as f64);
+    let ripples: Vec<f64> = windows.iter().filter_map(|w| w.ripple_2f_rel).collect();
+    let ripple = (!ripples.is_empty()).then(|| mean_se(&ripples));
+    let decided: Vec<&WindowVerdict> = windows.iter().filter(|w| w.class_index.is_some()).collect();
+    let fault_windows = decided
+        .iter()
+        .filter(|w| w.verdict.is_fault() == Some(true))
+        .count();
+    let fault_share = if decided.is_empty() {
+        0.0
+    } else {
+        fault_windows as f64 / decided.len() as f64
+    };
+    let base =
+        |verdict: Verdict, agreement: f64, onset_s: Option<f64>, sentence: String| LogVerdict {
+            verdict,
+            windows: n,
+            decided: decided.len(),
+            fault_windows,
+            fault_share,
+            agreement,
+            onset_s,
+            supply_hz,
+            ripple_2f_rel: ripple,
+            sentence,
+            per_window: Vec::new(),
+        };
+    let mut out = if decided.is_empty() {
+        let reason = match most_frequent_reason(&windows) {
+            Some(r) => r,
+            None => CannotTell::TooShort {
+                duration_s,
+                window_s,
+            },
+        };
+        let sentence = format!("Cannot tell: {reason}.");
+        base(Verdict::cannot_tell(reason), 0.0, None, sentence)
+    } else {
+        // The first sustained run of fault windows.
+        let need = rule.min_fault_run.max(1).min(decided.len());
+        let mut run = 0;
+        let mut onset = None;
+        for (i, w) in decided.iter().enumerate() {
+            if w.verdict.is_fault() == Some(true) {
+                run += 1;
+                if run >= need {
+                    onset = Some(i + 1 - run);
+                    break;
+                }
+            } else {
+                run = 0;
+            }
+        }
+        if onset.is_none() && 2 * fault_windows > decided.len() {
+            onset = decided
+                .iter()
+                .position(|w| w.verdict.is_fault() == Some(true));
+        }
+        match onset {
+            Some(first) => {
+                let from = &decided[first..];
+                let class = most_frequent_class(model, from.iter().copied(), true)
+                    .unwrap_or(model.healthy_class());
+                let voters: Vec<&&WindowVerdict> = from
+                    .iter()
+                    .filter(|w| w.class_index == Some(class))
+                    .collect();
+                let probability = mean(voters.iter().map(|w| w.verdict.probability()));
+                let verdict = Verdict::of_class(model, class, probability);
+                let agreement = voters.len() as f64 / from.len() as f64;
+                let onset_s = from[0].start_s;
+                let sentence = fault_sentence(
+                    &verdict,
+                    voters.len(),
+                    from.len(),
+                    onset_s,
+                    supply_hz,
+                    ripple,
+                );
+                base(verdict, agreement, Some(onset_s), sentence)
+            }
+            None => {
+                let h = model.healthy_class();
+                let voters: Vec<&&WindowVerdict> = decided
+                    .iter()
+                    .filter(|w| w.class_index == Some(h))
+                    .collect();
+                let probability = mean(voters.iter().map(|w| w.verdict.probability()));
+                let verdict = Verdict::of_class(model, h, probability);
+                let agreement = voters.len() as f64 / decided.len() as f64;
+                let sentence = format!(
+                    "Healthy: no stator inter-turn fault seen in {} of {} windows ({}probability {probability:.2}{}).",
+                    voters.len(),
+                    decided.len(),
+                    supply_hz.map(|f| format!("supply {f:.2} Hz, ")).unwrap_or_default(),
+                    ripple_text(ripple)
+                );
+                base(verdict, agreement, None, sentence)
+            }
+        }
+    };
+    out.per_window = windows;
+    out
+}
+
+fn mean(x: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = x.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+    if n == 0 {
+        0.0
+    } else {
+        s / n as f64
+    }
+}
+
+/// The most frequent class among `windows` (fault classes only when `faults`); ties go to
+/// the lower class index.
+fn most_frequent_class<'a>(
+    model: &DiagnosisModel,
+    windows: impl Iterator<Item = &'a WindowVerdict>,
+    faults: bool,
+) -> Option<usize> {
+    let mut votes = vec![0usize; model.class_names().len()];
+    for w in windows {
+        if let Some(c) = w.class_index {
+            if !faults || !model.classes()[c].is_healthy() {
+                votes[c] += 1;
+            }
+        }
+    }
+    (0..votes.len())
+        .filter(|&i| votes[i] > 0)
+        .max_by_key(|&i| (votes[i], std::cmp::Reverse(i)))
+}
+
+/// The most frequent reason among windows without a verdict (the first seen on ties).
+fn most_frequent_reason(windows: &[WindowVerdict]) -> Option<CannotTell> {
+    let reasons: Vec<&CannotTell> = windows.iter().filter_map(|w| w.verdict.reason()).collect();
+    let kind = |r: &CannotTell| std::mem::discriminant(r);
+    let mut best: Option<(&CannotTell, usize)> = None;
+    for r in &reasons {
+        let count = reasons.iter().filter(|q| kind(q) == kind(r)).count();
+        if best.is_none_or(|(_, c)| count > c) {
+            best = Some((r, count));
+        }
+    }
+    best.map(|(r, _)| r.clone())
+}
+
+fn ripple_text(ripple: Option<MeanSe>) -> String {
+    match ripple {
+        Some(MeanSe { mean, se }) if se.is_finite() => format!(
+            ", relative 2f ripple of the Park modulus {:.3} % ± {:.3} %",
+            mean * 100.0,
+            se * 100.0
+        ),
+        // One window: no spread to give a standard error from.
+        Some(MeanSe { mean, .. }) => format!(
+            ", relative 2f ripple of the Park modulus {:.3} %",
+            mean * 100.0
+        ),
+        None => String::new(),
+    }
+}
+
+fn fault_sentence(
+    verdict: &Verdict,
+    agree: usize,
+    of: usize,
+    onset_s: f64,
+    supply_hz: Option<f64>,
+    ripple: Option<MeanSe>,
+) -> String {
+    let (class, phase, severity, probability) = match verdict {
+        Verdict::Fault {
+            class,
+            phase,
+            severity_pct,
+            probability,
+        } => (class.as_str(), *phase, *severity_pct, *probability),
+        _ => ("", None, None, 0.0),
+    };
+    let like = match (severity, phase) {
+        (Some(p), Some(ph)) => format!(
+            " (like {} % of phase {ph}'s turns shorted through the training fault resistances)",
+            crate::label::trim_float(p)
+        ),
+        (Some(p), None) => format!(
+            " (like {} % of one phase's turns shorted through the training fault resistances)",
+            crate::label::trim_float(p)
+        ),
+        (None, Some(ph)) => format!(" on phase {ph}"),
+        (None, None) => String::new(),
+    };
+    format!(
+        "Stator inter-turn fault, class {class}{like}, from {onset_s:.2} s on: {agree} of {of} windows agree ({}probability {probability:.2}{}). Check the stator winding insulation of the motor soon.",
+        supply_hz.map(|f| format!("supply {f:.2} Hz, ")).unwrap_or_default(),
+        ripple_text(ripple)
+    )
+}

@@ -1,0 +1,142 @@
+//! Configuration: parsing, round trips, validation errors.
+
+use super::*;
+
+#[test]
+fn presets_round_trip_through_toml_and_json() {
+    for p in [MotorParams::paper_500w(), MotorParams::abb_2k2()] {
+        let t = toml::to_string(&p).expect("toml");
+        assert_eq!(MotorParams::from_toml_str(&t).expect("parse"), p);
+        let j = serde_json::to_string(&p).expect("json");
+        assert_eq!(MotorParams::from_json_str(&j).expect("parse"), p);
+    }
+    let cfg = SimConfig::default();
+    let j = serde_json::to_string(&cfg).expect("json");
+    assert_eq!(serde_json::from_str::<SimConfig>(&j).expect("parse"), cfg);
+}
+
+#[test]
+fn bad_motor_files_are_clear_errors() {
+    let e = MotorParams::from_toml_str("stator_resistance_ohm = 1.0").expect_err("missing");
+    assert!(matches!(e, TwinError::Parse { format: "TOML", .. }), "{e}");
+    assert!(e.to_string().contains("rotor_resistance_ohm"), "{e}");
+    let e = MotorParams::from_json_str("{\"bogus\": 1}").expect_err("unknown");
+    assert!(e.to_string().contains("bogus"), "{e}");
+}
+
+fn invalid(cfg: SimConfig) -> TwinError {
+    simulate(&cfg).expect_err("must be rejected")
+}
+
+#[test]
+fn bad_parameters_are_errors_not_panics() {
+    let with_motor = |f: fn(&mut MotorParams)| {
+        let mut m = MotorParams::default();
+        f(&mut m);
+        SimConfig {
+            motor: m,
+            ..SimConfig::default()
+        }
+    };
+    let e = invalid(with_motor(|m| m.stator_resistance_ohm = -1.0));
+    assert!(
+        matches!(
+            e,
+            TwinError::InvalidParameter {
+                name: "stator_resistance_ohm",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().contains("stator_resistance_ohm") && e.to_string().contains("-1"));
+    let e = invalid(with_motor(|m| m.magnetizing_h = 0.0));
+    assert!(matches!(
+        e,
+        TwinError::InvalidParameter {
+            name: "magnetizing_h",
+            ..
+        }
+    ));
+    let e = invalid(with_motor(|m| m.stator_leakage_h = f64::NAN));
+    assert!(matches!(
+        e,
+        TwinError::InvalidParameter {
+            name: "stator_leakage_h",
+            ..
+        }
+    ));
+    let e = invalid(with_motor(|m| m.pole_pairs = 0));
+    assert!(matches!(
+        e,
+        TwinError::InvalidParameter {
+            name: "pole_pairs",
+            ..
+        }
+    ));
+    let e = invalid(SimConfig {
+        fault: Fault {
+            fraction: 1.5,
+            resistance_ohm: 0.2,
+        },
+        ..SimConfig::default()
+    });
+    assert!(matches!(
+        e,
+        TwinError::InvalidParameter {
+            name: "fault.fraction",
+            ..
+        }
+    ));
+    let e = invalid(SimConfig {
+        sensor: SensorModel {
+            noise_std_a: -0.1,
+            ..SensorModel::default()
+        },
+        ..SimConfig::default()
+    });
+    assert!(matches!(
+        e,
+        TwinError::InvalidParameter {
+            name: "sensor.noise_std_a",
+            ..
+        }
+    ));
+    // 30 µs does not divide the 100 µs output period.
+    let e = invalid(SimConfig {
+        internal_step_s: Some(30e-6),
+        ..SimConfig::default()
+    });
+    assert!(matches!(e, TwinError::StepNotDivisor { .. }), "{e}");
+    // 10 ms is far outside RK4's stability region (fastest mode ≈ −900 s⁻¹ → ≈ 3 ms).
+    let e = invalid(SimConfig {
+        sample_rate_hz: 100.0,
+        internal_step_s: Some(10e-3),
+        ..SimConfig::default()
+    });
+    match e {
+        TwinError::UnstableStep {
+            max_stable_step_s, ..
+        } => assert!(
+            max_stable_step_s > 1e-3 && max_stable_step_s < 5e-3,
+            "{max_stable_step_s}"
+        ),
+        other => panic!("{other}"),
+    }
+    let e = invalid(SimConfig {
+        load: Load::Constant { torque_nm: 100.0 },
+        ..SimConfig::default()
+    });
+    assert!(matches!(e, TwinError::NoOperatingPoint { .. }), "{e}");
+    let e = invalid(SimConfig {
+        sample_rate_hz: 0.0,
+        ..SimConfig::default()
+    });
+    assert!(matches!(
+        e,
+        TwinError::InvalidParameter {
+            name: "sample_rate_hz",
+            ..
+        }
+    ));
+}

@@ -37,6 +37,20 @@
 //! included. A consequence worth knowing: with an ideal voltage supply the fault changes
 //! neither torque nor speed, only the line currents.
 //!
+//! **Fault on phase b or c** ([`Fault::phase`]). The machine is symmetric under a rotation
+//! of the αβ frame by ±120°, so the fault on phase x is the phase-a fault with the faulted
+//! winding's axis `u_x` (0°, +120°, −120° for a, b, c; [`Phase::axis`]) in place of the α
+//! axis: the magnetising-side current is `i'_s = i_s − k i_f u_x`, the loop is driven by the
+//! phase's own voltage `v_x = u_x · v_s`, and the line currents are
+//! `i_x = healthy + (2/3) μ i_f` on the faulted phase and `healthy − (1/3) μ i_f` on the two
+//! others. The reduction stays exact.
+//!
+//! **Onset** ([`Fault::onset_s`]). Before the onset the loop carries no current; at it the
+//! loop starts from `i_f = 0` (a switch closing). The step that contains the onset advances
+//! the loop by the same exact update built for the part of the step after the onset, so the
+//! switch-in instant is exact, not rounded to the step. Since the healthy machine does not
+//! see the loop, every sample before the onset is bit-identical to the healthy run.
+//!
 //! **Steady state.** For a supply space vector `A e^{jωt}` at constant `ω_r` the currents
 //! are `I_s e^{jωt}`, `I_r e^{jωt}` with `Rr I_r + j(ω − ω_r) ψ_r = 0`, which, divided by the
 //! slip `s = (ω − ω_r)/ω`, is the per-phase T-equivalent circuit ([`equivalent_circuit`]).
@@ -48,8 +62,9 @@
 //!
 //! **Supply** ([`Supply`]): V/f, `V = scale · V_rated · f / f_rated`, a linear frequency
 //! ramp with the exact angle `θ = 2π ∫ f dt`, unbalance as a negative-sequence fraction,
-//! harmonics. **Sensor** ([`SensorModel`]): seeded Gaussian noise and ADC quantisation on
-//! the phase currents.
+//! harmonics. **Sensor** ([`SensorModel`]): per-phase gain and offset, seeded Gaussian noise
+//! and ADC quantisation on the phase currents, seeded noise on the recorded terminal voltages
+//! ([`SimConfig::record_voltages`]).
 //!
 //! ## Example
 //!
@@ -58,7 +73,7 @@
 //!
 //! let cfg = SimConfig {
 //!     duration_s: 0.1,
-//!     fault: Fault { fraction: 0.05, resistance_ohm: 0.2 },
+//!     fault: Fault { fraction: 0.05, resistance_ohm: 0.2, ..Fault::healthy() },
 //!     sensor: SensorModel { noise_std_a: 0.01, seed: 7, ..SensorModel::default() },
 //!     ..SimConfig::default()
 //! };
@@ -84,7 +99,7 @@ mod supply;
 
 pub use complex::Phasor;
 pub use error::TwinError;
-pub use params::{Fault, Load, Motor, MotorParams};
+pub use params::{Fault, Load, Motor, MotorParams, Phase, StatorAsymmetry};
 pub use sensor::SensorModel;
 pub use sim::{simulate, SimConfig, SimOutput, Simulation, Start, MAX_AUTO_STEP_S, MAX_SAMPLES};
 pub use steady::{equivalent_circuit, fault_current_steady_state, operating_point, CircuitPoint};

@@ -77,6 +77,26 @@ impl System<5> for HealthyMachine<'_> {
         let wr = self.motor.p() * y[4];
         let psi_ra = lr * y[2] + lm * y[0];
         let psi_rb = lr * y[3] + lm * y[1];
+        if let Some(asym) = &self.motor.asym {
+            // Asymmetric stator: [L_σ,αβ + Lm I, Lm I; Lm I, Lr I] d[i_s; i_r]/dt = b with the
+            // full 2×2 R_αβ; the rotor derivative is eliminated, the stator block inverted once.
+            let r = &asym.r;
+            let b1 = va - r[0][0] * y[0] - r[0][1] * y[1];
+            let b2 = vb - r[1][0] * y[0] - r[1][1] * y[1];
+            let b3 = -rr * y[2] - wr * psi_rb;
+            let b4 = -rr * y[3] + wr * psi_ra;
+            let g = lm / lr;
+            let (c1, c2) = (b1 - g * b3, b2 - g * b4);
+            let si = &asym.s_inv;
+            d[0] = si[0][0] * c1 + si[0][1] * c2;
+            d[1] = si[1][0] * c1 + si[1][1] * c2;
+            d[2] = (b3 - lm * d[0]) / lr;
+            d[3] = (b4 - lm * d[1]) / lr;
+            let te = self.torque(y);
+            d[4] =
+                (te - self.load.torque_nm(y[4]) - m.friction_nm_s_per_rad * y[4]) / m.inertia_kg_m2;
+            return;
+        }
         let b1 = va - rs * y[0];
         let b2 = vb - rs * y[1];
         let b3 = -rr * y[2] - wr * psi_rb;
@@ -96,11 +116,7 @@ impl System<5> for HealthyMachine<'_> {
 /// and their conjugates.
 pub(crate) fn electrical_eigenvalues(motor: &Motor, wr: f64) -> [Phasor; 2] {
     let m = motor.params();
-    let (rs, rr, lm) = (
-        m.stator_resistance_ohm,
-        m.rotor_resistance_ohm,
-        m.magnetizing_h,
-    );
+    let (rs, rr, lm) = (motor.rs, m.rotor_resistance_ohm, m.magnetizing_h);
     let (ls, lr, det) = (motor.ls, motor.lr, motor.det);
     // L d/dt [i_s; i_r] = -R [i_s; i_r], R = [[Rs, 0], [-j wr Lm, Rr - j wr Lr]].
     let j = Phasor::new(0.0, 1.0);
@@ -176,11 +192,11 @@ impl FaultLoop {
         if fault.is_healthy() {
             return None;
         }
-        let m = motor.params();
+        let x = fault.phase.index();
         let mu = fault.fraction;
         let mup = fault.effective_fraction();
-        let l = mup * m.stator_leakage_h;
-        let a = (fault.resistance_ohm + mup * m.stator_resistance_ohm) / l;
+        let l = mup * motor.l_phase[x];
+        let a = (fault.resistance_ohm + mup * motor.r_phase[x]) / l;
         let c = mu / l;
         let z = a * h;
         let [i0, i1, i2] = exp_moments(z);

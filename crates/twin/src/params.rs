@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::TwinError;
+use crate::{Phasor, TwinError};
 
 /// Per-phase parameters of a star-connected (floating neutral) squirrel-cage induction motor,
 /// rotor quantities referred to the stator. Peak, not RMS, voltages throughout.
@@ -33,6 +33,52 @@ pub struct MotorParams {
     pub rated_voltage_peak_v: f64,
     /// Rated supply frequency (Hz), > 0.
     pub rated_frequency_hz: f64,
+    /// Per-phase mismatch of the stator windings (inherent asymmetry of a real, healthy
+    /// motor). `Default`: a symmetric machine; it is not written to TOML/JSON when zero.
+    #[serde(default, skip_serializing_if = "StatorAsymmetry::is_symmetric")]
+    pub asymmetry: StatorAsymmetry,
+}
+
+/// Per-phase stator mismatch of a healthy motor, relative to the nominal values of
+/// [`MotorParams`]: phase `x` (0 = a, 1 = b, 2 = c) has resistance `Rs (1 + resistance_rel[x])`
+/// and leakage `Lls (1 + leakage_rel[x])`. Each entry is finite and > −1. All zeros (the
+/// default) is the symmetric machine, simulated exactly as without this field. How the αβ
+/// model carries the mismatch is in the crate documentation and `docs/design.md`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StatorAsymmetry {
+    /// Relative stator-resistance deviation of phases a, b, c (0.02 = 2 % above `Rs`).
+    pub resistance_rel: [f64; 3],
+    /// Relative stator-leakage deviation of phases a, b, c.
+    pub leakage_rel: [f64; 3],
+}
+
+impl StatorAsymmetry {
+    /// True when every deviation is zero (a symmetric stator).
+    pub fn is_symmetric(&self) -> bool {
+        self.resistance_rel
+            .iter()
+            .chain(&self.leakage_rel)
+            .all(|&x| x == 0.0)
+    }
+
+    fn check(&self) -> Result<(), TwinError> {
+        for (name, v) in [
+            ("asymmetry.resistance_rel", self.resistance_rel),
+            ("asymmetry.leakage_rel", self.leakage_rel),
+        ] {
+            for x in v {
+                if !(x.is_finite() && x > -1.0) {
+                    return Err(TwinError::InvalidParameter {
+                        name,
+                        value: x,
+                        requirement: "each entry must be finite and > -1",
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Default for MotorParams {
@@ -57,6 +103,7 @@ impl MotorParams {
             friction_nm_s_per_rad: 0.0,
             rated_voltage_peak_v: 80.0,
             rated_frequency_hz: 50.0,
+            asymmetry: StatorAsymmetry::default(),
         }
     }
 
@@ -75,6 +122,7 @@ impl MotorParams {
             friction_nm_s_per_rad: 0.0,
             rated_voltage_peak_v: 400.0 * std::f64::consts::SQRT_2 / 3f64.sqrt(),
             rated_frequency_hz: 50.0,
+            asymmetry: StatorAsymmetry::default(),
         }
     }
 
@@ -112,13 +160,32 @@ impl MotorParams {
         non_negative("friction_nm_s_per_rad", self.friction_nm_s_per_rad)?;
         positive("rated_voltage_peak_v", self.rated_voltage_peak_v)?;
         positive("rated_frequency_hz", self.rated_frequency_hz)?;
-        let ls = self.stator_leakage_h + self.magnetizing_h;
+        self.asymmetry.check()?;
+        let r_phase = self
+            .asymmetry
+            .resistance_rel
+            .map(|x| self.stator_resistance_ohm * (1.0 + x));
+        let l_phase = self
+            .asymmetry
+            .leakage_rel
+            .map(|x| self.stator_leakage_h * (1.0 + x));
+        let mean = |v: [f64; 3]| (v[0] + v[1] + v[2]) / 3.0;
+        let rs = self.stator_resistance_ohm * (1.0 + mean(self.asymmetry.resistance_rel));
+        let lls = self.stator_leakage_h * (1.0 + mean(self.asymmetry.leakage_rel));
+        let ls = lls + self.magnetizing_h;
         let lr = self.rotor_leakage_h + self.magnetizing_h;
+        let asym = (!self.asymmetry.is_symmetric())
+            .then(|| Asymmetric::new(r_phase, l_phase, self.magnetizing_h, lr));
         Ok(Motor {
             params: self.clone(),
+            rs,
+            lls,
+            r_phase,
+            l_phase,
             ls,
             lr,
             det: ls * lr - self.magnetizing_h * self.magnetizing_h,
+            asym,
         })
     }
 }
@@ -127,12 +194,74 @@ impl MotorParams {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Motor {
     params: MotorParams,
+    /// Mean stator resistance over the phases (Ω); `Rs` for a symmetric stator.
+    pub(crate) rs: f64,
+    /// Mean stator leakage over the phases (H); `Lls` for a symmetric stator.
+    pub(crate) lls: f64,
+    /// Stator resistance of phases a, b, c (Ω).
+    pub(crate) r_phase: [f64; 3],
+    /// Stator leakage of phases a, b, c (H).
+    pub(crate) l_phase: [f64; 3],
     /// Ls = Lls + Lm (H).
     pub(crate) ls: f64,
     /// Lr = Llr + Lm (H).
     pub(crate) lr: f64,
     /// Ls·Lr − Lm² (H²), > 0.
     pub(crate) det: f64,
+    /// The αβ matrices of an asymmetric stator; `None` when symmetric.
+    pub(crate) asym: Option<Asymmetric>,
+}
+
+/// The αβ images of a star winding's per-phase stator resistance and leakage,
+/// `R_αβ = T diag(R_a, R_b, R_c) T⁺` (T the amplitude-invariant Clarke matrix, T⁺ its
+/// inverse on zero-sum vectors; exact because the floating neutral forces i_a + i_b + i_c = 0
+/// and T removes the neutral-point voltage), the same for the leakage, and the inverse of the
+/// stator block of the inductance matrix after eliminating the rotor derivative. Derivation in
+/// `crates/twin/ASYMMETRY.md` (moving to `docs/design.md`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Asymmetric {
+    /// R_αβ (Ω), symmetric 2×2.
+    pub(crate) r: [[f64; 2]; 2],
+    /// (L_σ,αβ + Lm I − Lm²/Lr I)⁻¹ (1/H).
+    pub(crate) s_inv: [[f64; 2]; 2],
+    /// Complex negative-sequence parts `R₂`, `L₂` of the mismatch: the traceless part of a
+    /// symmetric 2×2 matrix `A` acts on `z = x_α + j x_β` as `A₂ z̄`,
+    /// `A₂ = (A_αα − A_ββ)/2 + j A_αβ = (A_a + a² A_b + a A_c)/3`, a = e^{j2π/3}.
+    pub(crate) r2: Phasor,
+    pub(crate) l2: Phasor,
+}
+
+/// `T diag(x) T⁺` for the amplitude-invariant Clarke transform.
+pub(crate) fn clarke_diag(x: [f64; 3]) -> [[f64; 2]; 2] {
+    let [a, b, c] = x;
+    let off = (c - b) / (2.0 * 3f64.sqrt());
+    [
+        [2.0 / 3.0 * (a + 0.25 * (b + c)), off],
+        [off, 0.5 * (b + c)],
+    ]
+}
+
+fn negative_part(m: [[f64; 2]; 2]) -> Phasor {
+    Phasor::new(0.5 * (m[0][0] - m[1][1]), m[0][1])
+}
+
+impl Asymmetric {
+    fn new(r_phase: [f64; 3], l_phase: [f64; 3], lm: f64, lr: f64) -> Self {
+        let r = clarke_diag(r_phase);
+        let l = clarke_diag(l_phase);
+        let d = lm - lm * lm / lr;
+        let s = [[l[0][0] + d, l[0][1]], [l[1][0], l[1][1] + d]];
+        let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
+        Self {
+            r,
+            s_inv: [
+                [s[1][1] / det, -s[0][1] / det],
+                [-s[1][0] / det, s[0][0] / det],
+            ],
+            r2: negative_part(r),
+            l2: negative_part(l),
+        }
+    }
 }
 
 impl Motor {
@@ -214,15 +343,76 @@ impl Load {
     }
 }
 
-/// Stator inter-turn short circuit: a fraction μ of phase a's turns shorted through r_f.
-/// `Default` is the healthy machine (μ = 0).
+/// A stator phase of the star winding. Serialised as `"a"`, `"b"`, `"c"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Phase {
+    /// Phase a (the α axis).
+    #[default]
+    A,
+    /// Phase b, axis at +120° (its voltage lags phase a's by 120° on a positive sequence).
+    B,
+    /// Phase c, axis at −120°.
+    C,
+}
+
+impl Phase {
+    /// 0, 1, 2 for a, b, c.
+    pub fn index(self) -> usize {
+        match self {
+            Phase::A => 0,
+            Phase::B => 1,
+            Phase::C => 2,
+        }
+    }
+
+    /// Unit vector of the phase's magnetic axis in the αβ plane `(cos, sin)` of 0, +2π/3,
+    /// −2π/3. A phase quantity is the projection of the αβ vector on it.
+    pub fn axis(self) -> (f64, f64) {
+        let s = 3f64.sqrt() / 2.0;
+        match self {
+            Phase::A => (1.0, 0.0),
+            Phase::B => (-0.5, s),
+            Phase::C => (-0.5, -s),
+        }
+    }
+}
+
+impl std::str::FromStr for Phase {
+    type Err = TwinError;
+
+    /// `a`, `b` or `c` (either case).
+    fn from_str(s: &str) -> Result<Self, TwinError> {
+        match s {
+            "a" | "A" => Ok(Phase::A),
+            "b" | "B" => Ok(Phase::B),
+            "c" | "C" => Ok(Phase::C),
+            other => Err(TwinError::Parse {
+                format: "phase",
+                message: format!("`{other}` is not a phase; use a, b or c"),
+            }),
+        }
+    }
+}
+
+/// Stator inter-turn short circuit: a fraction μ of one phase's turns shorted through r_f,
+/// optionally switched in at a given time. `Default` is the healthy machine (μ = 0).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Fault {
-    /// μ, fraction of phase a's turns in the shorted section, in [0, 1]; 0 = healthy.
+    /// μ, fraction of the faulted phase's turns in the shorted section, in [0, 1];
+    /// 0 = healthy.
     pub fraction: f64,
     /// r_f, resistance of the short (Ω), ≥ 0; `f64::INFINITY` is an open circuit (healthy).
     pub resistance_ohm: f64,
+    /// The faulted phase (default a).
+    #[serde(default)]
+    pub phase: Phase,
+    /// Clock time the short appears (s), finite and ≥ 0: before it the fault loop carries no
+    /// current, at it the loop starts from i_f = 0 (a switch closing). `None` (default): the
+    /// fault has been there all along (a steady start includes its steady fault current).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub onset_s: Option<f64>,
 }
 
 impl Default for Fault {
@@ -237,6 +427,18 @@ impl Fault {
         Self {
             fraction: 0.0,
             resistance_ohm: 0.2,
+            phase: Phase::A,
+            onset_s: None,
+        }
+    }
+
+    /// A fault of `fraction` μ through `resistance_ohm` on `phase`, present from the start.
+    pub fn on(phase: Phase, fraction: f64, resistance_ohm: f64) -> Self {
+        Self {
+            fraction,
+            resistance_ohm,
+            phase,
+            onset_s: None,
         }
     }
 
@@ -265,6 +467,9 @@ impl Fault {
                 value: self.resistance_ohm,
                 requirement: "must be >= 0 (infinity = open circuit)",
             });
+        }
+        if let Some(t) = self.onset_s {
+            non_negative("fault.onset_s", t)?;
         }
         Ok(())
     }

@@ -4,10 +4,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::machine::{electrical_eigenvalues, FaultLoop, HealthyMachine};
 use crate::ode::{midpoint, rk4_max_stable_step, rk4_step};
+use crate::params::Phase;
 use crate::params::{non_negative, positive, Fault, Load, Motor};
-use crate::steady::{component_torque, equivalent_circuit, solve_slip, space_vector_response};
+use crate::steady::{component_torque, equivalent_circuit, mirrored_response, solve_slip};
 use crate::supply::SupplyModel;
-use crate::{CircuitPoint, MotorParams, SensorModel, Supply, TwinError};
+use crate::{CircuitPoint, MotorParams, Phasor, SensorModel, Supply, TwinError};
 
 /// Largest internal step chosen automatically (s). The machine's fastest mode (≈ −900 s⁻¹
 /// for the presets) and a 50 Hz supply are integrated to a few 1e-8 relative at this step
@@ -56,6 +57,8 @@ pub struct SimConfig {
     pub settling_s: f64,
     /// Initial state.
     pub start: Start,
+    /// Record the terminal voltages in [`SimOutput::va`], `vb`, `vc` (default false).
+    pub record_voltages: bool,
 }
 
 impl Default for SimConfig {
@@ -71,6 +74,7 @@ impl Default for SimConfig {
             internal_step_s: None,
             settling_s: 0.0,
             start: Start::SteadyState,
+            record_voltages: false,
         }
     }
 }
@@ -97,6 +101,18 @@ pub struct SimOutput {
     pub torque_nm: Vec<f64>,
     /// Current in the shorted section's fault resistor i_f (A); zeros when healthy.
     pub fault_current_a: Vec<f64>,
+    /// Phase-a terminal voltage (V) when [`SimConfig::record_voltages`] is set, else empty:
+    /// the supply's phase voltage without its zero-sequence part, i.e. the voltage against
+    /// the winding's star point for a symmetric stator (against a resistor-star virtual
+    /// neutral in general), after the sensor's voltage noise.
+    #[serde(default)]
+    pub va: Vec<f64>,
+    /// Phase-b terminal voltage (V), as [`SimOutput::va`].
+    #[serde(default)]
+    pub vb: Vec<f64>,
+    /// Phase-c terminal voltage (V), as [`SimOutput::va`].
+    #[serde(default)]
+    pub vc: Vec<f64>,
 }
 
 impl SimOutput {
@@ -130,6 +146,7 @@ pub struct Simulation {
     settle_samples: usize,
     samples: usize,
     start: Start,
+    record_voltages: bool,
     pub(crate) initial: ([f64; 5], f64),
     operating_point: Option<CircuitPoint>,
 }
@@ -199,6 +216,7 @@ impl Simulation {
             settle_samples: settle_f as usize,
             samples: samples_f as usize,
             start: cfg.start,
+            record_voltages: cfg.record_voltages,
             initial: ([0.0; 5], 0.0),
             operating_point: None,
         };
@@ -231,8 +249,10 @@ impl Simulation {
             comps
                 .iter()
                 .map(|&(a, w)| {
-                    let (is, ir) = space_vector_response(motor, a, w, wr);
-                    component_torque(motor, is, ir)
+                    mirrored_response(motor, a, w, wr)
+                        .iter()
+                        .map(|&(is, ir)| component_torque(motor, is, ir))
+                        .sum::<f64>()
                 })
                 .sum::<f64>()
         };
@@ -241,16 +261,26 @@ impl Simulation {
         let mut y = [0.0; 5];
         y[4] = wr / motor.p();
         let mut i_f = 0.0;
-        let fl = FaultLoop::new(motor, &self.fault, self.h);
+        // A fault with an onset is switched off at the start.
+        let fl =
+            FaultLoop::new(motor, &self.fault, self.h).filter(|_| self.fault.onset_s.is_none());
         for &(a, w) in &comps {
-            let (is, ir) = space_vector_response(motor, a, w, wr);
-            y[0] += is.re;
-            y[1] += is.im;
-            y[2] += ir.re;
-            y[3] += ir.im;
+            for (is, ir) in mirrored_response(motor, a, w, wr) {
+                y[0] += is.re;
+                y[1] += is.im;
+                y[2] += ir.re;
+                y[3] += ir.im;
+            }
             if let Some(fl) = &fl {
-                // v_α = Re(A e^{jωt}) drives the loop.
-                i_f += (fl.response(w) * a).re;
+                // The faulted phase's voltage Re(ū_x A e^{jωt}) drives the loop.
+                let drive = match self.fault.phase {
+                    Phase::A => a,
+                    p => {
+                        let (c, sn) = p.axis();
+                        Phasor::new(c, -sn) * a
+                    }
+                };
+                i_f += (fl.response(w) * drive).re;
             }
         }
         self.initial = (y, i_f);
@@ -269,6 +299,7 @@ impl Simulation {
         let machine = HealthyMachine::new(&self.motor, &self.supply, self.load);
         let fault = FaultLoop::new(&self.motor, &self.fault, self.h);
         let n = self.samples;
+        let nv = if self.record_voltages { n } else { 0 };
         let mut out = SimOutput {
             sample_rate_hz: self.sample_rate_hz,
             start_time_s: self.settle_samples as f64 / self.sample_rate_hz,
@@ -279,22 +310,55 @@ impl Simulation {
             speed_rad_s: Vec::with_capacity(n),
             torque_nm: Vec::with_capacity(n),
             fault_current_a: Vec::with_capacity(n),
+            va: Vec::with_capacity(nv),
+            vb: Vec::with_capacity(nv),
+            vc: Vec::with_capacity(nv),
         };
         let (mut y, mut i_f) = self.initial;
         let total = self.settle_samples + n;
         let sqrt3_2 = 3f64.sqrt() / 2.0;
+        let phase = self.fault.phase;
+        let (ux, uy) = phase.axis();
+        // The faulted phase's voltage from [v_α, v_β] (phase a: v_α itself).
+        let project = |v: [f64; 2]| match phase {
+            Phase::A => v[0],
+            _ => ux * v[0] + uy * v[1],
+        };
+        // The onset: the first step that reaches past it starts the loop at the onset time
+        // (from i_f = 0) with a loop update built for the remaining part of that step.
+        let onset = self.fault.onset_s.filter(|_| fault.is_some());
+        let part = onset.and_then(|t_on| {
+            // The step n with n h < t_on < (n + 1) h, clock times computed as in the loop.
+            let mut n = (t_on / self.h).floor().max(0.0) as u64;
+            if (n + 1) as f64 * self.h <= t_on {
+                n += 1;
+            }
+            let (t0, t1) = (n as f64 * self.h, (n + 1) as f64 * self.h);
+            (t0 < t_on && t_on < t1)
+                .then(|| FaultLoop::new(&self.motor, &self.fault, t1 - t_on))
+                .flatten()
+        });
         let mut step: u64 = 0;
-        let mut v0 = machine.voltage(0.0)[0];
+        let mut v0 = project(machine.voltage(0.0));
         for k in 0..total {
             if k >= self.settle_samples {
                 let k_f = fault.map_or(0.0, |f| f.k);
-                let ialpha = y[0] + k_f * i_f;
+                let (ialpha, ibeta) = match phase {
+                    Phase::A => (y[0] + k_f * i_f, y[1]),
+                    _ => (y[0] + ux * k_f * i_f, y[1] + uy * k_f * i_f),
+                };
                 out.ia.push(ialpha);
-                out.ib.push(-0.5 * ialpha + sqrt3_2 * y[1]);
-                out.ic.push(-0.5 * ialpha - sqrt3_2 * y[1]);
+                out.ib.push(-0.5 * ialpha + sqrt3_2 * ibeta);
+                out.ic.push(-0.5 * ialpha - sqrt3_2 * ibeta);
                 out.speed_rad_s.push(y[4]);
                 out.torque_nm.push(machine.torque(&y));
                 out.fault_current_a.push(i_f);
+                if self.record_voltages {
+                    let [va, vb] = machine.voltage(step as f64 * self.h);
+                    out.va.push(va);
+                    out.vb.push(-0.5 * va + sqrt3_2 * vb);
+                    out.vc.push(-0.5 * va - sqrt3_2 * vb);
+                }
             }
             if k + 1 == total {
                 break;
@@ -305,15 +369,29 @@ impl Simulation {
                 rk4_step(&machine, t0, t1, &mut y);
                 if let Some(f) = &fault {
                     // Both come from the machine's cache of this step's supply evaluations.
-                    let vm = machine.voltage(midpoint(t0, t1))[0];
-                    let v1 = machine.voltage(t1)[0];
-                    i_f = f.step(i_f, v0, vm, v1);
+                    let vm = project(machine.voltage(midpoint(t0, t1)));
+                    let v1 = project(machine.voltage(t1));
+                    match onset {
+                        Some(t_on) if t1 <= t_on => {}
+                        Some(t_on) if t0 < t_on => {
+                            if let Some(part) = &part {
+                                let von = project(self.supply.voltage_ab(t_on));
+                                let vmid = project(self.supply.voltage_ab(midpoint(t_on, t1)));
+                                i_f = part.step(0.0, von, vmid, v1);
+                            }
+                        }
+                        _ => i_f = f.step(i_f, v0, vm, v1),
+                    }
                     v0 = v1;
                 }
                 step += 1;
             }
         }
         self.sensor.apply(&mut out.ia, &mut out.ib, &mut out.ic)?;
+        if self.record_voltages {
+            self.sensor
+                .apply_voltages(&mut out.va, &mut out.vb, &mut out.vc)?;
+        }
         Ok(out)
     }
 }

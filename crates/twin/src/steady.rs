@@ -54,17 +54,55 @@ impl CircuitPoint {
 /// `(Rs + jωLs) I_s + jωLm I_r = A`, `Rr I_r + j(ω − ω_r)(Lr I_r + Lm I_s) = 0`.
 pub(crate) fn space_vector_response(motor: &Motor, a: Phasor, w: f64, wr: f64) -> (Phasor, Phasor) {
     let m = motor.params();
-    let (rs, rr, lm) = (
-        m.stator_resistance_ohm,
-        m.rotor_resistance_ohm,
-        m.magnetizing_h,
-    );
+    let (rs, rr, lm) = (motor.rs, m.rotor_resistance_ohm, m.magnetizing_h);
     let dw = w - wr;
     // I_r = ρ I_s with ρ = −j Δω Lm / (Rr + j Δω Lr).
     let rho = Phasor::new(0.0, -dw * lm) / Phasor::new(rr, dw * motor.lr);
     let z = Phasor::new(rs, w * motor.ls) + Phasor::new(0.0, w * lm) * rho;
     let is = a / z;
     (is, is * rho)
+}
+
+/// Steady response of a possibly asymmetric stator to one supply space vector `A e^{jωt}` at
+/// constant `wr`: the stator current is `I e^{jωt} + J e^{−jωt}` (J = 0 for a symmetric
+/// stator), returned as `[(I, I_r), (J, J_r)]` with the rotor currents `ρ(±ω) I`, `ρ(−ω) J`.
+///
+/// The mismatch acts on `i_s` as `R₂ ī_s + d/dt(L₂ ī_s)` (see [`crate::params`]'s
+/// `Asymmetric`), which couples exactly the pair ±ω:
+/// `A = Z(ω) I + (R₂ + jωL₂) J̄` and `0 = Z(−ω) J + (R₂ − jωL₂) Ī`, so
+/// `I = A / (Z(ω) − (R₂ + jωL₂) conj(R₂ − jωL₂) / conj(Z(−ω)))`, `J = −(R₂ − jωL₂) Ī / Z(−ω)`,
+/// with `Z(ω)` the mean machine's space-vector impedance. Exact at constant speed.
+pub(crate) fn mirrored_response(
+    motor: &Motor,
+    a: Phasor,
+    w: f64,
+    wr: f64,
+) -> [(Phasor, Phasor); 2] {
+    let Some(asym) = &motor.asym else {
+        return [
+            space_vector_response(motor, a, w, wr),
+            (Phasor::default(), Phasor::default()),
+        ];
+    };
+    let (zp, rp) = impedance(motor, w, wr);
+    let (zm, rm) = impedance(motor, -w, wr);
+    let jw = Phasor::new(0.0, w);
+    let m = asym.r2 + jw * asym.l2;
+    let n = asym.r2 - jw * asym.l2;
+    let i = a / (zp - m * n.conj() / zm.conj());
+    let j = -(n * i.conj()) / zm;
+    [(i, i * rp), (j, j * rm)]
+}
+
+/// The mean machine's space-vector impedance `Z(ω) = Rs + jωLs + jωLm ρ` and the rotor
+/// current ratio `ρ = I_r / I_s = −jΔωLm / (Rr + jΔωLr)`, Δω = ω − ω_r.
+fn impedance(motor: &Motor, w: f64, wr: f64) -> (Phasor, Phasor) {
+    let lm = motor.params().magnetizing_h;
+    let dw = w - wr;
+    let rho = Phasor::new(0.0, -dw * lm)
+        / Phasor::new(motor.params().rotor_resistance_ohm, dw * motor.lr);
+    let z = Phasor::new(motor.rs, w * motor.ls) + Phasor::new(0.0, w * lm) * rho;
+    (z, rho)
 }
 
 /// Torque of one steady rotating component: `1.5 p Lm Im(I_s conj(I_r))` (N·m).
@@ -74,7 +112,9 @@ pub(crate) fn component_torque(motor: &Motor, is: Phasor, ir: Phasor) -> f64 {
 
 /// Solves the per-phase T-equivalent circuit (Rs + jωLls, jωLm, Rr/s + jωLlr) at `slip` for
 /// a balanced supply of `voltage_peak_v` (phase, peak) at `frequency_hz`. `slip = 0` is
-/// synchronous speed (no rotor current; no division by zero).
+/// synchronous speed (no rotor current; no division by zero). For an asymmetric stator
+/// ([`crate::StatorAsymmetry`]) this is the positive-sequence circuit with the phase means of
+/// Rs and Lls; the negative-sequence current the mismatch adds is in `crates/twin/ASYMMETRY.md`.
 pub fn equivalent_circuit(
     motor: &Motor,
     voltage_peak_v: f64,
@@ -97,7 +137,7 @@ pub fn equivalent_circuit(
         rotor_current: ir,
         torque_nm: torque,
         input_power_w: 1.5 * (v * is.conj()).re,
-        stator_copper_loss_w: 1.5 * m.stator_resistance_ohm * is.norm_sqr(),
+        stator_copper_loss_w: 1.5 * motor.rs * is.norm_sqr(),
         rotor_copper_loss_w: 1.5 * m.rotor_resistance_ohm * ir.norm_sqr(),
         airgap_power_w: torque * w / motor.p(),
         mechanical_power_w: torque * speed,
@@ -175,8 +215,10 @@ pub fn operating_point(
 }
 
 /// Steady-state fault current phasor of the decoupled fault loop (A, peak, relative to the
-/// phase-a voltage `V∠0`): `I_f = μ V / (r_f + μ'(Rs + jω Lls))`, μ' = μ(1 − 2μ/3).
-/// Zero for a healthy fault description (μ = 0 or r_f = ∞).
+/// faulted phase's own voltage `V∠0`): `I_f = μ V / (r_f + μ'(R_x + jω L_x))`,
+/// μ' = μ(1 − 2μ/3), with R_x, L_x the faulted phase's stator resistance and leakage (Rs, Lls
+/// for a symmetric stator). On a positive-sequence supply phase b's voltage is phase a's
+/// rotated by −120°, phase c's by +120°. Zero for a healthy fault (μ = 0 or r_f = ∞).
 pub fn fault_current_steady_state(
     motor: &Motor,
     fault: &Fault,
@@ -187,11 +229,11 @@ pub fn fault_current_steady_state(
     if fault.is_healthy() {
         return Ok(Phasor::default());
     }
-    let m = motor.params();
+    let x = fault.phase.index();
     let mup = fault.effective_fraction();
     let z = Phasor::new(
-        fault.resistance_ohm + mup * m.stator_resistance_ohm,
-        mup * TAU * frequency_hz * m.stator_leakage_h,
+        fault.resistance_ohm + mup * motor.r_phase[x],
+        mup * TAU * frequency_hz * motor.l_phase[x],
     );
     Ok(Phasor::from(fault.fraction * voltage_peak_v) / z)
 }

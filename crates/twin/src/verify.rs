@@ -199,6 +199,7 @@ fn coupled_model_agrees_with_decoupled_exact_loop() {
         let fault = Fault {
             fraction: mu,
             resistance_ohm: rf,
+            ..Fault::healthy()
         };
         let (dl, df, dc) = compare(fault, 1e-6, 0.06);
         assert!(
@@ -216,6 +217,7 @@ fn coupled_model_agrees_in_the_stiff_case() {
     let fault = Fault {
         fraction: 0.005,
         resistance_ohm: 1000.0,
+        ..Fault::healthy()
     };
     let (dl, df, dc) = compare(fault, 5e-9, 0.0101);
     assert!(
@@ -231,6 +233,7 @@ fn plain_rk4_on_the_coupled_model_is_unstable_at_the_twin_step() {
         fault: Fault {
             fraction: 0.005,
             resistance_ohm: 1000.0,
+            ..Fault::healthy()
         },
         ..SimConfig::default()
     };
@@ -303,6 +306,7 @@ fn energy_balance_in_steady_state() {
             Fault {
                 fraction: 0.1,
                 resistance_ohm: 0.2,
+                ..Fault::healthy()
             },
         ),
         (
@@ -311,6 +315,7 @@ fn energy_balance_in_steady_state() {
             Fault {
                 fraction: 0.05,
                 resistance_ohm: 0.5,
+                ..Fault::healthy()
             },
         ),
     ];
@@ -378,6 +383,7 @@ fn fault_loop_update_matches_closed_form_for_a_sinusoid() {
         let fault = Fault {
             fraction: mu,
             resistance_ohm: rf,
+            ..Fault::healthy()
         };
         let h = 20e-6;
         let fl = FaultLoop::new(&m, &fault, h).expect("faulty");

@@ -78,6 +78,7 @@ fn bad_parameters_are_errors_not_panics() {
         fault: Fault {
             fraction: 1.5,
             resistance_ohm: 0.2,
+            ..Fault::healthy()
         },
         ..SimConfig::default()
     });

@@ -10,7 +10,7 @@ use std::f64::consts::TAU;
 
 use motordiag_twin::{
     equivalent_circuit, fault_current_steady_state, operating_point, simulate, Fault, Load,
-    MotorParams, Ramp, SensorModel, SimConfig, SimOutput, Start, Supply, TwinError,
+    MotorParams, Phase, Phasor, Ramp, SensorModel, SimConfig, SimOutput, Start, Supply, TwinError,
 };
 
 fn rms(x: &[f64]) -> f64 {
@@ -47,6 +47,7 @@ fn run_fault(mu: f64, rf: f64) -> SimOutput {
         fault: Fault {
             fraction: mu,
             resistance_ohm: rf,
+            ..Fault::healthy()
         },
         duration_s: 0.1,
         ..SimConfig::default()

@@ -10,6 +10,7 @@ fn same_seed_same_bytes_different_seed_different_noise() {
             noise_std_a: 0.05,
             adc_lsb_a: 0.0,
             seed,
+            ..SensorModel::default()
         },
         ..SimConfig::default()
     };
@@ -57,6 +58,7 @@ fn quantisation_snaps_to_the_lsb() {
             noise_std_a: 0.0,
             adc_lsb_a: lsb,
             seed: 0,
+            ..SensorModel::default()
         },
         ..SimConfig::default()
     })
@@ -71,4 +73,62 @@ fn quantisation_snaps_to_the_lsb() {
         assert!((q - q.round()).abs() < 1e-9);
         assert!((out.ia[k] - clean.ia[k]).abs() <= 0.5 * lsb + 1e-12);
     }
+}
+
+#[test]
+fn gain_and_offset_are_the_exact_linear_map_before_the_noise() {
+    let gain = [1.02, 0.97, 1.0];
+    let offset_a = [0.05, -0.03, 0.0];
+    let run = |sensor: SensorModel| {
+        simulate(&SimConfig {
+            duration_s: 0.02,
+            sensor,
+            ..SimConfig::default()
+        })
+        .expect("runs")
+    };
+    let clean = run(SensorModel::default());
+    let mapped = run(SensorModel {
+        gain,
+        offset_a,
+        ..SensorModel::default()
+    });
+    for (x, (got, base)) in [
+        (&mapped.ia, &clean.ia),
+        (&mapped.ib, &clean.ib),
+        (&mapped.ic, &clean.ic),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        for k in 0..got.len() {
+            assert_eq!(got[k], gain[x] * base[k] + offset_a[x]);
+        }
+    }
+    // With noise: the same draws are added after the map.
+    let noise = SensorModel {
+        noise_std_a: 0.05,
+        seed: 3,
+        ..SensorModel::default()
+    };
+    let noisy = run(noise);
+    let both = run(SensorModel {
+        gain,
+        offset_a,
+        ..noise
+    });
+    for k in 0..both.len() {
+        let n = noisy.ib[k] - clean.ib[k];
+        let want = gain[1] * clean.ib[k] + offset_a[1] + n;
+        assert!((both.ib[k] - want).abs() < 1e-12);
+    }
+    let e = simulate(&SimConfig {
+        sensor: SensorModel {
+            gain: [1.0, f64::NAN, 1.0],
+            ..SensorModel::default()
+        },
+        ..SimConfig::default()
+    })
+    .expect_err("NaN gain");
+    assert!(e.to_string().contains("sensor.gain"), "{e}");
 }

@@ -51,6 +51,18 @@
 //! switch-in instant is exact, not rounded to the step. Since the healthy machine does not
 //! see the loop, every sample before the onset is bit-identical to the healthy run.
 //!
+//! **Stator asymmetry** ([`StatorAsymmetry`]). Per-phase stator resistance and leakage of a
+//! star winding with floating neutral map exactly to the αβ frame as the symmetric 2×2
+//! matrices `T diag(R_a, R_b, R_c) T⁺` (the zero-sequence current is zero, and the Clarke
+//! matrix T removes the neutral-point voltage); the twin integrates them with the full
+//! matrices, and all-zero deviations take the symmetric path bit for bit. A healthy
+//! asymmetric motor on a balanced supply draws the negative-sequence current of the sequence
+//! networks, `I₂ = −ΔZ₁ I₁ / Z₂`. With a fault, the asymmetry breaks the exact reduction by
+//! terms of first order in the mismatch: the twin keeps the decoupled loop with the faulted
+//! phase's own resistance and leakage and drops those terms (≈ mismatch × stator-drop
+//! fraction of `i_f`, e.g. 3e-3). Derivations: `crates/twin/ASYMMETRY.md` (moving to
+//! `docs/design.md`).
+//!
 //! **Steady state.** For a supply space vector `A e^{jωt}` at constant `ω_r` the currents
 //! are `I_s e^{jωt}`, `I_r e^{jωt}` with `Rr I_r + j(ω − ω_r) ψ_r = 0`, which, divided by the
 //! slip `s = (ω − ω_r)/ω`, is the per-phase T-equivalent circuit ([`equivalent_circuit`]).

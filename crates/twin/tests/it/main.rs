@@ -1,5 +1,6 @@
 //! End-to-end tests of the twin through its public API, one module per topic.
 
+mod asymmetry;
 mod config;
 mod fault;
 mod sensor;
@@ -9,8 +10,9 @@ mod supply;
 use std::f64::consts::TAU;
 
 use motordiag_twin::{
-    equivalent_circuit, fault_current_steady_state, operating_point, simulate, Fault, Load,
-    MotorParams, Phase, Phasor, Ramp, SensorModel, SimConfig, SimOutput, Start, Supply, TwinError,
+    equivalent_circuit, fault_current_steady_state, operating_point, simulate, Fault, Harmonic,
+    Load, MotorParams, Phase, Phasor, Ramp, SensorModel, SimConfig, SimOutput, Start,
+    StatorAsymmetry, Supply, TwinError,
 };
 
 fn rms(x: &[f64]) -> f64 {

@@ -132,3 +132,73 @@ fn gain_and_offset_are_the_exact_linear_map_before_the_noise() {
     .expect_err("NaN gain");
     assert!(e.to_string().contains("sensor.gain"), "{e}");
 }
+
+#[test]
+fn recorded_voltages_are_the_supplys_and_leave_the_currents_alone() {
+    let (u, phi_u, h5, phi5) = (0.02, 0.4, 0.04, 0.3);
+    let supply = Supply {
+        negative_sequence_fraction: u,
+        negative_sequence_angle_rad: phi_u,
+        harmonics: vec![Harmonic {
+            order: 5,
+            fraction: h5,
+            phase_rad: phi5,
+        }],
+        ..Supply::default()
+    };
+    let sensor = SensorModel {
+        noise_std_a: 0.02,
+        seed: 11,
+        ..SensorModel::default()
+    };
+    let cfg = SimConfig {
+        supply,
+        sensor,
+        duration_s: 0.04,
+        ..SimConfig::default()
+    };
+    let plain = simulate(&cfg).expect("runs");
+    assert!(plain.va.is_empty() && plain.vb.is_empty() && plain.vc.is_empty());
+    let rec = simulate(&SimConfig {
+        record_voltages: true,
+        ..cfg.clone()
+    })
+    .expect("runs");
+    assert_eq!(rec.ia, plain.ia);
+    assert_eq!(rec.ib, plain.ib);
+    assert_eq!(rec.ic, plain.ic);
+    // The documented phase voltages, written out per phase (80 V peak at 50 Hz).
+    for k in 0..rec.len() {
+        let th = TAU * 50.0 * rec.time_s(k);
+        for (x, got) in [&rec.va, &rec.vb, &rec.vc].into_iter().enumerate() {
+            let sh = -(x as f64) * TAU / 3.0;
+            let want = 80.0
+                * ((th + sh).cos()
+                    + u * (th + phi_u - sh).cos()
+                    + h5 * (5.0 * (th + sh) + phi5).cos());
+            assert!((got[k] - want).abs() < 1e-9, "k {k} phase {x}");
+        }
+    }
+    // Voltage noise: its own stream, the requested size, currents untouched.
+    let noisy = simulate(&SimConfig {
+        record_voltages: true,
+        sensor: SensorModel {
+            voltage_noise_std_v: 0.5,
+            ..sensor
+        },
+        ..cfg
+    })
+    .expect("runs");
+    assert_eq!(noisy.ia, plain.ia);
+    let d: Vec<f64> = (0..noisy.len())
+        .flat_map(|k| {
+            [
+                noisy.va[k] - rec.va[k],
+                noisy.vb[k] - rec.vb[k],
+                noisy.vc[k] - rec.vc[k],
+            ]
+        })
+        .collect();
+    // 1200 draws: relative standard error of the sd ≈ 2 %.
+    assert!((rms(&d) - 0.5).abs() < 0.1 * 0.5, "{}", rms(&d));
+}

@@ -66,6 +66,12 @@ pub enum TwinError {
         /// The limit.
         limit: usize,
     },
+    /// A nameplate whose data no equivalent circuit reproduces.
+    #[error("nameplate: {reason}")]
+    InconsistentNameplate {
+        /// What contradicts what, with the numbers.
+        reason: String,
+    },
     /// A motor-parameter text (TOML or JSON) could not be parsed.
     #[error("parsing motor parameters as {format}: {message}")]
     Parse {

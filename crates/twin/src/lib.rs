@@ -78,6 +78,15 @@
 //! and ADC quantisation on the phase currents, seeded noise on the recorded terminal voltages
 //! ([`SimConfig::record_voltages`]).
 //!
+//! **A motor from its nameplate** ([`MotorParams::from_nameplate`], [`Nameplate`]). The
+//! rated-point method: the T circuit is fitted to draw the rated current and input power
+//! (`P/η`) at the rated slip while delivering the rated torque, with the leakage set to a
+//! typical 0.15 pu split 40/60 as for NEMA design B (IEEE Std 112), the stator resistance
+//! carrying every loss but the rotor copper loss, and the magnetising reactance and rotor
+//! resistance in closed form. Missing efficiency comes from the power factor or the IE3
+//! minimum of IEC 60034-30-1; missing poles from the speed; a delta winding is replaced by
+//! its equivalent star. [`Nameplate::rated_load`] is the rated torque `P/ω_m`.
+//!
 //! ## Example
 //!
 //! ```
@@ -102,6 +111,7 @@
 mod complex;
 mod error;
 mod machine;
+mod nameplate;
 pub mod ode;
 mod params;
 mod sensor;
@@ -111,6 +121,7 @@ mod supply;
 
 pub use complex::Phasor;
 pub use error::TwinError;
+pub use nameplate::{ie3_efficiency, Connection, Nameplate, LEAKAGE_PU, STATOR_LEAKAGE_SHARE};
 pub use params::{Fault, Load, Motor, MotorParams, Phase, StatorAsymmetry};
 pub use sensor::SensorModel;
 pub use sim::{simulate, SimConfig, SimOutput, Simulation, Start, MAX_AUTO_STEP_S, MAX_SAMPLES};

@@ -3,6 +3,7 @@
 mod asymmetry;
 mod config;
 mod fault;
+mod nameplate;
 mod sensor;
 mod steady;
 mod supply;
@@ -10,9 +11,9 @@ mod supply;
 use std::f64::consts::TAU;
 
 use motordiag_twin::{
-    equivalent_circuit, fault_current_steady_state, operating_point, simulate, Fault, Harmonic,
-    Load, MotorParams, Phase, Phasor, Ramp, SensorModel, SimConfig, SimOutput, Start,
-    StatorAsymmetry, Supply, TwinError,
+    equivalent_circuit, fault_current_steady_state, ie3_efficiency, operating_point, simulate,
+    Connection, Fault, Harmonic, Load, MotorParams, Nameplate, Phase, Phasor, Ramp, SensorModel,
+    SimConfig, SimOutput, Start, StatorAsymmetry, Supply, TwinError,
 };
 
 fn rms(x: &[f64]) -> f64 {

@@ -34,7 +34,11 @@
 //! solution for a supply voltage interpolated quadratically through the RK4 nodes, which is
 //! stable for any step. μ = 0 or r_f = ∞ simply switch the loop off (no division by zero).
 //! The tests check this against a fine-step RK4 of the full coupled model, stiff case
-//! included. A consequence worth knowing: with an ideal voltage supply the fault changes
+//! included. At constant frequency the supply's angle is advanced by a rotation
+//! recurrence (`e^{jωh/2}` per half step, harmonics as integer powers of the fundamental's
+//! unit phasor), re-anchored on an exact sin/cos every 8 RK4 steps: the voltages agree
+//! with the closed form to 1e-12 relative, the currents of a 2 s run with those of a run
+//! evaluating the closed form at every node to 4e-13. A consequence worth knowing: with an ideal voltage supply the fault changes
 //! neither torque nor speed, only the line currents.
 //!
 //! **Fault on phase b or c** ([`Fault::phase`]). The machine is symmetric under a rotation

@@ -19,14 +19,33 @@ pub(crate) struct HealthyMachine<'a> {
     motor: &'a Motor,
     supply: &'a SupplyModel,
     load: Load,
-    /// Two-entry cache of supply evaluations `(t, v_α, v_β)`: RK4 evaluates the midpoint
-    /// twice and the next step starts where this one ended.
-    cache: [Cell<(f64, f64, f64)>; 2],
+    /// Three-entry cache of supply evaluations `(t, v_α, v_β)`: a step's start (the previous
+    /// step's end), midpoint (evaluated twice by RK4) and end.
+    cache: [Cell<(f64, f64, f64)>; 3],
     last: Cell<usize>,
+    /// Per constant-frequency regime (before, after a ramp): `e^{−jωh/2}`, `e^{jωh/2}`,
+    /// `e^{jωh}` as `(cos, sin)`, for [`Self::prepare_step`].
+    rot: [[(f64, f64); 3]; 2],
+    /// The fundamental's unit phasor at the end of the last prepared step:
+    /// `(t, cos θ, sin θ, steps since the last exact sin/cos)`.
+    unit: Cell<(f64, f64, f64, u32)>,
 }
 
+/// Steps advanced by rotation between two exact evaluations of the supply angle.
+const REANCHOR_STEPS: u32 = 8;
+
 impl<'a> HealthyMachine<'a> {
-    pub(crate) fn new(motor: &'a Motor, supply: &'a SupplyModel, load: Load) -> Self {
+    /// The machine on `supply`; `h` is the RK4 step [`Self::prepare_step`] will be used with
+    /// (any positive value when it is not used).
+    pub(crate) fn new(motor: &'a Motor, supply: &'a SupplyModel, load: Load, h: f64) -> Self {
+        let (f0, f1) = supply.end_frequencies_hz();
+        let rots = |f: f64| {
+            let w = std::f64::consts::TAU * f;
+            [-0.5 * w * h, 0.5 * w * h, w * h].map(|x| {
+                let (s, c) = x.sin_cos();
+                (c, s)
+            })
+        };
         Self {
             motor,
             supply,
@@ -34,26 +53,62 @@ impl<'a> HealthyMachine<'a> {
             cache: [
                 Cell::new((f64::NAN, 0.0, 0.0)),
                 Cell::new((f64::NAN, 0.0, 0.0)),
+                Cell::new((f64::NAN, 0.0, 0.0)),
             ],
             last: Cell::new(0),
+            rot: [rots(f0), rots(f1)],
+            unit: Cell::new((f64::NAN, 1.0, 0.0, 0)),
         }
     }
 
     /// Supply voltage `[v_α, v_β]` at t, from the cache when t was just evaluated.
     #[inline]
     pub(crate) fn voltage(&self, t: f64) -> [f64; 2] {
-        for (i, c) in self.cache.iter().enumerate() {
+        for c in &self.cache {
             let (tc, a, b) = c.get();
             if tc == t {
-                self.last.set(i);
                 return [a, b];
             }
         }
         let v = self.supply.voltage_ab(t);
-        let slot = 1 - self.last.get();
+        let slot = (self.last.get() + 1) % 3;
         self.cache[slot].set((t, v[0], v[1]));
         self.last.set(slot);
         v
+    }
+
+    /// Fills the cache for the step `[t0, t1]` of length h (as given to [`Self::new`])
+    /// without evaluating sin/cos on most steps: the fundamental's unit phasor `e^{jθ}` at
+    /// the midpoint and the end is the one at `t0` rotated by `e^{jωh/2}` and `e^{jωh}`;
+    /// every [`REANCHOR_STEPS`] steps (and after any gap) the end is evaluated exactly and
+    /// the midpoint rotated back from it, so rounding cannot accumulate (a few ulp of the
+    /// voltage). While the frequency ramps, does nothing (the step then evaluates the
+    /// supply directly, angle in closed form).
+    #[inline]
+    pub(crate) fn prepare_step(&self, t0: f64, t1: f64) {
+        let Some(r) = self.supply.constant_regime(t0, t1) else {
+            return;
+        };
+        let tm = crate::ode::midpoint(t0, t1);
+        let [back, half, full] = self.rot[r];
+        let rotate = |(c, s): (f64, f64), (rc, rs): (f64, f64)| (c * rc - s * rs, s * rc + c * rs);
+        let (tu, c0, s0, n) = self.unit.get();
+        let (um, u1, n1) = if tu == t0 && n + 1 < REANCHOR_STEPS {
+            (rotate((c0, s0), half), rotate((c0, s0), full), n + 1)
+        } else {
+            let (s1, c1) = self.supply.angle_rad(t1).sin_cos();
+            (rotate((c1, s1), back), (c1, s1), 0)
+        };
+        self.unit.set((t1, u1.0, u1.1, n1));
+        let vm = self.supply.voltage_from_unit(tm, um.0, um.1);
+        let v1 = self.supply.voltage_from_unit(t1, u1.0, u1.1);
+        let p = (0..3)
+            .find(|&i| self.cache[i].get().0 == t0)
+            .unwrap_or(self.last.get());
+        let (sm, s1) = ((p + 1) % 3, (p + 2) % 3);
+        self.cache[sm].set((tm, vm[0], vm[1]));
+        self.cache[s1].set((t1, v1[0], v1[1]));
+        self.last.set(s1);
     }
 
     /// Electromagnetic torque (N·m) of a state: `1.5 p Lm (i_sβ i_rα − i_sα i_rβ)`.
@@ -72,7 +127,7 @@ impl System<5> for HealthyMachine<'_> {
             m.rotor_resistance_ohm,
             m.magnetizing_h,
         );
-        let (ls, lr, det) = (self.motor.ls, self.motor.lr, self.motor.det);
+        let (ls, lr) = (self.motor.ls, self.motor.lr);
         let [va, vb] = self.voltage(t);
         let wr = self.motor.p() * y[4];
         let psi_ra = lr * y[2] + lm * y[0];
@@ -101,7 +156,7 @@ impl System<5> for HealthyMachine<'_> {
         let b2 = vb - rs * y[1];
         let b3 = -rr * y[2] - wr * psi_rb;
         let b4 = -rr * y[3] + wr * psi_ra;
-        let inv = 1.0 / det;
+        let inv = self.motor.inv_det;
         d[0] = (lr * b1 - lm * b3) * inv;
         d[1] = (lr * b2 - lm * b4) * inv;
         d[2] = (ls * b3 - lm * b1) * inv;
@@ -250,6 +305,45 @@ mod tests {
                 assert!((s - mk).abs() < 1e-8, "z={z} k={k}");
             }
         }
+    }
+
+    #[test]
+    fn prepared_steps_match_the_direct_supply_evaluation() {
+        // The rotation recurrence of prepare_step against the closed-form supply, through
+        // harmonics, unbalance, a ramp (direct evaluation) and the regime after it.
+        let p = crate::MotorParams::default();
+        let motor = p.check().expect("valid");
+        let supply = crate::Supply {
+            negative_sequence_fraction: 0.03,
+            harmonics: [5, 7, 13]
+                .map(|order| crate::Harmonic {
+                    order,
+                    fraction: 0.02,
+                    phase_rad: 0.1 * f64::from(order),
+                })
+                .to_vec(),
+            ramp: Some(crate::Ramp {
+                start_s: 0.1,
+                duration_s: 0.2,
+                to_hz: 60.0,
+            }),
+            ..crate::Supply::default()
+        }
+        .check(&p)
+        .expect("valid");
+        let h = 50e-6;
+        let mach = HealthyMachine::new(&motor, &supply, Load::default(), h);
+        let mut worst: f64 = 0.0;
+        for n in 0..10_000u32 {
+            let (t0, t1) = (f64::from(n) * h, f64::from(n + 1) * h);
+            mach.prepare_step(t0, t1);
+            for t in [t0, crate::ode::midpoint(t0, t1), t1] {
+                let (v, e) = (mach.voltage(t), supply.voltage_ab(t));
+                worst = worst.max((v[0] - e[0]).abs()).max((v[1] - e[1]).abs());
+            }
+        }
+        assert!(worst < 1e-12 * 80.0, "{worst:e}");
+        assert!(worst > 0.0, "the recurrence is in use");
     }
 
     #[test]

@@ -185,6 +185,7 @@ impl MotorParams {
             ls,
             lr,
             det: ls * lr - self.magnetizing_h * self.magnetizing_h,
+            inv_det: 1.0 / (ls * lr - self.magnetizing_h * self.magnetizing_h),
             asym,
         })
     }
@@ -208,6 +209,8 @@ pub struct Motor {
     pub(crate) lr: f64,
     /// Ls·Lr − Lm² (H²), > 0.
     pub(crate) det: f64,
+    /// 1 / det (1/H²).
+    pub(crate) inv_det: f64,
     /// The αβ matrices of an asymmetric stator; `None` when symmetric.
     pub(crate) asym: Option<Asymmetric>,
 }

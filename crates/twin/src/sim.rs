@@ -296,7 +296,7 @@ impl Simulation {
     /// Runs the simulation: RK4 on the healthy machine, the exact update of the decoupled
     /// fault loop, decimation to the output rate, then the sensor model.
     pub fn run(&self) -> Result<SimOutput, TwinError> {
-        let machine = HealthyMachine::new(&self.motor, &self.supply, self.load);
+        let machine = HealthyMachine::new(&self.motor, &self.supply, self.load, self.h);
         let fault = FaultLoop::new(&self.motor, &self.fault, self.h);
         let n = self.samples;
         let nv = if self.record_voltages { n } else { 0 };
@@ -366,6 +366,7 @@ impl Simulation {
             for _ in 0..self.substeps {
                 let t0 = step as f64 * self.h;
                 let t1 = (step + 1) as f64 * self.h;
+                machine.prepare_step(t0, t1);
                 rk4_step(&machine, t0, t1, &mut y);
                 if let Some(f) = &fault {
                     // Both come from the machine's cache of this step's supply evaluations.

@@ -80,6 +80,28 @@ pub struct Harmonic {
     pub phase_rad: f64,
 }
 
+/// `e^{jnθ}` from `e^{jθ} = (c, s)` for a signed integer-valued `n`, by squaring.
+#[inline]
+fn unit_power(c: f64, s: f64, n: f64) -> (f64, f64) {
+    let mut k = n.abs() as u32;
+    let (mut rc, mut rs) = (1.0, 0.0);
+    let (mut bc, mut bs) = (c, s);
+    while k > 0 {
+        if k & 1 == 1 {
+            (rc, rs) = (rc * bc - rs * bs, rc * bs + rs * bc);
+        }
+        k >>= 1;
+        if k > 0 {
+            (bc, bs) = (bc * bc - bs * bs, 2.0 * bc * bs);
+        }
+    }
+    if n < 0.0 {
+        (rc, -rs)
+    } else {
+        (rc, rs)
+    }
+}
+
 /// Sequence of a harmonic in the αβ frame: +1 positive, −1 negative, 0 zero sequence.
 fn sequence(order: u32) -> i32 {
     match order % 3 {
@@ -221,6 +243,18 @@ impl SupplyModel {
         let v = self.amplitude_at(self.frequency_hz(t));
         let theta = self.angle_rad(t);
         let (s, c) = theta.sin_cos();
+        let [mut a, mut b] = self.fundamental_and_negative(c, s);
+        for &(n, h) in &self.harmonics {
+            let (sn, cn) = (n * theta).sin_cos();
+            a += h.re * cn - h.im * sn;
+            b += h.re * sn + h.im * cn;
+        }
+        [v * a, v * b]
+    }
+
+    /// `e^{jθ} + neg·e^{−jθ}` from `(cos θ, sin θ)`.
+    #[inline]
+    fn fundamental_and_negative(&self, c: f64, s: f64) -> [f64; 2] {
         let mut a = c;
         let mut b = s;
         if self.neg.re != 0.0 || self.neg.im != 0.0 {
@@ -228,12 +262,47 @@ impl SupplyModel {
             a += self.neg.re * c + self.neg.im * s;
             b += self.neg.im * c - self.neg.re * s;
         }
+        [a, b]
+    }
+
+    /// `[v_α, v_β]` from the amplitude and the fundamental's unit phasor `e^{jθ} = (c, s)`,
+    /// the harmonics' `e^{jnθ}` as integer powers of it (no further sin/cos; rounding grows
+    /// like n ulp).
+    #[inline]
+    fn compose(&self, v: f64, c: f64, s: f64) -> [f64; 2] {
+        let [mut a, mut b] = self.fundamental_and_negative(c, s);
         for &(n, h) in &self.harmonics {
-            let (sn, cn) = (n * theta).sin_cos();
+            let (cn, sn) = unit_power(c, s, n);
             a += h.re * cn - h.im * sn;
             b += h.re * sn + h.im * cn;
         }
         [v * a, v * b]
+    }
+
+    /// Which constant-frequency regime `[t0, t1]` lies in: `Some(0)` before the ramp (or
+    /// without one), `Some(1)` after it, `None` while the frequency ramps.
+    #[inline]
+    pub(crate) fn constant_regime(&self, t0: f64, t1: f64) -> Option<usize> {
+        if t1 <= self.ramp_start_s {
+            Some(0)
+        } else if t0 >= self.ramp_start_s + self.ramp_duration_s {
+            Some(1)
+        } else {
+            None
+        }
+    }
+
+    /// `[v_α, v_β]` at t (in a constant-frequency regime) from the fundamental's unit
+    /// phasor `e^{jθ(t)} = (c, s)`: the same sum as [`Self::voltage_ab`], the harmonics'
+    /// `e^{jnθ}` as integer powers of the unit phasor (no further sin/cos).
+    #[inline]
+    pub(crate) fn voltage_from_unit(&self, t: f64, c: f64, s: f64) -> [f64; 2] {
+        self.compose(self.amplitude_at(self.frequency_hz(t)), c, s)
+    }
+
+    /// Frequencies before and after the ramp (Hz).
+    pub(crate) fn end_frequencies_hz(&self) -> (f64, f64) {
+        (self.f0, self.f1)
     }
 
     /// The supply at t = 0 as a sum of rotating space vectors `A_k e^{j ω_k t}`:

@@ -342,7 +342,7 @@ fn energy_balance_instantaneous_healthy() {
         ..SimConfig::default()
     };
     let _ = Simulation::new(&cfg).expect("valid");
-    let mach = HealthyMachine::new(&motor, &supply, load);
+    let mach = HealthyMachine::new(&motor, &supply, load, 5e-6);
     let h = 5e-6;
     let (ls, lr, lm) = (motor.ls, motor.lr, p.magnetizing_h);
     let w = |y: &[f64; 5]| {

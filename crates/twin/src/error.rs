@@ -66,6 +66,12 @@ pub enum TwinError {
         /// The limit.
         limit: usize,
     },
+    /// A phase name other than a, b or c.
+    #[error("`{given}` is not a phase; use a, b or c")]
+    UnknownPhase {
+        /// The text given.
+        given: String,
+    },
     /// A nameplate whose data no equivalent circuit reproduces.
     #[error("nameplate: {reason}")]
     InconsistentNameplate {

@@ -390,9 +390,8 @@ impl std::str::FromStr for Phase {
             "a" | "A" => Ok(Phase::A),
             "b" | "B" => Ok(Phase::B),
             "c" | "C" => Ok(Phase::C),
-            other => Err(TwinError::Parse {
-                format: "phase",
-                message: format!("`{other}` is not a phase; use a, b or c"),
+            other => Err(TwinError::UnknownPhase {
+                given: other.to_string(),
             }),
         }
     }

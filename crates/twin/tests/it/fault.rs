@@ -235,7 +235,8 @@ fn old_fault_files_still_parse() {
             .expect("parses");
     assert_eq!((f.phase, f.onset_s), (Phase::C, Some(0.5)));
     assert_eq!("b".parse::<Phase>().expect("phase"), Phase::B);
-    assert!("d".parse::<Phase>().is_err());
+    let e = "d".parse::<Phase>().expect_err("not a phase");
+    assert!(matches!(e, TwinError::UnknownPhase { .. }) && e.to_string().contains("a, b or c"));
     let e = simulate(&SimConfig {
         fault: Fault {
             onset_s: Some(-1.0),

@@ -353,7 +353,7 @@ mod tests {
         let ev = electrical_eigenvalues(&motor, 2.0 * std::f64::consts::PI * 50.0 * 0.97);
         let mut re: Vec<f64> = ev.iter().map(|e| e.re).collect();
         re.sort_by(f64::total_cmp);
-        // DESIGN.md: about -883 ± 184j and -41 ± 126j s⁻¹.
+        // docs/design.md: about -883 ± 184j and -41 ± 126j s⁻¹.
         assert!((re[0] + 883.0).abs() < 30.0, "{ev:?}");
         assert!((re[1] + 41.0).abs() < 10.0, "{ev:?}");
     }

@@ -41,7 +41,7 @@ fn invert5(mut a: [[f64; 5]; 5]) -> [[f64; 5]; 5] {
     inv
 }
 
-/// The coupled model of DESIGN.md §2, states `[i_sα, i_sβ, i_rα, i_rβ, i_f, ω_m]`, with
+/// The coupled model of `docs/design.md` §2, states `[i_sα, i_sβ, i_rα, i_rβ, i_f, ω_m]`, with
 /// `i_sα` the line current of phase a. With an asymmetric stator (per-phase `R_x`, `L_x`)
 /// the stator rows carry the full `R_αβ`, `L_σ,αβ` and the shorted section `μ R_a`, `μ L_a`
 /// (`crates/twin/ASYMMETRY.md`); for a symmetric stator these are the matrices of the

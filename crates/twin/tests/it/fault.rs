@@ -122,7 +122,10 @@ fn run_on(phase: Phase, fault: Fault, sample_rate_hz: f64, duration_s: f64) -> S
 fn fault_on_b_or_c_is_the_fault_on_a_relabelled() {
     // On a positive-sequence supply phase b's voltage is phase a's delayed by T/3 and phase
     // c's by 2T/3; at 12 kHz and 50 Hz, T/3 is 80 samples (a whole number of RK4 steps), so
-    // the b fault must be the a fault shifted by 80 samples with a→b, b→c, c→a.
+    // the b fault must be the a fault shifted by 80 samples with a→b, b→c, c→a. They agree
+    // to 1e-8 of the amplitude: both start from the continuous steady state, which the RK4
+    // trajectory leaves by its discretisation error (a 1e-8 residue, different at the two
+    // starting phases); everything else is rounding.
     let fault = Fault::on(Phase::A, 0.05, 0.2);
     let fs = 12_000.0;
     let a = run_on(Phase::A, fault, fs, 0.1);

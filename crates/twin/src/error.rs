@@ -66,6 +66,18 @@ pub enum TwinError {
         /// The limit.
         limit: usize,
     },
+    /// A phase name other than a, b or c.
+    #[error("`{given}` is not a phase; use a, b or c")]
+    UnknownPhase {
+        /// The text given.
+        given: String,
+    },
+    /// A nameplate whose data no equivalent circuit reproduces.
+    #[error("nameplate: {reason}")]
+    InconsistentNameplate {
+        /// What contradicts what, with the numbers.
+        reason: String,
+    },
     /// A motor-parameter text (TOML or JSON) could not be parsed.
     #[error("parsing motor parameters as {format}: {message}")]
     Parse {

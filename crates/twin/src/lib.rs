@@ -34,8 +34,38 @@
 //! solution for a supply voltage interpolated quadratically through the RK4 nodes, which is
 //! stable for any step. μ = 0 or r_f = ∞ simply switch the loop off (no division by zero).
 //! The tests check this against a fine-step RK4 of the full coupled model, stiff case
-//! included. A consequence worth knowing: with an ideal voltage supply the fault changes
+//! included. At constant frequency the supply's angle is advanced by a rotation
+//! recurrence (`e^{jωh/2}` per half step, harmonics as integer powers of the fundamental's
+//! unit phasor), re-anchored on an exact sin/cos every 8 RK4 steps: the voltages agree
+//! with the closed form to 1e-12 relative, the currents of a 2 s run with those of a run
+//! evaluating the closed form at every node to 4e-13. A consequence worth knowing: with an ideal voltage supply the fault changes
 //! neither torque nor speed, only the line currents.
+//!
+//! **Fault on phase b or c** ([`Fault::phase`]). The machine is symmetric under a rotation
+//! of the αβ frame by ±120°, so the fault on phase x is the phase-a fault with the faulted
+//! winding's axis `u_x` (0°, +120°, −120° for a, b, c; [`Phase::axis`]) in place of the α
+//! axis: the magnetising-side current is `i'_s = i_s − k i_f u_x`, the loop is driven by the
+//! phase's own voltage `v_x = u_x · v_s`, and the line currents are
+//! `i_x = healthy + (2/3) μ i_f` on the faulted phase and `healthy − (1/3) μ i_f` on the two
+//! others. The reduction stays exact.
+//!
+//! **Onset** ([`Fault::onset_s`]). Before the onset the loop carries no current; at it the
+//! loop starts from `i_f = 0` (a switch closing). The step that contains the onset advances
+//! the loop by the same exact update built for the part of the step after the onset, so the
+//! switch-in instant is exact, not rounded to the step. Since the healthy machine does not
+//! see the loop, every sample before the onset is bit-identical to the healthy run.
+//!
+//! **Stator asymmetry** ([`StatorAsymmetry`]). Per-phase stator resistance and leakage of a
+//! star winding with floating neutral map exactly to the αβ frame as the symmetric 2×2
+//! matrices `T diag(R_a, R_b, R_c) T⁺` (the zero-sequence current is zero, and the Clarke
+//! matrix T removes the neutral-point voltage); the twin integrates them with the full
+//! matrices, and all-zero deviations take the symmetric path bit for bit. A healthy
+//! asymmetric motor on a balanced supply draws the negative-sequence current of the sequence
+//! networks, `I₂ = −ΔZ₁ I₁ / Z₂`. With a fault, the asymmetry breaks the exact reduction by
+//! terms of first order in the mismatch: the twin keeps the decoupled loop with the faulted
+//! phase's own resistance and leakage and drops those terms (for ±5 % mismatch and solid
+//! faults, measured against the coupled model: 3.4e-3 of the fault current, 1.6e-3 of the
+//! line currents). Derivations: `crates/twin/ASYMMETRY.md` (moving to `docs/design.md`).
 //!
 //! **Steady state.** For a supply space vector `A e^{jωt}` at constant `ω_r` the currents
 //! are `I_s e^{jωt}`, `I_r e^{jωt}` with `Rr I_r + j(ω − ω_r) ψ_r = 0`, which, divided by the
@@ -48,8 +78,18 @@
 //!
 //! **Supply** ([`Supply`]): V/f, `V = scale · V_rated · f / f_rated`, a linear frequency
 //! ramp with the exact angle `θ = 2π ∫ f dt`, unbalance as a negative-sequence fraction,
-//! harmonics. **Sensor** ([`SensorModel`]): seeded Gaussian noise and ADC quantisation on
-//! the phase currents.
+//! harmonics. **Sensor** ([`SensorModel`]): per-phase gain and offset, seeded Gaussian noise
+//! and ADC quantisation on the phase currents, seeded noise on the recorded terminal voltages
+//! ([`SimConfig::record_voltages`]).
+//!
+//! **A motor from its nameplate** ([`MotorParams::from_nameplate`], [`Nameplate`]). The
+//! rated-point method: the T circuit is fitted to draw the rated current and input power
+//! (`P/η`) at the rated slip while delivering the rated torque, with the leakage set to a
+//! typical 0.15 pu split 40/60 as for NEMA design B (IEEE Std 112), the stator resistance
+//! carrying every loss but the rotor copper loss, and the magnetising reactance and rotor
+//! resistance in closed form. Missing efficiency comes from the power factor or the IE3
+//! minimum of IEC 60034-30-1; missing poles from the speed; a delta winding is replaced by
+//! its equivalent star. [`Nameplate::rated_load`] is the rated torque `P/ω_m`.
 //!
 //! ## Example
 //!
@@ -58,7 +98,7 @@
 //!
 //! let cfg = SimConfig {
 //!     duration_s: 0.1,
-//!     fault: Fault { fraction: 0.05, resistance_ohm: 0.2 },
+//!     fault: Fault { fraction: 0.05, resistance_ohm: 0.2, ..Fault::healthy() },
 //!     sensor: SensorModel { noise_std_a: 0.01, seed: 7, ..SensorModel::default() },
 //!     ..SimConfig::default()
 //! };
@@ -75,6 +115,7 @@
 mod complex;
 mod error;
 mod machine;
+mod nameplate;
 pub mod ode;
 mod params;
 mod sensor;
@@ -84,7 +125,8 @@ mod supply;
 
 pub use complex::Phasor;
 pub use error::TwinError;
-pub use params::{Fault, Load, Motor, MotorParams};
+pub use nameplate::{ie3_efficiency, Connection, Nameplate, LEAKAGE_PU, STATOR_LEAKAGE_SHARE};
+pub use params::{Fault, Load, Motor, MotorParams, Phase, StatorAsymmetry};
 pub use sensor::SensorModel;
 pub use sim::{simulate, SimConfig, SimOutput, Simulation, Start, MAX_AUTO_STEP_S, MAX_SAMPLES};
 pub use steady::{equivalent_circuit, fault_current_steady_state, operating_point, CircuitPoint};

@@ -23,6 +23,7 @@ fn simulate_one_second(c: &mut Criterion) {
             Fault {
                 fraction: 0.05,
                 resistance_ohm: 0.2,
+                ..Fault::healthy()
             },
         ),
         (
@@ -30,6 +31,7 @@ fn simulate_one_second(c: &mut Criterion) {
             Fault {
                 fraction: 0.005,
                 resistance_ohm: 1000.0,
+                ..Fault::healthy()
             },
         ),
     ];

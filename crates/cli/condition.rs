@@ -208,11 +208,13 @@ impl Condition {
             fault: Fault {
                 fraction: self.fault_fraction,
                 resistance_ohm: self.fault_resistance_ohm,
+                ..Fault::healthy()
             },
             sensor: SensorModel {
                 noise_std_a: self.noise_std_a()?,
                 adc_lsb_a: self.adc_lsb_a,
                 seed: self.seed,
+                ..SensorModel::default()
             },
             duration_s: self.duration_s,
             sample_rate_hz: self.sample_rate_hz,

@@ -3,5 +3,6 @@
 
 mod common;
 mod log;
+mod monitor;
 mod pipeline;
 mod report;

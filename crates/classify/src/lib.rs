@@ -30,13 +30,21 @@
 //!   `s_c = Σ_{d≠c} σ(f_cd) / (K(K−1)/2)` with the logistic `σ`, a monotone confidence (not a
 //!   calibrated probability). `(C, γ)` is chosen on a grid by the balanced accuracy of a
 //!   grouped k-fold cross-validation on the training data (deterministic under a seed).
+//!   **Probabilities** (LIBSVM's `-b 1`, on by default): each machine also gets Platt's
+//!   sigmoid `P(c | f_cd) = 1 / (1 + exp(A f_cd + B))`, fitted ([`PlattSigmoid::fit`]) on
+//!   decision values of an internal grouped 5-fold cross-validation, and a prediction couples
+//!   the pairwise probabilities into class probabilities ([`couple_pairwise`], Wu, Lin &
+//!   Weng's method 2). The predicted class is then the most probable one;
+//!   [`Prediction::vote_class`] keeps the vote.
 //! * **Cosine kNN** ([`KnnConfig`]): majority vote of the `k` training vectors with the
-//!   largest `⟨z, z_i⟩ / (‖z‖‖z_i‖)`.
+//!   largest `⟨z, z_i⟩ / (‖z‖‖z_i‖)`; scores and probabilities are the vote fractions (not
+//!   calibrated).
 //! * **Linear discriminant** ([`LdaConfig`]): Gaussian classes with a shared covariance,
 //!   shrunk towards a multiple of the identity, `Σ' = (1−λ)Σ + λ (tr Σ / d) I`;
-//!   `δ_c(z) = zᵀΣ'⁻¹μ_c − ½ μ_cᵀΣ'⁻¹μ_c + ln π_c`, scores are `softmax(δ)`.
+//!   `δ_c(z) = zᵀΣ'⁻¹μ_c − ½ μ_cᵀΣ'⁻¹μ_c + ln π_c`, scores are `softmax(δ)`, the class
+//!   posteriors of the model (so they are also its probabilities).
 //! * **Decision tree** ([`TreeConfig`]): CART with Gini impurity (linfa-trees); scores are
-//!   the class fractions in the leaf.
+//!   the class fractions in the leaf (probabilities likewise, not calibrated).
 //!
 //! ## Metrics
 //!
@@ -100,6 +108,7 @@
 //! # }
 //! ```
 
+mod calibration;
 mod cv;
 mod dataset;
 mod error;
@@ -112,6 +121,7 @@ mod smo;
 mod svm;
 mod tree;
 
+pub use calibration::{couple_pairwise, PlattSigmoid};
 pub use cv::{group_k_fold, hold_out_keys, leave_one_key_out, Fold};
 pub use dataset::{Dataset, Scaler};
 pub use error::{ClassifyError, Result};

@@ -186,25 +186,81 @@ pub enum TrainedClassifier {
 }
 
 /// The verdict for one feature vector.
+///
+/// `class` is the argmax of `probabilities` (ties to the lower index) when the model is
+/// calibrated (an SVM trained with [`SvmConfig::probability`]), else the classifier's own
+/// decision, `vote_class`. For every other model the two agree and `probabilities` equals
+/// `scores`: LDA's scores are already its Gaussian posteriors, kNN's and the tree's are vote
+/// and leaf fractions (not calibrated).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Prediction {
     /// Predicted class index.
     pub class: usize,
+    /// The classifier's own decision: for the SVM the one-vs-one majority vote, for kNN the
+    /// neighbour vote, for the tree the leaf's class, for LDA and the network the argmax of
+    /// the posterior.
+    #[serde(default)]
+    pub vote_class: usize,
     /// One score per class in [0, 1], summing to 1 (vote fractions, soft votes or posteriors
     /// depending on the classifier; see each model). Higher means more likely.
     pub scores: Vec<f64>,
+    /// Class probabilities, summing to 1: calibrated for a calibrated SVM (Platt sigmoids
+    /// coupled by Wu, Lin & Weng), the posteriors of LDA and the network, and the same as
+    /// `scores` for kNN, the tree and SVM models without sigmoids.
+    #[serde(default)]
+    pub probabilities: Vec<f64>,
 }
 
 impl Prediction {
-    /// The score of the predicted class.
-    pub fn confidence(&self) -> f64 {
-        self.scores.get(self.class).copied().unwrap_or(0.0)
+    /// Builds a prediction from the classifier's decision and scores and, when calibrated,
+    /// its probabilities (then `class` is their argmax).
+    pub(crate) fn from_parts(
+        vote_class: usize,
+        scores: Vec<f64>,
+        calibrated: Option<Vec<f64>>,
+    ) -> Self {
+        match calibrated {
+            Some(p) => Self {
+                class: argmax(&p),
+                vote_class,
+                scores,
+                probabilities: p,
+            },
+            None => Self {
+                class: vote_class,
+                vote_class,
+                probabilities: scores.clone(),
+                scores,
+            },
+        }
     }
 
-    /// Fault score for healthy-vs-any-fault detection: `1 − score[healthy_class]`.
-    pub fn fault_score(&self, healthy_class: usize) -> f64 {
-        1.0 - self.scores.get(healthy_class).copied().unwrap_or(0.0)
+    /// The per-class probabilities: `probabilities`, or `scores` where a deserialised
+    /// prediction has none.
+    fn probs(&self) -> &[f64] {
+        if self.probabilities.is_empty() {
+            &self.scores
+        } else {
+            &self.probabilities
+        }
     }
+
+    /// The probability of the predicted class (calibrated where the model is).
+    pub fn confidence(&self) -> f64 {
+        self.probs().get(self.class).copied().unwrap_or(0.0)
+    }
+
+    /// Fault score for healthy-vs-any-fault detection: `1 − probability[healthy_class]`.
+    pub fn fault_score(&self, healthy_class: usize) -> f64 {
+        1.0 - self.probs().get(healthy_class).copied().unwrap_or(0.0)
+    }
+}
+
+/// Index of the largest value, the lower index on ties.
+pub(crate) fn argmax(v: &[f64]) -> usize {
+    (0..v.len())
+        .max_by(|&a, &b| v[a].total_cmp(&v[b]).then(b.cmp(&a)))
+        .unwrap_or(0)
 }
 
 /// Everything needed to predict: standardiser, names, and the trained classifier.
@@ -289,13 +345,14 @@ impl Model {
         }
         self.scaler.transform_into(x, z);
         let k = self.class_names.len();
-        let (class, scores) = match &self.classifier {
-            TrainedClassifier::Svm(m) => m.predict_std(z, k, kbuf),
-            TrainedClassifier::Knn(m) => m.predict_std(z, k),
-            TrainedClassifier::Lda(m) => m.predict_std(z),
-            TrainedClassifier::Tree(m) => m.predict_std(z),
+        let plain = |(class, scores): (usize, Vec<f64>)| (class, scores, None);
+        let (class, scores, calibrated) = match &self.classifier {
+            TrainedClassifier::Svm(m) => m.predict_full(z, k, kbuf),
+            TrainedClassifier::Knn(m) => plain(m.predict_std(z, k)),
+            TrainedClassifier::Lda(m) => plain(m.predict_std(z)),
+            TrainedClassifier::Tree(m) => plain(m.predict_std(z)),
         };
-        Ok(Prediction { class, scores })
+        Ok(Prediction::from_parts(class, scores, calibrated))
     }
 
     /// Predicts every row of `data` (in parallel; the result is in row order).

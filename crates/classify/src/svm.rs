@@ -5,9 +5,14 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::calibration::{couple, PlattSigmoid, MIN_PROB};
 use crate::cv::group_k_fold;
 use crate::error::{ClassifyError, Result};
-use crate::kernel::{exp_nonpos, gaussian_from_sq_dist, sq_dist_matrix};
+use crate::kernel::{exp_nonpos, gaussian_from_sq_dist, sq_dist, sq_dist_matrix};
 use crate::metrics::{ConfusionMatrix, Metrics};
 use crate::smo::solve_c_svc;
 
@@ -19,6 +24,10 @@ use crate::smo::solve_c_svc;
 /// by the balanced accuracy of grouped `cv_folds`-fold cross-validation on the training data
 /// (folds dealt under `seed`); the best pair (first in grid order on ties) is refitted on all
 /// training data. A 1 × 1 grid skips the search.
+///
+/// With `probability` (the default) every machine of the refit also gets Platt's sigmoid,
+/// fitted on decision values from an internal 5-fold cross-validation at the chosen (C, γ)
+/// ([`SvmModel`] explains the folds), and predictions carry calibrated class probabilities.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SvmConfig {
@@ -32,6 +41,9 @@ pub struct SvmConfig {
     pub seed: u64,
     /// SMO stopping tolerance on the maximal KKT violation (LIBSVM's `-e`, default 1e-3).
     pub tolerance: f64,
+    /// Fit Platt sigmoids for calibrated probabilities (LIBSVM's `-b 1`); costs five more
+    /// binary fits per class pair.
+    pub probability: bool,
 }
 
 impl Default for SvmConfig {
@@ -42,6 +54,7 @@ impl Default for SvmConfig {
             cv_folds: 5,
             seed: 0,
             tolerance: 1e-3,
+            probability: true,
         }
     }
 }
@@ -108,6 +121,10 @@ struct BinarySvm {
     sv: Vec<u32>,
     /// Signed dual coefficients y_j α_j.
     coef: Vec<f64>,
+    /// `P(positive | f)`; absent in uncalibrated models (and in files written before
+    /// calibration existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sigmoid: Option<PlattSigmoid>,
 }
 
 /// A trained one-vs-one Gaussian SVM on standardised features.
@@ -118,6 +135,19 @@ struct BinarySvm {
 /// In memory the support vectors are also held feature-major (`n_features × n_sv`), so that
 /// the distances from a query to all of them are one vertical SIMD loop per feature; that
 /// copy is derived on construction and loading and is not part of the file.
+///
+/// ## Calibration
+///
+/// With [`SvmConfig::probability`], every machine gets Platt's sigmoid
+/// ([`crate::PlattSigmoid`]) fitted on held-out decision values at the chosen (C, γ): the
+/// machine's training rows (its two classes) are dealt to 5 folds, stratified by class, and
+/// each fold's decision values come from a machine trained on the other four. Whole groups
+/// are dealt (shuffled under the seed and the class pair) when the pair has at least 5
+/// groups and each class at least 2, so that near-identical windows of one run are never on
+/// both sides; otherwise single rows, as LIBSVM does. If a fold's training side would lack a
+/// class, or a fit gives a sigmoid that does not rise with the decision value (`A ≥ 0`), the
+/// model stays uncalibrated and predictions fall back to the soft votes. Predictions then
+/// couple the pairwise probabilities ([`crate::couple_pairwise`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(from = "SvmModelFile", into = "SvmModelFile")]
 pub struct SvmModel {
@@ -213,6 +243,64 @@ impl TrainView<'_> {
 /// Dual coefficients at or below this magnitude are not support vectors (linfa-svm's own
 /// threshold).
 const ALPHA_EPS: f64 = 100.0 * f64::EPSILON;
+
+/// Folds of the internal cross-validation behind Platt's sigmoids (LIBSVM's choice).
+pub(crate) const PLATT_FOLDS: usize = 5;
+
+/// The Platt fold of each of `sub`'s rows, or `None` when some fold's training side would
+/// lack one of the two classes (see [`SvmModel`]).
+fn platt_folds(
+    data: &TrainView<'_>,
+    sub: &[usize],
+    positive: usize,
+    seed: u64,
+) -> Option<Vec<usize>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    // Distinct groups in sorted order, with their first row's class.
+    let mut groups: Vec<(&str, bool)> = sub
+        .iter()
+        .map(|&i| (data.groups[i].as_str(), data.labels[i] == positive))
+        .collect();
+    groups.sort_unstable();
+    groups.dedup_by(|a, b| a.0 == b.0);
+    let per_class = |p: bool| groups.iter().filter(|g| g.1 == p).count();
+    let fold = if groups.len() >= PLATT_FOLDS && per_class(true) >= 2 && per_class(false) >= 2 {
+        // Stratified deal of whole groups: shuffled, then by class, round robin.
+        groups.shuffle(&mut rng);
+        groups.sort_by_key(|g| !g.1);
+        let fold_of_group: std::collections::HashMap<&str, usize> = groups
+            .iter()
+            .enumerate()
+            .map(|(pos, g)| (g.0, pos % PLATT_FOLDS))
+            .collect();
+        sub.iter()
+            .map(|&i| fold_of_group[data.groups[i].as_str()])
+            .collect()
+    } else {
+        // Stratified deal of single rows.
+        let mut order: Vec<usize> = (0..sub.len()).collect();
+        order.shuffle(&mut rng);
+        order.sort_by_key(|&t| data.labels[sub[t]] != positive);
+        let mut fold = vec![0; sub.len()];
+        for (pos, &t) in order.iter().enumerate() {
+            fold[t] = pos % PLATT_FOLDS;
+        }
+        fold
+    };
+    // Every training side must hold both classes.
+    for f in 0..PLATT_FOLDS {
+        let mut seen = [false; 2];
+        for (t, &i) in sub.iter().enumerate() {
+            if fold[t] != f {
+                seen[usize::from(data.labels[i] == positive)] = true;
+            }
+        }
+        if seen != [true, true] {
+            return None;
+        }
+    }
+    Some(fold)
+}
 
 /// Training sets up to this many rows get one shared `n × n` kernel matrix per γ (8 n²
 /// bytes, 72 MB at the limit, plus as much for the squared distances), sliced for every
@@ -345,6 +433,7 @@ impl SvmModel {
                 rho,
                 sv,
                 coef,
+                sigmoid: None,
             });
         }
         let model = Self::from(SvmModelFile {
@@ -382,7 +471,12 @@ impl SvmModel {
         if cfg.c_grid.len() * gammas.len() == 1 {
             let (c, gamma) = (cfg.c_grid[0], gammas[0]);
             let shared = kernel_at(gamma);
-            return Ok(Self::fit_fixed(data, &all, c, gamma, cfg.tolerance, shared.as_ref())?.0);
+            let mut model =
+                Self::fit_fixed(data, &all, c, gamma, cfg.tolerance, shared.as_ref())?.0;
+            if cfg.probability {
+                model.calibrate(data, cfg, shared.as_ref());
+            }
+            return Ok(model);
         }
         let n_groups = {
             let mut g: Vec<&String> = data.groups.iter().collect();
@@ -459,7 +553,68 @@ impl SvmModel {
         let shared = kernel_at(gamma);
         let (mut model, _) = Self::fit_fixed(data, &all, c, gamma, cfg.tolerance, shared.as_ref())?;
         model.search = search;
+        if cfg.probability {
+            model.calibrate(data, cfg, shared.as_ref());
+        }
         Ok(model)
+    }
+
+    /// Fits Platt's sigmoid of every machine (see [`SvmModel`]); leaves the model
+    /// uncalibrated when any machine cannot be calibrated.
+    fn calibrate(&mut self, data: &TrainView<'_>, cfg: &SvmConfig, shared: Option<&SharedKernel>) {
+        let (c, gamma) = (self.c, self.gamma);
+        let sigmoids: Vec<Option<PlattSigmoid>> = self
+            .machines
+            .par_iter()
+            .map(|m| {
+                let sub: Vec<usize> = (0..data.n())
+                    .filter(|&i| data.labels[i] == m.positive || data.labels[i] == m.negative)
+                    .collect();
+                let seed = cfg.seed
+                    ^ (m.positive as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                    ^ (m.negative as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+                let fold_of = platt_folds(data, &sub, m.positive, seed)?;
+                let mut dec = vec![0.0; sub.len()];
+                for fold in 0..PLATT_FOLDS {
+                    let (test, train): (Vec<usize>, Vec<usize>) =
+                        (0..sub.len()).partition(|&t| fold_of[t] == fold);
+                    let train: Vec<usize> = train.iter().map(|&t| sub[t]).collect();
+                    let (rho, svs) = fit_binary(
+                        data,
+                        &train,
+                        m.positive,
+                        m.negative,
+                        c,
+                        gamma,
+                        cfg.tolerance,
+                        shared,
+                    );
+                    for &t in &test {
+                        let i = sub[t];
+                        let k = |j: usize| match shared {
+                            Some(s) => s.row(i)[j],
+                            None => exp_nonpos(-gamma * sq_dist(data.row(i), data.row(j))),
+                        };
+                        dec[t] = svs.iter().map(|&(j, a)| a * k(j)).sum::<f64>() - rho;
+                    }
+                }
+                let labels: Vec<bool> = sub.iter().map(|&i| data.labels[i] == m.positive).collect();
+                PlattSigmoid::fit(&dec, &labels)
+                    .ok()
+                    .filter(|s| s.is_finite() && s.a < 0.0)
+            })
+            .collect();
+        if sigmoids.iter().all(Option::is_some) {
+            for (m, s) in self.machines.iter_mut().zip(sigmoids) {
+                m.sigmoid = s;
+            }
+        }
+    }
+
+    /// Whether every machine has a Platt sigmoid, so that predictions carry calibrated
+    /// probabilities.
+    pub fn is_calibrated(&self) -> bool {
+        self.machines.iter().all(|m| m.sigmoid.is_some())
     }
 
     /// Number of distinct support vectors over all binary machines.
@@ -540,6 +695,56 @@ impl SvmModel {
         self.vote(kbuf, n_classes)
     }
 
+    /// Voting class, soft-vote scores, and (for a calibrated model) the coupled Platt
+    /// probabilities for a standardised `z`.
+    pub(crate) fn predict_full(
+        &self,
+        z: &[f64],
+        n_classes: usize,
+        kbuf: &mut Vec<f64>,
+    ) -> (usize, Vec<f64>, Option<Vec<f64>>) {
+        self.kernel_values(z, kbuf);
+        let (class, scores) = self.vote(kbuf, n_classes);
+        (class, scores, self.probabilities(kbuf, n_classes))
+    }
+
+    /// Class probabilities by pairwise coupling ([`crate::couple_pairwise`]) of the machines'
+    /// sigmoids, each clipped to `[10⁻⁷, 1 − 10⁻⁷]`, over the classes present in training
+    /// (absent classes get 0). `None` for an uncalibrated model.
+    fn probabilities(&self, kbuf: &[f64], n_classes: usize) -> Option<Vec<f64>> {
+        let mut present = vec![usize::MAX; n_classes];
+        let mut classes = Vec::new();
+        for m in &self.machines {
+            for c in [m.positive, m.negative] {
+                if present[c] == usize::MAX {
+                    present[c] = 0;
+                    classes.push(c);
+                }
+            }
+        }
+        classes.sort_unstable();
+        for (slot, &c) in classes.iter().enumerate() {
+            present[c] = slot;
+        }
+        let k = classes.len();
+        let mut r = vec![0.5; k * k];
+        for m in &self.machines {
+            let p = m
+                .sigmoid?
+                .probability(Self::machine_value(m, kbuf))
+                .clamp(MIN_PROB, 1.0 - MIN_PROB);
+            let (i, j) = (present[m.positive], present[m.negative]);
+            r[i * k + j] = p;
+            r[j * k + i] = 1.0 - p;
+        }
+        let p = couple(k, |i, j| r[i * k + j]);
+        let mut out = vec![0.0; n_classes];
+        for (&c, v) in classes.iter().zip(p) {
+            out[c] = v;
+        }
+        Some(out)
+    }
+
     /// Class and scores from the kernel values of all support vectors (see
     /// [`Self::predict_std`]).
     fn vote(&self, kbuf: &[f64], n_classes: usize) -> (usize, Vec<f64>) {
@@ -599,6 +804,9 @@ impl SvmModel {
             }
             if !m.rho.is_finite() || m.coef.iter().any(|c| !c.is_finite()) {
                 return bad("SVM coefficients are not finite".into());
+            }
+            if m.sigmoid.is_some_and(|s| !s.is_finite()) {
+                return bad("SVM Platt sigmoid is not finite".into());
             }
         }
         if self.support_vectors.iter().any(|v| !v.is_finite()) {

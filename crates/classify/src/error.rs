@@ -108,18 +108,21 @@ pub enum ClassifyError {
         value: f64,
     },
     /// An unknown classifier name.
-    #[error("unknown classifier {name:?}: choose one of svm, knn, lda, tree")]
+    #[error("unknown classifier {name:?}: choose one of svm, nn, knn, lda, tree")]
     UnknownClassifier {
         /// The name given.
         name: String,
     },
-    /// SVM training failed (kept for callers that match on it; the SMO solver itself cannot
-    /// fail on validated parameters).
-    #[error("SVM training failed: {0}")]
-    Svm(String),
-    /// linfa-trees failed.
-    #[error("decision tree training failed: {0}")]
-    Tree(String),
+    /// linfa-trees failed (the cause is the source).
+    #[error("decision tree training failed")]
+    Tree(#[from] linfa::Error),
+    /// The neural network's optimiser failed (the cause is the source).
+    #[error("neural-network training failed")]
+    Network {
+        /// What the optimiser (argmin's L-BFGS) reported.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
+    },
     /// The pooled covariance of the linear discriminant is not positive definite.
     #[error("the pooled covariance is singular at shrinkage {shrinkage}: raise lda.shrinkage (in (0, 1])")]
     SingularCovariance {
@@ -135,7 +138,7 @@ pub enum ClassifyError {
         faulty: usize,
     },
     /// A model file is not valid JSON or does not match the schema.
-    #[error("the model file is corrupted or not a motordiag model: {0}")]
+    #[error("the model file is corrupted or not a motordiag model")]
     ModelJson(#[from] serde_json::Error),
     /// A model file of another format version.
     #[error("model file format version {found} is not supported (this build reads version {supported}): retrain the model with this version of motordiag")]
@@ -152,7 +155,7 @@ pub enum ClassifyError {
         reason: String,
     },
     /// Reading or writing a model stream failed.
-    #[error("model I/O failed: {0}")]
+    #[error("model I/O failed")]
     Io(#[from] std::io::Error),
 }
 

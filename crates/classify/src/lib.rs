@@ -36,6 +36,12 @@
 //!   the pairwise probabilities into class probabilities ([`couple_pairwise`], Wu, Lin &
 //!   Weng's method 2). The predicted class is then the most probable one;
 //!   [`Prediction::vote_class`] keeps the vote.
+//! * **Wide neural network** ([`NnConfig`], the paper's "WideNN", MATLAB `fitcnet`-like):
+//!   one fully connected hidden layer of 100 ReLU units and a softmax output,
+//!   `p = softmax(W₂ max(W₁z + b₁, 0) + b₂)`, trained by L-BFGS (argmin; at most 1000
+//!   iterations, stop on the gradient norm) on the mean cross-entropy plus `(λ/2)‖W‖²`, from
+//!   a seeded He/Glorot initialisation; `λ` is chosen on a grid by grouped cross-validation.
+//!   Scores and probabilities are the softmax outputs.
 //! * **Cosine kNN** ([`KnnConfig`]): majority vote of the `k` training vectors with the
 //!   largest `⟨z, z_i⟩ / (‖z‖‖z_i‖)`; scores and probabilities are the vote fractions (not
 //!   calibrated).
@@ -117,6 +123,7 @@ mod knn;
 mod lda;
 mod metrics;
 mod model;
+mod nn;
 mod smo;
 mod svm;
 mod tree;
@@ -133,5 +140,6 @@ pub use model::{
     CrossValidation, EvaluationOptions, Model, ModelFile, Prediction, Report, SamplePrediction,
     TrainedClassifier, ValidClassifierConfig, MODEL_FORMAT_VERSION,
 };
+pub use nn::{LambdaPoint, NnConfig, NnModel};
 pub use svm::{GridPoint, SvmConfig, SvmModel};
 pub use tree::{TreeConfig, TreeModel};

@@ -13,6 +13,7 @@ use crate::error::{ClassifyError, Result};
 use crate::knn::{KnnConfig, KnnModel};
 use crate::lda::{LdaConfig, LdaModel};
 use crate::metrics::{detection_at_false_alarm, ConfusionMatrix, Detection, Metrics};
+use crate::nn::{NnConfig, NnModel};
 use crate::svm::{SvmConfig, SvmModel, TrainView};
 use crate::tree::{TreeConfig, TreeModel};
 
@@ -22,6 +23,8 @@ use crate::tree::{TreeConfig, TreeModel};
 pub enum ClassifierKind {
     /// One-vs-one Gaussian SVM with a (C, γ) grid search (`svm`).
     Svm,
+    /// Wide neural network: 100 ReLU units, L-BFGS, penalty by grouped CV (`nn`).
+    Nn,
     /// Cosine k nearest neighbours (`knn`).
     Knn,
     /// Linear discriminant with shrinkage (`lda`).
@@ -32,12 +35,13 @@ pub enum ClassifierKind {
 
 impl ClassifierKind {
     /// All kinds, in Table-1 order.
-    pub const ALL: [ClassifierKind; 4] = [Self::Svm, Self::Knn, Self::Lda, Self::Tree];
+    pub const ALL: [ClassifierKind; 5] = [Self::Svm, Self::Nn, Self::Knn, Self::Lda, Self::Tree];
 
     /// The short name used on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Self::Svm => "svm",
+            Self::Nn => "nn",
             Self::Knn => "knn",
             Self::Lda => "lda",
             Self::Tree => "tree",
@@ -69,6 +73,8 @@ impl FromStr for ClassifierKind {
 pub enum ClassifierConfig {
     /// See [`SvmConfig`].
     Svm(SvmConfig),
+    /// See [`NnConfig`].
+    Nn(NnConfig),
     /// See [`KnnConfig`].
     Knn(KnnConfig),
     /// See [`LdaConfig`].
@@ -82,13 +88,14 @@ impl ClassifierConfig {
     pub fn default_for(kind: ClassifierKind) -> Self {
         match kind {
             ClassifierKind::Svm => Self::Svm(SvmConfig::default()),
+            ClassifierKind::Nn => Self::Nn(NnConfig::default()),
             ClassifierKind::Knn => Self::Knn(KnnConfig::default()),
             ClassifierKind::Lda => Self::Lda(LdaConfig::default()),
             ClassifierKind::Tree => Self::Tree(TreeConfig::default()),
         }
     }
 
-    /// Defaults for a name (`svm`, `knn`, `lda`, `tree`).
+    /// Defaults for a name (`svm`, `nn`, `knn`, `lda`, `tree`).
     pub fn from_name(name: &str) -> Result<Self> {
         Ok(Self::default_for(name.parse()?))
     }
@@ -97,6 +104,7 @@ impl ClassifierConfig {
     pub fn kind(&self) -> ClassifierKind {
         match self {
             Self::Svm(_) => ClassifierKind::Svm,
+            Self::Nn(_) => ClassifierKind::Nn,
             Self::Knn(_) => ClassifierKind::Knn,
             Self::Lda(_) => ClassifierKind::Lda,
             Self::Tree(_) => ClassifierKind::Tree,
@@ -107,6 +115,7 @@ impl ClassifierConfig {
     pub fn check(self) -> Result<ValidClassifierConfig> {
         match &self {
             Self::Svm(c) => c.check()?,
+            Self::Nn(c) => c.check()?,
             Self::Knn(c) => c.check()?,
             Self::Lda(c) => c.check()?,
             Self::Tree(c) => c.check()?,
@@ -151,6 +160,9 @@ impl ValidClassifierConfig {
                 };
                 TrainedClassifier::Svm(SvmModel::fit(cfg, &view)?)
             }
+            ClassifierConfig::Nn(cfg) => {
+                TrainedClassifier::Nn(NnModel::fit(cfg, &x, d, data.labels(), data.groups(), k)?)
+            }
             ClassifierConfig::Knn(cfg) => {
                 TrainedClassifier::Knn(KnnModel::fit(cfg, &x, d, data.labels()))
             }
@@ -177,6 +189,8 @@ impl ValidClassifierConfig {
 pub enum TrainedClassifier {
     /// One-vs-one Gaussian SVM.
     Svm(SvmModel),
+    /// Wide neural network.
+    Nn(NnModel),
     /// Cosine kNN.
     Knn(KnnModel),
     /// Linear discriminant.
@@ -309,6 +323,7 @@ impl TryFrom<RawModel> for Model {
         }
         match &r.classifier {
             TrainedClassifier::Svm(m) => m.validate(d, k)?,
+            TrainedClassifier::Nn(m) => m.validate(d, k)?,
             TrainedClassifier::Knn(m) => m.validate(d, k)?,
             TrainedClassifier::Lda(m) => m.validate(d, k)?,
             TrainedClassifier::Tree(m) => m.validate(d, k)?,
@@ -348,6 +363,7 @@ impl Model {
         let plain = |(class, scores): (usize, Vec<f64>)| (class, scores, None);
         let (class, scores, calibrated) = match &self.classifier {
             TrainedClassifier::Svm(m) => m.predict_full(z, k, kbuf),
+            TrainedClassifier::Nn(m) => plain(m.predict_std(z)),
             TrainedClassifier::Knn(m) => plain(m.predict_std(z, k)),
             TrainedClassifier::Lda(m) => plain(m.predict_std(z)),
             TrainedClassifier::Tree(m) => plain(m.predict_std(z)),
@@ -376,6 +392,7 @@ impl Model {
     pub fn kind(&self) -> ClassifierKind {
         match self.classifier {
             TrainedClassifier::Svm(_) => ClassifierKind::Svm,
+            TrainedClassifier::Nn(_) => ClassifierKind::Nn,
             TrainedClassifier::Knn(_) => ClassifierKind::Knn,
             TrainedClassifier::Lda(_) => ClassifierKind::Lda,
             TrainedClassifier::Tree(_) => ClassifierKind::Tree,

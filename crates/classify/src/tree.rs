@@ -80,18 +80,15 @@ impl TreeModel {
         n_classes: usize,
     ) -> Result<Self> {
         let n = labels.len();
-        let records = Array2::from_shape_vec((n, d), x.to_vec())
-            .map_err(|e| ClassifyError::Tree(e.to_string()))?;
+        let records = Array2::from_shape_vec((n, d), x.to_vec()).map_err(linfa::Error::from)?;
         let targets: Array1<usize> = labels.iter().copied().collect();
         let ds = linfa::DatasetBase::new(records, targets);
         let tree = DecisionTree::params()
             .max_depth(Some(cfg.max_depth))
             .min_weight_leaf(cfg.min_samples_leaf as f32)
             .min_weight_split(2.0 * cfg.min_samples_leaf as f32)
-            .check()
-            .map_err(|e| ClassifyError::Tree(e.to_string()))?
-            .fit(&ds)
-            .map_err(|e| ClassifyError::Tree(e.to_string()))?;
+            .check()?
+            .fit(&ds)?;
         // Flatten, breadth-first.
         let mut nodes = Vec::new();
         let mut queue: std::collections::VecDeque<(&TreeNode<f64, usize>, usize)> =

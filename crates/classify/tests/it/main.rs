@@ -5,6 +5,7 @@ mod calibration;
 mod classifiers;
 mod metrics;
 mod model_file;
+mod nn;
 mod splits;
 mod validation;
 

@@ -3,6 +3,17 @@
 use crate::*;
 use motordiag_classify::*;
 
+/// The error's message and those of its sources, joined by ": ".
+fn chain(err: &dyn std::error::Error) -> String {
+    let mut parts = vec![err.to_string()];
+    let mut at = err.source();
+    while let Some(e) = at {
+        parts.push(e.to_string());
+        at = e.source();
+    }
+    parts.join(": ")
+}
+
 #[test]
 fn saved_and_loaded_models_predict_identically() {
     let data = blobs(3, 5, 4, 6, 3.0, 4);
@@ -10,6 +21,11 @@ fn saved_and_loaded_models_predict_identically() {
     for kind in ClassifierKind::ALL {
         let cfg = match kind {
             ClassifierKind::Svm => small_svm(),
+            ClassifierKind::Nn => ClassifierConfig::Nn(NnConfig {
+                hidden_units: 30,
+                lambda_grid: vec![1e-2],
+                ..NnConfig::default()
+            }),
             k => ClassifierConfig::default_for(k),
         };
         let model = cfg.fit(&data).expect("fit");
@@ -57,12 +73,12 @@ fn corrupted_or_foreign_model_files_are_typed_errors() {
     let mut v: serde_json::Value = serde_json::from_str(&json).expect("value");
     v["model"]["scaler"]["mean"] = serde_json::json!([0.0]);
     let err = ModelFile::from_json(&v.to_string()).expect_err("must fail");
-    assert!(err.to_string().contains("scaler"), "{err}");
+    assert!(chain(&err).contains("scaler"), "{}", chain(&err));
     // Inconsistent: a support-vector index past the matrix.
     let mut v: serde_json::Value = serde_json::from_str(&json).expect("value");
     v["model"]["classifier"]["machines"][0]["sv"][0] = serde_json::json!(100000);
     let err = ModelFile::from_json(&v.to_string()).expect_err("must fail");
-    assert!(err.to_string().contains("support vectors"), "{err}");
+    assert!(chain(&err).contains("support vectors"), "{}", chain(&err));
     // Wrong feature length at predict time.
     assert!(matches!(
         file.model.predict(&[1.0, 2.0]),

@@ -22,6 +22,22 @@ fn bad_hyper_parameters_are_rejected_before_fitting() {
             gamma_relative_grid: vec![f64::NAN],
             ..SvmConfig::default()
         }),
+        ClassifierConfig::Nn(NnConfig {
+            hidden_units: 0,
+            ..NnConfig::default()
+        }),
+        ClassifierConfig::Nn(NnConfig {
+            lambda_grid: vec![-1.0],
+            ..NnConfig::default()
+        }),
+        ClassifierConfig::Nn(NnConfig {
+            gradient_tolerance: 0.0,
+            ..NnConfig::default()
+        }),
+        ClassifierConfig::Nn(NnConfig {
+            max_iterations: 0,
+            ..NnConfig::default()
+        }),
         ClassifierConfig::Knn(KnnConfig { k: 0 }),
         ClassifierConfig::Lda(LdaConfig { shrinkage: 0.0 }),
         ClassifierConfig::Tree(TreeConfig {
@@ -44,6 +60,23 @@ fn bad_hyper_parameters_are_rejected_before_fitting() {
         "SVM".parse::<ClassifierKind>().expect("svm"),
         ClassifierKind::Svm
     );
+    for kind in ClassifierKind::ALL {
+        assert_eq!(kind.name().parse::<ClassifierKind>().expect("name"), kind);
+        assert_eq!(
+            ClassifierConfig::from_name(kind.name())
+                .expect("config")
+                .kind(),
+            kind
+        );
+    }
+    assert_eq!(
+        "nn".parse::<ClassifierKind>().expect("nn"),
+        ClassifierKind::Nn
+    );
+    let unknown = ClassifierConfig::from_name("wide-nn")
+        .expect_err("unknown")
+        .to_string();
+    assert!(unknown.contains("nn, knn"), "{unknown}");
 }
 
 #[test]
@@ -90,4 +123,28 @@ fn dataset_validation_names_the_problem() {
         Dataset::new(x, y, c, names("g", 3), f),
         Err(ClassifyError::LengthMismatch { what: "groups", .. })
     ));
+}
+
+/// Each cause is reported once: wrapped errors keep their cause as `source()` and do not
+/// repeat it in their own message.
+#[test]
+fn wrapped_causes_are_sources_not_repeated_in_messages() {
+    let errors = [
+        ClassifyError::from(std::io::Error::other("disk quota exceeded")),
+        ClassifyError::from(linfa::Error::Parameters("min weight is negative".into())),
+        ClassifyError::Network {
+            source: "line search found no descent".into(),
+        },
+        ModelFile::from_json("{ not json").expect_err("bad json"),
+    ];
+    for err in &errors {
+        let source = std::error::Error::source(err)
+            .expect("has a source")
+            .to_string();
+        assert!(!source.is_empty());
+        assert!(
+            !err.to_string().contains(&source),
+            "{err} repeats its source {source}"
+        );
+    }
 }

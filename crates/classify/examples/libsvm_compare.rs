@@ -24,9 +24,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let data = synthetic();
     let (c, gamma_rel) = (10.0, 1.0);
     let gamma = gamma_rel / data.n_features() as f64;
+    // LIBSVM's script trains without `-b 1`: no Platt sigmoids here either.
     let cfg = ClassifierConfig::Svm(SvmConfig {
         c_grid: vec![c],
         gamma_relative_grid: vec![gamma_rel],
+        probability: false,
         ..SvmConfig::default()
     });
     // Standardise exactly as the model does, and write label + features.
@@ -69,20 +71,59 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             times[reps / 2]
         );
     }
-    // The default search (4 C × 4 γ, grouped 5-fold CV, refit), all cores: what `train` runs.
-    let grid = ClassifierConfig::Svm(SvmConfig::default());
-    let mut times: Vec<f64> = (0..3)
-        .map(|_| {
-            let t = Instant::now();
-            std::hint::black_box(grid.fit(&data).expect("fit"));
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    times.sort_by(f64::total_cmp);
-    println!(
-        "ours (all cores): default grid 4x4, 5-fold grouped CV + refit: best {:.1} ms, median {:.1} ms",
-        times[0], times[1]
-    );
+    // All cores, best and median of 3: the fixed (C, γ) with Platt sigmoids (five more
+    // binary fits per pair), the default search (4 C × 4 γ, grouped 5-fold CV, refit,
+    // sigmoids: what `train` runs), and the wide network (100 ReLU units, λ by grouped
+    // 5-fold CV over 4 values, refit; L-BFGS up to 1000 iterations).
+    let calibrated = ClassifierConfig::Svm(SvmConfig {
+        c_grid: vec![c],
+        gamma_relative_grid: vec![gamma_rel],
+        ..SvmConfig::default()
+    });
+    let runs = [
+        ("svm fixed C, gamma + Platt sigmoids", calibrated),
+        (
+            "svm default grid 4x4, 5-fold grouped CV + refit + sigmoids",
+            ClassifierConfig::Svm(SvmConfig::default()),
+        ),
+        (
+            "nn 100 ReLU, lambda grid 4, 5-fold grouped CV + refit",
+            ClassifierConfig::from_name("nn")?,
+        ),
+    ];
+    for (label, cfg) in runs {
+        let mut last = None;
+        let mut times: Vec<f64> = (0..3)
+            .map(|_| {
+                let t = Instant::now();
+                let m = cfg.fit(&data).expect("fit");
+                let ms = t.elapsed().as_secs_f64() * 1e3;
+                last = Some(m);
+                ms
+            })
+            .collect();
+        times.sort_by(f64::total_cmp);
+        let m = last.expect("three fits");
+        let hits = m
+            .predict_dataset(&data)?
+            .iter()
+            .zip(data.labels())
+            .filter(|(p, &l)| p.class == l)
+            .count();
+        let extra = match m.classifier() {
+            TrainedClassifier::Nn(nn) => format!(
+                ", lambda {:.2e}, {} L-BFGS iterations in the refit",
+                nn.lambda, nn.iterations
+            ),
+            _ => String::new(),
+        };
+        println!(
+            "ours (all cores): {label}: best {:.1} ms, median {:.1} ms; training accuracy {:.3}{extra}",
+            times[0],
+            times[1],
+            hits as f64 / data.len() as f64
+        );
+    }
     let TrainedClassifier::Svm(svm) = model.classifier() else {
         unreachable!("configured as SVM")
     };

@@ -39,7 +39,8 @@
 //! * **Wide neural network** ([`NnConfig`], the paper's "WideNN", MATLAB `fitcnet`-like):
 //!   one fully connected hidden layer of 100 ReLU units and a softmax output,
 //!   `p = softmax(W₂ max(W₁z + b₁, 0) + b₂)`, trained by L-BFGS (argmin; at most 1000
-//!   iterations, stop on the gradient norm) on the mean cross-entropy plus `(λ/2)‖W‖²`, from
+//!   iterations, stop on the gradient norm or the loss change, `fitcnet`'s defaults) on the
+//!   mean cross-entropy plus `(λ/2)‖W‖²`, from
 //!   a seeded He/Glorot initialisation; `λ` is chosen on a grid by grouped cross-validation.
 //!   Scores and probabilities are the softmax outputs.
 //! * **Cosine kNN** ([`KnnConfig`]): majority vote of the `k` training vectors with the

@@ -47,8 +47,12 @@ pub struct NnConfig {
     pub cv_folds: usize,
     /// L-BFGS iteration limit (≥ 1).
     pub max_iterations: u64,
-    /// Stop when the gradient's Euclidean norm falls below this (> 0).
+    /// Stop when the gradient's Euclidean norm falls below this (> 0; `fitcnet`'s
+    /// `GradientTolerance`).
     pub gradient_tolerance: f64,
+    /// Stop when the objective changes by less than this between two iterations (≥ 0, 0
+    /// disables; `fitcnet`'s `LossTolerance`).
+    pub loss_tolerance: f64,
     /// Seed of the weight initialisation and of the folds.
     pub seed: u64,
 }
@@ -61,6 +65,7 @@ impl Default for NnConfig {
             cv_folds: 5,
             max_iterations: 1000,
             gradient_tolerance: 1e-6,
+            loss_tolerance: 1e-6,
             seed: 0,
         }
     }
@@ -97,6 +102,13 @@ impl NnConfig {
                 "nn.gradient_tolerance",
                 self.gradient_tolerance.to_string(),
                 "must be finite and > 0",
+            );
+        }
+        if !(self.loss_tolerance.is_finite() && self.loss_tolerance >= 0.0) {
+            return bad(
+                "nn.loss_tolerance",
+                self.loss_tolerance.to_string(),
+                "must be finite and ≥ 0",
             );
         }
         if self.cv_folds < 2 && self.lambda_grid.len() > 1 {
@@ -349,7 +361,7 @@ fn train(
     let problem = Objective::new(shape, x, labels, lambda);
     let solver = LBFGS::new(MoreThuenteLineSearch::new(), LBFGS_MEMORY)
         .with_tolerance_grad(cfg.gradient_tolerance)
-        .and_then(|s| s.with_tolerance_cost(0.0))
+        .and_then(|s| s.with_tolerance_cost(cfg.loss_tolerance))
         .map_err(|e| ClassifyError::Network { source: e.into() })?;
     let result = Executor::new(problem, solver)
         .configure(|state| state.param(init).max_iters(cfg.max_iterations))

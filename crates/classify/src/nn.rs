@@ -149,8 +149,11 @@ pub struct NnModel {
     params: Vec<f64>,
 }
 
-/// Rows per chunk of the loss and gradient sums.
+/// Rows per chunk of the loss and gradient sums (chunks run in parallel, their sums are
+/// added in chunk order).
 const CHUNK_ROWS: usize = 64;
+/// Rows per block of the hidden-layer gradient update (one pass over `∂W₁` per block).
+const BLOCK_ROWS: usize = 4;
 
 /// Shapes of the network and views into its flat parameter vector.
 #[derive(Clone, Copy)]
@@ -194,10 +197,29 @@ impl Shape {
 
     /// Logits `u` of one row; `a` receives the hidden pre-activations.
     fn forward(self, p: &[f64], z: &[f64], a: &mut [f64], u: &mut [f64]) {
-        let (w1, b1, w2, b2) = self.split(p);
+        let (w1, b1, _, _) = self.split(p);
         for (j, aj) in a.iter_mut().enumerate() {
             *aj = dot(&w1[j * self.d..(j + 1) * self.d], z) + b1[j];
         }
+        self.output(p, a, u);
+    }
+
+    /// Hidden pre-activations of a block of rows (`zs` row-major, `a` row-major
+    /// `rows × h`): unit by unit, so that each weight row serves every row of the block
+    /// while it is in cache. Same values as [`Shape::forward`].
+    fn hidden_block(self, p: &[f64], zs: &[f64], a: &mut [f64]) {
+        let (w1, b1, _, _) = self.split(p);
+        let rows = zs.len() / self.d;
+        for (j, w) in w1.chunks_exact(self.d).enumerate() {
+            for r in 0..rows {
+                a[r * self.h + j] = dot(w, &zs[r * self.d..(r + 1) * self.d]) + b1[j];
+            }
+        }
+    }
+
+    /// Logits `u` from the hidden pre-activations `a`.
+    fn output(self, p: &[f64], a: &[f64], u: &mut [f64]) {
+        let (_, _, w2, b2) = self.split(p);
         for (c, uc) in u.iter_mut().enumerate() {
             let row = &w2[c * self.h..(c + 1) * self.h];
             *uc = row
@@ -270,38 +292,60 @@ impl<'a> Objective<'a> {
             .map(|(xs, ys)| {
                 let mut g = vec![0.0; s.len()];
                 let mut loss = 0.0;
-                let (mut a, mut u, mut d1) = (vec![0.0; s.h], vec![0.0; s.k], vec![0.0; s.h]);
+                let mut u = vec![0.0; s.k];
+                // Per block of rows: hidden activations and hidden deltas, row-major.
+                let mut a = vec![0.0; BLOCK_ROWS * s.h];
+                let mut d1 = vec![0.0; BLOCK_ROWS * s.h];
+                let zero = vec![0.0; s.d];
                 let (_, _, w2, _) = s.split(p);
-                for (z, &y) in xs.chunks_exact(s.d).zip(ys) {
-                    s.forward(p, z, &mut a, &mut u);
-                    let uy = u[y];
-                    // −ln p_y = ln Σ exp(u) − u_y, exact however small p_y is.
-                    loss += softmax(&mut u) - uy;
-                    u[y] -= 1.0; // δ₂ = p − e_y
+                for (zb, yb) in xs.chunks(BLOCK_ROWS * s.d).zip(ys.chunks(BLOCK_ROWS)) {
                     let (gw1, gb1, gw2, gb2) = s.split_mut(&mut g);
-                    for (c, &dc) in u.iter().enumerate() {
-                        gb2[c] += dc;
-                        let row = &mut gw2[c * s.h..(c + 1) * s.h];
-                        for (gw, &aj) in row.iter_mut().zip(&a) {
-                            if aj > 0.0 {
-                                *gw += dc * aj;
-                            }
-                        }
-                    }
                     d1.iter_mut().for_each(|v| *v = 0.0);
-                    for (c, &dc) in u.iter().enumerate() {
-                        let row = &w2[c * s.h..(c + 1) * s.h];
-                        for (dj, &w) in d1.iter_mut().zip(row) {
-                            *dj += dc * w;
+                    s.hidden_block(p, zb, &mut a);
+                    for (r, &y) in yb.iter().enumerate() {
+                        let ar = &a[r * s.h..(r + 1) * s.h];
+                        s.output(p, ar, &mut u);
+                        let uy = u[y];
+                        // −ln p_y = ln Σ exp(u) − u_y, exact however small p_y is.
+                        loss += softmax(&mut u) - uy;
+                        u[y] -= 1.0; // δ₂ = p − e_y
+                        let dr = &mut d1[r * s.h..(r + 1) * s.h];
+                        for (c, &dc) in u.iter().enumerate() {
+                            gb2[c] += dc;
+                            let grow = &mut gw2[c * s.h..(c + 1) * s.h];
+                            let wrow = &w2[c * s.h..(c + 1) * s.h];
+                            for (((gw, dj), &aj), &w) in
+                                grow.iter_mut().zip(dr.iter_mut()).zip(ar.iter()).zip(wrow)
+                            {
+                                if aj > 0.0 {
+                                    *gw += dc * aj;
+                                    *dj += dc * w; // δ₁ = (W₂ᵀδ₂) ⊙ 1[a > 0]
+                                }
+                            }
                         }
                     }
-                    for (j, (&aj, &dj)) in a.iter().zip(&d1).enumerate() {
-                        if aj > 0.0 && dj != 0.0 {
-                            gb1[j] += dj;
-                            let row = &mut gw1[j * s.d..(j + 1) * s.d];
-                            for (gw, &zk) in row.iter_mut().zip(z) {
-                                *gw += dj * zk;
-                            }
+                    // ∂W₁ += Σ_r δ₁ᵣ zᵣᵀ, four rows per pass over each weight row (rows past
+                    // the block's end are zero rows with zero deltas).
+                    let nb = yb.len();
+                    let z_of = |r: usize| {
+                        if r < nb {
+                            &zb[r * s.d..(r + 1) * s.d]
+                        } else {
+                            &zero[..]
+                        }
+                    };
+                    let (z0, z1, z2, z3) = (z_of(0), z_of(1), z_of(2), z_of(3));
+                    for j in 0..s.h {
+                        let c = [d1[j], d1[s.h + j], d1[2 * s.h + j], d1[3 * s.h + j]];
+                        if c == [0.0; 4] {
+                            continue;
+                        }
+                        gb1[j] += (c[0] + c[1]) + (c[2] + c[3]);
+                        let row = &mut gw1[j * s.d..(j + 1) * s.d];
+                        for ((((gw, &x0), &x1), &x2), &x3) in
+                            row.iter_mut().zip(z0).zip(z1).zip(z2).zip(z3)
+                        {
+                            *gw += (c[0] * x0 + c[1] * x1) + (c[2] * x2 + c[3] * x3);
                         }
                     }
                 }

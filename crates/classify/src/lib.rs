@@ -30,13 +30,28 @@
 //!   `s_c = Σ_{d≠c} σ(f_cd) / (K(K−1)/2)` with the logistic `σ`, a monotone confidence (not a
 //!   calibrated probability). `(C, γ)` is chosen on a grid by the balanced accuracy of a
 //!   grouped k-fold cross-validation on the training data (deterministic under a seed).
+//!   **Probabilities** (LIBSVM's `-b 1`, on by default): each machine also gets Platt's
+//!   sigmoid `P(c | f_cd) = 1 / (1 + exp(A f_cd + B))`, fitted ([`PlattSigmoid::fit`]) on
+//!   decision values of an internal grouped 5-fold cross-validation, and a prediction couples
+//!   the pairwise probabilities into class probabilities ([`couple_pairwise`], Wu, Lin &
+//!   Weng's method 2). The predicted class is then the most probable one;
+//!   [`Prediction::vote_class`] keeps the vote.
+//! * **Wide neural network** ([`NnConfig`], the paper's "WideNN", MATLAB `fitcnet`-like):
+//!   one fully connected hidden layer of 100 ReLU units and a softmax output,
+//!   `p = softmax(W₂ max(W₁z + b₁, 0) + b₂)`, trained by L-BFGS (argmin; at most 1000
+//!   iterations, stop on the gradient norm or the loss change, `fitcnet`'s defaults) on the
+//!   mean cross-entropy plus `(λ/2)‖W‖²`, from
+//!   a seeded He/Glorot initialisation; `λ` is chosen on a grid by grouped cross-validation.
+//!   Scores and probabilities are the softmax outputs.
 //! * **Cosine kNN** ([`KnnConfig`]): majority vote of the `k` training vectors with the
-//!   largest `⟨z, z_i⟩ / (‖z‖‖z_i‖)`.
+//!   largest `⟨z, z_i⟩ / (‖z‖‖z_i‖)`; scores and probabilities are the vote fractions (not
+//!   calibrated).
 //! * **Linear discriminant** ([`LdaConfig`]): Gaussian classes with a shared covariance,
 //!   shrunk towards a multiple of the identity, `Σ' = (1−λ)Σ + λ (tr Σ / d) I`;
-//!   `δ_c(z) = zᵀΣ'⁻¹μ_c − ½ μ_cᵀΣ'⁻¹μ_c + ln π_c`, scores are `softmax(δ)`.
+//!   `δ_c(z) = zᵀΣ'⁻¹μ_c − ½ μ_cᵀΣ'⁻¹μ_c + ln π_c`, scores are `softmax(δ)`, the class
+//!   posteriors of the model (so they are also its probabilities).
 //! * **Decision tree** ([`TreeConfig`]): CART with Gini impurity (linfa-trees); scores are
-//!   the class fractions in the leaf.
+//!   the class fractions in the leaf (probabilities likewise, not calibrated).
 //!
 //! ## Metrics
 //!
@@ -100,6 +115,7 @@
 //! # }
 //! ```
 
+mod calibration;
 mod cv;
 mod dataset;
 mod error;
@@ -108,10 +124,12 @@ mod knn;
 mod lda;
 mod metrics;
 mod model;
+mod nn;
 mod smo;
 mod svm;
 mod tree;
 
+pub use calibration::{couple_pairwise, PlattSigmoid};
 pub use cv::{group_k_fold, hold_out_keys, leave_one_key_out, Fold};
 pub use dataset::{Dataset, Scaler};
 pub use error::{ClassifyError, Result};
@@ -123,5 +141,6 @@ pub use model::{
     CrossValidation, EvaluationOptions, Model, ModelFile, Prediction, Report, SamplePrediction,
     TrainedClassifier, ValidClassifierConfig, MODEL_FORMAT_VERSION,
 };
+pub use nn::{LambdaPoint, NnConfig, NnModel};
 pub use svm::{GridPoint, SvmConfig, SvmModel};
 pub use tree::{TreeConfig, TreeModel};

@@ -13,6 +13,7 @@ use crate::error::{ClassifyError, Result};
 use crate::knn::{KnnConfig, KnnModel};
 use crate::lda::{LdaConfig, LdaModel};
 use crate::metrics::{detection_at_false_alarm, ConfusionMatrix, Detection, Metrics};
+use crate::nn::{NnConfig, NnModel};
 use crate::svm::{SvmConfig, SvmModel, TrainView};
 use crate::tree::{TreeConfig, TreeModel};
 
@@ -22,6 +23,8 @@ use crate::tree::{TreeConfig, TreeModel};
 pub enum ClassifierKind {
     /// One-vs-one Gaussian SVM with a (C, γ) grid search (`svm`).
     Svm,
+    /// Wide neural network: 100 ReLU units, L-BFGS, penalty by grouped CV (`nn`).
+    Nn,
     /// Cosine k nearest neighbours (`knn`).
     Knn,
     /// Linear discriminant with shrinkage (`lda`).
@@ -32,12 +35,13 @@ pub enum ClassifierKind {
 
 impl ClassifierKind {
     /// All kinds, in Table-1 order.
-    pub const ALL: [ClassifierKind; 4] = [Self::Svm, Self::Knn, Self::Lda, Self::Tree];
+    pub const ALL: [ClassifierKind; 5] = [Self::Svm, Self::Nn, Self::Knn, Self::Lda, Self::Tree];
 
     /// The short name used on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Self::Svm => "svm",
+            Self::Nn => "nn",
             Self::Knn => "knn",
             Self::Lda => "lda",
             Self::Tree => "tree",
@@ -69,6 +73,8 @@ impl FromStr for ClassifierKind {
 pub enum ClassifierConfig {
     /// See [`SvmConfig`].
     Svm(SvmConfig),
+    /// See [`NnConfig`].
+    Nn(NnConfig),
     /// See [`KnnConfig`].
     Knn(KnnConfig),
     /// See [`LdaConfig`].
@@ -82,13 +88,14 @@ impl ClassifierConfig {
     pub fn default_for(kind: ClassifierKind) -> Self {
         match kind {
             ClassifierKind::Svm => Self::Svm(SvmConfig::default()),
+            ClassifierKind::Nn => Self::Nn(NnConfig::default()),
             ClassifierKind::Knn => Self::Knn(KnnConfig::default()),
             ClassifierKind::Lda => Self::Lda(LdaConfig::default()),
             ClassifierKind::Tree => Self::Tree(TreeConfig::default()),
         }
     }
 
-    /// Defaults for a name (`svm`, `knn`, `lda`, `tree`).
+    /// Defaults for a name (`svm`, `nn`, `knn`, `lda`, `tree`).
     pub fn from_name(name: &str) -> Result<Self> {
         Ok(Self::default_for(name.parse()?))
     }
@@ -97,6 +104,7 @@ impl ClassifierConfig {
     pub fn kind(&self) -> ClassifierKind {
         match self {
             Self::Svm(_) => ClassifierKind::Svm,
+            Self::Nn(_) => ClassifierKind::Nn,
             Self::Knn(_) => ClassifierKind::Knn,
             Self::Lda(_) => ClassifierKind::Lda,
             Self::Tree(_) => ClassifierKind::Tree,
@@ -107,6 +115,7 @@ impl ClassifierConfig {
     pub fn check(self) -> Result<ValidClassifierConfig> {
         match &self {
             Self::Svm(c) => c.check()?,
+            Self::Nn(c) => c.check()?,
             Self::Knn(c) => c.check()?,
             Self::Lda(c) => c.check()?,
             Self::Tree(c) => c.check()?,
@@ -151,6 +160,9 @@ impl ValidClassifierConfig {
                 };
                 TrainedClassifier::Svm(SvmModel::fit(cfg, &view)?)
             }
+            ClassifierConfig::Nn(cfg) => {
+                TrainedClassifier::Nn(NnModel::fit(cfg, &x, d, data.labels(), data.groups(), k)?)
+            }
             ClassifierConfig::Knn(cfg) => {
                 TrainedClassifier::Knn(KnnModel::fit(cfg, &x, d, data.labels()))
             }
@@ -177,6 +189,8 @@ impl ValidClassifierConfig {
 pub enum TrainedClassifier {
     /// One-vs-one Gaussian SVM.
     Svm(SvmModel),
+    /// Wide neural network.
+    Nn(NnModel),
     /// Cosine kNN.
     Knn(KnnModel),
     /// Linear discriminant.
@@ -186,25 +200,81 @@ pub enum TrainedClassifier {
 }
 
 /// The verdict for one feature vector.
+///
+/// `class` is the argmax of `probabilities` (ties to the lower index) when the model is
+/// calibrated (an SVM trained with [`SvmConfig::probability`]), else the classifier's own
+/// decision, `vote_class`. For every other model the two agree and `probabilities` equals
+/// `scores`: LDA's scores are already its Gaussian posteriors, kNN's and the tree's are vote
+/// and leaf fractions (not calibrated).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Prediction {
     /// Predicted class index.
     pub class: usize,
+    /// The classifier's own decision: for the SVM the one-vs-one majority vote, for kNN the
+    /// neighbour vote, for the tree the leaf's class, for LDA and the network the argmax of
+    /// the posterior.
+    #[serde(default)]
+    pub vote_class: usize,
     /// One score per class in [0, 1], summing to 1 (vote fractions, soft votes or posteriors
     /// depending on the classifier; see each model). Higher means more likely.
     pub scores: Vec<f64>,
+    /// Class probabilities, summing to 1: calibrated for a calibrated SVM (Platt sigmoids
+    /// coupled by Wu, Lin & Weng), the posteriors of LDA and the network, and the same as
+    /// `scores` for kNN, the tree and SVM models without sigmoids.
+    #[serde(default)]
+    pub probabilities: Vec<f64>,
 }
 
 impl Prediction {
-    /// The score of the predicted class.
-    pub fn confidence(&self) -> f64 {
-        self.scores.get(self.class).copied().unwrap_or(0.0)
+    /// Builds a prediction from the classifier's decision and scores and, when calibrated,
+    /// its probabilities (then `class` is their argmax).
+    pub(crate) fn from_parts(
+        vote_class: usize,
+        scores: Vec<f64>,
+        calibrated: Option<Vec<f64>>,
+    ) -> Self {
+        match calibrated {
+            Some(p) => Self {
+                class: argmax(&p),
+                vote_class,
+                scores,
+                probabilities: p,
+            },
+            None => Self {
+                class: vote_class,
+                vote_class,
+                probabilities: scores.clone(),
+                scores,
+            },
+        }
     }
 
-    /// Fault score for healthy-vs-any-fault detection: `1 − score[healthy_class]`.
-    pub fn fault_score(&self, healthy_class: usize) -> f64 {
-        1.0 - self.scores.get(healthy_class).copied().unwrap_or(0.0)
+    /// The per-class probabilities: `probabilities`, or `scores` where a deserialised
+    /// prediction has none.
+    fn probs(&self) -> &[f64] {
+        if self.probabilities.is_empty() {
+            &self.scores
+        } else {
+            &self.probabilities
+        }
     }
+
+    /// The probability of the predicted class (calibrated where the model is).
+    pub fn confidence(&self) -> f64 {
+        self.probs().get(self.class).copied().unwrap_or(0.0)
+    }
+
+    /// Fault score for healthy-vs-any-fault detection: `1 − probability[healthy_class]`.
+    pub fn fault_score(&self, healthy_class: usize) -> f64 {
+        1.0 - self.probs().get(healthy_class).copied().unwrap_or(0.0)
+    }
+}
+
+/// Index of the largest value, the lower index on ties.
+pub(crate) fn argmax(v: &[f64]) -> usize {
+    (0..v.len())
+        .max_by(|&a, &b| v[a].total_cmp(&v[b]).then(b.cmp(&a)))
+        .unwrap_or(0)
 }
 
 /// Everything needed to predict: standardiser, names, and the trained classifier.
@@ -253,6 +323,7 @@ impl TryFrom<RawModel> for Model {
         }
         match &r.classifier {
             TrainedClassifier::Svm(m) => m.validate(d, k)?,
+            TrainedClassifier::Nn(m) => m.validate(d, k)?,
             TrainedClassifier::Knn(m) => m.validate(d, k)?,
             TrainedClassifier::Lda(m) => m.validate(d, k)?,
             TrainedClassifier::Tree(m) => m.validate(d, k)?,
@@ -289,13 +360,15 @@ impl Model {
         }
         self.scaler.transform_into(x, z);
         let k = self.class_names.len();
-        let (class, scores) = match &self.classifier {
-            TrainedClassifier::Svm(m) => m.predict_std(z, k, kbuf),
-            TrainedClassifier::Knn(m) => m.predict_std(z, k),
-            TrainedClassifier::Lda(m) => m.predict_std(z),
-            TrainedClassifier::Tree(m) => m.predict_std(z),
+        let plain = |(class, scores): (usize, Vec<f64>)| (class, scores, None);
+        let (class, scores, calibrated) = match &self.classifier {
+            TrainedClassifier::Svm(m) => m.predict_full(z, k, kbuf),
+            TrainedClassifier::Nn(m) => plain(m.predict_std(z)),
+            TrainedClassifier::Knn(m) => plain(m.predict_std(z, k)),
+            TrainedClassifier::Lda(m) => plain(m.predict_std(z)),
+            TrainedClassifier::Tree(m) => plain(m.predict_std(z)),
         };
-        Ok(Prediction { class, scores })
+        Ok(Prediction::from_parts(class, scores, calibrated))
     }
 
     /// Predicts every row of `data` (in parallel; the result is in row order).
@@ -319,6 +392,7 @@ impl Model {
     pub fn kind(&self) -> ClassifierKind {
         match self.classifier {
             TrainedClassifier::Svm(_) => ClassifierKind::Svm,
+            TrainedClassifier::Nn(_) => ClassifierKind::Nn,
             TrainedClassifier::Knn(_) => ClassifierKind::Knn,
             TrainedClassifier::Lda(_) => ClassifierKind::Lda,
             TrainedClassifier::Tree(_) => ClassifierKind::Tree,

@@ -1,0 +1,155 @@
+//! What a healthy log shows: per window the supply frequency, the per-phase fundamental and
+//! harmonic phasors, offsets and the residual noise; averaged over the log.
+
+use std::f64::consts::{PI, TAU};
+
+use motordiag_features::{fit_tone, FeatureConfig, FeatureExtractor, FeatureSet};
+use serde::{Deserialize, Serialize};
+
+use crate::CalibrateError;
+
+/// Harmonic orders fitted (those a three-phase motor on a distorted supply carries).
+pub const HARMONIC_ORDERS: [u32; 4] = [5, 7, 11, 13];
+
+/// The averages of one log's windows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LogMeasurement {
+    /// Sample rate (Hz).
+    pub sample_rate_hz: f64,
+    /// Windows measured.
+    pub windows: usize,
+    /// Mean estimated supply frequency (Hz).
+    pub supply_hz: f64,
+    /// Per phase the fundamental phasor (re, im; A, peak), phase a's angle rotated to 0.
+    pub phasors: [[f64; 2]; 3],
+    /// Per phase the offset (A).
+    pub offsets_a: [f64; 3],
+    /// Per order of [`HARMONIC_ORDERS`] (those below Nyquist): the order, its amplitude on
+    /// phase a relative to phase a's fundamental, and its phase relative to h times the
+    /// fundamental's (rad), both averaged over phases after the sequence rotation.
+    pub harmonics: Vec<(u32, f64, f64)>,
+    /// RMS left after the fundamental, the offset and the harmonics, mean over phases (A).
+    pub noise_rms_a: f64,
+    /// The physics feature vectors of the windows ([`FeatureSet::Physics`] order).
+    pub physics: Vec<Vec<f64>>,
+}
+
+impl LogMeasurement {
+    /// Positive-sequence amplitude (A, peak) of the mean phasors.
+    pub fn positive_sequence_a(&self) -> f64 {
+        let [a, b, c] = self.phasors.map(|p| (p[0], p[1]));
+        // I+ = (a + α b + α² c)/3, α = e^{j2π/3}.
+        let rot = |(x, y): (f64, f64), ang: f64| {
+            (x * ang.cos() - y * ang.sin(), x * ang.sin() + y * ang.cos())
+        };
+        let (b1, c1) = (rot(b, TAU / 3.0), rot(c, -TAU / 3.0));
+        let re = (a.0 + b1.0 + c1.0) / 3.0;
+        let im = (a.1 + b1.1 + c1.1) / 3.0;
+        re.hypot(im)
+    }
+
+    /// Negative-to-positive sequence ratio of the mean phasors, complex (re, im).
+    pub fn negative_sequence_ratio(&self) -> (f64, f64) {
+        let [a, b, c] = self.phasors.map(|p| (p[0], p[1]));
+        let rot = |(x, y): (f64, f64), ang: f64| {
+            (x * ang.cos() - y * ang.sin(), x * ang.sin() + y * ang.cos())
+        };
+        let seq = |sb: f64| {
+            let (b1, c1) = (rot(b, sb * TAU / 3.0), rot(c, -sb * TAU / 3.0));
+            ((a.0 + b1.0 + c1.0) / 3.0, (a.1 + b1.1 + c1.1) / 3.0)
+        };
+        let (p, n) = (seq(1.0), seq(-1.0));
+        let d = p.0 * p.0 + p.1 * p.1;
+        ((n.0 * p.0 + n.1 * p.1) / d, (n.1 * p.0 - n.0 * p.1) / d)
+    }
+}
+
+/// Measures a healthy log (three phases at `sample_rate_hz`) on 1 s windows, searching the
+/// supply over `supply_range_hz`.
+pub fn measure_log(
+    phases: [&[f64]; 3],
+    sample_rate_hz: f64,
+    supply_range_hz: (f64, f64),
+    log: usize,
+) -> Result<LogMeasurement, CalibrateError> {
+    let feat = |source| CalibrateError::Features { log, source };
+    let mut cfg = FeatureConfig::default();
+    (cfg.freq.min_hz, cfg.freq.max_hz) = supply_range_hz;
+    let ex = FeatureExtractor::new(&cfg, sample_rate_hz).map_err(feat)?;
+    let windows = ex.windows_for(phases, FeatureSet::Physics).map_err(feat)?;
+    if windows.is_empty() {
+        return Err(CalibrateError::NotEnoughData(format!(
+            "log {log} holds {} samples, fewer than one {} s window",
+            phases[0].len(),
+            ex.window_len() as f64 / sample_rate_hz
+        )));
+    }
+    let n = windows.len() as f64;
+    let mut m = LogMeasurement {
+        sample_rate_hz,
+        windows: windows.len(),
+        supply_hz: 0.0,
+        phasors: [[0.0; 2]; 3],
+        offsets_a: [0.0; 3],
+        harmonics: Vec::new(),
+        noise_rms_a: 0.0,
+        physics: Vec::new(),
+    };
+    let orders: Vec<u32> = HARMONIC_ORDERS.to_vec();
+    let mut harm = vec![(0.0f64, 0.0f64); orders.len()];
+    for w in &windows {
+        let f = w.supply.frequency_hz;
+        m.supply_hz += f / n;
+        let pa = w.supply.phases[0].phase_rad;
+        for (k, p) in w.supply.phases.iter().enumerate() {
+            let ang = p.phase_rad - pa;
+            m.phasors[k][0] += p.amplitude * ang.cos() / n;
+            m.phasors[k][1] += p.amplitude * ang.sin() / n;
+            m.offsets_a[k] += p.offset / n;
+        }
+        // Harmonics of each phase at h·f̂, referred to h times that phase's fundamental angle
+        // and rotated by the sequence (h = 6m ± 1 rotates like the negative/positive
+        // sequence), then averaged over phases as a complex number.
+        let s = w.start_sample;
+        let e = s + w.len_samples;
+        let mut noise = 0.0;
+        for (k, p) in w.supply.phases.iter().enumerate() {
+            let x = &phases[k][s..e];
+            let mut harmonic_power = 0.0;
+            for (i, &h) in orders.iter().enumerate() {
+                let fh = h as f64 * f;
+                if fh >= 0.45 * sample_rate_hz {
+                    continue;
+                }
+                let t = fit_tone(x, sample_rate_hz, fh).map_err(feat)?;
+                harmonic_power += 0.5 * t.amplitude * t.amplitude;
+                let rel = t.amplitude / p.amplitude.max(f64::MIN_POSITIVE);
+                let ang = t.phase_rad - h as f64 * p.phase_rad;
+                harm[i].0 += rel * ang.cos() / (3.0 * n);
+                harm[i].1 += rel * ang.sin() / (3.0 * n);
+            }
+            let r2 = p.residual_rms * p.residual_rms - harmonic_power;
+            noise += r2.max(0.0).sqrt() / 3.0;
+        }
+        m.noise_rms_a += noise / n;
+        m.physics.push(w.vector(FeatureSet::Physics));
+    }
+    for (i, &h) in orders.iter().enumerate() {
+        if h as f64 * m.supply_hz < 0.45 * sample_rate_hz {
+            let (re, im) = harm[i];
+            m.harmonics.push((h, re.hypot(im), wrap(im.atan2(re))));
+        }
+    }
+    Ok(m)
+}
+
+/// An angle in (−π, π].
+pub(crate) fn wrap(a: f64) -> f64 {
+    let mut x = a % TAU;
+    if x > PI {
+        x -= TAU;
+    } else if x <= -PI {
+        x += TAU;
+    }
+    x
+}

@@ -1,0 +1,210 @@
+//! Calibration against twin logs of a motor whose parameters are known and perturbed away
+//! from its nameplate twin: the fit recovers what healthy currents can tell.
+
+use motordiag_calibrate::{calibrate, measure_log, CalibrationConfig};
+use motordiag_twin::{
+    simulate, Connection, Harmonic, Load, MotorParams, Nameplate, SensorModel, SimConfig,
+    StatorAsymmetry, Supply,
+};
+
+/// A small 4-pole motor on 60 Hz mains, as on the nameplate.
+fn plate() -> Nameplate {
+    Nameplate {
+        power_kw: 0.75,
+        voltage_v: 460.0,
+        current_a: 1.5,
+        speed_rpm: 1740.0,
+        supply_hz: 60.0,
+        poles: Some(4),
+        connection: Connection::Star,
+        power_factor: Some(0.74),
+        efficiency: Some(0.855),
+        inertia_kg_m2: None,
+    }
+}
+
+struct Truth {
+    torque_nm: f64,
+    gain: [f64; 3],
+    offset_a: [f64; 3],
+    noise_a: f64,
+    fifth: (f64, f64),
+}
+
+/// A healthy log of the "real" motor: the nameplate twin with perturbed sensors, an
+/// inherent asymmetry, supply harmonics and noise.
+fn real_log(torque_nm: f64, seed: u64, truth: &Truth) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let mut motor = MotorParams::from_nameplate(&plate()).expect("a valid plate");
+    motor.asymmetry = StatorAsymmetry {
+        resistance_rel: [0.04, -0.02, -0.02],
+        leakage_rel: [0.0, 0.03, -0.03],
+    };
+    let cfg = SimConfig {
+        motor,
+        supply: Supply {
+            frequency_hz: 60.0,
+            harmonics: vec![
+                Harmonic {
+                    order: 5,
+                    fraction: truth.fifth.0,
+                    phase_rad: truth.fifth.1,
+                },
+                Harmonic {
+                    order: 7,
+                    fraction: 0.01,
+                    phase_rad: -1.0,
+                },
+            ],
+            ..Supply::default()
+        },
+        load: Load::Constant { torque_nm },
+        sensor: SensorModel {
+            noise_std_a: truth.noise_a,
+            gain: truth.gain,
+            offset_a: truth.offset_a,
+            seed,
+            ..SensorModel::default()
+        },
+        duration_s: 4.0,
+        sample_rate_hz: 1000.0,
+        settling_s: 0.5,
+        ..SimConfig::default()
+    };
+    let out = simulate(&cfg).expect("the twin runs");
+    (out.ia, out.ib, out.ic)
+}
+
+#[test]
+fn calibration_recovers_the_load_harmonics_noise_offsets_and_the_healthy_asymmetry() {
+    let rated = plate().rated_torque_nm().expect("rated torque");
+    let truth = Truth {
+        torque_nm: 0.6 * rated,
+        gain: [1.03, 0.98, 0.99],
+        offset_a: [0.01, -0.02, 0.0],
+        noise_a: 0.01,
+        fifth: (0.03, 0.5),
+    };
+    let (a, b, c) = real_log(truth.torque_nm, 1, &truth);
+    let nameplate_motor = MotorParams::from_nameplate(&plate()).expect("a valid plate");
+    let cfg = CalibrationConfig::default();
+    let p = calibrate(&nameplate_motor, &[(1000.0, [&a, &b, &c])], &cfg).expect("calibrates");
+
+    // The load, within 3 %.
+    let t = p.load_torque_nm[0];
+    assert!(
+        (t - truth.torque_nm).abs() < 0.03 * truth.torque_nm,
+        "torque {t} vs {}",
+        truth.torque_nm
+    );
+    // The per-phase currents are reproduced: the residual is at the noise level.
+    assert!(p.fit.residual_rel < 2e-3, "{:?}", p.fit);
+    // The healthy motor's inherent negative sequence (asymmetry and sensor gains together):
+    // the calibrated twin draws it within 5 %.
+    let (m, f) = (
+        p.fit.measured_negative_sequence,
+        p.fit.fitted_negative_sequence,
+    );
+    assert!(
+        m > 0.01,
+        "the perturbation gives a visible negative sequence: {m}"
+    );
+    assert!((f - m).abs() < 0.05 * m, "fitted {f} vs measured {m}");
+    // Harmonics: the 5th within 10 % and 0.1 rad, the 7th present.
+    let h5 = p.harmonics.iter().find(|h| h.order == 5).expect("the 5th");
+    assert!((h5.fraction - 0.03).abs() < 0.003, "{h5:?}");
+    let dphi = (h5.phase_rad - 0.5 + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+        - std::f64::consts::PI;
+    assert!(dphi.abs() < 0.1, "{h5:?}");
+    assert!(p.harmonics.iter().any(|h| h.order == 7));
+    // Noise within 20 %, offsets within 2 mA.
+    let noise = p.sensor.noise_std_a;
+    assert!(
+        (noise - truth.noise_a).abs() < 0.2 * truth.noise_a,
+        "noise {noise}"
+    );
+    for (o, t) in p.sensor.offset_a.iter().zip(truth.offset_a) {
+        assert!((o - t).abs() < 2e-3, "offsets {:?}", p.sensor.offset_a);
+    }
+    // The gains have mean 1 (the overall scale goes into the load).
+    let mean_gain = p.sensor.gain.iter().sum::<f64>() / 3.0;
+    assert!((mean_gain - 1.0).abs() < 1e-12);
+
+    // The calibrated twin's own healthy log looks like the real one: same per-phase
+    // amplitudes within 0.5 %, same negative sequence within 10 %.
+    let twin = simulate(&p.sim_config(4.0, 2)).expect("the calibrated twin runs");
+    let real = measure_log([&a, &b, &c], 1000.0, cfg.supply_range_hz, 0).expect("measures");
+    let sim = measure_log(
+        [&twin.ia, &twin.ib, &twin.ic],
+        1000.0,
+        cfg.supply_range_hz,
+        0,
+    )
+    .expect("measures");
+    for k in 0..3 {
+        let (x, y) = (real.phasors[k], sim.phasors[k]);
+        let (ax, ay) = (x[0].hypot(x[1]), y[0].hypot(y[1]));
+        assert!((ax - ay).abs() < 0.005 * ax, "phase {k}: {ax} vs {ay}");
+    }
+    let neg = |m: &motordiag_calibrate::LogMeasurement| {
+        let (re, im) = m.negative_sequence_ratio();
+        re.hypot(im)
+    };
+    assert!((neg(&sim) - neg(&real)).abs() < 0.1 * neg(&real));
+    // The baseline holds every physics feature of the healthy windows.
+    assert_eq!(p.baseline.windows, 4);
+    assert_eq!(p.baseline.features.len(), 8);
+
+    // The profile round-trips through TOML.
+    let text = p.to_toml_string().expect("toml");
+    let back = motordiag_calibrate::MotorProfile::from_toml_str(&text).expect("parses");
+    assert_eq!(back, p);
+}
+
+#[test]
+fn an_unloaded_motor_refits_the_magnetising_current() {
+    // The real motor has a 30 % larger magnetising inductance than its nameplate twin and
+    // runs unloaded: it draws less than the twin's no-load current.
+    let nameplate_motor = MotorParams::from_nameplate(&plate()).expect("a valid plate");
+    let mut real = nameplate_motor.clone();
+    real.magnetizing_h *= 1.3;
+    let cfg = SimConfig {
+        motor: real.clone(),
+        supply: Supply {
+            frequency_hz: 60.0,
+            ..Supply::default()
+        },
+        load: Load::Constant { torque_nm: 0.0 },
+        duration_s: 2.0,
+        sample_rate_hz: 1000.0,
+        ..SimConfig::default()
+    };
+    let out = simulate(&cfg).expect("the twin runs");
+    let p = calibrate(
+        &nameplate_motor,
+        &[(1000.0, [&out.ia, &out.ib, &out.ic])],
+        &CalibrationConfig::default(),
+    )
+    .expect("calibrates");
+    assert!(p.fit.magnetizing_refitted);
+    let lm = p.motor.magnetizing_h;
+    assert!(
+        (lm - real.magnetizing_h).abs() < 0.03 * real.magnetizing_h,
+        "{lm} vs {}",
+        real.magnetizing_h
+    );
+}
+
+#[test]
+fn no_logs_or_mixed_rates_are_refused() {
+    let m = MotorParams::from_nameplate(&plate()).expect("a valid plate");
+    let e = calibrate(&m, &[], &CalibrationConfig::default()).unwrap_err();
+    assert!(e.to_string().contains("at least one healthy log"), "{e}");
+    let x = vec![0.0; 10];
+    let e = calibrate(
+        &m,
+        &[(1000.0, [&x, &x, &x]), (2000.0, [&x, &x, &x])],
+        &CalibrationConfig::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("one sample rate"), "{e}");
+}

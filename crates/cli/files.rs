@@ -1,4 +1,10 @@
-//! Output files appear whole or not at all: every command writes through here.
+//! Output files appear whole or not at all, and never replace an input: every command writes
+//! through here.
+//!
+//! A command that writes files calls [`check_distinct`] with all its inputs and outputs
+//! before creating any output, and `main` calls [`install_cleanup_on_signal`] once, so that
+//! Ctrl-C leaves no temporary file behind (see [`AtomicFile`] for devices, FIFOs, `-` and
+//! symbolic links).
 
 use std::io::Write;
 use std::path::Path;
@@ -9,12 +15,36 @@ use motordiag_log::AtomicFile;
 /// Writes `bytes` to `path` through a temporary file in the same folder, renamed into place
 /// only when complete (see [`AtomicFile`]); on error no output is left.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut file =
-        AtomicFile::create(path).with_context(|| format!("creating {}", path.display()))?;
+    let mut file = create(path)?;
     file.file()
         .write_all(bytes)
         .with_context(|| format!("writing {}", path.display()))?;
     file.commit()
         .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+/// Opens an output (see [`AtomicFile::create`]); the error names `path` as given once.
+pub fn create(path: &Path) -> Result<AtomicFile> {
+    AtomicFile::create(path).map_err(|e| match e {
+        // These already name the path or its folder.
+        motordiag_log::LogError::OutputFolderMissing { .. }
+        | motordiag_log::LogError::OutputIsFolder { .. }
+        | motordiag_log::LogError::LinkLoop { .. } => anyhow::Error::new(e),
+        other => anyhow::Error::new(other).context(format!("creating {}", path.display())),
+    })
+}
+
+/// Refuses an output that is one of the inputs, or two outputs that are one file (compared
+/// by device and inode, after following symbolic links); `-` is skipped.
+pub fn check_distinct(inputs: &[&Path], outputs: &[&Path]) -> Result<()> {
+    motordiag_log::check_distinct(inputs, outputs)?;
+    Ok(())
+}
+
+/// Removes the temporary files of unfinished outputs on SIGINT/SIGTERM (then exits with 130
+/// or 143); harmless when called again.
+pub fn install_cleanup_on_signal() -> Result<()> {
+    motordiag_log::install_cleanup_on_signal()?;
     Ok(())
 }

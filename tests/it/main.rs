@@ -3,5 +3,7 @@
 
 mod common;
 mod log;
+#[cfg(unix)]
+mod outputs;
 mod pipeline;
 mod report;

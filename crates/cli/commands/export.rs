@@ -5,7 +5,7 @@ use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use motordiag_log::{AtomicFile, LogError, ReadConfig, SampleBatch, StreamOutcome};
+use motordiag_log::{LogError, ReadConfig, SampleBatch, StreamOutcome};
 
 /// Arguments of `export`.
 #[derive(Debug, clap::Args)]
@@ -22,7 +22,8 @@ Examples:
 pub struct Args {
     /// The MCAP file to read.
     pub file: PathBuf,
-    /// The CSV file to write (replaced atomically; nothing is left on failure).
+    /// The CSV file to write (replaced atomically; nothing is left on failure); `-` for
+    /// standard output (the summary then goes to standard error).
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
     /// Topic of the currents (default: the one channel with the three fields).
@@ -48,9 +49,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ..Default::default()
     }
     .check()?;
+    crate::files::install_cleanup_on_signal()?;
+    crate::files::check_distinct(&[&args.file], &[&args.output])?;
     // Streams: memory stays at one chunk plus a batch, whatever the length of the log.
-    let mut file = AtomicFile::create(&args.output)
-        .with_context(|| format!("creating {}", args.output.display()))?;
+    let mut file = crate::files::create(&args.output)?;
+    let to_stdout = file.is_direct() && args.output.as_os_str() == "-";
     let outcome = {
         let mut w = BufWriter::with_capacity(1 << 20, file.file());
         let sink_err = |e: std::io::Error| LogError::sink(e);
@@ -76,10 +79,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for w in &outcome.warnings {
         eprintln!("warning: {w}");
     }
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary_json(&outcome))?);
+    let summary = if args.json {
+        format!(
+            "{}\n",
+            serde_json::to_string_pretty(&summary_json(&outcome))?
+        )
     } else {
-        print!("{}", render(&outcome, &args.output.display().to_string()));
+        render(&outcome, &args.output.display().to_string())
+    };
+    // The CSV owns standard output when it goes there.
+    if to_stdout {
+        eprint!("{summary}");
+    } else {
+        print!("{summary}");
     }
     Ok(())
 }

@@ -1,12 +1,10 @@
 //! `motordiag import`: CSV (DAQ, oscilloscope) to an MCAP current log.
 
-use std::io::{BufWriter, Write};
+use std::io::{BufWriter, Cursor, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context as _};
-use motordiag_log::{
-    AtomicFile, Compression, CurrentWriter, Layout, MetadataRecord, ReadConfig, WriterConfig,
-};
+use motordiag_log::{Compression, CurrentWriter, Layout, MetadataRecord, ReadConfig, WriterConfig};
 
 /// Message layout on the command line (`--encoding`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -126,6 +124,8 @@ pub struct ImportSummary {
 
 /// Runs `import`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    crate::files::install_cleanup_on_signal()?;
+    crate::files::check_distinct(&[&args.file], &[&args.output])?;
     let summary = import(&args).with_context(|| {
         format!(
             "importing {} into {}",
@@ -136,10 +136,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for w in &summary.warnings {
         eprintln!("warning: {w}");
     }
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+    let text = if args.json {
+        format!("{}\n", serde_json::to_string_pretty(&summary)?)
     } else {
-        print!("{}", render(&summary));
+        render(&summary)
+    };
+    // The MCAP file owns standard output when it goes there.
+    if args.output.as_os_str() == "-" {
+        eprint!("{text}");
+    } else {
+        print!("{text}");
     }
     Ok(())
 }
@@ -198,7 +204,9 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
     if time_col.is_some() && layout == Layout::Block {
         bail!("--time-column keeps per-sample times, which the block layout cannot store; use --encoding cdr or json, or drop --time-column");
     }
-    let mut out = AtomicFile::create(&args.output)?;
+    let mut out = crate::files::create(&args.output)?;
+    // A pipe or stdout cannot be read back: the file is built and checked in memory first.
+    let mut staged: Option<Cursor<Vec<u8>>> = out.is_direct().then(|| Cursor::new(Vec::new()));
     let parser = RowParser {
         cols,
         col_names,
@@ -224,7 +232,11 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
         None => 0,
     };
     let samples = {
-        let buffered = BufWriter::with_capacity(1 << 20, out.file());
+        let sink: &mut dyn Write = match staged.as_mut() {
+            Some(mem) => mem,
+            None => out.file(),
+        };
+        let buffered = BufWriter::with_capacity(1 << 20, sink);
         let mut writer = CurrentWriter::new(buffered, &config, args.sample_rate_hz, start_ns)?;
         writer.write_metadata(&provenance(args))?;
         const BATCH: usize = 1 << 16;
@@ -271,8 +283,11 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
         ..Default::default()
     }
     .check()?;
-    let info = motordiag_log::inspect_file(out.temp_path(), &check)
-        .context("reading the written file back")?;
+    let info = match &staged {
+        Some(mem) => motordiag_log::inspect(Cursor::new(mem.get_ref()), &check),
+        None => motordiag_log::inspect_file(out.temp_path(), &check),
+    }
+    .context("reading the written file back")?;
     let currents = info
         .currents
         .context("the written file has no current channel (a bug)")?;
@@ -285,6 +300,11 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
         .find(|w| w.starts_with("declared sample rate"))
     {
         bail!("--sample-rate-hz disagrees with the time column: {w}");
+    }
+    if let Some(mem) = staged {
+        out.file()
+            .write_all(mem.get_ref())
+            .context("writing the output")?;
     }
     out.commit()?;
     Ok(ImportSummary {

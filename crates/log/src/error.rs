@@ -4,13 +4,15 @@ use crate::model::Phase;
 
 /// Everything that can go wrong while writing, reading or inspecting a current log.
 ///
-/// Messages say what happened and, where there is one, what to try. File paths are not part
-/// of these errors (the library is handed readers and writers); callers add them as context.
+/// Messages say what happened and, where there is one, what to try. Reading and writing
+/// errors carry no file path (the library is handed readers and writers; callers add the
+/// path as context); the output errors ([`AtomicFile`](crate::AtomicFile),
+/// [`check_distinct`](crate::check_distinct)) name the paths as they were given.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum LogError {
-    /// An operating-system I/O call failed.
-    #[error("I/O error while {action}: {source}")]
+    /// An operating-system I/O call failed (the system's reason is the `source()`).
+    #[error("I/O error while {action}")]
     Io {
         /// What was being done, e.g. "reading the MCAP file".
         action: &'static str,
@@ -200,6 +202,42 @@ pub enum LogError {
     Sink {
         /// What the sink reported.
         source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// An output is the same file as an input: writing it would destroy the input.
+    #[error("the output {} is the same file as the input {}; write to another path", output.display(), input.display())]
+    OutputIsInput {
+        /// The input, as given.
+        input: std::path::PathBuf,
+        /// The output, as given.
+        output: std::path::PathBuf,
+    },
+    /// Two outputs are the same file: one would overwrite the other.
+    #[error("the outputs {} and {} are the same file; give each output its own path", first.display(), second.display())]
+    SameOutputTwice {
+        /// The first output, as given.
+        first: std::path::PathBuf,
+        /// The second output, as given.
+        second: std::path::PathBuf,
+    },
+    /// The folder an output goes into is missing (or is not a folder).
+    #[error("the folder {} {reason}; create it or write elsewhere", folder.display())]
+    OutputFolderMissing {
+        /// The folder, as given in the output path.
+        folder: std::path::PathBuf,
+        /// `does not exist` or `is not a folder`.
+        reason: &'static str,
+    },
+    /// The output path is a folder.
+    #[error("the output {} is a folder; give a file name", path.display())]
+    OutputIsFolder {
+        /// The output, as given.
+        path: std::path::PathBuf,
+    },
+    /// Symbolic links loop (or nest deeper than 40).
+    #[error("the output {} is a loop of symbolic links", path.display())]
+    LinkLoop {
+        /// The output, as given.
+        path: std::path::PathBuf,
     },
 }
 

@@ -129,6 +129,7 @@ mod error;
 mod inspect;
 mod mcap_out;
 mod model;
+mod output;
 mod read;
 mod records;
 mod scan;
@@ -141,6 +142,7 @@ pub use model::{
     sample_time_ns, CurrentLog, FieldNames, Layout, MetadataRecord, Phase, BLOCK_RATE_FIELD,
     BLOCK_SCHEMA_NAME, DEFAULT_TOPIC, JSON_SCHEMA_NAME, RATE_KEY, SAMPLE_SCHEMA_NAME,
 };
+pub use output::{check_distinct, install_cleanup_on_signal, live_temp_files, AtomicFile};
 pub use read::{
     read_currents, read_currents_file, read_currents_seekable, stream_currents,
     stream_currents_file, ReadConfig, ReadOutcome, SampleBatch, StreamOutcome, ValidReadConfig,
@@ -149,6 +151,5 @@ pub use read::{
 pub use scan::{AttachmentInfo, SchemaInfo};
 pub use timing::{PeriodSource, TimeEvents, TimingStats};
 pub use write::{
-    write_log, write_log_file, AtomicFile, Compression, CurrentWriter, WriteStats, WriterConfig,
-    MAX_BLOCK_LEN,
+    write_log, write_log_file, Compression, CurrentWriter, WriteStats, WriterConfig, MAX_BLOCK_LEN,
 };

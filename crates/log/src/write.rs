@@ -1,16 +1,15 @@
 //! The streaming writer and the atomic-file helper.
 
 use std::collections::BTreeMap;
-use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use crate::codec::{self, JsonKeys};
 use crate::mcap_out::McapOut;
 use crate::model::{self, CurrentLog, FieldNames, Layout, MetadataRecord, Phase, SampleClock};
-use crate::LogError;
+use crate::{AtomicFile, LogError};
 
 /// Largest block the writer accepts, samples per phase (keeps one message under ~200 MB).
 pub const MAX_BLOCK_LEN: usize = 1 << 23;
@@ -438,68 +437,4 @@ pub fn write_log_file(
     drop(buffered);
     file.commit()?;
     Ok(stats)
-}
-
-/// An output file that appears only when complete.
-///
-/// Data go to a temporary file in the target's folder (same file system, so the final
-/// rename is atomic). [`commit`](Self::commit) syncs it to disk and renames it over the
-/// target; dropping it uncommitted (an error, a panic) deletes it, leaving no partial output.
-#[derive(Debug)]
-pub struct AtomicFile {
-    temp: tempfile::NamedTempFile,
-    target: PathBuf,
-}
-
-impl AtomicFile {
-    /// Creates the temporary file next to `target` (named `.<name>.<random>.tmp`).
-    pub fn create(target: &Path) -> Result<Self, LogError> {
-        let dir = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        let name = target
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let prefix = format!(".{name}.");
-        let mut builder = tempfile::Builder::new();
-        builder.prefix(&prefix).suffix(".tmp");
-        // A temporary file is private (0600) by default; the output is an ordinary file, so
-        // ask for 0666 and let the umask decide, as `File::create` would.
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            builder.permissions(std::fs::Permissions::from_mode(0o666));
-        }
-        let temp = builder
-            .tempfile_in(dir)
-            .map_err(|e| LogError::io("creating a temporary file in the output folder", e))?;
-        Ok(Self {
-            temp,
-            target: target.to_path_buf(),
-        })
-    }
-
-    /// The open temporary file, for writing.
-    pub fn file(&mut self) -> &mut File {
-        self.temp.as_file_mut()
-    }
-
-    /// Path of the temporary file (for messages and tests).
-    pub fn temp_path(&self) -> &Path {
-        self.temp.path()
-    }
-
-    /// Syncs the data to disk and renames the file onto the target (replacing it).
-    pub fn commit(self) -> Result<(), LogError> {
-        self.temp
-            .as_file()
-            .sync_all()
-            .map_err(|e| LogError::io("syncing the output file to disk", e))?;
-        self.temp
-            .persist(&self.target)
-            .map_err(|e| LogError::io("renaming the temporary file onto the output", e.error))?;
-        Ok(())
-    }
 }

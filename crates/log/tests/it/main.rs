@@ -13,6 +13,9 @@ use motordiag_log::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+#[cfg(unix)]
+mod output;
+
 fn noisy_log(n: usize, fs: f64, seed: u64) -> CurrentLog {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut phase = || -> Vec<f64> { (0..n).map(|_| rng.random_range(-20.0..20.0)).collect() };

@@ -140,6 +140,12 @@ pub(crate) fn footer(data: &[u8]) -> Result<(u64, u64), LogError> {
     Ok((c.u64()?, c.u64()?))
 }
 
+/// Footer: summary start, summary offset start and summary CRC.
+pub(crate) fn footer_crc(data: &[u8]) -> Result<(u64, u64, u32), LogError> {
+    let mut c = Cur::new(data, "footer");
+    Ok((c.u64()?, c.u64()?, c.u32()?))
+}
+
 /// Statistics: the per-channel message counts (the other fields are skipped).
 pub(crate) fn statistics_channel_counts(data: &[u8]) -> Result<Vec<(u16, u64)>, LogError> {
     let mut c = Cur::new(data, "statistics");

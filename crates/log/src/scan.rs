@@ -207,6 +207,8 @@ pub(crate) struct Scan {
     pub(crate) problems: Vec<String>,
     pub(crate) file_size_bytes: u64,
     in_summary: bool,
+    /// Offsets and CRC of the summary section, checked against the footer at the end.
+    layout: FileLayout,
     last_channel: Option<(u16, usize)>,
     chunk_buf: Vec<u8>,
     /// Message counts announced by the summary (see [`scan`]).
@@ -251,6 +253,7 @@ pub(crate) fn scan<R: Read>(
         problems: Vec::new(),
         file_size_bytes: 0,
         in_summary: false,
+        layout: FileLayout::default(),
         last_channel: None,
         chunk_buf: Vec::new(),
         zstd: None,
@@ -291,6 +294,7 @@ pub(crate) fn scan<R: Read>(
                 state.file_size_bytes += got as u64;
             }
             LinearReadEvent::Record { opcode, data } => {
+                state.layout.record(opcode, data);
                 state.record(opcode, data, config, mode)?;
                 if mode == Mode::Stream {
                     state.drain(&mut sink, false)?;
@@ -305,7 +309,97 @@ pub(crate) fn scan<R: Read>(
     if mode == Mode::Stream {
         state.drain(&mut sink, true)?;
     }
+    let problems = state.layout.problems(state.file_size_bytes);
+    state.problems.extend(problems);
     Ok(state)
+}
+
+/// Where the top-level records lie, to check the footer's summary offsets and CRC.
+///
+/// The linear reader hands out every top-level record whole (chunks too), and MCAP has no
+/// bytes between records, so the records' sizes give their offsets exactly.
+#[derive(Default)]
+struct FileLayout {
+    /// Offset of the next record (after the 8-byte magic).
+    offset: u64,
+    /// Offset just after the Data End record: where the summary section starts.
+    summary_at: Option<u64>,
+    /// CRC of the bytes from `summary_at` on, while they are being read.
+    hasher: Option<crc32fast::Hasher>,
+    /// Footer: its offset, summary start, summary offset start, stored and computed CRC.
+    footer: Option<(u64, u64, u64, u32, Option<u32>)>,
+}
+
+impl FileLayout {
+    fn record(&mut self, opcode: u8, data: &[u8]) {
+        if self.offset == 0 {
+            self.offset = mcap::MAGIC.len() as u64;
+        }
+        let len = (data.len() as u64).to_le_bytes();
+        if opcode == op::FOOTER {
+            if let Ok((start, offsets, crc)) = records::footer_crc(data) {
+                let computed = self.hasher.take().map(|mut h| {
+                    h.update(&[opcode]);
+                    h.update(&len);
+                    h.update(&data[..16]);
+                    h.finalize()
+                });
+                self.footer = Some((self.offset, start, offsets, crc, computed));
+            }
+        } else if let Some(h) = self.hasher.as_mut() {
+            h.update(&[opcode]);
+            h.update(&len);
+            h.update(data);
+        }
+        self.offset += 9 + data.len() as u64;
+        if opcode == op::DATA_END {
+            self.summary_at = Some(self.offset);
+            self.hasher = Some(crc32fast::Hasher::new());
+        }
+    }
+
+    /// What is wrong with the footer's pointers and the summary CRC of a `total`-byte file.
+    fn problems(&self, total: u64) -> Vec<String> {
+        let mut problems = Vec::new();
+        let Some((footer_at, start, offsets, crc, computed)) = self.footer else {
+            return problems;
+        };
+        let past_end = |what: &str, value: u64| {
+            format!(
+                "the footer's {what} ({value}) points past the end of the file ({total} bytes); indexed readers cannot find the summary (this file reads in order)"
+            )
+        };
+        if start != 0 {
+            if start >= total {
+                problems.push(past_end("summary start", start));
+            } else if self.summary_at != Some(start) || start > footer_at {
+                problems.push(format!(
+                    "the footer's summary start ({start}) does not point at the summary section{}; indexed readers may misread this file",
+                    match self.summary_at {
+                        Some(e) if e < footer_at => format!(", which starts at byte {e}"),
+                        _ => " (the file has none)".to_owned(),
+                    }
+                ));
+            }
+        }
+        if offsets != 0 {
+            if offsets >= total {
+                problems.push(past_end("summary offset section start", offsets));
+            } else if self.summary_at.is_none_or(|e| offsets < e) || offsets >= footer_at {
+                problems.push(format!(
+                    "the footer's summary offset section start ({offsets}) is not inside the summary section; indexed readers may misread this file"
+                ));
+            }
+        }
+        if let Some(computed) = computed {
+            if crc != 0 && crc != computed {
+                problems.push(format!(
+                    "the summary section's CRC is wrong (the footer says {crc:#010x}, its bytes give {computed:#010x}): the summary or the footer is corrupt, and readers that check it refuse the file"
+                ));
+            }
+        }
+        problems
+    }
 }
 
 fn read_some<R: Read>(input: &mut R, buf: &mut [u8]) -> Result<usize, LogError> {

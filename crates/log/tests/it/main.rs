@@ -13,6 +13,7 @@ use motordiag_log::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod footer;
 #[cfg(unix)]
 mod output;
 

@@ -13,6 +13,7 @@ use motordiag_log::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod conformance;
 mod footer;
 #[cfg(unix)]
 mod output;
@@ -708,11 +709,11 @@ fn workspace_root() -> PathBuf {
 
 #[test]
 fn conformance_files_never_panic() {
-    let dir = workspace_root().join("../shared/mcap-conformance");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        eprintln!("skipping: {} not found", dir.display());
+    let Some(dir) = conformance::conformance_dir() else {
+        eprintln!("skipping: no MCAP conformance folder (see conformance::conformance_dir)");
         return;
     };
+    let entries = std::fs::read_dir(&dir).expect("ls");
     let config = ReadConfig::default().check().expect("c");
     let mut files = 0;
     let mut lfs_pointers = 0;

@@ -2,6 +2,7 @@
 //! tests make (one test binary, one module per area).
 
 mod common;
+mod import_csv;
 mod log;
 #[cfg(unix)]
 mod outputs;

@@ -1,9 +1,10 @@
 //! `motordiag import`: CSV (DAQ, oscilloscope) to an MCAP current log.
 
-use std::io::{BufWriter, Cursor, Write};
+use std::io::{BufWriter, Cursor, Read, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context as _};
+use motordiag_log::csv::{self as logcsv, CsvConfig, CsvReader};
 use motordiag_log::{Compression, CurrentWriter, Layout, MetadataRecord, ReadConfig, WriterConfig};
 
 /// Message layout on the command line (`--encoding`).
@@ -40,13 +41,13 @@ pub enum TimeUnit {
     Ns,
 }
 
-impl TimeUnit {
-    fn ns_per_unit(self) -> f64 {
-        match self {
-            TimeUnit::S => 1e9,
-            TimeUnit::Ms => 1e6,
-            TimeUnit::Us => 1e3,
-            TimeUnit::Ns => 1.0,
+impl From<TimeUnit> for logcsv::TimeUnit {
+    fn from(u: TimeUnit) -> Self {
+        match u {
+            TimeUnit::S => logcsv::TimeUnit::S,
+            TimeUnit::Ms => logcsv::TimeUnit::Ms,
+            TimeUnit::Us => logcsv::TimeUnit::Us,
+            TimeUnit::Ns => logcsv::TimeUnit::Ns,
         }
     }
 }
@@ -54,7 +55,11 @@ impl TimeUnit {
 /// Arguments of `import`.
 #[derive(Debug, clap::Args)]
 #[command(
-    after_help = "The CSV needs a header row naming its columns. Without --time-column,
+    after_help = "The CSV has a header row naming its columns, unless --no-header: then
+--columns names the file's columns in order (ia,ib,ic: the first three). Columns may also be
+given by 1-based index (--columns 2,3,4), and six columns add the voltages va,vb,vc (read and
+checked, not yet stored in the log). The delimiter (, ; or tab) is detected from the first row
+unless given; --skip-rows skips an instrument's preamble; `-` reads standard input. Without --time-column,
 sample i is placed at i / FS seconds (plus --start-time-ns). With --time-column, each row keeps
 its own time (converted to ns; relative to the first row unless the first time is a
 non-negative integer number of ns, which is kept as is), and the times must be strictly
@@ -65,21 +70,33 @@ reading it back, and renamed only on success.
 Examples:
   motordiag import scope.csv --sample-rate-hz 10000 -o run.mcap
   motordiag import daq.csv --sample-rate-hz 5000 --columns I1,I2,I3 --delimiter ';' -o run.mcap
+  motordiag import scope.csv --skip-rows 12 --no-header --columns 2,3,4 --scale 10 --sample-rate-hz 20000 -o run.mcap
+  daq-dump | motordiag import - --sample-rate-hz 10000 -o run.mcap
   motordiag import rig.csv --sample-rate-hz 10000 --time-column t --time-unit s -o run.mcap --encoding block"
 )]
 pub struct Args {
-    /// The CSV file to read.
+    /// The CSV file to read (`-` for standard input).
     pub file: PathBuf,
     /// Sample rate, Hz.
     #[arg(long)]
     pub sample_rate_hz: f64,
-    /// Columns holding phases a, b, c (amperes), comma separated.
+    /// Columns of phases a, b, c (and optionally va, vb, vc), comma separated: header names,
+    /// or 1-based indices; with --no-header, names of the file's columns in order.
     #[arg(long, default_value = "ia,ib,ic")]
     pub columns: String,
-    /// Field delimiter (one ASCII character; `\t` for tab).
-    #[arg(long, default_value = ",")]
-    pub delimiter: String,
-    /// Column with sample times (see --time-unit).
+    /// The CSV has no header row (see --columns).
+    #[arg(long)]
+    pub no_header: bool,
+    /// Lines skipped before the header or the data (an instrument's preamble).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub skip_rows: usize,
+    /// Amperes per unit of the current columns (e.g. 10 for a 100 mV/A clamp logged in V).
+    #[arg(long, default_value_t = 1.0, value_name = "A_PER_UNIT")]
+    pub scale: f64,
+    /// Field delimiter (one ASCII character; `\t` for tab); detected when not given.
+    #[arg(long)]
+    pub delimiter: Option<String>,
+    /// Column with sample times (see --time-unit): a header name or a 1-based index.
     #[arg(long)]
     pub time_column: Option<String>,
     /// Unit of the time column.
@@ -88,7 +105,7 @@ pub struct Args {
     /// Time of the first sample, ns (default 0, or the first integer-ns time).
     #[arg(long)]
     pub start_time_ns: Option<u64>,
-    /// The MCAP file to write.
+    /// The MCAP file to write (`-` for standard output).
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
     /// Message layout.
@@ -163,74 +180,56 @@ pub fn render(s: &ImportSummary) -> String {
     )
 }
 
-fn delimiter_byte(s: &str) -> anyhow::Result<u8> {
-    match s {
-        "\\t" | "\t" => Ok(b'\t'),
-        _ if s.len() == 1 && s.is_ascii() => Ok(s.as_bytes()[0]),
-        _ => bail!("--delimiter must be one ASCII character (or \\t), got `{s}`"),
-    }
+/// The CSV reading options of `args`.
+fn csv_config(args: &Args) -> anyhow::Result<CsvConfig> {
+    let columns = logcsv::parse_columns(&args.columns).context("--columns")?;
+    let delimiter = args
+        .delimiter
+        .as_deref()
+        .map(logcsv::parse_delimiter)
+        .transpose()
+        .context("--delimiter")?;
+    Ok(CsvConfig {
+        columns,
+        time_column: args.time_column.as_deref().map(logcsv::Column::parse),
+        time_unit: args.time_unit.into(),
+        delimiter,
+        has_header: !args.no_header,
+        skip_rows: args.skip_rows,
+        scale: args.scale,
+    })
 }
 
 fn import(args: &Args) -> anyhow::Result<ImportSummary> {
-    let names = super::inspect::parse_fields(&args.columns)?;
-    let delimiter = delimiter_byte(&args.delimiter)?;
-    let input = std::fs::File::open(&args.file).context("opening the CSV file")?;
-    let mut csv = csv::ReaderBuilder::new()
-        .delimiter(delimiter)
-        .has_headers(true)
-        .trim(csv::Trim::All)
-        .flexible(false)
-        .from_reader(std::io::BufReader::new(input));
-    let headers = csv.headers().context("reading the CSV header row")?.clone();
-    let find = |name: &str| -> anyhow::Result<usize> {
-        headers.iter().position(|h| h == name).with_context(|| {
-            format!(
-                "the CSV has no column `{name}`; its columns: {} (choose with --columns a,b,c)",
-                headers.iter().collect::<Vec<_>>().join(", ")
-            )
-        })
+    let csv_config = csv_config(args)?;
+    let input: Box<dyn Read> = if args.file.as_os_str() == "-" {
+        Box::new(std::io::stdin().lock())
+    } else {
+        Box::new(std::fs::File::open(&args.file).context("opening the CSV file")?)
     };
-    let cols = [find(&names.ia)?, find(&names.ib)?, find(&names.ic)?];
-    let col_names = [names.ia.clone(), names.ib.clone(), names.ic.clone()];
-    let time_col = args.time_column.as_deref().map(find).transpose()?;
-
     let layout: Layout = args.encoding.into();
+    if csv_config.time_column.is_some() && layout == Layout::Block {
+        bail!("--time-column keeps per-sample times, which the block layout cannot store; use --encoding cdr or json, or drop --time-column");
+    }
+    let mut rows = CsvReader::new(input, &csv_config)?;
     let config = WriterConfig {
         topic: args.topic.clone(),
         layout,
         compression: args.compression,
         ..Default::default()
     };
-    if time_col.is_some() && layout == Layout::Block {
-        bail!("--time-column keeps per-sample times, which the block layout cannot store; use --encoding cdr or json, or drop --time-column");
-    }
     let mut out = crate::files::create(&args.output)?;
     // A pipe or stdout cannot be read back: the file is built and checked in memory first.
     let mut staged: Option<Cursor<Vec<u8>>> = out.is_direct().then(|| Cursor::new(Vec::new()));
-    let parser = RowParser {
-        cols,
-        col_names,
-        time_col,
-        unit: args.time_unit,
-    };
-    let mut record = csv::StringRecord::new();
-    let mut row = 1u64; // the header is row 1
-    let mut next = |record: &mut csv::StringRecord| -> anyhow::Result<bool> {
-        row += 1;
-        csv.read_record(record)
-            .with_context(|| format!("reading CSV row {row}"))
-    };
-    if !next(&mut record)? {
-        bail!("the CSV has a header but no data rows");
-    }
-    let (first_values, first_time) = parser.parse(&record, 2)?;
+    let first = rows.next_row()?.context("the CSV has no data rows")?;
     // Integer ns times that are non-negative are kept as they are; others become relative.
-    let t0 = first_time.unwrap_or(0);
+    let t0 = first.time_ns.unwrap_or(0);
     let start_ns = match args.start_time_ns {
         Some(s) => s,
         None if args.time_unit == TimeUnit::Ns && t0 >= 0 => t0 as u64,
         None => 0,
     };
+    let timed = csv_config.time_column.is_some();
     let samples = {
         let sink: &mut dyn Write = match staged.as_mut() {
             Some(mem) => mem,
@@ -238,26 +237,27 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
         };
         let buffered = BufWriter::with_capacity(1 << 20, sink);
         let mut writer = CurrentWriter::new(buffered, &config, args.sample_rate_hz, start_ns)?;
-        writer.write_metadata(&provenance(args))?;
+        writer.write_metadata(&provenance(args, rows.columns()))?;
         const BATCH: usize = 1 << 16;
         let mut batch: [Vec<f64>; 3] = Default::default();
         let mut times: Vec<u64> = Vec::new();
-        let mut values = first_values;
-        let mut time = first_time;
-        let mut line = 2u64;
-        loop {
-            for (b, v) in batch.iter_mut().zip(values) {
+        let mut row = Some(first);
+        while let Some(r) = row {
+            for (b, v) in batch.iter_mut().zip(r.currents) {
                 b.push(v);
             }
-            if let Some(t) = time {
+            if let Some(t) = r.time_ns {
                 let rel = u64::try_from(t - t0).map_err(|_| {
-                    anyhow::anyhow!("row {line}: its time is before the first row's; rows must be in time order")
+                    anyhow::anyhow!(
+                        "line {}: its time is before the first row's; rows must be in time order",
+                        r.line
+                    )
                 })?;
                 times.push(start_ns.checked_add(rel).context("time overflows u64 ns")?);
             }
-            let more = next(&mut record)?;
-            if batch[0].len() >= BATCH || !more {
-                if time_col.is_some() {
+            row = rows.next_row()?;
+            if batch[0].len() >= BATCH || row.is_none() {
+                if timed {
                     writer.push_timed(&times, &batch[0], &batch[1], &batch[2])?;
                 } else {
                     writer.push(&batch[0], &batch[1], &batch[2])?;
@@ -267,11 +267,6 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
                 }
                 times.clear();
             }
-            if !more {
-                break;
-            }
-            line += 1;
-            (values, time) = parser.parse(&record, line)?;
         }
         let (mut buffered, stats) = writer.finish()?;
         buffered.flush().context("writing the output")?;
@@ -307,89 +302,44 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
             .context("writing the output")?;
     }
     out.commit()?;
+    let mut warnings = currents.warnings;
+    if rows.has_voltages() {
+        let names = &rows.columns()[3..];
+        warnings.push(format!(
+            "the voltage columns {} were read and checked ({samples} samples) but not written: the log holds currents only",
+            names.join(", ")
+        ));
+    }
     Ok(ImportSummary {
         samples,
         sample_rate_hz: args.sample_rate_hz,
         layout,
         topic: args.topic.clone(),
         output: args.output.display().to_string(),
-        warnings: currents.warnings,
+        warnings,
     })
 }
 
-/// Column positions and how to read a row.
-struct RowParser {
-    cols: [usize; 3],
-    col_names: [String; 3],
-    time_col: Option<usize>,
-    unit: TimeUnit,
-}
-
-impl RowParser {
-    /// The three currents and the time (ns) of one row; `row` is its 1-based line.
-    fn parse(
-        &self,
-        record: &csv::StringRecord,
-        row: u64,
-    ) -> anyhow::Result<([f64; 3], Option<i128>)> {
-        let mut values = [0.0; 3];
-        for (k, &c) in self.cols.iter().enumerate() {
-            let cell = record.get(c).unwrap_or("");
-            let v: f64 = cell.parse().map_err(|_| {
-                anyhow::anyhow!(
-                    "row {row}, column `{}`: `{cell}` is not a number",
-                    self.col_names[k]
-                )
-            })?;
-            if !v.is_finite() {
-                bail!(
-                    "row {row}, column `{}`: {v} is not a finite current; fix or cut the rows with missing data",
-                    self.col_names[k]
-                );
-            }
-            values[k] = v;
-        }
-        let time =
-            match self.time_col {
-                None => None,
-                Some(tc) => {
-                    let cell = record.get(tc).unwrap_or("");
-                    Some(parse_time_ns(cell, self.unit).with_context(|| {
-                        format!("row {row}, time column: `{cell}` is not a time")
-                    })?)
-                }
-            };
-        Ok((values, time))
-    }
-}
-
-/// Parses a time cell into ns (i128 so that times before the epoch or a negative start work).
-fn parse_time_ns(cell: &str, unit: TimeUnit) -> anyhow::Result<i128> {
-    if unit == TimeUnit::Ns {
-        if let Ok(t) = cell.parse::<i128>() {
-            return Ok(t);
-        }
-    }
-    let v: f64 = cell.parse().context("not a number")?;
-    let ns = (v * unit.ns_per_unit()).round();
-    if !ns.is_finite() || ns.abs() > 1.8e19 {
-        bail!("out of range");
-    }
-    Ok(ns as i128)
-}
-
 /// Where the data came from, as a Metadata record.
-fn provenance(args: &Args) -> MetadataRecord {
+fn provenance(args: &Args, columns: &[String]) -> MetadataRecord {
     let mut r = MetadataRecord {
         name: "import".to_owned(),
         ..Default::default()
     };
-    let file = Path::new(&args.file)
-        .file_name()
-        .map(|f| f.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let file = if args.file.as_os_str() == "-" {
+        "(standard input)".to_owned()
+    } else {
+        Path::new(&args.file)
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
     r.entries.insert("source_file".into(), file);
-    r.entries.insert("columns".into(), args.columns.clone());
+    r.entries.insert("columns".into(), columns.join(","));
+    if args.scale != 1.0 {
+        r.entries
+            .insert("scale_a_per_unit".into(), format!("{}", args.scale));
+    }
     if let Some(t) = &args.time_column {
         r.entries.insert("time_column".into(), t.clone());
     }

@@ -89,6 +89,14 @@
 //! float64 arrays do not compress at all at −1, so zstd buys it nothing but stays the default
 //! for uniformity.
 //!
+//! ## Outputs and CSV
+//!
+//! [`AtomicFile`] writes an output whole or not at all (a temporary file renamed into place;
+//! devices, FIFOs and `-` directly; symbolic links followed), [`check_distinct`] refuses an
+//! output that is one of the inputs, and [`install_cleanup_on_signal`] removes temporary
+//! files on SIGINT/SIGTERM. The [`csv`] module reads phase currents (and voltages) from the
+//! CSV files of oscilloscopes and DAQs.
+//!
 //! ## Example
 //!
 //! ```
@@ -125,6 +133,7 @@
 //! ```
 
 mod codec;
+pub mod csv;
 mod error;
 mod inspect;
 mod mcap_out;

@@ -14,6 +14,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 mod conformance;
+mod csv;
 mod footer;
 #[cfg(unix)]
 mod output;

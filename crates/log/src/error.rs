@@ -37,8 +37,9 @@ pub enum LogError {
         /// The chunk's compression string, e.g. `lz4`.
         compression: String,
     },
-    /// The MCAP structure is invalid (bad CRC, malformed record, ...).
-    #[error("invalid MCAP data: {source}")]
+    /// The MCAP structure is invalid (bad CRC, malformed record, ...; the `source()` says
+    /// which).
+    #[error("invalid MCAP data")]
     Mcap {
         /// The `mcap` crate's description.
         #[source]
@@ -198,7 +199,7 @@ pub enum LogError {
         index: u64,
     },
     /// The sink of a streaming read failed (see [`LogError::sink`]).
-    #[error("the sample sink failed: {source}")]
+    #[error("the sample sink failed")]
     Sink {
         /// What the sink reported.
         source: Box<dyn std::error::Error + Send + Sync>,

@@ -160,7 +160,10 @@ fn streaming_read_reports_what_the_reader_reports() {
     })
     .unwrap_err();
     assert_eq!(calls, 1);
-    assert_eq!(err.to_string(), "the sample sink failed: disk full");
+    // The cause is reported once: as the source, not again in the message.
+    assert_eq!(err.to_string(), "the sample sink failed");
+    let source = std::error::Error::source(&err).expect("source");
+    assert_eq!(source.to_string(), "disk full");
 }
 
 /// Two channels of currents, `/a` and the default topic, whose Channel records come

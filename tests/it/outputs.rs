@@ -137,3 +137,61 @@ fn missing_output_folder_is_one_error_line_naming_the_folder() {
         assert!(!err.contains(".tmp"), "{err}");
     }
 }
+
+/// `import -` blocks on its open standard input with its temporary output in place; SIGINT
+/// and SIGTERM remove it and exit with 130 and 143.
+#[test]
+fn interrupted_import_leaves_no_temporary_file() {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    for (signal, code) in [("INT", 130), ("TERM", 143)] {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let d = dir.path();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_motordiag"))
+            .args(["import", "-", "--sample-rate-hz", "1000", "-o", "run.mcap"])
+            .current_dir(d)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("spawn");
+        let mut stdin = child.stdin.take().expect("stdin");
+        stdin.write_all(csv(100).as_bytes()).expect("pipe");
+        stdin.flush().expect("flush");
+        // The pipe stays open: the import waits for more rows, its temporary file in place.
+        let temp = (0..300)
+            .find_map(|_| {
+                let t = std::fs::read_dir(d)
+                    .expect("ls")
+                    .map(|e| e.expect("entry").path())
+                    .find(|p| p.to_string_lossy().ends_with(".tmp"));
+                if t.is_none() {
+                    std::thread::sleep(std::time::Duration::from_millis(50));
+                }
+                t
+            })
+            .unwrap_or_else(|| {
+                let _ = child.kill();
+                panic!("no temporary file appeared in 15 s")
+            });
+        let name = temp
+            .file_name()
+            .expect("name")
+            .to_string_lossy()
+            .into_owned();
+        assert!(
+            name.starts_with(&format!(".run.mcap.{}.", child.id())),
+            "{name}"
+        );
+        let sent = Command::new("kill")
+            .args([format!("-{signal}"), child.id().to_string()])
+            .status()
+            .expect("kill");
+        assert!(sent.success());
+        let status = child.wait().expect("wait");
+        drop(stdin);
+        assert_eq!(status.code(), Some(code), "SIG{signal}");
+        let left: Vec<_> = std::fs::read_dir(d).expect("ls").collect();
+        assert!(left.is_empty(), "SIG{signal} left {left:?}");
+    }
+}

@@ -115,9 +115,29 @@ fn preamble_semicolons_and_scale_are_handled() {
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
-    // The voltages are read but cannot be stored yet: a warning says so.
+    let info = crate::common::json(d, &["inspect", "run.mcap", "--json"]);
+    assert_eq!(info["currents"]["has_voltages"], true);
+    // The block layout cannot store them: a warning says so.
+    let o = motordiag(
+        d,
+        &[
+            "import",
+            "scope.csv",
+            "--skip-rows",
+            "2",
+            "--columns",
+            "ia,ib,ic,va,vb,vc",
+            "--sample-rate-hz",
+            "1000",
+            "--encoding",
+            "block",
+            "-o",
+            "block.mcap",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("warning: the voltage columns va, vb, vc were read and checked (200 samples) but not written"),
+        stderr(&o).contains("warning: the voltage columns va, vb, vc were read and checked (200 samples) but not written: the block layout"),
         "{}",
         stderr(&o)
     );

@@ -57,8 +57,8 @@ impl From<TimeUnit> for logcsv::TimeUnit {
 #[command(
     after_help = "The CSV has a header row naming its columns, unless --no-header: then
 --columns names the file's columns in order (ia,ib,ic: the first three). Columns may also be
-given by 1-based index (--columns 2,3,4), and six columns add the voltages va,vb,vc (read and
-checked, not yet stored in the log). The delimiter (, ; or tab) is detected from the first row
+given by 1-based index (--columns 2,3,4), and six columns add the voltages va,vb,vc (stored
+in the cdr layout, without --time-column). The delimiter (, ; or tab) is detected from the first row
 unless given; --skip-rows skips an instrument's preamble; `-` reads standard input. Without --time-column,
 sample i is placed at i / FS seconds (plus --start-time-ns). With --time-column, each row keeps
 its own time (converted to ns; relative to the first row unless the first time is a
@@ -212,10 +212,16 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
         bail!("--time-column keeps per-sample times, which the block layout cannot store; use --encoding cdr or json, or drop --time-column");
     }
     let mut rows = CsvReader::new(input, &csv_config)?;
+    // Voltages go into the log when the layout can hold them (one CDR message per sample).
+    let store_voltages = rows.has_voltages() && layout == Layout::Cdr;
+    if store_voltages && csv_config.time_column.is_some() {
+        bail!("--time-column with voltage columns is not supported: a log with voltages is uniformly sampled; drop --time-column, or list three columns");
+    }
     let config = WriterConfig {
         topic: args.topic.clone(),
         layout,
         compression: args.compression,
+        voltages: store_voltages,
         ..Default::default()
     };
     let mut out = crate::files::create(&args.output)?;
@@ -240,11 +246,17 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
         writer.write_metadata(&provenance(args, rows.columns()))?;
         const BATCH: usize = 1 << 16;
         let mut batch: [Vec<f64>; 3] = Default::default();
+        let mut volts: [Vec<f64>; 3] = Default::default();
         let mut times: Vec<u64> = Vec::new();
         let mut row = Some(first);
         while let Some(r) = row {
             for (b, v) in batch.iter_mut().zip(r.currents) {
                 b.push(v);
+            }
+            if let (true, Some(v)) = (store_voltages, r.voltages) {
+                for (b, x) in volts.iter_mut().zip(v) {
+                    b.push(x);
+                }
             }
             if let Some(t) = r.time_ns {
                 let rel = u64::try_from(t - t0).map_err(|_| {
@@ -257,12 +269,15 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
             }
             row = rows.next_row()?;
             if batch[0].len() >= BATCH || row.is_none() {
-                if timed {
+                if store_voltages {
+                    let [va, vb, vc] = &volts;
+                    writer.push_with_voltages(&batch[0], &batch[1], &batch[2], va, vb, vc)?;
+                } else if timed {
                     writer.push_timed(&times, &batch[0], &batch[1], &batch[2])?;
                 } else {
                     writer.push(&batch[0], &batch[1], &batch[2])?;
                 }
-                for b in batch.iter_mut() {
+                for b in batch.iter_mut().chain(volts.iter_mut()) {
                     b.clear();
                 }
                 times.clear();
@@ -303,10 +318,10 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
     }
     out.commit()?;
     let mut warnings = currents.warnings;
-    if rows.has_voltages() {
+    if rows.has_voltages() && !store_voltages {
         let names = &rows.columns()[3..];
         warnings.push(format!(
-            "the voltage columns {} were read and checked ({samples} samples) but not written: the log holds currents only",
+            "the voltage columns {} were read and checked ({samples} samples) but not written: the {layout} layout holds currents only (use --encoding cdr)",
             names.join(", ")
         ));
     }

@@ -124,6 +124,9 @@ pub fn render(info: &Inspection) -> String {
                 "currents: {} ({} layout): {} sample(s) in {} message(s)",
                 c.topic, c.layout, c.sample_count, c.message_count
             );
+            if c.has_voltages {
+                let _ = writeln!(s, "  with phase voltages va, vb, vc");
+            }
             if let (Some(fs), Some(d)) = (c.sample_rate_hz, c.duration_s) {
                 let _ = writeln!(s, "  sample rate {fs} Hz, duration {d} s");
             }

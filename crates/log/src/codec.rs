@@ -14,6 +14,26 @@ pub(crate) fn cdr_sample_schema(fields: &FieldNames) -> String {
     )
 }
 
+/// The `ros2msg` text of the per-sample message with phase voltages.
+pub(crate) fn cdr_voltage_schema(fields: &FieldNames) -> String {
+    let [va, vb, vc] = crate::model::VOLTAGE_FIELDS;
+    format!(
+        "# Three-phase line currents (A) and phase voltages (V), one sample.\nfloat64 {}\nfloat64 {}\nfloat64 {}\nfloat64 {va}\nfloat64 {vb}\nfloat64 {vc}\n",
+        fields.ia, fields.ib, fields.ic
+    )
+}
+
+/// One per-sample CDR message with voltages: the header and six float64.
+#[inline(always)]
+pub(crate) fn encode_cdr_sample6(v: [f64; 6]) -> [u8; 52] {
+    let mut out = [0u8; 52];
+    out[..4].copy_from_slice(&CDR_LE_HEADER);
+    for (slot, x) in out[4..].chunks_exact_mut(8).zip(v) {
+        slot.copy_from_slice(&x.to_le_bytes());
+    }
+    out
+}
+
 /// The `ros2msg` text of the block message.
 pub(crate) fn cdr_block_schema(fields: &FieldNames) -> String {
     format!(
@@ -509,6 +529,40 @@ impl FixedF64 {
             f64::from_le_bytes(b)
         };
         Some([f(self.offsets[0]), f(self.offsets[1]), f(self.offsets[2])])
+    }
+}
+
+impl CdrPlan {
+    /// The fixed-offset `float64` path of three other scalar fields (the voltages), when
+    /// the schema has them and every field before them has a fixed size.
+    pub(crate) fn fixed_f64_of(&self, names: [&str; 3]) -> Option<FixedF64> {
+        let idx = names.map(|n| self.fields.iter().position(|f| f.name == n));
+        let idx = [idx[0]?, idx[1]?, idx[2]?];
+        let last = idx.iter().copied().max()?;
+        let mut pos = 0usize;
+        let mut offsets = vec![None; last + 1];
+        for (i, field) in self.fields.iter().enumerate().take(last + 1) {
+            match field.kind {
+                Kind::Prim(p) => {
+                    pos = align(pos, p.size());
+                    offsets[i] = Some((pos, p));
+                    pos += p.size();
+                }
+                Kind::Array(p, n) => pos = align(pos, p.size()) + n * p.size(),
+                Kind::Seq(_) | Kind::Str => return None,
+            }
+        }
+        let mut out = [0usize; 3];
+        for (o, i) in out.iter_mut().zip(idx) {
+            match offsets[i] {
+                Some((at, Prim::F64)) => *o = at + 4,
+                _ => return None,
+            }
+        }
+        Some(FixedF64 {
+            offsets: out,
+            min_len: pos + 4,
+        })
     }
 }
 

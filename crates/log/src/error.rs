@@ -161,6 +161,16 @@ pub enum LogError {
         /// How many non-finite values in all phases.
         count: u64,
     },
+    /// A phase voltage is NaN or infinite.
+    #[error("sample {index} of voltage v{phase} is {value} (not finite)")]
+    NonFiniteVoltage {
+        /// The phase.
+        phase: Phase,
+        /// Zero-based sample index.
+        index: u64,
+        /// The value.
+        value: f64,
+    },
     /// Block messages disagree on the sample rate.
     #[error("the sample rate changes from {first_hz} Hz to {other_hz} Hz at message {index}; split the log")]
     RateChanges {

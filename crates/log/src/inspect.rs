@@ -61,6 +61,9 @@ pub struct CurrentsInfo {
     pub warnings: Vec<String>,
     /// The error a read of this channel would give, if any.
     pub error: Option<String>,
+    /// Whether the messages also carry the phase voltages `va, vb, vc`.
+    #[serde(default)]
+    pub has_voltages: bool,
 }
 
 /// What [`inspect`] reports about a file.
@@ -121,6 +124,7 @@ pub fn inspect<R: Read>(input: R, config: &ValidReadConfig) -> Result<Inspection
             let message_count = ch.message_count;
             ch.acc.take().map(|acc| {
                 let layout = acc.decoder.layout();
+                let has_voltages = acc.data.volt.is_some();
                 let sample_count = acc.data.count;
                 let timing_copy = acc.data.timing.clone().finish();
                 match read::finish(acc, &topic, config) {
@@ -134,6 +138,7 @@ pub fn inspect<R: Read>(input: R, config: &ValidReadConfig) -> Result<Inspection
                         timing: done.timing,
                         warnings: done.warnings.iter().map(ToString::to_string).collect(),
                         error: None,
+                        has_voltages,
                     },
                     Err(err) => {
                         problems.push(err.to_string());
@@ -147,6 +152,7 @@ pub fn inspect<R: Read>(input: R, config: &ValidReadConfig) -> Result<Inspection
                             timing: timing_copy,
                             warnings: Vec::new(),
                             error: Some(err.to_string()),
+                            has_voltages,
                         }
                     }
                 }

@@ -12,6 +12,11 @@
 //! | [`Layout::Json`] | `jsonschema` | `json` | one sample: `{"ia":…,"ib":…,"ic":…}` |
 //! | [`Layout::Block`] | `ros2msg` | `cdr` | `float64 sample_rate_hz` + three `float64[]` |
 //!
+//! With [`WriterConfig::voltages`], a [`Layout::Cdr`] message also carries the phase
+//! voltages (`float64 ia, ib, ic, va, vb, vc`, 52 bytes, schema [`VOLTAGE_SCHEMA_NAME`]);
+//! [`ReadOutcome::voltages`] returns them, and a reader that knows only the currents reads
+//! the first three fields. The streaming reader hands out the currents only.
+//!
 //! Per-sample messages exist because Foxglove plots a scalar field over time only from one
 //! value per message; the block layout is ~2× smaller and faster to read.
 //!
@@ -150,6 +155,7 @@ pub use inspect::{inspect, inspect_file, ChannelInfo, CurrentsInfo, Inspection};
 pub use model::{
     sample_time_ns, CurrentLog, FieldNames, Layout, MetadataRecord, Phase, BLOCK_RATE_FIELD,
     BLOCK_SCHEMA_NAME, DEFAULT_TOPIC, JSON_SCHEMA_NAME, RATE_KEY, SAMPLE_SCHEMA_NAME,
+    VOLTAGE_FIELDS, VOLTAGE_SCHEMA_NAME,
 };
 pub use output::{check_distinct, install_cleanup_on_signal, live_temp_files, AtomicFile};
 pub use read::{

@@ -12,6 +12,11 @@ use crate::LogError;
 pub const DEFAULT_TOPIC: &str = "/motor/currents";
 /// Schema name of the per-sample CDR message (ROS 2 style `package/msg/Type`).
 pub const SAMPLE_SCHEMA_NAME: &str = "motordiag_msgs/msg/PhaseCurrents";
+/// Schema name of the per-sample CDR message with phase voltages (`float64 ia, ib, ic, va,
+/// vb, vc`); readers that know only the currents read its first three fields.
+pub const VOLTAGE_SCHEMA_NAME: &str = "motordiag_msgs/msg/PhaseCurrentsVoltages";
+/// Field names of the phase voltages, V.
+pub const VOLTAGE_FIELDS: [&str; 3] = ["va", "vb", "vc"];
 /// Schema name of the block message.
 pub const BLOCK_SCHEMA_NAME: &str = "motordiag_msgs/msg/PhaseCurrentBlock";
 /// Title of the per-sample JSON schema.

@@ -168,6 +168,10 @@ pub struct ReadOutcome {
     pub timing: TimingStats,
     /// Non-fatal findings.
     pub warnings: Vec<Warning>,
+    /// The phase voltages `va, vb, vc` (V), one per sample, when the channel's schema has
+    /// them (see [`WriterConfig::voltages`](crate::WriterConfig::voltages)).
+    #[serde(default)]
+    pub voltages: Option<[Vec<f64>; 3]>,
 }
 
 /// Reads three-phase currents from an MCAP stream in one pass.
@@ -288,6 +292,7 @@ fn read_sized(
         message_count,
         timing: done.timing,
         warnings: done.warnings,
+        voltages: done.voltages,
     })
 }
 
@@ -518,6 +523,7 @@ pub(crate) struct Finished {
     pub(crate) rate_hz: f64,
     pub(crate) timing: TimingStats,
     pub(crate) warnings: Vec<Warning>,
+    pub(crate) voltages: Option<[Vec<f64>; 3]>,
 }
 
 /// Turns an accumulator into samples, or the first error by severity.
@@ -629,5 +635,6 @@ pub(crate) fn finish(
         rate_hz,
         timing,
         warnings,
+        voltages: d.volt.is_some().then_some(d.volts),
     })
 }

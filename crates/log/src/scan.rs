@@ -109,9 +109,31 @@ pub(crate) struct AccData {
     pub(crate) unchecked: usize,
     /// Reused buffer of one block message's samples.
     pub(crate) block_scratch: Vec<[f64; 3]>,
+    /// Fixed-offset decoding of the voltages `va, vb, vc`, when the schema has them.
+    pub(crate) volt: Option<codec::FixedF64>,
+    /// The voltages of the kept samples (not handed out by a streaming pass).
+    pub(crate) volts: [Vec<f64>; 3],
 }
 
 impl AccData {
+    /// Keeps the voltages of the sample just appended; a non-finite one fails the channel.
+    fn push_volts(&mut self, v: [f64; 3]) {
+        for (phase, x) in [Phase::A, Phase::B, Phase::C].into_iter().zip(v) {
+            if !x.is_finite() && self.failure.is_none() {
+                self.failure = Some(LogError::NonFiniteVoltage {
+                    phase,
+                    index: self.count - 1,
+                    value: x,
+                });
+            }
+        }
+        if self.keep {
+            for (col, x) in self.volts.iter_mut().zip(v) {
+                col.push(x);
+            }
+        }
+    }
+
     /// Appends a sample whose checks [`settle`](Self::settle) runs later, in order.
     #[inline(always)]
     fn push_unchecked(&mut self, t: u64, v: [f64; 3]) {
@@ -598,7 +620,7 @@ impl Scan {
         let Some(fast) = d.fast else {
             return 0;
         };
-        if d.failure.is_some() {
+        if d.failure.is_some() || d.volt.is_some() {
             return 0;
         }
         let payload_len = fast.min_len();
@@ -667,7 +689,7 @@ impl Scan {
             ic: c,
             declared_rate_hz,
         })?;
-        for s in &mut d.samples {
+        for s in d.samples.iter_mut().chain(&mut d.volts) {
             s.clear();
         }
         d.times.clear();
@@ -694,7 +716,7 @@ impl Scan {
             let d = &mut acc.data;
             d.settle();
             d.keep = false;
-            for s in &mut d.samples {
+            for s in d.samples.iter_mut().chain(&mut d.volts) {
                 s.clear();
             }
             d.times.clear();
@@ -776,6 +798,11 @@ impl Scan {
                         },
                         unchecked: 0,
                         block_scratch: Vec::new(),
+                        volt: match d {
+                            Decoder::Cdr(plan) => plan.fixed_f64_of(model::VOLTAGE_FIELDS),
+                            _ => None,
+                        },
+                        volts: Default::default(),
                     },
                 })
             }
@@ -849,11 +876,26 @@ impl Scan {
             Decoder::Cdr(plan) => {
                 if let Some(v) = d.fast.and_then(|f| f.decode(payload)) {
                     d.push_unchecked(log_time, v);
-                    return;
+                } else {
+                    match codec::decode_cdr_sample(plan, payload) {
+                        Ok(v) => d.sample(log_time, v),
+                        Err(reason) => {
+                            d.failure = Some(bad(reason));
+                            return;
+                        }
+                    }
                 }
-                match codec::decode_cdr_sample(plan, payload) {
-                    Ok(v) => d.sample(log_time, v),
-                    Err(reason) => d.failure = Some(bad(reason)),
+                if let Some(volt) = d.volt {
+                    match volt.decode(payload) {
+                        Some(v) => d.push_volts(v),
+                        None => {
+                            d.failure = Some(bad(format!(
+                                "the voltage fields need {} bytes, the message has {}",
+                                volt.min_len(),
+                                payload.len()
+                            )))
+                        }
+                    }
                 }
             }
             Decoder::Json(names) => match codec::decode_json_sample(names, payload) {

@@ -71,6 +71,11 @@ pub struct WriterConfig {
     /// float bytes Huffman coding barely shrinks, 1 for JSON text, which it shrinks by 30 %
     /// (see the crate docs for size and speed per level).
     pub zstd_level: Option<i32>,
+    /// Whether each message also carries the phase voltages `va, vb, vc` (V), in the schema
+    /// [`VOLTAGE_SCHEMA_NAME`](crate::VOLTAGE_SCHEMA_NAME); samples then arrive through
+    /// [`CurrentWriter::push_with_voltages`]. [`Layout::Cdr`] only (default `false`).
+    #[serde(default)]
+    pub voltages: bool,
 }
 
 impl Default for WriterConfig {
@@ -83,6 +88,7 @@ impl Default for WriterConfig {
             chunk_size_bytes: 1 << 20,
             compression: Compression::Zstd,
             zstd_level: None,
+            voltages: false,
         }
     }
 }
@@ -107,6 +113,15 @@ impl WriterConfig {
             return Err(LogError::InvalidConfig {
                 field: "chunk_size_bytes",
                 reason: format!("is {}; use at least 1024", self.chunk_size_bytes),
+            });
+        }
+        if self.voltages && self.layout != Layout::Cdr {
+            return Err(LogError::InvalidConfig {
+                field: "voltages",
+                reason: format!(
+                    "needs the cdr layout, not {}; voltages are one message per sample",
+                    self.layout
+                ),
             });
         }
         if let (Some(level), Compression::None) = (self.zstd_level, self.compression) {
@@ -171,6 +186,7 @@ pub struct CurrentWriter<W: Write> {
     messages: u64,
     metadata_records: u64,
     last_time_ns: Option<u64>,
+    voltages: bool,
 }
 
 impl<W: Write> CurrentWriter<W> {
@@ -194,6 +210,12 @@ impl<W: Write> CurrentWriter<W> {
             chunk_size,
         )?;
         let (schema_name, schema_encoding, schema, message_encoding) = match config.layout {
+            Layout::Cdr if config.voltages => (
+                model::VOLTAGE_SCHEMA_NAME,
+                "ros2msg",
+                codec::cdr_voltage_schema(&config.fields),
+                "cdr",
+            ),
             Layout::Cdr => (
                 model::SAMPLE_SCHEMA_NAME,
                 "ros2msg",
@@ -233,6 +255,7 @@ impl<W: Write> CurrentWriter<W> {
             messages: 0,
             metadata_records: 0,
             last_time_ns: None,
+            voltages: config.voltages,
         })
     }
 
@@ -246,6 +269,7 @@ impl<W: Write> CurrentWriter<W> {
     /// Appends samples at uniform times `start + round(i · 10⁹ / fs)`, `i` counting all
     /// samples pushed so far.
     pub fn push(&mut self, ia: &[f64], ib: &[f64], ic: &[f64]) -> Result<(), LogError> {
+        self.no_voltages()?;
         model::check_lengths(ia, ib, ic)?;
         check_finite(self.samples, ia, ib, ic)?;
         let clock = SampleClock::new(self.start_time_ns, self.sample_rate_hz);
@@ -272,6 +296,7 @@ impl<W: Write> CurrentWriter<W> {
         if self.layout == Layout::Block {
             return Err(LogError::TimedBlock);
         }
+        self.no_voltages()?;
         model::check_lengths(ia, ib, ic)?;
         if time_ns.len() != ia.len() {
             return Err(LogError::InvalidConfig {
@@ -305,6 +330,73 @@ impl<W: Write> CurrentWriter<W> {
                 }
             }
             self.put(t, [ia[i], ib[i], ic[i]])?;
+        }
+        Ok(())
+    }
+
+    /// Appends samples with their phase voltages at uniform times, as [`push`](Self::push)
+    /// does; only for a writer made with [`WriterConfig::voltages`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn push_with_voltages(
+        &mut self,
+        ia: &[f64],
+        ib: &[f64],
+        ic: &[f64],
+        va: &[f64],
+        vb: &[f64],
+        vc: &[f64],
+    ) -> Result<(), LogError> {
+        if !self.voltages {
+            return Err(LogError::InvalidConfig {
+                field: "voltages",
+                reason: "is false: this writer stores currents only; set it to write voltages"
+                    .to_owned(),
+            });
+        }
+        model::check_lengths(ia, ib, ic)?;
+        model::check_lengths(va, vb, vc)?;
+        if va.len() != ia.len() {
+            return Err(LogError::InvalidConfig {
+                field: "voltages",
+                reason: format!(
+                    "has {} samples for {} currents; pass one voltage per sample",
+                    va.len(),
+                    ia.len()
+                ),
+            });
+        }
+        check_finite(self.samples, ia, ib, ic)?;
+        for (phase, values) in [(Phase::A, va), (Phase::B, vb), (Phase::C, vc)] {
+            if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+                return Err(LogError::NonFiniteVoltage {
+                    phase,
+                    index: self.samples + i as u64,
+                    value: values[i],
+                });
+            }
+        }
+        let clock = SampleClock::new(self.start_time_ns, self.sample_rate_hz);
+        for i in 0..ia.len() {
+            let index = self.samples;
+            let t = clock
+                .time_ns(index)
+                .ok_or(LogError::TimeOverflow { index })?;
+            let data = codec::encode_cdr_sample6([ia[i], ib[i], ic[i], va[i], vb[i], vc[i]]);
+            self.inner
+                .message(self.channel_id, self.messages as u32, t, t, &data)?;
+            self.last_time_ns = Some(t);
+            self.messages += 1;
+            self.samples += 1;
+        }
+        Ok(())
+    }
+
+    fn no_voltages(&self) -> Result<(), LogError> {
+        if self.voltages {
+            return Err(LogError::InvalidConfig {
+                field: "voltages",
+                reason: "is true: pass the voltages with push_with_voltages".to_owned(),
+            });
         }
         Ok(())
     }

@@ -23,6 +23,7 @@ mod interop;
 mod output;
 mod roundtrip;
 mod streaming;
+mod voltages;
 
 fn noisy_log(n: usize, fs: f64, seed: u64) -> CurrentLog {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);

@@ -2,7 +2,10 @@
 //! tests make (one test binary, one module per area).
 
 mod common;
+mod import_csv;
 mod log;
 mod monitor;
+#[cfg(unix)]
+mod outputs;
 mod pipeline;
 mod report;

@@ -4,13 +4,15 @@ use crate::model::Phase;
 
 /// Everything that can go wrong while writing, reading or inspecting a current log.
 ///
-/// Messages say what happened and, where there is one, what to try. File paths are not part
-/// of these errors (the library is handed readers and writers); callers add them as context.
+/// Messages say what happened and, where there is one, what to try. Reading and writing
+/// errors carry no file path (the library is handed readers and writers; callers add the
+/// path as context); the output errors ([`AtomicFile`](crate::AtomicFile),
+/// [`check_distinct`](crate::check_distinct)) name the paths as they were given.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum LogError {
-    /// An operating-system I/O call failed.
-    #[error("I/O error while {action}: {source}")]
+    /// An operating-system I/O call failed (the system's reason is the `source()`).
+    #[error("I/O error while {action}")]
     Io {
         /// What was being done, e.g. "reading the MCAP file".
         action: &'static str,
@@ -35,8 +37,9 @@ pub enum LogError {
         /// The chunk's compression string, e.g. `lz4`.
         compression: String,
     },
-    /// The MCAP structure is invalid (bad CRC, malformed record, ...).
-    #[error("invalid MCAP data: {source}")]
+    /// The MCAP structure is invalid (bad CRC, malformed record, ...; the `source()` says
+    /// which).
+    #[error("invalid MCAP data")]
     Mcap {
         /// The `mcap` crate's description.
         #[source]
@@ -158,6 +161,16 @@ pub enum LogError {
         /// How many non-finite values in all phases.
         count: u64,
     },
+    /// A phase voltage is NaN or infinite.
+    #[error("sample {index} of voltage v{phase} is {value} (not finite)")]
+    NonFiniteVoltage {
+        /// The phase.
+        phase: Phase,
+        /// Zero-based sample index.
+        index: u64,
+        /// The value.
+        value: f64,
+    },
     /// Block messages disagree on the sample rate.
     #[error("the sample rate changes from {first_hz} Hz to {other_hz} Hz at message {index}; split the log")]
     RateChanges {
@@ -196,10 +209,46 @@ pub enum LogError {
         index: u64,
     },
     /// The sink of a streaming read failed (see [`LogError::sink`]).
-    #[error("the sample sink failed: {source}")]
+    #[error("the sample sink failed")]
     Sink {
         /// What the sink reported.
         source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// An output is the same file as an input: writing it would destroy the input.
+    #[error("the output {} is the same file as the input {}; write to another path", output.display(), input.display())]
+    OutputIsInput {
+        /// The input, as given.
+        input: std::path::PathBuf,
+        /// The output, as given.
+        output: std::path::PathBuf,
+    },
+    /// Two outputs are the same file: one would overwrite the other.
+    #[error("the outputs {} and {} are the same file; give each output its own path", first.display(), second.display())]
+    SameOutputTwice {
+        /// The first output, as given.
+        first: std::path::PathBuf,
+        /// The second output, as given.
+        second: std::path::PathBuf,
+    },
+    /// The folder an output goes into is missing (or is not a folder).
+    #[error("the folder {} {reason}; create it or write elsewhere", folder.display())]
+    OutputFolderMissing {
+        /// The folder, as given in the output path.
+        folder: std::path::PathBuf,
+        /// `does not exist` or `is not a folder`.
+        reason: &'static str,
+    },
+    /// The output path is a folder.
+    #[error("the output {} is a folder; give a file name", path.display())]
+    OutputIsFolder {
+        /// The output, as given.
+        path: std::path::PathBuf,
+    },
+    /// Symbolic links loop (or nest deeper than 40).
+    #[error("the output {} is a loop of symbolic links", path.display())]
+    LinkLoop {
+        /// The output, as given.
+        path: std::path::PathBuf,
     },
 }
 

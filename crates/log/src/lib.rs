@@ -12,6 +12,11 @@
 //! | [`Layout::Json`] | `jsonschema` | `json` | one sample: `{"ia":…,"ib":…,"ic":…}` |
 //! | [`Layout::Block`] | `ros2msg` | `cdr` | `float64 sample_rate_hz` + three `float64[]` |
 //!
+//! With [`WriterConfig::voltages`], a [`Layout::Cdr`] message also carries the phase
+//! voltages (`float64 ia, ib, ic, va, vb, vc`, 52 bytes, schema [`VOLTAGE_SCHEMA_NAME`]);
+//! [`ReadOutcome::voltages`] returns them, and a reader that knows only the currents reads
+//! the first three fields. The streaming reader hands out the currents only.
+//!
 //! Per-sample messages exist because Foxglove plots a scalar field over time only from one
 //! value per message; the block layout is ~2× smaller and faster to read.
 //!
@@ -89,6 +94,14 @@
 //! float64 arrays do not compress at all at −1, so zstd buys it nothing but stays the default
 //! for uniformity.
 //!
+//! ## Outputs and CSV
+//!
+//! [`AtomicFile`] writes an output whole or not at all (a temporary file renamed into place;
+//! devices, FIFOs and `-` directly; symbolic links followed), [`check_distinct`] refuses an
+//! output that is one of the inputs, and [`install_cleanup_on_signal`] removes temporary
+//! files on SIGINT/SIGTERM. The [`csv`] module reads phase currents (and voltages) from the
+//! CSV files of oscilloscopes and DAQs.
+//!
 //! ## Example
 //!
 //! ```
@@ -125,10 +138,12 @@
 //! ```
 
 mod codec;
+pub mod csv;
 mod error;
 mod inspect;
 mod mcap_out;
 mod model;
+mod output;
 mod read;
 mod records;
 mod scan;
@@ -140,7 +155,9 @@ pub use inspect::{inspect, inspect_file, ChannelInfo, CurrentsInfo, Inspection};
 pub use model::{
     sample_time_ns, CurrentLog, FieldNames, Layout, MetadataRecord, Phase, BLOCK_RATE_FIELD,
     BLOCK_SCHEMA_NAME, DEFAULT_TOPIC, JSON_SCHEMA_NAME, RATE_KEY, SAMPLE_SCHEMA_NAME,
+    VOLTAGE_FIELDS, VOLTAGE_SCHEMA_NAME,
 };
+pub use output::{check_distinct, install_cleanup_on_signal, live_temp_files, AtomicFile};
 pub use read::{
     read_currents, read_currents_file, read_currents_seekable, stream_currents,
     stream_currents_file, ReadConfig, ReadOutcome, SampleBatch, StreamOutcome, ValidReadConfig,
@@ -149,6 +166,5 @@ pub use read::{
 pub use scan::{AttachmentInfo, SchemaInfo};
 pub use timing::{PeriodSource, TimeEvents, TimingStats};
 pub use write::{
-    write_log, write_log_file, AtomicFile, Compression, CurrentWriter, WriteStats, WriterConfig,
-    MAX_BLOCK_LEN,
+    write_log, write_log_file, Compression, CurrentWriter, WriteStats, WriterConfig, MAX_BLOCK_LEN,
 };

@@ -1,16 +1,15 @@
 //! The streaming writer and the atomic-file helper.
 
 use std::collections::BTreeMap;
-use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use crate::codec::{self, JsonKeys};
 use crate::mcap_out::McapOut;
 use crate::model::{self, CurrentLog, FieldNames, Layout, MetadataRecord, Phase, SampleClock};
-use crate::LogError;
+use crate::{AtomicFile, LogError};
 
 /// Largest block the writer accepts, samples per phase (keeps one message under ~200 MB).
 pub const MAX_BLOCK_LEN: usize = 1 << 23;
@@ -72,6 +71,11 @@ pub struct WriterConfig {
     /// float bytes Huffman coding barely shrinks, 1 for JSON text, which it shrinks by 30 %
     /// (see the crate docs for size and speed per level).
     pub zstd_level: Option<i32>,
+    /// Whether each message also carries the phase voltages `va, vb, vc` (V), in the schema
+    /// [`VOLTAGE_SCHEMA_NAME`](crate::VOLTAGE_SCHEMA_NAME); samples then arrive through
+    /// [`CurrentWriter::push_with_voltages`]. [`Layout::Cdr`] only (default `false`).
+    #[serde(default)]
+    pub voltages: bool,
 }
 
 impl Default for WriterConfig {
@@ -84,6 +88,7 @@ impl Default for WriterConfig {
             chunk_size_bytes: 1 << 20,
             compression: Compression::Zstd,
             zstd_level: None,
+            voltages: false,
         }
     }
 }
@@ -108,6 +113,15 @@ impl WriterConfig {
             return Err(LogError::InvalidConfig {
                 field: "chunk_size_bytes",
                 reason: format!("is {}; use at least 1024", self.chunk_size_bytes),
+            });
+        }
+        if self.voltages && self.layout != Layout::Cdr {
+            return Err(LogError::InvalidConfig {
+                field: "voltages",
+                reason: format!(
+                    "needs the cdr layout, not {}; voltages are one message per sample",
+                    self.layout
+                ),
             });
         }
         if let (Some(level), Compression::None) = (self.zstd_level, self.compression) {
@@ -172,6 +186,7 @@ pub struct CurrentWriter<W: Write> {
     messages: u64,
     metadata_records: u64,
     last_time_ns: Option<u64>,
+    voltages: bool,
 }
 
 impl<W: Write> CurrentWriter<W> {
@@ -195,6 +210,12 @@ impl<W: Write> CurrentWriter<W> {
             chunk_size,
         )?;
         let (schema_name, schema_encoding, schema, message_encoding) = match config.layout {
+            Layout::Cdr if config.voltages => (
+                model::VOLTAGE_SCHEMA_NAME,
+                "ros2msg",
+                codec::cdr_voltage_schema(&config.fields),
+                "cdr",
+            ),
             Layout::Cdr => (
                 model::SAMPLE_SCHEMA_NAME,
                 "ros2msg",
@@ -234,6 +255,7 @@ impl<W: Write> CurrentWriter<W> {
             messages: 0,
             metadata_records: 0,
             last_time_ns: None,
+            voltages: config.voltages,
         })
     }
 
@@ -247,6 +269,7 @@ impl<W: Write> CurrentWriter<W> {
     /// Appends samples at uniform times `start + round(i · 10⁹ / fs)`, `i` counting all
     /// samples pushed so far.
     pub fn push(&mut self, ia: &[f64], ib: &[f64], ic: &[f64]) -> Result<(), LogError> {
+        self.no_voltages()?;
         model::check_lengths(ia, ib, ic)?;
         check_finite(self.samples, ia, ib, ic)?;
         let clock = SampleClock::new(self.start_time_ns, self.sample_rate_hz);
@@ -273,6 +296,7 @@ impl<W: Write> CurrentWriter<W> {
         if self.layout == Layout::Block {
             return Err(LogError::TimedBlock);
         }
+        self.no_voltages()?;
         model::check_lengths(ia, ib, ic)?;
         if time_ns.len() != ia.len() {
             return Err(LogError::InvalidConfig {
@@ -306,6 +330,73 @@ impl<W: Write> CurrentWriter<W> {
                 }
             }
             self.put(t, [ia[i], ib[i], ic[i]])?;
+        }
+        Ok(())
+    }
+
+    /// Appends samples with their phase voltages at uniform times, as [`push`](Self::push)
+    /// does; only for a writer made with [`WriterConfig::voltages`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn push_with_voltages(
+        &mut self,
+        ia: &[f64],
+        ib: &[f64],
+        ic: &[f64],
+        va: &[f64],
+        vb: &[f64],
+        vc: &[f64],
+    ) -> Result<(), LogError> {
+        if !self.voltages {
+            return Err(LogError::InvalidConfig {
+                field: "voltages",
+                reason: "is false: this writer stores currents only; set it to write voltages"
+                    .to_owned(),
+            });
+        }
+        model::check_lengths(ia, ib, ic)?;
+        model::check_lengths(va, vb, vc)?;
+        if va.len() != ia.len() {
+            return Err(LogError::InvalidConfig {
+                field: "voltages",
+                reason: format!(
+                    "has {} samples for {} currents; pass one voltage per sample",
+                    va.len(),
+                    ia.len()
+                ),
+            });
+        }
+        check_finite(self.samples, ia, ib, ic)?;
+        for (phase, values) in [(Phase::A, va), (Phase::B, vb), (Phase::C, vc)] {
+            if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+                return Err(LogError::NonFiniteVoltage {
+                    phase,
+                    index: self.samples + i as u64,
+                    value: values[i],
+                });
+            }
+        }
+        let clock = SampleClock::new(self.start_time_ns, self.sample_rate_hz);
+        for i in 0..ia.len() {
+            let index = self.samples;
+            let t = clock
+                .time_ns(index)
+                .ok_or(LogError::TimeOverflow { index })?;
+            let data = codec::encode_cdr_sample6([ia[i], ib[i], ic[i], va[i], vb[i], vc[i]]);
+            self.inner
+                .message(self.channel_id, self.messages as u32, t, t, &data)?;
+            self.last_time_ns = Some(t);
+            self.messages += 1;
+            self.samples += 1;
+        }
+        Ok(())
+    }
+
+    fn no_voltages(&self) -> Result<(), LogError> {
+        if self.voltages {
+            return Err(LogError::InvalidConfig {
+                field: "voltages",
+                reason: "is true: pass the voltages with push_with_voltages".to_owned(),
+            });
         }
         Ok(())
     }
@@ -438,68 +529,4 @@ pub fn write_log_file(
     drop(buffered);
     file.commit()?;
     Ok(stats)
-}
-
-/// An output file that appears only when complete.
-///
-/// Data go to a temporary file in the target's folder (same file system, so the final
-/// rename is atomic). [`commit`](Self::commit) syncs it to disk and renames it over the
-/// target; dropping it uncommitted (an error, a panic) deletes it, leaving no partial output.
-#[derive(Debug)]
-pub struct AtomicFile {
-    temp: tempfile::NamedTempFile,
-    target: PathBuf,
-}
-
-impl AtomicFile {
-    /// Creates the temporary file next to `target` (named `.<name>.<random>.tmp`).
-    pub fn create(target: &Path) -> Result<Self, LogError> {
-        let dir = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        let name = target
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let prefix = format!(".{name}.");
-        let mut builder = tempfile::Builder::new();
-        builder.prefix(&prefix).suffix(".tmp");
-        // A temporary file is private (0600) by default; the output is an ordinary file, so
-        // ask for 0666 and let the umask decide, as `File::create` would.
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            builder.permissions(std::fs::Permissions::from_mode(0o666));
-        }
-        let temp = builder
-            .tempfile_in(dir)
-            .map_err(|e| LogError::io("creating a temporary file in the output folder", e))?;
-        Ok(Self {
-            temp,
-            target: target.to_path_buf(),
-        })
-    }
-
-    /// The open temporary file, for writing.
-    pub fn file(&mut self) -> &mut File {
-        self.temp.as_file_mut()
-    }
-
-    /// Path of the temporary file (for messages and tests).
-    pub fn temp_path(&self) -> &Path {
-        self.temp.path()
-    }
-
-    /// Syncs the data to disk and renames the file onto the target (replacing it).
-    pub fn commit(self) -> Result<(), LogError> {
-        self.temp
-            .as_file()
-            .sync_all()
-            .map_err(|e| LogError::io("syncing the output file to disk", e))?;
-        self.temp
-            .persist(&self.target)
-            .map_err(|e| LogError::io("renaming the temporary file onto the output", e.error))?;
-        Ok(())
-    }
 }

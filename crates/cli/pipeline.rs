@@ -374,6 +374,7 @@ pub fn model_meta(
         supply_hz_max: hi,
         healthy_label: class_names.iter().find(|c| *c == "healthy").cloned(),
         sample_rate_hz: (flo <= fhi).then_some([flo, fhi]),
+        baseline: None,
     }
 }
 

@@ -1,6 +1,7 @@
 //! End-to-end tests: the real `motordiag` binary, run in temporary folders on files the
 //! tests make (one test binary, one module per area).
 
+mod calibration;
 mod common;
 mod import_csv;
 mod log;

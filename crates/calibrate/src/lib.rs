@@ -46,10 +46,12 @@
 mod fit;
 mod measure;
 mod profile;
+mod train;
 
 pub use fit::{calibrate, CalibrationConfig};
 pub use measure::{measure_log, LogMeasurement, HARMONIC_ORDERS};
 pub use profile::{Baseline, FeatureStats, FitSummary, MotorProfile};
+pub use train::{train_for_motor, MotorTraining};
 
 /// Everything that can go wrong in a calibration.
 #[derive(Debug, thiserror::Error)]
@@ -79,6 +81,9 @@ pub enum CalibrateError {
     /// A profile file does not parse.
     #[error("reading the motor profile")]
     Parse(#[source] toml::de::Error),
+    /// Training the motor's model failed.
+    #[error("training the motor's model: {0}")]
+    Train(String),
     /// A profile does not serialise.
     #[error("writing the motor profile")]
     Write(#[source] toml::ser::Error),

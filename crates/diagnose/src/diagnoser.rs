@@ -264,7 +264,7 @@ impl<'m> Diagnoser<'m> {
         let p = self
             .model
             .classifier()
-            .predict(&f.vector(self.model.features().set))
+            .predict(&self.model.classifier_input(f))
             .map_err(DiagnoseError::Classify)?;
         let verdict = Verdict::of_class(self.model, p.class, p.confidence());
         Ok(judged(verdict, Some(p.class)))

@@ -87,6 +87,11 @@ pub struct ModelMeta {
     /// Lowest and highest sample rate of the training logs (Hz), where recorded.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sample_rate_hz: Option<[f64; 2]>,
+    /// The motor's own healthy feature vector (one value per feature), subtracted from every
+    /// window's vector before classification, so that the model sees the deviation from
+    /// this motor's healthy state (a model trained for one motor, `train --motor`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub baseline: Option<Vec<f64>>,
 }
 
 /// A model ready to diagnose: a classifier, the features it was trained on, the conditions
@@ -222,6 +227,18 @@ impl DiagnosisModel {
             }
         }
         let expected = meta.features.feature_names();
+        if let Some(b) = &meta.baseline {
+            if b.len() != expected.len() || b.iter().any(|v| !v.is_finite()) {
+                return Err(bad(
+                    "feature_config.baseline",
+                    format!(
+                        "must hold {} finite values, one per feature (found {})",
+                        expected.len(),
+                        b.len()
+                    ),
+                ));
+            }
+        }
         if file.model.feature_names() != expected.as_slice() {
             return Err(bad(
                 "model.feature_names",
@@ -305,5 +322,17 @@ impl DiagnosisModel {
     /// The feature names, in vector order.
     pub fn feature_names(&self) -> &[String] {
         self.file.model.feature_names()
+    }
+
+    /// The vector the classifier sees for a window's features: the feature set's vector,
+    /// less the motor's healthy baseline where the model has one.
+    pub fn classifier_input(&self, f: &motordiag_features::WindowFeatures) -> Vec<f64> {
+        let mut x = f.vector(self.meta.features.set);
+        if let Some(b) = &self.meta.baseline {
+            for (v, b) in x.iter_mut().zip(b) {
+                *v -= b;
+            }
+        }
+        x
     }
 }

@@ -17,8 +17,8 @@
 //! ```
 //!
 //! **Fault** (Tallam et al. 2002): a fraction μ of phase a's turns is shorted through r_f.
-//! With `k = 2μ/3` the coupled 5-current model (states `i_sα, i_sβ, i_rα, i_rβ, i_f`, see
-//! the design notes) has the exact property that, in the variable `i'_sα = i_sα − k i_f`,
+//! With `k = 2μ/3` the coupled 5-current model (states `i_sα, i_sβ, i_rα, i_rβ, i_f`, derived in
+//! `docs/design.md` §1.2–1.3) has the exact property that, in the variable `i'_sα = i_sα − k i_f`,
 //! its first four rows and the torque are *those of the healthy machine*, and its fifth row
 //! becomes a scalar loop driven by the supply alone:
 //!
@@ -65,7 +65,7 @@
 //! terms of first order in the mismatch: the twin keeps the decoupled loop with the faulted
 //! phase's own resistance and leakage and drops those terms (for ±5 % mismatch and solid
 //! faults, measured against the coupled model: 3.4e-3 of the fault current, 1.6e-3 of the
-//! line currents). Derivations: `crates/twin/ASYMMETRY.md` (moving to `docs/design.md`).
+//! line currents). Derivations: `docs/design.md` §1.9.
 //!
 //! **Steady state.** For a supply space vector `A e^{jωt}` at constant `ω_r` the currents
 //! are `I_s e^{jωt}`, `I_r e^{jωt}` with `Rr I_r + j(ω − ω_r) ψ_r = 0`, which, divided by the

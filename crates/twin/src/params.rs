@@ -220,7 +220,7 @@ pub struct Motor {
 /// inverse on zero-sum vectors; exact because the floating neutral forces i_a + i_b + i_c = 0
 /// and T removes the neutral-point voltage), the same for the leakage, and the inverse of the
 /// stator block of the inductance matrix after eliminating the rotor derivative. Derivation in
-/// `crates/twin/ASYMMETRY.md` (moving to `docs/design.md`).
+/// `docs/design.md` §1.9.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Asymmetric {
     /// R_αβ (Ω), symmetric 2×2.

@@ -114,7 +114,7 @@ pub(crate) fn component_torque(motor: &Motor, is: Phasor, ir: Phasor) -> f64 {
 /// a balanced supply of `voltage_peak_v` (phase, peak) at `frequency_hz`. `slip = 0` is
 /// synchronous speed (no rotor current; no division by zero). For an asymmetric stator
 /// ([`crate::StatorAsymmetry`]) this is the positive-sequence circuit with the phase means of
-/// Rs and Lls; the negative-sequence current the mismatch adds is in `crates/twin/ASYMMETRY.md`.
+/// Rs and Lls; the negative-sequence current the mismatch adds is in `docs/design.md §1.9`.
 pub fn equivalent_circuit(
     motor: &Motor,
     voltage_peak_v: f64,

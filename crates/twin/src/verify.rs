@@ -1,5 +1,5 @@
 //! Verification of the model choices against independent references (test-only):
-//! the full coupled 5-current fault model of the design notes integrated by fine-step RK4,
+//! the full coupled 5-current fault model (`docs/design.md` §1.2) integrated by fine-step RK4,
 //! and energy balance with losses computed from the physical winding sections.
 
 use std::f64::consts::TAU;
@@ -44,8 +44,8 @@ fn invert5(mut a: [[f64; 5]; 5]) -> [[f64; 5]; 5] {
 /// The coupled model of `docs/design.md` §2, states `[i_sα, i_sβ, i_rα, i_rβ, i_f, ω_m]`, with
 /// `i_sα` the line current of phase a. With an asymmetric stator (per-phase `R_x`, `L_x`)
 /// the stator rows carry the full `R_αβ`, `L_σ,αβ` and the shorted section `μ R_a`, `μ L_a`
-/// (`crates/twin/ASYMMETRY.md`); for a symmetric stator these are the matrices of the
-/// design notes.
+/// (`docs/design.md §1.9`); for a symmetric stator these are the matrices of
+/// `docs/design.md` §1.2.
 struct Coupled<'a> {
     motor: &'a Motor,
     supply: &'a SupplyModel,
@@ -224,7 +224,7 @@ fn coupled_model_agrees_with_decoupled_exact_loop() {
 #[test]
 fn asymmetric_stator_fault_approximation_is_within_its_documented_size() {
     // With per-phase mismatch the reduction drops terms of first order in the mismatch
-    // (ASYMMETRY.md). Against the coupled model with the full R_αβ, L_σ,αβ: the fault
+    // (docs/design.md §1.9). Against the coupled model with the full R_αβ, L_σ,αβ: the fault
     // current within a few 1e-3, the line currents within 1e-4 of their amplitude.
     let motor = MotorParams {
         asymmetry: crate::StatorAsymmetry {

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::ami::{AmiConfig, Binned};
 use crate::error::{check_phases, check_sample_rate, FeatureError, Result};
 use crate::freq::{FreqConfig, FrequencyEstimator, SupplyEstimate};
+use crate::harmonics::{HarmonicFit, SequencePhasors};
 use crate::park::park_modulus_unchecked;
 use crate::summary::{
     fit_tone, rms_imbalance_valid, sequence_components, ModulusStats, SequenceComponents, ToneFit,
@@ -206,6 +207,13 @@ pub struct WindowFeatures {
     pub sequence: SequenceComponents,
     /// Per-phase RMS imbalance, dimensionless.
     pub rms_imbalance: f64,
+    /// Joint fit of the fundamental at f̂ and its harmonics ([`FreqConfig::harmonics`]):
+    /// per-phase amplitudes, phases, THD and the residual after both are removed.
+    #[serde(default)]
+    pub harmonics: HarmonicFit,
+    /// Fundamental and sequence phasors of that joint fit, with standard errors.
+    #[serde(default)]
+    pub phasors: SequencePhasors,
 }
 
 /// Named, ordered sets of features for the classifier.
@@ -395,7 +403,7 @@ impl FeatureExtractor {
     ) -> Result<WindowFeatures> {
         // The callers checked the phases (equal lengths, finite) once for all windows.
         let n = phases[0].len();
-        let supply = self.freq.estimate_valid(phases)?;
+        let (supply, harmonics, phasors) = self.freq.estimate_full_valid(phases)?;
         let fs = self.sample_rate_hz;
         let mut modulus = vec![0.0; n];
         park_modulus_unchecked(phases[0], phases[1], phases[2], &mut modulus);
@@ -434,6 +442,8 @@ impl FeatureExtractor {
             twice_supply,
             sequence: sequence_components(&supply.phases),
             rms_imbalance: rms_imbalance_valid(phases)?,
+            harmonics,
+            phasors,
         })
     }
 

@@ -8,6 +8,7 @@ use realfft::{RealFftPlanner, RealToComplex};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check_phases, check_sample_rate, FeatureError, Result};
+use crate::harmonics::{HarmonicFit, HarmonicOrders, JointFit, SequencePhasors};
 use crate::sinefit::{dft_sums, Gram};
 
 /// Fewest periods of the lowest searched frequency a window must span.
@@ -50,6 +51,11 @@ pub struct FreqConfig {
     /// reported. Removing the mean first is not the same: a window holding a non-integer
     /// number of periods has a non-zero mean of its own, which the subtraction would distort.
     pub fit_offset: bool,
+    /// Harmonic orders fitted together with the fundamental for
+    /// [`PhaseFit::harmonic_residual_rms`] and [`HarmonicFit`] (default 2..=15). They do not
+    /// enter f̂ nor the single-tone fit; left out of the serialised form when default.
+    #[serde(skip_serializing_if = "HarmonicOrders::is_default")]
+    pub harmonics: HarmonicOrders,
 }
 
 impl Default for FreqConfig {
@@ -60,6 +66,7 @@ impl Default for FreqConfig {
             method: FreqMethod::Fast,
             grid_points: 5000,
             fit_offset: true,
+            harmonics: HarmonicOrders::default(),
         }
     }
 }
@@ -77,6 +84,28 @@ pub struct PhaseFit {
     pub offset: f64,
     /// RMS of the residual after the fit, unit of the input.
     pub residual_rms: f64,
+    /// RMS of the residual after a joint fit of the fundamental at f̂ and the configured
+    /// harmonics ([`FreqConfig::harmonics`]) is removed, unit of the input. A real supply's
+    /// 5th/7th/11th/13th harmonics count in `residual_rms` but not here; compare it with the
+    /// fundamental to judge whether a window is readable.
+    #[serde(default)]
+    pub harmonic_residual_rms: f64,
+}
+
+/// Where f̂ lies relative to the searched range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum RangeEdge {
+    /// f̂ is an interior maximum of J (default).
+    #[default]
+    Inside,
+    /// f̂ lies within one coarse bin (Fs/N) of `min_hz` and J still rises below it: the
+    /// maximum is on or beyond the lower bound, f̂ is clipped.
+    Min,
+    /// f̂ lies within one coarse bin (Fs/N) of `max_hz` and J still rises above it: the
+    /// maximum is on or beyond the upper bound, f̂ is clipped (e.g. 60.000 Hz read for a
+    /// 60.03 Hz supply with `max_hz` = 60).
+    Max,
 }
 
 /// The supply-frequency estimate of one window.
@@ -89,6 +118,17 @@ pub struct SupplyEstimate {
     /// J(ω̂) = (1/3) Σ_k x_kᵀ P x_k: mean projected energy per phase, unit² (summed over
     /// samples; the mean-removed part when `fit_offset` is true).
     pub cost: f64,
+    /// Whether f̂ is clipped at an end of the search range: within one coarse bin of the
+    /// bound with J(f̂ + 10⁻³ bin outward) > J(f̂). Refuse a clipped estimate, or widen the range.
+    #[serde(default)]
+    pub range_edge: RangeEdge,
+}
+
+impl SupplyEstimate {
+    /// True when f̂ is clipped at `min_hz` or `max_hz` (see [`RangeEdge`]).
+    pub fn at_range_edge(&self) -> bool {
+        self.range_edge != RangeEdge::Inside
+    }
 }
 
 /// A validated supply-frequency estimator for windows of one length at one sample rate.
@@ -114,7 +154,7 @@ impl std::fmt::Debug for FrequencyEstimator {
 }
 
 /// Highest admissible search bound at `fs` for `len` samples: Nyquist less two bins.
-fn upper_limit_hz(fs: f64, len: usize) -> f64 {
+pub(crate) fn upper_limit_hz(fs: f64, len: usize) -> f64 {
     0.5 * fs - MIN_PERIODS * fs / len as f64
 }
 
@@ -147,6 +187,7 @@ impl FrequencyEstimator {
         if periods < MIN_PERIODS {
             return Err(too_short(len, sample_rate_hz, cfg.min_hz, periods));
         }
+        cfg.harmonics.check()?;
         if cfg.grid_points < 2 {
             return Err(FeatureError::BadConfig {
                 field: "freq.grid_points",
@@ -186,10 +227,53 @@ impl FrequencyEstimator {
 
     /// [`estimate`](Self::estimate) on phases already checked (equal lengths, finite).
     pub(crate) fn estimate_valid(&self, phases: [&[f64]; 3]) -> Result<SupplyEstimate> {
+        Ok(self.estimate_full_valid(phases)?.0)
+    }
+
+    /// f̂ with the per-phase fits, the joint harmonic fit at f̂ ([`FreqConfig::harmonics`])
+    /// and the sequence phasors of that fit with their standard errors.
+    pub fn estimate_harmonics(
+        &self,
+        phases: [&[f64]; 3],
+    ) -> Result<(SupplyEstimate, HarmonicFit, SequencePhasors)> {
+        check_phases(phases)?;
+        self.estimate_full_valid(phases)
+    }
+
+    /// [`estimate_harmonics`](Self::estimate_harmonics) on phases already checked.
+    pub(crate) fn estimate_full_valid(
+        &self,
+        phases: [&[f64]; 3],
+    ) -> Result<(SupplyEstimate, HarmonicFit, SequencePhasors)> {
         let p = self.prepare_valid(phases)?;
-        match self.cfg.method {
-            FreqMethod::Fast => self.fast(p),
-            FreqMethod::Grid => self.grid(p),
+        let w = match self.cfg.method {
+            FreqMethod::Fast => self.fast(&p)?,
+            FreqMethod::Grid => self.grid(&p),
+        };
+        self.conclude(&p, w)
+    }
+
+    /// The estimate at the maximiser `w`: fits, range edge, harmonics.
+    fn conclude(
+        &self,
+        p: &Prepared<'_>,
+        w: f64,
+    ) -> Result<(SupplyEstimate, HarmonicFit, SequencePhasors)> {
+        let (mut est, joint) = p.finish(w, self.sample_rate_hz, &self.cfg.harmonics)?;
+        est.range_edge = self.range_edge(p, w, est.cost);
+        Ok((est, joint.harmonics(), joint.phasors()))
+    }
+
+    fn range_edge(&self, p: &Prepared<'_>, w: f64, cost: f64) -> RangeEdge {
+        let bin = 2.0 * PI / self.len as f64;
+        let (w_lo, w_hi) = (self.omega(self.cfg.min_hz), self.omega(self.cfg.max_hz));
+        let step = 1e-3 * bin;
+        if w - w_lo <= bin && p.cost_many([w - step])[0] > cost {
+            RangeEdge::Min
+        } else if w_hi - w <= bin && p.cost_many([w + step])[0] > cost {
+            RangeEdge::Max
+        } else {
+            RangeEdge::Inside
         }
     }
 
@@ -202,10 +286,13 @@ impl FrequencyEstimator {
 
     /// The fast path: FFT coarse search, Candan interpolation, Newton refinement on J.
     pub fn estimate_fast(&self, phases: [&[f64]; 3]) -> Result<SupplyEstimate> {
-        self.fast(self.prepare(phases)?)
+        let p = self.prepare(phases)?;
+        let w = self.fast(&p)?;
+        Ok(self.conclude(&p, w)?.0)
     }
 
-    fn fast(&self, p: Prepared<'_>) -> Result<SupplyEstimate> {
+    /// The maximiser ω̂ of J by the fast path.
+    fn fast(&self, p: &Prepared<'_>) -> Result<f64> {
         let n = self.len;
         let bin = 2.0 * PI / n as f64;
         let (w_lo, w_hi) = (self.omega(self.cfg.min_hz), self.omega(self.cfg.max_hz));
@@ -273,16 +360,18 @@ impl FrequencyEstimator {
             h = moved.clamp(1e-4 * bin, 1e-3 * bin);
         }
         let [jw] = p.cost_many([w]);
-        let w_final = if jw >= best.0 { w } else { best.1 };
-        Ok(p.finish(w_final, self.sample_rate_hz))
+        Ok(if jw >= best.0 { w } else { best.1 })
     }
 
     /// The reference: J on the configured grid, the best grid point wins (no polishing).
     pub fn estimate_grid(&self, phases: [&[f64]; 3]) -> Result<SupplyEstimate> {
-        self.grid(self.prepare(phases)?)
+        let p = self.prepare(phases)?;
+        let w = self.grid(&p);
+        Ok(self.conclude(&p, w)?.0)
     }
 
-    fn grid(&self, p: Prepared<'_>) -> Result<SupplyEstimate> {
+    /// The maximiser ω̂ of J on the grid.
+    fn grid(&self, p: &Prepared<'_>) -> f64 {
         let (w_lo, w_hi) = (self.omega(self.cfg.min_hz), self.omega(self.cfg.max_hz));
         let g = self.cfg.grid_points;
         let step = (w_hi - w_lo) / (g - 1) as f64;
@@ -310,7 +399,7 @@ impl FrequencyEstimator {
             }
             i += 4;
         }
-        Ok(p.finish(best.1, self.sample_rate_hz))
+        best.1
     }
 
     fn omega(&self, f_hz: f64) -> f64 {
@@ -422,16 +511,44 @@ impl Prepared<'_> {
         })
     }
 
-    fn finish(&self, w: f64, fs: f64) -> SupplyEstimate {
+    fn finish(
+        &self,
+        w: f64,
+        fs: f64,
+        harmonics: &HarmonicOrders,
+    ) -> Result<(SupplyEstimate, JointFit)> {
         let [sums] = dft_sums(self.series(), [w]);
         let sx = self.sum_x();
         let n = self.centred[0].len();
         let g = Gram::new(w, n);
+        let totals = self.series().map(|x| x.iter().map(|v| v * v).sum::<f64>());
+        let f_hz = w * fs / (2.0 * PI);
+        let orders = harmonics.orders_below(f_hz, fs, n);
+        let joint = |orders| {
+            JointFit::new(
+                self.series(),
+                sx,
+                totals,
+                w,
+                f_hz,
+                orders,
+                sums,
+                self.fit_offset,
+            )
+        };
+        // A singular harmonic basis falls back to the fundamental alone.
+        let joint = joint(orders)
+            .or_else(|| joint(Vec::new()))
+            .ok_or(FeatureError::BadConfig {
+                field: "freq",
+                value: format!("{f_hz} Hz over {n} samples"),
+                reason: "the sinusoid basis is singular at this frequency and window length",
+            })?;
         let mut cost = 0.0;
         let phases = std::array::from_fn(|k| {
             let fit = g.solve(sx[k], sums[k].0, sums[k].1, self.fit_offset);
             cost += fit.energy / 3.0;
-            let total: f64 = self.series()[k].iter().map(|v| v * v).sum();
+            let total = totals[k];
             let offset = if self.fit_offset {
                 self.means[k] + fit.offset
             } else {
@@ -442,13 +559,16 @@ impl Prepared<'_> {
                 phase_rad: fit.phase(),
                 offset,
                 residual_rms: ((total - fit.energy).max(0.0) / n as f64).sqrt(),
+                harmonic_residual_rms: joint.residual_rms(k),
             }
         });
-        SupplyEstimate {
-            frequency_hz: w * fs / (2.0 * PI),
+        let est = SupplyEstimate {
+            frequency_hz: f_hz,
             phases,
             cost,
-        }
+            range_edge: RangeEdge::Inside,
+        };
+        Ok((est, joint))
     }
 }
 

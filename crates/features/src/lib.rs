@@ -34,6 +34,20 @@
 //! δ = tan(π/N)/(π/N)·Re[(X₋ − X₊)/(2X₀ − X₋ − X₊)], then takes safeguarded Newton steps
 //! on the exact J. The same fit gives every phase's amplitude, phase angle and offset.
 //! A window must span at least [`MIN_PERIODS`] periods of the lowest searched frequency.
+//! When the maximum of J lies on or beyond an end of the range (f̂ within one coarse bin of
+//! `min_hz`/`max_hz` with J still rising outward) the estimate says so
+//! ([`SupplyEstimate::range_edge`]): a 60.03 Hz supply searched up to 60 Hz reads 60.000 Hz.
+//!
+//! ## Harmonics and sequence phasors (docs/design.md §7)
+//!
+//! A real supply adds 5th, 7th, 11th and 13th harmonics of up to ~20 % of the fundamental.
+//! At f̂ each phase is also fitted jointly with its harmonics h·f̂ ([`HarmonicOrders`],
+//! default 2..=15 below Nyquist less two bins): exact least squares with the Gram matrix of
+//! {1, cos hωn, sin hωn} in closed form ([`fit_harmonics`], [`HarmonicFit`]); the residual
+//! after fundamental and harmonics is [`PhaseFit::harmonic_residual_rms`]. The same fit gives
+//! the fundamental phasors and their zero, positive and negative sequence with standard
+//! errors from the residual variance, σ̂² M⁻¹ propagated linearly ([`sequence_phasors`],
+//! [`SequencePhasors`]).
 //!
 //! ## Auto mutual information (eq. 4)
 //!
@@ -86,6 +100,7 @@ mod ami;
 mod error;
 mod extract;
 mod freq;
+mod harmonics;
 mod park;
 mod sinefit;
 mod summary;
@@ -97,8 +112,12 @@ pub use extract::{
     FeatureSet, Span, WindowConfig, WindowFeatures, WindowStream,
 };
 pub use freq::{
-    estimate_supply, FreqConfig, FreqMethod, FrequencyEstimator, PhaseFit, SupplyEstimate,
-    MIN_PERIODS,
+    estimate_supply, FreqConfig, FreqMethod, FrequencyEstimator, PhaseFit, RangeEdge,
+    SupplyEstimate, MIN_PERIODS,
+};
+pub use harmonics::{
+    fit_harmonics, sequence_phasors, HarmonicFit, HarmonicOrders, PhaseHarmonics, Phasor,
+    SequencePhasors, MAX_HARMONIC_ORDER,
 };
 pub use park::{park, park_modulus, Park};
 pub use summary::{

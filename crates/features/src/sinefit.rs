@@ -88,7 +88,7 @@ pub(crate) struct Gram {
 }
 
 /// Σ_{n<N} cos(θn) and Σ_{n<N} sin(θn) in closed form.
-fn geometric(theta: f64, n: f64) -> (f64, f64) {
+pub(crate) fn geometric(theta: f64, n: f64) -> (f64, f64) {
     let half = 0.5 * theta;
     let den = half.sin();
     if den.abs() < 1e-300 {

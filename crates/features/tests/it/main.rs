@@ -6,5 +6,6 @@ mod common;
 mod ami;
 mod errors;
 mod freq;
+mod harmonics;
 mod park;
 mod windows;

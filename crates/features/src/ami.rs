@@ -13,6 +13,16 @@ pub const MAX_BINS: usize = 1024;
 /// lags, 16 bins takes about 0.5 ms sequentially).
 const PARALLEL_MIN_WORK: usize = 4_000_000;
 
+/// Lags per pass of the grouped AMI kernel.
+const GROUP: usize = 8;
+
+/// Joint-histogram cells (B²) up to which the grouped kernel is used: GROUP histograms of
+/// u32 stay within L1 (64 bins: 128 KiB would not, 32 bins: 32 KiB does).
+const GROUPED_MAX_CELLS: usize = 32 * 32;
+
+/// Entries of the cached c ln c table (32 KiB).
+const XLNX_TABLE: usize = 4096;
+
 /// Where the histogram bin edges come from.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case", tag = "kind")]
@@ -183,6 +193,23 @@ impl Binned {
             return Ok(Vec::new());
         }
         let work = (last - first + 1) * self.idx.len();
+        let cells = self.bins * self.bins;
+        if cells <= GROUPED_MAX_CELLS {
+            // Lag groups are independent: in parallel when the work is large.
+            let groups: Vec<usize> = (first..=last).step_by(GROUP).collect();
+            let run = |buf: &mut Vec<u32>, start: usize| {
+                let end = (start + GROUP - 1).min(last);
+                self.mi_group(start, end, buf)
+            };
+            let curves: Vec<Vec<f64>> =
+                if work >= PARALLEL_MIN_WORK && rayon::current_num_threads() > 1 {
+                    groups.into_par_iter().map_init(Vec::new, run).collect()
+                } else {
+                    let mut buf = Vec::new();
+                    groups.into_iter().map(|g| run(&mut buf, g)).collect()
+                };
+            return Ok(curves.concat());
+        }
         if work >= PARALLEL_MIN_WORK && rayon::current_num_threads() > 1 {
             Ok(lags
                 .into_par_iter()
@@ -192,6 +219,60 @@ impl Binned {
             let mut buf = Vec::new();
             Ok(lags.map(|lag| self.mi(lag, &mut buf)).collect())
         }
+    }
+
+    /// AMI at lags `first..=last` (at most [`GROUP`] of them) in one pass over the series:
+    /// for each sample n the pairs (b\[n\], b\[n+τ\]) of every lag of the group go to that
+    /// lag's own joint histogram, so consecutive updates of one histogram are a group apart
+    /// (no store-to-load chain) and b\[n\] is read once. Counts, and the reduction of
+    /// [`mi`](Self::mi), are the same: so is every value, bit for bit.
+    fn mi_group(&self, first: usize, last: usize, buf: &mut Vec<u32>) -> Vec<f64> {
+        let b = self.bins;
+        let cells = b * b;
+        let len = self.idx.len();
+        let g = last - first + 1;
+        buf.clear();
+        buf.resize(GROUP * (cells.max(1024) + 16), 0);
+        // Pairs common to every lag of the group: n < len − last.
+        let common = len - last;
+        let x = &self.idx[..common];
+        let ys = &self.idx[first..];
+        if g == GROUP && cells <= 256 {
+            count_group::<256, 272>(x, ys, b, &mut buf[..GROUP * 272]);
+        } else if g == GROUP && cells <= 1024 {
+            count_group::<1024, 1040>(x, ys, b, &mut buf[..GROUP * 1040]);
+        } else {
+            for (n, &xi) in x.iter().enumerate() {
+                let r = xi as usize * b;
+                for (k, &yi) in ys[n..n + g].iter().enumerate() {
+                    buf[k * cells + r + yi as usize] += 1;
+                }
+            }
+        }
+        let stride = if g == GROUP && cells <= 256 {
+            272
+        } else if g == GROUP && cells <= 1024 {
+            1040
+        } else {
+            cells
+        };
+        // The tails: lag first + k has len − first − k pairs.
+        for k in 0..g {
+            let lag = first + k;
+            let h = &mut buf[k * stride..k * stride + cells];
+            for n in common..len - lag {
+                h[self.idx[n] as usize * b + self.idx[n + lag] as usize] += 1;
+            }
+        }
+        let mut rows = vec![0u32; b];
+        let mut cols = vec![0u32; b];
+        (0..g)
+            .map(|k| {
+                let h = &buf[k * stride..k * stride + cells];
+                let m = len - (first + k);
+                reduce(h, b, m, &mut rows, &mut cols)
+            })
+            .collect()
     }
 
     /// The estimator kernel. `buf` is reused joint-histogram storage.
@@ -219,28 +300,69 @@ impl Binned {
         for (&xi, &yi) in xc.remainder().iter().zip(yc.remainder()) {
             h0[xi as usize * b + yi as usize] += 1;
         }
+        for k in 0..cells {
+            h0[k] += h1[k] + h2[k] + h3[k];
+        }
         let mut rows = vec![0u32; b];
         let mut cols = vec![0u32; b];
-        let mut sum_joint = 0.0;
-        for (i, row) in rows.iter_mut().enumerate() {
-            for (j, col) in cols.iter_mut().enumerate() {
-                let k = i * b + j;
-                let c = h0[k] + h1[k] + h2[k] + h3[k];
-                if c > 0 {
-                    *row += c;
-                    *col += c;
-                    sum_joint += xlnx(c);
-                }
-            }
-        }
-        let sum_rows: f64 = rows.iter().map(|&c| xlnx(c)).sum();
-        let sum_cols: f64 = cols.iter().map(|&c| xlnx(c)).sum();
-        // I = Σ p_ij ln(p_ij / (p_i p_j)) = ln M + (Σ c ln c − Σ a ln a − Σ b ln b) / M.
-        let mf = m as f64;
-        (mf.ln() + (sum_joint - sum_rows - sum_cols) / mf).max(0.0)
+        reduce(h0, b, m, &mut rows, &mut cols)
     }
 }
 
+/// Counts the pairs (x\[n\], ys\[n + k\]), k < [`GROUP`], into histogram k of `hist`
+/// (GROUP blocks of `STRIDE` counters, the first b² used, row stride b). Fixed-size blocks
+/// and a mask that never changes an index (r + y < b² ≤ CELLS, CELLS a power of two) let the
+/// compiler drop the bounds checks and keep the block addresses in registers; STRIDE is
+/// CELLS plus 64 bytes, so that no two blocks sit a multiple of 4 KiB apart (4K aliasing
+/// would make the stores of different lags wait on each other).
+fn count_group<const CELLS: usize, const STRIDE: usize>(
+    x: &[u16],
+    ys: &[u16],
+    b: usize,
+    hist: &mut [u32],
+) {
+    let (blocks, _) = hist.as_chunks_mut::<STRIDE>();
+    let Ok::<&mut [[u32; STRIDE]; GROUP], _>(h) = blocks.try_into() else {
+        return;
+    };
+    let mask = CELLS - 1;
+    for (&xi, y) in x.iter().zip(ys.windows(GROUP)) {
+        let r = xi as usize * b;
+        for k in 0..GROUP {
+            h[k][(r + y[k] as usize) & mask] += 1;
+        }
+    }
+}
+
+/// The mutual information of a joint histogram `h` (b×b, row-major) of `m` pairs;
+/// `rows`, `cols` are scratch of length b.
+fn reduce(h: &[u32], b: usize, m: usize, rows: &mut [u32], cols: &mut [u32]) -> f64 {
+    rows.fill(0);
+    cols.fill(0);
+    let table = xlnx_table();
+    let xl = |c: u32| match table.get(c as usize) {
+        Some(&v) => v,
+        None => xlnx(c),
+    };
+    let mut sum_joint = 0.0;
+    for (i, row) in rows.iter_mut().enumerate() {
+        for (j, col) in cols.iter_mut().enumerate() {
+            let c = h[i * b + j];
+            if c > 0 {
+                *row += c;
+                *col += c;
+                sum_joint += xl(c);
+            }
+        }
+    }
+    let sum_rows: f64 = rows.iter().map(|&c| xl(c)).sum();
+    let sum_cols: f64 = cols.iter().map(|&c| xl(c)).sum();
+    // I = Σ p_ij ln(p_ij / (p_i p_j)) = ln M + (Σ c ln c − Σ a ln a − Σ b ln b) / M.
+    let mf = m as f64;
+    (mf.ln() + (sum_joint - sum_rows - sum_cols) / mf).max(0.0)
+}
+
+/// c ln c, 0 at c = 0.
 fn xlnx(c: u32) -> f64 {
     if c == 0 {
         0.0
@@ -248,6 +370,13 @@ fn xlnx(c: u32) -> f64 {
         let c = c as f64;
         c * c.ln()
     }
+}
+
+/// [`xlnx`] for c < [`XLNX_TABLE`], computed once per process by the same expression (so
+/// a lookup returns the same bits as the call).
+fn xlnx_table() -> &'static [f64] {
+    static TABLE: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| (0..XLNX_TABLE as u32).map(xlnx).collect())
 }
 
 /// Auto mutual information of `series` at lags 0..=`max_lag`, nats (eq. 4).

@@ -179,3 +179,80 @@ fn fixed_edges_and_mean_removal() {
     assert_eq!(b.len(), x.len());
     assert!(b.indices().iter().all(|&i| (i as usize) < narrow.bins));
 }
+
+/// The straightforward estimator: one joint histogram per lag, c ln c by `ln` per cell, the
+/// sums in row-major cell order. The library's kernels must give the same bits.
+fn reference_ami(idx: &[u16], bins: usize, lag: usize) -> f64 {
+    let m = idx.len() - lag;
+    let mut h = vec![0u32; bins * bins];
+    for n in 0..m {
+        h[idx[n] as usize * bins + idx[n + lag] as usize] += 1;
+    }
+    let xlnx = |c: u32| {
+        if c == 0 {
+            0.0
+        } else {
+            let c = c as f64;
+            c * c.ln()
+        }
+    };
+    let (mut rows, mut cols) = (vec![0u32; bins], vec![0u32; bins]);
+    let mut sum_joint = 0.0;
+    for i in 0..bins {
+        for j in 0..bins {
+            let c = h[i * bins + j];
+            if c > 0 {
+                rows[i] += c;
+                cols[j] += c;
+                sum_joint += xlnx(c);
+            }
+        }
+    }
+    let sum_rows: f64 = rows.iter().map(|&c| xlnx(c)).sum();
+    let sum_cols: f64 = cols.iter().map(|&c| xlnx(c)).sum();
+    let mf = m as f64;
+    (mf.ln() + (sum_joint - sum_rows - sum_cols) / mf).max(0.0)
+}
+
+#[test]
+fn grouped_kernels_equal_the_reference_bit_for_bit() {
+    use crate::common::{refs, Signal, Tone};
+    use motordiag_features::park_modulus;
+    // A Park modulus with a 2f ripple and noise, as in a window; bin counts on every kernel
+    // path (B² ≤ 256, ≤ 1024, larger), lag ranges not a multiple of the group, and lags
+    // near the end of the series (long tails).
+    let mut s = Signal::balanced(10_000.0, 43.21, 6_000, 1.0, 0.3);
+    s.tones.push(Tone {
+        amp: [0.04; 3],
+        harmonic: 1.0,
+        phase: 0.4,
+        seq: 1.0,
+    });
+    s.noise_sigma = 0.004;
+    s.seed = 5;
+    let x = s.generate();
+    let p = refs(&x);
+    let m = park_modulus(p[0], p[1], p[2]).expect("equal lengths");
+    for bins in [2usize, 7, 16, 17, 32, 33, 100] {
+        let b = Binned::new(
+            &m,
+            &AmiConfig {
+                bins,
+                ..AmiConfig::default()
+            },
+        )
+        .expect("valid");
+        for (lo, hi) in [(0usize, 0usize), (0, 12), (66, 166), (5_990, 5_999)] {
+            let got = b.at_lags(lo..=hi).expect("lags");
+            for (lag, g) in (lo..=hi).zip(&got) {
+                let want = reference_ami(b.indices(), bins, lag);
+                assert_eq!(
+                    g.to_bits(),
+                    want.to_bits(),
+                    "bins {bins} lag {lag}: {g} vs {want}"
+                );
+                assert_eq!(b.at_lag(lag).expect("lag").to_bits(), want.to_bits());
+            }
+        }
+    }
+}

@@ -321,16 +321,35 @@ fn count_group<const CELLS: usize, const STRIDE: usize>(
     b: usize,
     hist: &mut [u32],
 ) {
-    let (blocks, _) = hist.as_chunks_mut::<STRIDE>();
-    let Ok::<&mut [[u32; STRIDE]; GROUP], _>(h) = blocks.try_into() else {
+    let mut blocks = hist.chunks_exact_mut(STRIDE);
+    let mut next = || {
+        blocks
+            .next()
+            .and_then(|c| <&mut [u32; STRIDE]>::try_from(c).ok())
+    };
+    let (Some(h0), Some(h1), Some(h2), Some(h3), Some(h4), Some(h5), Some(h6), Some(h7)) = (
+        next(),
+        next(),
+        next(),
+        next(),
+        next(),
+        next(),
+        next(),
+        next(),
+    ) else {
         return;
     };
     let mask = CELLS - 1;
     for (&xi, y) in x.iter().zip(ys.windows(GROUP)) {
         let r = xi as usize * b;
-        for k in 0..GROUP {
-            h[k][(r + y[k] as usize) & mask] += 1;
-        }
+        h0[(r + y[0] as usize) & mask] += 1;
+        h1[(r + y[1] as usize) & mask] += 1;
+        h2[(r + y[2] as usize) & mask] += 1;
+        h3[(r + y[3] as usize) & mask] += 1;
+        h4[(r + y[4] as usize) & mask] += 1;
+        h5[(r + y[5] as usize) & mask] += 1;
+        h6[(r + y[6] as usize) & mask] += 1;
+        h7[(r + y[7] as usize) & mask] += 1;
     }
 }
 

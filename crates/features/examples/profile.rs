@@ -1,7 +1,6 @@
 //! Rough per-stage timings of one 1 s, 10 kHz window (single thread), for tuning.
 //! The criterion bench `benches/features.rs` holds the figures that count; this reports
-//! on-CPU time of the thread (Linux `/proc/thread-self/schedstat`), which stays meaningful
-//! on a machine shared with other jobs.
+//! the best batch of many, which stays meaningful on a machine shared with other jobs.
 
 use std::f64::consts::PI;
 
@@ -22,16 +21,20 @@ fn main() -> Result<(), motordiag_features::FeatureError> {
             .collect()
     });
     let p: [&[f64]; 3] = [&x[0], &x[1], &x[2]];
-    let reps = 200;
+    // The best of 30 batches of 20, wall clock: on a shared machine the minimum is the
+    // figure that repeats (a mean follows the neighbours' load; the thread's CPU time in
+    // /proc is only updated at scheduler ticks, too coarse for a batch).
+    let (batches, reps) = (30, 20);
     let time = |name: &str, fun: &mut dyn FnMut()| {
-        let t = cpu_ns();
-        for _ in 0..reps {
-            fun();
+        let mut best = f64::INFINITY;
+        for _ in 0..batches {
+            let t = std::time::Instant::now();
+            for _ in 0..reps {
+                fun();
+            }
+            best = best.min(t.elapsed().as_secs_f64() / reps as f64 * 1e6);
         }
-        println!(
-            "{name:32} {:8.1} us",
-            (cpu_ns() - t) as f64 / reps as f64 / 1e3
-        );
+        println!("{name:32} {best:8.1} us (best of {batches} batches of {reps})");
     };
     let est = FrequencyEstimator::new(&FreqConfig::default(), fs, n)?;
     let fx = FeatureExtractor::new(&FeatureConfig::default(), fs)?;
@@ -53,12 +56,4 @@ fn main() -> Result<(), motordiag_features::FeatureError> {
         std::hint::black_box(fx.window(p).ok());
     });
     Ok(())
-}
-
-/// On-CPU nanoseconds of this thread.
-fn cpu_ns() -> u64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse().ok()))
-        .expect("Linux /proc/thread-self/schedstat")
 }

@@ -197,16 +197,19 @@ impl Binned {
         if cells <= GROUPED_MAX_CELLS {
             // Lag groups are independent: in parallel when the work is large.
             let groups: Vec<usize> = (first..=last).step_by(GROUP).collect();
-            let run = |buf: &mut Vec<u32>, start: usize| {
+            let run = |(buf, cube): &mut (Vec<u32>, Vec<u16>), start: usize| {
                 let end = (start + GROUP - 1).min(last);
-                self.mi_group(start, end, buf)
+                self.mi_group(start, end, buf, cube)
             };
             let curves: Vec<Vec<f64>> =
                 if work >= PARALLEL_MIN_WORK && rayon::current_num_threads() > 1 {
-                    groups.into_par_iter().map_init(Vec::new, run).collect()
+                    groups
+                        .into_par_iter()
+                        .map_init(Default::default, run)
+                        .collect()
                 } else {
-                    let mut buf = Vec::new();
-                    groups.into_iter().map(|g| run(&mut buf, g)).collect()
+                    let mut bufs = Default::default();
+                    groups.into_iter().map(|g| run(&mut bufs, g)).collect()
                 };
             return Ok(curves.concat());
         }
@@ -226,7 +229,13 @@ impl Binned {
     /// lag's own joint histogram, so consecutive updates of one histogram are a group apart
     /// (no store-to-load chain) and b\[n\] is read once. Counts, and the reduction of
     /// [`mi`](Self::mi), are the same: so is every value, bit for bit.
-    fn mi_group(&self, first: usize, last: usize, buf: &mut Vec<u32>) -> Vec<f64> {
+    fn mi_group(
+        &self,
+        first: usize,
+        last: usize,
+        buf: &mut Vec<u32>,
+        cube: &mut Vec<u16>,
+    ) -> Vec<f64> {
         let b = self.bins;
         let cells = b * b;
         let len = self.idx.len();
@@ -237,7 +246,9 @@ impl Binned {
         let common = len - last;
         let x = &self.idx[..common];
         let ys = &self.idx[first..];
-        if g == GROUP && cells <= 256 {
+        if g == GROUP && b <= 16 && len <= u16::MAX as usize {
+            count_group3(x, ys, b, &mut buf[..GROUP * 272], cube);
+        } else if g == GROUP && cells <= 256 {
             count_group::<256, 272>(x, ys, b, &mut buf[..GROUP * 272]);
         } else if g == GROUP && cells <= 1024 {
             count_group::<1024, 1040>(x, ys, b, &mut buf[..GROUP * 1040]);
@@ -350,6 +361,53 @@ fn count_group<const CELLS: usize, const STRIDE: usize>(
         h5[(r + y[5] as usize) & mask] += 1;
         h6[(r + y[6] as usize) & mask] += 1;
         h7[(r + y[7] as usize) & mask] += 1;
+    }
+}
+
+/// Stride of one pair-of-lags cube in [`count_group3`]: 16³ counters plus 64 bytes (no
+/// 4K aliasing between cubes).
+const CUBE_STRIDE: usize = 4096 + 32;
+
+/// [`count_group`] for b ≤ 16 and series shorter than 65 536 samples, with half the
+/// increments: lags 2p and 2p + 1 of the group share one cube of counts of
+/// (x\[n\], ys\[n + 2p\], ys\[n + 2p + 1\]), b³ ≤ 4096 cells of u16 (a count never exceeds
+/// the series length), and the two joint histograms are its marginals, exact integers.
+fn count_group3(x: &[u16], ys: &[u16], b: usize, hist: &mut [u32], cube: &mut Vec<u16>) {
+    cube.clear();
+    cube.resize(GROUP / 2 * CUBE_STRIDE, 0);
+    {
+        let mut blocks = cube.chunks_exact_mut(CUBE_STRIDE);
+        let mut next = || {
+            blocks
+                .next()
+                .and_then(|c| <&mut [u16; CUBE_STRIDE]>::try_from(c).ok())
+        };
+        let (Some(c0), Some(c1), Some(c2), Some(c3)) = (next(), next(), next(), next()) else {
+            return;
+        };
+        let bb = b * b;
+        for (&xi, y) in x.iter().zip(ys.windows(GROUP)) {
+            let r = xi as usize * bb;
+            let cell = |i: usize| (r + y[i] as usize * b + y[i + 1] as usize) & 4095;
+            c0[cell(0)] += 1;
+            c1[cell(2)] += 1;
+            c2[cell(4)] += 1;
+            c3[cell(6)] += 1;
+        }
+    }
+    // Marginals: h_{2p}[i·b + j] = Σ_k C[(i·b + j)·b + k], h_{2p+1}[i·b + k] = Σ_j C[…].
+    for p in 0..GROUP / 2 {
+        let c = &cube[p * CUBE_STRIDE..p * CUBE_STRIDE + b * b * b];
+        let (lo, hi) = hist[2 * p * 272..(2 * p + 2) * 272].split_at_mut(272);
+        for i in 0..b {
+            for j in 0..b {
+                let row = &c[(i * b + j) * b..(i * b + j + 1) * b];
+                lo[i * b + j] = row.iter().map(|&v| v as u32).sum();
+                for (h, &v) in hi[i * b..(i + 1) * b].iter_mut().zip(row) {
+                    *h += v as u32;
+                }
+            }
+        }
     }
 }
 

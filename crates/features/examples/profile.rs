@@ -9,14 +9,35 @@ use motordiag_features::{
     FrequencyEstimator,
 };
 
+/// Seeded Gaussian noise: splitmix64 uniforms through Box–Muller (as in `benches/features.rs`
+/// and `benches/python/features_peer.py`, so the three see the same window).
+struct Noise(u64);
+
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn gaussian(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
+    }
+}
+
 fn main() -> Result<(), motordiag_features::FeatureError> {
+    // The bench's window: 1 A positive sequence, 3 % negative, 0.5 % white noise, seed 42.
     let (fs, n, f) = (10_000.0, 10_000, 43.21);
+    let mut noise = Noise(42);
     let x: [Vec<f64>; 3] = std::array::from_fn(|k| {
         let sh = k as f64 * 2.0 * PI / 3.0;
         (0..n)
             .map(|i| {
                 let th = 2.0 * PI * f * i as f64 / fs;
-                (th - sh).cos() + 0.03 * (th + sh + 0.4).cos() + 0.005 * ((i * 7 + k) as f64).sin()
+                (th - sh).cos() + 0.03 * (th + sh + 0.4).cos() + 0.005 * noise.gaussian()
             })
             .collect()
     });
@@ -55,5 +76,16 @@ fn main() -> Result<(), motordiag_features::FeatureError> {
     time("window", &mut || {
         std::hint::black_box(fx.window(p).ok());
     });
+    let w = fx.window(p)?;
+    println!(
+        "f = {:.6} Hz, AMI at lag {} = {:.6} nats, 2f amplitude {:.5}, ripple pp/mean {:.5}, \
+         RMS imbalance {:.5}",
+        w.supply.frequency_hz,
+        w.ami.lags[50],
+        w.ami.values[50],
+        w.twice_supply.amplitude,
+        w.modulus.ripple_pp_rel(),
+        w.rms_imbalance
+    );
     Ok(())
 }

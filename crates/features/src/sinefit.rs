@@ -55,7 +55,70 @@ pub(crate) fn dft_sums<const K: usize, const M: usize>(
 
 /// (Σ x·c, Σ x·s) over the length of `x` (`c`, `s` at least as long), with eight independent
 /// accumulators per sum so that the compiler can vectorise without reassociating.
+///
+/// On a CPU with AVX2 the eight accumulators are two 4-lane registers (run-time dispatch):
+/// every lane does the same multiplication, then addition (no fused multiply-add, which
+/// would round differently), in the same order, so both paths give the same bits.
 fn dot2(x: &[f64], c: &[f64], s: &[f64]) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(simd) = v3() {
+        return simd.vectorize(Dot2Avx { simd, x, c, s });
+    }
+    dot2_portable(x, c, s)
+}
+
+/// AVX2 (x86-64-v3), detected once.
+#[cfg(target_arch = "x86_64")]
+fn v3() -> Option<pulp::x86::V3> {
+    static V3: std::sync::OnceLock<Option<pulp::x86::V3>> = std::sync::OnceLock::new();
+    *V3.get_or_init(pulp::x86::V3::try_new)
+}
+
+/// [`dot2`] on AVX2: lanes 0–3 and 4–7 of the portable accumulators as two registers.
+#[cfg(target_arch = "x86_64")]
+struct Dot2Avx<'a> {
+    simd: pulp::x86::V3,
+    x: &'a [f64],
+    c: &'a [f64],
+    s: &'a [f64],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl pulp::NullaryFnOnce for Dot2Avx<'_> {
+    type Output = (f64, f64);
+
+    #[inline(always)]
+    fn call(self) -> (f64, f64) {
+        use pulp::f64x4;
+        let Dot2Avx { simd, x, c, s } = self;
+        let (c, s) = (&c[..x.len()], &s[..x.len()]);
+        let zero = simd.splat_f64x4(0.0);
+        let (mut c0, mut c1, mut s0, mut s1) = (zero, zero, zero, zero);
+        let (xs, xr) = pulp::as_arrays::<8, f64>(x);
+        let (cs, cr) = pulp::as_arrays::<8, f64>(c);
+        let (ss, sr) = pulp::as_arrays::<8, f64>(s);
+        let lo = |a: &[f64; 8]| f64x4(a[0], a[1], a[2], a[3]);
+        let hi = |a: &[f64; 8]| f64x4(a[4], a[5], a[6], a[7]);
+        for ((xx, cc), sc) in xs.iter().zip(cs).zip(ss) {
+            let (x0, x1) = (lo(xx), hi(xx));
+            c0 = simd.add_f64x4(c0, simd.mul_f64x4(x0, lo(cc)));
+            c1 = simd.add_f64x4(c1, simd.mul_f64x4(x1, hi(cc)));
+            s0 = simd.add_f64x4(s0, simd.mul_f64x4(x0, lo(sc)));
+            s1 = simd.add_f64x4(s1, simd.mul_f64x4(x1, hi(sc)));
+        }
+        let lanes = |a: f64x4, b: f64x4| [a.0, a.1, a.2, a.3, b.0, b.1, b.2, b.3];
+        let mut rc: f64 = lanes(c0, c1).iter().sum();
+        let mut rs: f64 = lanes(s0, s1).iter().sum();
+        for ((&xv, &cv), &sv) in xr.iter().zip(cr).zip(sr) {
+            rc += xv * cv;
+            rs += xv * sv;
+        }
+        (rc, rs)
+    }
+}
+
+/// The portable kernel (also the reference the AVX2 path must equal).
+fn dot2_portable(x: &[f64], c: &[f64], s: &[f64]) -> (f64, f64) {
     let (c, s) = (&c[..x.len()], &s[..x.len()]);
     let mut ac = [0.0f64; 8];
     let mut as_ = [0.0f64; 8];
@@ -226,6 +289,24 @@ mod tests {
         let (rc, rs) = naive(&x, w);
         assert!((c - rc).abs() < 1e-8 * rc.abs().max(1.0), "{c} vs {rc}");
         assert!((s - rs).abs() < 1e-8 * rs.abs().max(1.0), "{s} vs {rs}");
+    }
+
+    #[test]
+    fn dispatched_kernel_equals_the_portable_one_bit_for_bit() {
+        let x: Vec<f64> = (0..1003)
+            .map(|i| ((i * 7919) % 113) as f64 * 0.37 - 20.0)
+            .collect();
+        let c: Vec<f64> = (0..1003).map(|i| (0.011 * i as f64).cos()).collect();
+        let s: Vec<f64> = (0..1003).map(|i| (0.011 * i as f64).sin()).collect();
+        for len in [0, 7, 8, 9, 512, 1003] {
+            let (a, b) = dot2(&x[..len], &c, &s);
+            let (ra, rb) = dot2_portable(&x[..len], &c, &s);
+            assert_eq!(
+                (a.to_bits(), b.to_bits()),
+                (ra.to_bits(), rb.to_bits()),
+                "len {len}"
+            );
+        }
     }
 
     #[test]

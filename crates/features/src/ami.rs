@@ -386,13 +386,39 @@ fn count_group3(x: &[u16], ys: &[u16], b: usize, hist: &mut [u32], cube: &mut Ve
             return;
         };
         let bb = b * b;
-        for (&xi, y) in x.iter().zip(ys.windows(GROUP)) {
-            let r = xi as usize * bb;
-            let cell = |i: usize| (r + y[i] as usize * b + y[i + 1] as usize) & 4095;
-            c0[cell(0)] += 1;
-            c1[cell(2)] += 1;
-            c2[cell(4)] += 1;
-            c3[cell(6)] += 1;
+        // A smooth series puts consecutive samples into the same cell, where each increment
+        // waits for the previous one's store: the two halves of the series are interleaved,
+        // so that dependent increments are two samples apart.
+        let half = x.len() / 2;
+        let (xa, xb) = x.split_at(half);
+        // Windows of ys from sample 0 and from sample `half` (they run past `half`).
+        let (ya, yb) = (ys, &ys[half..]);
+        let cell =
+            |r: usize, y: &[u16], i: usize| (r + y[i] as usize * b + y[i + 1] as usize) & 4095;
+        for (((&xi, y), &xj), z) in xa
+            .iter()
+            .zip(ya.windows(GROUP))
+            .zip(xb)
+            .zip(yb.windows(GROUP))
+        {
+            let (r, q) = (xi as usize * bb, xj as usize * bb);
+            c0[cell(r, y, 0)] += 1;
+            c1[cell(r, y, 2)] += 1;
+            c2[cell(r, y, 4)] += 1;
+            c3[cell(r, y, 6)] += 1;
+            c0[cell(q, z, 0)] += 1;
+            c1[cell(q, z, 2)] += 1;
+            c2[cell(q, z, 4)] += 1;
+            c3[cell(q, z, 6)] += 1;
+        }
+        // An odd length leaves the last sample of the second half.
+        for n in 2 * half..x.len() {
+            let r = x[n] as usize * bb;
+            let y = &ys[n..n + GROUP];
+            c0[cell(r, y, 0)] += 1;
+            c1[cell(r, y, 2)] += 1;
+            c2[cell(r, y, 4)] += 1;
+            c3[cell(r, y, 6)] += 1;
         }
     }
     // Marginals: h_{2p}[i·b + j] = Σ_k C[(i·b + j)·b + k], h_{2p+1}[i·b + k] = Σ_j C[…].

@@ -1,5 +1,7 @@
 //! Benchmarks of motordiag-features: one 1 s window at 10 kHz, and the fast supply-frequency
-//! path against the paper's 5 000-point dense grid on the same window.
+//! path against the paper's 5 000-point dense grid on the same window; the joint fit of the
+//! fundamental and harmonics 2..=15 and the sequence phasors with standard errors.
+//! `benches/python/features_peer.py` is a numpy peer of the window on the same signal.
 //!
 //! Single-core figures: `RAYON_NUM_THREADS=1 cargo bench --bench features` (the per-window
 //! path is sequential anyway; rayon only splits lags of much larger AMI requests).
@@ -12,8 +14,8 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use motordiag_features::{
-    park_modulus, AmiConfig, Binned, FeatureConfig, FeatureExtractor, FreqConfig,
-    FrequencyEstimator,
+    fit_harmonics, park_modulus, sequence_phasors, AmiConfig, Binned, FeatureConfig,
+    FeatureExtractor, FreqConfig, FrequencyEstimator, HarmonicOrders,
 };
 
 const FS: f64 = 10_000.0;
@@ -72,6 +74,14 @@ fn benches(c: &mut Criterion) {
                 .at_lags(66..=166)
                 .expect("lags")
         })
+    });
+
+    let orders = HarmonicOrders::default();
+    c.bench_function("harmonic_fit_2_to_15_10k", |b| {
+        b.iter(|| fit_harmonics(black_box(phases), FS, F, &orders).expect("fit"))
+    });
+    c.bench_function("sequence_phasors_with_se_10k", |b| {
+        b.iter(|| sequence_phasors(black_box(phases), FS, F, &orders).expect("fit"))
     });
 
     let est = FrequencyEstimator::new(&FreqConfig::default(), FS, N).expect("valid config");

@@ -10,7 +10,7 @@ pub const MAX_BINS: usize = 1024;
 
 /// Joint-histogram cells above which lags are computed in parallel: below it the work per
 /// lag is too small for rayon's hand-off to pay (measured: a 10 000-sample series, 101
-/// lags, 16 bins takes about 0.5 ms sequentially).
+/// lags, 16 bins takes about 0.4 ms sequentially).
 const PARALLEL_MIN_WORK: usize = 4_000_000;
 
 /// Lags per pass of the grouped AMI kernel.

@@ -182,7 +182,7 @@ fn fixed_edges_and_mean_removal() {
 
 /// The straightforward estimator: one joint histogram per lag, c ln c by `ln` per cell, the
 /// sums in row-major cell order. The library's kernels must give the same bits.
-fn reference_ami(idx: &[u16], bins: usize, lag: usize) -> f64 {
+pub fn reference_ami(idx: &[u16], bins: usize, lag: usize) -> f64 {
     let m = idx.len() - lag;
     let mut h = vec![0u32; bins * bins];
     for n in 0..m {

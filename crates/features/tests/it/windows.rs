@@ -321,3 +321,21 @@ fn window_stream_gives_the_windows_of_the_whole_signal() {
         }
     }
 }
+
+#[test]
+fn window_ami_values_are_the_reference_estimator_bit_for_bit() {
+    // The record's fault-region AMI (integer lags at 10 kHz) against the one-histogram-per-lag
+    // reference on the same binned modulus, for windows at 20, 43 and 60 Hz.
+    for (f, seed) in [(20.5, 1), (43.21, 2), (59.5, 3)] {
+        let x = unbalanced(10_000.0, f, 10_000, seed);
+        let fx = FeatureExtractor::new(&FeatureConfig::default(), 10_000.0).expect("valid");
+        let w = fx.window(refs(&x)).expect("window");
+        let m = park_modulus(&x[0], &x[1], &x[2]).expect("valid");
+        let b = Binned::new(&m, &AmiConfig::default()).expect("valid");
+        for (&lag, &v) in w.ami.lags.iter().zip(&w.ami.values) {
+            assert_eq!(lag.fract(), 0.0);
+            let want = crate::ami::reference_ami(b.indices(), 16, lag as usize);
+            assert_eq!(v.to_bits(), want.to_bits(), "{f} Hz, lag {lag}");
+        }
+    }
+}

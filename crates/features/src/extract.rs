@@ -4,12 +4,13 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::ami::{AmiConfig, Binned};
-use crate::error::{check_phases, check_sample_rate, FeatureError, Result};
+use crate::error::{check_finite, check_phases, check_sample_rate, FeatureError, Result};
 use crate::freq::{FreqConfig, FrequencyEstimator, SupplyEstimate};
 use crate::harmonics::{HarmonicFit, SequencePhasors};
 use crate::park::park_modulus_unchecked;
 use crate::summary::{
-    fit_tone, rms_imbalance_valid, sequence_components, ModulusStats, SequenceComponents, ToneFit,
+    fit_centred, rms_imbalance_valid, sequence_components, ModulusStats, SequenceComponents,
+    ToneFit,
 };
 
 /// A length or hop, in samples or in seconds (rounded to the nearest sample).
@@ -407,7 +408,7 @@ impl FeatureExtractor {
         let fs = self.sample_rate_hz;
         let mut modulus = vec![0.0; n];
         park_modulus_unchecked(phases[0], phases[1], phases[2], &mut modulus);
-        let stats = ModulusStats::of(&modulus);
+        let (stats, sum_sq_dev) = ModulusStats::of(&modulus);
 
         let location_lags = fs / (2.0 * supply.frequency_hz);
         let (lags, values) = if with_ami {
@@ -427,7 +428,11 @@ impl FeatureExtractor {
             }
         };
         let f_fit = alias.clamp(2.0 * bin_hz, 0.5 * fs - 2.0 * bin_hz);
-        let twice_supply = fit_tone(&modulus, fs, f_fit)?;
+        // fit_tone(&modulus, fs, f_fit) with the mean and the sum of squared deviations the
+        // statistics computed (the same expressions, the same bits).
+        check_finite("series", &modulus)?;
+        let centred: Vec<f64> = modulus.iter().map(|v| v - stats.mean).collect();
+        let twice_supply = fit_centred(&centred, fs, f_fit, stats.mean, sum_sq_dev);
 
         Ok(WindowFeatures {
             start_sample,

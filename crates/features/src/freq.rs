@@ -421,7 +421,7 @@ impl FrequencyEstimator {
                 what: "the window length the frequency estimator was built for",
             });
         }
-        let means = phases.map(|x| x.iter().sum::<f64>() / n as f64);
+        let means = crate::sums::sum3(phases, |_, v| v).map(|s| s / n as f64);
         let centred: [Vec<f64>; 3] =
             std::array::from_fn(|k| phases[k].iter().map(|v| v - means[k]).collect());
         if centred.iter().all(|c| c.iter().all(|&v| v == 0.0)) {
@@ -521,7 +521,7 @@ impl Prepared<'_> {
         let sx = self.sum_x();
         let n = self.centred[0].len();
         let g = Gram::new(w, n);
-        let totals = self.series().map(|x| x.iter().map(|v| v * v).sum::<f64>());
+        let totals = crate::sums::sum3(self.series(), |_, v| v * v);
         let f_hz = w * fs / (2.0 * PI);
         let orders = harmonics.orders_below(f_hz, fs, n);
         let joint = |orders| {

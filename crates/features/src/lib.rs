@@ -104,6 +104,7 @@ mod harmonics;
 mod park;
 mod sinefit;
 mod summary;
+mod sums;
 
 pub use ami::{ami, AmiConfig, BinEdges, Binned, MAX_BINS};
 pub use error::{FeatureError, Result};

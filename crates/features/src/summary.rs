@@ -52,10 +52,29 @@ pub fn fit_tone(series: &[f64], sample_rate_hz: f64, frequency_hz: f64) -> Resul
     }
     let mean = series.iter().sum::<f64>() / n as f64;
     let centred: Vec<f64> = series.iter().map(|v| v - mean).collect();
-    let w = 2.0 * PI * frequency_hz / sample_rate_hz;
-    let [[(sxc, sxs)]] = dft_sums([&centred], [w]);
-    let fit = Gram::new(w, n).solve(0.0, sxc, sxs, true);
     let total: f64 = centred.iter().map(|v| v * v).sum();
+    Ok(fit_centred(
+        &centred,
+        sample_rate_hz,
+        frequency_hz,
+        mean,
+        total,
+    ))
+}
+
+/// [`fit_tone`] of `series` − `mean` (`centred`, at least 4 samples, a frequency in (0, Fs/2)),
+/// whose sum of squares is `total`.
+pub(crate) fn fit_centred(
+    centred: &[f64],
+    sample_rate_hz: f64,
+    frequency_hz: f64,
+    mean: f64,
+    total: f64,
+) -> ToneFit {
+    let n = centred.len();
+    let w = 2.0 * PI * frequency_hz / sample_rate_hz;
+    let [[(sxc, sxs)]] = dft_sums([centred], [w]);
+    let fit = Gram::new(w, n).solve(0.0, sxc, sxs, true);
     let sigma2 = (total - fit.energy).max(0.0) / (n - 3) as f64;
     let amp = fit.amplitude();
     let [vaa, vab, vbb] = fit.cov_unit;
@@ -65,13 +84,13 @@ pub fn fit_tone(series: &[f64], sample_rate_hz: f64, frequency_hz: f64) -> Resul
     } else {
         sigma2 * 0.5 * (vaa + vbb)
     };
-    Ok(ToneFit {
+    ToneFit {
         frequency_hz,
         amplitude: amp,
         phase_rad: fit.phase(),
         offset: mean + fit.offset,
         amplitude_se: var_amp.max(0.0).sqrt(),
-    })
+    }
 }
 
 /// Symmetrical components of the fundamental, from the per-phase phasors A_k e^{jφ_k}.
@@ -134,10 +153,9 @@ pub(crate) fn rms_imbalance_valid(phases: [&[f64]; 3]) -> Result<f64> {
             what: "RMS of a phase",
         });
     }
-    let rms = phases.map(|x| {
-        let m = x.iter().sum::<f64>() / n as f64;
-        (x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / n as f64).sqrt()
-    });
+    let m = crate::sums::sum3(phases, |_, v| v).map(|s| s / n as f64);
+    let rms =
+        crate::sums::sum3(phases, |k, v| (v - m[k]) * (v - m[k])).map(|s| (s / n as f64).sqrt());
     let mean = rms.iter().sum::<f64>() / 3.0;
     if mean == 0.0 {
         return Err(FeatureError::ConstantSignal {
@@ -162,22 +180,25 @@ pub struct ModulusStats {
 }
 
 impl ModulusStats {
-    /// Statistics of a non-empty series.
-    pub(crate) fn of(x: &[f64]) -> Self {
+    /// Statistics of a non-empty series, and its sum of squared deviations from the mean.
+    pub(crate) fn of(x: &[f64]) -> (Self, f64) {
         let n = x.len() as f64;
         let mean = x.iter().sum::<f64>() / n;
-        let var = x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
-        let (min, max) = x
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
-        ModulusStats {
+        // One pass for the three chains (each in index order: the same values as three).
+        let (mut ss, mut min, mut max) = (-0.0f64, f64::INFINITY, f64::NEG_INFINITY);
+        for &v in x {
+            ss += (v - mean) * (v - mean);
+            min = min.min(v);
+            max = max.max(v);
+        }
+        let var = ss / n;
+        let stats = ModulusStats {
             mean,
             std: var.sqrt(),
             min,
             max,
-        }
+        };
+        (stats, ss)
     }
 
     /// Peak-to-peak ripple over the mean, (max − min)/mean.

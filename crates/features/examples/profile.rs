@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 
 use motordiag_features::{
     park_modulus, AmiConfig, Binned, FeatureConfig, FeatureExtractor, FreqConfig,
-    FrequencyEstimator,
+    FrequencyEstimator, HarmonicOrders,
 };
 
 /// Seeded Gaussian noise: splitmix64 uniforms through Box–Muller (as in `benches/features.rs`
@@ -65,6 +65,15 @@ fn main() -> Result<(), motordiag_features::FeatureError> {
     });
     time("fast f", &mut || {
         std::hint::black_box(est.estimate_fast(p).ok());
+    });
+    // The same estimate without the joint harmonic fit (orders: none), as before it existed.
+    let bare = FreqConfig {
+        harmonics: HarmonicOrders::List { orders: Vec::new() },
+        ..FreqConfig::default()
+    };
+    let est_bare = FrequencyEstimator::new(&bare, fs, n)?;
+    time("fast f, no harmonic orders", &mut || {
+        std::hint::black_box(est_bare.estimate_fast(p).ok());
     });
     time("cost (one J)", &mut || {
         std::hint::black_box(est.cost(p, 43.0).ok());

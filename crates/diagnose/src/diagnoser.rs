@@ -11,7 +11,9 @@ use crate::DiagnoseError;
 /// Estimated supply frequencies this far outside the training range are still accepted (Hz).
 pub const FREQ_MARGIN_HZ: f64 = 2.0;
 
-/// Largest per-phase fit residual (RMS·√2) relative to the fundamental for a verdict.
+/// Largest per-phase fit residual (RMS·√2, after the fundamental and its harmonics up to the
+/// 15th are removed) relative to the fundamental for a verdict: a real motor's harmonic
+/// content passes, broadband noise or an unrelated signal does not.
 pub const MAX_RESIDUAL_REL: f64 = 0.10;
 
 /// Settings of a [`Diagnoser`].
@@ -277,7 +279,7 @@ impl<'m> Diagnoser<'m> {
         // The search clips its estimate to the range: an estimate on an edge is the edge of
         // the search, not (or not only) the supply.
         let on = |edge: f64| (supply_hz - edge).abs() <= 1e-6 * edge;
-        if on(search.min_hz) || on(search.max_hz) {
+        if f.supply.at_range_edge() || on(search.min_hz) || on(search.max_hz) {
             return Some(CannotTell::SupplyAtSearchEdge {
                 supply_hz,
                 search_min_hz: search.min_hz,
@@ -296,7 +298,10 @@ impl<'m> Diagnoser<'m> {
             .supply
             .phases
             .iter()
-            .map(|p| p.residual_rms * std::f64::consts::SQRT_2 / p.amplitude.max(f64::MIN_POSITIVE))
+            .map(|p| {
+                p.harmonic_residual_rms * std::f64::consts::SQRT_2
+                    / p.amplitude.max(f64::MIN_POSITIVE)
+            })
             .fold(0.0, f64::max);
         if residual_rel > MAX_RESIDUAL_REL {
             return Some(CannotTell::Distorted {

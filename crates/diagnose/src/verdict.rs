@@ -33,8 +33,8 @@ pub enum CannotTell {
         /// The searched range (Hz).
         search_max_hz: f64,
     },
-    /// What is left after the fitted fundamental is too large for the features to mean what
-    /// they mean on a motor's currents.
+    /// What is left after the fitted fundamental and its harmonics is too large for the
+    /// features to mean what they mean on a motor's currents.
     Distorted {
         /// The largest per-phase residual RMS·√2 relative to that phase's fundamental.
         residual_rel: f64,
@@ -93,7 +93,7 @@ impl fmt::Display for CannotTell {
                 limit,
             } => write!(
                 f,
-                "currents too noisy or distorted: fit residual {:.0} % of the fundamental (limit {:.0} %)",
+                "currents too noisy or distorted: {:.0} % of the fundamental left after the fundamental and its harmonics (limit {:.0} %)",
                 residual_rel * 100.0,
                 limit * 100.0
             ),

@@ -1,37 +1,61 @@
 //! Rough per-stage timings of one 1 s, 10 kHz window (single thread), for tuning.
 //! The criterion bench `benches/features.rs` holds the figures that count; this reports
-//! on-CPU time of the thread (Linux `/proc/thread-self/schedstat`), which stays meaningful
-//! on a machine shared with other jobs.
+//! the best batch of many, which stays meaningful on a machine shared with other jobs.
 
 use std::f64::consts::PI;
 
 use motordiag_features::{
     park_modulus, AmiConfig, Binned, FeatureConfig, FeatureExtractor, FreqConfig,
-    FrequencyEstimator,
+    FrequencyEstimator, HarmonicOrders,
 };
 
+/// Seeded Gaussian noise: splitmix64 uniforms through Box–Muller (as in `benches/features.rs`
+/// and `benches/python/features_peer.py`, so the three see the same window).
+struct Noise(u64);
+
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn gaussian(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
+    }
+}
+
 fn main() -> Result<(), motordiag_features::FeatureError> {
+    // The bench's window: 1 A positive sequence, 3 % negative, 0.5 % white noise, seed 42.
     let (fs, n, f) = (10_000.0, 10_000, 43.21);
+    let mut noise = Noise(42);
     let x: [Vec<f64>; 3] = std::array::from_fn(|k| {
         let sh = k as f64 * 2.0 * PI / 3.0;
         (0..n)
             .map(|i| {
                 let th = 2.0 * PI * f * i as f64 / fs;
-                (th - sh).cos() + 0.03 * (th + sh + 0.4).cos() + 0.005 * ((i * 7 + k) as f64).sin()
+                (th - sh).cos() + 0.03 * (th + sh + 0.4).cos() + 0.005 * noise.gaussian()
             })
             .collect()
     });
     let p: [&[f64]; 3] = [&x[0], &x[1], &x[2]];
-    let reps = 200;
+    // The best of 30 batches of 20, wall clock: on a shared machine the minimum is the
+    // figure that repeats (a mean follows the neighbours' load; the thread's CPU time in
+    // /proc is only updated at scheduler ticks, too coarse for a batch).
+    let (batches, reps) = (30, 20);
     let time = |name: &str, fun: &mut dyn FnMut()| {
-        let t = cpu_ns();
-        for _ in 0..reps {
-            fun();
+        let mut best = f64::INFINITY;
+        for _ in 0..batches {
+            let t = std::time::Instant::now();
+            for _ in 0..reps {
+                fun();
+            }
+            best = best.min(t.elapsed().as_secs_f64() / reps as f64 * 1e6);
         }
-        println!(
-            "{name:32} {:8.1} us",
-            (cpu_ns() - t) as f64 / reps as f64 / 1e3
-        );
+        println!("{name:32} {best:8.1} us (best of {batches} batches of {reps})");
     };
     let est = FrequencyEstimator::new(&FreqConfig::default(), fs, n)?;
     let fx = FeatureExtractor::new(&FeatureConfig::default(), fs)?;
@@ -41,6 +65,15 @@ fn main() -> Result<(), motordiag_features::FeatureError> {
     });
     time("fast f", &mut || {
         std::hint::black_box(est.estimate_fast(p).ok());
+    });
+    // The same estimate without the joint harmonic fit (orders: none), as before it existed.
+    let bare = FreqConfig {
+        harmonics: HarmonicOrders::List { orders: Vec::new() },
+        ..FreqConfig::default()
+    };
+    let est_bare = FrequencyEstimator::new(&bare, fs, n)?;
+    time("fast f, no harmonic orders", &mut || {
+        std::hint::black_box(est_bare.estimate_fast(p).ok());
     });
     time("cost (one J)", &mut || {
         std::hint::black_box(est.cost(p, 43.0).ok());
@@ -52,13 +85,16 @@ fn main() -> Result<(), motordiag_features::FeatureError> {
     time("window", &mut || {
         std::hint::black_box(fx.window(p).ok());
     });
+    let w = fx.window(p)?;
+    println!(
+        "f = {:.6} Hz, AMI at lag {} = {:.6} nats, 2f amplitude {:.5}, ripple pp/mean {:.5}, \
+         RMS imbalance {:.5}",
+        w.supply.frequency_hz,
+        w.ami.lags[50],
+        w.ami.values[50],
+        w.twice_supply.amplitude,
+        w.modulus.ripple_pp_rel(),
+        w.rms_imbalance
+    );
     Ok(())
-}
-
-/// On-CPU nanoseconds of this thread.
-fn cpu_ns() -> u64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse().ok()))
-        .expect("Linux /proc/thread-self/schedstat")
 }

@@ -4,12 +4,14 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::ami::{AmiConfig, Binned};
-use crate::error::{check_phases, check_sample_rate, FeatureError, Result};
+use crate::error::{check_finite, check_phases, check_sample_rate, FeatureError, Result};
 use crate::freq::{FreqConfig, FrequencyEstimator, SupplyEstimate};
+use crate::harmonics::{HarmonicFit, SequencePhasors};
 use crate::park::park_modulus_unchecked;
 use crate::stream::WindowStream;
 use crate::summary::{
-    fit_tone, rms_imbalance_valid, sequence_components, ModulusStats, SequenceComponents, ToneFit,
+    fit_centred, rms_imbalance_valid, sequence_components, ModulusStats, SequenceComponents,
+    ToneFit,
 };
 
 /// A length or hop, in samples or in seconds (rounded to the nearest sample).
@@ -207,6 +209,13 @@ pub struct WindowFeatures {
     pub sequence: SequenceComponents,
     /// Per-phase RMS imbalance, dimensionless.
     pub rms_imbalance: f64,
+    /// Joint fit of the fundamental at f̂ and its harmonics ([`FreqConfig::harmonics`]):
+    /// per-phase amplitudes, phases, THD and the residual after both are removed.
+    #[serde(default)]
+    pub harmonics: HarmonicFit,
+    /// Fundamental and sequence phasors of that joint fit, with standard errors.
+    #[serde(default)]
+    pub phasors: SequencePhasors,
 }
 
 /// Named, ordered sets of features for the classifier.
@@ -396,11 +405,11 @@ impl FeatureExtractor {
     ) -> Result<WindowFeatures> {
         // The callers checked the phases (equal lengths, finite) once for all windows.
         let n = phases[0].len();
-        let supply = self.freq.estimate_valid(phases)?;
+        let (supply, harmonics, phasors) = self.freq.estimate_full_valid(phases)?;
         let fs = self.sample_rate_hz;
         let mut modulus = vec![0.0; n];
         park_modulus_unchecked(phases[0], phases[1], phases[2], &mut modulus);
-        let stats = ModulusStats::of(&modulus);
+        let (stats, sum_sq_dev) = ModulusStats::of(&modulus);
 
         let location_lags = fs / (2.0 * supply.frequency_hz);
         let (lags, values) = if with_ami {
@@ -420,7 +429,11 @@ impl FeatureExtractor {
             }
         };
         let f_fit = alias.clamp(2.0 * bin_hz, 0.5 * fs - 2.0 * bin_hz);
-        let twice_supply = fit_tone(&modulus, fs, f_fit)?;
+        // fit_tone(&modulus, fs, f_fit) with the mean and the sum of squared deviations the
+        // statistics computed (the same expressions, the same bits).
+        check_finite("series", &modulus)?;
+        let centred: Vec<f64> = modulus.iter().map(|v| v - stats.mean).collect();
+        let twice_supply = fit_centred(&centred, fs, f_fit, stats.mean, sum_sq_dev);
 
         Ok(WindowFeatures {
             start_sample,
@@ -435,6 +448,8 @@ impl FeatureExtractor {
             twice_supply,
             sequence: sequence_components(&supply.phases),
             rms_imbalance: rms_imbalance_valid(phases)?,
+            harmonics,
+            phasors,
         })
     }
 

@@ -242,3 +242,24 @@ fn unequal_phases_are_an_error_and_nothing_is_appended() {
     assert!(d.push(&[1.0, 2.0], &[1.0], &[1.0, 2.0]).is_err());
     assert_eq!(d.samples(), 0);
 }
+
+#[test]
+fn a_real_motors_harmonic_content_is_accepted() {
+    // 18 % 5th and 6 % 7th harmonic on a clean 40 Hz set: a single-tone fit leaves ~13 % of
+    // the fundamental, the harmonic fit only the noise; the window gets a verdict.
+    let model = DiagnosisModel::builtin();
+    let mut x = currents(10_000.0, 40.0, 10_000, 3.0, 0.0, 0.002, 32);
+    let third = 2.0 * std::f64::consts::PI / 3.0;
+    let w = 2.0 * std::f64::consts::PI * 40.0 / 10_000.0;
+    for (k, p) in x.iter_mut().enumerate() {
+        for (i, v) in p.iter_mut().enumerate() {
+            let t = w * i as f64;
+            // The 5th rotates backwards, the 7th forwards.
+            *v += 0.18 * 3.0 * (5.0 * t + 5.0 * k as f64 * third + 0.3).cos()
+                + 0.06 * 3.0 * (7.0 * t - 7.0 * k as f64 * third - 1.1).cos();
+        }
+    }
+    let mut d = Diagnoser::new(&model, 10_000.0).expect("a diagnoser");
+    let v = d.push(&x[0], &x[1], &x[2]).expect("push");
+    assert!(v[0].verdict.class().is_some(), "{:?}", v[0].verdict);
+}

@@ -6,6 +6,7 @@ mod common;
 mod ami;
 mod errors;
 mod freq;
+mod harmonics;
 mod park;
 mod stream;
 mod windows;

@@ -228,6 +228,7 @@ impl<'m> Diagnoser<'m> {
             supply_hz: None,
             ripple_2f_rel: None,
             verdict: Verdict::cannot_tell(reason),
+            probabilities: Vec::new(),
             class_index: None,
         };
         let f = match &w.outcome {
@@ -252,16 +253,17 @@ impl<'m> Diagnoser<'m> {
         };
         let supply_hz = f.supply.frequency_hz;
         let ripple = f.ripple_2f_rel();
-        let judged = |verdict, class_index| WindowVerdict {
+        let judged = |verdict, probabilities, class_index| WindowVerdict {
             start_s,
             duration_s,
             supply_hz: Some(supply_hz),
             ripple_2f_rel: Some(ripple),
             verdict,
+            probabilities,
             class_index,
         };
         if let Some(reason) = self.gate(f) {
-            return Ok(judged(Verdict::cannot_tell(reason), None));
+            return Ok(judged(Verdict::cannot_tell(reason), Vec::new(), None));
         }
         let p = self
             .model
@@ -269,7 +271,12 @@ impl<'m> Diagnoser<'m> {
             .predict(&self.model.classifier_input(f))
             .map_err(DiagnoseError::Classify)?;
         let verdict = Verdict::of_class(self.model, p.class, p.confidence());
-        Ok(judged(verdict, Some(p.class)))
+        let probabilities = if p.probabilities.is_empty() {
+            p.scores
+        } else {
+            p.probabilities
+        };
+        Ok(judged(verdict, probabilities, Some(p.class)))
     }
 
     /// Why the window's features are not to be classified, if they are not.

@@ -232,6 +232,10 @@ pub struct WindowVerdict {
     /// The verdict.
     #[serde(flatten)]
     pub verdict: Verdict,
+    /// The classifier's probability of every class, in the model's class order (empty when
+    /// there is no verdict).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub probabilities: Vec<f64>,
     /// Class index of the verdict (not serialised).
     #[serde(skip)]
     pub class_index: Option<usize>,

@@ -1,16 +1,14 @@
 //! `motordiag`: diagnose stator inter-turn faults of induction motors from phase currents.
 //!
-//! The binary composes the library crates (`motordiag-twin`, `motordiag-features`,
-//! `motordiag-classify`, `motordiag-log`); it is the single place that maps an outcome to an
+//! The binary parses the command line, calls the library crates (`motordiag-experiment`,
+//! `motordiag-report`, `motordiag-diagnose`, `motordiag-log`, `motordiag-twin`) and prints;
+//! it is the single place that maps an outcome to an
 //! exit code: 0 success, 1 failure, 2 bad usage (clap's own).
 
 mod cli;
 mod commands;
-mod condition;
 mod files;
-mod manifest;
 mod pipeline;
-mod report;
 
 use std::process::ExitCode;
 

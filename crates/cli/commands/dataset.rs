@@ -1,15 +1,12 @@
 //! `motordiag dataset`: a grid of labelled twin runs written as MCAP logs plus `manifest.csv`.
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::Result;
+use motordiag_experiment::DatasetConfig;
 use motordiag_log::Layout;
-use rayon::prelude::*;
 
-use crate::condition::{trim_float, Condition, LoadSpec, MotorSpec, Noise};
-use crate::manifest::{Entry, Manifest, CONDITION_COLUMNS};
-use crate::pipeline::progress;
+use crate::pipeline::Bar;
 
 /// Arguments of `dataset`.
 #[derive(Debug, Clone, clap::Args)]
@@ -67,179 +64,31 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// One planned run: its condition and file name.
-#[derive(Debug, Clone)]
-pub struct Planned {
-    /// The condition.
-    pub condition: Condition,
-    /// File name within the output folder.
-    pub file: String,
-    /// Condition columns for the manifest.
-    pub columns: BTreeMap<String, String>,
-}
-
-/// The runs of the grid, in a stable order.
-pub fn plan(args: &Args) -> Result<Vec<Planned>> {
-    let motor = MotorSpec::resolve(&args.motor)?;
-    if args.seeds == 0 {
-        bail!("--seeds must be at least 1");
-    }
-    if args.supply_hz.is_empty() || args.fault_fractions.is_empty() {
-        bail!("give at least one supply frequency and one fault fraction");
-    }
-    let loads: Vec<LoadSpec> = args
-        .loads
-        .iter()
-        .map(|l| l.parse())
-        .collect::<Result<_>>()?;
-    let mut runs = Vec::new();
-    for &f in &args.supply_hz {
-        for load in &loads {
-            for &noise in &args.noise_pct {
-                for &unb in &args.unbalance_pct {
-                    for &mu in &args.fault_fractions {
-                        for &rf in &args.fault_resistances_ohm {
-                            let combo = runs.len() as u64 / args.seeds;
-                            for s in 0..args.seeds {
-                                // Every run gets its own noise stream.
-                                let seed = args.seed_offset + combo * args.seeds + s;
-                                let healthy = mu == 0.0;
-                                let condition = Condition {
-                                    motor: motor.clone(),
-                                    supply_hz: f,
-                                    load: *load,
-                                    fault_fraction: mu,
-                                    fault_resistance_ohm: rf,
-                                    noise: Noise::PercentOfPeak(noise),
-                                    unbalance_pct: unb,
-                                    unbalance_angle_deg: unbalance_angle_deg(seed, unb),
-                                    adc_lsb_a: 0.0,
-                                    duration_s: args.duration_s,
-                                    sample_rate_hz: args.sample_rate_hz,
-                                    seed,
-                                };
-                                let label = condition.label();
-                                let file = format!(
-                                    "{label}_f{}_rf{}_{}_n{}_u{}_s{seed}.mcap",
-                                    trim_float(f),
-                                    if healthy { "-".into() } else { trim_float(rf) },
-                                    load.to_string().replace(':', "-"),
-                                    trim_float(noise),
-                                    trim_float(unb),
-                                );
-                                let columns = BTreeMap::from([
-                                    ("supply_hz".into(), trim_float(f)),
-                                    ("load".into(), load.to_string()),
-                                    ("fault_fraction".into(), trim_float(mu)),
-                                    (
-                                        "fault_resistance_ohm".into(),
-                                        if healthy {
-                                            String::new()
-                                        } else {
-                                            trim_float(rf)
-                                        },
-                                    ),
-                                    ("noise_pct".into(), trim_float(noise)),
-                                    ("unbalance_pct".into(), trim_float(unb)),
-                                    (
-                                        "unbalance_angle_deg".into(),
-                                        trim_float(unbalance_angle_deg(seed, unb)),
-                                    ),
-                                    ("seed".into(), condition.seed.to_string()),
-                                ]);
-                                runs.push(Planned {
-                                    condition,
-                                    file,
-                                    columns,
-                                });
-                            }
-                        }
-                    }
-                }
-            }
+impl Args {
+    /// The library's configuration of this grid.
+    pub fn config(&self) -> DatasetConfig {
+        DatasetConfig {
+            output: self.output.clone(),
+            motor: self.motor.clone(),
+            supply_hz: self.supply_hz.clone(),
+            fault_fractions: self.fault_fractions.clone(),
+            fault_resistances_ohm: self.fault_resistances_ohm.clone(),
+            loads: self.loads.clone(),
+            noise_pct: self.noise_pct.clone(),
+            unbalance_pct: self.unbalance_pct.clone(),
+            seeds: self.seeds,
+            seed_offset: self.seed_offset,
+            duration_s: self.duration_s,
+            sample_rate_hz: self.sample_rate_hz,
+            encoding: self.encoding,
         }
     }
-    Ok(runs)
-}
-
-/// The angle of a run's supply unbalance: spread over the circle by the golden ratio of its
-/// seed, so that no classifier can learn a fixed unbalance direction (a real supply's
-/// negative sequence can point anywhere). 0 for a balanced supply.
-pub fn unbalance_angle_deg(seed: u64, unbalance_pct: f64) -> f64 {
-    if unbalance_pct == 0.0 {
-        return 0.0;
-    }
-    let golden = 0.618_033_988_749_894_9_f64;
-    ((seed as f64 * golden).fract() * 360.0 * 1e6).round() / 1e6
-}
-
-/// Simulates one condition and writes its log atomically to `path`.
-pub fn write_run(condition: &Condition, path: &Path, layout: Layout) -> Result<()> {
-    let cfg = condition.sim_config()?;
-    let out =
-        motordiag_twin::simulate(&cfg).with_context(|| format!("simulating {}", path.display()))?;
-    condition.write_mcap(out, path, layout, motordiag_log::Compression::Zstd)
-}
-
-/// What a dataset run did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Summary {
-    /// Logs simulated now.
-    pub written: usize,
-    /// Logs found complete from an earlier run and kept.
-    pub kept: usize,
-}
-
-/// Writes the dataset; returns the manifest path and what was done.
-pub fn generate(args: &Args) -> Result<(PathBuf, Summary)> {
-    let runs = plan(args)?;
-    std::fs::create_dir_all(&args.output)
-        .with_context(|| format!("creating the output folder {}", args.output.display()))?;
-    let bar = progress(runs.len() as u64, "simulate", args.quiet);
-    let written: Vec<bool> = runs
-        .par_iter()
-        .map(|r| -> Result<bool> {
-            let path = args.output.join(&r.file);
-            // Logs are renamed into place only when complete, so an existing one is whole.
-            let fresh = if path.exists() {
-                false
-            } else {
-                write_run(&r.condition, &path, args.encoding)?;
-                true
-            };
-            bar.inc(1);
-            Ok(fresh)
-        })
-        .collect::<Result<_>>()?;
-    bar.finish_and_clear();
-    let manifest = Manifest {
-        base: args.output.clone(),
-        columns: CONDITION_COLUMNS.iter().map(|c| c.to_string()).collect(),
-        entries: runs
-            .iter()
-            .map(|r| Entry {
-                path: r.file.clone(),
-                label: r.condition.label(),
-                group: r.file.trim_end_matches(".mcap").to_string(),
-                extra: r.columns.clone(),
-            })
-            .collect(),
-    };
-    let manifest_path = args.output.join("manifest.csv");
-    crate::files::write_atomic(&manifest_path, manifest.to_csv()?.as_bytes())?;
-    let n_written = written.iter().filter(|&&w| w).count();
-    Ok((
-        manifest_path,
-        Summary {
-            written: n_written,
-            kept: written.len() - n_written,
-        },
-    ))
 }
 
 /// Runs `dataset`.
 pub fn run(args: Args) -> Result<()> {
-    let (manifest, summary) = generate(&args)?;
+    let (manifest, summary) =
+        motordiag_experiment::generate(&args.config(), &Bar::new(args.quiet))?;
     println!(
         "dataset: {} logs ({} simulated, {} kept from an earlier run); manifest {}",
         summary.written + summary.kept,
@@ -248,4 +97,28 @@ pub fn run(args: Args) -> Result<()> {
         manifest.display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Wrap {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    #[test]
+    fn command_line_defaults_are_the_librarys() {
+        let args = Wrap::try_parse_from(["dataset", "-o", "data"])
+            .expect("parses")
+            .args;
+        let want = DatasetConfig {
+            output: PathBuf::from("data"),
+            ..DatasetConfig::default()
+        };
+        assert_eq!(args.config(), want);
+    }
 }

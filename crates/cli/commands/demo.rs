@@ -2,12 +2,16 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
-use clap::Parser;
+use anyhow::Result;
+use motordiag_classify::ClassifierKind;
+use motordiag_diagnose::DEFAULT_SUPPLY_RANGE_HZ;
+use motordiag_experiment::{
+    diagnose_file, evaluate, generate, render, render_verdicts, train, write_run, Condition,
+    DatasetConfig, EvaluateConfig, LoadSpec, MotorSpec, Noise, Split, TrainConfig,
+};
+use motordiag_features::FeatureSet;
 
-use crate::commands::{dataset, evaluate, train};
-use crate::condition::{Condition, LoadSpec, MotorSpec, Noise};
-use crate::pipeline;
+use crate::pipeline::{load_model, Bar};
 
 /// Arguments of `demo`.
 #[derive(Debug, Clone, clap::Args)]
@@ -32,13 +36,6 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// Parses `dataset` arguments with that command's defaults.
-#[derive(Debug, Parser)]
-struct DatasetDefaults {
-    #[command(flatten)]
-    args: dataset::Args,
-}
-
 /// Runs `demo`.
 pub fn run(args: Args) -> Result<()> {
     let dir = match &args.dir {
@@ -49,14 +46,13 @@ pub fn run(args: Args) -> Result<()> {
     println!("motordiag demo: working in {}\n", dir.display());
 
     println!("1. Dataset from the twin (0.5 % noise, balanced supply) ...");
-    let data_str = data
-        .to_str()
-        .context("the demo folder must be valid UTF-8")?;
-    // The dataset command's own defaults: the paper's grid.
-    let mut ds = DatasetDefaults::try_parse_from(["dataset", "-o", data_str])?.args;
-    ds.seeds = args.seeds;
-    ds.quiet = args.quiet;
-    let (manifest, summary) = dataset::generate(&ds)?;
+    // The paper's grid (the dataset command's defaults).
+    let ds = DatasetConfig {
+        output: data.clone(),
+        seeds: args.seeds,
+        ..DatasetConfig::default()
+    };
+    let (manifest, summary) = generate(&ds, &Bar::new(args.quiet))?;
     println!(
         "   {} logs of {} s at {} Hz in {}\n",
         summary.written + summary.kept,
@@ -66,22 +62,24 @@ pub fn run(args: Args) -> Result<()> {
     );
 
     println!("2. Evaluation (Table 1 of this run) ...");
-    let ev = evaluate::Args {
+    let ev = EvaluateConfig {
         manifest: manifest.clone(),
         test: None,
         cv: 5,
-        splits: vec!["cv".into(), "supply".into()],
-        classifiers: vec!["svm".into(), "knn".into(), "lda".into(), "tree".into()],
-        features: vec!["ami".into(), "physics".into()],
+        splits: vec![Split::Cv, Split::Supply],
+        classifiers: vec![
+            ClassifierKind::Svm,
+            ClassifierKind::Knn,
+            ClassifierKind::Lda,
+            ClassifierKind::Tree,
+        ],
+        features: vec![FeatureSet::Ami, FeatureSet::Physics],
         window_s: 1.0,
-        supply_range_hz: motordiag_diagnose::DEFAULT_SUPPLY_RANGE_HZ,
+        supply_range_hz: DEFAULT_SUPPLY_RANGE_HZ,
         false_alarm: 0.01,
         seed: 0,
-        json: false,
-        quiet: args.quiet,
     };
-    let result = evaluate::evaluate(&ev)?;
-    let text = evaluate::render(&result);
+    let text = render(&evaluate(&ev, &Bar::new(args.quiet))?);
     // The tables and the detectability maps; the confusion matrices stay in `evaluate`.
     for block in text.split("\n\n") {
         if !block.starts_with("Confusion") {
@@ -91,17 +89,15 @@ pub fn run(args: Args) -> Result<()> {
 
     println!("3. Training an SVM on the physics features ...");
     let model_path = dir.join("model.json");
-    let tr = train::Args {
+    let tr = TrainConfig {
         manifest,
-        output: model_path.clone(),
-        features: "physics".into(),
-        classifier: "svm".into(),
+        features: FeatureSet::Physics,
+        classifier: ClassifierKind::Svm,
         window_s: 1.0,
-        supply_range_hz: motordiag_diagnose::DEFAULT_SUPPLY_RANGE_HZ,
+        supply_range_hz: DEFAULT_SUPPLY_RANGE_HZ,
         seed: 0,
-        quiet: args.quiet,
     };
-    let file = train::train(&tr)?;
+    let file = train(&tr, &Bar::new(args.quiet))?;
     crate::files::write_atomic(&model_path, file.to_json()?.as_bytes())?;
     println!("   model {}\n", model_path.display());
 
@@ -124,14 +120,14 @@ pub fn run(args: Args) -> Result<()> {
             seed: 987_654,
         };
         let path = dir.join(format!("{name}.mcap"));
-        dataset::write_run(&c, &path, motordiag_log::Layout::Cdr)?;
+        write_run(&c, &path, motordiag_log::Layout::Cdr)?;
         files.push(path);
     }
-    let model = pipeline::load_model(Some(&model_path))?;
+    let model = load_model(Some(&model_path))?;
     let verdicts: Vec<_> = files
         .iter()
-        .map(|f| pipeline::diagnose_file(&model, f))
-        .collect::<Result<_>>()?;
-    print!("{}", pipeline::render_verdicts(&verdicts));
+        .map(|f| diagnose_file(&model, f))
+        .collect::<Result<_, _>>()?;
+    print!("{}", render_verdicts(&verdicts));
     Ok(())
 }

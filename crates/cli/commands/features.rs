@@ -4,11 +4,11 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
-use motordiag_features::WindowFeatures;
+use anyhow::Result;
+use motordiag_experiment::{feature_spec, file_windows};
+use motordiag_features::{FeatureSet, WindowFeatures};
 use serde::Serialize;
 
-use crate::commands::train::feature_spec;
 use crate::pipeline;
 
 /// Arguments of `features`.
@@ -97,42 +97,13 @@ pub fn render(out: &Output) -> String {
 
 /// Runs `features`.
 pub fn run(args: Args) -> Result<()> {
-    let spec = feature_spec("ami", args.window_s)?.with_supply_range(args.supply_range_hz);
-    // Streamed when the file declares its rate; read whole otherwise.
-    let mut windows = Vec::new();
-    let mut stream: Option<motordiag_features::WindowStream> = None;
-    let streamed = pipeline::stream_batches(&args.file, |fs, phases| {
-        let s = match &mut stream {
-            Some(s) => s,
-            None => stream.insert(spec.extractor(fs)?.stream(spec.set).parallel(true)),
-        };
-        for w in s.push(phases)? {
-            windows.push(w.outcome.with_context(|| {
-                format!(
-                    "window at sample {} of {}",
-                    w.start_sample,
-                    args.file.display()
-                )
-            })?);
-        }
-        Ok(())
-    })?;
-    let sample_rate_hz = match streamed {
-        Some(s) if windows.is_empty() => {
-            let window_len = spec.extractor(s.sample_rate_hz)?.window_len();
-            return Err(pipeline::too_short(s.samples, s.sample_rate_hz, window_len));
-        }
-        Some(s) => s.sample_rate_hz,
-        None => {
-            let read = pipeline::read_log(&args.file)?;
-            windows = pipeline::log_windows(&read.log, &spec.config)?;
-            read.log.sample_rate_hz
-        }
-    };
+    let spec =
+        feature_spec(FeatureSet::Ami, args.window_s)?.with_supply_range(args.supply_range_hz);
+    let (windows, sample_rate_hz) = file_windows(&args.file, &spec)?;
     let out = Output {
         path: args.file.display().to_string(),
         sample_rate_hz,
-        physics_names: motordiag_features::FeatureSet::Physics.names(0),
+        physics_names: FeatureSet::Physics.names(0),
         windows,
     };
     if args.json {

@@ -7,7 +7,7 @@ use anyhow::{bail, Context};
 use motordiag_log::{Compression, Layout};
 use motordiag_twin::SimOutput;
 
-use crate::condition::{Condition, MotorSpec, Noise};
+use motordiag_experiment::{Condition, MotorSpec, Noise};
 
 /// Arguments of `simulate`.
 #[derive(Debug, Clone, clap::Args)]
@@ -159,7 +159,7 @@ mod tests {
     use motordiag_twin::{Load, MotorParams, SimConfig};
 
     fn build_config(args: &Args) -> anyhow::Result<SimConfig> {
-        condition(args)?.sim_config()
+        Ok(condition(args)?.sim_config()?)
     }
 
     #[derive(Parser)]

@@ -2,13 +2,10 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
-use motordiag_classify::ClassifierConfig;
+use anyhow::Result;
+use motordiag_experiment::TrainConfig;
 
-use crate::manifest::Manifest;
-use motordiag_diagnose::{DiagnosisModel, FeatureSpec};
-
-use crate::pipeline;
+use crate::pipeline::{self, Bar, ClassifierArg, FeatureArg};
 
 /// Arguments of `train`.
 #[derive(Debug, Clone, clap::Args)]
@@ -25,12 +22,12 @@ pub struct Args {
     /// Output model file (JSON).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Feature set: ami (the paper's), ami+ripple, physics, all.
+    /// Feature set (ami is the paper's).
     #[arg(long, default_value = "ami")]
-    pub features: String,
-    /// Classifier: svm, knn, lda, tree.
-    #[arg(long, default_value = "svm")]
-    pub classifier: String,
+    pub features: FeatureArg,
+    /// Classifier.
+    #[arg(long, default_value = "svm", ignore_case = true)]
+    pub classifier: ClassifierArg,
     /// Window length and hop (s).
     #[arg(long, default_value_t = 1.0)]
     pub window_s: f64,
@@ -45,42 +42,17 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// The feature specification for a set name and window length.
-pub fn feature_spec(set: &str, window_s: f64) -> Result<FeatureSpec> {
-    let set = pipeline::parse_feature_set(set)?;
-    anyhow::ensure!(
-        window_s.is_finite() && window_s > 0.0 && window_s <= motordiag_diagnose::MAX_WINDOW_S,
-        "--window-s must be a positive number of seconds, at most {}, not {window_s}",
-        motordiag_diagnose::MAX_WINDOW_S
-    );
-    Ok(FeatureSpec::new(set, window_s))
-}
-
-/// The classifier configuration for a name, seeded.
-pub fn classifier_config(name: &str, seed: u64) -> Result<ClassifierConfig> {
-    let mut cfg = ClassifierConfig::from_name(name)?;
-    if let ClassifierConfig::Svm(svm) = &mut cfg {
-        svm.seed = seed;
-    }
-    Ok(cfg)
-}
-
-/// Trains a model from a manifest.
-pub fn train(args: &Args) -> Result<DiagnosisModel> {
-    let manifest = Manifest::read(&args.manifest)?;
-    let spec = feature_spec(&args.features, args.window_s)?.with_supply_range(args.supply_range_hz);
-    let (logs, rates) = pipeline::manifest_windows_rates(&manifest, &spec.config, args.quiet)?;
-    let (data, _) = pipeline::build_dataset(&manifest, &logs, spec.set)?;
-    let model = classifier_config(&args.classifier, args.seed)?
-        .fit(&data)
-        .context("training the classifier")?;
-    let meta = pipeline::model_meta(spec, &logs, &rates, data.class_names());
-    DiagnosisModel::new(model, meta).context("checking the trained model")
-}
-
 /// Runs `train`.
 pub fn run(args: Args) -> Result<()> {
-    let file = train(&args)?;
+    let config = TrainConfig {
+        manifest: args.manifest,
+        features: args.features.0,
+        classifier: args.classifier.0,
+        window_s: args.window_s,
+        supply_range_hz: args.supply_range_hz,
+        seed: args.seed,
+    };
+    let file = motordiag_experiment::train(&config, &Bar::new(args.quiet))?;
     crate::files::write_atomic(&args.output, file.to_json()?.as_bytes())?;
     let c = file.classifier();
     println!(

@@ -6,7 +6,9 @@ use std::fmt;
 use std::path::Path;
 use std::str::FromStr;
 
-use anyhow::{bail, Context, Result};
+use crate::error::{invalid, Context, Result};
+use crate::ExperimentError;
+use motordiag_diagnose::ClassLabel;
 use motordiag_log::{Compression, CurrentLog, Layout, MetadataRecord, WriterConfig};
 use motordiag_twin::{Fault, Load, MotorParams, SensorModel, SimConfig, SimOutput, Supply};
 
@@ -37,7 +39,7 @@ impl MotorSpec {
             "abb-2k2" | "abb" => MotorParams::abb_2k2(),
             path => {
                 let p = Path::new(path);
-                let text = std::fs::read_to_string(p).with_context(|| {
+                let text = std::fs::read_to_string(p).context_with(|| {
                     format!(
                         "reading motor parameters (give a preset: {} or a .toml/.json file) from {path}",
                         Self::PRESETS.join(", ")
@@ -47,7 +49,7 @@ impl MotorSpec {
                     Some("json") => MotorParams::from_json_str(&text),
                     _ => MotorParams::from_toml_str(&text),
                 };
-                parsed.with_context(|| format!("parsing motor parameters from {path}"))?
+                parsed.context_with(|| format!("parsing motor parameters from {path}"))?
             }
         };
         Ok(Self {
@@ -78,28 +80,28 @@ pub enum LoadSpec {
 }
 
 impl FromStr for LoadSpec {
-    type Err = anyhow::Error;
+    type Err = ExperimentError;
     fn from_str(s: &str) -> Result<Self> {
         let s = s.trim();
         if s == "fan" || s == "preset" || s.is_empty() {
             return Ok(Self::DefaultFan);
         }
-        let (kind, value) = s.split_once(':').with_context(|| {
+        let (kind, value) = s.split_once(':').context_with(|| {
             format!("load {s:?}: write fan, fan:K (N·m·s/rad) or const:T (N·m)")
         })?;
         let v: f64 = value
             .trim()
             .parse()
-            .with_context(|| format!("load {s:?}: {value:?} is not a number"))?;
+            .context_with(|| format!("load {s:?}: {value:?} is not a number"))?;
         if !(v.is_finite() && v >= 0.0) {
-            bail!("load {s:?}: the value must be finite and >= 0");
+            invalid!("load {s:?}: the value must be finite and >= 0");
         }
         match kind.trim() {
             "fan" => Ok(Self::Given(Load::Fan {
                 coefficient_nm_s_per_rad: v,
             })),
             "const" | "constant" => Ok(Self::Given(Load::Constant { torque_nm: v })),
-            other => bail!("load {s:?}: unknown kind {other:?}; use fan, fan:K or const:T"),
+            other => invalid!("load {s:?}: unknown kind {other:?}; use fan, fan:K or const:T"),
         }
     }
 }
@@ -182,7 +184,7 @@ impl Condition {
             self.supply_hz,
             &self.load.resolve(&self.motor),
         )
-        .with_context(|| format!("solving the operating point at {} Hz", self.supply_hz))?;
+        .context_with(|| format!("solving the operating point at {} Hz", self.supply_hz))?;
         Ok(op.stator_current.abs())
     }
 
@@ -245,13 +247,13 @@ impl Condition {
             ..WriterConfig::default()
         };
         motordiag_log::write_log_file(path, &log, &cfg)
-            .with_context(|| format!("writing currents to {}", path.display()))?;
+            .context_with(|| format!("writing currents to {}", path.display()))?;
         Ok(())
     }
 
     /// The class label of this condition: `healthy`, or `mu<percent>` (e.g. `mu5`).
     pub fn label(&self) -> String {
-        severity_label(self.fault_fraction)
+        ClassLabel::from_fraction(self.fault_fraction, None).to_string()
     }
 
     /// The Metadata records that describe this run (condition, motor, software).
@@ -308,98 +310,8 @@ pub fn software_record() -> MetadataRecord {
     MetadataRecord {
         name: SOFTWARE_RECORD.into(),
         entries: BTreeMap::from([
-            ("name".to_string(), env!("CARGO_PKG_NAME").to_string()),
+            ("name".to_string(), "motordiag".to_string()),
             ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
         ]),
-    }
-}
-
-/// The class label of a fault fraction: `healthy` for μ = 0, else `mu` and the percentage
-/// with trailing zeros removed (`mu0.5`, `mu5`, `mu10`).
-pub fn severity_label(fault_fraction: f64) -> String {
-    if fault_fraction == 0.0 {
-        "healthy".to_string()
-    } else {
-        format!("mu{}", trim_float(fault_fraction * 100.0))
-    }
-}
-
-/// Formats a float compactly: at most 6 decimals, trailing zeros removed.
-pub fn trim_float(x: f64) -> String {
-    let s = format!("{x:.6}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" {
-        "0".into()
-    } else {
-        s.to_string()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn cond() -> Condition {
-        Condition {
-            motor: MotorSpec::resolve("paper-500w").unwrap(),
-            supply_hz: 50.0,
-            load: LoadSpec::DefaultFan,
-            fault_fraction: 0.05,
-            fault_resistance_ohm: 0.2,
-            noise: Noise::PercentOfPeak(0.5),
-            unbalance_pct: 0.0,
-            unbalance_angle_deg: 0.0,
-            adc_lsb_a: 0.0,
-            duration_s: 0.1,
-            sample_rate_hz: 10_000.0,
-            seed: 3,
-        }
-    }
-
-    #[test]
-    fn labels_are_compact() {
-        assert_eq!(severity_label(0.0), "healthy");
-        assert_eq!(severity_label(0.005), "mu0.5");
-        assert_eq!(severity_label(0.05), "mu5");
-        assert_eq!(severity_label(0.1), "mu10");
-    }
-
-    #[test]
-    fn load_specs_parse_and_print_back() {
-        for s in ["fan", "fan:0.0025", "const:1.5"] {
-            let spec: LoadSpec = s.parse().unwrap();
-            assert_eq!(spec.to_string(), s);
-        }
-        for bad in ["fan:x", "wind:3", "const:-1", "const:nan"] {
-            assert!(bad.parse::<LoadSpec>().is_err(), "{bad}");
-        }
-    }
-
-    #[test]
-    fn relative_noise_matches_the_simulated_peak() {
-        // The equivalent circuit's peak current must match the twin's own noiseless output.
-        let mut c = cond();
-        c.fault_fraction = 0.0;
-        let peak = c.healthy_peak_current_a().unwrap();
-        let mut cfg = c.sim_config().unwrap();
-        cfg.sensor.noise_std_a = 0.0;
-        let out = motordiag_twin::simulate(&cfg).unwrap();
-        let max = out.ia.iter().fold(0.0f64, |m, &x| m.max(x.abs()));
-        assert!(
-            (max - peak).abs() / peak < 0.01,
-            "sim {max} vs circuit {peak}"
-        );
-        assert!((c.noise_std_a().unwrap() - 0.005 * peak).abs() < 1e-12);
-    }
-
-    #[test]
-    fn metadata_carries_the_label_and_condition() {
-        let md = cond().metadata().unwrap();
-        let c = md.iter().find(|r| r.name == CONDITION_RECORD).unwrap();
-        assert_eq!(c.entries["label"], "mu5");
-        assert_eq!(c.entries["fault_resistance_ohm"], "0.2");
-        assert_eq!(c.entries["noise_pct"], "0.5");
-        let m = md.iter().find(|r| r.name == MOTOR_RECORD).unwrap();
-        assert_eq!(m.entries["stator_resistance_ohm"], "2.3");
     }
 }

@@ -3,8 +3,6 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
-
 use super::figures::Svg;
 use super::ReportError;
 
@@ -18,7 +16,7 @@ use super::ReportError;
 /// # Errors
 /// A name that is not a plain `[A-Za-z0-9_-]+` stem ([`ReportError::BadFileName`]), two
 /// figures with the same name, or an I/O failure (with the path).
-pub fn write_svg_files(dir: &Path, figures: &[(&str, &Svg)]) -> anyhow::Result<Vec<PathBuf>> {
+pub fn write_svg_files(dir: &Path, figures: &[(&str, &Svg)]) -> Result<Vec<PathBuf>, ReportError> {
     for (i, (name, _)) in figures.iter().enumerate() {
         let plain = !name.is_empty()
             && name
@@ -27,15 +25,18 @@ pub fn write_svg_files(dir: &Path, figures: &[(&str, &Svg)]) -> anyhow::Result<V
         if !plain {
             return Err(ReportError::BadFileName {
                 name: (*name).to_owned(),
-            }
-            .into());
+            });
         }
         if figures[..i].iter().any(|(other, _)| other == name) {
-            anyhow::bail!("two figures are named {name:?}; give each figure its own name");
+            return Err(ReportError::DuplicateFileName {
+                name: (*name).to_owned(),
+            });
         }
     }
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("creating the figure directory {}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
+        context: format!("creating the figure directory {}", dir.display()),
+        source,
+    })?;
     let mut written = Vec::with_capacity(figures.len());
     for (name, svg) in figures {
         let target = dir.join(format!("{name}.svg"));
@@ -45,7 +46,10 @@ pub fn write_svg_files(dir: &Path, figures: &[(&str, &Svg)]) -> anyhow::Result<V
             // Best effort: do not leave a partial temporary file behind.
             let _ = std::fs::remove_file(&temp);
         }
-        result.with_context(|| format!("writing figure {}", target.display()))?;
+        result.map_err(|source| ReportError::Io {
+            context: format!("writing figure {}", target.display()),
+            source,
+        })?;
         written.push(target);
     }
     Ok(written)
@@ -121,6 +125,6 @@ mod tests {
         let blocker = dir.path().join("file");
         std::fs::write(&blocker, "not a directory").unwrap();
         let e = write_svg_files(&blocker.join("sub"), &[("a", &figure())]).unwrap_err();
-        assert!(format!("{e:#}").contains("file/sub"), "{e:#}");
+        assert!(e.to_string().contains("file/sub"), "{e}");
     }
 }

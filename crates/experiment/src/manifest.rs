@@ -9,7 +9,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
+use crate::error::{invalid, Context, Result};
 
 /// One log of a dataset.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,12 +61,12 @@ impl Manifest {
     /// Reads a manifest file.
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path)
-            .with_context(|| format!("reading the manifest {}", path.display()))?;
+            .context_with(|| format!("reading the manifest {}", path.display()))?;
         let base = path
             .parent()
             .map(Path::to_path_buf)
             .unwrap_or_else(|| PathBuf::from("."));
-        Self::parse(&text, base).with_context(|| format!("parsing the manifest {}", path.display()))
+        Self::parse(&text, base).context_with(|| format!("parsing the manifest {}", path.display()))
     }
 
     /// Parses manifest text; `base` is the folder of relative paths.
@@ -87,12 +87,12 @@ impl Manifest {
             .collect();
         let mut entries = Vec::new();
         for (line, record) in reader.records().enumerate() {
-            let record = record.with_context(|| format!("row {}", line + 2))?;
+            let record = record.context_with(|| format!("row {}", line + 2))?;
             let field = |i: usize| record.get(i).unwrap_or("").to_string();
             let path = field(path_col);
             let label = field(label_col);
             if path.is_empty() || label.is_empty() {
-                bail!("row {}: empty path or label", line + 2);
+                invalid!("row {}: empty path or label", line + 2);
             }
             let group = group_col
                 .map(field)
@@ -112,7 +112,7 @@ impl Manifest {
             });
         }
         if entries.is_empty() {
-            bail!("the manifest lists no logs");
+            invalid!("the manifest lists no logs");
         }
         Ok(Self {
             base,
@@ -146,8 +146,12 @@ impl Manifest {
             );
             w.write_record(&row)?;
         }
-        let bytes = w.into_inner().context("finishing the manifest")?;
-        Ok(String::from_utf8(bytes)?)
+        let bytes = w
+            .into_inner()
+            .map_err(|e| crate::ExperimentError::Io(e.into_error()))
+            .context("finishing the manifest")?;
+        String::from_utf8(bytes)
+            .map_err(|_| crate::ExperimentError::Invalid("the manifest is not UTF-8".into()))
     }
 
     /// The class names in a stable order: `healthy` first, then `mu<p>` by increasing p, then
@@ -168,38 +172,5 @@ fn class_order(label: &str) -> (u8, f64, String) {
         (1, p, String::new())
     } else {
         (2, 0.0, label.to_string())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn round_trip_and_defaults() {
-        let text = "path,label,supply_hz\nlogs/a.mcap,healthy,50\nb.mcap,mu5,\n";
-        let m = Manifest::parse(text, PathBuf::from("/data")).unwrap();
-        assert_eq!(m.entries.len(), 2);
-        assert_eq!(m.entries[0].group, "logs/a.mcap");
-        assert_eq!(m.entries[0].get("supply_hz"), Some("50"));
-        assert_eq!(m.entries[1].get("supply_hz"), None);
-        assert_eq!(m.resolve(&m.entries[0]), PathBuf::from("/data/logs/a.mcap"));
-        let again = Manifest::parse(&m.to_csv().unwrap(), PathBuf::from("/data")).unwrap();
-        assert_eq!(again, m);
-    }
-
-    #[test]
-    fn class_order_is_healthy_then_severity() {
-        let text = "path,label\na,mu10\nb,healthy\nc,mu0.5\nd,mu5\ne,mu5\n";
-        let m = Manifest::parse(text, PathBuf::new()).unwrap();
-        assert_eq!(m.class_names(), ["healthy", "mu0.5", "mu5", "mu10"]);
-    }
-
-    #[test]
-    fn missing_columns_are_clear_errors() {
-        let err = Manifest::parse("file,label\na,b\n", PathBuf::new()).unwrap_err();
-        assert!(format!("{err:#}").contains("no `path` column"));
-        let err = Manifest::parse("path,label\n", PathBuf::new()).unwrap_err();
-        assert!(format!("{err:#}").contains("no logs"));
     }
 }

@@ -45,7 +45,7 @@
 //! there is no script and no network reference, and every piece of text is escaped
 //! ([`escape`]). The page is also well-formed XML, so tests can parse it.
 //!
-//! # Example (how the lead wires it; the binary's modules have no doctests)
+//! # Example
 //!
 //! ```text
 //! let locus = report::locus_svg(&log_locus, Some(&twin_locus))?;
@@ -67,6 +67,7 @@ mod ellipse;
 mod figures;
 mod files;
 mod html;
+mod pages;
 
 #[cfg(test)]
 mod tests;
@@ -80,17 +81,20 @@ pub use figures::{
 };
 pub use files::write_svg_files;
 pub use html::{render_html, Block, Report, Section};
-// The helpers the figures are built on: part of this module's documented surface and used
-// by its tests, though the commands do not call them directly.
-#[allow(unused_imports)]
+pub use pages::{
+    diagnosis_report, evaluation_report, BuiltReport, DiagnosisFigures, REFERENCE_SEED,
+};
+// The helpers the figures are built on.
 pub use {
     ellipse::axis_ratio,
     figures::{decimate_min_max, LocusFigure},
     html::escape,
 };
 
-/// What went wrong while rendering a figure or the report.
-#[derive(Debug, Clone, PartialEq)]
+use motordiag_experiment::ExperimentError;
+
+/// What went wrong while building, rendering or writing a report.
+#[derive(Debug)]
 pub enum ReportError {
     /// Two sequences that must pair up element by element differ in length.
     LengthMismatch {
@@ -152,6 +156,38 @@ pub enum ReportError {
         /// The library's message.
         message: String,
     },
+    /// Two figures to write have the same file name.
+    DuplicateFileName {
+        /// The name given twice.
+        name: String,
+    },
+    /// Reading, diagnosing or simulating for the report (the log, the model, the twin).
+    Experiment(ExperimentError),
+    /// Writing a file.
+    Io {
+        /// Which file, doing what.
+        context: String,
+        /// Why it failed.
+        source: std::io::Error,
+    },
+}
+
+impl From<ExperimentError> for ReportError {
+    fn from(e: ExperimentError) -> Self {
+        Self::Experiment(e)
+    }
+}
+
+impl From<motordiag_diagnose::DiagnoseError> for ReportError {
+    fn from(e: motordiag_diagnose::DiagnoseError) -> Self {
+        Self::Experiment(e.into())
+    }
+}
+
+impl From<serde_json::Error> for ReportError {
+    fn from(e: serde_json::Error) -> Self {
+        Self::Experiment(e.into())
+    }
 }
 
 impl std::fmt::Display for ReportError {
@@ -205,8 +241,23 @@ impl std::fmt::Display for ReportError {
                  and '-' only"
             ),
             Self::Draw { what, message } => write!(f, "{what}: drawing failed: {message}"),
+            Self::DuplicateFileName { name } => write!(
+                f,
+                "two figures are named {name:?}; give each figure its own name"
+            ),
+            Self::Experiment(e) => e.fmt(f),
+            Self::Io { context, .. } => f.write_str(context),
         }
     }
 }
 
-impl std::error::Error for ReportError {}
+impl std::error::Error for ReportError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            // Transparent: the experiment error's own message is this one's.
+            Self::Experiment(e) => e.source(),
+            Self::Io { source, .. } => Some(source),
+            _ => None,
+        }
+    }
+}

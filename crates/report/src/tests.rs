@@ -436,12 +436,15 @@ fn figures_reject_bad_data_with_the_figure_named() {
         None,
     )
     .unwrap_err();
-    assert_eq!(
-        e,
-        ReportError::NonFinite {
-            what: "Park modulus figure",
-            index: 1
-        }
+    assert!(
+        matches!(
+            e,
+            ReportError::NonFinite {
+                what: "Park modulus figure",
+                index: 1
+            }
+        ),
+        "{e}"
     );
     let e = modulus_svg(
         &TimeSeries {
@@ -460,12 +463,15 @@ fn figures_reject_bad_data_with_the_figure_named() {
         ami_nats: vec![1.0, 0.5, 0.4],
     };
     let e = ami_svg(&ami(100.0, 0.0), Some(&backwards), &region()).unwrap_err();
-    assert_eq!(
-        e,
-        ReportError::NotIncreasing {
-            what: "auto mutual information figure (reference)",
-            index: 2
-        }
+    assert!(
+        matches!(
+            e,
+            ReportError::NotIncreasing {
+                what: "auto mutual information figure (reference)",
+                index: 2
+            }
+        ),
+        "{e}"
     );
     let good = park(&sequences(1.0, 0.0, 0.01));
     let flat = LocusData {
@@ -473,11 +479,14 @@ fn figures_reject_bad_data_with_the_figure_named() {
         iq_amp: vec![0.0, 0.0, 0.0],
     };
     let e = locus_svg(&good, Some(&flat)).unwrap_err();
-    assert_eq!(
-        e,
-        ReportError::DegenerateLocus {
-            what: "Park's vector locus figure (reference)"
-        }
+    assert!(
+        matches!(
+            e,
+            ReportError::DegenerateLocus {
+                what: "Park's vector locus figure (reference)"
+            }
+        ),
+        "{e}"
     );
 }
 

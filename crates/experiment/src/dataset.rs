@@ -1,0 +1,235 @@
+//! A grid of labelled twin runs written as MCAP logs plus `manifest.csv`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use motordiag_diagnose::trim_float;
+use motordiag_log::Layout;
+use rayon::prelude::*;
+
+use crate::condition::{Condition, LoadSpec, MotorSpec, Noise};
+use crate::error::{invalid, Context, Result};
+use crate::manifest::{Entry, Manifest, CONDITION_COLUMNS};
+use crate::Progress;
+
+/// The grid of a dataset. [`Default`] is the paper's grid at 0.5 % noise.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DatasetConfig {
+    /// Output folder (created if missing).
+    pub output: PathBuf,
+    /// Motor preset (paper-500w, abb-2k2) or a .toml/.json parameter file.
+    pub motor: String,
+    /// Supply frequencies (Hz), V/f.
+    pub supply_hz: Vec<f64>,
+    /// Fault fractions μ (0 = healthy).
+    pub fault_fractions: Vec<f64>,
+    /// Fault resistances r_f (Ω).
+    pub fault_resistances_ohm: Vec<f64>,
+    /// Loads: fan (the motor's default), fan:K or const:T.
+    pub loads: Vec<String>,
+    /// Sensor noise levels, % of the healthy peak current.
+    pub noise_pct: Vec<f64>,
+    /// Supply voltage unbalance levels |V-|/|V+| (%).
+    pub unbalance_pct: Vec<f64>,
+    /// Number of noise seeds per condition (seeds 0..N, offset by `seed_offset`).
+    pub seeds: u64,
+    /// First seed.
+    pub seed_offset: u64,
+    /// Duration of each run (s).
+    pub duration_s: f64,
+    /// Output sample rate (Hz).
+    pub sample_rate_hz: f64,
+    /// Message layout of the logs.
+    pub encoding: Layout,
+}
+
+impl Default for DatasetConfig {
+    fn default() -> Self {
+        Self {
+            output: PathBuf::from("dataset"),
+            motor: "paper-500w".into(),
+            supply_hz: vec![20.0, 30.0, 40.0, 50.0],
+            fault_fractions: vec![0.0, 0.005, 0.05, 0.1],
+            fault_resistances_ohm: vec![0.2, 1.0, 5.0],
+            loads: vec!["fan".into()],
+            noise_pct: vec![0.5],
+            unbalance_pct: vec![0.0],
+            seeds: 3,
+            seed_offset: 0,
+            duration_s: 2.0,
+            sample_rate_hz: 10_000.0,
+            encoding: Layout::Block,
+        }
+    }
+}
+
+/// One planned run: its condition and file name.
+#[derive(Debug, Clone)]
+pub struct Planned {
+    /// The condition.
+    pub condition: Condition,
+    /// File name within the output folder.
+    pub file: String,
+    /// Condition columns for the manifest.
+    pub columns: BTreeMap<String, String>,
+}
+
+/// The runs of the grid, in a stable order.
+pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
+    let motor = MotorSpec::resolve(&args.motor)?;
+    if args.seeds == 0 {
+        invalid!("--seeds must be at least 1");
+    }
+    if args.supply_hz.is_empty() || args.fault_fractions.is_empty() {
+        invalid!("give at least one supply frequency and one fault fraction");
+    }
+    let loads: Vec<LoadSpec> = args
+        .loads
+        .iter()
+        .map(|l| l.parse())
+        .collect::<Result<_>>()?;
+    let mut runs = Vec::new();
+    for &f in &args.supply_hz {
+        for load in &loads {
+            for &noise in &args.noise_pct {
+                for &unb in &args.unbalance_pct {
+                    for &mu in &args.fault_fractions {
+                        for &rf in &args.fault_resistances_ohm {
+                            let combo = runs.len() as u64 / args.seeds;
+                            for s in 0..args.seeds {
+                                // Every run gets its own noise stream.
+                                let seed = args.seed_offset + combo * args.seeds + s;
+                                let healthy = mu == 0.0;
+                                let condition = Condition {
+                                    motor: motor.clone(),
+                                    supply_hz: f,
+                                    load: *load,
+                                    fault_fraction: mu,
+                                    fault_resistance_ohm: rf,
+                                    noise: Noise::PercentOfPeak(noise),
+                                    unbalance_pct: unb,
+                                    unbalance_angle_deg: unbalance_angle_deg(seed, unb),
+                                    adc_lsb_a: 0.0,
+                                    duration_s: args.duration_s,
+                                    sample_rate_hz: args.sample_rate_hz,
+                                    seed,
+                                };
+                                let label = condition.label();
+                                let file = format!(
+                                    "{label}_f{}_rf{}_{}_n{}_u{}_s{seed}.mcap",
+                                    trim_float(f),
+                                    if healthy { "-".into() } else { trim_float(rf) },
+                                    load.to_string().replace(':', "-"),
+                                    trim_float(noise),
+                                    trim_float(unb),
+                                );
+                                let columns = BTreeMap::from([
+                                    ("supply_hz".into(), trim_float(f)),
+                                    ("load".into(), load.to_string()),
+                                    ("fault_fraction".into(), trim_float(mu)),
+                                    (
+                                        "fault_resistance_ohm".into(),
+                                        if healthy {
+                                            String::new()
+                                        } else {
+                                            trim_float(rf)
+                                        },
+                                    ),
+                                    ("noise_pct".into(), trim_float(noise)),
+                                    ("unbalance_pct".into(), trim_float(unb)),
+                                    (
+                                        "unbalance_angle_deg".into(),
+                                        trim_float(unbalance_angle_deg(seed, unb)),
+                                    ),
+                                    ("seed".into(), condition.seed.to_string()),
+                                ]);
+                                runs.push(Planned {
+                                    condition,
+                                    file,
+                                    columns,
+                                });
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(runs)
+}
+
+/// The angle of a run's supply unbalance: spread over the circle by the golden ratio of its
+/// seed, so that no classifier can learn a fixed unbalance direction (a real supply's
+/// negative sequence can point anywhere). 0 for a balanced supply.
+pub fn unbalance_angle_deg(seed: u64, unbalance_pct: f64) -> f64 {
+    if unbalance_pct == 0.0 {
+        return 0.0;
+    }
+    let golden = 0.618_033_988_749_894_9_f64;
+    ((seed as f64 * golden).fract() * 360.0 * 1e6).round() / 1e6
+}
+
+/// Simulates one condition and writes its log atomically to `path`.
+pub fn write_run(condition: &Condition, path: &Path, layout: Layout) -> Result<()> {
+    let cfg = condition.sim_config()?;
+    let out =
+        motordiag_twin::simulate(&cfg).context_with(|| format!("simulating {}", path.display()))?;
+    condition.write_mcap(out, path, layout, motordiag_log::Compression::Zstd)
+}
+
+/// What a dataset run did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Summary {
+    /// Logs simulated now.
+    pub written: usize,
+    /// Logs found complete from an earlier run and kept.
+    pub kept: usize,
+}
+
+/// Writes the dataset; returns the manifest path and what was done. `progress` hears of
+/// each run as it completes.
+pub fn generate(args: &DatasetConfig, progress: &dyn Progress) -> Result<(PathBuf, Summary)> {
+    let runs = plan(args)?;
+    std::fs::create_dir_all(&args.output)
+        .context_with(|| format!("creating the output folder {}", args.output.display()))?;
+    progress.start("simulate", runs.len() as u64);
+    let written: Vec<bool> = runs
+        .par_iter()
+        .map(|r| -> Result<bool> {
+            let path = args.output.join(&r.file);
+            // Logs are renamed into place only when complete, so an existing one is whole.
+            let fresh = if path.exists() {
+                false
+            } else {
+                write_run(&r.condition, &path, args.encoding)?;
+                true
+            };
+            progress.inc();
+            Ok(fresh)
+        })
+        .collect::<Result<_>>()?;
+    progress.finish();
+    let manifest = Manifest {
+        base: args.output.clone(),
+        columns: CONDITION_COLUMNS.iter().map(|c| c.to_string()).collect(),
+        entries: runs
+            .iter()
+            .map(|r| Entry {
+                path: r.file.clone(),
+                label: r.condition.label(),
+                group: r.file.trim_end_matches(".mcap").to_string(),
+                extra: r.columns.clone(),
+            })
+            .collect(),
+    };
+    let manifest_path = args.output.join("manifest.csv");
+    crate::write_atomic(&manifest_path, manifest.to_csv()?.as_bytes())?;
+    let n_written = written.iter().filter(|&&w| w).count();
+    Ok((
+        manifest_path,
+        Summary {
+            written: n_written,
+            kept: written.len() - n_written,
+        },
+    ))
+}

@@ -1,0 +1,78 @@
+//! The experiments of motordiag as a library: what the `simulate`, `dataset`, `train`,
+//! `evaluate` and `diagnose` commands compute, without their command line.
+//!
+//! - [`Condition`]: one operating condition of the twin, its class label and the MCAP
+//!   Metadata records that keep the label with the log.
+//! - [`Manifest`]: the list of logs of a dataset (`manifest.csv`), with labels, groups and
+//!   conditions.
+//! - [`generate`]: a grid of labelled twin runs ([`DatasetConfig`]) written as logs plus the
+//!   manifest.
+//! - [`manifest_windows`], [`build_dataset`], [`train`]: logs → feature windows → dataset →
+//!   [`motordiag_diagnose::DiagnosisModel`].
+//! - [`evaluate`]: Table 1 of a run ([`EvaluateConfig`]), confusion matrices and the
+//!   detectability map, on grouped splits.
+//! - [`diagnose_file`], [`file_windows`]: one log streamed through the diagnosis or the
+//!   feature extraction, so that memory does not grow with its length.
+//!
+//! Long loops report through a [`Progress`] (a progress bar lives in the caller);
+//! [`NoProgress`] ignores it.
+
+mod condition;
+mod dataset;
+mod error;
+mod evaluate;
+mod manifest;
+mod pipeline;
+mod stream;
+
+use std::io::Write as _;
+use std::path::Path;
+
+pub use condition::{
+    software_record, Condition, LoadSpec, MotorSpec, Noise, CONDITION_RECORD, MOTOR_RECORD,
+    SOFTWARE_RECORD,
+};
+pub use dataset::{
+    generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned, Summary,
+};
+pub use error::{Context, ExperimentError, Result};
+pub use evaluate::{evaluate, render, Cell, Detectability, EvaluateConfig, Evaluation, Row, Split};
+pub use manifest::{Entry, Manifest, CONDITION_COLUMNS};
+pub use pipeline::{
+    build_dataset, classifier_config, feature_set_name, feature_spec, log_windows,
+    manifest_windows, manifest_windows_rates, model_meta, too_short, train, LogFeatures, RowOrigin,
+    TrainConfig, FEATURE_SETS,
+};
+pub use stream::{
+    diagnose_file, diagnose_log, file_windows, read_log, render_verdicts, stream_batches,
+    FileVerdict, Streamed,
+};
+
+/// Hears of the progress of a long loop (over runs or logs); called from worker threads.
+pub trait Progress: Sync {
+    /// A loop of `total` steps, named `what`, begins.
+    fn start(&self, what: &str, total: u64) {
+        let _ = (what, total);
+    }
+    /// One step is done.
+    fn inc(&self) {}
+    /// The loop is over (also after an error).
+    fn finish(&self) {}
+}
+
+/// A [`Progress`] that ignores everything.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoProgress;
+
+impl Progress for NoProgress {}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder, renamed into place
+/// only when complete (see [`motordiag_log::AtomicFile`]); on error no output is left.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let what = || format!("writing {}", path.display());
+    let mut file = motordiag_log::AtomicFile::create(path)
+        .context_with(|| format!("creating {}", path.display()))?;
+    file.file().write_all(bytes).context_with(what)?;
+    file.commit().context_with(what)?;
+    Ok(())
+}

@@ -1,0 +1,203 @@
+//! Logs in, verdicts and windows out: the streaming reader with its worker thread, the
+//! diagnosis of a file, the feature windows of a file.
+
+use std::path::Path;
+
+use motordiag_diagnose::{
+    Diagnoser, DiagnoserConfig, DiagnosisModel, FeatureSpec, LogVerdict, Verdict,
+};
+use motordiag_features::{WindowFeatures, WindowStream};
+use motordiag_log::{CurrentLog, LogError, ReadConfig, ReadOutcome};
+use serde::Serialize;
+
+use crate::error::{Context, Result};
+use crate::pipeline::{log_windows, too_short};
+use crate::ExperimentError;
+
+/// Reads the currents of an MCAP log with the default reader settings.
+pub fn read_log(path: &Path) -> Result<ReadOutcome> {
+    let cfg = ReadConfig::default().check()?;
+    motordiag_log::read_currents_file(path, &cfg)
+        .context_with(|| format!("reading currents from {}", path.display()))
+}
+
+/// What [`stream_batches`] read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Streamed {
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Samples per phase.
+    pub samples: u64,
+}
+
+/// Streams the currents of the log at `path`: `on_batch` gets each batch of samples with the
+/// sample rate, in order, on a second thread while this one decodes the next samples, so
+/// memory does not grow with the length of the log. `Ok(None)` when the file does not
+/// declare its sample rate (known then only from all its timestamps): read it whole.
+///
+/// Errors: the reader's finding on the file (NaN, a gap, a bad message) comes first; an
+/// `on_batch` error after it.
+pub fn stream_batches(
+    path: &Path,
+    mut on_batch: impl FnMut(f64, [&[f64]; 3]) -> Result<()> + Send,
+) -> Result<Option<Streamed>> {
+    /// Batches in flight between the reader and the worker thread.
+    const QUEUE: usize = 2;
+    let cfg = ReadConfig::default().check()?;
+    let (outcome, undeclared, worked) = std::thread::scope(|scope| {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(f64, [Vec<f64>; 3])>(QUEUE);
+        let worker = scope.spawn(move || -> Result<()> {
+            for (fs, [a, b, c]) in rx {
+                on_batch(fs, [&a, &b, &c])?;
+            }
+            Ok(())
+        });
+        let mut undeclared = false;
+        let outcome = motordiag_log::stream_currents_file(path, &cfg, |batch| {
+            let Some(fs) = batch.declared_rate_hz else {
+                undeclared = true;
+                return Err(LogError::sink("the sample rate is not declared"));
+            };
+            let phases = [batch.ia.to_vec(), batch.ib.to_vec(), batch.ic.to_vec()];
+            // A closed queue means the worker failed (its error is reported below); the pass
+            // goes on, so that the reader's own finding on the file (NaN, a bad message) is
+            // the one reported when there is one.
+            let _ = tx.send((fs, phases));
+            Ok(())
+        });
+        drop(tx);
+        let worked = worker.join().unwrap_or_else(|_| {
+            Err(ExperimentError::Invalid(
+                "the worker thread panicked".into(),
+            ))
+        });
+        (outcome, undeclared, worked)
+    });
+    if undeclared {
+        return Ok(None);
+    }
+    let outcome = outcome.context_with(|| format!("reading currents from {}", path.display()))?;
+    worked.context_with(|| format!("analysing {}", path.display()))?;
+    Ok(Some(Streamed {
+        sample_rate_hz: outcome.sample_rate_hz,
+        samples: outcome.samples,
+    }))
+}
+
+/// The verdict of one file: its path and the library's [`LogVerdict`], as `diagnose --json`
+/// prints it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FileVerdict {
+    /// The file.
+    pub path: String,
+    /// The verdict over the file, with its windows'.
+    #[serde(flatten)]
+    pub verdict: LogVerdict,
+}
+
+fn diagnoser_config() -> DiagnoserConfig {
+    // One file's windows are extracted in parallel (the reader runs on a thread of its own).
+    DiagnoserConfig {
+        parallel: true,
+        ..DiagnoserConfig::default()
+    }
+}
+
+/// Diagnoses the log at `path`: streamed when it declares its sample rate (our files do), so
+/// that memory does not grow with the length of the log; read whole otherwise.
+pub fn diagnose_file(model: &DiagnosisModel, path: &Path) -> Result<FileVerdict> {
+    let name = path.display().to_string();
+    let mut diag: Option<Diagnoser> = None;
+    let streamed = stream_batches(path, |fs, [a, b, c]| {
+        let d = match &mut diag {
+            Some(d) => d,
+            None => diag.insert(Diagnoser::with_config(model, fs, diagnoser_config())?),
+        };
+        d.push(a, b, c)?;
+        Ok(())
+    })?;
+    let Some(s) = streamed else {
+        let read = read_log(path)?;
+        return diagnose_log(model, &read.log, &name);
+    };
+    let diag = match diag {
+        Some(d) => d,
+        // No sample at all: the empty log's verdict.
+        None => Diagnoser::with_config(model, s.sample_rate_hz, diagnoser_config())
+            .context_with(|| format!("diagnosing {name}"))?,
+    };
+    Ok(FileVerdict {
+        path: name,
+        verdict: diag.finish(),
+    })
+}
+
+/// Diagnoses a log already in memory; `name` names it in the verdict.
+pub fn diagnose_log(model: &DiagnosisModel, log: &CurrentLog, name: &str) -> Result<FileVerdict> {
+    let mut d = Diagnoser::with_config(model, log.sample_rate_hz, diagnoser_config())
+        .context_with(|| format!("diagnosing {name}"))?;
+    d.push(&log.ia, &log.ib, &log.ic)?;
+    Ok(FileVerdict {
+        path: name.to_string(),
+        verdict: d.finish(),
+    })
+}
+
+/// The verdicts as text: per file its verdict and sentence, then one line per window.
+pub fn render_verdicts(verdicts: &[FileVerdict]) -> String {
+    let mut s = String::new();
+    for v in verdicts {
+        let head = v.verdict.verdict.class().unwrap_or("cannot tell");
+        s.push_str(&format!("{}: {}\n  {}\n", v.path, head, v.verdict.sentence));
+        for w in &v.verdict.per_window {
+            let what = match &w.verdict {
+                Verdict::CannotTell { message, .. } => format!("{:<12} {message}", "cannot tell"),
+                other => format!(
+                    "{:<12} probability {:.2}",
+                    other.class().unwrap_or_default(),
+                    other.probability()
+                ),
+            };
+            let f = w
+                .supply_hz
+                .map(|f| format!("{f:>6.2} Hz"))
+                .unwrap_or_else(|| "     - Hz".into());
+            s.push_str(&format!("    t={:>7.2} s  f={f}  {what}\n", w.start_s));
+        }
+    }
+    s
+}
+
+/// The feature windows of the log at `path` with `spec`, and its sample rate: streamed when
+/// the log declares its rate, read whole otherwise.
+///
+/// # Errors
+/// An unreadable log, a failed window (with its start sample), a log shorter than a window.
+pub fn file_windows(path: &Path, spec: &FeatureSpec) -> Result<(Vec<WindowFeatures>, f64)> {
+    let mut windows = Vec::new();
+    let mut stream: Option<WindowStream> = None;
+    let streamed = stream_batches(path, |fs, phases| {
+        let s = match &mut stream {
+            Some(s) => s,
+            None => stream.insert(spec.extractor(fs)?.stream(spec.set).parallel(true)),
+        };
+        for w in s.push(phases)? {
+            windows.push(w.outcome.context_with(|| {
+                format!("window at sample {} of {}", w.start_sample, path.display())
+            })?);
+        }
+        Ok(())
+    })?;
+    match streamed {
+        Some(s) if windows.is_empty() => {
+            let window_len = spec.extractor(s.sample_rate_hz)?.window_len();
+            Err(too_short(s.samples, s.sample_rate_hz, window_len))
+        }
+        Some(s) => Ok((windows, s.sample_rate_hz)),
+        None => {
+            let read = read_log(path)?;
+            let windows = log_windows(&read.log, &spec.config)?;
+            Ok((windows, read.log.sample_rate_hz))
+        }
+    }
+}

@@ -1,0 +1,75 @@
+//! Run conditions: labels, load specifications, the noise scale, the metadata records.
+
+use motordiag_experiment::{Condition, LoadSpec, MotorSpec, Noise, CONDITION_RECORD, MOTOR_RECORD};
+
+fn cond() -> Condition {
+    Condition {
+        motor: MotorSpec::resolve("paper-500w").unwrap(),
+        supply_hz: 50.0,
+        load: LoadSpec::DefaultFan,
+        fault_fraction: 0.05,
+        fault_resistance_ohm: 0.2,
+        noise: Noise::PercentOfPeak(0.5),
+        unbalance_pct: 0.0,
+        unbalance_angle_deg: 0.0,
+        adc_lsb_a: 0.0,
+        duration_s: 0.1,
+        sample_rate_hz: 10_000.0,
+        seed: 3,
+    }
+}
+
+#[test]
+fn labels_are_compact() {
+    for (mu, label) in [
+        (0.0, "healthy"),
+        (0.005, "mu0.5"),
+        (0.05, "mu5"),
+        (0.1, "mu10"),
+    ] {
+        let c = Condition {
+            fault_fraction: mu,
+            ..cond()
+        };
+        assert_eq!(c.label(), label);
+    }
+}
+
+#[test]
+fn load_specs_parse_and_print_back() {
+    for s in ["fan", "fan:0.0025", "const:1.5"] {
+        let spec: LoadSpec = s.parse().unwrap();
+        assert_eq!(spec.to_string(), s);
+    }
+    for bad in ["fan:x", "wind:3", "const:-1", "const:nan"] {
+        assert!(bad.parse::<LoadSpec>().is_err(), "{bad}");
+    }
+}
+
+#[test]
+fn relative_noise_matches_the_simulated_peak() {
+    // The equivalent circuit's peak current must match the twin's own noiseless output.
+    let mut c = cond();
+    c.fault_fraction = 0.0;
+    let peak = c.healthy_peak_current_a().unwrap();
+    let mut cfg = c.sim_config().unwrap();
+    cfg.sensor.noise_std_a = 0.0;
+    let out = motordiag_twin::simulate(&cfg).unwrap();
+    let max = out.ia.iter().fold(0.0f64, |m, &x| m.max(x.abs()));
+    assert!(
+        (max - peak).abs() / peak < 0.01,
+        "sim {max} vs circuit {peak}"
+    );
+    assert!((c.noise_std_a().unwrap() - 0.005 * peak).abs() < 1e-12);
+}
+
+#[test]
+fn metadata_carries_the_label_and_condition() {
+    let md = cond().metadata().unwrap();
+    let c = md.iter().find(|r| r.name == CONDITION_RECORD).unwrap();
+    assert_eq!(c.entries["label"], "mu5");
+    assert_eq!(c.entries["fault_resistance_ohm"], "0.2");
+    assert_eq!(c.entries["noise_pct"], "0.5");
+    let m = md.iter().find(|r| r.name == MOTOR_RECORD).unwrap();
+    assert_eq!(m.entries["stator_resistance_ohm"], "2.3");
+}

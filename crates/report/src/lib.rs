@@ -69,9 +69,6 @@ mod files;
 mod html;
 mod pages;
 
-#[cfg(test)]
-mod tests;
-
 pub use data::{
     AmiCurve, Confusion, FaultRegion, HeatMap, LocusData, MetricsRow, Series, TimeSeries, Verdict,
     VerdictLevel,

@@ -1,13 +1,15 @@
-//! Tests across the figures and the page: XML well-formedness, titles and labels present,
-//! same input → same bytes, equal aspect of the locus, the closed-form axis ratio of a
+//! Tests of motordiag-report across the figures and the page: XML well-formedness, titles
+//! and labels present, same input → same bytes, equal aspect of the locus, the closed-form axis ratio of a
 //! faulty motor's locus, escaping.
 //!
 //! Set `MOTORDIAG_REPORT_SAMPLE=/tmp/report.html` to also write the sample page (for a look
 //! in a browser).
 
+#![allow(clippy::unwrap_used)]
+
 use std::f64::consts::TAU;
 
-use super::*;
+use motordiag_report::*;
 
 /// The phase-currents figure as a lone excerpt draws it.
 fn phase_currents_svg(series: &Series) -> Result<Svg, ReportError> {

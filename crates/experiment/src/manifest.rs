@@ -9,6 +9,8 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use motordiag_diagnose::ClassLabel;
+
 use crate::error::{invalid, Context, Result};
 
 /// One log of a dataset.
@@ -164,13 +166,15 @@ impl Manifest {
     }
 }
 
-/// Sort key of a label: healthy, then by fault percentage, then the rest.
+/// Sort key of a label (parsed as a [`ClassLabel`]): healthy, then faults of unnamed phase
+/// by severity, then the rest alphabetically.
 fn class_order(label: &str) -> (u8, f64, String) {
-    if label == "healthy" {
-        (0, 0.0, String::new())
-    } else if let Some(p) = label.strip_prefix("mu").and_then(|p| p.parse::<f64>().ok()) {
-        (1, p, String::new())
-    } else {
-        (2, 0.0, label.to_string())
+    match label.parse::<ClassLabel>() {
+        Ok(ClassLabel::Healthy) => (0, 0.0, String::new()),
+        Ok(ClassLabel::Fault {
+            phase: None,
+            severity_pct: Some(p),
+        }) => (1, p, String::new()),
+        _ => (2, 0.0, label.to_string()),
     }
 }

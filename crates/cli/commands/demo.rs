@@ -6,8 +6,8 @@ use anyhow::Result;
 use motordiag_classify::ClassifierKind;
 use motordiag_diagnose::DEFAULT_SUPPLY_RANGE_HZ;
 use motordiag_experiment::{
-    diagnose_file, evaluate, generate, render, render_verdicts, train, write_run, Condition,
-    DatasetConfig, EvaluateConfig, LoadSpec, MotorSpec, Noise, Split, TrainConfig,
+    diagnose_file, evaluate, generate, render_evaluation, render_verdicts, train, write_run,
+    Condition, DatasetConfig, EvaluateConfig, LoadSpec, MotorSpec, Noise, Split, TrainConfig,
 };
 use motordiag_features::FeatureSet;
 
@@ -79,7 +79,7 @@ pub fn run(args: Args) -> Result<()> {
         false_alarm: 0.01,
         seed: 0,
     };
-    let text = render(&evaluate(&ev, &Bar::new(args.quiet))?);
+    let text = render_evaluation(&evaluate(&ev, &Bar::new(args.quiet))?);
     // The tables and the detectability maps; the confusion matrices stay in `evaluate`.
     for block in text.split("\n\n") {
         if !block.starts_with("Confusion") {

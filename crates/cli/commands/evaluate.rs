@@ -115,7 +115,7 @@ pub fn run(cmd: CommandArgs) -> Result<()> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&ev)?);
     } else {
-        print!("{}", motordiag_experiment::render(&ev));
+        print!("{}", motordiag_experiment::render_evaluation(&ev));
     }
     Ok(())
 }

@@ -305,7 +305,7 @@ impl Condition {
     }
 }
 
-/// The `software` Metadata record: name and version of this build.
+/// The `software` Metadata record: `motordiag` and the version of this workspace.
 pub fn software_record() -> MetadataRecord {
     MetadataRecord {
         name: SOFTWARE_RECORD.into(),

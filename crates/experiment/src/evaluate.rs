@@ -458,7 +458,7 @@ pub fn evaluate(args: &EvaluateConfig, progress: &dyn Progress) -> Result<Evalua
 
 /// Renders the evaluation as text: conditions, Table 1 per feature set and split, confusion
 /// matrices, detectability maps.
-pub fn render(ev: &Evaluation) -> String {
+pub fn render_evaluation(ev: &Evaluation) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,

@@ -36,7 +36,9 @@ pub use dataset::{
     generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned, Summary,
 };
 pub use error::{Context, ExperimentError, Result};
-pub use evaluate::{evaluate, render, Cell, Detectability, EvaluateConfig, Evaluation, Row, Split};
+pub use evaluate::{
+    evaluate, render_evaluation, Cell, Detectability, EvaluateConfig, Evaluation, Row, Split,
+};
 pub use manifest::{Entry, Manifest, CONDITION_COLUMNS};
 pub use pipeline::{
     build_dataset, classifier_config, feature_set_name, feature_spec, log_windows,

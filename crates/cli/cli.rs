@@ -40,4 +40,9 @@ pub enum Command {
     /// Draw a diagnosis report of one log as a self-contained HTML page: the verdict, the
     /// phase currents, Park's vector locus, Park modulus and AMI beside a healthy twin.
     Report(crate::commands::report::Args),
+    /// A motor's equivalent-circuit parameters from its nameplate (a TOML for --motor).
+    Motor(crate::commands::motor::Args),
+    /// A twin of this motor from its healthy logs: load, sensors, asymmetry, harmonics, noise
+    /// and its healthy baseline (a profile for `train --motor`).
+    Calibrate(crate::commands::calibrate::Args),
 }

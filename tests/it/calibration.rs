@@ -110,7 +110,9 @@ fn held_out_probabilities_are_calibrated_and_clear_cases_read_high() {
         let n = inside.len() as f64;
         let predicted = inside.iter().map(|(p, _)| p).sum::<f64>() / n;
         let observed = inside.iter().filter(|(_, truth)| *truth).count() as f64 / n;
-        eprintln!("bin {lo:.1}-{hi:.1}: predicted {predicted:.3}, observed {observed:.3}, {n} pairs");
+        eprintln!(
+            "bin {lo:.1}-{hi:.1}: predicted {predicted:.3}, observed {observed:.3}, {n} pairs"
+        );
         assert!(
             (predicted - observed).abs() <= 0.15,
             "bin {lo:.1}-{hi:.1}: predicted {predicted:.3}, observed {observed:.3} over {n} pairs"

@@ -39,12 +39,12 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let inputs: Vec<&std::path::Path> = args.files.iter().map(|p| p.as_path()).collect();
     crate::files::check_distinct(&inputs, &[args.output.as_path()])?;
-    let motor = pipeline::motor_params(&args.motor)?;
+    let motor = motordiag_experiment::MotorSpec::resolve(&args.motor)?.params;
     let logs: Vec<_> = args
         .files
         .iter()
-        .map(|p| pipeline::read_log(p))
-        .collect::<Result<_>>()?;
+        .map(|p| motordiag_experiment::read_log(p))
+        .collect::<Result<_, _>>()?;
     let slices: Vec<(f64, [&[f64]; 3])> = logs
         .iter()
         .map(|r| {

@@ -111,6 +111,8 @@ pub fn run(args: Args) -> Result<()> {
             load: LoadSpec::DefaultFan,
             fault_fraction: mu,
             fault_resistance_ohm: rf,
+            fault_phase: None,
+            fault_onset_s: None,
             noise: Noise::PercentOfPeak(0.5),
             unbalance_pct: 0.0,
             unbalance_angle_deg: 0.0,

@@ -1,5 +1,6 @@
 //! One module per subcommand, each with `run(args) -> anyhow::Result<()>`.
 
+pub mod calibrate;
 pub mod dataset;
 pub mod demo;
 pub mod diagnose;
@@ -8,6 +9,7 @@ pub mod export;
 pub mod features;
 pub mod import;
 pub mod inspect;
+pub mod motor;
 pub mod report;
 pub mod simulate;
 pub mod train;
@@ -28,5 +30,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Diagnose(args) => diagnose::run(args),
         Command::Demo(args) => demo::run(args),
         Command::Report(args) => report::run(args),
+        Command::Motor(args) => motor::run(args),
+        Command::Calibrate(args) => calibrate::run(args),
     }
 }

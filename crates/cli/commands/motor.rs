@@ -75,7 +75,8 @@ pub fn run(args: Args) -> Result<()> {
         efficiency: args.efficiency,
         inertia_kg_m2: None,
     };
-    let params = MotorParams::from_nameplate(&plate).context("deriving the motor from its nameplate")?;
+    let params =
+        MotorParams::from_nameplate(&plate).context("deriving the motor from its nameplate")?;
     let text = toml::to_string(&params).context("writing the motor parameters as TOML")?;
     crate::files::write_atomic(&args.output, text.as_bytes())?;
     println!(

@@ -52,12 +52,18 @@ pub struct Args {
     /// (T in N·m).
     #[arg(long, default_value = "fan", value_name = "fan|fan:K|const:T")]
     pub load: String,
-    /// Fraction μ of phase a's turns shorted, 0..1 (0 = healthy).
+    /// Fraction μ of the faulted phase's turns shorted, 0..1 (0 = healthy).
     #[arg(long, default_value_t = 0.0, value_name = "MU")]
     pub fault_fraction: f64,
     /// Resistance of the inter-turn short r_f (Ω).
     #[arg(long, default_value_t = 0.2, value_name = "OHM")]
     pub fault_resistance_ohm: f64,
+    /// The faulted phase (default: a, unnamed in the label).
+    #[arg(long, value_name = "a|b|c")]
+    pub fault_phase: Option<motordiag_diagnose::Phase>,
+    /// When the fault switches in (s from the first sample; default: from the start).
+    #[arg(long, value_name = "S")]
+    pub fault_onset_s: Option<f64>,
     /// Standard deviation of the sensor's Gaussian noise on each phase current (A).
     #[arg(
         long,
@@ -100,6 +106,8 @@ pub fn condition(args: &Args) -> anyhow::Result<Condition> {
         load: args.load.parse()?,
         fault_fraction: args.fault_fraction,
         fault_resistance_ohm: args.fault_resistance_ohm,
+        fault_phase: args.fault_phase,
+        fault_onset_s: args.fault_onset_s,
         noise: match args.noise_pct {
             Some(p) => Noise::PercentOfPeak(p),
             None => Noise::Amperes(args.noise_std_a),

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use motordiag_experiment::TrainConfig;
 
 use crate::pipeline::{self, Bar, ClassifierArg, FeatureArg};
@@ -14,11 +14,22 @@ Examples:
   motordiag train data/manifest.csv -o model.json
   motordiag train data/manifest.csv -o model.json --features physics --classifier knn
 
+  motordiag train --motor my-motor.toml -o model.json
+
 The manifest needs columns path,label and optionally group (windows of one group never
-straddle the inner cross-validation folds of the SVM's (C, gamma) search).")]
+straddle the inner cross-validation folds of the SVM's (C, gamma) search).
+With --motor (a profile from `motordiag calibrate`) no manifest is needed: the model is
+trained on that motor's own twin (its supply, sample rate, load, sensors, asymmetry,
+harmonics and noise) with faults of 5-40 % of the turns on every phase (classes
+healthy and <phase>:mu<percent>), and sees each window relative to the motor's healthy
+baseline; --features and --classifier do not apply (physics features, SVM).")]
 pub struct Args {
     /// The dataset's manifest.csv (path,label[,group,...]).
-    pub manifest: PathBuf,
+    #[arg(required_unless_present = "motor", conflicts_with = "motor")]
+    pub manifest: Option<PathBuf>,
+    /// Train for this motor: a profile from `motordiag calibrate` (TOML).
+    #[arg(long)]
+    pub motor: Option<PathBuf>,
     /// Output model file (JSON).
     #[arg(short, long)]
     pub output: PathBuf,
@@ -44,16 +55,40 @@ pub struct Args {
 
 /// Runs `train`.
 pub fn run(args: Args) -> Result<()> {
+    let file = match (&args.motor, args.manifest.clone()) {
+        (Some(profile), _) => {
+            let text = std::fs::read_to_string(profile)
+                .with_context(|| format!("reading the motor profile {}", profile.display()))?;
+            let profile_data = motordiag_calibrate::MotorProfile::from_toml_str(&text)
+                .with_context(|| format!("reading the motor profile {}", profile.display()))?;
+            let t = motordiag_calibrate::MotorTraining {
+                window_s: args.window_s,
+                supply_range_hz: args.supply_range_hz,
+                ..motordiag_calibrate::MotorTraining::default()
+            };
+            motordiag_calibrate::train_for_motor(&profile_data, &t)
+                .with_context(|| format!("training for the motor {}", profile.display()))?
+        }
+        (None, Some(manifest)) => train_manifest(manifest, &args)?,
+        (None, None) => anyhow::bail!("give a manifest or --motor"),
+    };
+    write_model(&file, &args.output)
+}
+
+fn train_manifest(manifest: PathBuf, args: &Args) -> Result<motordiag_diagnose::DiagnosisModel> {
     let config = TrainConfig {
-        manifest: args.manifest,
+        manifest,
         features: args.features.0,
         classifier: args.classifier.0,
         window_s: args.window_s,
         supply_range_hz: args.supply_range_hz,
         seed: args.seed,
     };
-    let file = motordiag_experiment::train(&config, &Bar::new(args.quiet))?;
-    crate::files::write_atomic(&args.output, file.to_json()?.as_bytes())?;
+    Ok(motordiag_experiment::train(&config, &Bar::new(args.quiet))?)
+}
+
+fn write_model(file: &motordiag_diagnose::DiagnosisModel, output: &std::path::Path) -> Result<()> {
+    crate::files::write_atomic(output, file.to_json()?.as_bytes())?;
     let c = file.classifier();
     println!(
         "trained {} on {} classes ({}), {} features; model {}",
@@ -61,7 +96,7 @@ pub fn run(args: Args) -> Result<()> {
         c.class_names().len(),
         c.class_names().join(", "),
         c.n_features(),
-        args.output.display()
+        output.display()
     );
     Ok(())
 }

@@ -42,6 +42,7 @@ impl fmt::Display for Phase {
 
 impl FromStr for Phase {
     type Err = DiagnoseError;
+    /// `a`, `b` or `c` (any case).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s.trim().to_ascii_lowercase().as_str() {
             "a" => Ok(Phase::A),

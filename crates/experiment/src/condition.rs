@@ -8,7 +8,7 @@ use std::str::FromStr;
 
 use crate::error::{invalid, Context, Result};
 use crate::ExperimentError;
-use motordiag_diagnose::ClassLabel;
+use motordiag_diagnose::{ClassLabel, Phase};
 use motordiag_log::{Compression, CurrentLog, Layout, MetadataRecord, WriterConfig};
 use motordiag_twin::{Fault, Load, MotorParams, SensorModel, SimConfig, SimOutput, Supply};
 
@@ -151,6 +151,10 @@ pub struct Condition {
     pub fault_fraction: f64,
     /// Fault resistance r_f (Ω).
     pub fault_resistance_ohm: f64,
+    /// The faulted phase; `None`: phase a, unnamed in the label (`mu5`, not `a:mu5`).
+    pub fault_phase: Option<Phase>,
+    /// When the fault switches in (s from the first sample); `None`: from the start.
+    pub fault_onset_s: Option<f64>,
     /// Sensor noise.
     pub noise: Noise,
     /// Supply voltage unbalance |V₋|/|V₊| (%).
@@ -210,7 +214,12 @@ impl Condition {
             fault: Fault {
                 fraction: self.fault_fraction,
                 resistance_ohm: self.fault_resistance_ohm,
-                ..Fault::healthy()
+                phase: match self.fault_phase {
+                    None | Some(Phase::A) => motordiag_twin::Phase::A,
+                    Some(Phase::B) => motordiag_twin::Phase::B,
+                    Some(Phase::C) => motordiag_twin::Phase::C,
+                },
+                onset_s: self.fault_onset_s,
             },
             sensor: SensorModel {
                 noise_std_a: self.noise_std_a()?,
@@ -253,7 +262,7 @@ impl Condition {
 
     /// The class label of this condition: `healthy`, or `mu<percent>` (e.g. `mu5`).
     pub fn label(&self) -> String {
-        ClassLabel::from_fraction(self.fault_fraction, None).to_string()
+        ClassLabel::from_fraction(self.fault_fraction, self.fault_phase).to_string()
     }
 
     /// The Metadata records that describe this run (condition, motor, software).
@@ -272,6 +281,12 @@ impl Condition {
             "fault_resistance_ohm",
             self.fault_resistance_ohm.to_string(),
         );
+        if let Some(ph) = self.fault_phase {
+            put("fault_phase", ph.to_string());
+        }
+        if let Some(t) = self.fault_onset_s {
+            put("fault_onset_s", t.to_string());
+        }
         put("noise_std_a", noise_std_a.to_string());
         if let Noise::PercentOfPeak(pct) = self.noise {
             put("noise_pct", pct.to_string());

@@ -11,6 +11,7 @@ use crate::condition::{Condition, LoadSpec, MotorSpec, Noise};
 use crate::error::{invalid, Context, Result};
 use crate::manifest::{Entry, Manifest, CONDITION_COLUMNS};
 use crate::Progress;
+use motordiag_diagnose::Phase;
 
 /// The grid of a dataset. [`Default`] is the paper's grid at 0.5 % noise.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,6 +26,11 @@ pub struct DatasetConfig {
     pub fault_fractions: Vec<f64>,
     /// Fault resistances r_f (Ω).
     pub fault_resistances_ohm: Vec<f64>,
+    /// Faulted phases; empty: phase a, unnamed in the labels (`mu5`). Given, every fault
+    /// runs on each of them and the labels carry the phase (`b:mu5`).
+    pub fault_phases: Vec<Phase>,
+    /// When faults switch in (s from the first sample); `None`: from the start.
+    pub fault_onset_s: Option<f64>,
     /// Loads: fan (the motor's default), fan:K or const:T.
     pub loads: Vec<String>,
     /// Sensor noise levels, % of the healthy peak current.
@@ -51,6 +57,8 @@ impl Default for DatasetConfig {
             supply_hz: vec![20.0, 30.0, 40.0, 50.0],
             fault_fractions: vec![0.0, 0.005, 0.05, 0.1],
             fault_resistances_ohm: vec![0.2, 1.0, 5.0],
+            fault_phases: Vec::new(),
+            fault_onset_s: None,
             loads: vec!["fan".into()],
             noise_pct: vec![0.5],
             unbalance_pct: vec![0.0],
@@ -94,60 +102,75 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
             for &noise in &args.noise_pct {
                 for &unb in &args.unbalance_pct {
                     for &mu in &args.fault_fractions {
+                        let phases: Vec<Option<Phase>> =
+                            if args.fault_phases.is_empty() || mu == 0.0 {
+                                vec![None]
+                            } else {
+                                args.fault_phases.iter().copied().map(Some).collect()
+                            };
                         for &rf in &args.fault_resistances_ohm {
-                            let combo = runs.len() as u64 / args.seeds;
-                            for s in 0..args.seeds {
-                                // Every run gets its own noise stream.
-                                let seed = args.seed_offset + combo * args.seeds + s;
-                                let healthy = mu == 0.0;
-                                let condition = Condition {
-                                    motor: motor.clone(),
-                                    supply_hz: f,
-                                    load: *load,
-                                    fault_fraction: mu,
-                                    fault_resistance_ohm: rf,
-                                    noise: Noise::PercentOfPeak(noise),
-                                    unbalance_pct: unb,
-                                    unbalance_angle_deg: unbalance_angle_deg(seed, unb),
-                                    adc_lsb_a: 0.0,
-                                    duration_s: args.duration_s,
-                                    sample_rate_hz: args.sample_rate_hz,
-                                    seed,
-                                };
-                                let label = condition.label();
-                                let file = format!(
-                                    "{label}_f{}_rf{}_{}_n{}_u{}_s{seed}.mcap",
-                                    trim_float(f),
-                                    if healthy { "-".into() } else { trim_float(rf) },
-                                    load.to_string().replace(':', "-"),
-                                    trim_float(noise),
-                                    trim_float(unb),
-                                );
-                                let columns = BTreeMap::from([
-                                    ("supply_hz".into(), trim_float(f)),
-                                    ("load".into(), load.to_string()),
-                                    ("fault_fraction".into(), trim_float(mu)),
-                                    (
-                                        "fault_resistance_ohm".into(),
-                                        if healthy {
-                                            String::new()
+                            for &phase in &phases {
+                                let combo = runs.len() as u64 / args.seeds;
+                                for s in 0..args.seeds {
+                                    // Every run gets its own noise stream.
+                                    let seed = args.seed_offset + combo * args.seeds + s;
+                                    let healthy = mu == 0.0;
+                                    let condition = Condition {
+                                        motor: motor.clone(),
+                                        supply_hz: f,
+                                        load: *load,
+                                        fault_fraction: mu,
+                                        fault_resistance_ohm: rf,
+                                        fault_phase: phase,
+                                        fault_onset_s: if healthy {
+                                            None
                                         } else {
-                                            trim_float(rf)
+                                            args.fault_onset_s
                                         },
-                                    ),
-                                    ("noise_pct".into(), trim_float(noise)),
-                                    ("unbalance_pct".into(), trim_float(unb)),
-                                    (
-                                        "unbalance_angle_deg".into(),
-                                        trim_float(unbalance_angle_deg(seed, unb)),
-                                    ),
-                                    ("seed".into(), condition.seed.to_string()),
-                                ]);
-                                runs.push(Planned {
-                                    condition,
-                                    file,
-                                    columns,
-                                });
+                                        noise: Noise::PercentOfPeak(noise),
+                                        unbalance_pct: unb,
+                                        unbalance_angle_deg: unbalance_angle_deg(seed, unb),
+                                        adc_lsb_a: 0.0,
+                                        duration_s: args.duration_s,
+                                        sample_rate_hz: args.sample_rate_hz,
+                                        seed,
+                                    };
+                                    let label = condition.label();
+                                    let file = format!(
+                                        "{}_f{}_rf{}_{}_n{}_u{}_s{seed}.mcap",
+                                        label.replace(':', "-"),
+                                        trim_float(f),
+                                        if healthy { "-".into() } else { trim_float(rf) },
+                                        load.to_string().replace(':', "-"),
+                                        trim_float(noise),
+                                        trim_float(unb),
+                                    );
+                                    let columns = BTreeMap::from([
+                                        ("supply_hz".into(), trim_float(f)),
+                                        ("load".into(), load.to_string()),
+                                        ("fault_fraction".into(), trim_float(mu)),
+                                        (
+                                            "fault_resistance_ohm".into(),
+                                            if healthy {
+                                                String::new()
+                                            } else {
+                                                trim_float(rf)
+                                            },
+                                        ),
+                                        ("noise_pct".into(), trim_float(noise)),
+                                        ("unbalance_pct".into(), trim_float(unb)),
+                                        (
+                                            "unbalance_angle_deg".into(),
+                                            trim_float(unbalance_angle_deg(seed, unb)),
+                                        ),
+                                        ("seed".into(), condition.seed.to_string()),
+                                    ]);
+                                    runs.push(Planned {
+                                        condition,
+                                        file,
+                                        columns,
+                                    });
+                                }
                             }
                         }
                     }

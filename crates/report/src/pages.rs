@@ -195,6 +195,8 @@ fn reference_condition(log: &CurrentLog, supply_hz: f64, samples: usize) -> Resu
             load,
             fault_fraction: 0.0,
             fault_resistance_ohm: healthy.resistance_ohm,
+            fault_phase: None,
+            fault_onset_s: None,
             noise: Noise::Amperes(noise_a),
             unbalance_pct: 0.0,
             unbalance_angle_deg: 0.0,

@@ -9,6 +9,8 @@ fn cond() -> Condition {
         load: LoadSpec::DefaultFan,
         fault_fraction: 0.05,
         fault_resistance_ohm: 0.2,
+        fault_phase: None,
+        fault_onset_s: None,
         noise: Noise::PercentOfPeak(0.5),
         unbalance_pct: 0.0,
         unbalance_angle_deg: 0.0,

@@ -2,12 +2,15 @@
 //!
 //! The binary parses the command line, calls the library crates (`motordiag-experiment`,
 //! `motordiag-report`, `motordiag-diagnose`, `motordiag-log`, `motordiag-twin`) and prints;
-//! it is the single place that maps an outcome to an
-//! exit code: 0 success, 1 failure, 2 bad usage (clap's own).
+//! it is the single place that maps an outcome to an exit code: 0 success (also when the
+//! reader of standard output went away, as `motordiag features x | head -1`), 1 failure, 2
+//! bad usage (clap's own). An interrupt (SIGINT, SIGTERM) removes the temporary files of
+//! outputs not yet complete and exits 130 or 143.
 
 mod cli;
 mod commands;
 mod files;
+mod out;
 mod pipeline;
 
 use std::process::ExitCode;
@@ -16,8 +19,19 @@ use clap::Parser;
 
 fn main() -> ExitCode {
     let args = cli::Cli::parse();
+    if let Err(err) = files::install_cleanup_on_signal() {
+        eprintln!("error: {err:#}");
+        return ExitCode::FAILURE;
+    }
     match commands::run(args) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(err)
+            if err
+                .downcast_ref::<out::StdoutError>()
+                .is_some_and(out::StdoutError::is_closed_pipe) =>
+        {
+            ExitCode::SUCCESS
+        }
         Err(err) => {
             eprintln!("error: {err:#}");
             ExitCode::FAILURE

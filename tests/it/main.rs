@@ -10,3 +10,5 @@ mod monitor;
 mod outputs;
 mod pipeline;
 mod report;
+#[cfg(unix)]
+mod stdout;

@@ -60,7 +60,7 @@ pub fn run(args: Args) -> Result<()> {
     let text = profile.to_toml_string()?;
     crate::files::write_atomic(&args.output, text.as_bytes())?;
     let f = &profile.fit;
-    println!(
+    crate::out::outln!(
         "calibrated on {} healthy windows at {:.2} Hz: load {:.3} N·m, negative sequence {:.2} % (twin {:.2} %), noise {:.4} A, {} harmonics, residual {:.2} %; {}",
         profile.baseline.windows,
         profile.supply_hz,
@@ -71,6 +71,6 @@ pub fn run(args: Args) -> Result<()> {
         profile.harmonics.len(),
         100.0 * f.residual_rel,
         args.output.display()
-    );
+    )?;
     Ok(())
 }

@@ -98,13 +98,13 @@ impl Args {
 pub fn run(args: Args) -> Result<()> {
     let (manifest, summary) =
         motordiag_experiment::generate(&args.config(), &Bar::new(args.quiet))?;
-    println!(
+    crate::out::outln!(
         "dataset: {} logs ({} simulated, {} kept from an earlier run); manifest {}",
         summary.written + summary.kept,
         summary.written,
         summary.kept,
         manifest.display()
-    );
+    )?;
     Ok(())
 }
 

@@ -43,9 +43,9 @@ pub fn run(args: Args) -> Result<()> {
         None => std::env::temp_dir().join(format!("motordiag-demo-{}", std::process::id())),
     };
     let data = dir.join("dataset");
-    println!("motordiag demo: working in {}\n", dir.display());
+    crate::out::outln!("motordiag demo: working in {}\n", dir.display())?;
 
-    println!("1. Dataset from the twin (0.5 % noise, balanced supply) ...");
+    crate::out::outln!("1. Dataset from the twin (0.5 % noise, balanced supply) ...")?;
     // The paper's grid (the dataset command's defaults).
     let ds = DatasetConfig {
         output: data.clone(),
@@ -53,15 +53,15 @@ pub fn run(args: Args) -> Result<()> {
         ..DatasetConfig::default()
     };
     let (manifest, summary) = generate(&ds, &Bar::new(args.quiet))?;
-    println!(
+    crate::out::outln!(
         "   {} logs of {} s at {} Hz in {}\n",
         summary.written + summary.kept,
         ds.duration_s,
         ds.sample_rate_hz,
         data.display()
-    );
+    )?;
 
-    println!("2. Evaluation (Table 1 of this run) ...");
+    crate::out::outln!("2. Evaluation (Table 1 of this run) ...")?;
     let ev = EvaluateConfig {
         manifest: manifest.clone(),
         test: None,
@@ -83,11 +83,11 @@ pub fn run(args: Args) -> Result<()> {
     // The tables and the detectability maps; the confusion matrices stay in `evaluate`.
     for block in text.split("\n\n") {
         if !block.starts_with("Confusion") {
-            println!("{block}\n");
+            crate::out::outln!("{block}\n")?;
         }
     }
 
-    println!("3. Training an SVM on the physics features ...");
+    crate::out::outln!("3. Training an SVM on the physics features ...")?;
     let model_path = dir.join("model.json");
     let tr = TrainConfig {
         manifest,
@@ -99,9 +99,9 @@ pub fn run(args: Args) -> Result<()> {
     };
     let file = train(&tr, &Bar::new(args.quiet))?;
     crate::files::write_atomic(&model_path, file.to_json()?.as_bytes())?;
-    println!("   model {}\n", model_path.display());
+    crate::out::outln!("   model {}\n", model_path.display())?;
 
-    println!("4. Diagnosis of two new logs at 45 Hz (not in the training grid) ...");
+    crate::out::outln!("4. Diagnosis of two new logs at 45 Hz (not in the training grid) ...")?;
     let motor = MotorSpec::resolve("paper-500w")?;
     let mut files = Vec::new();
     for (name, mu, rf) in [("healthy", 0.0, 0.2), ("faulty-mu5-rf0.5", 0.05, 0.5)] {
@@ -130,6 +130,6 @@ pub fn run(args: Args) -> Result<()> {
         .iter()
         .map(|f| diagnose_file(&model, f))
         .collect::<Result<_, _>>()?;
-    print!("{}", render_verdicts(&verdicts));
+    crate::out::out!("{}", render_verdicts(&verdicts))?;
     Ok(())
 }

@@ -46,9 +46,9 @@ pub fn run(args: Args) -> Result<()> {
         .map(|f| diagnose_file(&model, f))
         .collect::<Result<_, _>>()?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&verdicts)?);
+        crate::out::outln!("{}", serde_json::to_string_pretty(&verdicts)?)?;
     } else {
-        print!("{}", render_verdicts(&verdicts));
+        crate::out::out!("{}", render_verdicts(&verdicts))?;
     }
     Ok(())
 }

@@ -113,9 +113,9 @@ pub fn run(cmd: CommandArgs) -> Result<()> {
             .with_context(|| format!("writing the evaluation report {}", html.display()))?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&ev)?);
+        crate::out::outln!("{}", serde_json::to_string_pretty(&ev)?)?;
     } else {
-        print!("{}", motordiag_experiment::render_evaluation(&ev));
+        crate::out::out!("{}", motordiag_experiment::render_evaluation(&ev))?;
     }
     Ok(())
 }

@@ -91,7 +91,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if to_stdout {
         eprint!("{summary}");
     } else {
-        print!("{summary}");
+        crate::out::out!("{summary}")?;
     }
     Ok(())
 }

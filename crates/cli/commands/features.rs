@@ -107,9 +107,9 @@ pub fn run(args: Args) -> Result<()> {
         windows,
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        crate::out::outln!("{}", serde_json::to_string_pretty(&out)?)?;
     } else {
-        print!("{}", render(&out));
+        crate::out::out!("{}", render(&out))?;
     }
     Ok(())
 }

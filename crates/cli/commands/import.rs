@@ -162,7 +162,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.output.as_os_str() == "-" {
         eprint!("{text}");
     } else {
-        print!("{text}");
+        crate::out::out!("{text}")?;
     }
     Ok(())
 }

@@ -50,9 +50,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let info = motordiag_log::inspect_file(&args.file, &config)
         .with_context(|| format!("inspecting {}", args.file.display()))?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&info)?);
+        crate::out::outln!("{}", serde_json::to_string_pretty(&info)?)?;
     } else {
-        print!("{}", render(&info));
+        crate::out::out!("{}", render(&info))?;
     }
     Ok(())
 }

@@ -79,7 +79,7 @@ pub fn run(args: Args) -> Result<()> {
         MotorParams::from_nameplate(&plate).context("deriving the motor from its nameplate")?;
     let text = toml::to_string(&params).context("writing the motor parameters as TOML")?;
     crate::files::write_atomic(&args.output, text.as_bytes())?;
-    println!(
+    crate::out::outln!(
         "motor: {} pole pairs, Rs {:.4} ohm, Rr {:.4} ohm, Lls {:.5} H, Llr {:.5} H, Lm {:.4} H; {}",
         params.pole_pairs,
         params.stator_resistance_ohm,
@@ -88,6 +88,6 @@ pub fn run(args: Args) -> Result<()> {
         params.rotor_leakage_h,
         params.magnetizing_h,
         args.output.display()
-    );
+    )?;
     Ok(())
 }

@@ -52,11 +52,11 @@ pub fn run(args: Args) -> Result<()> {
     let (built, numbers) =
         motordiag_report::diagnosis_report(&model, &model_name, &args.file, args.excerpt_s)?;
     built.write(&args.output, args.svg.as_deref())?;
-    println!(
+    crate::out::outln!(
         "report: {} (locus axis ratio {:.4}, healthy twin {:.4})",
         args.output.display(),
         numbers.axis_ratio,
         numbers.reference_axis_ratio
-    );
+    )?;
     Ok(())
 }

@@ -90,13 +90,13 @@ fn train_manifest(manifest: PathBuf, args: &Args) -> Result<motordiag_diagnose::
 fn write_model(file: &motordiag_diagnose::DiagnosisModel, output: &std::path::Path) -> Result<()> {
     crate::files::write_atomic(output, file.to_json()?.as_bytes())?;
     let c = file.classifier();
-    println!(
+    crate::out::outln!(
         "trained {} on {} classes ({}), {} features; model {}",
         c.kind(),
         c.class_names().len(),
         c.class_names().join(", "),
         c.n_features(),
         output.display()
-    );
+    )?;
     Ok(())
 }

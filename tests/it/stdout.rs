@@ -1,0 +1,83 @@
+//! Standard output that fails: a closed pipe ends the program quietly, a full device is one
+//! `error:` line; never a panic.
+
+use std::io::Read;
+use std::process::{Command, Stdio};
+
+use crate::common::ok;
+
+fn long_log(dir: &std::path::Path) {
+    ok(
+        dir,
+        &[
+            "simulate",
+            "-o",
+            "m.mcap",
+            "--duration-s",
+            "30",
+            "--supply-hz",
+            "40",
+        ],
+    );
+}
+
+#[test]
+fn a_closed_pipe_ends_the_program_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    long_log(dir.path());
+    // Both print far more than a pipe holds (64 KiB), so they write into the closed pipe.
+    for args in [
+        &["features", "--json", "m.mcap"][..],
+        &[
+            "diagnose", "--json", "m.mcap", "m.mcap", "m.mcap", "m.mcap", "m.mcap", "m.mcap",
+            "m.mcap", "m.mcap",
+        ][..],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_motordiag"))
+            .args(args)
+            .current_dir(dir.path())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Read 10 bytes, then close the pipe (as `| head -c 10`).
+        let mut first = [0u8; 10];
+        child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_full_device_is_an_error_line() {
+    let dir = tempfile::tempdir().unwrap();
+    long_log(dir.path());
+    // Our own node with /dev/full's numbers (1, 7): every write fails with ENOSPC.
+    let full = dir.path().join("full");
+    let made = Command::new("mknod")
+        .arg(&full)
+        .args(["c", "1", "7"])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !made {
+        eprintln!("skipped: mknod needs root");
+        return;
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_motordiag"))
+        .args(["diagnose", "m.mcap"])
+        .current_dir(dir.path())
+        .stdout(std::fs::OpenOptions::new().write(true).open(&full).unwrap())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("error: writing to standard output: No space left on device"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"));
+}

@@ -25,16 +25,19 @@ fn main() -> ExitCode {
     }
     match commands::run(args) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(err)
-            if err
-                .downcast_ref::<out::StdoutError>()
-                .is_some_and(out::StdoutError::is_closed_pipe) =>
-        {
-            ExitCode::SUCCESS
-        }
+        // The reader of standard output went away (`| head`): stop quietly, as `rg` does.
+        Err(err) if err.chain().any(closed_pipe) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {err:#}");
             ExitCode::FAILURE
         }
     }
+}
+
+/// Whether an error in a chain is a closed pipe (standard output, or an output `-`).
+fn closed_pipe(e: &(dyn std::error::Error + 'static)) -> bool {
+    e.downcast_ref::<out::StdoutError>()
+        .is_some_and(out::StdoutError::is_closed_pipe)
+        || e.downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
 }

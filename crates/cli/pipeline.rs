@@ -30,6 +30,19 @@ pub fn parse_supply_range(text: &str) -> std::result::Result<(f64, f64), String>
     Ok((lo, hi))
 }
 
+/// Parses `a,b,c` into field names.
+pub fn parse_fields(s: &str) -> anyhow::Result<motordiag_log::FieldNames> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    match parts.as_slice() {
+        [a, b, c] => Ok(motordiag_log::FieldNames {
+            ia: (*a).to_owned(),
+            ib: (*b).to_owned(),
+            ic: (*c).to_owned(),
+        }),
+        _ => anyhow::bail!("expected three comma-separated names (phases a,b,c), got `{s}`"),
+    }
+}
+
 /// A model file given, or the built-in model.
 pub fn load_model(path: Option<&Path>) -> Result<DiagnosisModel> {
     Ok(match path {

@@ -102,8 +102,9 @@ fn monitor_gives_the_classes_of_diagnose_in_any_chunking() {
 
     ok(d, &["export", "m.mcap", "-o", "m.csv"]);
     let csv = std::fs::read_to_string(d.join("m.csv")).unwrap();
-    // Text: "ia,ib,ic" per line (the export's time column dropped). Binary: f64 triples.
-    let mut text = String::from("ia,ib,ic\n");
+    // Text: "ia,ib,ic" per line without a header (the export's time column dropped).
+    // Binary: f64 triples.
+    let mut text = String::new();
     let mut binary = Vec::new();
     for line in csv.lines().skip(1) {
         let cols: Vec<&str> = line.split(',').collect();
@@ -113,7 +114,9 @@ fn monitor_gives_the_classes_of_diagnose_in_any_chunking() {
             binary.extend_from_slice(&c.parse::<f64>().unwrap().to_le_bytes());
         }
     }
-    let runs: [(&[u8], &[usize], &[&str]); 3] = [
+    let runs: [(&[u8], &[usize], &[&str]); 4] = [
+        // The export's own CSV (time_ns,ia,ib,ic): the header names the columns.
+        (csv.as_bytes(), &[8191], &[]),
         (text.as_bytes(), &[1, 7, 4096, 13], &["--chunk", "1"]),
         (text.as_bytes(), &[65_536, 3], &["--chunk", "7919"]),
         (

@@ -224,19 +224,26 @@ pub fn calibrate(
     let mut motor = motor.clone();
     motor.asymmetry = StatorAsymmetry::default();
 
-    // 1. Load point per log (or the magnetising inductance of an unloaded motor).
-    let mut torque0 = Vec::with_capacity(meas.len());
+    // 1. The magnetising inductance, when a log draws less than the nameplate twin's no-load
+    //    current (the least-loaded such log taken as unloaded), then the load point per log.
     let mut refitted = false;
+    let mut below: Option<&LogMeasurement> = None;
     for m in &meas {
-        match load_for_current(&motor, m.supply_hz, m.positive_sequence_a())? {
-            Some(t) => torque0.push(t),
-            None => {
-                motor.magnetizing_h =
-                    magnetizing_for_current(&motor, m.supply_hz, m.positive_sequence_a())?;
-                refitted = true;
-                torque0.push(0.0);
-            }
+        if load_for_current(&motor, m.supply_hz, m.positive_sequence_a())?.is_none()
+            && below.is_none_or(|b| m.positive_sequence_a() < b.positive_sequence_a())
+        {
+            below = Some(m);
         }
+    }
+    if let Some(m) = below {
+        motor.magnetizing_h =
+            magnetizing_for_current(&motor, m.supply_hz, m.positive_sequence_a())?;
+        refitted = true;
+    }
+    let mut torque0 = Vec::with_capacity(meas.len());
+    for m in &meas {
+        torque0
+            .push(load_for_current(&motor, m.supply_hz, m.positive_sequence_a())?.unwrap_or(0.0));
     }
 
     // 2. Gauss–Newton on the load torques and the shared sensor/asymmetry parameters.
@@ -297,14 +304,43 @@ pub fn calibrate(
         if step.iter().any(|d| !d.is_finite()) {
             return Err(CalibrateError::Solve("the step is not finite".into()));
         }
-        for (t, d) in theta.iter_mut().zip(&step) {
-            *t += d;
+        // Accept the step only if it lowers the penalised cost; halve it otherwise.
+        let cost = |theta: &[f64], fitted: &[f64]| -> f64 {
+            let misfit: f64 = y.iter().zip(fitted).map(|(a, b)| (a - b) * (a - b)).sum();
+            let ridge: f64 = (0..n_par)
+                .map(|k| (sqrt_lambda * (theta[k] - theta0[k]) / scale(k)).powi(2))
+                .sum();
+            misfit + ridge
+        };
+        let before = cost(&theta, &fitted);
+        let mut factor = 1.0;
+        let mut accepted = None;
+        for _ in 0..6 {
+            let mut trial: Vec<f64> = theta
+                .iter()
+                .zip(&step)
+                .map(|(t, d)| t + factor * d)
+                .collect();
+            for t in trial.iter_mut().take(n_logs) {
+                *t = t.max(0.0); // a load torque is not negative
+            }
+            let f = predict(&trial)?;
+            if cost(&trial, &f) <= before {
+                accepted = Some((trial, f));
+                break;
+            }
+            factor *= 0.5;
         }
-        fitted = predict(&theta)?;
-        let small = step
+        let Some((next, f)) = accepted else {
+            break; // no step lowers the cost: converged as far as the model allows
+        };
+        let small = next
             .iter()
+            .zip(&theta)
             .enumerate()
-            .all(|(k, d)| (d / scale(k)).abs() < 1e-6);
+            .all(|(k, (a, b))| ((a - b) / scale(k)).abs() < 1e-6);
+        theta = next;
+        fitted = f;
         if small {
             break;
         }
@@ -435,6 +471,7 @@ pub fn calibrate(
         supply_hz: f_mean,
         sample_rate_hz: fs,
         load_torque_nm: theta[..n_logs].to_vec(),
+        supply_hz_per_log: meas.iter().map(|m| m.supply_hz).collect(),
         sensor: SensorModel {
             noise_std_a: noise,
             gain,

@@ -69,6 +69,9 @@ pub enum CalibrateError {
         #[source]
         source: motordiag_features::FeatureError,
     },
+    /// The twin's own response could not be measured during the fit.
+    #[error("measuring the twin's response during the fit")]
+    TwinResponse(#[source] motordiag_features::FeatureError),
     /// The twin refused a parameter set (a fit step left the physical range).
     #[error("running the twin during the fit")]
     Twin(#[source] motordiag_twin::TwinError),

@@ -24,9 +24,12 @@ pub struct LogMeasurement {
     pub phasors: [[f64; 2]; 3],
     /// Per phase the offset (A).
     pub offsets_a: [f64; 3],
-    /// Per order of [`HARMONIC_ORDERS`] (those below Nyquist): the order, its amplitude on
-    /// phase a relative to phase a's fundamental, and its phase relative to h times the
-    /// fundamental's (rad), both averaged over phases after the sequence rotation.
+    /// Per order of [`HARMONIC_ORDERS`] (those below Nyquist): the order, its amplitude
+    /// relative to the phase's fundamental, and its phase relative to h times the phase's
+    /// fundamental angle (rad), averaged over the phases as a complex number. Referring each
+    /// phase's harmonic to h times its own fundamental angle removes the ±120° sequence shift
+    /// between the phases (the twin's harmonics of order h shift by h·2π/3 from phase to
+    /// phase), so the three agree.
     pub harmonics: Vec<(u32, f64, f64)>,
     /// RMS left after the fundamental, the offset and the harmonics, mean over phases (A).
     pub noise_rms_a: f64,
@@ -97,6 +100,7 @@ pub fn measure_log(
     };
     let orders: Vec<u32> = HARMONIC_ORDERS.to_vec();
     let mut harm = vec![(0.0f64, 0.0f64); orders.len()];
+    let mut harm_n = vec![0usize; orders.len()];
     for w in &windows {
         let f = w.supply.frequency_hz;
         m.supply_hz += f / n;
@@ -107,9 +111,8 @@ pub fn measure_log(
             m.phasors[k][1] += p.amplitude * ang.sin() / n;
             m.offsets_a[k] += p.offset / n;
         }
-        // Harmonics of each phase at h·f̂, referred to h times that phase's fundamental angle
-        // and rotated by the sequence (h = 6m ± 1 rotates like the negative/positive
-        // sequence), then averaged over phases as a complex number.
+        // Harmonics of each phase at h·f̂, referred to h times that phase's fundamental angle,
+        // then averaged over phases and windows as a complex number.
         let s = w.start_sample;
         let e = s + w.len_samples;
         let mut noise = 0.0;
@@ -125,8 +128,9 @@ pub fn measure_log(
                 harmonic_power += 0.5 * t.amplitude * t.amplitude;
                 let rel = t.amplitude / p.amplitude.max(f64::MIN_POSITIVE);
                 let ang = t.phase_rad - h as f64 * p.phase_rad;
-                harm[i].0 += rel * ang.cos() / (3.0 * n);
-                harm[i].1 += rel * ang.sin() / (3.0 * n);
+                harm[i].0 += rel * ang.cos();
+                harm[i].1 += rel * ang.sin();
+                harm_n[i] += 1;
             }
             let r2 = p.residual_rms * p.residual_rms - harmonic_power;
             noise += r2.max(0.0).sqrt() / 3.0;
@@ -135,8 +139,9 @@ pub fn measure_log(
         m.physics.push(w.vector(FeatureSet::Physics));
     }
     for (i, &h) in orders.iter().enumerate() {
-        if h as f64 * m.supply_hz < 0.45 * sample_rate_hz {
-            let (re, im) = harm[i];
+        if harm_n[i] > 0 {
+            let k = harm_n[i] as f64;
+            let (re, im) = (harm[i].0 / k, harm[i].1 / k);
             m.harmonics.push((h, re.hypot(im), wrap(im.atan2(re))));
         }
     }

@@ -52,8 +52,12 @@ pub struct MotorProfile {
     pub supply_hz: f64,
     /// The sample rate of the healthy logs (Hz).
     pub sample_rate_hz: f64,
-    /// The load torque found per healthy log (N·m); the twin runs at their mean.
+    /// The load torque found per healthy log (N·m); [`MotorProfile::sim_config`] runs at
+    /// their mean.
     pub load_torque_nm: Vec<f64>,
+    /// The supply frequency per healthy log (Hz), beside `load_torque_nm`.
+    #[serde(default)]
+    pub supply_hz_per_log: Vec<f64>,
     /// The current sensors: per-phase gains and offsets, noise.
     pub sensor: SensorModel,
     /// Supply voltage harmonics (fractions of the fundamental, phases).
@@ -92,6 +96,23 @@ impl MotorProfile {
             sample_rate_hz: self.sample_rate_hz,
             ..SimConfig::default()
         }
+    }
+
+    /// The operating points of the healthy logs: (supply Hz, load torque N·m) per log.
+    pub fn operating_points(&self) -> Vec<(f64, f64)> {
+        self.load_torque_nm
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| {
+                (
+                    self.supply_hz_per_log
+                        .get(i)
+                        .copied()
+                        .unwrap_or(self.supply_hz),
+                    t,
+                )
+            })
+            .collect()
     }
 
     /// Parses a profile (TOML).

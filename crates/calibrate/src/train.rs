@@ -64,7 +64,21 @@ pub fn train_for_motor(
     profile: &MotorProfile,
     t: &MotorTraining,
 ) -> Result<DiagnosisModel, CalibrateError> {
+    // The baseline was measured on the calibration's 1 s windows.
+    if t.window_s != 1.0 {
+        return Err(CalibrateError::Train(format!(
+            "the motor's healthy baseline was measured on 1 s windows; train with --window-s 1 (not {})",
+            t.window_s
+        )));
+    }
     let rs = profile.motor.stator_resistance_ohm;
+    // Every run at one of the healthy logs' operating points, in turn.
+    let points = profile.operating_points();
+    if points.is_empty() {
+        return Err(CalibrateError::Train(
+            "the profile holds no operating point".into(),
+        ));
+    }
     // (label, fault, group) per run.
     let mut runs: Vec<(ClassLabel, Fault, String)> = Vec::new();
     for seed in 0..t.seeds * t.resistances_rel.len().max(1) as u64 {
@@ -98,6 +112,11 @@ pub fn train_for_motor(
         .map(
             |(i, (_, fault, _))| -> Result<Vec<(Vec<f64>, f64)>, CalibrateError> {
                 let mut cfg = profile.sim_config(t.duration_s, 1000 + i as u64);
+                let (f, torque) = points[i % points.len()];
+                cfg.supply.frequency_hz = f;
+                cfg.load = motordiag_twin::Load::Constant {
+                    torque_nm: torque.max(0.0),
+                };
                 cfg.fault = *fault;
                 let out = simulate(&cfg).map_err(CalibrateError::Twin)?;
                 let w = ex
@@ -160,9 +179,13 @@ pub fn train_for_motor(
                 .iter()
                 .find(|f| &f.name == n)
                 .map(|f| f.mean)
-                .unwrap_or(0.0)
+                .ok_or_else(|| {
+                    CalibrateError::Train(format!(
+                        "the profile's healthy baseline has no feature {n:?}; calibrate again"
+                    ))
+                })
         })
-        .collect();
+        .collect::<Result<_, _>>()?;
     let meta = ModelMeta {
         features: spec,
         supply_hz_min: lo,

@@ -37,7 +37,11 @@ pub struct Args {
 
 /// Runs `calibrate`.
 pub fn run(args: Args) -> Result<()> {
-    let inputs: Vec<&std::path::Path> = args.files.iter().map(|p| p.as_path()).collect();
+    let mut inputs: Vec<&std::path::Path> = args.files.iter().map(|p| p.as_path()).collect();
+    let motor_file = std::path::Path::new(&args.motor);
+    if motor_file.exists() {
+        inputs.push(motor_file);
+    }
     crate::files::check_distinct(&inputs, &[args.output.as_path()])?;
     let motor = motordiag_experiment::MotorSpec::resolve(&args.motor)?.params;
     let logs: Vec<_> = args
@@ -56,7 +60,13 @@ pub fn run(args: Args) -> Result<()> {
         supply_range_hz: args.supply_range_hz,
         ..CalibrationConfig::default()
     };
-    let profile = calibrate(&motor, &slices, &cfg).context("calibrating the motor")?;
+    let names: Vec<String> = args.files.iter().map(|p| p.display().to_string()).collect();
+    let profile = calibrate(&motor, &slices, &cfg).with_context(|| {
+        format!(
+            "calibrating the motor from {} (logs numbered from 0 in this order)",
+            names.join(", ")
+        )
+    })?;
     let text = profile.to_toml_string()?;
     crate::files::write_atomic(&args.output, text.as_bytes())?;
     let f = &profile.fit;

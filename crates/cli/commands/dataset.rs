@@ -39,9 +39,6 @@ pub struct Args {
     /// carry the phase (b:mu5).
     #[arg(long, value_delimiter = ',')]
     pub fault_phases: Vec<motordiag_diagnose::Phase>,
-    /// When the faults switch in (s from the first sample; default: from the start).
-    #[arg(long)]
-    pub fault_onset_s: Option<f64>,
     /// Loads: fan (the motor's default), fan:K or const:T.
     #[arg(long, value_delimiter = ',', default_value = "fan")]
     pub loads: Vec<String>,
@@ -81,7 +78,6 @@ impl Args {
             fault_fractions: self.fault_fractions.clone(),
             fault_resistances_ohm: self.fault_resistances_ohm.clone(),
             fault_phases: self.fault_phases.clone(),
-            fault_onset_s: self.fault_onset_s,
             loads: self.loads.clone(),
             noise_pct: self.noise_pct.clone(),
             unbalance_pct: self.unbalance_pct.clone(),

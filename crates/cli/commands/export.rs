@@ -44,7 +44,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let config = ReadConfig {
         topic: args.topic.clone(),
-        fields: super::inspect::parse_fields(&args.fields)?,
+        fields: crate::pipeline::parse_fields(&args.fields)?,
         allow_gaps: args.allow_gaps,
         ..Default::default()
     }

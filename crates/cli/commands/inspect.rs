@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use motordiag_log::{FieldNames, Inspection, ReadConfig};
+use motordiag_log::{Inspection, ReadConfig};
 
 /// Arguments of `inspect`.
 #[derive(Debug, clap::Args)]
@@ -26,24 +26,11 @@ pub struct Args {
     pub fields: String,
 }
 
-/// Parses `a,b,c` into field names.
-pub fn parse_fields(s: &str) -> anyhow::Result<FieldNames> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    match parts.as_slice() {
-        [a, b, c] => Ok(FieldNames {
-            ia: (*a).to_owned(),
-            ib: (*b).to_owned(),
-            ic: (*c).to_owned(),
-        }),
-        _ => anyhow::bail!("expected three comma-separated names (phases a,b,c), got `{s}`"),
-    }
-}
-
 /// Runs `inspect`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let config = ReadConfig {
         topic: args.topic.clone(),
-        fields: parse_fields(&args.fields)?,
+        fields: crate::pipeline::parse_fields(&args.fields)?,
         ..Default::default()
     }
     .check()?;

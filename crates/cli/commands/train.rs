@@ -55,6 +55,13 @@ pub struct Args {
 
 /// Runs `train`.
 pub fn run(args: Args) -> Result<()> {
+    let inputs: Vec<&std::path::Path> = args
+        .motor
+        .iter()
+        .chain(args.manifest.iter())
+        .map(|p| p.as_path())
+        .collect();
+    crate::files::check_distinct(&inputs, &[args.output.as_path()])?;
     let file = match (&args.motor, args.manifest.clone()) {
         (Some(profile), _) => {
             let text = std::fs::read_to_string(profile)

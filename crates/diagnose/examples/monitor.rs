@@ -3,7 +3,9 @@
 //! rolling verdict over the last windows), then the verdict over everything read.
 //!
 //! ```sh
-//! # text: one "ia,ib,ic" line per sample (a header line of non-numbers is skipped)
+//! # text: one line per sample, `,` `;` or tab between the fields; a header line names the
+//! # columns ia, ib, ic (others, such as export's time_ns, are ignored); without one the
+//! # first three fields are ia, ib, ic
 //! motordiag export motor.mcap -o - | cargo run --release -p motordiag-diagnose --example monitor -- --rate 10000
 //! # binary: little-endian f64 triples (ia, ib, ic) per sample
 //! cargo run -p motordiag-diagnose --example monitor -- --rate 10000 --binary < samples.f64
@@ -163,6 +165,8 @@ fn run() -> Result<(), String> {
     } else {
         let mut line = String::new();
         let mut row = 0usize;
+        // The delimiter and the columns of ia, ib, ic, from the first non-empty line.
+        let mut layout: Option<(char, [usize; 3])> = None;
         loop {
             line.clear();
             let n = input
@@ -176,25 +180,45 @@ fn run() -> Result<(), String> {
             if text.is_empty() {
                 continue;
             }
-            let mut fields = text.split([',', ';', '\t', ' ']).filter(|f| !f.is_empty());
-            let mut vals = [0.0; 3];
-            let mut parsed = 0;
-            for v in vals.iter_mut() {
-                match fields.next().map(str::parse::<f64>) {
-                    Some(Ok(x)) => {
-                        *v = x;
-                        parsed += 1;
+            let (delim, cols) = match layout {
+                Some(l) => l,
+                None => {
+                    let delim = [';', '\t']
+                        .into_iter()
+                        .find(|d| text.contains(*d))
+                        .unwrap_or(',');
+                    let fields: Vec<&str> = text.split(delim).map(str::trim).collect();
+                    let header = fields.iter().any(|f| f.parse::<f64>().is_err());
+                    let find =
+                        |name: &str| fields.iter().position(|f| f.eq_ignore_ascii_case(name));
+                    let cols = match (header, find("ia"), find("ib"), find("ic")) {
+                        (true, Some(a), Some(b), Some(c)) => [a, b, c],
+                        (true, ..) => {
+                            return Err(format!(
+                                "the header line {text:?} does not name the columns ia, ib and ic"
+                            ))
+                        }
+                        (false, ..) => [0, 1, 2],
+                    };
+                    layout = Some((delim, cols));
+                    if header {
+                        continue;
                     }
-                    _ => break,
+                    (delim, cols)
                 }
-            }
-            if parsed < 3 {
-                if row == 1 {
-                    continue; // a header line
-                }
-                return Err(format!(
-                    "line {row} of standard input is not three numbers ia,ib,ic: {text:?}"
-                ));
+            };
+            let mut vals = [0.0; 3];
+            for (v, &col) in vals.iter_mut().zip(&cols) {
+                *v = text
+                    .split(delim)
+                    .nth(col)
+                    .and_then(|f| f.trim().parse::<f64>().ok())
+                    .ok_or_else(|| {
+                        format!(
+                            "line {row} of standard input has no number in column {}: {text:?}",
+                            col + 1
+                        )
+                    })?;
             }
             for (b, v) in buf.iter_mut().zip(vals) {
                 b.push(v);

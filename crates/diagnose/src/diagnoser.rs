@@ -92,6 +92,14 @@ impl<'m> Diagnoser<'m> {
             }
         }
         let ex = spec.extractor(sample_rate_hz)?;
+        if ex.window_len() > crate::model::MAX_WINDOW_SAMPLES {
+            return Err(DiagnoseError::SampleRate(format!(
+                "a window of the model {} holds {} samples at {sample_rate_hz} Hz, more than the {} a window may hold; is the sample rate right?",
+                model.source(),
+                ex.window_len(),
+                crate::model::MAX_WINDOW_SAMPLES
+            )));
+        }
         let window_s = ex.window_len() as f64 / sample_rate_hz;
         let stream = WindowStream::new(ex, spec.set).parallel(cfg.parallel);
         Ok(Diagnoser {

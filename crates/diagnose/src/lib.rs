@@ -67,7 +67,7 @@ pub use error::DiagnoseError;
 pub use label::{trim_float, ClassLabel, Phase};
 pub use model::{
     DiagnosisModel, FeatureSpec, ModelMeta, BUILTIN_MODEL_JSON, DEFAULT_SUPPLY_RANGE_HZ,
-    MAX_WINDOW_S,
+    MAX_WINDOW_S, MAX_WINDOW_SAMPLES,
 };
 pub use verdict::{aggregate, AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict};
 

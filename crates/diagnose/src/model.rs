@@ -19,6 +19,10 @@ pub const BUILTIN_MODEL_JSON: &str = include_str!("../models/builtin.json");
 /// needs, and their buffers would grow with the input.
 pub const MAX_WINDOW_S: f64 = 600.0;
 
+/// Most samples an analysis window may hold (at any sample rate): 2²⁴, 1.7 min at 100 kHz,
+/// 400 MB of window buffers at most.
+pub const MAX_WINDOW_SAMPLES: usize = 1 << 24;
+
 /// The supply frequencies searched by default (Hz): 50 and 60 Hz mains and the V/f drives
 /// that feed motors from a few hertz to twice their rated frequency.
 pub const DEFAULT_SUPPLY_RANGE_HZ: (f64, f64) = (5.0, 120.0);
@@ -137,16 +141,24 @@ impl DiagnosisModel {
     /// Reads and checks a model file.
     pub fn from_path(path: &Path) -> Result<Self, DiagnoseError> {
         let name = path.display().to_string();
-        // A model file is a few MB at most; refuse to read a device or an endless stream.
+        // A model file is a few MB at most; refuse a device, an endless stream or a huge file.
+        const MAX_MODEL_BYTES: u64 = 256 << 20;
         let meta = std::fs::metadata(path).map_err(|source| DiagnoseError::ReadModel {
             path: name.clone(),
             source,
         })?;
-        if !meta.is_file() {
+        if !meta.is_file() || meta.len() > MAX_MODEL_BYTES {
             return Err(DiagnoseError::BadModel {
                 source_name: name,
                 field: "(file)",
-                reason: "is not a regular file".into(),
+                reason: if meta.is_file() {
+                    format!(
+                        "is {} bytes; a model file is at most {MAX_MODEL_BYTES}",
+                        meta.len()
+                    )
+                } else {
+                    "is not a regular file".into()
+                },
             });
         }
         let text = std::fs::read_to_string(path).map_err(|source| DiagnoseError::ReadModel {
@@ -217,13 +229,20 @@ impl DiagnosisModel {
             ),
             ("feature_config.features.config.window.hop", window.hop),
         ] {
-            if let Span::Seconds(s) = span {
-                if !(s.is_finite() && s > 0.0 && s <= MAX_WINDOW_S) {
+            match span {
+                Span::Seconds(s) if !(s.is_finite() && s > 0.0 && s <= MAX_WINDOW_S) => {
                     return Err(bad(
                         field,
                         format!("must be above 0 and at most {MAX_WINDOW_S} s (found {s} s)"),
                     ));
                 }
+                Span::Samples(n) if n == 0 || n > MAX_WINDOW_SAMPLES => {
+                    return Err(bad(
+                        field,
+                        format!("must be 1 to {MAX_WINDOW_SAMPLES} samples (found {n})"),
+                    ));
+                }
+                _ => {}
             }
         }
         let expected = meta.features.feature_names();
@@ -232,9 +251,10 @@ impl DiagnosisModel {
                 return Err(bad(
                     "feature_config.baseline",
                     format!(
-                        "must hold {} finite values, one per feature (found {})",
+                        "must hold {} finite values, one per feature (found {}, {} finite)",
                         expected.len(),
-                        b.len()
+                        b.len(),
+                        b.iter().filter(|v| v.is_finite()).count()
                     ),
                 ));
             }

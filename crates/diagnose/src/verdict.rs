@@ -255,9 +255,11 @@ pub struct LogVerdict {
     pub fault_windows: usize,
     /// `fault_windows / decided` (0 when nothing was decided).
     pub fault_share: f64,
-    /// Windows of the verdict's class / windows with a verdict.
+    /// Windows of the verdict's class / windows with a verdict (for a fault verdict: those
+    /// from the onset on).
     pub agreement: f64,
-    /// Start of the first sustained run of fault windows (s), when the log is flagged.
+    /// When the log is flagged: the start of the first sustained run of fault windows (s), or,
+    /// flagged by a majority of fault windows without such a run, the first fault window's.
     pub onset_s: Option<f64>,
     /// Mean estimated supply frequency over the readable windows (Hz).
     pub supply_hz: Option<f64>,
@@ -435,18 +437,24 @@ fn most_frequent_class<'a>(
         .max_by_key(|&i| (votes[i], std::cmp::Reverse(i)))
 }
 
-/// The most frequent reason among windows without a verdict (the first seen on ties).
+/// The most frequent kind of reason among windows without a verdict (its first window's
+/// reason; the kind seen first on ties).
 fn most_frequent_reason(windows: &[WindowVerdict]) -> Option<CannotTell> {
-    let reasons: Vec<&CannotTell> = windows.iter().filter_map(|w| w.verdict.reason()).collect();
-    let kind = |r: &CannotTell| std::mem::discriminant(r);
-    let mut best: Option<(&CannotTell, usize)> = None;
-    for r in &reasons {
-        let count = reasons.iter().filter(|q| kind(q) == kind(r)).count();
-        if best.is_none_or(|(_, c)| count > c) {
-            best = Some((r, count));
+    let mut kinds: Vec<(std::mem::Discriminant<CannotTell>, usize, &CannotTell)> = Vec::new();
+    for r in windows.iter().filter_map(|w| w.verdict.reason()) {
+        let d = std::mem::discriminant(r);
+        match kinds.iter_mut().find(|(k, _, _)| *k == d) {
+            Some(entry) => entry.1 += 1,
+            None => kinds.push((d, 1, r)),
         }
     }
-    best.map(|(r, _)| r.clone())
+    let mut best: Option<(usize, &CannotTell)> = None;
+    for (_, count, r) in kinds {
+        if best.is_none_or(|(c, _)| count > c) {
+            best = Some((count, r));
+        }
+    }
+    best.map(|(_, r)| r.clone())
 }
 
 fn ripple_text(ripple: Option<MeanSe>) -> String {

@@ -29,8 +29,6 @@ pub struct DatasetConfig {
     /// Faulted phases; empty: phase a, unnamed in the labels (`mu5`). Given, every fault
     /// runs on each of them and the labels carry the phase (`b:mu5`).
     pub fault_phases: Vec<Phase>,
-    /// When faults switch in (s from the first sample); `None`: from the start.
-    pub fault_onset_s: Option<f64>,
     /// Loads: fan (the motor's default), fan:K or const:T.
     pub loads: Vec<String>,
     /// Sensor noise levels, % of the healthy peak current.
@@ -58,7 +56,6 @@ impl Default for DatasetConfig {
             fault_fractions: vec![0.0, 0.005, 0.05, 0.1],
             fault_resistances_ohm: vec![0.2, 1.0, 5.0],
             fault_phases: Vec::new(),
-            fault_onset_s: None,
             loads: vec!["fan".into()],
             noise_pct: vec![0.5],
             unbalance_pct: vec![0.0],
@@ -122,11 +119,10 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
                                         fault_fraction: mu,
                                         fault_resistance_ohm: rf,
                                         fault_phase: phase,
-                                        fault_onset_s: if healthy {
-                                            None
-                                        } else {
-                                            args.fault_onset_s
-                                        },
+                                        // A dataset's label holds for the whole log, so its
+                                        // faults run from the start (`simulate
+                                        // --fault-onset-s` makes logs that turn faulty).
+                                        fault_onset_s: None,
                                         noise: Noise::PercentOfPeak(noise),
                                         unbalance_pct: unb,
                                         unbalance_angle_deg: unbalance_angle_deg(seed, unb),

@@ -160,7 +160,14 @@ impl Manifest {
     /// any other labels alphabetically.
     pub fn class_names(&self) -> Vec<String> {
         let mut names: Vec<String> = self.entries.iter().map(|e| e.label.clone()).collect();
-        names.sort_by(|a, b| class_order(a).partial_cmp(&class_order(b)).expect("no NaN"));
+        // Ties of the key (`mu5`, `mu5.0`) are broken by the text, so equal labels are
+        // adjacent and `dedup` removes every repeat.
+        names.sort_by(|a, b| {
+            class_order(a)
+                .partial_cmp(&class_order(b))
+                .unwrap_or(std::cmp::Ordering::Equal)
+                .then_with(|| a.cmp(b))
+        });
         names.dedup();
         names
     }

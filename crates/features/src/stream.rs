@@ -126,24 +126,22 @@ impl WindowStream {
         let skip = self.skip.min(n);
         self.skip -= skip;
         let first = self.offset + self.buf[0].len();
-        for (k, (buf, p)) in self.buf.iter_mut().zip(phases).enumerate() {
-            let p = &p[skip..];
-            // A branch-free pass per block vectorises; positions are searched only on failure.
-            let finite = p
-                .chunks(512)
-                .all(|block| block.iter().fold(true, |ok, v| ok & v.is_finite()));
-            if !finite {
-                for (i, &v) in p.iter().enumerate() {
-                    if !v.is_finite() {
-                        self.bad.push((first + i, k, v));
-                    }
+        // A branch-free pass per block vectorises; positions are searched only on failure.
+        let finite = |p: &[f64]| {
+            p.chunks(512)
+                .all(|block| block.iter().fold(true, |ok, v| ok & v.is_finite()))
+        };
+        let [a, b, c] = [&a[skip..], &b[skip..], &c[skip..]];
+        if !(finite(a) && finite(b) && finite(c)) {
+            // One entry per bad sample (its first bad phase), in sample order.
+            for i in 0..a.len() {
+                if let Some(k) = [a[i], b[i], c[i]].iter().position(|v| !v.is_finite()) {
+                    self.bad.push((first + i, k, [a[i], b[i], c[i]][k]));
                 }
             }
-            buf.extend_from_slice(p);
         }
-        if !self.bad.is_empty() {
-            // Sorted by sample, then phase, so that a window reports its first bad sample.
-            self.bad.sort_by_key(|&(i, k, _)| (i, k));
+        for (buf, p) in self.buf.iter_mut().zip([a, b, c]) {
+            buf.extend_from_slice(p);
         }
         self.drain_windows(out);
         Ok(())
@@ -163,7 +161,9 @@ impl WindowStream {
                 needed: self.ex.window_len(),
             }),
         });
-        self.offset += held;
+        // With a hop longer than the window, `offset` already points past samples still to
+        // be skipped; those never arrive now.
+        self.offset = self.offset - self.skip + held;
         for b in &mut self.buf {
             b.clear();
         }
@@ -195,10 +195,8 @@ impl WindowStream {
         let one = |i: usize| -> StreamWindow {
             let s = i * hop;
             let start = offset + s;
-            let first_bad = bad
-                .iter()
-                .find(|&&(j, _, _)| j >= start && j < start + len)
-                .copied();
+            let at = bad.partition_point(|&(j, _, _)| j < start);
+            let first_bad = bad.get(at).filter(|&&(j, _, _)| j < start + len).copied();
             let outcome = match first_bad {
                 Some((index, k, value)) => Err(WindowIssue::NonFinite {
                     signal: PHASE_NAMES[k],
@@ -233,6 +231,7 @@ impl WindowStream {
         self.skip = done.saturating_sub(held);
         self.offset += done;
         let offset = self.offset;
-        self.bad.retain(|&(j, _, _)| j >= offset);
+        let gone = self.bad.partition_point(|&(j, _, _)| j < offset);
+        self.bad.drain(..gone);
     }
 }

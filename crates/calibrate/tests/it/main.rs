@@ -208,3 +208,58 @@ fn no_logs_or_mixed_rates_are_refused() {
     .unwrap_err();
     assert!(e.to_string().contains("one sample rate"), "{e}");
 }
+
+#[test]
+fn a_motor_model_covers_every_operating_point_of_its_healthy_logs() {
+    // Healthy logs at 40 and 55 Hz (V/f): the model must know both, not just their mean.
+    let motor = MotorParams::from_nameplate(&plate()).expect("a valid plate");
+    let run = |f: f64| {
+        let cfg = SimConfig {
+            motor: motor.clone(),
+            supply: Supply {
+                frequency_hz: f,
+                ..Supply::default()
+            },
+            load: Load::Constant { torque_nm: 1.0 },
+            sensor: SensorModel {
+                noise_std_a: 0.005,
+                seed: f as u64,
+                ..SensorModel::default()
+            },
+            duration_s: 3.0,
+            sample_rate_hz: 1000.0,
+            ..SimConfig::default()
+        };
+        simulate(&cfg).expect("the twin runs")
+    };
+    let (a, b) = (run(40.0), run(55.0));
+    let p = calibrate(
+        &motor,
+        &[
+            (1000.0, [&a.ia, &a.ib, &a.ic]),
+            (1000.0, [&b.ia, &b.ib, &b.ic]),
+        ],
+        &CalibrationConfig::default(),
+    )
+    .expect("calibrates");
+    let t = motordiag_calibrate::MotorTraining {
+        severities_pct: vec![20.0],
+        phases: vec![motordiag_diagnose::Phase::B],
+        seeds: 2,
+        ..motordiag_calibrate::MotorTraining::default()
+    };
+    let model = motordiag_calibrate::train_for_motor(&p, &t).expect("trains");
+    let (lo, hi) = model.supply_range_hz();
+    assert!(lo < 40.1 && hi > 54.9, "trained {lo}-{hi} Hz");
+    assert_eq!(model.class_names(), ["healthy", "b:mu20"]);
+    // A fault of phase b at 40 Hz reads b:mu20 from its own twin.
+    let mut d = motordiag_diagnose::Diagnoser::new(&model, 1000.0).expect("a diagnoser");
+    let mut cfg = p.sim_config(3.0, 77);
+    cfg.supply.frequency_hz = 40.0;
+    cfg.load = Load::Constant { torque_nm: 1.0 };
+    cfg.fault =
+        motordiag_twin::Fault::on(motordiag_twin::Phase::B, 0.2, p.motor.stator_resistance_ohm);
+    let out = simulate(&cfg).expect("the twin runs");
+    d.push(&out.ia, &out.ib, &out.ic).expect("push");
+    assert_eq!(d.finish().verdict.class(), Some("b:mu20"));
+}

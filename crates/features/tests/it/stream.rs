@@ -173,3 +173,35 @@ fn unequal_phases_are_refused_and_nothing_is_appended() {
     assert!(err.to_string().contains("ib 1"), "{err}");
     assert_eq!(stream.held(), 0);
 }
+
+#[test]
+fn a_gap_after_skipped_samples_keeps_the_sample_count() {
+    // Hop longer than the window: after 12 000 samples the stream waits to skip 3000 more
+    // before the next window; a gap then means those never come, and the window after the
+    // gap starts at sample 12 000, the next sample pushed.
+    let x = signal(30_000, 8);
+    let cfg = FeatureConfig {
+        window: motordiag_features::WindowConfig {
+            length: motordiag_features::Span::Samples(5000),
+            hop: motordiag_features::Span::Samples(15_000),
+        },
+        ..FeatureConfig::default()
+    };
+    let fx = FeatureExtractor::new(&cfg, 10_000.0).expect("valid");
+    let mut stream = fx.stream(FeatureSet::Physics);
+    let first = stream
+        .push([&x[0][..12_000], &x[1][..12_000], &x[2][..12_000]])
+        .expect("push");
+    assert_eq!(first.len(), 1);
+    assert!(stream.gap().is_none());
+    assert_eq!(stream.held_from(), 12_000);
+    let after = stream
+        .push([
+            &x[0][12_000..18_000],
+            &x[1][12_000..18_000],
+            &x[2][12_000..18_000],
+        ])
+        .expect("push");
+    assert_eq!(after.len(), 1);
+    assert_eq!(after[0].start_sample, 12_000);
+}

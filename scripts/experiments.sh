@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Reruns the measurements behind docs/results.md: datasets from the twin, then `evaluate`.
-# Usage: scripts/experiments.sh [OUT_DIR]   (default target/experiments; about 3 minutes)
+# Usage: scripts/experiments.sh [OUT_DIR]   (default target/experiments; about 10 minutes, most of it the neural network)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-target/experiments}
@@ -22,6 +22,10 @@ run() { # name, dataset flags..., -- evaluate flags...
 # A. The paper's setting: r_f fixed at 0.2 ohm, 0.1 % noise.
 run A-paper --fault-resistances-ohm 0.2 --noise-pct 0.1 --seeds 5 -- \
     --features ami,physics --splits cv,supply
+# A-nn. The paper's four classifiers of Table 1 (the wide neural network included) on A's logs.
+echo "== A-nn: evaluate A-paper with svm,nn,knn,lda"
+$M evaluate "$out/A-paper/manifest.csv" -q --features ami,physics --splits cv,supply \
+    --classifiers svm,nn,knn,lda > "$out/A-nn.txt"
 # B. 0.5 % noise, r_f pooled over 0.2, 1, 5 ohm (the built-in model's grid).
 run B-pooled --seeds 3 -- --features ami,physics --splits cv,supply,rf
 # C. The detection target: 0.5 % noise, r_f <= 2 ohm, unseen supply frequencies.

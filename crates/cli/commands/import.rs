@@ -1,11 +1,11 @@
 //! `motordiag import`: CSV (DAQ, oscilloscope) to an MCAP current log.
 
-use std::io::{BufWriter, Cursor, Read, Write};
+use std::io::{Cursor, Read, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context as _};
 use motordiag_log::csv::{self as logcsv, CsvConfig, CsvReader};
-use motordiag_log::{Compression, CurrentWriter, Layout, MetadataRecord, ReadConfig, WriterConfig};
+use motordiag_log::{Compression, Layout, MetadataRecord, ReadConfig, WriterConfig};
 
 /// Message layout on the command line (`--encoding`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -235,57 +235,22 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
         None if args.time_unit == TimeUnit::Ns && t0 >= 0 => t0 as u64,
         None => 0,
     };
-    let timed = csv_config.time_column.is_some();
     let samples = {
         let sink: &mut dyn Write = match staged.as_mut() {
             Some(mem) => mem,
             None => out.file(),
         };
-        let buffered = BufWriter::with_capacity(1 << 20, sink);
-        let mut writer = CurrentWriter::new(buffered, &config, args.sample_rate_hz, start_ns)?;
-        writer.write_metadata(&provenance(args, rows.columns()))?;
-        const BATCH: usize = 1 << 16;
-        let mut batch: [Vec<f64>; 3] = Default::default();
-        let mut volts: [Vec<f64>; 3] = Default::default();
-        let mut times: Vec<u64> = Vec::new();
-        let mut row = Some(first);
-        while let Some(r) = row {
-            for (b, v) in batch.iter_mut().zip(r.currents) {
-                b.push(v);
-            }
-            if let (true, Some(v)) = (store_voltages, r.voltages) {
-                for (b, x) in volts.iter_mut().zip(v) {
-                    b.push(x);
-                }
-            }
-            if let Some(t) = r.time_ns {
-                let rel = u64::try_from(t - t0).map_err(|_| {
-                    anyhow::anyhow!(
-                        "line {}: its time is before the first row's; rows must be in time order",
-                        r.line
-                    )
-                })?;
-                times.push(start_ns.checked_add(rel).context("time overflows u64 ns")?);
-            }
-            row = rows.next_row()?;
-            if batch[0].len() >= BATCH || row.is_none() {
-                if store_voltages {
-                    let [va, vb, vc] = &volts;
-                    writer.push_with_voltages(&batch[0], &batch[1], &batch[2], va, vb, vc)?;
-                } else if timed {
-                    writer.push_timed(&times, &batch[0], &batch[1], &batch[2])?;
-                } else {
-                    writer.push(&batch[0], &batch[1], &batch[2])?;
-                }
-                for b in batch.iter_mut().chain(volts.iter_mut()) {
-                    b.clear();
-                }
-                times.clear();
-            }
-        }
-        let (mut buffered, stats) = writer.finish()?;
-        buffered.flush().context("writing the output")?;
-        stats.samples
+        let meta = provenance(args, rows.columns());
+        logcsv::write_rows(
+            &mut rows,
+            first,
+            sink,
+            &config,
+            args.sample_rate_hz,
+            start_ns,
+            t0,
+            &meta,
+        )?
     };
     // Read the result back with the same checks users get: gaps, jitter, declared rate.
     let check = ReadConfig {

@@ -1,11 +1,9 @@
 //! `motordiag simulate`: run the motor twin and write its phase currents.
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context};
 use motordiag_log::{Compression, Layout};
-use motordiag_twin::SimOutput;
 
 use motordiag_experiment::{Condition, MotorSpec, Noise};
 
@@ -121,26 +119,6 @@ pub fn condition(args: &Args) -> anyhow::Result<Condition> {
     })
 }
 
-/// Renders the samples as CSV (header plus one row per sample; `{}` of an f64 is the
-/// shortest text that parses back to the same bits).
-fn write_csv(out: &SimOutput, w: &mut impl Write) -> std::io::Result<()> {
-    writeln!(w, "t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a")?;
-    for k in 0..out.len() {
-        writeln!(
-            w,
-            "{},{},{},{},{},{},{}",
-            out.time_s(k),
-            out.ia[k],
-            out.ib[k],
-            out.ic[k],
-            out.speed_rad_s[k],
-            out.torque_nm[k],
-            out.fault_current_a[k]
-        )?;
-    }
-    Ok(())
-}
-
 /// Runs `simulate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     if args.output.is_none() && args.csv.is_none() {
@@ -164,7 +142,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let out = motordiag_twin::simulate(&cfg).context("running the motor twin")?;
     if let Some(csv) = &args.csv {
         let mut text = Vec::with_capacity(out.len() * 120);
-        write_csv(&out, &mut text)?;
+        motordiag_experiment::write_sim_csv(&out, &mut text)?;
         crate::files::write_atomic(csv, &text)?;
     }
     if let Some(path) = &args.output {
@@ -203,58 +181,5 @@ mod tests {
         assert_eq!(cfg.supply.frequency_hz, 50.0);
         assert_eq!(cfg.sample_rate_hz, 10_000.0);
         assert!(cfg.fault.is_healthy());
-    }
-
-    #[test]
-    fn loads_and_motors_parse() {
-        let a = parse(&[
-            "--motor",
-            "abb-2k2",
-            "--load",
-            "const:5",
-            "--fault-fraction",
-            "0.05",
-        ]);
-        let cfg = build_config(&a).expect("builds");
-        assert_eq!(cfg.load, Load::Constant { torque_nm: 5.0 });
-        assert_eq!(cfg.motor, MotorParams::abb_2k2());
-        assert_eq!(cfg.fault.fraction, 0.05);
-        let preset = build_config(&parse(&["--motor", "abb-2k2"])).expect("builds");
-        assert_eq!(preset.load, Load::abb_2k2_rated_fan());
-        let fan = build_config(&parse(&["--load", "fan:0.0025"])).expect("builds");
-        assert_eq!(
-            fan.load,
-            Load::Fan {
-                coefficient_nm_s_per_rad: 0.0025
-            }
-        );
-        let e = build_config(&parse(&["--load", "spring:3"])).expect_err("unknown kind");
-        assert!(format!("{e:#}").contains("fan:K"), "{e:#}");
-        let e = build_config(&parse(&["--load", "fan:abc"])).expect_err("not a number");
-        assert!(format!("{e:#}").contains("abc"), "{e:#}");
-        let e = build_config(&parse(&["--motor", "nope"])).expect_err("unknown motor");
-        assert!(format!("{e:#}").contains("paper-500w"), "{e:#}");
-    }
-
-    #[test]
-    fn csv_round_trips_floats_exactly() {
-        let cfg = SimConfig {
-            duration_s: 0.002,
-            ..SimConfig::default()
-        };
-        let out = motordiag_twin::simulate(&cfg).expect("runs");
-        let mut buf = Vec::new();
-        write_csv(&out, &mut buf).expect("writes");
-        let text = String::from_utf8(buf).expect("utf8");
-        let mut lines = text.lines();
-        assert_eq!(
-            lines.next(),
-            Some("t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a")
-        );
-        for (k, line) in lines.enumerate() {
-            let v: Vec<f64> = line.split(',').map(|x| x.parse().expect("float")).collect();
-            assert_eq!(v[1].to_bits(), out.ia[k].to_bits());
-            assert_eq!(v[4].to_bits(), out.speed_rad_s[k].to_bits());
-        }
     }
 }

@@ -330,3 +330,23 @@ pub fn software_record() -> MetadataRecord {
         ]),
     }
 }
+
+/// Renders the samples as CSV (header plus one row per sample; `{}` of an f64 is the
+/// shortest text that parses back to the same bits).
+pub fn write_sim_csv(out: &SimOutput, w: &mut impl std::io::Write) -> std::io::Result<()> {
+    writeln!(w, "t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a")?;
+    for k in 0..out.len() {
+        writeln!(
+            w,
+            "{},{},{},{},{},{},{}",
+            out.time_s(k),
+            out.ia[k],
+            out.ib[k],
+            out.ic[k],
+            out.speed_rad_s[k],
+            out.torque_nm[k],
+            out.fault_current_a[k]
+        )?;
+    }
+    Ok(())
+}

@@ -19,6 +19,7 @@
 
 mod condition;
 mod dataset;
+mod demo;
 mod error;
 mod evaluate;
 mod manifest;
@@ -29,12 +30,13 @@ use std::io::Write as _;
 use std::path::Path;
 
 pub use condition::{
-    software_record, Condition, LoadSpec, MotorSpec, Noise, CONDITION_RECORD, MOTOR_RECORD,
-    SOFTWARE_RECORD,
+    software_record, write_sim_csv, Condition, LoadSpec, MotorSpec, Noise, CONDITION_RECORD,
+    MOTOR_RECORD, SOFTWARE_RECORD,
 };
 pub use dataset::{
     generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned, Summary,
 };
+pub use demo::run_demo;
 pub use error::{Context, ExperimentError, Result};
 pub use evaluate::{
     evaluate, render_evaluation, Cell, Detectability, EvaluateConfig, Evaluation, Row, Split,

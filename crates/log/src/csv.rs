@@ -723,3 +723,92 @@ pub fn read_csv<R: Read>(input: R, config: &CsvConfig) -> Result<CsvData, CsvErr
     }
     Ok(d)
 }
+
+/// What can go wrong turning CSV rows into a log ([`write_rows`]).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CsvLogError {
+    /// A row does not read.
+    #[error(transparent)]
+    Csv(#[from] CsvError),
+    /// The log writer refused the samples.
+    #[error(transparent)]
+    Log(#[from] crate::LogError),
+    /// A row's time lies before the first row's.
+    #[error("line {line}: its time is before the first row's; rows must be in time order")]
+    TimeOrder {
+        /// The row's line in the file.
+        line: u64,
+    },
+    /// A row's time does not fit in u64 nanoseconds.
+    #[error("line {line}: its time overflows u64 nanoseconds")]
+    TimeOverflow {
+        /// The row's line in the file.
+        line: u64,
+    },
+    /// Flushing the output failed.
+    #[error("writing the output")]
+    Io(#[source] std::io::Error),
+}
+
+/// Writes `first` and every further row of `rows` into a log on `sink` (in batches of 64 Ki
+/// samples, never all of them in memory): per-sample times from the time column when the
+/// rows have one (relative to `t0`, the first row's time, from `start_ns` on), the voltages
+/// when `config.voltages`, `metadata` first. Returns the samples written.
+#[allow(clippy::too_many_arguments)]
+pub fn write_rows<R: Read, W: std::io::Write>(
+    rows: &mut CsvReader<R>,
+    first: CsvRow,
+    sink: W,
+    config: &crate::WriterConfig,
+    sample_rate_hz: f64,
+    start_ns: u64,
+    t0: i128,
+    metadata: &crate::MetadataRecord,
+) -> Result<u64, CsvLogError> {
+    let buffered = std::io::BufWriter::with_capacity(1 << 20, sink);
+    let mut writer = crate::CurrentWriter::new(buffered, config, sample_rate_hz, start_ns)?;
+    writer.write_metadata(metadata)?;
+    const BATCH: usize = 1 << 16;
+    let timed = first.time_ns.is_some();
+    let mut batch: [Vec<f64>; 3] = Default::default();
+    let mut volts: [Vec<f64>; 3] = Default::default();
+    let mut times: Vec<u64> = Vec::new();
+    let mut row = Some(first);
+    while let Some(r) = row {
+        for (b, v) in batch.iter_mut().zip(r.currents) {
+            b.push(v);
+        }
+        if let (true, Some(v)) = (config.voltages, r.voltages) {
+            for (b, x) in volts.iter_mut().zip(v) {
+                b.push(x);
+            }
+        }
+        if let Some(t) = r.time_ns {
+            let rel = u64::try_from(t - t0).map_err(|_| CsvLogError::TimeOrder { line: r.line })?;
+            times.push(
+                start_ns
+                    .checked_add(rel)
+                    .ok_or(CsvLogError::TimeOverflow { line: r.line })?,
+            );
+        }
+        row = rows.next_row()?;
+        if batch[0].len() >= BATCH || row.is_none() {
+            if config.voltages {
+                let [va, vb, vc] = &volts;
+                writer.push_with_voltages(&batch[0], &batch[1], &batch[2], va, vb, vc)?;
+            } else if timed {
+                writer.push_timed(&times, &batch[0], &batch[1], &batch[2])?;
+            } else {
+                writer.push(&batch[0], &batch[1], &batch[2])?;
+            }
+            for b in batch.iter_mut().chain(volts.iter_mut()) {
+                b.clear();
+            }
+            times.clear();
+        }
+    }
+    let (mut buffered, stats) = writer.finish()?;
+    std::io::Write::flush(&mut buffered).map_err(CsvLogError::Io)?;
+    Ok(stats.samples)
+}

@@ -75,3 +75,49 @@ fn metadata_carries_the_label_and_condition() {
     let m = md.iter().find(|r| r.name == MOTOR_RECORD).unwrap();
     assert_eq!(m.entries["stator_resistance_ohm"], "2.3");
 }
+
+#[test]
+fn loads_and_motors_parse() {
+    use motordiag_twin::{Load, MotorParams};
+    let abb = MotorSpec::resolve("abb-2k2").expect("a preset");
+    assert_eq!(abb.params, MotorParams::abb_2k2());
+    let load: LoadSpec = "const:5".parse().expect("parses");
+    assert_eq!(load.resolve(&abb), Load::Constant { torque_nm: 5.0 });
+    let default: LoadSpec = "fan".parse().expect("parses");
+    assert_eq!(default.resolve(&abb), Load::abb_2k2_rated_fan());
+    let fan: LoadSpec = "fan:0.0025".parse().expect("parses");
+    assert_eq!(
+        fan.resolve(&abb),
+        Load::Fan {
+            coefficient_nm_s_per_rad: 0.0025
+        }
+    );
+    let e = "spring:3".parse::<LoadSpec>().expect_err("unknown kind");
+    assert!(format!("{e:#}").contains("fan:K"), "{e:#}");
+    let e = "fan:abc".parse::<LoadSpec>().expect_err("not a number");
+    assert!(format!("{e:#}").contains("abc"), "{e:#}");
+    let e = MotorSpec::resolve("nope").expect_err("unknown motor");
+    assert!(format!("{e:#}").contains("paper-500w"), "{e:#}");
+}
+
+#[test]
+fn sim_csv_round_trips_floats_exactly() {
+    let cfg = motordiag_twin::SimConfig {
+        duration_s: 0.002,
+        ..motordiag_twin::SimConfig::default()
+    };
+    let out = motordiag_twin::simulate(&cfg).expect("runs");
+    let mut buf = Vec::new();
+    motordiag_experiment::write_sim_csv(&out, &mut buf).expect("writes");
+    let text = String::from_utf8(buf).expect("utf8");
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a")
+    );
+    for (k, line) in lines.enumerate() {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().expect("float")).collect();
+        assert_eq!(v[1].to_bits(), out.ia[k].to_bits());
+        assert_eq!(v[4].to_bits(), out.speed_rad_s[k].to_bits());
+    }
+}

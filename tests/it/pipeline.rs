@@ -111,6 +111,11 @@ fn tiny_dataset_tells_healthy_from_mu10_on_held_out_seeds() {
     for r in rows {
         assert_eq!(r["split"], "test");
         assert_eq!(r["report"]["n_test"], 8);
+        // Judged per log as `diagnose` judges a log: the 8 test logs, all right.
+        assert_eq!(r["per_log"]["logs"], 8);
+        assert_eq!(r["per_log"]["accuracy"], 1.0);
+        assert_eq!(r["per_log"]["balanced_accuracy"], 1.0);
+        assert_eq!(r["per_log"]["false_alarms"], 0.0);
         assert_eq!(
             r["report"]["metrics"]["accuracy"], 1.0,
             "{}",

@@ -280,6 +280,32 @@ pub struct AggregateRule {
     pub min_fault_run: usize,
 }
 
+impl AggregateRule {
+    /// The window that flags a log, given whether each decided window (in time order) says
+    /// fault: the first window of the first run of [`Self::min_fault_run`] fault windows (all
+    /// of them when fewer are decided), else, when fault windows are the majority, the first
+    /// fault window; `None`: not flagged.
+    pub fn onset(&self, faults: &[bool]) -> Option<usize> {
+        if faults.is_empty() {
+            return None;
+        }
+        let need = self.min_fault_run.max(1).min(faults.len());
+        let mut run = 0;
+        for (i, &f) in faults.iter().enumerate() {
+            run = if f { run + 1 } else { 0 };
+            if run >= need {
+                return Some(i + 1 - run);
+            }
+        }
+        let n_fault = faults.iter().filter(|&&f| f).count();
+        if 2 * n_fault > faults.len() {
+            faults.iter().position(|&f| f)
+        } else {
+            None
+        }
+    }
+}
+
 impl Default for AggregateRule {
     fn default() -> Self {
         AggregateRule { min_fault_run: 3 }
@@ -341,26 +367,11 @@ pub fn aggregate(
         let sentence = format!("Cannot tell: {reason}.");
         base(Verdict::cannot_tell(reason), 0.0, None, sentence)
     } else {
-        // The first sustained run of fault windows.
-        let need = rule.min_fault_run.max(1).min(decided.len());
-        let mut run = 0;
-        let mut onset = None;
-        for (i, w) in decided.iter().enumerate() {
-            if w.verdict.is_fault() == Some(true) {
-                run += 1;
-                if run >= need {
-                    onset = Some(i + 1 - run);
-                    break;
-                }
-            } else {
-                run = 0;
-            }
-        }
-        if onset.is_none() && 2 * fault_windows > decided.len() {
-            onset = decided
-                .iter()
-                .position(|w| w.verdict.is_fault() == Some(true));
-        }
+        let faults: Vec<bool> = decided
+            .iter()
+            .map(|w| w.verdict.is_fault() == Some(true))
+            .collect();
+        let onset = rule.onset(&faults);
         match onset {
             Some(first) => {
                 let from = &decided[first..];

@@ -93,6 +93,95 @@ pub struct Row {
     pub split: String,
     /// Table-1 row and confusion matrix.
     pub report: Report,
+    /// The same predictions judged per log, as `diagnose` judges a log (when the classes
+    /// include `healthy`).
+    pub per_log: Option<PerLog>,
+}
+
+/// Per-log metrics: each tested log's windows (in time order) give one verdict by
+/// [`motordiag_diagnose::AggregateRule`]: fault (the most frequent fault class from the
+/// onset on) when a sustained run or a majority of its windows say fault, healthy otherwise.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PerLog {
+    /// Logs tested.
+    pub logs: usize,
+    /// Logs whose class is right.
+    pub accuracy: f64,
+    /// Mean over the true classes of the share of their logs with the right class.
+    pub balanced_accuracy: f64,
+    /// Faulty logs flagged as faulty (any fault class).
+    pub detection: f64,
+    /// Healthy logs flagged as faulty.
+    pub false_alarms: f64,
+}
+
+/// The per-log verdicts of a split's predictions (`healthy`: the healthy class index).
+fn per_log(
+    data: &Dataset,
+    origins: &[RowOrigin],
+    predictions: &[motordiag_classify::SamplePrediction],
+    healthy: usize,
+) -> PerLog {
+    let rule = motordiag_diagnose::AggregateRule::default();
+    let mut by_log: BTreeMap<usize, Vec<(usize, usize)>> = BTreeMap::new();
+    for p in predictions {
+        let o = origins[p.index];
+        by_log
+            .entry(o.entry)
+            .or_default()
+            .push((o.window, p.prediction.class));
+    }
+    let k = data.class_names().len();
+    let (mut right, mut per_class, mut per_class_right) =
+        (0usize, vec![0usize; k], vec![0usize; k]);
+    let (mut faulty, mut flagged, mut healthy_logs, mut alarms) = (0usize, 0usize, 0usize, 0usize);
+    for (&entry, windows) in &mut by_log {
+        windows.sort_unstable();
+        let truth = origins
+            .iter()
+            .position(|o| o.entry == entry)
+            .map(|i| data.labels()[i])
+            .unwrap_or(healthy);
+        let faults: Vec<bool> = windows.iter().map(|&(_, c)| c != healthy).collect();
+        let predicted = match rule.onset(&faults) {
+            None => healthy,
+            Some(first) => {
+                let mut votes = vec![0usize; k];
+                for &(_, c) in &windows[first..] {
+                    if c != healthy {
+                        votes[c] += 1;
+                    }
+                }
+                (0..k)
+                    .max_by_key(|&c| (votes[c], std::cmp::Reverse(c)))
+                    .unwrap_or(healthy)
+            }
+        };
+        right += usize::from(predicted == truth);
+        per_class[truth] += 1;
+        per_class_right[truth] += usize::from(predicted == truth);
+        if truth == healthy {
+            healthy_logs += 1;
+            alarms += usize::from(predicted != healthy);
+        } else {
+            faulty += 1;
+            flagged += usize::from(predicted != healthy);
+        }
+    }
+    let n = by_log.len();
+    let present: Vec<usize> = (0..k).filter(|&c| per_class[c] > 0).collect();
+    let share = |a: usize, b: usize| if b == 0 { 0.0 } else { a as f64 / b as f64 };
+    PerLog {
+        logs: n,
+        accuracy: share(right, n),
+        balanced_accuracy: present
+            .iter()
+            .map(|&c| share(per_class_right[c], per_class[c]))
+            .sum::<f64>()
+            / present.len().max(1) as f64,
+        detection: share(flagged, faulty),
+        false_alarms: share(alarms, healthy_logs),
+    }
 }
 
 /// One cell of the detectability map.
@@ -445,10 +534,14 @@ pub fn evaluate(args: &EvaluateConfig, progress: &dyn Progress) -> Result<Evalua
                         )?,
                     });
                 }
+                let per_log = options
+                    .healthy_class
+                    .map(|h| per_log(&data, &origins, &cv.predictions, h));
                 out.rows.push(Row {
                     features: feature_set_name(set).into(),
                     split: split.name().into(),
                     report: cv.report,
+                    per_log,
                 });
             }
         }
@@ -485,8 +578,15 @@ pub fn render_evaluation(ev: &Evaluation) -> String {
             );
             let _ = writeln!(
                 s,
-                "  {:<6} {:>7} {:>9} {:>7} {:>8} {:>8} {:>12}",
-                "method", "F1", "Precision", "Recall", "Accuracy", "BalAcc", "Det@FA"
+                "  {:<6} {:>7} {:>9} {:>7} {:>8} {:>8} {:>12} {:>22}",
+                "method",
+                "F1",
+                "Precision",
+                "Recall",
+                "Accuracy",
+                "BalAcc",
+                "Det@FA",
+                "per log: Acc/BalAcc"
             );
         }
         let m = &r.report.metrics;
@@ -496,16 +596,28 @@ pub fn render_evaluation(ev: &Evaluation) -> String {
             .as_ref()
             .map(|d| format!("{:.2}", d.detection_rate * 100.0))
             .unwrap_or_else(|| "-".into());
+        let per_log = r
+            .per_log
+            .as_ref()
+            .map(|p| {
+                format!(
+                    "{:.2}/{:.2}",
+                    p.accuracy * 100.0,
+                    p.balanced_accuracy * 100.0
+                )
+            })
+            .unwrap_or_else(|| "-".into());
         let _ = writeln!(
             s,
-            "  {:<6} {:>7.2} {:>9.2} {:>7.2} {:>8.2} {:>8.2} {:>12}",
+            "  {:<6} {:>7.2} {:>9.2} {:>7.2} {:>8.2} {:>8.2} {:>12} {:>22}",
             r.report.classifier.name(),
             m.f1 * 100.0,
             m.precision * 100.0,
             m.recall * 100.0,
             m.accuracy * 100.0,
             m.balanced_accuracy * 100.0,
-            det
+            det,
+            per_log
         );
     }
     for r in &ev.rows {

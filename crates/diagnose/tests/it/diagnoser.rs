@@ -263,3 +263,16 @@ fn a_real_motors_harmonic_content_is_accepted() {
     let v = d.push(&x[0], &x[1], &x[2]).expect("push");
     assert!(v[0].verdict.class().is_some(), "{:?}", v[0].verdict);
 }
+
+#[test]
+fn the_onset_rule_on_hand_made_sequences() {
+    let rule = motordiag_diagnose::AggregateRule::default();
+    let f = |s: &str| s.chars().map(|c| c == 'F').collect::<Vec<bool>>();
+    assert_eq!(rule.onset(&f("HHHFFFFH")), Some(3)); // the first run of three
+    assert_eq!(rule.onset(&f("HFHFFHFFF")), Some(6));
+    assert_eq!(rule.onset(&f("FHFHF")), Some(0)); // no run of three, but a majority
+    assert_eq!(rule.onset(&f("HFHFH")), None);
+    assert_eq!(rule.onset(&f("FF")), Some(0)); // fewer decided windows than a run: all of them
+    assert_eq!(rule.onset(&f("FH")), None);
+    assert_eq!(rule.onset(&[]), None);
+}

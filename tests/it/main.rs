@@ -3,6 +3,7 @@
 
 mod calibration;
 mod common;
+mod hostile;
 mod import_csv;
 mod log;
 mod monitor;

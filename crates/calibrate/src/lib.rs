@@ -82,7 +82,7 @@ pub enum CalibrateError {
     #[error("the least-squares step failed: {0}")]
     Solve(String),
     /// A profile file does not parse.
-    #[error("reading the motor profile")]
+    #[error("not a motor profile (the TOML that `motordiag calibrate` writes)")]
     Parse(#[source] toml::de::Error),
     /// Training the motor's model failed.
     #[error("training the motor's model: {0}")]

@@ -9,7 +9,9 @@ use crate::pipeline;
 
 /// Arguments of `calibrate`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(after_help = "\
+#[command(
+    allow_negative_numbers = true,
+    after_help = "\
 Examples:
   motordiag motor --power-kw 0.75 --voltage-v 460 --current-a 1.5 --speed-rpm 1740 --supply-hz 60 -o motor.toml
   motordiag calibrate healthy1.mcap healthy2.mcap --motor motor.toml -o my-motor.toml
@@ -19,7 +21,8 @@ Fits what healthy currents can tell: the load point (or the magnetising current 
 motor), per-phase sensor gains and the motor's inherent stator asymmetry (together: its healthy
 negative sequence), supply harmonics, sensor offsets and noise; and records the healthy
 baseline (the physics features of its own windows). From one load point, sensor gains and
-winding asymmetry are not separable; logs at several loads separate them.")]
+winding asymmetry are not separable; logs at several loads separate them."
+)]
 pub struct Args {
     /// Healthy MCAP logs of the motor (one sample rate).
     #[arg(required = true)]

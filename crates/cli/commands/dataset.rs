@@ -10,7 +10,9 @@ use crate::pipeline::Bar;
 
 /// Arguments of `dataset`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(after_help = "\
+#[command(
+    allow_negative_numbers = true,
+    after_help = "\
 Examples:
   motordiag dataset -o data/                       # the paper's grid at 0.5 % noise
   motordiag dataset -o data/ --fault-resistances-ohm 0.2 --noise-pct 0.1
@@ -18,7 +20,8 @@ Examples:
 
 Healthy runs are repeated once per fault resistance so that classes stay balanced. Each run
 is one MCAP log named after its condition; an interrupted run continues where it stopped
-(complete logs are kept: they are written to a temporary file and renamed when done).")]
+(complete logs are kept: they are written to a temporary file and renamed when done)."
+)]
 pub struct Args {
     /// Output folder (created if missing).
     #[arg(short, long)]

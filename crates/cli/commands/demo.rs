@@ -7,7 +7,9 @@ use anyhow::Result;
 
 /// Arguments of `demo`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(after_help = "\
+#[command(
+    allow_negative_numbers = true,
+    after_help = "\
 Runs, on the paper's 500 W twin at 0.5 % sensor noise (of the healthy peak current):
   1. dataset   healthy and mu = 0.5 %, 5 %, 10 % at r_f = 0.2, 1, 5 ohm, 20/30/40/50 Hz
   2. evaluate  SVM, cosine kNN, LDA, tree on the paper's AMI features and on the physics
@@ -15,7 +17,8 @@ Runs, on the paper's 500 W twin at 0.5 % sensor noise (of the healthy peak curre
   3. train     an SVM on the physics features
   4. diagnose  two new logs (other seeds, 45 Hz: a frequency not in the training grid):
                healthy, and mu = 5 % through 0.5 ohm
-Everything goes to --dir (default: a fresh folder under the system's temp folder).")]
+Everything goes to --dir (default: a fresh folder under the system's temp folder)."
+)]
 pub struct Args {
     /// Working folder for the logs and the model.
     #[arg(long)]

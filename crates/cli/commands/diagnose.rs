@@ -10,7 +10,9 @@ use crate::pipeline;
 
 /// Arguments of `diagnose`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(after_help = "\
+#[command(
+    allow_negative_numbers = true,
+    after_help = "\
 Examples:
   motordiag diagnose motor.mcap
   motordiag diagnose logs/*.mcap --model model.json --json
@@ -24,7 +26,8 @@ fundamental). A log is flagged faulty when 3 consecutive windows (or most window
 its onset is the start of that run. The probability is the classifier's probability of the
 verdict class, averaged over the windows of that class. The relative 2f ripple of the Park
 modulus is the severity the currents identify; the class names the training fault that looks
-alike.")]
+alike."
+)]
 pub struct Args {
     /// MCAP logs of three-phase currents.
     #[arg(required = true)]

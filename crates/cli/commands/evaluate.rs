@@ -11,7 +11,9 @@ use crate::pipeline::{self, Bar, ClassifierArg, FeatureArg, SplitArg};
 
 /// Arguments of `evaluate`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(after_help = "\
+#[command(
+    allow_negative_numbers = true,
+    after_help = "\
 Examples:
   motordiag evaluate data/manifest.csv
   motordiag evaluate data/manifest.csv --features ami,physics --splits cv,supply,rf --json
@@ -24,7 +26,8 @@ Splits (windows of one log never straddle train and test in any of them):
           dealt to the folds in turn)
   noise   leave one noise level out (column noise_pct)
   test    train on MANIFEST, test on --test (chosen automatically with --test)
-Splits whose column is missing or has a single value are skipped with a note.")]
+Splits whose column is missing or has a single value are skipped with a note."
+)]
 pub struct Args {
     /// The dataset's manifest.csv.
     pub manifest: PathBuf,

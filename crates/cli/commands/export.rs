@@ -10,6 +10,7 @@ use motordiag_log::{LogError, ReadConfig, SampleBatch, StreamOutcome};
 /// Arguments of `export`.
 #[derive(Debug, clap::Args)]
 #[command(
+    allow_negative_numbers = true,
     after_help = "The CSV has a header `time_ns,ia,ib,ic`: the sample times as integer
 nanoseconds (as logged, not resampled) and the currents in amperes, printed in the shortest
 form that reads back to the same f64. `motordiag import OUT.csv --time-column time_ns

@@ -13,13 +13,16 @@ use crate::pipeline;
 
 /// Arguments of `features`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(after_help = "\
+#[command(
+    allow_negative_numbers = true,
+    after_help = "\
 Examples:
   motordiag features motor.mcap
   motordiag features motor.mcap --window-s 0.5 --json | jq '.windows[].supply.frequency_hz'
 
 The AMI window holds the auto mutual information of the Park modulus (nats) at lags
-location-50 ..= location+50, location = Fs / (2 f), one period of the 2f ripple (paper eq. 10).")]
+location-50 ..= location+50, location = Fs / (2 f), one period of the 2f ripple (paper eq. 10)."
+)]
 pub struct Args {
     /// MCAP log of three-phase currents.
     pub file: PathBuf,

@@ -55,6 +55,7 @@ impl From<TimeUnit> for logcsv::TimeUnit {
 /// Arguments of `import`.
 #[derive(Debug, clap::Args)]
 #[command(
+    allow_negative_numbers = true,
     after_help = "The CSV has a header row naming its columns, unless --no-header: then
 --columns names the file's columns in order (ia,ib,ic: the first three). Columns may also be
 given by 1-based index (--columns 2,3,4), and six columns add the voltages va,vb,vc (stored

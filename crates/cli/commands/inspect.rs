@@ -8,10 +8,13 @@ use motordiag_log::{Inspection, ReadConfig};
 
 /// Arguments of `inspect`.
 #[derive(Debug, clap::Args)]
-#[command(after_help = "Examples:
+#[command(
+    allow_negative_numbers = true,
+    after_help = "Examples:
   motordiag inspect run.mcap
   motordiag inspect run.mcap --json | jq .currents.sample_rate_hz
-  motordiag inspect rig.mcap --topic /drive/currents --fields iu,iv,iw")]
+  motordiag inspect rig.mcap --topic /drive/currents --fields iu,iv,iw"
+)]
 pub struct Args {
     /// The MCAP file to describe.
     pub file: PathBuf,

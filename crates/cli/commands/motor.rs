@@ -7,7 +7,9 @@ use motordiag_twin::{Connection, MotorParams, Nameplate};
 
 /// Arguments of `motor`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(after_help = "\
+#[command(
+    allow_negative_numbers = true,
+    after_help = "\
 Examples:
   motordiag motor --power-kw 0.75 --voltage-v 460 --current-a 1.5 --speed-rpm 1740 --supply-hz 60 -o motor.toml
   motordiag motor --power-kw 4 --voltage-v 400 --current-a 8.1 --speed-rpm 1440 --supply-hz 50 --connection delta --power-factor 0.82 -o motor.toml
@@ -15,7 +17,8 @@ Examples:
 The parameters come from the rated point (input power P/eta, power factor, rated slip) with the
 leakage split of a NEMA design B machine (see the twin crate's Nameplate docs). Missing power
 factor or efficiency take typical IE3 values for the power. The file is the twin's motor
-parameters (TOML): give it to simulate, dataset and calibrate as --motor.")]
+parameters (TOML): give it to simulate, dataset and calibrate as --motor."
+)]
 pub struct Args {
     /// Rated output power (kW).
     #[arg(long)]

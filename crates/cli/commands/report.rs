@@ -9,7 +9,9 @@ use crate::pipeline::load_model;
 
 /// Arguments of `report`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(after_help = "\
+#[command(
+    allow_negative_numbers = true,
+    after_help = "\
 Examples:
   motordiag report motor.mcap -o motor.html
   motordiag report motor.mcap -o motor.html --model model.json --svg figures/
@@ -18,7 +20,8 @@ The verdict at the top is exactly `diagnose`'s for the same file and model (its 
 the page). The figures show the first feature window of the log (1 s with the built-in
 model) beside a healthy twin run at the log's estimated supply frequency: the motor, load
 and sensor noise come from the log's `condition` metadata when it has them, else the default
-motor with its fan load and no noise; the twin's noise seed is fixed.")]
+motor with its fan load and no noise; the twin's noise seed is fixed."
+)]
 pub struct Args {
     /// MCAP log of three-phase currents.
     pub file: PathBuf,
@@ -44,6 +47,10 @@ pub fn run(args: Args) -> Result<()> {
             args.excerpt_s
         );
     }
+    let inputs: Vec<&std::path::Path> = std::iter::once(args.file.as_path())
+        .chain(args.model.as_deref())
+        .collect();
+    crate::files::check_distinct(&inputs, &[args.output.as_path()])?;
     let model = load_model(args.model.as_deref())?;
     let model_name = match &args.model {
         Some(p) => p.display().to_string(),

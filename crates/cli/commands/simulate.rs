@@ -10,6 +10,7 @@ use motordiag_experiment::{Condition, MotorSpec, Noise};
 /// Arguments of `simulate`.
 #[derive(Debug, Clone, clap::Args)]
 #[command(
+    allow_negative_numbers = true,
     about = "Run the motor twin (healthy or with a stator inter-turn fault) and write its phase currents",
     after_help = "Examples:\n  \
         motordiag simulate -o healthy.mcap\n  \

@@ -9,7 +9,9 @@ use crate::pipeline::{self, Bar, ClassifierArg, FeatureArg};
 
 /// Arguments of `train`.
 #[derive(Debug, Clone, clap::Args)]
-#[command(after_help = "\
+#[command(
+    allow_negative_numbers = true,
+    after_help = "\
 Examples:
   motordiag train data/manifest.csv -o model.json
   motordiag train data/manifest.csv -o model.json --features physics --classifier knn
@@ -22,7 +24,8 @@ With --motor (a profile from `motordiag calibrate`) no manifest is needed: the m
 trained on that motor's own twin (its supply, sample rate, load, sensors, asymmetry,
 harmonics and noise) with faults of 5-40 % of the turns on every phase (classes
 healthy and <phase>:mu<percent>), and sees each window relative to the motor's healthy
-baseline; --features and --classifier do not apply (physics features, SVM).")]
+baseline; --features and --classifier do not apply (physics features, SVM)."
+)]
 pub struct Args {
     /// The dataset's manifest.csv (path,label[,group,...]).
     #[arg(required_unless_present = "motor", conflicts_with = "motor")]

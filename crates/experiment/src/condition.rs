@@ -39,6 +39,16 @@ impl MotorSpec {
             "abb-2k2" | "abb" => MotorParams::abb_2k2(),
             path => {
                 let p = Path::new(path);
+                // A parameter file is a few kB: refuse a device, a FIFO or a huge file.
+                match std::fs::metadata(p) {
+                    Ok(m) if !m.is_file() || m.len() > 1 << 20 => {
+                        return Err(crate::ExperimentError::Invalid(format!(
+                            "the motor {path} is not a motor parameter file (a preset: {}, or a .toml/.json file of at most 1 MiB)",
+                            Self::PRESETS.join(", ")
+                        )))
+                    }
+                    _ => {}
+                }
                 let text = std::fs::read_to_string(p).context_with(|| {
                     format!(
                         "reading motor parameters (give a preset: {} or a .toml/.json file) from {path}",
@@ -195,8 +205,18 @@ impl Condition {
     /// The noise standard deviation in amperes.
     pub fn noise_std_a(&self) -> Result<f64> {
         match self.noise {
-            Noise::Amperes(a) => Ok(a),
+            Noise::PercentOfPeak(pct) if !(0.0..=100.0).contains(&pct) => {
+                Err(crate::ExperimentError::Invalid(format!(
+                    "noise {pct:e} % of the peak current: give 0 to 100 (--noise-pct)"
+                )))
+            }
             Noise::PercentOfPeak(pct) => Ok(pct / 100.0 * self.healthy_peak_current_a()?),
+            Noise::Amperes(a) if !(a.is_finite() && a >= 0.0) => {
+                Err(crate::ExperimentError::Invalid(format!(
+                    "noise {a:e} A: give a finite, non-negative standard deviation (--noise-std-a)"
+                )))
+            }
+            Noise::Amperes(a) => Ok(a),
         }
     }
 

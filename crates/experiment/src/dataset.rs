@@ -68,6 +68,9 @@ impl Default for DatasetConfig {
     }
 }
 
+/// Most seeds per condition a dataset takes.
+pub const MAX_SEEDS: u64 = 10_000;
+
 /// One planned run: its condition and file name.
 #[derive(Debug, Clone)]
 pub struct Planned {
@@ -82,8 +85,18 @@ pub struct Planned {
 /// The runs of the grid, in a stable order.
 pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
     let motor = MotorSpec::resolve(&args.motor)?;
-    if args.seeds == 0 {
-        invalid!("--seeds must be at least 1");
+    if args.seeds == 0 || args.seeds > MAX_SEEDS {
+        invalid!(
+            "--seeds {} : give 1 to {MAX_SEEDS} seeds per condition",
+            args.seeds
+        );
+    }
+    if let Some(f) = args
+        .supply_hz
+        .iter()
+        .find(|f| !(f.is_finite() && **f > 0.0 && **f <= 1000.0))
+    {
+        invalid!("--supply-hz {f}: supply frequencies must be above 0 and at most 1000 Hz");
     }
     if args.supply_hz.is_empty() || args.fault_fractions.is_empty() {
         invalid!("give at least one supply frequency and one fault fraction");

@@ -11,12 +11,12 @@ fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     let mut out = BTreeMap::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
+        for e in std::fs::read_dir(&d).expect("a readable folder") {
+            let p = e.expect("an entry").path();
             if p.is_dir() {
                 stack.push(p);
             } else {
-                let name = p.strip_prefix(dir).unwrap().display().to_string();
+                let name = p.strip_prefix(dir).expect("inside").display().to_string();
                 out.insert(name, std::fs::read(&p).unwrap_or_default());
             }
         }

@@ -35,16 +35,7 @@ pub fn create(path: &Path) -> Result<AtomicFile> {
     })
 }
 
-/// Refuses an output that is one of the inputs, or two outputs that are one file (compared
-/// by device and inode, after following symbolic links); `-` is skipped.
-pub fn check_distinct(inputs: &[&Path], outputs: &[&Path]) -> Result<()> {
-    motordiag_log::check_distinct(inputs, outputs)?;
-    Ok(())
-}
-
-/// Removes the temporary files of unfinished outputs on SIGINT/SIGTERM (then exits with 130
-/// or 143); harmless when called again.
-pub fn install_cleanup_on_signal() -> Result<()> {
-    motordiag_log::install_cleanup_on_signal()?;
-    Ok(())
-}
+/// Refuses an output that is one of the inputs, or two outputs that are one file (device and
+/// inode, after following links; `-` skipped); removes unfinished outputs' temporary files on
+/// SIGINT/SIGTERM.
+pub use motordiag_log::{check_distinct, install_cleanup_on_signal};

@@ -1,6 +1,5 @@
-//! Standard output that fails like a tool should: a closed pipe (`motordiag features x |
-//! head -1`) ends the program quietly, any other failure (a full disk) is an `error:`; never
-//! a panic, as `print!` would.
+//! Standard output that fails like a tool should: a closed pipe ends the program quietly
+//! (`main`), any other failure (a full disk) is an `error:`; never a panic, as `print!`'s.
 
 use std::io::Write;
 
@@ -31,18 +30,15 @@ pub fn write_fmt(args: std::fmt::Arguments<'_>) -> Result<(), StdoutError> {
     lock.flush().map_err(StdoutError)
 }
 
-/// `print!` that returns an error instead of panicking.
+/// `print!` returning an error instead of panicking.
 macro_rules! out {
     ($($arg:tt)*) => {
         $crate::out::write_fmt(format_args!($($arg)*))
     };
 }
 
-/// `println!` that returns an error instead of panicking.
+/// `println!` returning an error instead of panicking.
 macro_rules! outln {
-    () => {
-        $crate::out::write_fmt(format_args!("\n"))
-    };
     ($($arg:tt)*) => {
         $crate::out::write_fmt(format_args!("{}\n", format_args!($($arg)*)))
     };

@@ -38,9 +38,9 @@ pub struct Args {
     /// Poles (default: from the rated speed).
     #[arg(long)]
     pub poles: Option<u32>,
-    /// Winding connection.
-    #[arg(long, value_enum, default_value = "star")]
-    pub connection: ConnectionArg,
+    /// Winding connection: star or delta.
+    #[arg(long, default_value = "star", value_parser = ["star", "delta"])]
+    pub connection: String,
     /// Rated power factor (default: typical for the power).
     #[arg(long)]
     pub power_factor: Option<f64>,
@@ -52,15 +52,6 @@ pub struct Args {
     pub output: PathBuf,
 }
 
-/// `--connection`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum ConnectionArg {
-    /// Star (wye).
-    Star,
-    /// Delta.
-    Delta,
-}
-
 /// Runs `motor`.
 pub fn run(args: Args) -> Result<()> {
     let plate = Nameplate {
@@ -70,9 +61,10 @@ pub fn run(args: Args) -> Result<()> {
         speed_rpm: args.speed_rpm,
         supply_hz: args.supply_hz,
         poles: args.poles,
-        connection: match args.connection {
-            ConnectionArg::Star => Connection::Star,
-            ConnectionArg::Delta => Connection::Delta,
+        connection: if args.connection == "delta" {
+            Connection::Delta
+        } else {
+            Connection::Star
         },
         power_factor: args.power_factor,
         efficiency: args.efficiency,

@@ -125,17 +125,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.output.is_none() && args.csv.is_none() {
         bail!("nothing to write: give -o OUT.mcap and/or --csv OUT.csv");
     }
-    let motor_file = std::path::Path::new(&args.motor);
-    let inputs: Vec<&std::path::Path> = if motor_file.exists() {
-        vec![motor_file]
-    } else {
-        Vec::new()
-    };
+    let motor = std::path::Path::new(&args.motor);
+    let inputs: Vec<&std::path::Path> = Some(motor).filter(|p| p.exists()).into_iter().collect();
     let outputs: Vec<&std::path::Path> = args
         .output
         .iter()
-        .chain(args.csv.iter())
-        .map(|p| p.as_path())
+        .chain(&args.csv)
+        .map(PathBuf::as_path)
         .collect();
     crate::files::check_distinct(&inputs, &outputs)?;
     let condition = condition(&args)?;

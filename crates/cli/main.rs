@@ -36,8 +36,6 @@ fn main() -> ExitCode {
 
 /// Whether an error in a chain is a closed pipe (standard output, or an output `-`).
 fn closed_pipe(e: &(dyn std::error::Error + 'static)) -> bool {
-    e.downcast_ref::<out::StdoutError>()
-        .is_some_and(out::StdoutError::is_closed_pipe)
-        || e.downcast_ref::<std::io::Error>()
-            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    e.downcast_ref::<std::io::Error>()
+        .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
 }

@@ -3,24 +3,11 @@
 
 use std::io::Write;
 
-/// A write to standard output that failed; `main` exits quietly on a closed pipe.
-#[derive(Debug)]
-pub struct StdoutError(pub std::io::Error);
-
-impl std::fmt::Display for StdoutError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "writing to standard output: {}", self.0)
-    }
-}
-
-impl std::error::Error for StdoutError {}
-
-impl StdoutError {
-    /// Whether the reader went away (a closed pipe).
-    pub fn is_closed_pipe(&self) -> bool {
-        self.0.kind() == std::io::ErrorKind::BrokenPipe
-    }
-}
+/// A write to standard output that failed (its cause the I/O error; `main` exits quietly on
+/// a closed pipe).
+#[derive(Debug, thiserror::Error)]
+#[error("writing to standard output")]
+pub struct StdoutError(#[source] pub std::io::Error);
 
 /// Writes formatted text to standard output and flushes it.
 pub fn write_fmt(args: std::fmt::Arguments<'_>) -> Result<(), StdoutError> {

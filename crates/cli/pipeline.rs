@@ -43,11 +43,15 @@ pub fn parse_fields(s: &str) -> anyhow::Result<motordiag_log::FieldNames> {
     }
 }
 
-/// A model file given, or the built-in model.
-pub fn load_model(path: Option<&Path>) -> Result<DiagnosisModel> {
-    Ok(match path {
+/// A model file given, or the built-in model; searching the supply over `search` if given.
+pub fn load_model(path: Option<&Path>, search: Option<(f64, f64)>) -> Result<DiagnosisModel> {
+    let model = match path {
         Some(p) => DiagnosisModel::from_path(p)?,
         None => DiagnosisModel::builtin(),
+    };
+    Ok(match search {
+        Some(range) => model.with_supply_search(range)?,
+        None => model,
     })
 }
 

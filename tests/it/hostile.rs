@@ -177,3 +177,47 @@ fn hostile_arguments_fail_cleanly_and_leave_everything_as_it_was() {
         assert_eq!(snapshot(d), before, "{args:?} left or changed a file");
     }
 }
+
+#[test]
+fn diagnose_gives_every_readable_file_its_verdict_and_names_the_others() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(
+        d,
+        &[
+            "simulate",
+            "-o",
+            "good.mcap",
+            "--duration-s",
+            "2",
+            "--supply-hz",
+            "40",
+        ],
+    );
+    std::fs::write(d.join("bad.mcap"), "not a log").unwrap();
+    let out = motordiag(d, &["diagnose", "--json", "bad.mcap", "good.mcap"]);
+    assert_eq!(out.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON of the good file");
+    assert_eq!(v.as_array().map(Vec::len), Some(1));
+    assert_eq!(v[0]["path"], "good.mcap");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("error: 1 of 2 files not diagnosed: ") && err.contains("bad.mcap"),
+        "{err}"
+    );
+    // The supply search can be set for the model at hand.
+    let v = crate::common::json(
+        d,
+        &[
+            "diagnose",
+            "--json",
+            "--supply-range-hz",
+            "30:55",
+            "good.mcap",
+        ],
+    );
+    assert!((v[0]["supply_hz"].as_f64().unwrap() - 40.0).abs() < 0.01);
+    let out = motordiag(d, &["diagnose", "--supply-range-hz", "55:30", "good.mcap"]);
+    assert_eq!(out.status.code(), Some(2));
+}

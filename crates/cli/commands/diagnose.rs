@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 
-use motordiag_experiment::{diagnose_file, render_verdicts, FileVerdict};
+use motordiag_experiment::render_verdicts;
 
 use crate::pipeline;
 
@@ -17,16 +17,12 @@ Examples:
   motordiag diagnose motor.mcap
   motordiag diagnose logs/*.mcap --model model.json --json
 
-Without --model the built-in model is used (trained on the paper's 500 W twin, 20-50 Hz,
-0.5 % noise; see crates/diagnose/models/README.md). A window gets no verdict (\"cannot
-tell\") when it cannot be read (a non-finite sample, a dead motor), when its estimated supply
-frequency lies outside the model's training range or on the edge of the searched range, or
-when the currents are too noisy or distorted for the fit (residual above 10 % of the
-fundamental). A log is flagged faulty when 3 consecutive windows (or most windows) say fault;
-its onset is the start of that run. The probability is the classifier's probability of the
-verdict class, averaged over the windows of that class. The relative 2f ripple of the Park
-modulus is the severity the currents identify; the class names the training fault that looks
-alike."
+Without --model: the built-in model (the paper's 500 W twin, 20-50 Hz, 0.5 % noise). A window
+is \"cannot tell\" when unreadable (a dead motor; logs with NaN or gaps are refused whole),
+when its supply lies outside the training range or on the search edge, or when more than 10 %
+of the fundamental is left after it and its harmonics. 3 consecutive fault windows (or most
+windows) flag a log, from the onset of that run. Probabilities are calibrated; the class is
+the training fault that looks alike (the 2f ripple is the severity the currents tell)."
 )]
 pub struct Args {
     /// MCAP logs of three-phase currents.
@@ -35,6 +31,9 @@ pub struct Args {
     /// Model file from `motordiag train` (default: the built-in model).
     #[arg(long)]
     pub model: Option<PathBuf>,
+    /// Search the supply over LO:HI Hz instead of the model's own search range.
+    #[arg(long, value_parser = pipeline::parse_supply_range)]
+    pub supply_range_hz: Option<(f64, f64)>,
     /// Machine-readable output.
     #[arg(long)]
     pub json: bool,
@@ -42,16 +41,18 @@ pub struct Args {
 
 /// Runs `diagnose`.
 pub fn run(args: Args) -> Result<()> {
-    let model = pipeline::load_model(args.model.as_deref())?;
-    let verdicts: Vec<FileVerdict> = args
-        .files
-        .iter()
-        .map(|f| diagnose_file(&model, f))
-        .collect::<Result<_, _>>()?;
+    let model = pipeline::load_model(args.model.as_deref(), args.supply_range_hz)?;
+    // Every file gets its verdict; those that cannot be read are named together at the end.
+    let (verdicts, failed) = motordiag_experiment::diagnose_files(&model, &args.files);
     if args.json {
         crate::out::outln!("{}", serde_json::to_string_pretty(&verdicts)?)?;
     } else {
         crate::out::out!("{}", render_verdicts(&verdicts))?;
+    }
+    match (failed.len(), args.files.len()) {
+        (0, _) => {}
+        (_, 1) => anyhow::bail!("{}", failed[0]),
+        (n, m) => anyhow::bail!("{n} of {m} files not diagnosed: {}", failed.join("; ")),
     }
     Ok(())
 }

@@ -37,6 +37,9 @@ pub struct Args {
     /// Length of the phase-current excerpt (s).
     #[arg(long, default_value_t = 0.1)]
     pub excerpt_s: f64,
+    /// Search the supply over LO:HI Hz instead of the model's own search range.
+    #[arg(long, value_parser = crate::pipeline::parse_supply_range)]
+    pub supply_range_hz: Option<(f64, f64)>,
 }
 
 /// Runs `report`.
@@ -47,11 +50,11 @@ pub fn run(args: Args) -> Result<()> {
             args.excerpt_s
         );
     }
-    let inputs: Vec<&std::path::Path> = std::iter::once(args.file.as_path())
+    let inputs: Vec<_> = std::iter::once(args.file.as_path())
         .chain(args.model.as_deref())
         .collect();
     crate::files::check_distinct(&inputs, &[args.output.as_path()])?;
-    let model = load_model(args.model.as_deref())?;
+    let model = load_model(args.model.as_deref(), args.supply_range_hz)?;
     let model_name = match &args.model {
         Some(p) => p.display().to_string(),
         None => "built-in".to_string(),

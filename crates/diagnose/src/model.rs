@@ -281,6 +281,22 @@ impl DiagnosisModel {
         })
     }
 
+    /// This model searching the supply over `lo_hz..=hi_hz` instead of its own range (a
+    /// supply inside both ranges is estimated the same; one outside the model's training
+    /// range stays "cannot tell"). Errors when the range is not 0 < lo < hi.
+    pub fn with_supply_search(mut self, (lo_hz, hi_hz): (f64, f64)) -> Result<Self, DiagnoseError> {
+        if !(lo_hz.is_finite() && hi_hz.is_finite() && lo_hz > 0.0 && lo_hz < hi_hz) {
+            return Err(DiagnoseError::BadModel {
+                source_name: self.source.clone(),
+                field: "features.config.freq",
+                reason: format!("a supply search range needs 0 < lo < hi (given {lo_hz}:{hi_hz})"),
+            });
+        }
+        self.meta.features.config.freq.min_hz = lo_hz;
+        self.meta.features.config.freq.max_hz = hi_hz;
+        Ok(self)
+    }
+
     /// The model file as JSON (what `train` writes; pretty, stable field order).
     pub fn to_json(&self) -> Result<String, DiagnoseError> {
         self.file.to_json().map_err(|e| DiagnoseError::ModelFile {

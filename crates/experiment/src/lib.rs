@@ -48,8 +48,8 @@ pub use pipeline::{
     TrainConfig, FEATURE_SETS,
 };
 pub use stream::{
-    diagnose_file, diagnose_log, file_windows, read_log, render_verdicts, stream_batches,
-    FileVerdict, Streamed,
+    diagnose_file, diagnose_files, diagnose_log, file_windows, read_log, render_verdicts,
+    stream_batches, FileVerdict, Streamed,
 };
 
 /// Hears of the progress of a long loop (over runs or logs); called from worker threads.

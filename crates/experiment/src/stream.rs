@@ -201,3 +201,29 @@ pub fn file_windows(path: &Path, spec: &FeatureSpec) -> Result<(Vec<WindowFeatur
         }
     }
 }
+
+/// Diagnoses every file: the verdicts of those that could be read, in order, and for each
+/// of the others its path and why (one text each, causes chained).
+pub fn diagnose_files(
+    model: &DiagnosisModel,
+    files: &[std::path::PathBuf],
+) -> (Vec<FileVerdict>, Vec<String>) {
+    let mut verdicts = Vec::new();
+    let mut failed = Vec::new();
+    for f in files {
+        match diagnose_file(model, f) {
+            Ok(v) => verdicts.push(v),
+            Err(e) => {
+                let mut text = e.to_string();
+                let mut src = std::error::Error::source(&e);
+                while let Some(c) = src {
+                    text.push_str(": ");
+                    text.push_str(&c.to_string());
+                    src = c.source();
+                }
+                failed.push(text);
+            }
+        }
+    }
+    (verdicts, failed)
+}

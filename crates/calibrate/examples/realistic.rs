@@ -4,8 +4,8 @@
 //! random phase's turns switched on at a random time).
 //!
 //! The "real" motors differ from their nameplate twins: magnetising inductance and
-//! resistances off by up to ±15 %, per-phase sensor gains off by up to ±5 %, stator leakage
-//! and resistance mismatch of a few %, a 5th and 7th supply harmonic, 1 % sensor noise (of
+//! resistances off by up to ±15 %, per-phase sensor gains off by 1.5–4 %, stator leakage
+//! and resistance mismatch of up to 14 %, a 6–10 % 5th and a 0.5–1.5 % 7th supply harmonic, 1 % sensor noise (of
 //! the peak current), 60 Hz, 1 kHz. Nothing of this is told to the calibration.
 //!
 //! ```sh
@@ -117,21 +117,21 @@ fn main() {
         params.stator_resistance_ohm *= rng.uniform(0.85, 1.15);
         params.rotor_resistance_ohm *= rng.uniform(0.85, 1.15);
         params.asymmetry = StatorAsymmetry {
-            resistance_rel: [0.04, -0.01, -0.03],
-            leakage_rel: [-0.08, 0.10, -0.02],
+            resistance_rel: [0.05, -0.01, -0.04],
+            leakage_rel: [-0.12, 0.14, -0.02],
         };
         let real = RealMotor {
             params,
             gain: [
-                rng.uniform(0.95, 1.05),
-                rng.uniform(0.95, 1.05),
-                rng.uniform(0.95, 1.05),
+                1.0 + rng.uniform(0.015, 0.04),
+                1.0 - rng.uniform(0.015, 0.04),
+                1.0 + rng.uniform(-0.01, 0.01),
             ],
             torque_nm: rng.uniform(0.3, 0.9) * rated,
             harmonics: vec![
                 Harmonic {
                     order: 5,
-                    fraction: rng.uniform(0.02, 0.04),
+                    fraction: rng.uniform(0.06, 0.10),
                     phase_rad: rng.uniform(-3.0, 3.0),
                 },
                 Harmonic {
@@ -152,11 +152,16 @@ fn main() {
         let profile =
             calibrate(&nominal, &slices, &CalibrationConfig::default()).expect("calibrates");
         let model = train_for_motor(&profile, &MotorTraining::default()).expect("trains");
+        let fifth = motordiag_calibrate::measure_log(slices[0].1, fs, (5.0, 120.0), 0)
+            .ok()
+            .and_then(|m| m.harmonics.iter().find(|h| h.0 == 5).map(|h| h.1))
+            .unwrap_or(f64::NAN);
         println!(
-            "motor {m}: {} kW; healthy negative sequence {:.2} % (calibrated twin {:.2} %), load {:.2} N·m (true {:.2}), {} harmonics fitted",
+            "motor {m}: {} kW; healthy negative sequence {:.2} % (calibrated twin {:.2} %), 5th harmonic current {:.1} % of the fundamental, load {:.2} N·m (true {:.2}), {} harmonics fitted",
             plate.power_kw,
             100.0 * profile.fit.measured_negative_sequence,
             100.0 * profile.fit.fitted_negative_sequence,
+            100.0 * fifth,
             profile.load_torque_nm.iter().sum::<f64>() / 4.0,
             real.torque_nm,
             profile.harmonics.len()

@@ -4,7 +4,7 @@
 ///
 /// Configuration is validated once, before any integration starts, so a simulation never runs
 /// on bad parameters; every variant says what was wrong and what to try.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 #[non_exhaustive]
 pub enum TwinError {
     /// A parameter is out of its physical range (negative resistance, zero inductance, NaN...).
@@ -79,11 +79,12 @@ pub enum TwinError {
         reason: String,
     },
     /// A motor-parameter text (TOML or JSON) could not be parsed.
-    #[error("parsing motor parameters as {format}: {message}")]
+    #[error("the text is not {format} motor parameters")]
     Parse {
         /// `"TOML"` or `"JSON"`.
         format: &'static str,
-        /// The parser's message (line and column included where the parser gives them).
-        message: String,
+        /// The parser's error (line and column included where the parser gives them).
+        #[source]
+        source: std::sync::Arc<dyn std::error::Error + Send + Sync>,
     },
 }

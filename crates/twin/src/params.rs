@@ -130,7 +130,7 @@ impl MotorParams {
     pub fn from_toml_str(text: &str) -> Result<Self, TwinError> {
         toml::from_str(text).map_err(|e| TwinError::Parse {
             format: "TOML",
-            message: e.to_string(),
+            source: std::sync::Arc::new(e),
         })
     }
 
@@ -138,7 +138,7 @@ impl MotorParams {
     pub fn from_json_str(text: &str) -> Result<Self, TwinError> {
         serde_json::from_str(text).map_err(|e| TwinError::Parse {
             format: "JSON",
-            message: e.to_string(),
+            source: std::sync::Arc::new(e),
         })
     }
 

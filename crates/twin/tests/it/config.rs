@@ -17,11 +17,18 @@ fn presets_round_trip_through_toml_and_json() {
 
 #[test]
 fn bad_motor_files_are_clear_errors() {
+    // The message says what failed, the parser's error (typed, as the source) says where.
+    let cause = |e: &TwinError| {
+        std::error::Error::source(e)
+            .map(|s| s.to_string())
+            .unwrap_or_default()
+    };
     let e = MotorParams::from_toml_str("stator_resistance_ohm = 1.0").expect_err("missing");
     assert!(matches!(e, TwinError::Parse { format: "TOML", .. }), "{e}");
-    assert!(e.to_string().contains("rotor_resistance_ohm"), "{e}");
+    assert_eq!(e.to_string(), "the text is not TOML motor parameters");
+    assert!(cause(&e).contains("rotor_resistance_ohm"), "{}", cause(&e));
     let e = MotorParams::from_json_str("{\"bogus\": 1}").expect_err("unknown");
-    assert!(e.to_string().contains("bogus"), "{e}");
+    assert!(cause(&e).contains("bogus"), "{}", cause(&e));
 }
 
 fn invalid(cfg: SimConfig) -> TwinError {

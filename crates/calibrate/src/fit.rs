@@ -227,24 +227,25 @@ pub fn calibrate(
     // 1. The magnetising inductance, when a log draws less than the nameplate twin's no-load
     //    current (the least-loaded such log taken as unloaded), then the load point per log.
     let mut refitted = false;
-    let mut below: Option<&LogMeasurement> = None;
-    for m in &meas {
-        if load_for_current(&motor, m.supply_hz, m.positive_sequence_a())?.is_none()
-            && below.is_none_or(|b| m.positive_sequence_a() < b.positive_sequence_a())
-        {
-            below = Some(m);
-        }
-    }
+    let loads = |motor: &MotorParams| -> Result<Vec<Option<f64>>, CalibrateError> {
+        meas.iter()
+            .map(|m| load_for_current(motor, m.supply_hz, m.positive_sequence_a()))
+            .collect()
+    };
+    let mut initial = loads(&motor)?;
+    let below = meas
+        .iter()
+        .zip(&initial)
+        .filter(|(_, t)| t.is_none())
+        .map(|(m, _)| m)
+        .min_by(|a, b| a.positive_sequence_a().total_cmp(&b.positive_sequence_a()));
     if let Some(m) = below {
         motor.magnetizing_h =
             magnetizing_for_current(&motor, m.supply_hz, m.positive_sequence_a())?;
         refitted = true;
+        initial = loads(&motor)?;
     }
-    let mut torque0 = Vec::with_capacity(meas.len());
-    for m in &meas {
-        torque0
-            .push(load_for_current(&motor, m.supply_hz, m.positive_sequence_a())?.unwrap_or(0.0));
-    }
+    let torque0: Vec<f64> = initial.into_iter().map(|t| t.unwrap_or(0.0)).collect();
 
     // 2. Gauss–Newton on the load torques and the shared sensor/asymmetry parameters.
     let model = Model {
@@ -352,19 +353,21 @@ pub fn calibrate(
         .sum::<f64>();
     let residual_rel = (residual / y.len() as f64).sqrt() / amp;
     let (gain, r_rel, l_rel) = expand(&theta[n_logs..]);
-    let fitted_neg = {
-        let mut s = 0.0;
-        for (i, m) in meas.iter().enumerate() {
-            let p = model.phasors(m.supply_hz, theta[i], &theta[n_logs..])?;
+    // The fitted phasors are those of `fitted` (phase a on the real axis, so `observed`
+    // holds all of them).
+    let fitted_neg = fitted
+        .chunks(5)
+        .zip(&meas)
+        .map(|(f, m)| {
             let lm = LogMeasurement {
-                phasors: p,
+                phasors: [[f[0], 0.0], [f[1], f[2]], [f[3], f[4]]],
                 ..m.clone()
             };
             let (re, im) = lm.negative_sequence_ratio();
-            s += re.hypot(im) / n_logs as f64;
-        }
-        s
-    };
+            re.hypot(im)
+        })
+        .sum::<f64>()
+        / n_logs as f64;
     let measured_neg = meas
         .iter()
         .map(|m| {

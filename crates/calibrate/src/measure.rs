@@ -40,30 +40,29 @@ pub struct LogMeasurement {
 impl LogMeasurement {
     /// Positive-sequence amplitude (A, peak) of the mean phasors.
     pub fn positive_sequence_a(&self) -> f64 {
-        let [a, b, c] = self.phasors.map(|p| (p[0], p[1]));
-        // I+ = (a + α b + α² c)/3, α = e^{j2π/3}.
-        let rot = |(x, y): (f64, f64), ang: f64| {
-            (x * ang.cos() - y * ang.sin(), x * ang.sin() + y * ang.cos())
-        };
-        let (b1, c1) = (rot(b, TAU / 3.0), rot(c, -TAU / 3.0));
-        let re = (a.0 + b1.0 + c1.0) / 3.0;
-        let im = (a.1 + b1.1 + c1.1) / 3.0;
+        let (re, im) = self.sequence(1.0);
         re.hypot(im)
     }
 
     /// Negative-to-positive sequence ratio of the mean phasors, complex (re, im).
     pub fn negative_sequence_ratio(&self) -> (f64, f64) {
-        let [a, b, c] = self.phasors.map(|p| (p[0], p[1]));
-        let rot = |(x, y): (f64, f64), ang: f64| {
-            (x * ang.cos() - y * ang.sin(), x * ang.sin() + y * ang.cos())
-        };
-        let seq = |sb: f64| {
-            let (b1, c1) = (rot(b, sb * TAU / 3.0), rot(c, -sb * TAU / 3.0));
-            ((a.0 + b1.0 + c1.0) / 3.0, (a.1 + b1.1 + c1.1) / 3.0)
-        };
-        let (p, n) = (seq(1.0), seq(-1.0));
+        let (p, n) = (self.sequence(1.0), self.sequence(-1.0));
         let d = p.0 * p.0 + p.1 * p.1;
         ((n.0 * p.0 + n.1 * p.1) / d, (n.1 * p.0 - n.0 * p.1) / d)
+    }
+
+    /// The positive (`s` = 1) or negative (`s` = −1) sequence phasor of the mean phasors:
+    /// (a + α^s b + α^−s c)/3, α = e^{j2π/3}.
+    fn sequence(&self, s: f64) -> (f64, f64) {
+        let [a, b, c] = self.phasors;
+        let rot = |p: [f64; 2], ang: f64| {
+            (
+                p[0] * ang.cos() - p[1] * ang.sin(),
+                p[0] * ang.sin() + p[1] * ang.cos(),
+            )
+        };
+        let (b1, c1) = (rot(b, s * TAU / 3.0), rot(c, -s * TAU / 3.0));
+        ((a[0] + b1.0 + c1.0) / 3.0, (a[1] + b1.1 + c1.1) / 3.0)
     }
 }
 

@@ -86,3 +86,17 @@ pub fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
 pub fn refs(x: &[Vec<f64>; 3]) -> [&[f64]; 3] {
     [&x[0], &x[1], &x[2]]
 }
+
+/// A faulty-looking set: 3 % negative sequence, a little noise.
+pub fn unbalanced(fs: f64, f: f64, n: usize, seed: u64) -> [Vec<f64>; 3] {
+    let mut s = Signal::balanced(fs, f, n, 1.0, 0.2);
+    s.tones.push(Tone {
+        amp: [0.03; 3],
+        harmonic: 1.0,
+        phase: -0.4,
+        seq: 1.0,
+    });
+    s.noise_sigma = 0.002;
+    s.seed = seed;
+    s.generate()
+}

@@ -7,19 +7,11 @@ use motordiag_features::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::common::{refs, Signal, Tone};
+use crate::common::{refs, unbalanced};
 
+/// The windows tests' signal at 10 kHz, 47 Hz.
 fn signal(n: usize, seed: u64) -> [Vec<f64>; 3] {
-    let mut s = Signal::balanced(10_000.0, 47.0, n, 1.0, 0.2);
-    s.tones.push(Tone {
-        amp: [0.03; 3],
-        harmonic: 1.0,
-        phase: -0.4,
-        seq: 1.0,
-    });
-    s.noise_sigma = 0.002;
-    s.seed = seed;
-    s.generate()
+    unbalanced(10_000.0, 47.0, n, seed)
 }
 
 /// Pushes `x` in pieces of random size (1 to `max` samples) and collects every window.

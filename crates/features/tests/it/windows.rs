@@ -6,21 +6,7 @@ use motordiag_features::{
 };
 use rand_distr::{Distribution, Normal};
 
-use crate::common::{refs, rng, Signal, Tone};
-
-/// A faulty-looking set: 3 % negative sequence, a little noise.
-fn unbalanced(fs: f64, f: f64, n: usize, seed: u64) -> [Vec<f64>; 3] {
-    let mut s = Signal::balanced(fs, f, n, 1.0, 0.2);
-    s.tones.push(Tone {
-        amp: [0.03; 3],
-        harmonic: 1.0,
-        phase: -0.4,
-        seq: 1.0,
-    });
-    s.noise_sigma = 0.002;
-    s.seed = seed;
-    s.generate()
-}
+use crate::common::{refs, rng, unbalanced};
 
 #[test]
 fn default_window_is_the_papers_integer_lags_around_fs_over_2f() {

@@ -114,6 +114,7 @@ pub fn condition(args: &Args) -> anyhow::Result<Condition> {
         unbalance_pct: args.unbalance_pct,
         unbalance_angle_deg: args.unbalance_angle_deg,
         adc_lsb_a: args.adc_lsb_a,
+        voltage_noise_pct: None,
         duration_s: args.duration_s,
         sample_rate_hz: args.sample_rate_hz,
         seed: args.seed,

@@ -9,7 +9,9 @@ use std::str::FromStr;
 use crate::error::{invalid, Context, Result};
 use crate::ExperimentError;
 use motordiag_diagnose::{ClassLabel, Phase};
-use motordiag_log::{Compression, CurrentLog, Layout, MetadataRecord, WriterConfig};
+use motordiag_log::{
+    AtomicFile, Compression, CurrentLog, CurrentWriter, Layout, MetadataRecord, WriterConfig,
+};
 use motordiag_twin::{Fault, Load, MotorParams, SensorModel, SimConfig, SimOutput, Supply};
 
 /// Name of the Metadata record holding the simulated condition.
@@ -173,6 +175,9 @@ pub struct Condition {
     pub unbalance_angle_deg: f64,
     /// ADC step of the current sensor (A); 0 = no quantisation.
     pub adc_lsb_a: f64,
+    /// Record the terminal phase voltages too, with this noise standard deviation in % of the
+    /// phase voltage peak at this supply frequency (V/f); `None`: currents only.
+    pub voltage_noise_pct: Option<f64>,
     /// Recorded duration (s).
     pub duration_s: f64,
     /// Output sample rate (Hz).
@@ -220,6 +225,23 @@ impl Condition {
         }
     }
 
+    /// The phase voltage peak of the V/f supply at this frequency (V).
+    pub fn voltage_peak_v(&self) -> f64 {
+        let p = &self.motor.params;
+        p.rated_voltage_peak_v * self.supply_hz / p.rated_frequency_hz
+    }
+
+    /// The voltage noise standard deviation in volts (0 without voltages).
+    pub fn voltage_noise_std_v(&self) -> Result<f64> {
+        match self.voltage_noise_pct {
+            None => Ok(0.0),
+            Some(pct) if !(0.0..=100.0).contains(&pct) => Err(crate::ExperimentError::Invalid(
+                format!("voltage noise {pct:e} % of the peak voltage: give 0 to 100 (--voltage-noise-pct)"),
+            )),
+            Some(pct) => Ok(pct / 100.0 * self.voltage_peak_v()),
+        }
+    }
+
     /// The twin's configuration for this run.
     pub fn sim_config(&self) -> Result<SimConfig> {
         Ok(SimConfig {
@@ -245,16 +267,19 @@ impl Condition {
                 noise_std_a: self.noise_std_a()?,
                 adc_lsb_a: self.adc_lsb_a,
                 seed: self.seed,
+                voltage_noise_std_v: self.voltage_noise_std_v()?,
                 ..SensorModel::default()
             },
             duration_s: self.duration_s,
             sample_rate_hz: self.sample_rate_hz,
+            record_voltages: self.voltage_noise_pct.is_some(),
             ..SimConfig::default()
         })
     }
 
-    /// Writes the currents of a run of this condition to an MCAP log at `path` (atomically),
-    /// with the condition, motor and software Metadata records.
+    /// Writes the currents (and the voltages, when the run recorded them) of a run of this
+    /// condition to an MCAP log at `path` (atomically), with the condition, motor and software
+    /// Metadata records.
     pub fn write_mcap(
         &self,
         out: SimOutput,
@@ -262,6 +287,12 @@ impl Condition {
         layout: Layout,
         compression: Compression,
     ) -> Result<()> {
+        let voltages = !out.va.is_empty();
+        if voltages && layout != Layout::Cdr {
+            return Err(crate::ExperimentError::Invalid(format!(
+                "the {layout} layout holds currents only; voltages need the cdr layout"
+            )));
+        }
         let log = CurrentLog {
             sample_rate_hz: out.sample_rate_hz,
             start_time_ns: 0,
@@ -273,10 +304,42 @@ impl Condition {
         let cfg = WriterConfig {
             layout,
             compression,
+            voltages,
             ..WriterConfig::default()
         };
-        motordiag_log::write_log_file(path, &log, &cfg)
-            .context_with(|| format!("writing currents to {}", path.display()))?;
+        let context = || format!("writing currents to {}", path.display());
+        if !voltages {
+            motordiag_log::write_log_file(path, &log, &cfg).context_with(context)?;
+            return Ok(());
+        }
+        let mut file = AtomicFile::create(path).context_with(context)?;
+        {
+            let sink = std::io::BufWriter::new(file.file());
+            let mut w = CurrentWriter::new(sink, &cfg, log.sample_rate_hz, log.start_time_ns)
+                .context_with(context)?;
+            for record in &log.metadata {
+                w.write_metadata(record).context_with(context)?;
+            }
+            const BATCH: usize = 1 << 16;
+            let n = log.len();
+            for start in (0..n).step_by(BATCH) {
+                let r = start..(start + BATCH).min(n);
+                w.push_with_voltages(
+                    &log.ia[r.clone()],
+                    &log.ib[r.clone()],
+                    &log.ic[r.clone()],
+                    &out.va[r.clone()],
+                    &out.vb[r.clone()],
+                    &out.vc[r],
+                )
+                .context_with(context)?;
+            }
+            let (mut sink, _) = w.finish().context_with(context)?;
+            std::io::Write::flush(&mut sink)
+                .map_err(ExperimentError::from)
+                .context_with(context)?;
+        }
+        file.commit().context_with(context)?;
         Ok(())
     }
 
@@ -314,6 +377,13 @@ impl Condition {
         put("unbalance_pct", self.unbalance_pct.to_string());
         put("unbalance_angle_deg", self.unbalance_angle_deg.to_string());
         put("adc_lsb_a", self.adc_lsb_a.to_string());
+        if let Some(pct) = self.voltage_noise_pct {
+            put("voltage_noise_pct", pct.to_string());
+            put(
+                "voltage_noise_std_v",
+                self.voltage_noise_std_v()?.to_string(),
+            );
+        }
         put("duration_s", self.duration_s.to_string());
         put("sample_rate_hz", self.sample_rate_hz.to_string());
         put("seed", self.seed.to_string());

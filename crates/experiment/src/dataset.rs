@@ -140,6 +140,7 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
                                         unbalance_pct: unb,
                                         unbalance_angle_deg: unbalance_angle_deg(seed, unb),
                                         adc_lsb_a: 0.0,
+                                        voltage_noise_pct: None,
                                         duration_s: args.duration_s,
                                         sample_rate_hz: args.sample_rate_hz,
                                         seed,

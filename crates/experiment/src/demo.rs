@@ -103,6 +103,7 @@ pub fn run_demo(
             unbalance_pct: 0.0,
             unbalance_angle_deg: 0.0,
             adc_lsb_a: 0.0,
+            voltage_noise_pct: None,
             duration_s: 3.0,
             sample_rate_hz: 10_000.0,
             seed: 987_654,

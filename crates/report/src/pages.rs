@@ -201,6 +201,7 @@ fn reference_condition(log: &CurrentLog, supply_hz: f64, samples: usize) -> Resu
             unbalance_pct: 0.0,
             unbalance_angle_deg: 0.0,
             adc_lsb_a,
+            voltage_noise_pct: None,
             duration_s: samples as f64 / fs,
             sample_rate_hz: fs,
             seed: REFERENCE_SEED,

@@ -15,6 +15,7 @@ fn cond() -> Condition {
         unbalance_pct: 0.0,
         unbalance_angle_deg: 0.0,
         adc_lsb_a: 0.0,
+        voltage_noise_pct: None,
         duration_s: 0.1,
         sample_rate_hz: 10_000.0,
         seed: 3,
@@ -120,4 +121,49 @@ fn sim_csv_round_trips_floats_exactly() {
         assert_eq!(v[1].to_bits(), out.ia[k].to_bits());
         assert_eq!(v[4].to_bits(), out.speed_rad_s[k].to_bits());
     }
+}
+
+#[test]
+fn a_run_with_voltages_writes_and_reads_back_its_terminal_voltages() {
+    let c = Condition {
+        voltage_noise_pct: Some(0.5),
+        unbalance_pct: 1.0,
+        ..cond()
+    };
+    let cfg = c.sim_config().unwrap();
+    assert!(cfg.record_voltages);
+    let sigma = cfg.sensor.voltage_noise_std_v;
+    assert!((sigma - 0.005 * c.voltage_peak_v()).abs() < 1e-12);
+    let out = motordiag_twin::simulate(&cfg).unwrap();
+    let (va, n) = (out.va.clone(), out.len());
+    assert_eq!(va.len(), n);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("v.mcap");
+    c.write_mcap(
+        out,
+        &path,
+        motordiag_log::Layout::Cdr,
+        motordiag_log::Compression::Zstd,
+    )
+    .unwrap();
+    let read = motordiag_experiment::read_log(&path).unwrap();
+    let v = read.voltages.expect("the log carries voltages");
+    assert_eq!(v[0], va);
+    assert_eq!(read.log.len(), n);
+    // The block layout holds currents only: refused, nothing written.
+    let out = motordiag_twin::simulate(&cfg).unwrap();
+    let blk = dir.path().join("b.mcap");
+    let err = c
+        .write_mcap(
+            out,
+            &blk,
+            motordiag_log::Layout::Block,
+            motordiag_log::Compression::Zstd,
+        )
+        .unwrap_err();
+    assert!(
+        err.to_string().contains("voltages need the cdr layout"),
+        "{err}"
+    );
+    assert!(!blk.exists());
 }

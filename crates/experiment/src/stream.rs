@@ -7,7 +7,9 @@ use motordiag_diagnose::{
     Diagnoser, DiagnoserConfig, DiagnosisModel, FeatureSpec, LogVerdict, Verdict,
 };
 use motordiag_features::{WindowFeatures, WindowStream};
-use motordiag_log::{CurrentLog, LogError, ReadConfig, ReadOutcome};
+use motordiag_log::{
+    CurrentLog, LogError, ReadConfig, ReadOutcome, StreamOutcome, ValidReadConfig,
+};
 use serde::Serialize;
 
 use crate::error::{Context, Result};
@@ -31,34 +33,98 @@ pub struct Streamed {
 }
 
 /// Streams the currents of the log at `path`: `on_batch` gets each batch of samples with the
-/// sample rate, in order, on a second thread while this one decodes the next samples, so
-/// memory does not grow with the length of the log. `Ok(None)` when the file does not
+/// sample rate, in order, so memory does not grow with the length of the log. With more
+/// than one core available it runs on a second thread while this one decodes the next
+/// samples (the batches are copied into buffers that go back and forth); on one core it
+/// runs on this thread, on the reader's own buffers. `Ok(None)` when the file does not
 /// declare its sample rate (known then only from all its timestamps): read it whole.
 ///
 /// Errors: the reader's finding on the file (NaN, a gap, a bad message) comes first; an
 /// `on_batch` error after it.
 pub fn stream_batches(
     path: &Path,
-    mut on_batch: impl FnMut(f64, [&[f64]; 3]) -> Result<()> + Send,
+    on_batch: impl FnMut(f64, [&[f64]; 3]) -> Result<()> + Send,
 ) -> Result<Option<Streamed>> {
+    let cfg = ReadConfig::default().check()?;
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let (outcome, undeclared, worked) = if threads > 1 {
+        stream_threaded(path, &cfg, on_batch)
+    } else {
+        stream_inline(path, &cfg, on_batch)
+    };
+    if undeclared {
+        return Ok(None);
+    }
+    let outcome = outcome.context_with(|| format!("reading currents from {}", path.display()))?;
+    worked.context_with(|| format!("analysing {}", path.display()))?;
+    Ok(Some(Streamed {
+        sample_rate_hz: outcome.sample_rate_hz,
+        samples: outcome.samples,
+    }))
+}
+
+/// What a streaming pass gives [`stream_batches`]: the reader's outcome, whether the rate
+/// was undeclared, and the outcome of the batches' work.
+type Pass = (
+    std::result::Result<StreamOutcome, LogError>,
+    bool,
+    Result<()>,
+);
+
+/// [`stream_batches`] on this thread.
+fn stream_inline(
+    path: &Path,
+    cfg: &ValidReadConfig,
+    mut on_batch: impl FnMut(f64, [&[f64]; 3]) -> Result<()>,
+) -> Pass {
+    let mut undeclared = false;
+    let mut worked = Ok(());
+    let outcome = motordiag_log::stream_currents_file(path, cfg, |batch| {
+        let Some(fs) = batch.declared_rate_hz else {
+            undeclared = true;
+            return Err(LogError::sink("the sample rate is not declared"));
+        };
+        // After a failed batch the pass goes on, so that the reader's own finding on the
+        // file (NaN, a bad message) is the one reported when there is one.
+        if worked.is_ok() {
+            worked = on_batch(fs, [batch.ia, batch.ib, batch.ic]);
+        }
+        Ok(())
+    });
+    (outcome, undeclared, worked)
+}
+
+/// [`stream_batches`] with `on_batch` on a worker thread.
+fn stream_threaded(
+    path: &Path,
+    cfg: &ValidReadConfig,
+    mut on_batch: impl FnMut(f64, [&[f64]; 3]) -> Result<()> + Send,
+) -> Pass {
     /// Batches in flight between the reader and the worker thread.
     const QUEUE: usize = 2;
-    let cfg = ReadConfig::default().check()?;
-    let (outcome, undeclared, worked) = std::thread::scope(|scope| {
+    std::thread::scope(|scope| {
         let (tx, rx) = std::sync::mpsc::sync_channel::<(f64, [Vec<f64>; 3])>(QUEUE);
+        // The worker hands each batch's buffers back for the reader to refill.
+        let (back, spare) = std::sync::mpsc::channel::<[Vec<f64>; 3]>();
         let worker = scope.spawn(move || -> Result<()> {
-            for (fs, [a, b, c]) in rx {
-                on_batch(fs, [&a, &b, &c])?;
+            for (fs, phases) in rx {
+                let [a, b, c] = &phases;
+                on_batch(fs, [a, b, c])?;
+                let _ = back.send(phases);
             }
             Ok(())
         });
         let mut undeclared = false;
-        let outcome = motordiag_log::stream_currents_file(path, &cfg, |batch| {
+        let outcome = motordiag_log::stream_currents_file(path, cfg, |batch| {
             let Some(fs) = batch.declared_rate_hz else {
                 undeclared = true;
                 return Err(LogError::sink("the sample rate is not declared"));
             };
-            let phases = [batch.ia.to_vec(), batch.ib.to_vec(), batch.ic.to_vec()];
+            let mut phases: [Vec<f64>; 3] = spare.try_recv().unwrap_or_default();
+            for (to, from) in phases.iter_mut().zip([batch.ia, batch.ib, batch.ic]) {
+                to.clear();
+                to.extend_from_slice(from);
+            }
             // A closed queue means the worker failed (its error is reported below); the pass
             // goes on, so that the reader's own finding on the file (NaN, a bad message) is
             // the one reported when there is one.
@@ -72,16 +138,7 @@ pub fn stream_batches(
             ))
         });
         (outcome, undeclared, worked)
-    });
-    if undeclared {
-        return Ok(None);
-    }
-    let outcome = outcome.context_with(|| format!("reading currents from {}", path.display()))?;
-    worked.context_with(|| format!("analysing {}", path.display()))?;
-    Ok(Some(Streamed {
-        sample_rate_hz: outcome.sample_rate_hz,
-        samples: outcome.samples,
-    }))
+    })
 }
 
 /// The verdict of one file: its path and the library's [`LogVerdict`], as `diagnose --json`
@@ -96,7 +153,8 @@ pub struct FileVerdict {
 }
 
 fn diagnoser_config() -> DiagnoserConfig {
-    // One file's windows are extracted in parallel (the reader runs on a thread of its own).
+    // One file's windows are extracted in parallel (the reader runs on a thread of its own
+    // when there are cores for both).
     DiagnoserConfig {
         parallel: true,
         ..DiagnoserConfig::default()

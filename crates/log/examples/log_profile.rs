@@ -7,6 +7,7 @@
 //! target/release/examples/log_profile read 20 cdr 1   # a file written at zstd level 1
 //! target/release/examples/log_profile write 10 cdr 0   # uncompressed chunks
 //! target/release/examples/log_profile zstd 3   # zstd levels on the chunk bytes alone
+//! target/release/examples/log_profile file 5 long.mcap   # stream a file, batches dropped
 //! ```
 //!
 //! The log is the bench's: 1 M samples (100 s at 10 kHz) of sines plus pseudo-noise.
@@ -55,6 +56,31 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let mode = args.next().unwrap_or_else(|| "read".to_owned());
     let iterations: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(10);
+    if mode == "file" {
+        // The streaming reader on a file, what `diagnose` runs, with a sink that only sums.
+        let path = std::path::PathBuf::from(args.next().expect("a file"));
+        let config = ReadConfig::default().check().expect("config");
+        let mut samples = 0u64;
+        let start = Instant::now();
+        for _ in 0..iterations {
+            let out = motordiag_log::stream_currents_file(&path, &config, |b| {
+                samples += b.ia.len() as u64;
+                Ok(())
+            })
+            .expect("read");
+            assert!(out.samples > 0);
+        }
+        let s = start.elapsed().as_secs_f64() / iterations as f64;
+        let n = samples as f64 / iterations as f64;
+        println!(
+            "stream {}: {:.1} ms per pass, {:.2} M samples/s, {:.0}x real time at 10 kHz",
+            path.display(),
+            s * 1e3,
+            n / s / 1e6,
+            n / 1e4 / s
+        );
+        return;
+    }
     let layout = match args.next().as_deref() {
         Some("block") => Layout::Block,
         Some("json") => Layout::Json,

@@ -520,15 +520,25 @@ impl FixedF64 {
     /// header or too short); the caller then takes [`decode_cdr_sample`] for the error.
     #[inline(always)]
     pub(crate) fn decode(&self, data: &[u8]) -> Option<[f64; 3]> {
-        if data.len() < self.min_len || data[0] != 0x00 || data[1] != 0x01 {
+        if !self.decodes(data) {
             return None;
         }
-        let f = |o: usize| {
-            let mut b = [0u8; 8];
-            b.copy_from_slice(&data[o..o + 8]);
-            f64::from_le_bytes(b)
-        };
-        Some([f(self.offsets[0]), f(self.offsets[1]), f(self.offsets[2])])
+        Some([0, 1, 2].map(|k| self.phase(data, k)))
+    }
+
+    /// Whether `data` is the plain case [`decode`](Self::decode) decodes.
+    #[inline(always)]
+    pub(crate) fn decodes(&self, data: &[u8]) -> bool {
+        data.len() >= self.min_len && data[0] == 0x00 && data[1] == 0x01
+    }
+
+    /// Phase `k` (0, 1, 2) of a message that [`decodes`](Self::decodes).
+    #[inline(always)]
+    pub(crate) fn phase(&self, data: &[u8], k: usize) -> f64 {
+        let o = self.offsets[k];
+        let mut b = [0u8; 8];
+        b.copy_from_slice(&data[o..o + 8]);
+        f64::from_le_bytes(b)
     }
 }
 
@@ -599,11 +609,12 @@ pub(crate) fn decode_cdr_sample(plan: &CdrPlan, data: &[u8]) -> Result<[f64; 3],
     Ok(out)
 }
 
-/// Decodes one block message, calling `sink` per sample; returns `(rate_hz, samples)`.
-pub(crate) fn decode_cdr_block(
+/// Decodes one block message, appending its samples to `out` (per phase); returns
+/// `(rate_hz, samples)`. On `Err`, `out` may hold part of the block.
+pub(crate) fn decode_cdr_block_into(
     plan: &CdrPlan,
     data: &[u8],
-    mut sink: impl FnMut([f64; 3]),
+    out: &mut [Vec<f64>; 3],
 ) -> Result<(f64, usize), String> {
     let payload = split_cdr(data)?;
     let slots = plan.locate(payload)?;
@@ -628,17 +639,18 @@ pub(crate) fn decode_cdr_block(
         ));
     }
     if seqs.iter().all(|s| s.2 == Prim::F64) {
-        let phase = |s: (usize, usize, Prim)| payload[s.0..s.0 + 8 * n].chunks_exact(8);
-        for ((a, b), c) in phase(seqs[0]).zip(phase(seqs[1])).zip(phase(seqs[2])) {
-            let f = |x: &[u8]| f64::from_le_bytes(x.try_into().unwrap_or([0; 8]));
-            sink([f(a), f(b), f(c)]);
+        for (col, s) in out.iter_mut().zip(seqs) {
+            col.extend(payload[s.0..s.0 + 8 * n].chunks_exact(8).map(|x| {
+                let mut b = [0u8; 8];
+                b.copy_from_slice(x);
+                f64::from_le_bytes(b)
+            }));
         }
     } else {
-        for j in 0..n {
-            let get = |s: (usize, usize, Prim)| {
-                read_prim(payload, s.0 + j * s.2.size(), s.2).unwrap_or(f64::NAN)
-            };
-            sink([get(seqs[0]), get(seqs[1]), get(seqs[2])]);
+        for (col, s) in out.iter_mut().zip(seqs) {
+            col.extend(
+                (0..n).map(|j| read_prim(payload, s.0 + j * s.2.size(), s.2).unwrap_or(f64::NAN)),
+            );
         }
     }
     Ok((rate, n))

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::model::{Layout, MetadataRecord};
 use crate::read::{self, ValidReadConfig};
 use crate::scan::{self, AttachmentInfo, SchemaInfo};
+use crate::source::Plain;
 use crate::timing::TimingStats;
 use crate::LogError;
 
@@ -103,9 +104,13 @@ pub struct Inspection {
 /// Errors only when the file itself cannot be read (not MCAP, truncated, corrupt); a valid
 /// file without currents gives `Ok` with a problem saying so.
 pub fn inspect<R: Read>(input: R, config: &ValidReadConfig) -> Result<Inspection, LogError> {
-    let mut scan = scan::scan(input, config, scan::Mode::Check, Default::default(), |_| {
-        Ok(())
-    })?;
+    let mut scan = scan::scan(
+        Plain(input),
+        config,
+        scan::Mode::Check,
+        Default::default(),
+        |_| Ok(()),
+    )?;
     let mut problems = std::mem::take(&mut scan.problems);
     if scan.orphan_messages > 0 {
         problems.push(format!(

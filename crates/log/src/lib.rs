@@ -55,8 +55,9 @@
 //! Errors are for data that would give wrong features if used; warnings for data that are
 //! usable but imperfect. Nothing is ever resampled, filled or dropped.
 //!
-//! Reading streams through the file in one pass (the `mcap` crate's sans-io reader frames
-//! the records). [`read_currents`] keeps the decoded samples, 32 bytes per sample (a 10 kHz
+//! Reading streams through the file in one pass (framing the records as the `mcap` crate's
+//! linear reader does, into one reused buffer; message indexes, unused, are seeked over
+//! when the input can seek). [`read_currents`] keeps the decoded samples, 32 bytes per sample (a 10 kHz
 //! hour is 1.15 GB); [`read_currents_seekable`] sizes them from the summary first.
 //! [`stream_currents`] hands them to a callback in batches instead, so memory stays at one
 //! chunk plus at most 65 536 samples for a log of any length (`motordiag export` streams a
@@ -147,6 +148,7 @@ mod output;
 mod read;
 mod records;
 mod scan;
+mod source;
 mod timing;
 mod write;
 

@@ -146,6 +146,19 @@ impl SampleClock {
         }
     }
 
+    /// The times of samples `0..n`, when all of them are whole multiples of an integer
+    /// period (what [`time_ns`](Self::time_ns) gives each of them then); `None` otherwise.
+    pub(crate) fn exact_times(&self, n: u64) -> Option<impl Iterator<Item = u64>> {
+        let p = self.period_ns?;
+        let last = n.saturating_sub(1);
+        if last > Self::EXACT_INDEX {
+            return None;
+        }
+        self.start_ns.checked_add(last * p)?;
+        let start = self.start_ns;
+        Some((0..n).map(move |j| start + j * p))
+    }
+
     /// Time of sample `index`, ns, as [`sample_time_ns`] gives it.
     #[inline(always)]
     pub(crate) fn time_ns(&self, index: u64) -> Option<u64> {
@@ -332,6 +345,37 @@ mod tests {
         }
         assert_eq!(SampleClock::new(0, 10_000.0).period_ns, Some(100_000));
         assert_eq!(SampleClock::new(0, 3.0).period_ns, None);
+    }
+
+    #[test]
+    fn exact_times_are_the_clock_times_when_given() {
+        let limit = SampleClock::EXACT_INDEX;
+        for rate in [10_000.0, 1e9, 1.0, 3.0, 10_000.5] {
+            for start in [0u64, 1_700_000_000_000_000_000, u64::MAX - 10] {
+                let clock = SampleClock::new(start, rate);
+                for n in [0u64, 1, 2, 1000, limit + 1, limit + 2] {
+                    // Some exactly when every time is on the integer path and fits.
+                    let each_exact = clock.period_ns.is_some()
+                        && n.saturating_sub(1) <= limit
+                        && (0..n).all(|j| clock.time_ns(j).is_some());
+                    match clock.exact_times(n) {
+                        Some(times) => {
+                            assert!(each_exact, "{rate} {start} {n}");
+                            let times: Vec<u64> = times.collect();
+                            assert_eq!(times.len() as u64, n);
+                            for (j, t) in times.iter().enumerate().step_by(997) {
+                                assert_eq!(Some(*t), clock.time_ns(j as u64), "{rate} {j}");
+                            }
+                            assert_eq!(
+                                times.last().copied(),
+                                n.checked_sub(1).and_then(|j| clock.time_ns(j))
+                            );
+                        }
+                        None => assert!(!each_exact, "{rate} {start} {n}"),
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -2,7 +2,7 @@
 
 use std::fmt;
 use std::fs::File;
-use std::io::{BufReader, Read, Seek, SeekFrom};
+use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -12,6 +12,7 @@ use mcap::records::op;
 
 use crate::records;
 use crate::scan::{self, Acc, ChannelState, Scan, Sizing};
+use crate::source::{Input, Plain, Seekable};
 use crate::timing::{PeriodSource, TimingStats};
 use crate::LogError;
 
@@ -184,7 +185,7 @@ pub struct ReadOutcome {
 /// tolerance, accepted gaps, a declared rate the timestamps contradict. Nothing is
 /// resampled, filled or dropped.
 pub fn read_currents<R: Read>(input: R, config: &ValidReadConfig) -> Result<ReadOutcome, LogError> {
-    read_sized(input, config, Sizing::default())
+    read_sized(Plain(input), config, Sizing::default())
 }
 
 /// [`read_currents`] on a seekable input (a file, an in-memory buffer): it first reads the
@@ -199,13 +200,13 @@ pub fn read_currents_seekable<R: Read + Seek>(
 ) -> Result<ReadOutcome, LogError> {
     // An input that cannot tell its position (a pipe) is read without the sizing.
     let Ok(start) = input.stream_position() else {
-        return read_sized(input, config, Sizing::default());
+        return read_sized(Plain(input), config, Sizing::default());
     };
     let sizing = summary_message_counts(&mut input, start).unwrap_or_default();
     input
         .seek(SeekFrom::Start(start))
         .map_err(|e| LogError::io("seeking in the MCAP file", e))?;
-    read_sized(input, config, sizing)
+    read_sized(Seekable(input), config, sizing)
 }
 
 /// Largest summary section read for the message counts (a 1 MiB-chunk log needs ~80 bytes
@@ -263,7 +264,7 @@ fn summary_message_counts<R: Read + Seek>(input: &mut R, start: u64) -> Option<S
 }
 
 fn read_sized(
-    input: impl Read,
+    input: impl Input,
     config: &ValidReadConfig,
     sizing: Sizing,
 ) -> Result<ReadOutcome, LogError> {
@@ -354,6 +355,14 @@ pub struct StreamOutcome {
 pub fn stream_currents<R: Read>(
     input: R,
     config: &ValidReadConfig,
+    sink: impl FnMut(SampleBatch<'_>) -> Result<(), LogError>,
+) -> Result<StreamOutcome, LogError> {
+    stream_from(Plain(input), config, sink)
+}
+
+fn stream_from(
+    input: impl Input,
+    config: &ValidReadConfig,
     mut sink: impl FnMut(SampleBatch<'_>) -> Result<(), LogError>,
 ) -> Result<StreamOutcome, LogError> {
     let mut samples = 0u64;
@@ -396,20 +405,21 @@ pub fn stream_currents<R: Read>(
     })
 }
 
-/// Opens `path` and streams it with [`stream_currents`] (buffered).
+/// Opens `path` and streams it with [`stream_currents`] (the reader buffers it; the
+/// message indexes, which it does not use, are seeked over).
 pub fn stream_currents_file(
     path: &Path,
     config: &ValidReadConfig,
     sink: impl FnMut(SampleBatch<'_>) -> Result<(), LogError>,
 ) -> Result<StreamOutcome, LogError> {
     let file = File::open(path).map_err(|e| LogError::io("opening the MCAP file", e))?;
-    stream_currents(BufReader::with_capacity(1 << 20, file), config, sink)
+    stream_from(Seekable(file), config, sink)
 }
 
-/// Opens `path` and reads it with [`read_currents_seekable`] (buffered, streaming).
+/// Opens `path` and reads it with [`read_currents_seekable`] (the reader buffers it).
 pub fn read_currents_file(path: &Path, config: &ValidReadConfig) -> Result<ReadOutcome, LogError> {
     let file = File::open(path).map_err(|e| LogError::io("opening the MCAP file", e))?;
-    read_currents_seekable(BufReader::with_capacity(1 << 20, file), config)
+    read_currents_seekable(file, config)
 }
 
 /// What a pass found on the chosen channel, checked.

@@ -1,21 +1,17 @@
 //! The single streaming pass over an MCAP file that both the reader and the inspector use.
 
 use std::collections::{BTreeMap, HashMap};
-use std::io::Read;
 
 use mcap::records::op;
-use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use serde::{Deserialize, Serialize};
 
 use crate::codec::{self, Decoder};
 use crate::model::{self, MetadataRecord, Phase};
 use crate::read::ValidReadConfig;
 use crate::records;
+use crate::source::{Input, RecordReader, Stop};
 use crate::timing::{PeriodSource, Timing};
 use crate::LogError;
-
-/// Bytes asked from the input per read call.
-const READ_SIZE: usize = 1 << 20;
 
 /// Fast-path samples held before their checks run (bounds memory when samples are not kept).
 const SETTLE_EVERY: usize = 1 << 16;
@@ -107,8 +103,8 @@ pub(crate) struct AccData {
     /// Trailing samples in `samples`/`times` pushed by the fast path whose finite and time
     /// checks have not run yet ([`AccData::settle`] runs them).
     pub(crate) unchecked: usize,
-    /// Reused buffer of one block message's samples.
-    pub(crate) block_scratch: Vec<[f64; 3]>,
+    /// Reused buffers of one block message's samples, per phase.
+    pub(crate) block_scratch: [Vec<f64>; 3],
     /// Fixed-offset decoding of the voltages `va, vb, vc`, when the schema has them.
     pub(crate) volt: Option<codec::FixedF64>,
     /// The voltages of the kept samples (not handed out by a streaming pass).
@@ -143,6 +139,17 @@ impl AccData {
         self.times.push(t);
         self.count += 1;
         self.unchecked += 1;
+        if self.unchecked >= SETTLE_EVERY {
+            self.settle();
+        }
+    }
+
+    /// Counts the `n` samples just appended to `samples` and `times` as
+    /// [`push_unchecked`](Self::push_unchecked) would.
+    #[inline]
+    fn pushed_unchecked(&mut self, n: usize) {
+        self.count += n as u64;
+        self.unchecked += n;
         if self.unchecked >= SETTLE_EVERY {
             self.settle();
         }
@@ -248,8 +255,8 @@ pub(crate) struct Scan {
 /// `sizing`: message counts from the file's summary, to size the sample buffers of
 /// per-sample channels in [`Mode::Keep`]; empty when unknown. `sink` receives the batches
 /// of [`Mode::Stream`] (it is not called in the other modes).
-pub(crate) fn scan<R: Read>(
-    mut input: R,
+pub(crate) fn scan(
+    input: impl Input,
     config: &ValidReadConfig,
     mode: Mode,
     sizing: Sizing,
@@ -281,52 +288,50 @@ pub(crate) fn scan<R: Read>(
         zstd: None,
         max_record_bytes: config.0.max_record_bytes,
     };
-    let options = LinearReaderOptions::default()
-        .with_emit_chunks(true)
-        .with_record_length_limit(config.0.max_record_bytes);
-    let mut reader = LinearReader::new_with_options(options);
-    let mut head = [0u8; 8];
-    let mut head_len = 0usize;
-    let fail = |err: mcap::McapError, total: u64, head: &[u8]| -> LogError {
-        if total == 0 {
-            return LogError::EmptyFile;
-        }
-        let magic_ok = mcap::MAGIC.starts_with(head);
-        match LogError::from_mcap(err) {
-            LogError::Truncated if !magic_ok => LogError::NotMcap,
-            other => other,
-        }
-    };
-    while let Some(event) = reader.next_event() {
-        let event = match event {
-            Ok(e) => e,
-            Err(e) => return Err(fail(e, state.file_size_bytes, &head[..head_len])),
-        };
-        match event {
-            LinearReadEvent::ReadRequest(need) => {
-                let n = need.clamp(1, READ_SIZE);
-                let buf = reader.insert(n);
-                let got = read_some(&mut input, buf)?;
-                if head_len < head.len() {
-                    let take = got.min(head.len() - head_len);
-                    head[head_len..head_len + take].copy_from_slice(&buf[..take]);
-                    head_len += take;
-                }
-                reader.notify_read(got);
-                state.file_size_bytes += got as u64;
+    let mut reader = RecordReader::new(input, config.0.max_record_bytes);
+    let framed = (|| -> Result<(), Stop> {
+        reader.start_magic()?;
+        loop {
+            let (opcode, len) = reader.header()?;
+            // Message indexes are not used (the scan reads in order): skipped, unless they
+            // are part of the summary section, whose CRC covers them.
+            if opcode == op::MESSAGE_INDEX && !state.layout.hashing() {
+                reader.skip_body(len)?;
+                state.layout.skipped(len);
+                continue;
             }
-            LinearReadEvent::Record { opcode, data } => {
-                state.layout.record(opcode, data);
-                state.record(opcode, data, config, mode)?;
-                if mode == Mode::Stream {
-                    state.drain(&mut sink, false)?;
-                }
+            let data = reader.body(len)?;
+            if opcode == op::DATA_END || opcode == op::FOOTER {
+                // The `mcap` linear reader's parse of these two (a body too short is an error).
+                mcap::parse_record(opcode, data)?;
+            }
+            state.layout.record(opcode, data);
+            state
+                .record(opcode, data, config, mode)
+                .map_err(Stop::Log)?;
+            if mode == Mode::Stream {
+                state.drain(&mut sink, false).map_err(Stop::Log)?;
+            }
+            if opcode == op::FOOTER {
+                return reader.end_magic();
             }
         }
+    })();
+    match framed {
+        Ok(()) => {}
+        Err(Stop::Log(err)) => return Err(err),
+        Err(Stop::Mcap(err)) => {
+            if reader.input_bytes == 0 {
+                return Err(LogError::EmptyFile);
+            }
+            let magic_ok = mcap::MAGIC.starts_with(reader.head());
+            return Err(match LogError::from_mcap(err) {
+                LogError::Truncated if !magic_ok => LogError::NotMcap,
+                other => other,
+            });
+        }
     }
-    if state.file_size_bytes == 0 {
-        return Err(LogError::EmptyFile);
-    }
+    state.file_size_bytes = reader.consumed;
     state.settle();
     if mode == Mode::Stream {
         state.drain(&mut sink, true)?;
@@ -338,8 +343,9 @@ pub(crate) fn scan<R: Read>(
 
 /// Where the top-level records lie, to check the footer's summary offsets and CRC.
 ///
-/// The linear reader hands out every top-level record whole (chunks too), and MCAP has no
-/// bytes between records, so the records' sizes give their offsets exactly.
+/// The record reader hands out every top-level record whole (chunks too) or says how long
+/// the one it skipped was, and MCAP has no bytes between records, so the records' sizes
+/// give their offsets exactly.
 #[derive(Default)]
 struct FileLayout {
     /// Offset of the next record (after the 8-byte magic).
@@ -378,6 +384,19 @@ impl FileLayout {
             self.summary_at = Some(self.offset);
             self.hasher = Some(crc32fast::Hasher::new());
         }
+    }
+
+    /// Whether the bytes of the records are hashed (those of the summary section).
+    fn hashing(&self) -> bool {
+        self.hasher.is_some()
+    }
+
+    /// A record of the data section whose body of `len` bytes was skipped.
+    fn skipped(&mut self, len: usize) {
+        if self.offset == 0 {
+            self.offset = mcap::MAGIC.len() as u64;
+        }
+        self.offset += 9 + len as u64;
     }
 
     /// What is wrong with the footer's pointers and the summary CRC of a `total`-byte file.
@@ -421,16 +440,6 @@ impl FileLayout {
             }
         }
         problems
-    }
-}
-
-fn read_some<R: Read>(input: &mut R, buf: &mut [u8]) -> Result<usize, LogError> {
-    loop {
-        match input.read(buf) {
-            Ok(n) => return Ok(n),
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-            Err(e) => return Err(LogError::io("reading the MCAP file", e)),
-        }
     }
 }
 
@@ -602,7 +611,7 @@ impl Scan {
     }
 
     /// Takes the run of per-sample CDR messages at the start of `records` (the decoded bytes
-    /// of a chunk) in one tight loop, when they all belong to the channel of the previous
+    /// of a chunk) in bulk, when they all belong to the channel of the previous
     /// message, have its fixed record length and decode by its fixed-offset path; returns the
     /// bytes consumed (0 when the first record does not qualify, which leaves it to
     /// [`Scan::record`]). The outcome is that of [`Scan::message`] on each record.
@@ -629,32 +638,34 @@ impl Scan {
         head[0] = op::MESSAGE;
         head[1..9].copy_from_slice(&((22 + payload_len) as u64).to_le_bytes());
         head[9..11].copy_from_slice(&channel_id.to_le_bytes());
-        let mut taken = 0usize;
-        let mut first_time = None;
-        let mut last_time = 0u64;
-        for record in records.chunks_exact(record_len) {
-            if record[..11] != head {
-                break;
-            }
+        let taken = records
+            .chunks_exact(record_len)
+            .take_while(|r| r[..11] == head && fast.decodes(&r[HEAD..]))
+            .count();
+        if taken == 0 {
+            return 0;
+        }
+        let run = records[..taken * record_len].chunks_exact(record_len);
+        let log_time = |r: &[u8]| {
             let mut lt = [0u8; 8];
-            lt.copy_from_slice(&record[15..23]);
-            let log_time = u64::from_le_bytes(lt);
-            let Some(v) = fast.decode(&record[HEAD..]) else {
-                break;
-            };
-            first_time.get_or_insert(log_time);
-            last_time = log_time;
-            d.push_unchecked(log_time, v);
-            taken += 1;
+            lt.copy_from_slice(&r[15..23]);
+            u64::from_le_bytes(lt)
+        };
+        let (first_time, last_time) = (
+            log_time(&records[..record_len]),
+            log_time(&records[(taken - 1) * record_len..]),
+        );
+        d.times.extend(run.clone().map(log_time));
+        for (k, col) in d.samples.iter_mut().enumerate() {
+            col.extend(run.clone().map(|r| fast.phase(&r[HEAD..], k)));
         }
-        if taken > 0 {
-            self.message_count += taken as u64;
-            ch.message_count += taken as u64;
-            if ch.first_log_time_ns.is_none() {
-                ch.first_log_time_ns = first_time;
-            }
-            ch.last_log_time_ns = Some(last_time);
+        d.pushed_unchecked(taken);
+        self.message_count += taken as u64;
+        ch.message_count += taken as u64;
+        if ch.first_log_time_ns.is_none() {
+            ch.first_log_time_ns = Some(first_time);
         }
+        ch.last_log_time_ns = Some(last_time);
         taken * record_len
     }
 
@@ -797,7 +808,7 @@ impl Scan {
                             _ => None,
                         },
                         unchecked: 0,
-                        block_scratch: Vec::new(),
+                        block_scratch: Default::default(),
                         volt: match d {
                             Decoder::Cdr(plan) => plan.fixed_f64_of(model::VOLTAGE_FIELDS),
                             _ => None,
@@ -905,8 +916,10 @@ impl Scan {
             Decoder::Block(plan) => {
                 // Validate the rate before accepting the block's samples.
                 let mut scratch = std::mem::take(&mut d.block_scratch);
-                scratch.clear();
-                match codec::decode_cdr_block(plan, payload, |v| scratch.push(v)) {
+                for col in &mut scratch {
+                    col.clear();
+                }
+                match codec::decode_cdr_block_into(plan, payload, &mut scratch) {
                     Err(reason) => d.failure = Some(bad(reason)),
                     Ok((rate, _)) => {
                         d.settle();
@@ -933,13 +946,25 @@ impl Scan {
                         }
                         // Checked later, in order, as the per-sample fast path is.
                         let clock = model::SampleClock::new(log_time, rate);
-                        for (j, &v) in scratch.iter().enumerate() {
-                            match clock.time_ns(j as u64) {
-                                Some(t) => d.push_unchecked(t, v),
-                                None => {
-                                    d.settle();
-                                    d.failure = Some(bad("sample times overflow u64 ns".into()));
-                                    break;
+                        let n = scratch[0].len();
+                        if let Some(times) = clock.exact_times(n as u64) {
+                            d.times.extend(times);
+                            for (col, s) in d.samples.iter_mut().zip(&scratch) {
+                                col.extend_from_slice(s);
+                            }
+                            d.pushed_unchecked(n);
+                        } else {
+                            let [a, b, c] = &scratch;
+                            for (j, ((&x, &y), &z)) in a.iter().zip(b).zip(c).enumerate() {
+                                let v = [x, y, z];
+                                match clock.time_ns(j as u64) {
+                                    Some(t) => d.push_unchecked(t, v),
+                                    None => {
+                                        d.settle();
+                                        d.failure =
+                                            Some(bad("sample times overflow u64 ns".into()));
+                                        break;
+                                    }
                                 }
                             }
                         }

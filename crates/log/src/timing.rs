@@ -139,7 +139,7 @@ impl Timing {
             self.push(t);
             rest = tail;
         }
-        if rest.is_empty() {
+        if rest.is_empty() || self.push_regular(rest) {
             return;
         }
         let period = self.stats.nominal_period_ns.unwrap_or(f64::NAN);
@@ -187,6 +187,68 @@ impl Timing {
         self.regular = regular;
         self.stats.max_jitter_ns = max_jitter;
         self.stats.excess_jitter_count = excess;
+    }
+
+    /// [`push_slice`](Self::push_slice) past the first sample when every spacing is
+    /// regular and the period a whole number of nanoseconds: the deviations are then exact
+    /// integers, and so are their squares and the running sum of squares while they stay
+    /// below 2⁵³, so integer arithmetic gives the floating-point results bit for bit.
+    /// Returns `false`, changing nothing, when that does not hold (a gap, a duplicate, a
+    /// backward step, a fractional period, a sum that could round).
+    fn push_regular(&mut self, times: &[u64]) -> bool {
+        /// 2⁵³: integers below it are exact in f64.
+        const EXACT: f64 = 9_007_199_254_740_992.0;
+        let Some(period) = self.stats.nominal_period_ns else {
+            return false;
+        };
+        let gap_limit = self.gap_factor * period;
+        let jitter_limit = (self.jitter_tolerance * period).max(2.0);
+        let exact = period >= 1.0
+            && period.fract() == 0.0
+            && gap_limit < EXACT / 2.0
+            && jitter_limit.is_finite()
+            && (0.0..EXACT).contains(&self.sum_sq);
+        if !exact {
+            return false;
+        }
+        let p = period as u64;
+        // For whole d: `d as f64 > gap_limit` ⇔ d > ⌊gap_limit⌋ (and d ≥ 2⁵³ is beyond both),
+        // `|dev| as f64 > jitter_limit` ⇔ |dev| > ⌊jitter_limit⌋.
+        let gap = gap_limit.floor() as u64;
+        let jitter = jitter_limit.min(EXACT).floor() as u64;
+        let (mut prev, mut regular) = (self.prev, true);
+        let (mut sum, mut max_dev, mut excess) = (0u64, 0u64, 0u64);
+        for &t in times {
+            let d = t.wrapping_sub(prev);
+            regular &= (t > prev) & (d <= gap);
+            let dev = d.abs_diff(p);
+            sum = sum.wrapping_add(dev.wrapping_mul(dev));
+            max_dev = max_dev.max(dev);
+            excess += u64::from(dev > jitter);
+            prev = t;
+        }
+        // Regular spacings keep |dev| ≤ max(p, gap − p) < 2⁵², but the squares and their
+        // sum (from the sum so far) must stay exact, and the u64 sum must not have wrapped.
+        if !regular {
+            return false;
+        }
+        let bound = (u128::from(max_dev) * u128::from(max_dev))
+            .saturating_mul(times.len() as u128)
+            .saturating_add(self.sum_sq as u128);
+        if bound >= 1u128 << 53 {
+            return false;
+        }
+        self.sum_sq += sum as f64;
+        self.regular += times.len() as u64;
+        let max_dev = max_dev as f64;
+        if max_dev > self.stats.max_jitter_ns {
+            self.stats.max_jitter_ns = max_dev;
+        }
+        self.stats.excess_jitter_count += excess;
+        self.prev = prev;
+        self.stats.sample_count += times.len() as u64;
+        self.stats.last_time_ns = prev;
+        true
     }
 
     #[inline]
@@ -316,6 +378,71 @@ mod tests {
             assert!(one.gaps.count >= 1 && one.duplicates.count == 1, "{one:?}");
             assert_eq!(one.backwards.count, 1);
         }
+    }
+
+    #[test]
+    fn integer_fast_path_matches_push_one_by_one() {
+        // Long regular runs (the fast path) with jitter, in slices, next to the general path:
+        // whole and fractional periods, a sum of squares beyond 2^53 (where the floating-point
+        // sum rounds), and irregular spacings in some slices.
+        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move |m: u64| {
+            rng = rng
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (rng >> 33) % m
+        };
+        for (period, jitter, nominal) in [
+            (100_000u64, 0u64, Some(100_000.0)),
+            (100_000, 7, Some(100_000.0)),
+            (100_000, 40_000, Some(100_000.0)),
+            (333_333, 3, Some(1e9 / 3000.0)),
+            (1_000, 400, None),
+            (90_000_000, 30_000_000, Some(90_000_000.0)),
+        ] {
+            let mut times = Vec::new();
+            let mut t = 5_000u64;
+            for i in 0..20_000u64 {
+                t += period + next(2 * jitter + 1) - jitter;
+                if i == 17_000 {
+                    t += 10 * period; // a gap
+                }
+                times.push(t);
+            }
+            let one = run(&times, nominal);
+            for part in [1usize, 977, 4096, 20_000] {
+                let mut s = Timing::new(1.5, 1e-3);
+                if let Some(p) = nominal {
+                    s.set_nominal(p, PeriodSource::ChannelMetadata);
+                }
+                for slice in times.chunks(part) {
+                    s.push_slice(slice);
+                }
+                let sliced = s.finish();
+                assert_eq!(sliced, one, "period {period} jitter {jitter} part {part}");
+                assert_eq!(
+                    sliced.rms_jitter_ns.to_bits(),
+                    one.rms_jitter_ns.to_bits(),
+                    "period {period} jitter {jitter} part {part}"
+                );
+            }
+            assert_eq!(one.gaps.count, 1);
+            assert_eq!(
+                one.excess_jitter_count > 0,
+                jitter as f64 > 1e-3 * period as f64
+            );
+        }
+        // The fast path is the one taken on regular spacings, and only on them.
+        let mut s = Timing::new(1.5, 1e-3);
+        s.set_nominal(100_000.0, PeriodSource::ChannelMetadata);
+        s.push(0);
+        assert!(s.push_regular(&[100_003, 199_998, 300_000]));
+        assert!(!s.push_regular(&[400_000, 400_000]), "a duplicate");
+        assert!(!s.push_regular(&[550_001]), "a gap");
+        let mut f = Timing::new(1.5, 1e-3);
+        f.set_nominal(1e9 / 3000.0, PeriodSource::ChannelMetadata);
+        f.push(0);
+        assert!(!f.push_regular(&[333_333]), "a fractional period");
     }
 
     #[test]

@@ -274,3 +274,73 @@ fn seekable_read_of_an_unseekable_input_reads_it_plainly() {
         .expect("a pipe reads without the sizing");
     assert_eq!(back.log, log);
 }
+
+/// The file readers frame the records themselves and seek over the message indexes that the
+/// in-memory readers read through: the same outcome on whole files (many small chunks, each
+/// with its message index), and at any cut the same error.
+#[test]
+fn file_readers_seek_over_message_indexes_with_the_same_results_and_errors() {
+    let log = noisy_log(20_000, 10_000.0, 5);
+    let config = ReadConfig::default().check().expect("config");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("log.mcap");
+    let streamed = |input: Result<Vec<u8>, &Path>| {
+        let mut got: (Vec<u64>, [Vec<f64>; 3]) = Default::default();
+        let sink = |b: motordiag_log::SampleBatch<'_>| {
+            got.0.extend_from_slice(b.time_ns);
+            for (to, from) in got.1.iter_mut().zip([b.ia, b.ib, b.ic]) {
+                to.extend_from_slice(from);
+            }
+            Ok(())
+        };
+        let outcome = match input {
+            Ok(bytes) => stream_currents(Cursor::new(bytes), &config, sink),
+            Err(path) => motordiag_log::stream_currents_file(path, &config, sink),
+        };
+        (outcome.map_err(|e| e.to_string()), got)
+    };
+    // 400 kB chunks hold ~6800 messages: their message indexes (~110 kB) are longer than
+    // what the reader reads ahead, so they are seeked over.
+    for (layout, chunk_size_bytes) in [
+        (Layout::Cdr, 4096),
+        (Layout::Cdr, 400_000),
+        (Layout::Block, 4096),
+    ] {
+        let cfg = WriterConfig {
+            chunk_size_bytes,
+            ..layout_config(layout)
+        };
+        let bytes = write_mem(&log, &cfg);
+        std::fs::write(&path, &bytes).expect("write");
+        let whole = read_currents(Cursor::new(bytes.as_slice()), &config).expect("read");
+        assert_eq!(whole.log, log, "{layout}");
+        let from_file = motordiag_log::read_currents_file(&path, &config).expect("read file");
+        assert_eq!(from_file, whole, "{layout}");
+        let (outcome, got) = streamed(Err(&path));
+        let (in_memory, got_in_memory) = streamed(Ok(bytes.clone()));
+        assert_eq!(outcome, in_memory, "{layout}");
+        assert_eq!(got, got_in_memory, "{layout}");
+        assert_eq!(got.0, whole.time_ns, "{layout}");
+        assert_eq!(bits(&got.1[2]), bits(&log.ic), "{layout}");
+        for cut in (1..bytes.len()).step_by(bytes.len() / 97) {
+            let part = &bytes[..cut];
+            std::fs::write(&path, part).expect("write");
+            let plain = read_currents(Cursor::new(part), &config)
+                .expect_err("cut")
+                .to_string();
+            let seekable = read_currents_seekable(Cursor::new(part), &config)
+                .expect_err("cut")
+                .to_string();
+            let file = motordiag_log::read_currents_file(&path, &config)
+                .expect_err("cut")
+                .to_string();
+            assert_eq!(seekable, plain, "{layout} cut {cut}");
+            assert_eq!(file, plain, "{layout} cut {cut}");
+            assert_eq!(
+                streamed(Err(&path)).0.expect_err("cut"),
+                streamed(Ok(part.to_vec())).0.expect_err("cut"),
+                "{layout} cut {cut}"
+            );
+        }
+    }
+}

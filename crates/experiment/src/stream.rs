@@ -46,8 +46,7 @@ pub fn stream_batches(
     on_batch: impl FnMut(f64, [&[f64]; 3]) -> Result<()> + Send,
 ) -> Result<Option<Streamed>> {
     let cfg = ReadConfig::default().check()?;
-    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-    let (outcome, undeclared, worked) = if threads > 1 {
+    let (outcome, undeclared, worked) = if several_cores() {
         stream_threaded(path, &cfg, on_batch)
     } else {
         stream_inline(path, &cfg, on_batch)
@@ -61,6 +60,11 @@ pub fn stream_batches(
         sample_rate_hz: outcome.sample_rate_hz,
         samples: outcome.samples,
     }))
+}
+
+/// Whether this process may run on more than one core (`taskset` and cgroup limits count).
+fn several_cores() -> bool {
+    std::thread::available_parallelism().is_ok_and(|n| n.get() > 1)
 }
 
 /// What a streaming pass gives [`stream_batches`]: the reader's outcome, whether the rate
@@ -154,7 +158,9 @@ pub struct FileVerdict {
 
 fn diagnoser_config() -> DiagnoserConfig {
     // One file's windows are extracted in parallel (the reader runs on a thread of its own
-    // when there are cores for both).
+    // when there are cores for both). On one core too: the extraction then runs on the one
+    // pool thread, whose allocator arena keeps the windows' buffers between windows, where
+    // the main thread's trims and regrows its heap per window (measured: 7 % slower).
     DiagnoserConfig {
         parallel: true,
         ..DiagnoserConfig::default()

@@ -4,8 +4,9 @@
 //!
 //! Setup prints the file size per layout and per hour of 10 kHz log, and leaves the default
 //! layout file at `target/bench-log-cdr.mcap` for the Python comparison
-//! (`tests/python/bench_read.py`). The `zstd_alone` group times zstd by itself on the same
-//! records, the ceiling of the zstd per-sample layout.
+//! (`tests/python/bench_read.py`). `stream_file_*` streams the files written beside it
+//! (`target/bench-log-<layout>.mcap`) as `diagnose` does. The `zstd_alone` group times zstd
+//! by itself on the same records, the ceiling of the zstd per-sample layout.
 
 // criterion_group! expands to an undocumented `pub fn`.
 #![allow(missing_docs)]
@@ -15,8 +16,8 @@ use std::io::Cursor;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use motordiag_log::{
-    read_currents, read_currents_seekable, write_log, Compression, CurrentLog, Layout, ReadConfig,
-    WriterConfig,
+    read_currents, read_currents_seekable, stream_currents_file, write_log, Compression,
+    CurrentLog, Layout, ReadConfig, WriterConfig,
 };
 
 #[path = "../crates/log/examples/common/bench_log.rs"]
@@ -98,6 +99,25 @@ fn benches(c: &mut Criterion) {
                 black_box(out.log.ia.len())
             })
         });
+        if !name.ends_with("zstd1") {
+            // What `diagnose` runs: the streaming reader on a file (it frames the records
+            // itself and seeks over the message indexes), batches summed, not kept.
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("target")
+                .join(format!("bench-log-{name}.mcap"));
+            std::fs::write(&path, bytes).expect("bench file");
+            group.bench_function(format!("stream_file_{name}_1M_samples"), |b| {
+                b.iter(|| {
+                    let mut sum = 0.0;
+                    let out = stream_currents_file(&path, &read_config, |batch| {
+                        sum += batch.ia[0] + batch.ic[batch.ic.len() - 1];
+                        Ok(())
+                    })
+                    .expect("stream");
+                    black_box((out.samples, sum))
+                })
+            });
+        }
         if *name == "cdr" || *name == "cdr_uncompressed" {
             // The plain streaming reader (any `Read`, buffers grown as samples arrive).
             group.bench_function(format!("read_{name}_streamed_1M_samples"), |b| {

@@ -103,8 +103,6 @@ pub(crate) struct AccData {
     /// Trailing samples in `samples`/`times` pushed by the fast path whose finite and time
     /// checks have not run yet ([`AccData::settle`] runs them).
     pub(crate) unchecked: usize,
-    /// Reused buffers of one block message's samples, per phase.
-    pub(crate) block_scratch: [Vec<f64>; 3],
     /// Fixed-offset decoding of the voltages `va, vb, vc`, when the schema has them.
     pub(crate) volt: Option<codec::FixedF64>,
     /// The voltages of the kept samples (not handed out by a streaming pass).
@@ -808,7 +806,6 @@ impl Scan {
                             _ => None,
                         },
                         unchecked: 0,
-                        block_scratch: Default::default(),
                         volt: match d {
                             Decoder::Cdr(plan) => plan.fixed_f64_of(model::VOLTAGE_FIELDS),
                             _ => None,
@@ -914,63 +911,66 @@ impl Scan {
                 Err(reason) => d.failure = Some(bad(reason)),
             },
             Decoder::Block(plan) => {
-                // Validate the rate before accepting the block's samples.
-                let mut scratch = std::mem::take(&mut d.block_scratch);
-                for col in &mut scratch {
-                    col.clear();
+                // The pending checks first: the block's samples are decoded straight after
+                // the held ones, and dropped again unless the block and its rate are valid.
+                d.settle();
+                let held = d.times.len();
+                let keep_first = |d: &mut AccData, n: usize| {
+                    for col in &mut d.samples {
+                        col.truncate(held + n);
+                    }
+                };
+                let rate = match codec::decode_cdr_block_into(plan, payload, &mut d.samples) {
+                    Ok((rate, _)) => rate,
+                    Err(reason) => {
+                        keep_first(d, 0);
+                        d.failure = Some(bad(reason));
+                        return;
+                    }
+                };
+                if model::check_rate(rate).is_err() {
+                    keep_first(d, 0);
+                    d.failure = Some(bad(format!(
+                        "sample_rate_hz is {rate}; it must be finite, > 0 and ≤ 1e9"
+                    )));
+                    return;
                 }
-                match codec::decode_cdr_block_into(plan, payload, &mut scratch) {
-                    Err(reason) => d.failure = Some(bad(reason)),
-                    Ok((rate, _)) => {
+                match d.block_rate_hz {
+                    None => {
+                        d.block_rate_hz = Some(rate);
+                        d.timing.set_nominal(1e9 / rate, PeriodSource::BlockField);
+                    }
+                    Some(first) if first.to_bits() != rate.to_bits() => {
+                        keep_first(d, 0);
+                        d.failure = Some(LogError::RateChanges {
+                            first_hz: first,
+                            other_hz: rate,
+                            index,
+                        });
+                        return;
+                    }
+                    Some(_) => {}
+                }
+                // Checked later, in order, as the per-sample fast path is.
+                let clock = model::SampleClock::new(log_time, rate);
+                let n = d.samples[0].len() - held;
+                if let Some(times) = clock.exact_times(n as u64) {
+                    d.times.extend(times);
+                    d.pushed_unchecked(n);
+                } else {
+                    // Up to the first sample whose time overflows, if one does.
+                    let mut timed = 0;
+                    while let Some(t) = (timed < n).then(|| clock.time_ns(timed as u64)).flatten() {
+                        d.times.push(t);
+                        timed += 1;
+                    }
+                    keep_first(d, timed);
+                    d.pushed_unchecked(timed);
+                    if timed < n {
                         d.settle();
-                        if model::check_rate(rate).is_err() {
-                            d.failure = Some(bad(format!(
-                                "sample_rate_hz is {rate}; it must be finite, > 0 and ≤ 1e9"
-                            )));
-                            return;
-                        }
-                        match d.block_rate_hz {
-                            None => {
-                                d.block_rate_hz = Some(rate);
-                                d.timing.set_nominal(1e9 / rate, PeriodSource::BlockField);
-                            }
-                            Some(first) if first.to_bits() != rate.to_bits() => {
-                                d.failure = Some(LogError::RateChanges {
-                                    first_hz: first,
-                                    other_hz: rate,
-                                    index,
-                                });
-                                return;
-                            }
-                            Some(_) => {}
-                        }
-                        // Checked later, in order, as the per-sample fast path is.
-                        let clock = model::SampleClock::new(log_time, rate);
-                        let n = scratch[0].len();
-                        if let Some(times) = clock.exact_times(n as u64) {
-                            d.times.extend(times);
-                            for (col, s) in d.samples.iter_mut().zip(&scratch) {
-                                col.extend_from_slice(s);
-                            }
-                            d.pushed_unchecked(n);
-                        } else {
-                            let [a, b, c] = &scratch;
-                            for (j, ((&x, &y), &z)) in a.iter().zip(b).zip(c).enumerate() {
-                                let v = [x, y, z];
-                                match clock.time_ns(j as u64) {
-                                    Some(t) => d.push_unchecked(t, v),
-                                    None => {
-                                        d.settle();
-                                        d.failure =
-                                            Some(bad("sample times overflow u64 ns".into()));
-                                        break;
-                                    }
-                                }
-                            }
-                        }
+                        d.failure = Some(bad("sample times overflow u64 ns".into()));
                     }
                 }
-                d.block_scratch = scratch;
             }
         }
     }

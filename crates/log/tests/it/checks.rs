@@ -234,6 +234,76 @@ fn block_layout_findings_carry_sample_indices() {
     assert_eq!(out.log.sample_rate_hz, 1000.0);
 }
 
+/// A bad rate, a rate change or phases of different lengths refuse the whole block, times
+/// past u64 ns the block from the first such sample: the read fails there in every reader,
+/// and the inspector counts the samples before.
+#[test]
+fn bad_blocks_fail_at_the_block_and_keep_what_came_before() {
+    let ones = [1.0; 5];
+    let good = (0, cdr_block(1000.0, [&ones, &ones, &ones]));
+    let config = ReadConfig::default().check().expect("config");
+    let near_end = u64::MAX - 2_500_000; // sample 3 of a 1 kHz block from here overflows
+    let cases: Vec<((u64, Vec<u8>), &str)> = vec![
+        (
+            (5_000_000, cdr_block(0.0, [&ones, &ones, &ones])),
+            "sample_rate_hz is 0",
+        ),
+        (
+            (5_000_000, cdr_block(2000.0, [&ones, &ones, &ones])),
+            "changes",
+        ),
+        (
+            (5_000_000, cdr_block(1000.0, [&ones, &ones[..4], &ones])),
+            "differ in length",
+        ),
+        (
+            (near_end, cdr_block(1000.0, [&ones, &ones, &ones])),
+            "overflow",
+        ),
+        // A rate without a whole-ns period takes the per-sample clock.
+        (
+            (near_end, cdr_block(1000.5, [&ones, &ones, &ones])),
+            "overflow",
+        ),
+    ];
+    for (bad, needle) in cases {
+        let first = if needle == "overflow" && bad.1[4..12] == 1000.5f64.to_le_bytes() {
+            (0, cdr_block(1000.5, [&ones, &ones, &ones]))
+        } else {
+            good.clone()
+        };
+        let bytes = raw_file(Some(BLOCK_SCHEMA), "cdr", &[], &[first, bad]);
+        let plain = read_currents(Cursor::new(bytes.as_slice()), &config).unwrap_err();
+        assert!(plain.to_string().contains(needle), "{needle}: {plain}");
+        let sized = read_currents_seekable(Cursor::new(bytes.as_slice()), &config).unwrap_err();
+        assert_eq!(sized.to_string(), plain.to_string());
+        let mut handed = 0;
+        let streamed = stream_currents(Cursor::new(bytes.as_slice()), &config, |b| {
+            handed += b.ia.len();
+            Ok(())
+        })
+        .unwrap_err();
+        assert_eq!(streamed.to_string(), plain.to_string());
+        assert_eq!(
+            handed, 0,
+            "{needle}: nothing is handed out of a refused log this short"
+        );
+        let seen = inspect(Cursor::new(bytes.as_slice()), &config).expect("inspect");
+        let currents = seen.currents.expect("the channel");
+        // Times overflow from the bad block's fourth sample on: the three before it count.
+        let expected = if needle == "overflow" { 8 } else { 5 };
+        assert_eq!(currents.sample_count, expected, "{needle}");
+        assert!(
+            currents
+                .error
+                .as_deref()
+                .is_some_and(|e| e.contains(needle)),
+            "{needle}: {:?}",
+            currents.error
+        );
+    }
+}
+
 #[test]
 fn missing_phase_and_wrong_schema_are_named() {
     let two = ("m", "ros2msg", "float64 ia\nfloat64 ib\n");

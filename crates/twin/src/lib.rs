@@ -129,7 +129,11 @@ pub use nameplate::{ie3_efficiency, Connection, Nameplate, LEAKAGE_PU, STATOR_LE
 pub use params::{Fault, Load, Motor, MotorParams, Phase, StatorAsymmetry};
 pub use sensor::SensorModel;
 pub use sim::{simulate, SimConfig, SimOutput, Simulation, Start, MAX_AUTO_STEP_S, MAX_SAMPLES};
-pub use steady::{equivalent_circuit, fault_current_steady_state, operating_point, CircuitPoint};
+pub use steady::{
+    equivalent_circuit, fault_current_steady_state, fault_sequence_currents,
+    negative_sequence_admittance, negative_sequence_admittance_with_speed_ripple, operating_point,
+    CircuitPoint,
+};
 pub use supply::{Harmonic, Ramp, Supply};
 #[cfg(test)]
 mod verify;

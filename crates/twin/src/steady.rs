@@ -238,6 +238,93 @@ pub fn fault_current_steady_state(
     Ok(Phasor::from(fault.fraction * voltage_peak_v) / z)
 }
 
+/// The healthy motor's negative-sequence admittance `Y₋ = I₋ / V₋` (1/Ω) at `frequency_hz`
+/// when the rotor turns at the positive-sequence slip `slip`: the negative-sequence field
+/// sees the rotor at slip `2 − s`, so `Y₋ = 1 / Z₂` with `Z₂` the T-equivalent circuit
+/// (`Rs + jωLls`, `jωLm`, `Rr/(2 − s) + jωLlr`) of the phase means. `V₋`, `I₋` are the
+/// negative-sequence phasors of phase a (`(X_a + a² X_b + a X_c)/3`, `a = e^{j2π/3}`).
+/// In space vectors, `V₋` drives `conj(V₋) e^{−jωt}` and `Z₂ = conj(Z(−ω))`
+/// (`docs/design.md` §1.9, §9.1). Exact at constant speed.
+pub fn negative_sequence_admittance(motor: &Motor, frequency_hz: f64, slip: f64) -> Phasor {
+    let w = TAU * frequency_hz;
+    let (z, _) = impedance(motor, -w, (1.0 - slip) * w);
+    Phasor::from(1.0) / z.conj()
+}
+
+/// [`negative_sequence_admittance`] with the rotor's 2f speed ripple: the torque of the
+/// positive- and negative-sequence currents pulsates at 2f, the speed follows through the
+/// inertia J and the damping `D = dT_L/dω_m + B` of `load` and friction, and the modulated
+/// rotor EMF `−j δω_r ψ_r` has a component at −f that adds to the negative-sequence current
+/// in proportion to `V₋`. With `voltage_peak_v` the positive-sequence phase voltage (peak,
+/// its angle is immaterial) the effective `Y₋ = I₋ / V₋` is exact to first order in `V₋`
+/// (`docs/design.md` §9.3). A rotor of infinite inertia gives [`negative_sequence_admittance`].
+pub fn negative_sequence_admittance_with_speed_ripple(
+    motor: &Motor,
+    load: &Load,
+    voltage_peak_v: f64,
+    frequency_hz: f64,
+    slip: f64,
+) -> Phasor {
+    let m = motor.params();
+    let w = TAU * frequency_hz;
+    let wr = (1.0 - slip) * w;
+    let (i, ir) = space_vector_response(motor, Phasor::from(voltage_peak_v), w, wr);
+    let lm = m.magnetizing_h;
+    let psi = ir.scale(motor.lr) + i.scale(lm);
+    let slope = match *load {
+        Load::Fan {
+            coefficient_nm_s_per_rad,
+        } => coefficient_nm_s_per_rad,
+        Load::Constant { .. } => 0.0,
+    };
+    let damping = slope + m.friction_nm_s_per_rad;
+    let p = motor.p();
+    // conj(W) = g (conj(I) J_r − conj(I_r) J): the −2f speed phasor of the rotor.
+    let g = Phasor::new(0.0, 1.5 * p * p * lm) / Phasor::new(damping, -2.0 * w * m.inertia_kg_m2);
+    let half = Phasor::new(0.0, 0.5) * g * psi;
+    let dw = -w - wr;
+    // Rotor at −ω: c1 J + c2 J_r = 0; stator: (Rs − jωLs) J − jωLm J_r = conj(V₋).
+    let c1 = Phasor::new(0.0, dw * lm) + half * ir.conj();
+    let c2 = Phasor::new(m.rotor_resistance_ohm, dw * motor.lr) - half * i.conj();
+    let z = Phasor::new(motor.rs, -w * motor.ls) + Phasor::new(0.0, w * lm) * c1 / c2;
+    Phasor::from(1.0) / z.conj()
+}
+
+/// The symmetrical components `[ΔI₊, ΔI₋]` (A, peak, phase-a reference) of the line currents
+/// an inter-turn fault adds on a supply of positive- and negative-sequence phase voltages
+/// `v_positive`, `v_negative` at `frequency_hz`, in steady state.
+///
+/// The fault loop of phase x is driven by that phase's own voltage
+/// `V_x = a^{−x} V₊ + a^{x} V₋` (x = 0, 1, 2 for a, b, c), so `I_f = μ V_x / Z_f` with
+/// `Z_f = r_f + μ'(R_x + jωL_x)` ([`fault_current_steady_state`]), and the added line
+/// currents `μ I_f (2/3 on x, −1/3 on the others)` have `ΔI₊ = a^{x} μ I_f / 3` and
+/// `x/design.md` §9.2). With an ideal voltage source the
+/// healthy machine does not see the loop, so these add to the healthy motor's currents
+/// exactly. Zero for a healthy fault.
+pub fn fault_sequence_currents(
+    motor: &Motor,
+    fault: &Fault,
+    v_positive: Phasor,
+    v_negative: Phasor,
+    frequency_hz: f64,
+) -> Result<[Phasor; 2], TwinError> {
+    crate::params::positive("frequency_hz", frequency_hz)?;
+    fault.check()?;
+    if fault.is_healthy() {
+        return Ok([Phasor::default(); 2]);
+    }
+    let x = fault.phase.index();
+    let ax = Phasor::from_polar(1.0, TAU * x as f64 / 3.0);
+    let vx = ax.conj() * v_positive + ax * v_negative;
+    let mup = fault.effective_fraction();
+    let zf = Phasor::new(
+        fault.resistance_ohm + mup * motor.r_phase[x],
+        mup * TAU * frequency_hz * motor.l_phase[x],
+    );
+    let third = vx.scale(fault.fraction * fault.fraction / 3.0) / zf;
+    Ok([ax * third, ax.conj() * third])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -7,13 +7,15 @@ mod nameplate;
 mod sensor;
 mod steady;
 mod supply;
+mod voltages;
 
 use std::f64::consts::TAU;
 
 use motordiag_twin::{
-    equivalent_circuit, fault_current_steady_state, ie3_efficiency, operating_point, simulate,
-    Connection, Fault, Harmonic, Load, MotorParams, Nameplate, Phase, Phasor, Ramp, SensorModel,
-    SimConfig, SimOutput, Start, StatorAsymmetry, Supply, TwinError,
+    equivalent_circuit, fault_current_steady_state, fault_sequence_currents, ie3_efficiency,
+    negative_sequence_admittance, negative_sequence_admittance_with_speed_ripple, operating_point,
+    simulate, Connection, Fault, Harmonic, Load, MotorParams, Nameplate, Phase, Phasor, Ramp,
+    SensorModel, SimConfig, SimOutput, Start, StatorAsymmetry, Supply, TwinError,
 };
 
 fn rms(x: &[f64]) -> f64 {

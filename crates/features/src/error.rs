@@ -87,6 +87,23 @@ pub enum FeatureError {
         /// What is allowed.
         reason: &'static str,
     },
+    /// The phase voltages do not have the currents' number of samples.
+    #[error(
+        "the phase voltages have {va}, {vb} and {vc} samples but the currents {currents}; record va, vb, vc on the currents' clock"
+    )]
+    VoltageLengthMismatch {
+        /// Samples of each current.
+        currents: usize,
+        /// Samples of va.
+        va: usize,
+        /// Samples of vb.
+        vb: usize,
+        /// Samples of vc.
+        vc: usize,
+    },
+    /// The feature set uses the phase voltages and none were given.
+    #[error("the voltage features need the phase voltages va, vb, vc beside the currents, and none were given")]
+    MissingVoltages,
     /// The series is too short for the requested lags or window.
     #[error("series of {samples} samples is too short: {needed} are needed ({what})")]
     TooShort {

@@ -13,6 +13,9 @@ use crate::summary::{
     fit_centred, rms_imbalance_valid, sequence_components, ModulusStats, SequenceComponents,
     ToneFit,
 };
+use crate::voltage::{
+    voltage_features, NegativeSequenceCircuit, VoltageFeatures, VOLTAGE_FEATURES,
+};
 
 /// A length or hop, in samples or in seconds (rounded to the nearest sample).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -216,6 +219,10 @@ pub struct WindowFeatures {
     /// Fundamental and sequence phasors of that joint fit, with standard errors.
     #[serde(default)]
     pub phasors: SequencePhasors,
+    /// The voltage features, when the window was extracted with the phase voltages
+    /// ([`FeatureExtractor::window_with_voltages`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub voltage: Option<VoltageFeatures>,
 }
 
 /// Named, ordered sets of features for the classifier.
@@ -232,6 +239,11 @@ pub enum FeatureSet {
     Physics,
     /// `supply_hz`, then [`FeatureSet::Physics`], then [`FeatureSet::Ami`].
     All,
+    /// The residual of the negative-sequence current after the healthy motor's `Y₋ V₋` is
+    /// removed, from the phase voltages ([`crate::VoltageFeatures`]): `dneg_rel`, `dneg_re`,
+    /// `dneg_im`, `dneg_z`, `ripple_residual_rel`. Needs the voltages and the motor's
+    /// circuit ([`FeatureExtractor::window_with_voltages`]).
+    Voltage,
 }
 
 const PHYSICS: [&str; 8] = [
@@ -248,7 +260,12 @@ const PHYSICS: [&str; 8] = [
 impl FeatureSet {
     /// Whether the vector holds AMI values.
     pub fn uses_ami(&self) -> bool {
-        !matches!(self, FeatureSet::Physics)
+        !matches!(self, FeatureSet::Physics | FeatureSet::Voltage)
+    }
+
+    /// Whether the vector needs the phase voltages.
+    pub fn uses_voltages(&self) -> bool {
+        matches!(self, FeatureSet::Voltage)
     }
 
     /// Feature names in vector order, for AMI windows of `ami_len` values.
@@ -263,6 +280,7 @@ impl FeatureSet {
                 .chain(physics)
                 .chain(ami)
                 .collect(),
+            FeatureSet::Voltage => VOLTAGE_FEATURES.iter().map(|s| s.to_string()).collect(),
         }
     }
 }
@@ -288,7 +306,8 @@ impl WindowFeatures {
         ]
     }
 
-    /// The flat feature vector of `set`, matching [`FeatureSet::names`].
+    /// The flat feature vector of `set`, matching [`FeatureSet::names`]; for
+    /// [`FeatureSet::Voltage`] NaNs when the window has no voltage features.
     pub fn vector(&self, set: FeatureSet) -> Vec<f64> {
         let p = self.physics();
         let ami = self.ami.values.iter().copied();
@@ -300,6 +319,10 @@ impl WindowFeatures {
                 .chain(p)
                 .chain(ami)
                 .collect(),
+            FeatureSet::Voltage => match &self.voltage {
+                Some(v) => v.vector().to_vec(),
+                None => vec![f64::NAN; VOLTAGE_FEATURES.len()],
+            },
         }
     }
 }
@@ -450,7 +473,96 @@ impl FeatureExtractor {
             rms_imbalance: rms_imbalance_valid(phases)?,
             harmonics,
             phasors,
+            voltage: None,
         })
+    }
+
+    /// Adds the voltage features to a window extracted from the currents: the voltages
+    /// (checked: same length, finite) fitted at the window's f̂.
+    fn add_voltages(
+        &self,
+        w: &mut WindowFeatures,
+        voltages: [&[f64]; 3],
+        circuit: &NegativeSequenceCircuit,
+    ) -> Result<()> {
+        let f = w.supply.frequency_hz;
+        let v = crate::harmonics::sequence_phasors(
+            voltages,
+            self.sample_rate_hz,
+            f,
+            &self.cfg.freq.harmonics,
+        )?;
+        w.voltage = Some(voltage_features(
+            &w.phasors,
+            &v,
+            &w.twice_supply,
+            w.modulus.mean,
+            circuit,
+        ));
+        Ok(())
+    }
+
+    /// Features of one window with the phase voltages `va, vb, vc` (same samples as the
+    /// currents): [`Self::window`] plus [`WindowFeatures::voltage`] against `circuit`. The
+    /// AMI is computed too; [`Self::windows_with_voltages`] skips it for sets without it.
+    pub fn window_with_voltages(
+        &self,
+        phases: [&[f64]; 3],
+        voltages: [&[f64]; 3],
+        circuit: &NegativeSequenceCircuit,
+    ) -> Result<WindowFeatures> {
+        check_phases(phases)?;
+        check_voltages(phases[0].len(), voltages)?;
+        circuit.check()?;
+        let mut w = self.window_at(phases, 0, true)?;
+        self.add_voltages(&mut w, voltages, circuit)?;
+        Ok(w)
+    }
+
+    /// Every whole window of the currents and voltages (as [`Self::windows_for`]), each with
+    /// its voltage features against `circuit`, in parallel.
+    pub fn windows_with_voltages<'a>(
+        &self,
+        phases: [&'a [f64]; 3],
+        voltages: [&'a [f64]; 3],
+        circuit: &NegativeSequenceCircuit,
+        set: FeatureSet,
+    ) -> Result<Vec<WindowFeatures>> {
+        let total = check_phases(phases)?;
+        check_voltages(total, voltages)?;
+        circuit.check()?;
+        let count = if total < self.len {
+            0
+        } else {
+            (total - self.len) / self.hop + 1
+        };
+        (0..count)
+            .into_par_iter()
+            .map(|i| {
+                let (s, e) = (i * self.hop, i * self.hop + self.len);
+                let cut = |p: [&'a [f64]; 3]| -> [&'a [f64]; 3] {
+                    [&p[0][s..e], &p[1][s..e], &p[2][s..e]]
+                };
+                let mut w = self.window_at(cut(phases), s, set.uses_ami())?;
+                self.add_voltages(&mut w, cut(voltages), circuit)?;
+                Ok(w)
+            })
+            .collect()
+    }
+
+    /// [`Self::window_checked`] with the voltages (checked by the caller) and `circuit`
+    /// (checked).
+    pub(crate) fn window_checked_with_voltages(
+        &self,
+        phases: [&[f64]; 3],
+        voltages: [&[f64]; 3],
+        circuit: &NegativeSequenceCircuit,
+        start_sample: usize,
+        with_ami: bool,
+    ) -> Result<WindowFeatures> {
+        let mut w = self.window_at(phases, start_sample, with_ami)?;
+        self.add_voltages(&mut w, voltages, circuit)?;
+        Ok(w)
     }
 
     /// Cuts three equally long phases into windows (start = i·hop, only whole windows; a
@@ -536,4 +648,20 @@ pub fn extract_windows(
     cfg: &FeatureConfig,
 ) -> Result<Vec<WindowFeatures>> {
     FeatureExtractor::new(cfg, sample_rate_hz)?.windows(phases)
+}
+
+/// Checks that the three voltages have the currents' `len` samples and are finite.
+fn check_voltages(len: usize, voltages: [&[f64]; 3]) -> Result<()> {
+    let [a, b, c] = voltages;
+    if a.len() != len || b.len() != len || c.len() != len {
+        return Err(FeatureError::VoltageLengthMismatch {
+            currents: len,
+            va: a.len(),
+            vb: b.len(),
+            vc: c.len(),
+        });
+    }
+    check_finite("va", a)?;
+    check_finite("vb", b)?;
+    check_finite("vc", c)
 }

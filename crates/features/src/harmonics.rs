@@ -162,7 +162,7 @@ pub struct Phasor {
 
 impl Phasor {
     /// The phasor `re + j im` with covariance [[c00, c01], [c01, c11]].
-    fn new(re: f64, im: f64, c: [[f64; 2]; 2]) -> Self {
+    pub(crate) fn new(re: f64, im: f64, c: [[f64; 2]; 2]) -> Self {
         let magnitude = re.hypot(im);
         let uniform = PI / 3f64.sqrt();
         let (magnitude_se, angle_se_rad) = if magnitude > 0.0 {

@@ -107,6 +107,7 @@ mod stats;
 mod stream;
 mod summary;
 mod sums;
+mod voltage;
 
 pub use ami::{ami, AmiConfig, BinEdges, Binned, MAX_BINS};
 pub use error::{FeatureError, Result};
@@ -127,4 +128,7 @@ pub use stats::{mean_se, MeanSe};
 pub use stream::{StreamWindow, WindowIssue, WindowStream};
 pub use summary::{
     fit_tone, rms_imbalance, sequence_components, ModulusStats, SequenceComponents, ToneFit,
+};
+pub use voltage::{
+    voltage_features, NegativeSequenceCircuit, SpeedRipple, VoltageFeatures, VOLTAGE_FEATURES,
 };

@@ -4,6 +4,7 @@ use rayon::prelude::*;
 
 use crate::error::{FeatureError, Result};
 use crate::extract::{FeatureExtractor, FeatureSet, WindowFeatures};
+use crate::voltage::NegativeSequenceCircuit;
 
 /// Why a window of a stream has no features.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -12,7 +13,7 @@ pub enum WindowIssue {
     /// A sample of the window is NaN or infinite.
     #[error("sample {index} of {signal} is not finite ({value})")]
     NonFinite {
-        /// Which phase (`"ia"`, `"ib"`, `"ic"`).
+        /// Which signal (`"ia"`, `"ib"`, `"ic"`, or `"va"`, `"vb"`, `"vc"`).
         signal: &'static str,
         /// Index of the first bad sample in the signal.
         index: usize,
@@ -69,11 +70,16 @@ pub struct WindowStream {
     offset: usize,
     /// Incoming samples to drop before `offset` (a hop longer than the window).
     skip: usize,
-    /// Non-finite samples at or after `offset`, in order: (index, phase, value).
+    /// Non-finite samples at or after `offset`, in order: (index, signal, value); signals
+    /// 0–2 are the currents, 3–5 the voltages.
     bad: Vec<(usize, usize, f64)>,
+    /// The voltages, aligned with `buf`, when the stream computes voltage features.
+    vbuf: [Vec<f64>; 3],
+    /// The motor's circuit, for the voltage features.
+    circuit: Option<NegativeSequenceCircuit>,
 }
 
-const PHASE_NAMES: [&str; 3] = ["ia", "ib", "ic"];
+const PHASE_NAMES: [&str; 6] = ["ia", "ib", "ic", "va", "vb", "vc"];
 
 impl WindowStream {
     /// A stream of `ex`'s windows computing what `set` needs, one window after another on
@@ -87,7 +93,29 @@ impl WindowStream {
             offset: 0,
             skip: 0,
             bad: Vec::new(),
+            vbuf: Default::default(),
+            circuit: None,
         }
+    }
+
+    /// A stream of `ex`'s windows with the voltage features against `circuit` (checked):
+    /// samples come with [`push_with_voltages`](Self::push_with_voltages), and every
+    /// window carries [`WindowFeatures::voltage`], the same as
+    /// [`FeatureExtractor::windows_with_voltages`] on the whole signal.
+    pub fn with_voltages(
+        ex: FeatureExtractor,
+        set: FeatureSet,
+        circuit: NegativeSequenceCircuit,
+    ) -> Result<Self> {
+        circuit.check()?;
+        let mut s = Self::new(ex, set);
+        s.circuit = Some(circuit);
+        Ok(s)
+    }
+
+    /// Whether the stream computes voltage features (and so needs the voltages).
+    pub fn uses_voltages(&self) -> bool {
+        self.circuit.is_some()
     }
 
     /// Extracts the windows that one push completes in parallel on rayon's pool (`true`) or
@@ -105,7 +133,8 @@ impl WindowStream {
     /// Appends samples (three phases of equal length; any length, one sample to millions)
     /// and returns the windows they complete, in order. A trailing part shorter than a window
     /// is held for the next push. Errors only when the phases differ in length (then nothing
-    /// is appended).
+    /// is appended), and on a stream with voltage features ([`Self::with_voltages`]),
+    /// which needs [`push_with_voltages`](Self::push_with_voltages).
     pub fn push(&mut self, phases: [&[f64]; 3]) -> Result<Vec<StreamWindow>> {
         let mut out = Vec::new();
         self.push_into(phases, &mut out)?;
@@ -114,6 +143,52 @@ impl WindowStream {
 
     /// [`push`](Self::push) appending to `out` instead of a new vector.
     pub fn push_into(&mut self, phases: [&[f64]; 3], out: &mut Vec<StreamWindow>) -> Result<()> {
+        if self.circuit.is_some() {
+            return Err(FeatureError::MissingVoltages);
+        }
+        self.push_all(phases, None, out)
+    }
+
+    /// [`push`](Self::push) with the phase voltages of the same samples. A stream without
+    /// voltage features ignores them.
+    pub fn push_with_voltages(
+        &mut self,
+        phases: [&[f64]; 3],
+        voltages: [&[f64]; 3],
+    ) -> Result<Vec<StreamWindow>> {
+        let mut out = Vec::new();
+        self.push_into_with_voltages(phases, voltages, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`push_with_voltages`](Self::push_with_voltages) appending to `out`.
+    pub fn push_into_with_voltages(
+        &mut self,
+        phases: [&[f64]; 3],
+        voltages: [&[f64]; 3],
+        out: &mut Vec<StreamWindow>,
+    ) -> Result<()> {
+        let v = self.circuit.is_some().then_some(voltages);
+        if let Some([va, vb, vc]) = v {
+            let n = phases[0].len();
+            if va.len() != n || vb.len() != n || vc.len() != n {
+                return Err(FeatureError::VoltageLengthMismatch {
+                    currents: n,
+                    va: va.len(),
+                    vb: vb.len(),
+                    vc: vc.len(),
+                });
+            }
+        }
+        self.push_all(phases, v, out)
+    }
+
+    fn push_all(
+        &mut self,
+        phases: [&[f64]; 3],
+        voltages: Option<[&[f64]; 3]>,
+        out: &mut Vec<StreamWindow>,
+    ) -> Result<()> {
         let [a, b, c] = phases;
         if a.len() != b.len() || a.len() != c.len() {
             return Err(FeatureError::LengthMismatch {
@@ -132,16 +207,27 @@ impl WindowStream {
                 .all(|block| block.iter().fold(true, |ok, v| ok & v.is_finite()))
         };
         let [a, b, c] = [&a[skip..], &b[skip..], &c[skip..]];
-        if !(finite(a) && finite(b) && finite(c)) {
-            // One entry per bad sample (its first bad phase), in sample order.
+        let v = voltages.map(|[x, y, z]| [&x[skip..], &y[skip..], &z[skip..]]);
+        let v_ok = v.is_none_or(|[x, y, z]| finite(x) && finite(y) && finite(z));
+        if !(finite(a) && finite(b) && finite(c) && v_ok) {
+            // One entry per bad sample (its first bad signal), in sample order.
             for i in 0..a.len() {
-                if let Some(k) = [a[i], b[i], c[i]].iter().position(|v| !v.is_finite()) {
-                    self.bad.push((first + i, k, [a[i], b[i], c[i]][k]));
+                let mut row = [a[i], b[i], c[i], 0.0, 0.0, 0.0];
+                if let Some([x, y, z]) = v {
+                    row[3..].copy_from_slice(&[x[i], y[i], z[i]]);
+                }
+                if let Some(k) = row.iter().position(|v| !v.is_finite()) {
+                    self.bad.push((first + i, k, row[k]));
                 }
             }
         }
         for (buf, p) in self.buf.iter_mut().zip([a, b, c]) {
             buf.extend_from_slice(p);
+        }
+        if let Some(v) = v {
+            for (buf, p) in self.vbuf.iter_mut().zip(v) {
+                buf.extend_from_slice(p);
+            }
         }
         self.drain_windows(out);
         Ok(())
@@ -164,7 +250,7 @@ impl WindowStream {
         // With a hop longer than the window, `offset` already points past samples still to
         // be skipped; those never arrive now.
         self.offset = self.offset - self.skip + held;
-        for b in &mut self.buf {
+        for b in self.buf.iter_mut().chain(&mut self.vbuf) {
             b.clear();
         }
         self.skip = 0;
@@ -191,7 +277,9 @@ impl WindowStream {
         }
         let count = (held - len) / hop + 1;
         let [a, b, c] = &self.buf;
+        let [va, vb, vc] = &self.vbuf;
         let (offset, bad, ex, with_ami) = (self.offset, &self.bad, &self.ex, self.with_ami);
+        let circuit = self.circuit.as_ref();
         let one = |i: usize| -> StreamWindow {
             let s = i * hop;
             let start = offset + s;
@@ -203,13 +291,20 @@ impl WindowStream {
                     index,
                     value,
                 }),
-                None => ex
-                    .window_checked(
-                        [&a[s..s + len], &b[s..s + len], &c[s..s + len]],
-                        start,
-                        with_ami,
-                    )
-                    .map_err(WindowIssue::Features),
+                None => {
+                    let phases = [&a[s..s + len], &b[s..s + len], &c[s..s + len]];
+                    match circuit {
+                        Some(circuit) => ex.window_checked_with_voltages(
+                            phases,
+                            [&va[s..s + len], &vb[s..s + len], &vc[s..s + len]],
+                            circuit,
+                            start,
+                            with_ami,
+                        ),
+                        None => ex.window_checked(phases, start, with_ami),
+                    }
+                    .map_err(WindowIssue::Features)
+                }
             };
             StreamWindow {
                 start_sample: start,
@@ -227,6 +322,9 @@ impl WindowStream {
         let done = count * hop;
         for b in &mut self.buf {
             b.drain(..done.min(held));
+        }
+        for b in &mut self.vbuf {
+            b.drain(..done.min(b.len()));
         }
         self.skip = done.saturating_sub(held);
         self.offset += done;

@@ -9,4 +9,5 @@ mod freq;
 mod harmonics;
 mod park;
 mod stream;
+mod voltage;
 mod windows;

@@ -1,0 +1,459 @@
+//! Voltage features: what a healthy motor should draw on the measured supply, and the rest.
+//!
+//! With the phase voltages logged beside the currents, the negative-sequence current a
+//! healthy motor draws on an unbalanced supply is `Y₋ V₋`, with `Y₋` the T-equivalent circuit
+//! at slip `2 − s` ([`NegativeSequenceCircuit`]). The fault indicator is the residual
+//! `ΔI₋ = I₋ − Y₋ V₋`: supply unbalance, however large, is removed, and an inter-turn fault's
+//! negative sequence (proportional to `V₊`, not `V₋`) is left, its angle relative to `V₊`
+//! pointing at the faulted phase. Derivations in `docs/design.md` §9.
+//!
+//! Per window the voltages are fitted at the currents' f̂ with the same harmonic orders
+//! ([`crate::sequence_phasors`]), so every phasor shares the window's time origin. The slip
+//! is solved from the measured positive-sequence admittance `I₊ / V₊` against the same
+//! circuit (a 1-D least-squares solve over `0 < s ≤ 1`), which needs no speed sensor and
+//! gives `Y₋` to a fraction of a percent on a motor whose circuit is right.
+//!
+//! Standard errors: the residual's covariance is that of `I₋` plus `Y₋` applied to that of
+//! `V₋` (voltage and current noise are independent); the uncertainty of `I₊`, `V₊` and of the
+//! solved slip enters only through ratios of order `|ΔI₋|/|I₊|` and is neglected.
+
+use std::f64::consts::PI;
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{FeatureError, Result};
+use crate::harmonics::{Phasor, SequencePhasors};
+use crate::summary::ToneFit;
+
+/// A complex number for the circuit algebra.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct C {
+    re: f64,
+    im: f64,
+}
+
+impl C {
+    const fn new(re: f64, im: f64) -> Self {
+        C { re, im }
+    }
+    fn conj(self) -> Self {
+        C::new(self.re, -self.im)
+    }
+    fn scale(self, k: f64) -> Self {
+        C::new(k * self.re, k * self.im)
+    }
+    fn norm_sqr(self) -> f64 {
+        self.re * self.re + self.im * self.im
+    }
+    fn abs(self) -> f64 {
+        self.re.hypot(self.im)
+    }
+    fn arg(self) -> f64 {
+        self.im.atan2(self.re)
+    }
+    fn polar(r: f64, theta: f64) -> Self {
+        let (s, c) = theta.sin_cos();
+        C::new(r * c, r * s)
+    }
+    fn of(p: &Phasor) -> Self {
+        C::new(p.re, p.im)
+    }
+    /// The 2×2 real matrix of multiplication by `self`.
+    fn matrix(self) -> [[f64; 2]; 2] {
+        [[self.re, -self.im], [self.im, self.re]]
+    }
+}
+
+impl Add for C {
+    type Output = C;
+    fn add(self, o: C) -> C {
+        C::new(self.re + o.re, self.im + o.im)
+    }
+}
+impl Sub for C {
+    type Output = C;
+    fn sub(self, o: C) -> C {
+        C::new(self.re - o.re, self.im - o.im)
+    }
+}
+impl Neg for C {
+    type Output = C;
+    fn neg(self) -> C {
+        C::new(-self.re, -self.im)
+    }
+}
+impl Mul for C {
+    type Output = C;
+    fn mul(self, o: C) -> C {
+        C::new(
+            self.re * o.re - self.im * o.im,
+            self.re * o.im + self.im * o.re,
+        )
+    }
+}
+impl Div for C {
+    type Output = C;
+    fn div(self, o: C) -> C {
+        let d = o.norm_sqr();
+        C::new(
+            (self.re * o.re + self.im * o.im) / d,
+            (self.im * o.re - self.re * o.im) / d,
+        )
+    }
+}
+
+/// The rotor's 2f speed ripple on an unbalanced supply: the cross torque of the positive
+/// and negative sequences pulsates at 2f, the speed follows, and the modulated rotor EMF adds
+/// to the negative-sequence current in proportion to `V₋` (`docs/design.md` §9.3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpeedRipple {
+    /// Pole pairs p.
+    pub pole_pairs: u32,
+    /// Moment of inertia of rotor and load (kg·m²), > 0.
+    pub inertia_kg_m2: f64,
+    /// `dT_L/dω_m` of the load plus viscous friction (N·m·s/rad), ≥ 0.
+    pub damping_nm_s_per_rad: f64,
+}
+
+/// The motor's per-phase T-equivalent circuit (phase means, star equivalent), as the voltage
+/// features need it: the healthy negative-sequence admittance `Y₋` at slip `2 − s`, and the
+/// positive-sequence admittance the slip is solved from. Plain data (the features know
+/// nothing of the twin); [`NegativeSequenceCircuit::check`] validates it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NegativeSequenceCircuit {
+    /// Stator resistance Rs (Ω), > 0.
+    pub stator_resistance_ohm: f64,
+    /// Stator leakage inductance Lls (H), ≥ 0.
+    pub stator_leakage_h: f64,
+    /// Magnetising inductance Lm (H), > 0.
+    pub magnetizing_h: f64,
+    /// Rotor resistance referred to the stator Rr (Ω), > 0.
+    pub rotor_resistance_ohm: f64,
+    /// Rotor leakage inductance referred to the stator Llr (H), ≥ 0.
+    pub rotor_leakage_h: f64,
+    /// The 2f speed ripple's correction to `Y₋`; `None` treats the speed as constant
+    /// (infinite inertia), which on the paper's 500 W twin leaves 1.4e-3 of `Y₋ V₋`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_ripple: Option<SpeedRipple>,
+    /// A constant negative-sequence current `k I₊` the healthy motor draws besides `Y₋ V₋`
+    /// (`[Re k, Im k]`): stator asymmetry (`docs/design.md` §1.9) and phase gain mismatch of
+    /// the sensors, learned from healthy logs by calibration; zero by default.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub asymmetry: [f64; 2],
+}
+
+fn is_zero(k: &[f64; 2]) -> bool {
+    k[0] == 0.0 && k[1] == 0.0
+}
+
+/// The constant-speed Y₋ a circuit gives.
+fn phasor(c: C) -> Phasor {
+    Phasor::new(c.re, c.im, [[0.0; 2]; 2])
+}
+
+impl NegativeSequenceCircuit {
+    /// Checks every value is finite and in its domain.
+    pub fn check(&self) -> Result<()> {
+        let bad = |field: &'static str, value: f64, reason: &'static str| {
+            Err(FeatureError::BadConfig {
+                field,
+                value: value.to_string(),
+                reason,
+            })
+        };
+        for (field, v) in [
+            ("circuit.stator_resistance_ohm", self.stator_resistance_ohm),
+            ("circuit.magnetizing_h", self.magnetizing_h),
+            ("circuit.rotor_resistance_ohm", self.rotor_resistance_ohm),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(field, v, "must be a positive finite number");
+            }
+        }
+        for (field, v) in [
+            ("circuit.stator_leakage_h", self.stator_leakage_h),
+            ("circuit.rotor_leakage_h", self.rotor_leakage_h),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(field, v, "must be a finite number >= 0");
+            }
+        }
+        for (field, v) in [
+            ("circuit.asymmetry[0]", self.asymmetry[0]),
+            ("circuit.asymmetry[1]", self.asymmetry[1]),
+        ] {
+            if !v.is_finite() {
+                return bad(field, v, "must be finite");
+            }
+        }
+        if let Some(r) = &self.speed_ripple {
+            if r.pole_pairs == 0 {
+                return bad("circuit.speed_ripple.pole_pairs", 0.0, "must be at least 1");
+            }
+            if !(r.inertia_kg_m2.is_finite() && r.inertia_kg_m2 > 0.0) {
+                return bad(
+                    "circuit.speed_ripple.inertia_kg_m2",
+                    r.inertia_kg_m2,
+                    "must be a positive finite number",
+                );
+            }
+            if !(r.damping_nm_s_per_rad.is_finite() && r.damping_nm_s_per_rad >= 0.0) {
+                return bad(
+                    "circuit.speed_ripple.damping_nm_s_per_rad",
+                    r.damping_nm_s_per_rad,
+                    "must be a finite number >= 0",
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// Space-vector impedance `Z(ω)` and rotor ratio `ρ = I_r / I_s` at (signed) angular
+    /// frequency `w` and electrical rotor speed `wr` (`docs/design.md` §9.1).
+    fn impedance(&self, w: f64, wr: f64) -> (C, C) {
+        let (lm, lr) = (
+            self.magnetizing_h,
+            self.rotor_leakage_h + self.magnetizing_h,
+        );
+        let ls = self.stator_leakage_h + lm;
+        let dw = w - wr;
+        let rho = C::new(0.0, -dw * lm) / C::new(self.rotor_resistance_ohm, dw * lr);
+        let z = C::new(self.stator_resistance_ohm, w * ls) + C::new(0.0, w * lm) * rho;
+        (z, rho)
+    }
+
+    fn positive(&self, frequency_hz: f64, slip: f64) -> C {
+        let w = 2.0 * PI * frequency_hz;
+        C::new(1.0, 0.0) / self.impedance(w, (1.0 - slip) * w).0
+    }
+
+    fn negative(&self, frequency_hz: f64, slip: f64) -> C {
+        let w = 2.0 * PI * frequency_hz;
+        C::new(1.0, 0.0) / self.impedance(-w, (1.0 - slip) * w).0.conj()
+    }
+
+    /// The healthy motor's negative-sequence admittance `Y₋ = I₋ / V₋` (1/Ω) at constant
+    /// speed: the T circuit at slip `2 − s` for the positive-sequence slip `slip`.
+    pub fn admittance(&self, frequency_hz: f64, slip: f64) -> Phasor {
+        phasor(self.negative(frequency_hz, slip))
+    }
+
+    /// The positive-sequence admittance `I₊ / V₊` (1/Ω) at `slip`.
+    pub fn positive_admittance(&self, frequency_hz: f64, slip: f64) -> Phasor {
+        phasor(self.positive(frequency_hz, slip))
+    }
+
+    /// `Y₋` with the 2f speed ripple ([`SpeedRipple`]) when the circuit has it, for a
+    /// positive-sequence phase voltage of `voltage_peak_v` (peak); [`Self::admittance`]
+    /// otherwise. `docs/design.md` §9.3.
+    pub fn admittance_at(&self, voltage_peak_v: f64, frequency_hz: f64, slip: f64) -> Phasor {
+        phasor(self.negative_at(voltage_peak_v, frequency_hz, slip))
+    }
+
+    fn negative_at(&self, voltage_peak_v: f64, frequency_hz: f64, slip: f64) -> C {
+        let Some(r) = self.speed_ripple else {
+            return self.negative(frequency_hz, slip);
+        };
+        let w = 2.0 * PI * frequency_hz;
+        let wr = (1.0 - slip) * w;
+        let (z, rho) = self.impedance(w, wr);
+        let i = C::new(voltage_peak_v, 0.0) / z;
+        let ir = i * rho;
+        let lm = self.magnetizing_h;
+        let lr = self.rotor_leakage_h + lm;
+        let psi = ir.scale(lr) + i.scale(lm);
+        let p = f64::from(r.pole_pairs);
+        let g = C::new(0.0, 1.5 * p * p * lm)
+            / C::new(r.damping_nm_s_per_rad, -2.0 * w * r.inertia_kg_m2);
+        let half = C::new(0.0, 0.5) * g * psi;
+        let dw = -w - wr;
+        let c1 = C::new(0.0, dw * lm) + half * ir.conj();
+        let c2 = C::new(self.rotor_resistance_ohm, dw * lr) - half * i.conj();
+        let ls = self.stator_leakage_h + lm;
+        let zn = C::new(self.stator_resistance_ohm, -w * ls) + C::new(0.0, w * lm) * c1 / c2;
+        C::new(1.0, 0.0) / zn.conj()
+    }
+
+    /// The slip in (0, 1] whose positive-sequence admittance is nearest (least squares) to
+    /// the measured `I₊ / V₊` = `[re, im]` at `frequency_hz`: a geometric grid from 1e-6 to 1,
+    /// refined by golden section between the best point's neighbours.
+    pub fn slip_from_admittance(&self, frequency_hz: f64, admittance: [f64; 2]) -> f64 {
+        let ym = C::new(admittance[0], admittance[1]);
+        let cost = |s: f64| (self.positive(frequency_hz, s) - ym).norm_sqr();
+        let n = 300;
+        let grid = |i: usize| 1e-6 * (1e6f64).powf(i as f64 / n as f64);
+        let best = (0..=n)
+            .min_by(|&a, &b| cost(grid(a)).total_cmp(&cost(grid(b))))
+            .unwrap_or(0);
+        let (mut lo, mut hi) = (grid(best.saturating_sub(1)), grid((best + 1).min(n)));
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        let (mut f1, mut f2) = (cost(x1), cost(x2));
+        for _ in 0..80 {
+            if f1 <= f2 {
+                hi = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = hi - g * (hi - lo);
+                f1 = cost(x1);
+            } else {
+                lo = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = lo + g * (hi - lo);
+                f2 = cost(x2);
+            }
+        }
+        0.5 * (lo + hi)
+    }
+}
+
+/// Names of [`crate::FeatureSet::Voltage`], in vector order ([`VoltageFeatures::vector`]).
+pub const VOLTAGE_FEATURES: [&str; 5] = [
+    "dneg_rel",
+    "dneg_re",
+    "dneg_im",
+    "dneg_z",
+    "ripple_residual_rel",
+];
+
+/// One window's voltage features.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VoltageFeatures {
+    /// Fundamental and sequence phasors of the phase voltages at the currents' f̂ (V).
+    pub voltage: SequencePhasors,
+    /// Slip solved from `I₊ / V₊` against the circuit.
+    pub slip: f64,
+    /// The `Y₋` used (1/Ω; with the speed ripple when the circuit has it).
+    pub admittance: Phasor,
+    /// The healthy motor's negative-sequence current `Y₋ V₋ + k I₊` (A), with its error.
+    pub expected_negative: Phasor,
+    /// The residual `ΔI₋ = I₋ − Y₋ V₋ − k I₊` (A), with its error.
+    pub residual: Phasor,
+    /// `ΔI₋ / I₊` turned to the reference of `V₊`: magnitude `|ΔI₋| / |I₊|`, angle
+    /// `arg ΔI₋ − arg V₊` (near −arg Z_f for a fault on a, +120° on b, −120° on c;
+    /// `docs/design.md` §9.2). Independent of the time origin.
+    pub residual_ratio: Phasor,
+    /// `|ΔI₋|` over its standard error `√(tr C / 2)`: about Rayleigh(1) when healthy.
+    pub residual_z: f64,
+    /// Expected 2f component of Park's modulus, relative to the modulus mean: `|Y₋V₋|/|I₊|`.
+    pub ripple_expected_rel: f64,
+    /// The measured 2f component of Park's modulus less the expected one (complex), relative
+    /// to the modulus mean; when 2f̂ aliases, the difference of the amplitudes.
+    pub ripple_residual_rel: f64,
+}
+
+impl VoltageFeatures {
+    /// The phase (0, 1, 2 for a, b, c) the residual's angle points at: the nearest of 0°,
+    /// +120°, −120° to `arg ΔI₋ − arg V₊` (the fault loop's `−arg Z_f`, a few degrees to
+    /// −20° for resistive to solid faults, stays well inside each ±60° sector).
+    pub fn faulted_phase(&self) -> usize {
+        let a = self.residual_ratio.angle_rad.to_degrees();
+        let wrap = |x: f64| (x + 180.0).rem_euclid(360.0) - 180.0;
+        (0..3)
+            .min_by(|&i, &j| {
+                let c = |k: usize| wrap(a - [0.0, 120.0, -120.0][k]).abs();
+                c(i).total_cmp(&c(j))
+            })
+            .unwrap_or(0)
+    }
+
+    /// The features of [`crate::FeatureSet::Voltage`] in [`VOLTAGE_FEATURES`] order.
+    pub fn vector(&self) -> [f64; 5] {
+        let r = &self.residual_ratio;
+        [
+            r.magnitude,
+            r.re,
+            r.im,
+            self.residual_z,
+            self.ripple_residual_rel,
+        ]
+    }
+}
+
+/// `M C Mᵀ` for 2×2 matrices.
+fn congruence(m: [[f64; 2]; 2], c: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
+    let mut out = [[0.0; 2]; 2];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, o) in row.iter_mut().enumerate() {
+            *o = (0..2)
+                .flat_map(|k| (0..2).map(move |l| (k, l)))
+                .map(|(k, l)| m[i][k] * c[k][l] * m[j][l])
+                .sum();
+        }
+    }
+    out
+}
+
+fn cov(p: &Phasor) -> [[f64; 2]; 2] {
+    [
+        [p.re_se * p.re_se, p.re_im_cov],
+        [p.re_im_cov, p.im_se * p.im_se],
+    ]
+}
+
+fn add(a: [[f64; 2]; 2], b: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
+    [
+        [a[0][0] + b[0][0], a[0][1] + b[0][1]],
+        [a[1][0] + b[1][0], a[1][1] + b[1][1]],
+    ]
+}
+
+/// The voltage features of one window from the current and voltage sequence phasors (fitted
+/// at the same f̂ over the same samples), the 2f tone of Park's modulus and its mean, and the
+/// motor's circuit (checked by the caller).
+pub fn voltage_features(
+    currents: &SequencePhasors,
+    voltages: &SequencePhasors,
+    twice_supply: &ToneFit,
+    modulus_mean: f64,
+    circuit: &NegativeSequenceCircuit,
+) -> VoltageFeatures {
+    let f = currents.frequency_hz;
+    let (ip, im) = (C::of(&currents.positive), C::of(&currents.negative));
+    let (vp, vn) = (C::of(&voltages.positive), C::of(&voltages.negative));
+    let yp = ip / vp;
+    let slip = circuit.slip_from_admittance(f, [yp.re, yp.im]);
+    let y = circuit.negative_at(vp.abs(), f, slip);
+    let k = C::new(circuit.asymmetry[0], circuit.asymmetry[1]);
+    let expected = y * vn + k * ip;
+    let c_expected = congruence(y.matrix(), cov(&voltages.negative));
+    let d = im - expected;
+    let c_d = add(cov(&currents.negative), c_expected);
+    // ΔI₋ |V₊| / (V₊ |I₊|).
+    let turn = C::polar(1.0 / ip.abs(), -vp.arg());
+    let ratio = d * turn;
+    let c_ratio = congruence(turn.matrix(), c_d);
+    let se = (0.5 * (c_ratio[0][0] + c_ratio[1][1])).max(0.0).sqrt();
+    let residual_z = if se > 0.0 { ratio.abs() / se } else { 0.0 };
+    // The 2f component of the modulus √1.5 |I₊ e^{jωn} + conj(I₋) e^{−jωn}| is
+    // Re(√1.5 I₊ I₋ / |I₊| e^{j2ωn}) to first order (docs/design.md §1.5).
+    let ripple = |i2: C| (ip * i2).scale(1.5f64.sqrt() / ip.abs());
+    let expected_ripple = ripple(expected);
+    let coherent = (twice_supply.frequency_hz - 2.0 * f).abs() <= 1e-9 * f;
+    let measured = C::polar(twice_supply.amplitude, twice_supply.phase_rad);
+    let ripple_residual = if coherent {
+        (measured - expected_ripple).abs()
+    } else {
+        (twice_supply.amplitude - expected_ripple.abs()).abs()
+    };
+    let mean = if modulus_mean > 0.0 {
+        modulus_mean
+    } else {
+        f64::NAN
+    };
+    VoltageFeatures {
+        voltage: voltages.clone(),
+        slip,
+        admittance: phasor(y),
+        expected_negative: Phasor::new(expected.re, expected.im, c_expected),
+        residual: Phasor::new(d.re, d.im, c_d),
+        residual_ratio: Phasor::new(ratio.re, ratio.im, c_ratio),
+        residual_z,
+        ripple_expected_rel: expected_ripple.abs() / mean,
+        ripple_residual_rel: ripple_residual / mean,
+    }
+}

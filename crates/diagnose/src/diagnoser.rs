@@ -101,7 +101,16 @@ impl<'m> Diagnoser<'m> {
             )));
         }
         let window_s = ex.window_len() as f64 / sample_rate_hz;
-        let stream = WindowStream::new(ex, spec.set).parallel(cfg.parallel);
+        let stream =
+            match (&spec.circuit, spec.set.uses_voltages()) {
+                (Some(circuit), true) => WindowStream::with_voltages(ex, spec.set, *circuit)
+                    .map_err(|source| DiagnoseError::Setup {
+                        sample_rate_hz,
+                        source,
+                    })?,
+                _ => WindowStream::new(ex, spec.set),
+            }
+            .parallel(cfg.parallel);
         Ok(Diagnoser {
             model,
             stream,
@@ -131,6 +140,11 @@ impl<'m> Diagnoser<'m> {
         self.window_s
     }
 
+    /// Whether the model needs the phase voltages ([`push_with_voltages`](Self::push_with_voltages)).
+    pub fn uses_voltages(&self) -> bool {
+        self.stream.uses_voltages()
+    }
+
     /// Samples pushed so far (per phase).
     pub fn samples(&self) -> u64 {
         self.samples
@@ -138,7 +152,8 @@ impl<'m> Diagnoser<'m> {
 
     /// Appends samples of the three phases (equal lengths, any length) and returns the
     /// verdicts of the windows they complete, in order. Errors only when the lengths differ
-    /// (then nothing is appended).
+    /// (then nothing is appended), and when the model uses the voltage features
+    /// ([`DiagnoseError::NoVoltages`]; use [`push_with_voltages`](Self::push_with_voltages)).
     pub fn push(
         &mut self,
         ia: &[f64],
@@ -158,11 +173,50 @@ impl<'m> Diagnoser<'m> {
         ic: &[f64],
         out: &mut Vec<WindowVerdict>,
     ) -> Result<(), DiagnoseError> {
+        if self.stream.uses_voltages() {
+            return Err(DiagnoseError::NoVoltages {
+                source_name: self.model.source().to_string(),
+            });
+        }
         self.scratch.clear();
         self.stream
             .push_into([ia, ib, ic], &mut self.scratch)
             .map_err(DiagnoseError::Push)?;
-        self.samples += ia.len() as u64;
+        self.judge_scratch(ia.len(), out)
+    }
+
+    /// [`push`](Self::push) with the phase voltages of the same samples. A current-only
+    /// model ignores them.
+    pub fn push_with_voltages(
+        &mut self,
+        currents: [&[f64]; 3],
+        voltages: [&[f64]; 3],
+    ) -> Result<Vec<WindowVerdict>, DiagnoseError> {
+        let mut out = Vec::new();
+        self.push_into_with_voltages(currents, voltages, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`push_with_voltages`](Self::push_with_voltages) appending to `out`.
+    pub fn push_into_with_voltages(
+        &mut self,
+        currents: [&[f64]; 3],
+        voltages: [&[f64]; 3],
+        out: &mut Vec<WindowVerdict>,
+    ) -> Result<(), DiagnoseError> {
+        self.scratch.clear();
+        self.stream
+            .push_into_with_voltages(currents, voltages, &mut self.scratch)
+            .map_err(DiagnoseError::Push)?;
+        self.judge_scratch(currents[0].len(), out)
+    }
+
+    fn judge_scratch(
+        &mut self,
+        pushed: usize,
+        out: &mut Vec<WindowVerdict>,
+    ) -> Result<(), DiagnoseError> {
+        self.samples += pushed as u64;
         let windows = std::mem::take(&mut self.scratch);
         for w in &windows {
             let v = self.judge(w)?;

@@ -69,6 +69,12 @@ pub enum DiagnoseError {
     /// The log's sample rate does not suit the model.
     #[error("{0}")]
     SampleRate(String),
+    /// The model uses the voltage features and the samples came without phase voltages.
+    #[error("the model {source_name} uses the voltage features; this log has no phase voltages (va, vb, vc): record them beside the currents, or use a current-only model")]
+    NoVoltages {
+        /// Where the model came from.
+        source_name: String,
+    },
     /// The three phases pushed differ in length.
     #[error("pushing samples")]
     Push(#[source] FeatureError),

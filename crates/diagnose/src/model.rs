@@ -5,7 +5,9 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use motordiag_classify::{Model, ModelFile};
-use motordiag_features::{FeatureConfig, FeatureExtractor, FeatureSet, Span};
+use motordiag_features::{
+    FeatureConfig, FeatureExtractor, FeatureSet, NegativeSequenceCircuit, Span,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::label::ClassLabel;
@@ -36,6 +38,10 @@ pub struct FeatureSpec {
     pub config: FeatureConfig,
     /// Which features form the vector.
     pub set: FeatureSet,
+    /// The motor's equivalent circuit, which the voltage features ([`FeatureSet::Voltage`])
+    /// need for the healthy negative-sequence current; required for them, unused otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub circuit: Option<NegativeSequenceCircuit>,
 }
 
 impl FeatureSpec {
@@ -57,6 +63,12 @@ impl FeatureSpec {
     pub fn with_supply_range(mut self, (lo_hz, hi_hz): (f64, f64)) -> Self {
         self.config.freq.min_hz = lo_hz;
         self.config.freq.max_hz = hi_hz;
+        self
+    }
+
+    /// This specification with the motor's circuit (for [`FeatureSet::Voltage`]).
+    pub fn with_circuit(mut self, circuit: NegativeSequenceCircuit) -> Self {
+        self.circuit = Some(circuit);
         self
     }
 
@@ -243,6 +255,18 @@ impl DiagnosisModel {
                     ));
                 }
                 _ => {}
+            }
+        }
+        if meta.features.set.uses_voltages() {
+            let field = "feature_config.features.circuit";
+            match &meta.features.circuit {
+                None => {
+                    return Err(bad(
+                        field,
+                        "is missing: a model on the voltage features needs the motor's equivalent circuit".into(),
+                    ))
+                }
+                Some(c) => c.check().map_err(|e| bad(field, format!("is invalid: {e}")))?,
             }
         }
         let expected = meta.features.feature_names();

@@ -5,3 +5,4 @@ mod common;
 
 mod diagnoser;
 mod model;
+mod voltage;

@@ -1,0 +1,180 @@
+//! A model on the voltage features: it needs the motor's circuit in the model file and the
+//! phase voltages in the log, and says so; current-only models ignore voltages.
+
+use motordiag_classify::{ClassifierConfig, ClassifierKind, Dataset};
+use motordiag_diagnose::{
+    DiagnoseError, Diagnoser, DiagnosisModel, FeatureSpec, ModelMeta, Verdict,
+};
+use motordiag_features::{FeatureSet, NegativeSequenceCircuit};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+fn circuit() -> NegativeSequenceCircuit {
+    NegativeSequenceCircuit {
+        stator_resistance_ohm: 2.3,
+        stator_leakage_h: 5e-3,
+        magnetizing_h: 90e-3,
+        rotor_resistance_ohm: 3.1,
+        rotor_leakage_h: 1e-3,
+        speed_ripple: None,
+        asymmetry: [0.0; 2],
+    }
+}
+
+/// `[re, im]` of `(re + j im)(x + j y)`.
+fn mul(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0]]
+}
+
+/// Voltages and currents of the circuit's motor at 40 Hz, slip 5 %, on a supply with
+/// negative sequence `u`, plus a negative-sequence current of `extra` × |I₊| along V₊.
+fn log(u: f64, extra: f64, n: usize, seed: u64) -> ([Vec<f64>; 3], [Vec<f64>; 3]) {
+    let (fs, f, s) = (10_000.0, 40.0, 0.05);
+    let c = circuit();
+    let vp = [64.0, 0.0];
+    let vn = [u * 64.0 * 0.6, u * 64.0 * 0.8];
+    let (yp, yn) = (c.positive_admittance(f, s), c.admittance(f, s));
+    let ip = mul([yp.re, yp.im], vp);
+    let ia = ip[0].hypot(ip[1]);
+    let inn = mul([yn.re, yn.im], vn);
+    let inn = [inn[0] + extra * ia, inn[1]];
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut three = |p: [f64; 2], q: [f64; 2], sigma: f64| -> [Vec<f64>; 3] {
+        let g = Normal::new(0.0, sigma).expect("deviation");
+        std::array::from_fn(|k| {
+            let th = 2.0 * std::f64::consts::PI * k as f64 / 3.0;
+            (0..n)
+                .map(|i| {
+                    let t = 2.0 * std::f64::consts::PI * f * i as f64 / fs;
+                    p[0] * (t - th).cos() - p[1] * (t - th).sin() + q[0] * (t + th).cos()
+                        - q[1] * (t + th).sin()
+                        + g.sample(&mut rng)
+                })
+                .collect()
+        })
+    };
+    let v = three(vp, vn, 0.001 * 64.0);
+    let i = three(ip, inn, 0.001 * ia);
+    (i, v)
+}
+
+fn voltage_model() -> DiagnosisModel {
+    let spec = FeatureSpec::new(FeatureSet::Voltage, 1.0).with_circuit(circuit());
+    let ex = spec.extractor(10_000.0).expect("extractor");
+    let (mut x, mut y, mut g) = (Vec::new(), Vec::new(), Vec::new());
+    for (k, (u, extra)) in [(0.01, 0.0), (0.02, 0.0), (0.01, 0.01), (0.02, 0.01)]
+        .into_iter()
+        .enumerate()
+    {
+        let (i, v) = log(u, extra, 40_000, k as u64);
+        let w = ex
+            .windows_with_voltages(
+                [&i[0], &i[1], &i[2]],
+                [&v[0], &v[1], &v[2]],
+                &circuit(),
+                FeatureSet::Voltage,
+            )
+            .expect("windows");
+        for w in w {
+            x.push(w.vector(FeatureSet::Voltage));
+            y.push(usize::from(extra > 0.0));
+            g.push(format!("log{k}"));
+        }
+    }
+    let data = Dataset::new(
+        x,
+        y,
+        vec!["healthy".into(), "a:mu5".into()],
+        g,
+        spec.feature_names(),
+    )
+    .expect("dataset");
+    let model = ClassifierConfig::default_for(ClassifierKind::Lda)
+        .fit(&data)
+        .expect("fit");
+    DiagnosisModel::new(
+        model,
+        ModelMeta {
+            features: spec,
+            supply_hz_min: 39.0,
+            supply_hz_max: 41.0,
+            healthy_label: Some("healthy".into()),
+            sample_rate_hz: Some([10_000.0, 10_000.0]),
+            baseline: None,
+        },
+    )
+    .expect("a valid model")
+}
+
+#[test]
+fn a_voltage_model_diagnoses_with_voltages_and_refuses_a_log_without() {
+    let model = voltage_model();
+    // Back from JSON: the circuit travels with the model.
+    let model =
+        DiagnosisModel::from_json(&model.to_json().expect("json"), "v.json").expect("loads");
+    assert_eq!(model.features().circuit, Some(circuit()));
+    for (extra, faulty) in [(0.0, false), (0.01, true)] {
+        let (i, v) = log(0.015, extra, 30_000, 9);
+        let mut d = Diagnoser::new(&model, 10_000.0).expect("diagnoser");
+        assert!(d.uses_voltages());
+        let w = d
+            .push_with_voltages([&i[0], &i[1], &i[2]], [&v[0], &v[1], &v[2]])
+            .expect("push");
+        assert_eq!(w.len(), 3);
+        for w in &w {
+            match &w.verdict {
+                Verdict::Healthy { .. } => assert!(!faulty, "{w:?}"),
+                Verdict::Fault { .. } => assert!(faulty, "{w:?}"),
+                other => panic!("{other:?}"),
+            }
+        }
+        let e = d.push(&i[0], &i[1], &i[2]).expect_err("no voltages");
+        assert!(matches!(e, DiagnoseError::NoVoltages { .. }), "{e:?}");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("v.json")
+                && msg.contains("voltage features")
+                && msg.contains("no phase voltages"),
+            "{msg}"
+        );
+    }
+    // A current-only model ignores the voltages.
+    let builtin = DiagnosisModel::builtin();
+    let (i, v) = log(0.0, 0.0, 20_000, 3);
+    let mut a = Diagnoser::new(&builtin, 10_000.0).expect("diagnoser");
+    assert!(!a.uses_voltages());
+    let with = a
+        .push_with_voltages([&i[0], &i[1], &i[2]], [&v[0], &v[1], &v[2]])
+        .expect("push");
+    let mut b = Diagnoser::new(&builtin, 10_000.0).expect("diagnoser");
+    let without = b.push(&i[0], &i[1], &i[2]).expect("push");
+    assert_eq!(with, without);
+}
+
+#[test]
+fn a_voltage_model_without_its_circuit_is_refused_naming_the_field() {
+    let text = voltage_model().to_json().expect("json");
+    let mut v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    v["feature_config"]["features"]
+        .as_object_mut()
+        .expect("object")
+        .remove("circuit");
+    let e = DiagnosisModel::from_json(&v.to_string(), "v.json").expect_err("refused");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("v.json")
+            && msg.contains("feature_config.features.circuit")
+            && msg.contains("missing"),
+        "{msg}"
+    );
+    v["feature_config"]["features"]["circuit"] = serde_json::to_value(NegativeSequenceCircuit {
+        magnetizing_h: 0.0,
+        ..circuit()
+    })
+    .expect("json");
+    let msg = DiagnosisModel::from_json(&v.to_string(), "v.json")
+        .expect_err("refused")
+        .to_string();
+    assert!(msg.contains("circuit.magnetizing_h"), "{msg}");
+}

@@ -464,8 +464,18 @@ pub fn evaluate(args: &EvaluateConfig, progress: &dyn Progress) -> Result<Evalua
     };
     let base_spec =
         feature_spec(FeatureSet::Ami, args.window_s)?.with_supply_range(args.supply_range_hz);
-    let logs = pipeline::manifest_windows(&manifest, &base_spec.config, progress)?;
     let (sets, kinds) = (&args.features, &args.classifiers);
+    let logs = if sets.iter().any(FeatureSet::uses_voltages) {
+        // One pass computes every set's features: the AMI too when another set needs it.
+        let with = if sets.iter().any(FeatureSet::uses_ami) {
+            FeatureSet::All
+        } else {
+            FeatureSet::Voltage
+        };
+        pipeline::manifest_windows_voltages(&manifest, &base_spec.config, with, progress)?.0
+    } else {
+        pipeline::manifest_windows(&manifest, &base_spec.config, progress)?
+    };
     if kinds.is_empty() || sets.is_empty() {
         invalid!("give at least one classifier and one feature set");
     }

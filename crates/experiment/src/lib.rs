@@ -43,8 +43,9 @@ pub use evaluate::{
 };
 pub use manifest::{Entry, Manifest, CONDITION_COLUMNS};
 pub use pipeline::{
-    build_dataset, classifier_config, feature_set_name, feature_spec, log_windows,
-    manifest_windows, manifest_windows_rates, model_meta, too_short, train, LogFeatures, RowOrigin,
+    build_dataset, classifier_config, diagnose_with_voltages, feature_set_name, feature_spec,
+    log_circuit, log_windows, log_windows_with_voltages, manifest_windows, manifest_windows_rates,
+    manifest_windows_voltages, model_meta, motor_circuit, too_short, train, LogFeatures, RowOrigin,
     TrainConfig, FEATURE_SETS,
 };
 pub use stream::{

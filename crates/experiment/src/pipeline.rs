@@ -1,14 +1,19 @@
 //! The composition of the crates: log → windows → feature vectors → dataset → model, with
 //! the feature specification that a model file carries.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use motordiag_classify::{ClassifierConfig, ClassifierKind, Dataset};
 use motordiag_diagnose::{DiagnosisModel, FeatureSpec, ModelMeta};
-use motordiag_features::{FeatureConfig, FeatureExtractor, FeatureSet, WindowFeatures};
-use motordiag_log::CurrentLog;
+use motordiag_features::{
+    FeatureConfig, FeatureExtractor, FeatureSet, NegativeSequenceCircuit, SpeedRipple,
+    WindowFeatures,
+};
+use motordiag_log::{CurrentLog, ReadOutcome};
+use motordiag_twin::{Load, MotorParams};
 use rayon::prelude::*;
 
+use crate::condition::{LoadSpec, MotorSpec, CONDITION_RECORD, MOTOR_RECORD};
 use crate::error::{invalid, Context, Result};
 use crate::manifest::Manifest;
 use crate::stream::read_log;
@@ -22,12 +27,168 @@ fn extractor(config: &FeatureConfig, sample_rate_hz: f64) -> Result<FeatureExtra
 }
 
 /// The feature sets and their command-line names (`ami` is the paper's).
-pub const FEATURE_SETS: [(FeatureSet, &str); 4] = [
+pub const FEATURE_SETS: [(FeatureSet, &str); 5] = [
     (FeatureSet::Ami, "ami"),
     (FeatureSet::AmiRipple, "ami+ripple"),
     (FeatureSet::Physics, "physics"),
     (FeatureSet::All, "all"),
+    (FeatureSet::Voltage, "voltage"),
 ];
+
+/// The voltage features' circuit of a motor: the per-phase T circuit with the phase means of
+/// the stator resistance and leakage (as the twin's positive- and negative-sequence
+/// circuits), and the 2f speed ripple of its inertia, its friction and the slope of `load`
+/// (`docs/design.md` §9.3).
+pub fn motor_circuit(params: &MotorParams, load: &Load) -> Result<NegativeSequenceCircuit> {
+    let motor = params.check()?;
+    let mean = |v: [f64; 3]| (v[0] + v[1] + v[2]) / 3.0;
+    let lm = params.magnetizing_h;
+    let slope = match *load {
+        Load::Fan {
+            coefficient_nm_s_per_rad,
+        } => coefficient_nm_s_per_rad,
+        Load::Constant { .. } => 0.0,
+    };
+    Ok(NegativeSequenceCircuit {
+        stator_resistance_ohm: params.stator_resistance_ohm
+            * (1.0 + mean(params.asymmetry.resistance_rel)),
+        stator_leakage_h: motor.stator_inductance_h() - lm,
+        magnetizing_h: lm,
+        rotor_resistance_ohm: params.rotor_resistance_ohm,
+        rotor_leakage_h: motor.rotor_inductance_h() - lm,
+        speed_ripple: Some(SpeedRipple {
+            pole_pairs: params.pole_pairs,
+            inertia_kg_m2: params.inertia_kg_m2,
+            damping_nm_s_per_rad: slope + params.friction_nm_s_per_rad,
+        }),
+        asymmetry: [0.0; 2],
+    })
+}
+
+/// The circuit of the motor a log was recorded on, from the log's `motor` Metadata record
+/// (the twin's parameters, as `simulate` and `dataset` write them) and the load of its
+/// `condition` record (the motor's default fan when absent). `path` names the log in errors.
+pub fn log_circuit(log: &CurrentLog, path: &Path) -> Result<NegativeSequenceCircuit> {
+    let record = |name: &str| log.metadata.iter().find(|r| r.name == name);
+    let Some(motor) = record(MOTOR_RECORD) else {
+        invalid!(
+            "{} has no `{MOTOR_RECORD}` Metadata record: the voltage features need the motor's equivalent circuit (logs written by simulate or dataset carry it)",
+            path.display()
+        );
+    };
+    let object: serde_json::Map<String, serde_json::Value> = motor
+        .entries
+        .iter()
+        .map(|(k, v)| {
+            let value = serde_json::from_str(v).unwrap_or(serde_json::Value::String(v.clone()));
+            (k.clone(), value)
+        })
+        .collect();
+    let params: MotorParams = serde_json::from_value(serde_json::Value::Object(object))
+        .context_with(|| format!("reading the motor parameters of {}", path.display()))?;
+    let spec = MotorSpec {
+        name: "(log)".into(),
+        params,
+    };
+    let load = match record(CONDITION_RECORD).and_then(|r| r.entries.get("load")) {
+        Some(l) => l
+            .parse::<LoadSpec>()
+            .context_with(|| format!("reading the load of {}", path.display()))?
+            .resolve(&spec),
+        None => spec.default_load(),
+    };
+    motor_circuit(&spec.params, &load).context_with(|| format!("the motor of {}", path.display()))
+}
+
+/// Features of every window of a log read with its voltages, each with the voltage features
+/// against `circuit`; the AMI as `set` needs it. Refuses a log without voltages, naming
+/// `path`.
+pub fn log_windows_with_voltages(
+    log: &ReadOutcome,
+    config: &FeatureConfig,
+    circuit: &NegativeSequenceCircuit,
+    set: FeatureSet,
+    path: &Path,
+) -> Result<Vec<WindowFeatures>> {
+    let Some([va, vb, vc]) = &log.voltages else {
+        invalid!(
+            "{} has no phase voltages: the voltage features need va, vb, vc beside the currents (dataset --with-voltages)",
+            path.display()
+        );
+    };
+    let l = &log.log;
+    let ex = extractor(config, l.sample_rate_hz)?;
+    let windows = ex
+        .windows_with_voltages([&l.ia, &l.ib, &l.ic], [va, vb, vc], circuit, set)
+        .context("extracting features")?;
+    if windows.is_empty() {
+        return Err(too_short(l.len() as u64, l.sample_rate_hz, ex.window_len()));
+    }
+    Ok(windows)
+}
+
+/// Diagnoses a log read whole with a model on the voltage features; `name` names it. Refuses
+/// a log without voltages (the diagnoser's [`motordiag_diagnose::DiagnoseError::NoVoltages`]).
+pub fn diagnose_with_voltages(
+    model: &DiagnosisModel,
+    read: &ReadOutcome,
+    name: &str,
+) -> Result<crate::FileVerdict> {
+    let log = &read.log;
+    let mut d = motordiag_diagnose::Diagnoser::with_config(
+        model,
+        log.sample_rate_hz,
+        motordiag_diagnose::DiagnoserConfig {
+            parallel: true,
+            ..Default::default()
+        },
+    )
+    .context_with(|| format!("diagnosing {name}"))?;
+    let currents = [&log.ia[..], &log.ib[..], &log.ic[..]];
+    match &read.voltages {
+        Some([va, vb, vc]) => d.push_with_voltages(currents, [va, vb, vc])?,
+        None => d.push(&log.ia, &log.ib, &log.ic)?,
+    };
+    Ok(crate::FileVerdict {
+        path: name.to_string(),
+        verdict: d.finish(),
+    })
+}
+
+/// [`manifest_windows_rates`] with the voltage features: every log must have voltages and a
+/// motor record; each log's windows are extracted against its own motor's circuit
+/// ([`log_circuit`]), returned per log. `set` decides whether the AMI is computed too.
+pub fn manifest_windows_voltages(
+    manifest: &Manifest,
+    config: &FeatureConfig,
+    set: FeatureSet,
+    progress: &dyn Progress,
+) -> Result<(Vec<LogFeatures>, Vec<f64>, Vec<NegativeSequenceCircuit>)> {
+    progress.start("features", manifest.entries.len() as u64);
+    let out = manifest
+        .entries
+        .par_iter()
+        .map(|e| -> Result<(LogFeatures, f64, NegativeSequenceCircuit)> {
+            let path = manifest.resolve(e);
+            let log = read_log(&path)?;
+            let circuit = log_circuit(&log.log, &path)?;
+            let windows = log_windows_with_voltages(&log, config, &circuit, set, &path)
+                .context_with(|| format!("extracting features of {}", path.display()))?;
+            progress.inc();
+            Ok((windows, log.log.sample_rate_hz, circuit))
+        })
+        .collect::<Result<Vec<_>>>();
+    progress.finish();
+    let mut logs = Vec::new();
+    let mut rates = Vec::new();
+    let mut circuits = Vec::new();
+    for (l, r, c) in out? {
+        logs.push(l);
+        rates.push(r);
+        circuits.push(c);
+    }
+    Ok((logs, rates, circuits))
+}
 
 /// The name of a feature set, as in [`FEATURE_SETS`].
 pub fn feature_set_name(set: FeatureSet) -> &'static str {
@@ -220,7 +381,24 @@ pub struct TrainConfig {
 pub fn train(args: &TrainConfig, progress: &dyn Progress) -> Result<DiagnosisModel> {
     let manifest = Manifest::read(&args.manifest)?;
     let spec = feature_spec(args.features, args.window_s)?.with_supply_range(args.supply_range_hz);
-    let (logs, rates) = manifest_windows_rates(&manifest, &spec.config, progress)?;
+    let (logs, rates, spec) = if spec.set.uses_voltages() {
+        let (logs, rates, circuits) =
+            manifest_windows_voltages(&manifest, &spec.config, spec.set, progress)?;
+        let Some(&first) = circuits.first() else {
+            invalid!("the manifest {} lists no logs", args.manifest.display());
+        };
+        if let Some(i) = circuits.iter().position(|c| *c != first) {
+            invalid!(
+                "{} and {} were recorded on different motors (or loads): a voltage model carries one motor's circuit; train one model per motor",
+                manifest.resolve(&manifest.entries[0]).display(),
+                manifest.resolve(&manifest.entries[i]).display()
+            );
+        }
+        (logs, rates, spec.with_circuit(first))
+    } else {
+        let (logs, rates) = manifest_windows_rates(&manifest, &spec.config, progress)?;
+        (logs, rates, spec)
+    };
     let (data, _) = build_dataset(&manifest, &logs, spec.set)?;
     let model = classifier_config(args.classifier, args.seed)
         .fit(&data)

@@ -107,6 +107,10 @@ fn diagnoser_config() -> DiagnoserConfig {
 /// that memory does not grow with the length of the log; read whole otherwise.
 pub fn diagnose_file(model: &DiagnosisModel, path: &Path) -> Result<FileVerdict> {
     let name = path.display().to_string();
+    if model.features().set.uses_voltages() {
+        // The streamed reader carries the currents only: a voltage model reads the log whole.
+        return crate::pipeline::diagnose_with_voltages(model, &read_log(path)?, &name);
+    }
     let mut diag: Option<Diagnoser> = None;
     let streamed = stream_batches(path, |fs, [a, b, c]| {
         let d = match &mut diag {

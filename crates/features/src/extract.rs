@@ -241,7 +241,7 @@ pub enum FeatureSet {
     All,
     /// The residual of the negative-sequence current after the healthy motor's `Y₋ V₋` is
     /// removed, from the phase voltages ([`crate::VoltageFeatures`]): `dneg_rel`, `dneg_re`,
-    /// `dneg_im`, `dneg_z`, `ripple_residual_rel`. Needs the voltages and the motor's
+    /// `dneg_im`, `dneg_z`, `dneg_re_z`, `dneg_im_z`, `ripple_residual_rel`. Needs the voltages and the motor's
     /// circuit ([`FeatureExtractor::window_with_voltages`]).
     Voltage,
 }

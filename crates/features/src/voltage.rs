@@ -312,11 +312,13 @@ impl NegativeSequenceCircuit {
 }
 
 /// Names of [`crate::FeatureSet::Voltage`], in vector order ([`VoltageFeatures::vector`]).
-pub const VOLTAGE_FEATURES: [&str; 5] = [
+pub const VOLTAGE_FEATURES: [&str; 7] = [
     "dneg_rel",
     "dneg_re",
     "dneg_im",
     "dneg_z",
+    "dneg_re_z",
+    "dneg_im_z",
     "ripple_residual_rel",
 ];
 
@@ -362,13 +364,23 @@ impl VoltageFeatures {
     }
 
     /// The features of [`crate::FeatureSet::Voltage`] in [`VOLTAGE_FEATURES`] order.
-    pub fn vector(&self) -> [f64; 5] {
+    pub fn vector(&self) -> [f64; 7] {
         let r = &self.residual_ratio;
+        // The components over the same error as `residual_z`: a fault's direction (0°,
+        // ±120° from V₊) tested against the noise at every supply frequency alike.
+        let (re_z, im_z) = if r.magnitude > 0.0 && self.residual_z > 0.0 {
+            let k = self.residual_z / r.magnitude;
+            (k * r.re, k * r.im)
+        } else {
+            (0.0, 0.0)
+        };
         [
             r.magnitude,
             r.re,
             r.im,
             self.residual_z,
+            re_z,
+            im_z,
             self.ripple_residual_rel,
         ]
     }

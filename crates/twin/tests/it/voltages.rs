@@ -32,7 +32,7 @@ struct Run {
     slip: f64,
 }
 
-fn run(motor: &MotorParams, u: f64, angle: f64, fault: Fault) -> Run {
+fn run(motor: &MotorParams, load: Load, u: f64, angle: f64, fault: Fault) -> Run {
     let f = 50.0;
     let out = simulate(&SimConfig {
         motor: motor.clone(),
@@ -42,6 +42,7 @@ fn run(motor: &MotorParams, u: f64, angle: f64, fault: Fault) -> Run {
             negative_sequence_angle_rad: angle,
             ..Supply::default()
         },
+        load,
         fault,
         duration_s: 0.2, // 10 whole periods
         settling_s: 0.5,
@@ -60,31 +61,37 @@ fn run(motor: &MotorParams, u: f64, angle: f64, fault: Fault) -> Run {
 
 #[test]
 fn healthy_negative_sequence_current_is_the_admittance_times_the_voltage() {
-    let p = MotorParams::paper_500w();
+    for (p, load) in [
+        (MotorParams::paper_500w(), Load::default()),
+        (MotorParams::abb_2k2(), Load::abb_2k2_rated_fan()),
+    ] {
+        healthy_on(&p, load);
+    }
+}
+
+fn healthy_on(p: &MotorParams, load: Load) {
     let m = p.check().expect("valid");
     for (u, angle) in [(0.005, 0.0), (0.01, 2.0), (0.02, -2.5), (0.02, 1.0)] {
-        let r = run(&p, u, angle, Fault::healthy());
+        let r = run(p, load, u, angle, Fault::healthy());
         // The supply's own negative sequence: u V e^{jφ_u}.
         let v_neg = Phasor::from_polar(u * r.v[0].abs(), r.v[0].arg() + angle);
         assert!((r.v[1] - v_neg).abs() < 1e-6 * r.v[0].abs(), "{:?}", r.v);
         let y = negative_sequence_admittance(&m, 50.0, r.slip);
         // Y₋ is the T circuit at slip 2 − s.
-        let z2 =
-            Phasor::from(80.0) / equivalent_circuit(&m, 80.0, 50.0, 2.0 - r.slip).stator_current;
+        let v = p.rated_voltage_peak_v;
+        let z2 = Phasor::from(v) / equivalent_circuit(&m, v, 50.0, 2.0 - r.slip).stator_current;
         assert!((y * z2 - Phasor::from(1.0)).abs() < 1e-12);
         let expected = y * r.v[1];
         let err = (r.i[1] - expected).abs() / expected.abs();
-        assert!(err < 0.01, "u {u} angle {angle}: {err:e}");
-        // The residual error is the 2f speed ripple's −f sideband; with it, 100× closer.
-        let yd = negative_sequence_admittance_with_speed_ripple(
-            &m,
-            &Load::default(),
-            r.v[0].abs(),
-            50.0,
-            r.slip,
-        );
+        // At constant speed: 1.4e-3 on the 500 W twin, 1.5e-2 on the ABB 2.2 kW motor.
+        assert!(err < 0.02, "u {u} angle {angle}: {err:e}");
+        // The error is the 2f speed ripple's −f sideband; with it, 50–300× closer (5e-6 on
+        // the 500 W twin, 2.9e-4 on the ABB motor, whose larger ripple leaves second-order
+        // terms): within 1 % on both.
+        let yd =
+            negative_sequence_admittance_with_speed_ripple(&m, &load, r.v[0].abs(), 50.0, r.slip);
         let err_d = (r.i[1] - yd * r.v[1]).abs() / expected.abs();
-        assert!(err_d < 1e-5, "u {u} angle {angle}: {err_d:e}");
+        assert!(err_d < 5e-4, "u {u} angle {angle}: {err_d:e}");
     }
 }
 
@@ -93,12 +100,12 @@ fn fault_adds_the_closed_form_negative_sequence_of_its_current() {
     let p = MotorParams::paper_500w();
     let m = p.check().expect("valid");
     let (u, angle) = (0.02, 0.7);
-    let healthy = run(&p, u, angle, Fault::healthy());
+    let healthy = run(&p, Load::default(), u, angle, Fault::healthy());
     let unbalance_i = healthy.i[1].abs();
     for phase in [Phase::A, Phase::B, Phase::C] {
         for (mu, rf) in [(0.005, 0.2), (0.05, 0.2), (0.05, 2.0)] {
             let fault = Fault::on(phase, mu, rf);
-            let r = run(&p, u, angle, fault);
+            let r = run(&p, Load::default(), u, angle, fault);
             let [dp, dn] =
                 fault_sequence_currents(&m, &fault, r.v[0], r.v[1], 50.0).expect("valid");
             // Against the healthy run on the same supply: the loop adds exactly this.

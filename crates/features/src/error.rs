@@ -101,6 +101,15 @@ pub enum FeatureError {
         /// Samples of vc.
         vc: usize,
     },
+    /// The phase voltages (or currents) have no positive-sequence fundamental at f̂ above
+    /// their fit's noise: a dead, disconnected or mis-wired channel.
+    #[error("the phase {signal} have no positive-sequence fundamental at {frequency_hz:.3} Hz above their noise; check the channels and their order")]
+    NoPositiveSequence {
+        /// `"voltages"` or `"currents"`.
+        signal: &'static str,
+        /// The supply frequency of the window, Hz.
+        frequency_hz: f64,
+    },
     /// The feature set uses the phase voltages and none were given.
     #[error("the voltage features need the phase voltages va, vb, vc beside the currents, and none were given")]
     MissingVoltages,

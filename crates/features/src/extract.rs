@@ -492,6 +492,14 @@ impl FeatureExtractor {
             f,
             &self.cfg.freq.harmonics,
         )?;
+        for (signal, p) in [("voltages", &v.positive), ("currents", &w.phasors.positive)] {
+            if !(p.magnitude > 3.0 * p.magnitude_se && p.magnitude.is_finite()) {
+                return Err(FeatureError::NoPositiveSequence {
+                    signal,
+                    frequency_hz: f,
+                });
+            }
+        }
         w.voltage = Some(voltage_features(
             &w.phasors,
             &v,

@@ -219,6 +219,20 @@ fn the_stream_gives_the_batch_windows_and_wants_the_voltages() {
     assert!(w
         .iter()
         .all(|w| w.outcome.as_ref().is_ok_and(|f| f.voltage.is_none())));
+    // Dead voltage channels: that window says why, the others go on.
+    let mut dead = v.clone();
+    for p in &mut dead {
+        p[..10_000].fill(0.0);
+    }
+    let mut s = WindowStream::with_voltages(ex.clone(), FeatureSet::Voltage, cc).expect("valid");
+    let w = s.push_with_voltages(refs(&i), refs(&dead)).expect("pushed");
+    let e = w[0]
+        .outcome
+        .as_ref()
+        .expect_err("dead voltages")
+        .to_string();
+    assert!(e.contains("no positive-sequence fundamental"), "{e}");
+    assert!(w[1].outcome.is_ok());
     // Bad inputs are errors, not panics.
     let short = [&v[0][..100], &v[1][..100], &v[2][..100]];
     let e = ex

@@ -1,20 +1,21 @@
 //! `motordiag export`: MCAP current log to CSV.
 
-use std::fmt::Write as _;
-use std::io::{BufWriter, Write};
+use std::io::BufWriter;
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use motordiag_log::{LogError, ReadConfig, SampleBatch, StreamOutcome};
+use motordiag_log::csv::BatchCsvWriter;
+use motordiag_log::{LogError, ReadConfig, StreamOutcome};
 
 /// Arguments of `export`.
 #[derive(Debug, clap::Args)]
 #[command(
     allow_negative_numbers = true,
-    after_help = "The CSV has a header `time_ns,ia,ib,ic`: the sample times as integer
-nanoseconds (as logged, not resampled) and the currents in amperes, printed in the shortest
-form that reads back to the same f64. `motordiag import OUT.csv --time-column time_ns
---time-unit ns` reads it back.
+    after_help = "The CSV has a header `time_ns,ia,ib,ic` (`time_ns,ia,ib,ic,va,vb,vc` when the
+log has phase voltages): the sample times as integer nanoseconds (as logged, not resampled),
+the currents in amperes and the voltages in volts, printed in the shortest form that reads
+back to the same f64. `motordiag import OUT.csv --time-column time_ns --time-unit ns` reads
+it back (with voltages: `--columns ia,ib,ic,va,vb,vc`, without the time column).
 
 Examples:
   motordiag export run.mcap -o run.csv
@@ -56,24 +57,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut file = crate::files::create(&args.output)?;
     let to_stdout = file.is_direct() && args.output.as_os_str() == "-";
     let outcome = {
-        let mut w = BufWriter::with_capacity(1 << 20, file.file());
-        let sink_err = |e: std::io::Error| LogError::sink(e);
-        writeln!(w, "time_ns,ia,ib,ic")
-            .map_err(sink_err)
-            .and_then(|()| {
-                let mut line = String::with_capacity(96);
-                motordiag_log::stream_currents_file(&args.file, &config, |batch| {
-                    write_rows(&mut w, &mut line, &batch).map_err(sink_err)
-                })
-            })
-            .and_then(|outcome| w.flush().map(|()| outcome).map_err(sink_err))
-            .with_context(|| {
-                format!(
-                    "exporting currents from {} to {}",
-                    args.file.display(),
-                    args.output.display()
-                )
-            })?
+        let mut w = BatchCsvWriter::new(BufWriter::with_capacity(1 << 20, file.file()));
+        motordiag_log::stream_currents_file(&args.file, &config, |batch| {
+            w.write(&batch).map_err(LogError::sink)
+        })
+        .and_then(|outcome| w.finish().map(|_| outcome).map_err(LogError::sink))
+        .with_context(|| {
+            format!(
+                "exporting currents from {} to {}",
+                args.file.display(),
+                args.output.display()
+            )
+        })?
     };
     file.commit()
         .with_context(|| format!("writing {}", args.output.display()))?;
@@ -97,25 +92,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Appends one CSV row per sample of `batch`.
-fn write_rows(
-    w: &mut impl Write,
-    line: &mut String,
-    batch: &SampleBatch<'_>,
-) -> std::io::Result<()> {
-    for i in 0..batch.time_ns.len() {
-        line.clear();
-        // f64 Display is the shortest representation that round-trips.
-        let _ = writeln!(
-            line,
-            "{},{},{},{}",
-            batch.time_ns[i], batch.ia[i], batch.ib[i], batch.ic[i]
-        );
-        w.write_all(line.as_bytes())?;
-    }
-    Ok(())
-}
-
 fn duration_s(o: &StreamOutcome) -> f64 {
     o.samples as f64 / o.sample_rate_hz
 }
@@ -127,6 +103,7 @@ fn summary_json(o: &StreamOutcome) -> serde_json::Value {
         "samples": o.samples,
         "sample_rate_hz": o.sample_rate_hz,
         "duration_s": duration_s(o),
+        "voltages": o.has_voltages,
         "warnings": o.warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
     })
 }
@@ -134,8 +111,9 @@ fn summary_json(o: &StreamOutcome) -> serde_json::Value {
 /// One-line human summary of an export.
 pub fn render(o: &StreamOutcome, output: &str) -> String {
     format!(
-        "exported {} samples ({} s at {} Hz) from {} ({} layout) to {output}\n",
+        "exported {} samples{} ({} s at {} Hz) from {} ({} layout) to {output}\n",
         o.samples,
+        if o.has_voltages { " with voltages" } else { "" },
         duration_s(o),
         o.sample_rate_hz,
         o.topic,

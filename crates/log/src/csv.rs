@@ -812,3 +812,68 @@ pub fn write_rows<R: Read, W: std::io::Write>(
     std::io::Write::flush(&mut buffered).map_err(CsvLogError::Io)?;
     Ok(stats.samples)
 }
+
+/// Writes the batches of a streaming read ([`stream_currents`](crate::stream_currents)) as
+/// CSV: a header `time_ns,ia,ib,ic`, with `,va,vb,vc` after it when the log has phase
+/// voltages ([`SampleBatch::voltages`](crate::SampleBatch::voltages)), then one row per
+/// sample, the times as integer nanoseconds and every value in the shortest form that parses
+/// back to the same f64 (Rust's `{}`). `import --time-column time_ns --time-unit ns` (or
+/// `--columns ia,ib,ic,va,vb,vc` without the time column) reads it back.
+#[derive(Debug)]
+pub struct BatchCsvWriter<W: std::io::Write> {
+    out: W,
+    line: String,
+    header: bool,
+}
+
+impl<W: std::io::Write> BatchCsvWriter<W> {
+    /// A writer onto `out` (buffer it: rows are written one at a time).
+    pub fn new(out: W) -> Self {
+        Self {
+            out,
+            line: String::with_capacity(160),
+            header: false,
+        }
+    }
+
+    /// Appends the rows of `batch`, after the header when it is the first batch.
+    pub fn write(&mut self, batch: &crate::SampleBatch<'_>) -> std::io::Result<()> {
+        use std::fmt::Write as _;
+        if !self.header {
+            self.write_header(batch.voltages.is_some())?;
+        }
+        for i in 0..batch.time_ns.len() {
+            self.line.clear();
+            let _ = write!(
+                self.line,
+                "{},{},{},{}",
+                batch.time_ns[i], batch.ia[i], batch.ib[i], batch.ic[i]
+            );
+            if let Some([va, vb, vc]) = batch.voltages {
+                let _ = write!(self.line, ",{},{},{}", va[i], vb[i], vc[i]);
+            }
+            self.line.push('\n');
+            self.out.write_all(self.line.as_bytes())?;
+        }
+        Ok(())
+    }
+
+    /// Writes the header if no batch came, flushes, and returns the output.
+    pub fn finish(mut self) -> std::io::Result<W> {
+        if !self.header {
+            self.write_header(false)?;
+        }
+        self.out.flush()?;
+        Ok(self.out)
+    }
+
+    fn write_header(&mut self, voltages: bool) -> std::io::Result<()> {
+        self.header = true;
+        let head: &[u8] = if voltages {
+            b"time_ns,ia,ib,ic,va,vb,vc\n"
+        } else {
+            b"time_ns,ia,ib,ic\n"
+        };
+        self.out.write_all(head)
+    }
+}

@@ -15,7 +15,7 @@
 //! With [`WriterConfig::voltages`], a [`Layout::Cdr`] message also carries the phase
 //! voltages (`float64 ia, ib, ic, va, vb, vc`, 52 bytes, schema [`VOLTAGE_SCHEMA_NAME`]);
 //! [`ReadOutcome::voltages`] returns them, and a reader that knows only the currents reads
-//! the first three fields. The streaming reader hands out the currents only.
+//! the first three fields; the streaming reader hands them out in [`SampleBatch::voltages`].
 //!
 //! Per-sample messages exist because Foxglove plots a scalar field over time only from one
 //! value per message; the block layout is ~2× smaller and faster to read.

@@ -313,6 +313,9 @@ pub struct SampleBatch<'a> {
     /// metadata `sample_rate_hz`), Hz: the rate the outcome reports. `None` when the rate
     /// is only measured from the timestamps, which [`StreamOutcome`] gives at the end.
     pub declared_rate_hz: Option<f64>,
+    /// The phase voltages `va, vb, vc` (V) of the same samples, when the channel's schema
+    /// has them (as [`ReadOutcome::voltages`]); `None` for a current-only log.
+    pub voltages: Option<[&'a [f64]; 3]>,
 }
 
 /// What a streaming read found: a [`ReadOutcome`] without the samples.
@@ -336,6 +339,9 @@ pub struct StreamOutcome {
     pub timing: TimingStats,
     /// Findings that did not stop the read.
     pub warnings: Vec<Warning>,
+    /// Whether the batches carried the phase voltages ([`SampleBatch::voltages`]).
+    #[serde(default)]
+    pub has_voltages: bool,
 }
 
 /// Reads the currents like [`read_currents`], handing them to `sink` in batches of
@@ -393,6 +399,7 @@ pub fn stream_currents<R: Read>(
         message_count,
         timing: done.timing,
         warnings: done.warnings,
+        has_voltages: done.voltages.is_some(),
     })
 }
 

@@ -681,6 +681,7 @@ impl Scan {
             _ => None,
         };
         let [a, b, c] = &d.samples;
+        let [va, vb, vc] = &d.volts;
         sink(crate::SampleBatch {
             first_index: d.count - d.times.len() as u64,
             time_ns: &d.times,
@@ -688,6 +689,7 @@ impl Scan {
             ib: b,
             ic: c,
             declared_rate_hz,
+            voltages: d.volt.is_some().then_some([va.as_slice(), vb, vc]),
         })?;
         for s in d.samples.iter_mut().chain(&mut d.volts) {
             s.clear();

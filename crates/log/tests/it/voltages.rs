@@ -147,3 +147,63 @@ fn voltage_writer_misuse_and_non_finite_voltages_are_errors() {
         "sample 3 of voltage vc is inf (not finite)"
     );
 }
+
+#[test]
+fn the_streaming_reader_hands_out_the_voltages_and_the_csv_writer_keeps_them() {
+    let mut log = noisy_log(100_000, 10_000.0, 44);
+    log.metadata.clear();
+    let v = volts(100_000, 45);
+    let file = voltage_file(&log, &v, 4096);
+    let config = ReadConfig::default().check().expect("c");
+    let mut got: [Vec<f64>; 3] = Default::default();
+    let mut batches = 0;
+    let mut csv = motordiag_log::csv::BatchCsvWriter::new(Vec::new());
+    let outcome = stream_currents(Cursor::new(&file), &config, |b| {
+        batches += 1;
+        let vb = b.voltages.expect("voltages in every batch");
+        for (g, x) in got.iter_mut().zip(vb) {
+            assert_eq!(x.len(), b.ia.len(), "one voltage per sample");
+            g.extend_from_slice(x);
+        }
+        csv.write(&b).map_err(LogError::sink)
+    })
+    .expect("stream");
+    assert!(batches >= 2, "100 000 samples come in more than one batch");
+    assert!(outcome.has_voltages);
+    for k in 0..3 {
+        assert_eq!(bits(&got[k]), bits(&v[k]), "voltage {k}");
+    }
+    // The CSV reads back to the same samples, bit for bit.
+    let text = csv.finish().expect("finish");
+    assert!(text.starts_with(b"time_ns,ia,ib,ic,va,vb,vc\n"));
+    let cfg = motordiag_log::csv::CsvConfig {
+        columns: motordiag_log::csv::parse_columns("ia,ib,ic,va,vb,vc").expect("columns"),
+        ..Default::default()
+    };
+    let back = motordiag_log::csv::read_csv(Cursor::new(text), &cfg).expect("csv");
+    assert_eq!(bits(&back.ia), bits(&log.ia));
+    assert_eq!(bits(&back.ic), bits(&log.ic));
+    let bv = back.voltages.expect("six columns");
+    for k in 0..3 {
+        assert_eq!(bits(&bv[k]), bits(&v[k]), "voltage {k} through CSV");
+    }
+}
+
+#[test]
+fn current_only_logs_stream_without_voltages_and_export_four_columns() {
+    let log = noisy_log(300, 1000.0, 46);
+    let file = write_mem(&log, &WriterConfig::default());
+    let config = ReadConfig::default().check().expect("c");
+    let mut csv = motordiag_log::csv::BatchCsvWriter::new(Vec::new());
+    let outcome = stream_currents(Cursor::new(&file), &config, |b| {
+        assert!(b.voltages.is_none());
+        csv.write(&b).map_err(LogError::sink)
+    })
+    .expect("stream");
+    assert!(!outcome.has_voltages);
+    let text = String::from_utf8(csv.finish().expect("finish")).expect("utf8");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("time_ns,ia,ib,ic"));
+    assert_eq!(lines.clone().count(), 300);
+    assert!(lines.all(|l| l.split(',').count() == 4));
+}

@@ -63,9 +63,16 @@ pub struct Args {
     /// Output sample rate (Hz).
     #[arg(long, default_value_t = 10_000.0)]
     pub sample_rate_hz: f64,
-    /// Message layout of the logs (block is the most compact and fastest).
-    #[arg(long, default_value = "block")]
-    pub encoding: Layout,
+    /// Message layout of the logs [default: block (most compact and fastest); cdr with
+    /// --with-voltages, the only layout that holds them].
+    #[arg(long)]
+    pub encoding: Option<Layout>,
+    /// Record the terminal phase voltages va, vb, vc too.
+    #[arg(long)]
+    pub with_voltages: bool,
+    /// Voltage sensor noise, % of the phase voltage peak (default 0.5 with --with-voltages).
+    #[arg(long, value_name = "PCT", requires = "with_voltages")]
+    pub voltage_noise_pct: Option<f64>,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -88,7 +95,13 @@ impl Args {
             seed_offset: self.seed_offset,
             duration_s: self.duration_s,
             sample_rate_hz: self.sample_rate_hz,
-            encoding: self.encoding,
+            encoding: (self.encoding).unwrap_or(match self.with_voltages {
+                true => Layout::Cdr,
+                false => Layout::Block,
+            }),
+            voltage_noise_pct: self.with_voltages.then(|| {
+                (self.voltage_noise_pct).unwrap_or(motordiag_experiment::DEFAULT_VOLTAGE_NOISE_PCT)
+            }),
         }
     }
 }

@@ -20,8 +20,8 @@ use motordiag_experiment::{Condition, MotorSpec, Noise};
         MCAP: topic /motor/currents, one CDR message per sample (--encoding cdr, opens in \
         Foxglove), json, or block; the motor parameters and the condition (supply, load, mu, \
         r_f, noise, seed, software version) are stored as Metadata records. \
-        CSV columns: t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a (SI units; floats \
-        written so they read back bit-exact). The run starts in the equivalent-circuit \
+        CSV columns: t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a (,va,vb,vc with \
+        --with-voltages; SI units; floats written so they read back bit-exact). The run starts in the equivalent-circuit \
         steady state, so every sample is steady state. Outputs appear only when complete."
 )]
 pub struct Args {
@@ -95,6 +95,12 @@ pub struct Args {
     /// Seed of the sensor noise (same seed, same bytes).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Record the terminal phase voltages va, vb, vc too (cdr layout; CSV columns va,vb,vc).
+    #[arg(long)]
+    pub with_voltages: bool,
+    /// Voltage sensor noise, % of the phase voltage peak (default 0.5 with --with-voltages).
+    #[arg(long, value_name = "PCT", requires = "with_voltages")]
+    pub voltage_noise_pct: Option<f64>,
 }
 
 /// The twin run described by the command line.
@@ -114,7 +120,9 @@ pub fn condition(args: &Args) -> anyhow::Result<Condition> {
         unbalance_pct: args.unbalance_pct,
         unbalance_angle_deg: args.unbalance_angle_deg,
         adc_lsb_a: args.adc_lsb_a,
-        voltage_noise_pct: None,
+        voltage_noise_pct: args.with_voltages.then(|| {
+            (args.voltage_noise_pct).unwrap_or(motordiag_experiment::DEFAULT_VOLTAGE_NOISE_PCT)
+        }),
         duration_s: args.duration_s,
         sample_rate_hz: args.sample_rate_hz,
         seed: args.seed,
@@ -136,6 +144,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .collect();
     crate::files::check_distinct(&inputs, &outputs)?;
     let condition = condition(&args)?;
+    if args.output.is_some() {
+        condition.check_layout(args.encoding)?;
+    }
     let cfg = condition.sim_config()?;
     let out = motordiag_twin::simulate(&cfg).context("running the motor twin")?;
     if let Some(csv) = &args.csv {

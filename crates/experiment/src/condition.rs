@@ -14,6 +14,10 @@ use motordiag_log::{
 };
 use motordiag_twin::{Fault, Load, MotorParams, SensorModel, SimConfig, SimOutput, Supply};
 
+/// Voltage sensor noise (% of the phase voltage peak) of `--with-voltages` when
+/// `--voltage-noise-pct` is not given: that of the current sensors' usual 0.5 %.
+pub const DEFAULT_VOLTAGE_NOISE_PCT: f64 = 0.5;
+
 /// Name of the Metadata record holding the simulated condition.
 pub const CONDITION_RECORD: &str = "condition";
 /// Name of the Metadata record holding the motor parameters.
@@ -242,6 +246,17 @@ impl Condition {
         }
     }
 
+    /// Refuses to write a run that records voltages in a layout that holds currents only
+    /// (only [`Layout::Cdr`] carries them), before anything is simulated.
+    pub fn check_layout(&self, layout: Layout) -> Result<()> {
+        if self.voltage_noise_pct.is_some() && layout != Layout::Cdr {
+            invalid!(
+                "the {layout} layout holds currents only: the voltages (--with-voltages) need --encoding cdr"
+            );
+        }
+        Ok(())
+    }
+
     /// The twin's configuration for this run.
     pub fn sim_config(&self) -> Result<SimConfig> {
         Ok(SimConfig {
@@ -422,11 +437,18 @@ pub fn software_record() -> MetadataRecord {
 }
 
 /// Renders the samples as CSV (header plus one row per sample; `{}` of an f64 is the
-/// shortest text that parses back to the same bits).
+/// shortest text that parses back to the same bits): `t_s,ia,ib,ic,speed_rad_s,torque_nm,
+/// fault_current_a`, and `va,vb,vc` (V) after them when the run recorded the terminal
+/// voltages ([`SimConfig::record_voltages`]).
 pub fn write_sim_csv(out: &SimOutput, w: &mut impl std::io::Write) -> std::io::Result<()> {
-    writeln!(w, "t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a")?;
+    let voltages = !out.va.is_empty();
+    let extra = if voltages { ",va,vb,vc" } else { "" };
+    writeln!(
+        w,
+        "t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a{extra}"
+    )?;
     for k in 0..out.len() {
-        writeln!(
+        write!(
             w,
             "{},{},{},{},{},{},{}",
             out.time_s(k),
@@ -437,6 +459,10 @@ pub fn write_sim_csv(out: &SimOutput, w: &mut impl std::io::Write) -> std::io::R
             out.torque_nm[k],
             out.fault_current_a[k]
         )?;
+        if voltages {
+            write!(w, ",{},{},{}", out.va[k], out.vb[k], out.vc[k])?;
+        }
+        writeln!(w)?;
     }
     Ok(())
 }

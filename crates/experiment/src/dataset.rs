@@ -45,6 +45,10 @@ pub struct DatasetConfig {
     pub sample_rate_hz: f64,
     /// Message layout of the logs.
     pub encoding: Layout,
+    /// Record the twin's terminal phase voltages too, with this sensor noise in % of the
+    /// phase voltage peak (see [`Condition::voltage_noise_pct`]); `None`: currents only.
+    /// Voltages need [`Layout::Cdr`].
+    pub voltage_noise_pct: Option<f64>,
 }
 
 impl Default for DatasetConfig {
@@ -64,9 +68,14 @@ impl Default for DatasetConfig {
             duration_s: 2.0,
             sample_rate_hz: 10_000.0,
             encoding: Layout::Block,
+            voltage_noise_pct: None,
         }
     }
 }
+
+/// The manifest column of a dataset with voltages: their sensor noise, % of the phase
+/// voltage peak (absent from a current-only dataset's manifest).
+pub const VOLTAGE_COLUMN: &str = "voltage_noise_pct";
 
 /// Most seeds per condition a dataset takes.
 pub const MAX_SEEDS: u64 = 10_000;
@@ -140,11 +149,13 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
                                         unbalance_pct: unb,
                                         unbalance_angle_deg: unbalance_angle_deg(seed, unb),
                                         adc_lsb_a: 0.0,
-                                        voltage_noise_pct: None,
+                                        voltage_noise_pct: args.voltage_noise_pct,
                                         duration_s: args.duration_s,
                                         sample_rate_hz: args.sample_rate_hz,
                                         seed,
                                     };
+                                    condition.check_layout(args.encoding)?;
+                                    condition.voltage_noise_std_v()?;
                                     let label = condition.label();
                                     let file = format!(
                                         "{}_f{}_rf{}_{}_n{}_u{}_s{seed}.mcap",
@@ -175,6 +186,10 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
                                         ),
                                         ("seed".into(), condition.seed.to_string()),
                                     ]);
+                                    let mut columns = columns;
+                                    if let Some(pct) = args.voltage_noise_pct {
+                                        columns.insert(VOLTAGE_COLUMN.into(), trim_float(pct));
+                                    }
                                     runs.push(Planned {
                                         condition,
                                         file,
@@ -244,7 +259,11 @@ pub fn generate(args: &DatasetConfig, progress: &dyn Progress) -> Result<(PathBu
     progress.finish();
     let manifest = Manifest {
         base: args.output.clone(),
-        columns: CONDITION_COLUMNS.iter().map(|c| c.to_string()).collect(),
+        columns: CONDITION_COLUMNS
+            .iter()
+            .chain(args.voltage_noise_pct.map(|_| &VOLTAGE_COLUMN))
+            .map(|c| c.to_string())
+            .collect(),
         entries: runs
             .iter()
             .map(|r| Entry {

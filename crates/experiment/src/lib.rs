@@ -31,10 +31,10 @@ use std::path::Path;
 
 pub use condition::{
     software_record, write_sim_csv, Condition, LoadSpec, MotorSpec, Noise, CONDITION_RECORD,
-    MOTOR_RECORD, SOFTWARE_RECORD,
+    DEFAULT_VOLTAGE_NOISE_PCT, MOTOR_RECORD, SOFTWARE_RECORD,
 };
 pub use dataset::{
-    generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned, Summary,
+    generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned, Summary, VOLTAGE_COLUMN,
 };
 pub use demo::run_demo;
 pub use error::{Context, ExperimentError, Result};
@@ -49,7 +49,7 @@ pub use pipeline::{
 };
 pub use stream::{
     diagnose_file, diagnose_files, diagnose_log, file_windows, read_log, render_verdicts,
-    stream_batches, FileVerdict, Streamed,
+    stream_batches, stream_batches_with_voltages, FileVerdict, Streamed,
 };
 
 /// Hears of the progress of a long loop (over runs or logs); called from worker threads.

@@ -28,6 +28,8 @@ pub struct Streamed {
     pub sample_rate_hz: f64,
     /// Samples per phase.
     pub samples: u64,
+    /// Whether the log has phase voltages.
+    pub has_voltages: bool,
 }
 
 /// Streams the currents of the log at `path`: `on_batch` gets each batch of samples with the
@@ -41,14 +43,26 @@ pub fn stream_batches(
     path: &Path,
     mut on_batch: impl FnMut(f64, [&[f64]; 3]) -> Result<()> + Send,
 ) -> Result<Option<Streamed>> {
+    stream_batches_with_voltages(path, |fs, currents, _| on_batch(fs, currents))
+}
+
+/// [`stream_batches`] with the phase voltages `va, vb, vc` of each batch beside its
+/// currents, when the log has them (`None` for a current-only log; see
+/// [`motordiag_log::SampleBatch::voltages`]).
+pub fn stream_batches_with_voltages(
+    path: &Path,
+    mut on_batch: impl FnMut(f64, [&[f64]; 3], Option<[&[f64]; 3]>) -> Result<()> + Send,
+) -> Result<Option<Streamed>> {
     /// Batches in flight between the reader and the worker thread.
     const QUEUE: usize = 2;
+    type Batch = (f64, [Vec<f64>; 3], Option<[Vec<f64>; 3]>);
     let cfg = ReadConfig::default().check()?;
     let (outcome, undeclared, worked) = std::thread::scope(|scope| {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<(f64, [Vec<f64>; 3])>(QUEUE);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(QUEUE);
         let worker = scope.spawn(move || -> Result<()> {
-            for (fs, [a, b, c]) in rx {
-                on_batch(fs, [&a, &b, &c])?;
+            for (fs, [a, b, c], volts) in rx {
+                let v = volts.as_ref().map(|[va, vb, vc]| [&va[..], vb, vc]);
+                on_batch(fs, [&a, &b, &c], v)?;
             }
             Ok(())
         });
@@ -59,10 +73,11 @@ pub fn stream_batches(
                 return Err(LogError::sink("the sample rate is not declared"));
             };
             let phases = [batch.ia.to_vec(), batch.ib.to_vec(), batch.ic.to_vec()];
+            let volts = batch.voltages.map(|v| v.map(<[f64]>::to_vec));
             // A closed queue means the worker failed (its error is reported below); the pass
             // goes on, so that the reader's own finding on the file (NaN, a bad message) is
             // the one reported when there is one.
-            let _ = tx.send((fs, phases));
+            let _ = tx.send((fs, phases, volts));
             Ok(())
         });
         drop(tx);
@@ -81,6 +96,7 @@ pub fn stream_batches(
     Ok(Some(Streamed {
         sample_rate_hz: outcome.sample_rate_hz,
         samples: outcome.samples,
+        has_voltages: outcome.has_voltages,
     }))
 }
 

@@ -5,6 +5,7 @@
 mod condition;
 mod manifest;
 mod stream;
+mod voltages;
 
 /// An error and its sources, `: `-separated (as the CLI prints them).
 pub fn chain(err: &dyn std::error::Error) -> String {

@@ -6,7 +6,9 @@ Usage: read_currents.py FILE.mcap [--topic /motor/currents] [--summary]
 Uses `mcap` (Foxglove's reader) and `mcap-ros2-support` (its ROS 2 CDR decoder, which needs
 no ROS installation) for cdr messages, and the standard json module for json messages.
 Prints {"ia": [...], "ib": [...], "ic": [...], "log_time_ns": [...], "metadata": {name:
-{key: value}}} on stdout; floats are printed by repr, the shortest form that round-trips.
+{key: value}}, "schema_name": ..., "schema_fields": [[type, name], ...]} on stdout, with
+"va", "vb", "vc" too when the messages carry the phase voltages; floats are printed by repr,
+the shortest form that round-trips.
 With --summary, prints only the sample count (for timing the reader).
 """
 import argparse
@@ -27,6 +29,8 @@ def main() -> int:
     ros2 = DecoderFactory()
     decoders = {}
     ia, ib, ic, times = [], [], [], []
+    volts = {"va": [], "vb": [], "vc": []}
+    schema_name, schema_fields = None, []
     metadata = {}
     with open(args.path, "rb") as f:
         reader = make_reader(f)
@@ -41,11 +45,19 @@ def main() -> int:
                         print(f"cannot decode {channel.message_encoding}", file=sys.stderr)
                         return 1
                 decoders[channel.id] = decode
+                schema_name = schema.name
+                if schema.encoding == "ros2msg":
+                    lines = schema.data.decode().splitlines()
+                    fields = [ln.split("#")[0].split() for ln in lines]
+                    schema_fields = [f[:2] for f in fields if f]
             msg = decode(message.data)
-            if isinstance(msg, dict):
-                a, b, c = msg["ia"], msg["ib"], msg["ic"]
-            else:
-                a, b, c = msg.ia, msg.ib, msg.ic
+            if not isinstance(msg, dict):
+                msg = {k: getattr(msg, k) for k in ("ia", "ib", "ic", "va", "vb", "vc")
+                       if hasattr(msg, k)}
+            a, b, c = msg["ia"], msg["ib"], msg["ic"]
+            for k, v in volts.items():
+                if k in msg:
+                    v.append(msg[k])
             ia.append(a)
             ib.append(b)
             ic.append(c)
@@ -58,10 +70,12 @@ def main() -> int:
     if args.summary:
         print(len(times))
         return 0
-    json.dump(
-        {"ia": ia, "ib": ib, "ic": ic, "log_time_ns": times, "metadata": metadata},
-        sys.stdout,
-    )
+    out = {"ia": ia, "ib": ib, "ic": ic, "log_time_ns": times, "metadata": metadata,
+           "schema_name": schema_name, "schema_fields": schema_fields}
+    for k, v in volts.items():
+        if v:
+            out[k] = v
+    json.dump(out, sys.stdout)
     return 0
 
 

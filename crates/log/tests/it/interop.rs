@@ -402,3 +402,84 @@ print("ok")
         );
     }
 }
+
+/// The official Python reader (`mcap` + Foxglove's `mcap-ros2-support` CDR decoder) decodes a
+/// log with phase voltages: the voltage schema with its six float64 fields, and every
+/// current and voltage bit for bit.
+#[test]
+fn python_mcap_reader_decodes_a_log_with_voltages() {
+    let Some(python) = std::env::var_os("MOTORDIAG_PYTHON") else {
+        if std::env::var_os("CI").is_some() {
+            panic!("MOTORDIAG_PYTHON is not set but CI is: run .ci/run, which creates the venv");
+        }
+        eprintln!("skipping: set MOTORDIAG_PYTHON to a python with tests/python/requirements.txt");
+        return;
+    };
+    let log = noisy_log(300, 2000.0, 23);
+    let mut rng = ChaCha8Rng::seed_from_u64(24);
+    let volts: [Vec<f64>; 3] =
+        std::array::from_fn(|_| (0..300).map(|_| rng.random_range(-400.0..400.0)).collect());
+    let config = WriterConfig {
+        voltages: true,
+        ..Default::default()
+    };
+    let mut w = CurrentWriter::new(Cursor::new(Vec::new()), &config, 2000.0, 0).expect("w");
+    for record in &log.metadata {
+        w.write_metadata(record).expect("metadata");
+    }
+    let [va, vb, vc] = &volts;
+    w.push_with_voltages(&log.ia, &log.ib, &log.ic, va, vb, vc)
+        .expect("push");
+    let bytes = w.finish().expect("finish").0.into_inner();
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("voltages.mcap");
+    std::fs::write(&path, bytes).expect("write");
+    let out = std::process::Command::new(&python)
+        .arg(workspace_root().join("tests/python/read_currents.py"))
+        .arg(&path)
+        .output()
+        .expect("run python");
+    assert!(
+        out.status.success(),
+        "python failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let parsed: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    assert_eq!(parsed["schema_name"], motordiag_log::VOLTAGE_SCHEMA_NAME);
+    let fields: Vec<String> = parsed["schema_fields"]
+        .as_array()
+        .expect("fields")
+        .iter()
+        .map(|f| {
+            format!(
+                "{} {}",
+                f[0].as_str().unwrap_or(""),
+                f[1].as_str().unwrap_or("")
+            )
+        })
+        .collect();
+    let want: Vec<String> = ["ia", "ib", "ic", "va", "vb", "vc"]
+        .iter()
+        .map(|n| format!("float64 {n}"))
+        .collect();
+    assert_eq!(fields, want);
+    let series = |k: &str| -> Vec<f64> {
+        parsed[k]
+            .as_array()
+            .unwrap_or_else(|| panic!("no {k}"))
+            .iter()
+            .map(|v| v.as_f64().expect("number"))
+            .collect()
+    };
+    for (k, want) in [
+        ("ia", &log.ia),
+        ("ib", &log.ib),
+        ("ic", &log.ic),
+        ("va", va),
+        ("vb", vb),
+        ("vc", vc),
+    ] {
+        assert_eq!(bits(&series(k)), bits(want), "{k}");
+    }
+    assert_eq!(parsed["log_time_ns"][7].as_u64(), Some(7 * 500_000));
+}

@@ -22,6 +22,11 @@ use super::ReportError;
 pub struct Svg(String);
 
 impl Svg {
+    /// A figure drawn by another renderer of this crate (well-formed, text escaped).
+    pub(crate) fn from_renderer(text: String) -> Self {
+        Self(text)
+    }
+
     /// The SVG text.
     pub fn as_str(&self) -> &str {
         &self.0

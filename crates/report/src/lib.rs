@@ -28,7 +28,10 @@
 //!    the 2f ripple) as a vertical line and the ±50-lag window shaded.
 //! 5. [`confusion_svg`]: a confusion matrix as a labelled grid of counts and row-normalised
 //!    percentages (rows: true class, columns: predicted class).
-//! 6. [`heat_map_svg`]: a heat map with a colour scale and the value written in every cell,
+//! 6. [`phasor_svg`]: for a log with phase voltages, the positive and negative sequence
+//!    phasors `V₊, V₋, I₊, I₋`, the healthy twin's expected `I₋ = Y₋ V₋` and the residual
+//!    `ΔI₋` ([`SequenceComponents`]), angles relative to `V₊`.
+//! 7. [`heat_map_svg`]: a heat map with a colour scale and the value written in every cell,
 //!    used for the detectability map (detection rate over μ × r_f).
 //!
 //! Every figure has a title, axis titles with units, and a legend where two curves are
@@ -68,6 +71,7 @@ mod figures;
 mod files;
 mod html;
 mod pages;
+mod phasors;
 
 pub use data::{
     AmiCurve, Confusion, FaultRegion, HeatMap, LocusData, MetricsRow, Series, TimeSeries, Verdict,
@@ -81,6 +85,7 @@ pub use html::{render_html, Block, Report, Section};
 pub use pages::{
     diagnosis_report, evaluation_report, BuiltReport, DiagnosisFigures, REFERENCE_SEED,
 };
+pub use phasors::{phasor_svg, SequenceComponents};
 // The helpers the figures are built on.
 pub use {
     ellipse::axis_ratio,

@@ -21,6 +21,7 @@ use motordiag_features::{ami, extract_window, park, park_modulus};
 use motordiag_log::{CurrentLog, MetadataRecord};
 use motordiag_twin::{Fault, MotorParams};
 
+use crate::phasors::Measured;
 use crate::{
     AmiCurve, Block, Confusion, FaultRegion, HeatMap, LocusData, MetricsRow, ReportError, Section,
     Series, Svg, TimeSeries, Verdict, VerdictLevel,
@@ -49,6 +50,9 @@ pub struct DiagnosisFigures {
     pub reference_axis_ratio: f64,
     /// Estimated supply frequency of the analysed window (Hz).
     pub supply_hz: f64,
+    /// The sequence components of the analysed window and the healthy twin's expectation,
+    /// when the log has phase voltages (then the page has the phasor diagram).
+    pub sequences: Option<crate::SequenceComponents>,
 }
 
 impl BuiltReport {
@@ -363,10 +367,43 @@ pub fn diagnosis_report(
         .max(window_lags.1 + 10)
         .min(n.saturating_sub(1));
 
-    let reference = reference_condition(log, supply_hz, n)?;
+    let mut reference = reference_condition(log, supply_hz, n)?;
+    // With voltages: the sequence fits of the analysed window, and the twin on the log's
+    // measured unbalance (its I₋ is what a healthy motor draws there), voltages recorded.
+    let measured = match &read.voltages {
+        Some([va, vb, vc]) => Some(Measured::fit(
+            phases,
+            [&va[..n], &vb[..n], &vc[..n]],
+            fs,
+            supply_hz,
+            "log's",
+        )?),
+        None => None,
+    };
+    if let Some(m) = &measured {
+        let (pct, deg) = m.unbalance();
+        let c = &mut reference.condition;
+        (c.unbalance_pct, c.unbalance_angle_deg) = (pct, deg);
+        c.voltage_noise_pct = Some(0.0);
+        if let Some(src) = reference.sources.iter_mut().find(|(k, _)| k == "supply") {
+            src.1 = format!(
+                "{supply_hz:.3} Hz (estimated from the log), V/f, unbalance |V−|/|V+| = \
+                 {pct:.3} % at {deg:.1}° (measured on the log's voltages)"
+            );
+        }
+    }
     let sim = motordiag_twin::simulate(&reference.condition.sim_config()?)
         .context("simulating the healthy twin reference")?;
     let twin_phases = [sim.ia.as_slice(), sim.ib.as_slice(), sim.ic.as_slice()];
+    let sequences = match &measured {
+        Some(m) => {
+            let volts = [sim.va.as_slice(), &sim.vb, &sim.vc];
+            let twin = Measured::fit(twin_phases, volts, fs, supply_hz, "healthy twin's")?;
+            Some(m.components(&twin))
+        }
+        None => None,
+    };
+    let phasor_fig = sequences.as_ref().map(crate::phasor_svg).transpose()?;
     let twin_features =
         extract_window(twin_phases, fs, config).context("analysing the healthy twin reference")?;
 
@@ -412,6 +449,7 @@ pub fn diagnosis_report(
         axis_ratio: locus.axis_ratio,
         reference_axis_ratio: locus.reference_axis_ratio.unwrap_or(f64::NAN),
         supply_hz,
+        sequences,
     };
     let window_s = n as f64 / fs;
     let file = path.display().to_string();
@@ -451,7 +489,7 @@ pub fn diagnosis_report(
         "none (μ = 0): the healthy motor at the log's operating point".to_string(),
     ));
 
-    let sections = vec![
+    let mut sections = vec![
         Section {
             heading: "The log".into(),
             blocks: vec![Block::Facts(log_facts)],
@@ -567,6 +605,9 @@ pub fn diagnosis_report(
             ],
         },
     ];
+    if let (Some(svg), Some(c)) = (&phasor_fig, &numbers.sequences) {
+        sections.insert(3, sequence_section(svg, c, window_s));
+    }
     let page = crate::Report {
         title: format!("motordiag report: {file}"),
         subtitle: Some(format!(
@@ -584,7 +625,73 @@ pub fn diagnosis_report(
         ("modulus".to_string(), modulus),
         ("ami".to_string(), ami_fig),
     ];
+    let mut figures = figures;
+    figures.extend(phasor_fig.map(|svg| ("phasors".to_string(), svg)));
     Ok((BuiltReport { page, figures }, numbers))
+}
+
+/// The section of the phasor diagram and its numbers.
+fn sequence_section(svg: &Svg, c: &crate::SequenceComponents, window_s: f64) -> Section {
+    let deg = |p: motordiag_twin::Phasor| p.arg().to_degrees();
+    let (pct, angle) = c.unbalance();
+    let i_pos = c.i_pos.abs();
+    Section {
+        heading: "Sequence components".into(),
+        blocks: vec![
+            figure(
+                svg,
+                format!(
+                    "Positive and negative sequence phasors of the voltages and currents over \
+                     the analysed {window_s:.2} s (least-squares fit at f̂), angles relative \
+                     to V+; voltages and currents each on their own scale (the circle). \
+                     Orange: the healthy twin on the log's measured supply unbalance; its \
+                     negative-sequence admittance Y− gives the expected I− = Y−·V−, and the \
+                     residual ΔI− = I− − Y−·V− (red) is what the supply does not explain."
+                ),
+            ),
+            Block::Facts(vec![
+                ("V+ (peak)".to_string(), format!("{:.3} V", c.v_pos.abs())),
+                (
+                    "unbalance |V−|/|V+|".to_string(),
+                    format!("{pct:.3} % at {angle:.1}°"),
+                ),
+                (
+                    "I+ (peak): log, twin".to_string(),
+                    format!(
+                        "{i_pos:.4} A at {:.1}°, {:.4} A at {:.1}°",
+                        deg(c.i_pos),
+                        c.twin_i_pos.abs(),
+                        deg(c.twin_i_pos)
+                    ),
+                ),
+                (
+                    "I− (peak): log, expected Y−·V−".to_string(),
+                    format!(
+                        "{:.4} A at {:.1}°, {:.4} A at {:.1}°",
+                        c.i_neg.abs(),
+                        deg(c.i_neg),
+                        c.i_neg_expected.abs(),
+                        deg(c.i_neg_expected)
+                    ),
+                ),
+                (
+                    "twin's Y− = I−/V−".to_string(),
+                    format!("{:.5} S at {:.1}°", c.twin_y_neg.abs(), deg(c.twin_y_neg)),
+                ),
+                (
+                    "residual |ΔI−|/|I+|".to_string(),
+                    format!(
+                        "{:.3} % ± {:.3} % at {:.1}° (|ΔI−| = {:.4} A ± {:.4} A)",
+                        100.0 * c.i_neg_residual.abs() / i_pos,
+                        100.0 * c.i_neg_residual_se / i_pos,
+                        deg(c.i_neg_residual),
+                        c.i_neg_residual.abs(),
+                        c.i_neg_residual_se
+                    ),
+                ),
+            ]),
+        ],
+    }
 }
 
 fn mean(x: &[f64]) -> f64 {

@@ -884,3 +884,5 @@ fn tick_labels_have_the_decimals_of_the_step() {
         "{t:?}"
     );
 }
+
+mod phasors;

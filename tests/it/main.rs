@@ -13,3 +13,4 @@ mod pipeline;
 mod report;
 #[cfg(unix)]
 mod stdout;
+mod voltages;

@@ -20,7 +20,9 @@ The verdict at the top is exactly `diagnose`'s for the same file and model (its 
 the page). The figures show the first feature window of the log (1 s with the built-in
 model) beside a healthy twin run at the log's estimated supply frequency: the motor, load
 and sensor noise come from the log's `condition` metadata when it has them, else the default
-motor with its fan load and no noise; the twin's noise seed is fixed."
+motor with its fan load and no noise; the twin's noise seed is fixed. A log with phase
+voltages also gets the sequence phasors (V+, V-, I+, I-, the twin's expected I- on the log's
+measured unbalance, the residual)."
 )]
 pub struct Args {
     /// MCAP log of three-phase currents.

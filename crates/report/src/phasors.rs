@@ -8,7 +8,7 @@
 //! lies on the positive real axis.
 //!
 //! A healthy motor on a supply with the negative sequence `V₋` draws `I₋ = Y₋ V₋`, `Y₋` the
-//! negative-sequence admittance at slip `2 − s` (`docs/design.md`, supply unbalance). The
+//! negative-sequence admittance at slip `2 − s` (`docs/design.md` §5.4). The
 //! healthy twin, driven with the log's measured unbalance `V₋/V₊` (magnitude and angle),
 //! gives `Y₋ = I₋,twin / V₋,twin`; the expected current is `Y₋ V₋` with the log's own `V₋`,
 //! and the residual `ΔI₋ = I₋ − Y₋ V₋` is what the supply does not explain (an inter-turn

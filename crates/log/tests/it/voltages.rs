@@ -207,3 +207,36 @@ fn current_only_logs_stream_without_voltages_and_export_four_columns() {
     assert_eq!(lines.clone().count(), 300);
     assert!(lines.all(|l| l.split(',').count() == 4));
 }
+
+#[test]
+fn the_voltage_message_is_the_documented_52_bytes_in_a_foxglove_ros2msg_schema() {
+    // Independent of our decoder: the mcap crate's own reader, as Foxglove's would see it.
+    let mut log = noisy_log(3, 1e3, 47);
+    log.metadata.clear();
+    log.ia = vec![1.0, 2.0, 3.0];
+    let v = [vec![10.0, 20.0, 30.0], vec![-1.5; 3], vec![0.25; 3]];
+    let bytes = voltage_file(&log, &v, 3);
+    let messages: Vec<_> = mcap::MessageStream::new(&bytes)
+        .expect("stream")
+        .collect::<Result<_, _>>()
+        .expect("messages");
+    assert_eq!(messages.len(), 3);
+    let m = &messages[1];
+    assert_eq!(m.data.len(), 52);
+    assert_eq!(&m.data[..4], &[0, 1, 0, 0]);
+    let f = |k: usize| f64::from_le_bytes(m.data[4 + 8 * k..12 + 8 * k].try_into().unwrap());
+    assert_eq!([f(0), f(3), f(4), f(5)], [2.0, 20.0, -1.5, 0.25]);
+    assert_eq!(m.channel.message_encoding, "cdr");
+    let schema = m.channel.schema.as_ref().expect("schema");
+    assert_eq!(schema.encoding, "ros2msg");
+    assert_eq!(schema.name, motordiag_log::VOLTAGE_SCHEMA_NAME);
+    assert!(
+        schema.name.contains("/msg/"),
+        "ROS 2 package/msg/Type naming"
+    );
+    let text = String::from_utf8_lossy(&schema.data);
+    assert!(
+        text.contains("float64 ia\nfloat64 ib\nfloat64 ic\nfloat64 va\nfloat64 vb\nfloat64 vc"),
+        "{text}"
+    );
+}

@@ -397,8 +397,18 @@ pub fn diagnosis_report(
     let twin_phases = [sim.ia.as_slice(), sim.ib.as_slice(), sim.ic.as_slice()];
     let sequences = match &measured {
         Some(m) => {
+            // Y₋ = I₋/V₋ from the same twin without sensor noise and quantisation: exact
+            // however small the measured unbalance.
+            let clean = Condition {
+                noise: Noise::Amperes(0.0),
+                adc_lsb_a: 0.0,
+                ..reference.condition.clone()
+            };
+            let sim = motordiag_twin::simulate(&clean.sim_config()?)
+                .context("simulating the healthy twin on the measured unbalance")?;
+            let amps = [sim.ia.as_slice(), &sim.ib, &sim.ic];
             let volts = [sim.va.as_slice(), &sim.vb, &sim.vc];
-            let twin = Measured::fit(twin_phases, volts, fs, supply_hz, "healthy twin's")?;
+            let twin = Measured::fit(amps, volts, fs, supply_hz, "healthy twin's")?;
             Some(m.components(&twin))
         }
         None => None,

@@ -9,8 +9,8 @@
 //!
 //! A healthy motor on a supply with the negative sequence `V₋` draws `I₋ = Y₋ V₋`, `Y₋` the
 //! negative-sequence admittance at slip `2 − s` (`docs/design.md` §5.4). The
-//! healthy twin, driven with the log's measured unbalance `V₋/V₊` (magnitude and angle),
-//! gives `Y₋ = I₋,twin / V₋,twin`; the expected current is `Y₋ V₋` with the log's own `V₋`,
+//! healthy twin, driven with the log's measured unbalance `V₋/V₊` (magnitude and angle) and
+//! run without sensor noise, gives `Y₋ = I₋,twin / V₋,twin`; the expected current is `Y₋ V₋` with the log's own `V₋`,
 //! and the residual `ΔI₋ = I₋ − Y₋ V₋` is what the supply does not explain (an inter-turn
 //! fault, or a stator asymmetry).
 
@@ -40,7 +40,7 @@ pub struct SequenceComponents {
     /// Standard error of `|ΔI₋|` from the fits' residuals (`I₋` and `Y₋ V₋`; the twin's
     /// own `Y₋` taken as exact), A.
     pub i_neg_residual_se: f64,
-    /// The healthy twin's `I₊` relative to its own `V₊`, A.
+    /// The healthy twin's `I₊` relative to its own `V₊` (noise-free run), A.
     pub twin_i_pos: Phasor,
     /// The healthy twin's `V₊` (real), V.
     pub twin_v_pos: Phasor,

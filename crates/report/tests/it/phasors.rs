@@ -113,3 +113,20 @@ fn a_fault_shows_as_a_residual_and_a_log_without_voltages_has_no_phasor_figure()
     assert!(built.figures.iter().all(|(name, _)| name != "phasors"));
     assert!(!render_html(&built.page).contains("Sequence components"));
 }
+
+#[test]
+fn on_a_balanced_supply_the_twins_admittance_stays_the_circuits_and_nothing_is_left() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, numbers) = report(&condition(0.0, 0.0, true), dir.path());
+    let c = numbers.sequences.expect("sequence components");
+    let (pct, _) = c.unbalance();
+    assert!(pct < 0.05, "only the voltage sensors' noise: {pct} %");
+    // Y₋ from the noise-free twin even at this tiny V₋.
+    assert!(rel(c.twin_y_neg, y_neg_circuit()) < 0.01, "{c:?}");
+    assert!(
+        c.i_neg_residual.abs() < 4.0 * c.i_neg_residual_se,
+        "{} ± {}",
+        c.i_neg_residual.abs(),
+        c.i_neg_residual_se
+    );
+}

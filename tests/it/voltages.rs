@@ -296,3 +296,41 @@ fn impossible_voltage_requests_are_one_error_line_and_write_nothing() {
     assert!(err.contains("--voltage-noise-pct"), "{err}");
     assert!(!d.join("x.mcap").exists());
 }
+
+#[test]
+fn report_draws_the_phasor_diagram_only_for_a_log_with_voltages() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let d = dir.path();
+    let run = [
+        "--duration-s",
+        "1.1",
+        "--unbalance-pct",
+        "1",
+        "--noise-pct",
+        "0.5",
+    ];
+    let with: Vec<&str> = ["simulate", "--with-voltages", "-o", "v.mcap"]
+        .into_iter()
+        .chain(run)
+        .collect();
+    ok(d, &with);
+    let without: Vec<&str> = ["simulate", "-o", "c.mcap"]
+        .into_iter()
+        .chain(run)
+        .collect();
+    ok(d, &without);
+    ok(d, &["report", "v.mcap", "-o", "v.html", "--svg", "vsvg"]);
+    ok(d, &["report", "c.mcap", "-o", "c.html", "--svg", "csvg"]);
+    let svg = read(d, "vsvg/phasors.svg");
+    for label in ["Positive sequence", "Negative sequence", "residual ΔI−"] {
+        assert!(svg.contains(label), "{label}");
+    }
+    let page = read(d, "v.html");
+    assert!(page.contains("Sequence components"));
+    assert!(
+        page.contains("measured on the log&#39;s voltages")
+            || page.contains("measured on the log's voltages")
+    );
+    assert!(!d.join("csvg/phasors.svg").exists());
+    assert!(!read(d, "c.html").contains("Sequence components"));
+}

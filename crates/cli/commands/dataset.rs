@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use motordiag_experiment::DatasetConfig;
+use motordiag_experiment::{voltage_noise_pct, DatasetConfig};
 use motordiag_log::Layout;
 
 use crate::pipeline::Bar;
@@ -95,13 +95,8 @@ impl Args {
             seed_offset: self.seed_offset,
             duration_s: self.duration_s,
             sample_rate_hz: self.sample_rate_hz,
-            encoding: (self.encoding).unwrap_or(match self.with_voltages {
-                true => Layout::Cdr,
-                false => Layout::Block,
-            }),
-            voltage_noise_pct: self.with_voltages.then(|| {
-                (self.voltage_noise_pct).unwrap_or(motordiag_experiment::DEFAULT_VOLTAGE_NOISE_PCT)
-            }),
+            encoding: (self.encoding).unwrap_or(DatasetConfig::default_layout(self.with_voltages)),
+            voltage_noise_pct: voltage_noise_pct(self.with_voltages, self.voltage_noise_pct),
         }
     }
 }

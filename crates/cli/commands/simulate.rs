@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context};
 use motordiag_log::{Compression, Layout};
 
-use motordiag_experiment::{Condition, MotorSpec, Noise};
+use motordiag_experiment::{voltage_noise_pct, Condition, MotorSpec, Noise};
 
 /// Arguments of `simulate`.
 #[derive(Debug, Clone, clap::Args)]
@@ -120,9 +120,7 @@ pub fn condition(args: &Args) -> anyhow::Result<Condition> {
         unbalance_pct: args.unbalance_pct,
         unbalance_angle_deg: args.unbalance_angle_deg,
         adc_lsb_a: args.adc_lsb_a,
-        voltage_noise_pct: args.with_voltages.then(|| {
-            (args.voltage_noise_pct).unwrap_or(motordiag_experiment::DEFAULT_VOLTAGE_NOISE_PCT)
-        }),
+        voltage_noise_pct: voltage_noise_pct(args.with_voltages, args.voltage_noise_pct),
         duration_s: args.duration_s,
         sample_rate_hz: args.sample_rate_hz,
         seed: args.seed,

@@ -18,6 +18,13 @@ use motordiag_twin::{Fault, Load, MotorParams, SensorModel, SimConfig, SimOutput
 /// `--voltage-noise-pct` is not given: that of the current sensors' usual 0.5 %.
 pub const DEFAULT_VOLTAGE_NOISE_PCT: f64 = 0.5;
 
+/// The voltage noise of `--with-voltages [--voltage-noise-pct P]` (a
+/// [`Condition::voltage_noise_pct`]): `None` without voltages, else `P` or
+/// [`DEFAULT_VOLTAGE_NOISE_PCT`].
+pub fn voltage_noise_pct(with_voltages: bool, pct: Option<f64>) -> Option<f64> {
+    with_voltages.then(|| pct.unwrap_or(DEFAULT_VOLTAGE_NOISE_PCT))
+}
+
 /// Name of the Metadata record holding the simulated condition.
 pub const CONDITION_RECORD: &str = "condition";
 /// Name of the Metadata record holding the motor parameters.

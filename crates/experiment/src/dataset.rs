@@ -73,6 +73,18 @@ impl Default for DatasetConfig {
     }
 }
 
+impl DatasetConfig {
+    /// The layout of `--encoding` when not given: block (the most compact and fastest),
+    /// cdr with voltages (the only layout that holds them).
+    pub fn default_layout(voltages: bool) -> Layout {
+        if voltages {
+            Layout::Cdr
+        } else {
+            Layout::Block
+        }
+    }
+}
+
 /// The manifest column of a dataset with voltages: their sensor noise, % of the phase
 /// voltage peak (absent from a current-only dataset's manifest).
 pub const VOLTAGE_COLUMN: &str = "voltage_noise_pct";

@@ -30,8 +30,8 @@ use std::io::Write as _;
 use std::path::Path;
 
 pub use condition::{
-    software_record, write_sim_csv, Condition, LoadSpec, MotorSpec, Noise, CONDITION_RECORD,
-    DEFAULT_VOLTAGE_NOISE_PCT, MOTOR_RECORD, SOFTWARE_RECORD,
+    software_record, voltage_noise_pct, write_sim_csv, Condition, LoadSpec, MotorSpec, Noise,
+    CONDITION_RECORD, DEFAULT_VOLTAGE_NOISE_PCT, MOTOR_RECORD, SOFTWARE_RECORD,
 };
 pub use dataset::{
     generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned, Summary, VOLTAGE_COLUMN,

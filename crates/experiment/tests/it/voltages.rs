@@ -128,8 +128,9 @@ fn a_dataset_with_voltages_plans_them_into_every_run_and_needs_the_cdr_layout() 
         ..cfg.clone()
     })
     .unwrap();
-    assert!(plain.iter().all(|r| r.condition.voltage_noise_pct.is_none()
-        && !r.columns.contains_key(VOLTAGE_COLUMN)));
+    assert!(plain.iter().all(
+        |r| r.condition.voltage_noise_pct.is_none() && !r.columns.contains_key(VOLTAGE_COLUMN)
+    ));
     for layout in [Layout::Block, Layout::Json] {
         let err = plan(&DatasetConfig {
             encoding: layout,

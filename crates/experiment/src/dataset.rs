@@ -170,13 +170,18 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
                                     condition.voltage_noise_std_v()?;
                                     let label = condition.label();
                                     let file = format!(
-                                        "{}_f{}_rf{}_{}_n{}_u{}_s{seed}.mcap",
+                                        "{}_f{}_rf{}_{}_n{}_u{}_s{seed}{}.mcap",
                                         label.replace(':', "-"),
                                         trim_float(f),
                                         if healthy { "-".into() } else { trim_float(rf) },
                                         load.to_string().replace(':', "-"),
                                         trim_float(noise),
                                         trim_float(unb),
+                                        // Logs with voltages never pass for current-only ones
+                                        // (or for another voltage noise) on a resumed run.
+                                        args.voltage_noise_pct
+                                            .map(|v| format!("_v{}", trim_float(v)))
+                                            .unwrap_or_default(),
                                     );
                                     let columns = BTreeMap::from([
                                         ("supply_hz".into(), trim_float(f)),

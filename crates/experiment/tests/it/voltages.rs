@@ -122,6 +122,7 @@ fn a_dataset_with_voltages_plans_them_into_every_run_and_needs_the_cdr_layout() 
             r.columns.get(VOLTAGE_COLUMN).map(String::as_str),
             Some("0.25")
         );
+        assert!(r.file.ends_with("_v0.25.mcap"), "{}", r.file);
     }
     let plain = plan(&DatasetConfig {
         voltage_noise_pct: None,
@@ -131,6 +132,11 @@ fn a_dataset_with_voltages_plans_them_into_every_run_and_needs_the_cdr_layout() 
     assert!(plain.iter().all(
         |r| r.condition.voltage_noise_pct.is_none() && !r.columns.contains_key(VOLTAGE_COLUMN)
     ));
+    // Other file names: a resumed run never keeps a log of the other kind.
+    for (a, b) in runs.iter().zip(&plain) {
+        assert_ne!(a.file, b.file);
+        assert_eq!(a.file.replace("_v0.25", ""), b.file);
+    }
     for layout in [Layout::Block, Layout::Json] {
         let err = plan(&DatasetConfig {
             encoding: layout,

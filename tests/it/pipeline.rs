@@ -255,7 +255,7 @@ fn dataset_continues_where_it_stopped_and_evaluate_reports_grouped_splits() {
         "-q",
     ];
     let first = ok(dir.path(), &args);
-    assert!(first.contains("12 logs (12 simulated, 0 kept"), "{first}");
+    assert!(first.contains("12 logs (12 new, 0 kept"), "{first}");
     // Lose one log, as an interrupted run would.
     let victim = std::fs::read_dir(dir.path().join("d"))
         .unwrap()
@@ -265,7 +265,7 @@ fn dataset_continues_where_it_stopped_and_evaluate_reports_grouped_splits() {
         .path();
     std::fs::remove_file(&victim).unwrap();
     let second = ok(dir.path(), &args);
-    assert!(second.contains("12 logs (1 simulated, 11 kept"), "{second}");
+    assert!(second.contains("12 logs (1 new, 11 kept"), "{second}");
 
     let v = json(
         dir.path(),

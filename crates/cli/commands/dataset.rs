@@ -20,7 +20,7 @@ Examples:
 
 Healthy runs are repeated once per fault resistance so that classes stay balanced. Each run
 is one MCAP log named after its condition; an interrupted run continues where it stopped
-(complete logs are kept: they are written to a temporary file and renamed when done)."
+(a log there is kept when it reads whole and holds the requested condition, else redone)."
 )]
 pub struct Args {
     /// Output folder (created if missing).
@@ -97,13 +97,7 @@ impl Args {
 pub fn run(args: Args) -> Result<()> {
     let (manifest, summary) =
         motordiag_experiment::generate(&args.config(), &Bar::new(args.quiet))?;
-    crate::out::outln!(
-        "dataset: {} logs ({} simulated, {} kept from an earlier run); manifest {}",
-        summary.written + summary.kept,
-        summary.written,
-        summary.kept,
-        manifest.display()
-    )?;
+    crate::out::outln!("dataset: {summary}; manifest {}", manifest.display())?;
     Ok(())
 }
 

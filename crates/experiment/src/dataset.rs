@@ -101,11 +101,36 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
     if args.supply_hz.is_empty() || args.fault_fractions.is_empty() {
         invalid!("give at least one supply frequency and one fault fraction");
     }
+    if args.loads.is_empty() {
+        invalid!("--loads: give at least one load (fan, fan:K or const:T)");
+    }
     let loads: Vec<LoadSpec> = args
         .loads
         .iter()
-        .map(|l| l.parse())
+        .map(|l| {
+            if l.trim().is_empty() {
+                invalid!("--loads {l:?}: an empty load; write fan, fan:K or const:T");
+            }
+            l.parse()
+        })
         .collect::<Result<_>>()?;
+    let runs_per_seed = (args.supply_hz.len() * loads.len())
+        .saturating_mul(args.noise_pct.len() * args.unbalance_pct.len())
+        .saturating_mul(args.fault_fractions.len() * args.fault_resistances_ohm.len())
+        .saturating_mul(args.fault_phases.len().max(1)) as u64;
+    // The seeds run from seed_offset to seed_offset + runs · seeds - 1: all of them must be
+    // u64 values (no wrap to seed 0).
+    if runs_per_seed
+        .checked_mul(args.seeds)
+        .and_then(|n| args.seed_offset.checked_add(n.saturating_sub(1)))
+        .is_none()
+    {
+        invalid!(
+            "--seed-offset {}: the last seed of the grid would pass {} (give a smaller offset)",
+            args.seed_offset,
+            u64::MAX
+        );
+    }
     let mut runs = Vec::new();
     for &f in &args.supply_hz {
         for load in &loads {
@@ -213,32 +238,111 @@ pub fn write_run(condition: &Condition, path: &Path, layout: Layout) -> Result<(
 /// What a dataset run did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Summary {
-    /// Logs simulated now.
+    /// Logs simulated now (new ones and redone ones).
     pub written: usize,
-    /// Logs found complete from an earlier run and kept.
+    /// Logs found complete from an earlier run, of the requested condition, and kept.
     pub kept: usize,
+    /// Of [`Summary::written`], the logs that were there but unreadable or of another
+    /// condition (another duration, rate, motor, ...), simulated again.
+    pub redone: usize,
+}
+
+impl std::fmt::Display for Summary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} logs ({} new, {} kept from an earlier run, {} redone: unreadable or of another condition)",
+            self.written + self.kept,
+            self.written - self.redone,
+            self.kept,
+            self.redone
+        )
+    }
+}
+
+/// Whether the log at `path` is a whole, readable log of `condition`: the reader accepts
+/// it, it holds the condition's number of samples at its rate, and its `condition` and
+/// `motor` Metadata records are those `condition` writes. `Err` says why not.
+pub fn check_kept_log(condition: &Condition, path: &Path) -> Result<()> {
+    let want = condition.metadata()?;
+    let cfg = motordiag_log::ReadConfig::default().check()?;
+    let read = motordiag_log::read_currents_file(path, &cfg)?;
+    for name in [crate::CONDITION_RECORD, crate::MOTOR_RECORD] {
+        let expected = want.iter().find(|r| r.name == name);
+        if read.log.metadata_record(name) != expected {
+            invalid!("its `{name}` metadata is not the requested one");
+        }
+    }
+    let samples = (condition.duration_s * condition.sample_rate_hz).round();
+    if read.log.sample_rate_hz != condition.sample_rate_hz || read.log.len() as f64 != samples {
+        invalid!(
+            "it holds {} samples at {} Hz, not {samples} at {} Hz",
+            read.log.len(),
+            read.log.sample_rate_hz,
+            condition.sample_rate_hz
+        );
+    }
+    Ok(())
+}
+
+/// How one planned log came about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Outcome {
+    New,
+    Kept,
+    Redone,
 }
 
 /// Writes the dataset; returns the manifest path and what was done. `progress` hears of
 /// each run as it completes.
+///
+/// A log already in the folder under its planned name is kept only when
+/// [`check_kept_log`] accepts it, and simulated again otherwise. A folder this call created
+/// is removed again when the call fails and leaves it empty.
 pub fn generate(args: &DatasetConfig, progress: &dyn Progress) -> Result<(PathBuf, Summary)> {
     let runs = plan(args)?;
+    // The folders this call creates, innermost first.
+    let created: Vec<&Path> = args
+        .output
+        .ancestors()
+        .take_while(|p| !p.as_os_str().is_empty() && !p.exists())
+        .collect();
     std::fs::create_dir_all(&args.output)
         .context_with(|| format!("creating the output folder {}", args.output.display()))?;
+    let result = write_all(args, &runs, progress);
+    if result.is_err() {
+        // Only empty folders go: remove_dir refuses one that holds anything.
+        for dir in created {
+            if std::fs::remove_dir(dir).is_err() {
+                break;
+            }
+        }
+    }
+    result
+}
+
+fn write_all(
+    args: &DatasetConfig,
+    runs: &[Planned],
+    progress: &dyn Progress,
+) -> Result<(PathBuf, Summary)> {
     progress.start("simulate", runs.len() as u64);
-    let written: Vec<bool> = runs
+    let outcomes: Vec<Outcome> = runs
         .par_iter()
-        .map(|r| -> Result<bool> {
+        .map(|r| -> Result<Outcome> {
             let path = args.output.join(&r.file);
-            // Logs are renamed into place only when complete, so an existing one is whole.
-            let fresh = if path.exists() {
-                false
+            let outcome = if !path.exists() {
+                Outcome::New
+            } else if check_kept_log(&r.condition, &path).is_ok() {
+                Outcome::Kept
             } else {
-                write_run(&r.condition, &path, args.encoding)?;
-                true
+                Outcome::Redone
             };
+            if outcome != Outcome::Kept {
+                write_run(&r.condition, &path, args.encoding)?;
+            }
             progress.inc();
-            Ok(fresh)
+            Ok(outcome)
         })
         .collect::<Result<_>>()?;
     progress.finish();
@@ -257,12 +361,14 @@ pub fn generate(args: &DatasetConfig, progress: &dyn Progress) -> Result<(PathBu
     };
     let manifest_path = args.output.join("manifest.csv");
     crate::write_atomic(&manifest_path, manifest.to_csv()?.as_bytes())?;
-    let n_written = written.iter().filter(|&&w| w).count();
+    let count = |o: Outcome| outcomes.iter().filter(|&&x| x == o).count();
+    let redone = count(Outcome::Redone);
     Ok((
         manifest_path,
         Summary {
-            written: n_written,
-            kept: written.len() - n_written,
+            written: count(Outcome::New) + redone,
+            kept: count(Outcome::Kept),
+            redone,
         },
     ))
 }

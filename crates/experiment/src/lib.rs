@@ -17,6 +17,7 @@
 //! Long loops report through a [`Progress`] (a progress bar lives in the caller);
 //! [`NoProgress`] ignores it.
 
+mod checks;
 mod condition;
 mod dataset;
 mod demo;
@@ -29,12 +30,13 @@ mod stream;
 use std::io::Write as _;
 use std::path::Path;
 
+pub use checks::MAX_CURRENT_A;
 pub use condition::{
     software_record, write_sim_csv, Condition, LoadSpec, MotorSpec, Noise, CONDITION_RECORD,
     MOTOR_RECORD, SOFTWARE_RECORD,
 };
 pub use dataset::{
-    generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned, Summary,
+    check_kept_log, generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned, Summary,
 };
 pub use demo::run_demo;
 pub use error::{Context, ExperimentError, Result};

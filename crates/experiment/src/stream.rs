@@ -17,8 +17,13 @@ use crate::ExperimentError;
 /// Reads the currents of an MCAP log with the default reader settings.
 pub fn read_log(path: &Path) -> Result<ReadOutcome> {
     let cfg = ReadConfig::default().check()?;
-    motordiag_log::read_currents_file(path, &cfg)
-        .context_with(|| format!("reading currents from {}", path.display()))
+    let read = motordiag_log::read_currents_file(path, &cfg)
+        .context_with(|| format!("reading currents from {}", path.display()))?;
+    crate::checks::steady_rate(path, &read.warnings)?;
+    let log = &read.log;
+    crate::checks::magnitudes(0, [&log.ia, &log.ib, &log.ic])
+        .context_with(|| format!("analysing {}", path.display()))?;
+    Ok(read)
 }
 
 /// What [`stream_batches`] read.
@@ -47,7 +52,10 @@ pub fn stream_batches(
     let (outcome, undeclared, worked) = std::thread::scope(|scope| {
         let (tx, rx) = std::sync::mpsc::sync_channel::<(f64, [Vec<f64>; 3])>(QUEUE);
         let worker = scope.spawn(move || -> Result<()> {
+            let mut first = 0u64;
             for (fs, [a, b, c]) in rx {
+                crate::checks::magnitudes(first, [&a, &b, &c])?;
+                first += a.len() as u64;
                 on_batch(fs, [&a, &b, &c])?;
             }
             Ok(())
@@ -77,6 +85,7 @@ pub fn stream_batches(
         return Ok(None);
     }
     let outcome = outcome.context_with(|| format!("reading currents from {}", path.display()))?;
+    crate::checks::steady_rate(path, &outcome.warnings)?;
     worked.context_with(|| format!("analysing {}", path.display()))?;
     Ok(Some(Streamed {
         sample_rate_hz: outcome.sample_rate_hz,

@@ -164,7 +164,7 @@ pub use read::{
     Warning,
 };
 pub use scan::{AttachmentInfo, SchemaInfo};
-pub use timing::{PeriodSource, TimeEvents, TimingStats};
+pub use timing::{PeriodSource, SegmentRates, TimeEvents, TimingStats, RATE_SEGMENT};
 pub use write::{
     write_log, write_log_file, Compression, CurrentWriter, WriteStats, WriterConfig, MAX_BLOCK_LEN,
 };

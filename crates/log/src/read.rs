@@ -116,6 +116,31 @@ pub enum Warning {
         /// Rate from the first and last timestamps, Hz.
         measured_hz: f64,
     },
+    /// The rate the timestamps give changes by more than 1 % within the file (measured over
+    /// stretches of [`RATE_SEGMENT`](crate::RATE_SEGMENT) samples, see
+    /// [`SegmentRates`](crate::SegmentRates)).
+    RateChanges {
+        /// Rate over the first stretch, Hz.
+        first_hz: f64,
+        /// First sample of the first stretch at another rate.
+        at_index: u64,
+        /// Rate over that stretch, Hz.
+        then_hz: f64,
+        /// Lowest and highest stretch rate, Hz.
+        range_hz: (f64, f64),
+    },
+}
+
+impl Warning {
+    /// Whether the warning says the samples' time base is not the one analysis would assume
+    /// (a declared rate the timestamps contradict, a rate that changes within the file): a
+    /// frequency computed from these samples at one rate would be wrong somewhere.
+    pub fn is_rate_inconsistency(&self) -> bool {
+        matches!(
+            self,
+            Warning::DeclaredRateDisagrees { .. } | Warning::RateChanges { .. }
+        )
+    }
 }
 
 impl fmt::Display for Warning {
@@ -145,6 +170,15 @@ impl fmt::Display for Warning {
             } => write!(
                 f,
                 "declared sample rate {declared_hz} Hz but the timestamps give {measured_hz:.6} Hz; the declared rate is used"
+            ),
+            Warning::RateChanges {
+                first_hz,
+                at_index,
+                then_hz,
+                range_hz: (lo, hi),
+            } => write!(
+                f,
+                "the sample rate changes within the file: the timestamps give {first_hz:.3} Hz at first, {then_hz:.3} Hz from sample {at_index} on ({lo:.3} to {hi:.3} Hz); samples were kept as they are, not resampled"
             ),
         }
     }
@@ -621,6 +655,15 @@ pub(crate) fn finish(
             })
         }
     };
+    if let Some((at_index, then_hz)) = timing.segment_rates.first_change {
+        let r = &timing.segment_rates;
+        warnings.push(Warning::RateChanges {
+            first_hz: r.first_hz,
+            at_index,
+            then_hz,
+            range_hz: (r.min_hz, r.max_hz),
+        });
+    }
     if timing.excess_jitter_count > 0 {
         warnings.push(Warning::Jitter {
             count: timing.excess_jitter_count,

@@ -5,6 +5,44 @@ use serde::{Deserialize, Serialize};
 /// Samples buffered to find the median spacing when no nominal rate is declared.
 const WARMUP: usize = 1024;
 
+/// Spacings per stretch over which the sample rate is measured (see [`SegmentRates`]).
+pub const RATE_SEGMENT: u64 = 4096;
+
+/// The sample rate measured over consecutive stretches of [`RATE_SEGMENT`] spacings (and the
+/// last, shorter stretch when it has at least a quarter of that), each from its first and
+/// last time: per-sample jitter averages out, a change of rate does not. Stretches with a
+/// gap, a duplicate or a backward step are left out.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SegmentRates {
+    /// Stretches measured.
+    pub count: u64,
+    /// Rate of the first stretch, Hz.
+    pub first_hz: f64,
+    /// Lowest stretch rate, Hz.
+    pub min_hz: f64,
+    /// Highest stretch rate, Hz.
+    pub max_hz: f64,
+    /// The first stretch whose rate differs from the first stretch's by more than 1 %: the
+    /// index of its first sample and its rate, Hz.
+    pub first_change: Option<(u64, f64)>,
+}
+
+impl SegmentRates {
+    fn note(&mut self, first_index: u64, hz: f64) {
+        if self.count == 0 {
+            self.first_hz = hz;
+            self.min_hz = hz;
+            self.max_hz = hz;
+        }
+        self.count += 1;
+        self.min_hz = self.min_hz.min(hz);
+        self.max_hz = self.max_hz.max(hz);
+        if self.first_change.is_none() && ((hz - self.first_hz) / self.first_hz).abs() > 0.01 {
+            self.first_change = Some((first_index, hz));
+        }
+    }
+}
+
 /// Where the nominal sample spacing came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -73,6 +111,9 @@ pub struct TimingStats {
     pub duplicates: TimeEvents,
     /// Negative spacings.
     pub backwards: TimeEvents,
+    /// The rate over stretches of the log.
+    #[serde(default)]
+    pub segment_rates: SegmentRates,
 }
 
 /// The streaming analyser.
@@ -85,6 +126,12 @@ pub(crate) struct Timing {
     prev: u64,
     sum_sq: f64,
     regular: u64,
+    /// Time of the first sample of the current stretch, ns.
+    seg_start_ns: u64,
+    /// Sample count at which the current stretch ends.
+    seg_end: u64,
+    /// Whether the current stretch has a gap, duplicate or backward step.
+    seg_dirty: bool,
 }
 
 impl Timing {
@@ -97,6 +144,9 @@ impl Timing {
             prev: 0,
             sum_sq: 0.0,
             regular: 0,
+            seg_start_ns: 0,
+            seg_end: 0,
+            seg_dirty: false,
         }
     }
 
@@ -151,10 +201,13 @@ impl Timing {
         let mut regular = self.regular;
         let mut max_jitter = self.stats.max_jitter_ns;
         let mut excess = self.stats.excess_jitter_count;
+        let mut seg_end = self.seg_end;
+        let mut seg_dirty = self.seg_dirty;
         for &t in rest {
             let index = n - 1;
             n += 1;
             if t <= prev {
+                seg_dirty = true;
                 if t < prev {
                     self.stats.backwards.note(index, prev, t);
                 } else {
@@ -163,6 +216,7 @@ impl Timing {
             } else {
                 let d = t - prev;
                 if d as f64 > gap_limit {
+                    seg_dirty = true;
                     self.stats.gaps.note(index, prev, t);
                     self.stats.largest_gap_ns = self.stats.largest_gap_ns.max(d);
                 } else {
@@ -179,7 +233,15 @@ impl Timing {
                 }
             }
             prev = t;
+            if n == seg_end {
+                self.seg_dirty = seg_dirty;
+                self.close_segment(n, t, RATE_SEGMENT);
+                seg_end = self.seg_end;
+                seg_dirty = false;
+            }
         }
+        self.seg_end = seg_end;
+        self.seg_dirty = seg_dirty;
         self.prev = prev;
         self.stats.sample_count = n;
         self.stats.last_time_ns = prev;
@@ -197,21 +259,47 @@ impl Timing {
             self.stats.first_time_ns = t;
             self.stats.last_time_ns = t;
             self.prev = t;
+            self.seg_start_ns = t;
+            self.seg_end = 1 + RATE_SEGMENT;
             return;
         }
+        self.check_spacing(t);
+        if self.stats.sample_count == self.seg_end {
+            self.close_segment(self.stats.sample_count, t, RATE_SEGMENT);
+        }
+    }
+
+    /// Ends the stretch that closes at sample count `n` (time `t`) after `spacings`
+    /// spacings, measures it when clean, and starts the next one there.
+    fn close_segment(&mut self, n: u64, t: u64, spacings: u64) {
+        if !self.seg_dirty && t > self.seg_start_ns {
+            let hz = spacings as f64 * 1e9 / (t - self.seg_start_ns) as f64;
+            self.stats.segment_rates.note(n - 1 - spacings, hz);
+        }
+        self.seg_start_ns = t;
+        self.seg_end = n + RATE_SEGMENT;
+        self.seg_dirty = false;
+    }
+
+    #[inline]
+    fn check_spacing(&mut self, t: u64) {
+        let n = self.stats.sample_count - 1;
         let prev = self.prev;
         self.prev = t;
         self.stats.last_time_ns = t;
         let period = self.stats.nominal_period_ns.unwrap_or(f64::NAN);
         let index = n - 1;
         if t < prev {
+            self.seg_dirty = true;
             self.stats.backwards.note(index, prev, t);
             return;
         }
         let d = t - prev;
         if d == 0 {
+            self.seg_dirty = true;
             self.stats.duplicates.note(index, prev, t);
         } else if d as f64 > self.gap_factor * period {
+            self.seg_dirty = true;
             self.stats.gaps.note(index, prev, t);
             self.stats.largest_gap_ns = self.stats.largest_gap_ns.max(d);
         } else {
@@ -268,6 +356,13 @@ impl Timing {
         if self.regular > 0 {
             self.stats.rms_jitter_ns = (self.sum_sq / self.regular as f64).sqrt();
         }
+        // The last stretch counts when it has at least a quarter of the spacings of a whole one.
+        let n = self.stats.sample_count;
+        let tail = (n + RATE_SEGMENT).saturating_sub(self.seg_end);
+        if n >= 2 && (RATE_SEGMENT / 4..RATE_SEGMENT).contains(&tail) {
+            let t = self.stats.last_time_ns;
+            self.close_segment(n, t, tail);
+        }
         self.stats
     }
 }
@@ -316,6 +411,44 @@ mod tests {
             assert!(one.gaps.count >= 1 && one.duplicates.count == 1, "{one:?}");
             assert_eq!(one.backwards.count, 1);
         }
+    }
+
+    #[test]
+    fn segment_rates_find_a_rate_change_but_not_jitter() {
+        // 10 kHz for 10 000 samples, then 12.5 kHz: the stretch that starts at sample 12 288
+        // (the first wholly past the change at 10 000 ... 12 288 is 3 · 4096) runs at 12.5 kHz.
+        let mut times = vec![0u64];
+        for i in 1..20_000u64 {
+            let step = if i <= 10_000 { 100_000 } else { 80_000 };
+            times.push(times[i as usize - 1] + step);
+        }
+        for nominal in [None, Some(100_000.0)] {
+            let s = run(&times, nominal);
+            let r = s.segment_rates;
+            assert!((r.first_hz - 10_000.0).abs() < 1e-6, "{r:?}");
+            let (at, hz) = r.first_change.expect("a change");
+            // The stretch across the change (samples 8 192 ... 12 288) is already off by
+            // more than 1 %.
+            assert_eq!(at, 8192);
+            assert!(hz > 10_100.0 && hz < 12_500.0, "{hz}");
+            assert!((r.max_hz - 12_500.0).abs() < 1e-6, "{r:?}");
+            let mut sliced = Timing::new(1.5, 1e-3);
+            if let Some(p) = nominal {
+                sliced.set_nominal(p, PeriodSource::ChannelMetadata);
+            }
+            for part in times.chunks(1000) {
+                sliced.push_slice(part);
+            }
+            assert_eq!(sliced.finish(), s);
+        }
+        // ±4 % jitter on every sample of a steady 10 kHz log averages out over a stretch.
+        let jittered: Vec<u64> = (0..20_000u64)
+            .map(|i| i * 100_000 + (i * 7919 % 9) * 1000)
+            .collect();
+        let r = run(&jittered, None).segment_rates;
+        assert_eq!(r.first_change, None, "{r:?}");
+        assert_eq!(r.count, 5, "{r:?}");
+        assert!((r.max_hz / r.min_hz - 1.0) < 1e-3, "{r:?}");
     }
 
     #[test]

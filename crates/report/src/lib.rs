@@ -76,7 +76,7 @@ pub use data::{
 pub use figures::{
     ami_svg, confusion_svg, heat_map_svg, locus_svg, modulus_svg, phase_currents_titled_svg, Svg,
 };
-pub use files::write_svg_files;
+pub use files::{stage_svg_files, write_svg_files, StagedSvgFiles};
 pub use html::{render_html, Block, Report, Section};
 pub use pages::{
     diagnosis_report, evaluation_report, BuiltReport, DiagnosisFigures, REFERENCE_SEED,

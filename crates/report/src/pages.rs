@@ -58,11 +58,16 @@ impl BuiltReport {
     /// # Errors
     /// A figure name that is not a plain file stem, or an I/O failure (with the path).
     pub fn write(&self, html: &Path, svg_dir: Option<&Path>) -> Result<()> {
-        if let Some(dir) = svg_dir {
-            let named: Vec<(&str, &Svg)> =
-                self.figures.iter().map(|(n, s)| (n.as_str(), s)).collect();
-            crate::write_svg_files(dir, &named)?;
-        }
+        // Every file is written whole before any is renamed into place: a failure (a full
+        // disk) leaves none of them, and no folder made for them.
+        let staged = match svg_dir {
+            Some(dir) => {
+                let named: Vec<(&str, &Svg)> =
+                    self.figures.iter().map(|(n, s)| (n.as_str(), s)).collect();
+                Some(crate::stage_svg_files(dir, &named)?)
+            }
+            None => None,
+        };
         let io = |what: &str, source| ReportError::Io {
             context: format!("{what} {}", html.display()),
             source,
@@ -72,6 +77,9 @@ impl BuiltReport {
         file.file()
             .write_all(crate::render_html(&self.page).as_bytes())
             .map_err(|e| io("writing", e))?;
+        if let Some(staged) = staged {
+            staged.commit()?;
+        }
         file.commit()
             .context_with(|| format!("writing {}", html.display()))?;
         Ok(())

@@ -4,6 +4,8 @@
 
 mod condition;
 mod manifest;
+mod rates;
+mod resume;
 mod stream;
 
 /// An error and its sources, `: `-separated (as the CLI prints them).

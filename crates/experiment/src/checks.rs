@@ -1,0 +1,61 @@
+//! What a log must be for its analysis to mean something, beyond what the reader checks: one
+//! sample rate throughout, the one it declares, and currents small enough to square and sum.
+
+use std::path::Path;
+
+use motordiag_log::Warning;
+
+use crate::error::{invalid, Result};
+
+/// Largest current magnitude analysed (A). Far above any motor's current in any unit a
+/// logger uses (a 1 MA motor logged in µA), and far below where the squares and sums of the
+/// features overflow.
+pub const MAX_CURRENT_A: f64 = 1e12;
+
+/// Refuses a log whose declared rate the timestamps contradict or whose rate changes: every
+/// frequency computed from it at one rate (the supply frequency, the harmonics) would be
+/// wrong over part of it or all of it, so it is not diagnosed at all.
+pub(crate) fn steady_rate(path: &Path, warnings: &[Warning]) -> Result<()> {
+    for w in warnings {
+        if let Warning::RateChanges {
+            first_hz,
+            at_index,
+            then_hz,
+            ..
+        } = w
+        {
+            invalid!(
+                "{}: not analysed: the sample rate changes within the file (the timestamps give {first_hz:.3} Hz at first, {then_hz:.3} Hz from sample {at_index} on); split the log where its rate changes",
+                path.display()
+            );
+        }
+    }
+    for w in warnings {
+        if let Warning::DeclaredRateDisagrees {
+            declared_hz,
+            measured_hz,
+        } = w
+        {
+            invalid!(
+                "{}: not analysed: it declares a sample rate of {declared_hz} Hz but its timestamps give {measured_hz:.3} Hz; fix the declared rate (`import --sample-rate-hz`)",
+                path.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Refuses currents too large to analyse (see [`MAX_CURRENT_A`]); `first_index` is the
+/// index of the first sample of `phases` in the log.
+pub(crate) fn magnitudes(first_index: u64, phases: [&[f64]; 3]) -> Result<()> {
+    for (name, phase) in ["ia", "ib", "ic"].iter().zip(phases) {
+        if let Some(i) = phase.iter().position(|x| x.abs() > MAX_CURRENT_A) {
+            invalid!(
+                "{name} sample {} is {:e} A: too large to analyse (at most {MAX_CURRENT_A:e} A); check the units of the log",
+                first_index + i as u64,
+                phase[i]
+            );
+        }
+    }
+    Ok(())
+}

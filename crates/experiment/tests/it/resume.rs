@@ -1,0 +1,159 @@
+//! Resuming a dataset: a log under its planned name is kept only when it is whole and of the
+//! requested condition; a folder a failed run created is not left behind.
+
+use motordiag_experiment::{check_kept_log, generate, plan, DatasetConfig, NoProgress, Summary};
+
+fn small(out: &std::path::Path) -> DatasetConfig {
+    DatasetConfig {
+        output: out.to_path_buf(),
+        supply_hz: vec![40.0],
+        fault_fractions: vec![0.0, 0.05],
+        fault_resistances_ohm: vec![1.0],
+        seeds: 2,
+        duration_s: 0.3,
+        ..DatasetConfig::default()
+    }
+}
+
+fn logs(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn dataset_resume_redoes_truncated_and_garbage_logs() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = small(&dir.path().join("d"));
+    let (_, first) = generate(&cfg, &NoProgress).unwrap();
+    assert_eq!(
+        first,
+        Summary {
+            written: 4,
+            kept: 0,
+            redone: 0
+        }
+    );
+    let files = logs(&cfg.output);
+    let whole = std::fs::read(&files[0]).unwrap();
+    std::fs::write(&files[0], &whole[..1000]).unwrap();
+    std::fs::write(&files[1], vec![0x5a; whole.len()]).unwrap();
+    let (_, second) = generate(&cfg, &NoProgress).unwrap();
+    assert_eq!(
+        second,
+        Summary {
+            written: 2,
+            kept: 2,
+            redone: 2
+        }
+    );
+    assert!(
+        second
+            .to_string()
+            .starts_with("4 logs (0 new, 2 kept from an earlier run, 2 redone"),
+        "{second}"
+    );
+    // The redone log is the same run again, byte for byte.
+    assert_eq!(std::fs::read(&files[0]).unwrap(), whole);
+    for (r, f) in plan(&cfg).unwrap().iter().zip(&files) {
+        assert_eq!(cfg.output.join(&r.file), *f);
+        check_kept_log(&r.condition, f).unwrap();
+    }
+}
+
+#[test]
+fn dataset_resume_redoes_logs_of_another_duration_rate_or_motor() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = small(&dir.path().join("d"));
+    generate(&base, &NoProgress).unwrap();
+    for changed in [
+        DatasetConfig {
+            duration_s: 0.4,
+            ..base.clone()
+        },
+        DatasetConfig {
+            sample_rate_hz: 8000.0,
+            ..base.clone()
+        },
+        DatasetConfig {
+            motor: "abb-2k2".into(),
+            ..base.clone()
+        },
+    ] {
+        let (_, s) = generate(&changed, &NoProgress).unwrap();
+        assert_eq!(
+            s,
+            Summary {
+                written: 4,
+                kept: 0,
+                redone: 4
+            },
+            "{changed:?}"
+        );
+        // Every log now holds what the manifest says it holds.
+        for r in plan(&changed).unwrap() {
+            check_kept_log(&r.condition, &changed.output.join(&r.file)).unwrap();
+        }
+        let err = check_kept_log(
+            &plan(&base).unwrap()[0].condition,
+            &changed.output.join(&plan(&base).unwrap()[0].file),
+        )
+        .unwrap_err();
+        assert!(
+            crate::chain(&err).contains("not the requested one")
+                || crate::chain(&err).contains("samples"),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn failed_dataset_removes_the_empty_folder_it_created() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("new").join("d");
+    // The noise level is refused only when the first run is simulated, after the folder
+    // was made.
+    let cfg = DatasetConfig {
+        noise_pct: vec![1e300],
+        ..small(&out)
+    };
+    assert!(generate(&cfg, &NoProgress).is_err());
+    assert!(!dir.path().join("new").exists());
+    // A folder that was already there stays.
+    std::fs::create_dir(dir.path().join("mine")).unwrap();
+    let cfg = DatasetConfig {
+        noise_pct: vec![1e300],
+        ..small(&dir.path().join("mine"))
+    };
+    assert!(generate(&cfg, &NoProgress).is_err());
+    assert!(dir.path().join("mine").is_dir());
+}
+
+#[test]
+fn dataset_refuses_a_seed_offset_that_would_wrap_and_an_empty_load() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = DatasetConfig {
+        seed_offset: u64::MAX,
+        ..small(&dir.path().join("d"))
+    };
+    let err = plan(&cfg).unwrap_err().to_string();
+    assert!(err.contains("--seed-offset 18446744073709551615"), "{err}");
+    // The last seed fits exactly: offset + 4 runs - 1 = u64::MAX.
+    let cfg = DatasetConfig {
+        seed_offset: u64::MAX - 3,
+        ..small(&dir.path().join("d"))
+    };
+    let last = plan(&cfg).unwrap().last().unwrap().condition.seed;
+    assert_eq!(last, u64::MAX);
+    let cfg = DatasetConfig {
+        loads: vec![String::new()],
+        ..small(&dir.path().join("d"))
+    };
+    let err = plan(&cfg).unwrap_err().to_string();
+    assert!(err.contains("--loads \"\""), "{err}");
+    assert!(!dir.path().join("d").exists());
+}

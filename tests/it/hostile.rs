@@ -6,22 +6,88 @@ use std::path::Path;
 
 use crate::common::{motordiag, ok};
 
-/// Every file in `dir` (recursively) with its bytes.
+/// Every file and folder in `dir` (recursively) with its bytes (a folder: none; a FIFO: its
+/// name only, never opened).
 fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     let mut out = BTreeMap::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
         for e in std::fs::read_dir(&d).expect("a readable folder") {
             let p = e.expect("an entry").path();
+            let name = p.strip_prefix(dir).expect("inside").display().to_string();
             if p.is_dir() {
+                out.insert(format!("{name}/"), Vec::new());
                 stack.push(p);
-            } else {
-                let name = p.strip_prefix(dir).expect("inside").display().to_string();
+            } else if p.is_file() {
                 out.insert(name, std::fs::read(&p).unwrap_or_default());
+            } else {
+                out.insert(name, Vec::new());
             }
         }
     }
     out
+}
+
+/// A healthy, balanced 30 Hz current log at `times` (ns) whose channel declares
+/// `declared_hz` (amplitude `amp` A).
+fn timed_log(path: &Path, declared_hz: f64, times: &[u64], amp: f64) {
+    let phase = |k: f64| -> Vec<f64> {
+        times
+            .iter()
+            .map(|&t| amp * (std::f64::consts::TAU * (30.0 * t as f64 * 1e-9 - k / 3.0)).sin())
+            .collect()
+    };
+    let file = std::fs::File::create(path).expect("a log file");
+    let mut w = motordiag_log::CurrentWriter::new(
+        std::io::BufWriter::new(file),
+        &motordiag_log::WriterConfig::default(),
+        declared_hz,
+        times[0],
+    )
+    .expect("a writer");
+    w.push_timed(times, &phase(0.0), &phase(1.0), &phase(2.0))
+        .expect("samples");
+    w.finish().expect("a whole log");
+}
+
+/// `n` sample times at `hz` from `start` ns.
+fn uniform(start: u64, hz: f64, n: u64) -> Vec<u64> {
+    (0..n)
+        .map(|i| start + (i as f64 * 1e9 / hz).round() as u64)
+        .collect()
+}
+
+/// The hostile files beyond the plain ones: logs at rates out of range, with a rate that
+/// changes or is declared wrong, with currents too large to analyse; a motor no twin can
+/// run; a CSV; and (where `mkfifo` exists) a FIFO.
+fn hostile_files(d: &Path) -> bool {
+    timed_log(&d.join("ghz.mcap"), 1e9, &uniform(0, 1e9, 3), 1.0);
+    timed_log(&d.join("onehz.mcap"), 1.0, &uniform(0, 1.0, 3), 1.0);
+    timed_log(&d.join("big.mcap"), 1e4, &uniform(0, 1e4, 30_000), 1e308);
+    timed_log(
+        &d.join("wrongrate.mcap"),
+        5e3,
+        &uniform(0, 1e4, 30_000),
+        2.0,
+    );
+    let mut times = uniform(0, 1e4, 20_000);
+    let last = *times.last().expect("a time");
+    times.extend(uniform(last + 80_000, 12_500.0, 25_000));
+    timed_log(&d.join("ratechange.mcap"), 1e4, &times, 2.0);
+    let motor = motordiag_twin::MotorParams {
+        pole_pairs: 100_000,
+        ..motordiag_twin::MotorParams::paper_500w()
+    };
+    std::fs::write(
+        d.join("poles.json"),
+        serde_json::to_string(&motor).expect("JSON"),
+    )
+    .expect("a motor file");
+    std::fs::write(d.join("s.csv"), "ia,ib,ic\n1,2,3\n4,5,6\n").expect("a CSV");
+    std::process::Command::new("mkfifo")
+        .arg(d.join("fifo"))
+        .status()
+        .is_ok_and(|s| s.success())
 }
 
 #[test]
@@ -42,8 +108,85 @@ fn hostile_arguments_fail_cleanly_and_leave_everything_as_it_was() {
     );
     std::fs::write(d.join("motor.toml"), "not = [a motor").unwrap();
     std::fs::write(d.join("notes.txt"), "hello").unwrap();
+    let fifo = hostile_files(d);
     // (arguments, a word the error line must contain)
-    let cases: &[(&[&str], &str)] = &[
+    let mut cases: Vec<(&[&str], &str)> = vec![
+        (
+            &["import", "s.csv", "--sample-rate-hz", "1e9", "-o", "g.mcap"],
+            "--sample-rate-hz",
+        ),
+        (
+            &["import", "s.csv", "--sample-rate-hz", "1", "-o", "g.mcap"],
+            "--sample-rate-hz",
+        ),
+        (
+            &["simulate", "--sample-rate-hz", "1e9", "-o", "x.mcap"],
+            "--sample-rate-hz",
+        ),
+        (
+            &["diagnose", "ghz.mcap"],
+            "ghz.mcap: sample rate 1000000000 Hz",
+        ),
+        (&["diagnose", "onehz.mcap"], "onehz.mcap: sample rate 1 Hz"),
+        (&["features", "onehz.mcap"], "sample rate 1 Hz"),
+        (&["diagnose", "big.mcap"], "too large to analyse"),
+        (&["features", "big.mcap"], "too large to analyse"),
+        (
+            &["diagnose", "wrongrate.mcap"],
+            "declares a sample rate of 5000 Hz",
+        ),
+        (
+            &["diagnose", "ratechange.mcap"],
+            "the sample rate changes within the file",
+        ),
+        (
+            &["report", "ratechange.mcap", "-o", "r.html"],
+            "rate changes",
+        ),
+        (
+            &["simulate", "--csv", "o.csv", "--motor", "poles.json"],
+            "diverged",
+        ),
+        (
+            &[
+                "dataset",
+                "-o",
+                "ds",
+                "--seed-offset",
+                "18446744073709551615",
+            ],
+            "--seed-offset",
+        ),
+        (&["dataset", "-o", "ds", "--loads", ""], "--loads"),
+        (
+            &["dataset", "-o", "ds", "--noise-pct", "1e300"],
+            "--noise-pct",
+        ),
+        (
+            &["report", "log.mcap", "-o", "nodir/r.html", "--svg", "figs"],
+            "nodir",
+        ),
+    ];
+    if fifo {
+        cases.extend([
+            (&["diagnose", "fifo"][..], "fifo is a FIFO"),
+            (&["inspect", "fifo"], "fifo is a FIFO"),
+            (&["export", "fifo", "-o", "x.csv"], "fifo is a FIFO"),
+            (&["features", "fifo"], "fifo is a FIFO"),
+            (&["report", "fifo", "-o", "r.html"], "fifo is a FIFO"),
+            (&["train", "fifo", "-o", "m.json"], "fifo is a FIFO"),
+            (&["evaluate", "fifo"], "fifo is a FIFO"),
+            (
+                &["calibrate", "fifo", "--motor", "paper-500w", "-o", "p.toml"],
+                "fifo is a FIFO",
+            ),
+            (&["diagnose", "--model", "fifo", "log.mcap"], "fifo"),
+            (&["simulate", "--motor", "fifo", "-o", "x.mcap"], "fifo"),
+        ]);
+    } else {
+        eprintln!("no mkfifo here: the FIFO inputs are not tried");
+    }
+    cases.extend::<[(&[&str], &str); _]>([
         (&["simulate", "--supply-hz", "-50", "-o", "x.mcap"], "-50"),
         (
             &["simulate", "--noise-pct", "1e300", "-o", "x.mcap"],
@@ -156,7 +299,7 @@ fn hostile_arguments_fail_cleanly_and_leave_everything_as_it_was() {
             "99999",
         ),
         (&["nosuchcommand"], "nosuchcommand"),
-    ];
+    ]);
     let before = snapshot(d);
     for (args, word) in cases {
         let out = motordiag(d, args);

@@ -5,6 +5,8 @@ mod calibration;
 mod common;
 mod hostile;
 mod import_csv;
+#[cfg(unix)]
+mod leftovers;
 mod log;
 mod monitor;
 #[cfg(unix)]

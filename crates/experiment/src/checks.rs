@@ -59,3 +59,10 @@ pub(crate) fn magnitudes(first_index: u64, phases: [&[f64]; 3]) -> Result<()> {
     }
     Ok(())
 }
+
+/// Refuses a log whose sample rate is outside
+/// [`ANALYSIS_RATE_HZ`](motordiag_log::ANALYSIS_RATE_HZ) before any window is sized by it.
+pub(crate) fn analysis_rate(path: &Path, sample_rate_hz: f64) -> Result<()> {
+    motordiag_log::check_analysis_rate(&path.display().to_string(), sample_rate_hz)?;
+    Ok(())
+}

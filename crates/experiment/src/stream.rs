@@ -20,6 +20,7 @@ pub fn read_log(path: &Path) -> Result<ReadOutcome> {
     let read = motordiag_log::read_currents_file(path, &cfg)
         .context_with(|| format!("reading currents from {}", path.display()))?;
     crate::checks::steady_rate(path, &read.warnings)?;
+    crate::checks::analysis_rate(path, read.log.sample_rate_hz)?;
     let log = &read.log;
     crate::checks::magnitudes(0, [&log.ia, &log.ib, &log.ic])
         .context_with(|| format!("analysing {}", path.display()))?;
@@ -54,6 +55,9 @@ pub fn stream_batches(
         let worker = scope.spawn(move || -> Result<()> {
             let mut first = 0u64;
             for (fs, [a, b, c]) in rx {
+                if first == 0 {
+                    crate::checks::analysis_rate(path, fs)?;
+                }
                 crate::checks::magnitudes(first, [&a, &b, &c])?;
                 first += a.len() as u64;
                 on_batch(fs, [&a, &b, &c])?;
@@ -86,6 +90,7 @@ pub fn stream_batches(
     }
     let outcome = outcome.context_with(|| format!("reading currents from {}", path.display()))?;
     crate::checks::steady_rate(path, &outcome.warnings)?;
+    crate::checks::analysis_rate(path, outcome.sample_rate_hz)?;
     worked.context_with(|| format!("analysing {}", path.display()))?;
     Ok(Some(Streamed {
         sample_rate_hz: outcome.sample_rate_hz,

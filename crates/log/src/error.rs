@@ -208,6 +208,23 @@ pub enum LogError {
         /// Zero-based sample index.
         index: u64,
     },
+    /// A sample rate outside [`ANALYSIS_RATE_HZ`](crate::ANALYSIS_RATE_HZ).
+    #[error("{what}: sample rate {sample_rate_hz} Hz; motordiag takes 100 Hz to 1 MHz (resample the log)")]
+    RateOutOfRange {
+        /// Where the rate came from (a flag, a file).
+        what: String,
+        /// The rate, Hz.
+        sample_rate_hz: f64,
+    },
+    /// An input that is not a regular file (a FIFO, a device, a folder, a socket): the
+    /// readers need a file they can read from its start more than once, or seek in.
+    #[error("{} is {kind}, not a regular file; give the file itself", path.display())]
+    InputNotFile {
+        /// The input, as given.
+        path: std::path::PathBuf,
+        /// What it is instead ("a FIFO", "a folder", ...).
+        kind: &'static str,
+    },
     /// The sink of a streaming read failed (see [`LogError::sink`]).
     #[error("the sample sink failed")]
     Sink {

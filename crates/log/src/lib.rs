@@ -157,14 +157,19 @@ pub use model::{
     BLOCK_SCHEMA_NAME, DEFAULT_TOPIC, JSON_SCHEMA_NAME, RATE_KEY, SAMPLE_SCHEMA_NAME,
     VOLTAGE_FIELDS, VOLTAGE_SCHEMA_NAME,
 };
-pub use output::{check_distinct, install_cleanup_on_signal, live_temp_files, AtomicFile};
+pub use output::{
+    check_distinct, check_input_file, install_cleanup_on_signal, live_temp_files, AtomicFile,
+};
 pub use read::{
     read_currents, read_currents_file, read_currents_seekable, stream_currents,
     stream_currents_file, ReadConfig, ReadOutcome, SampleBatch, StreamOutcome, ValidReadConfig,
     Warning,
 };
 pub use scan::{AttachmentInfo, SchemaInfo};
-pub use timing::{PeriodSource, SegmentRates, TimeEvents, TimingStats, RATE_SEGMENT};
+pub use timing::{
+    check_analysis_rate, PeriodSource, SegmentRates, TimeEvents, TimingStats, ANALYSIS_RATE_HZ,
+    RATE_SEGMENT,
+};
 pub use write::{
     write_log, write_log_file, Compression, CurrentWriter, WriteStats, WriterConfig, MAX_BLOCK_LEN,
 };

@@ -425,3 +425,48 @@ fn process_alive(pid: u32) -> bool {
         true
     }
 }
+
+/// Refuses an input that is not a regular file (after following links): a FIFO (opening it
+/// waits for a writer, and it can be read only once), a device (`/dev/zero` never ends), a
+/// folder or a socket, with [`LogError::InputNotFile`]. A path that does not exist passes:
+/// opening it reports that.
+pub fn check_input_file(path: &Path) -> Result<(), LogError> {
+    let Ok(m) = std::fs::metadata(path) else {
+        return Ok(());
+    };
+    if m.is_file() {
+        return Ok(());
+    }
+    let kind = if m.is_dir() {
+        "a folder"
+    } else {
+        special_kind(&m)
+    };
+    Err(LogError::InputNotFile {
+        path: path.to_path_buf(),
+        kind,
+    })
+}
+
+/// What a non-regular, non-folder file is.
+fn special_kind(m: &std::fs::Metadata) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = m.file_type();
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    let _ = m;
+    "a special file"
+}

@@ -436,12 +436,14 @@ pub fn stream_currents_file(
     config: &ValidReadConfig,
     sink: impl FnMut(SampleBatch<'_>) -> Result<(), LogError>,
 ) -> Result<StreamOutcome, LogError> {
+    crate::check_input_file(path)?;
     let file = File::open(path).map_err(|e| LogError::io("opening the MCAP file", e))?;
     stream_currents(BufReader::with_capacity(1 << 20, file), config, sink)
 }
 
 /// Opens `path` and reads it with [`read_currents_seekable`] (buffered, streaming).
 pub fn read_currents_file(path: &Path, config: &ValidReadConfig) -> Result<ReadOutcome, LogError> {
+    crate::check_input_file(path)?;
     let file = File::open(path).map_err(|e| LogError::io("opening the MCAP file", e))?;
     read_currents_seekable(BufReader::with_capacity(1 << 20, file), config)
 }

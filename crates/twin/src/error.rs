@@ -66,6 +66,18 @@ pub enum TwinError {
         /// The limit.
         limit: usize,
     },
+    /// The integration left the finite numbers: the motor's parameters are implausible (a
+    /// pole-pair count or inductances no motor has) for the step the run takes.
+    #[error(
+        "the simulation diverged (a state that is not finite at output sample {sample}, \
+         t = {time_s} s): check the motor parameters (pole pairs, inductances, resistances)"
+    )]
+    Diverged {
+        /// First output sample whose state is not finite.
+        sample: usize,
+        /// Its clock time (s).
+        time_s: f64,
+    },
     /// A phase name other than a, b or c.
     #[error("`{given}` is not a phase; use a, b or c")]
     UnknownPhase {

@@ -341,6 +341,12 @@ impl Simulation {
         let mut step: u64 = 0;
         let mut v0 = project(machine.voltage(0.0));
         for k in 0..total {
+            if !(y.iter().all(|v| v.is_finite()) && i_f.is_finite()) {
+                return Err(TwinError::Diverged {
+                    sample: k.saturating_sub(self.settle_samples),
+                    time_s: k as f64 / self.sample_rate_hz,
+                });
+            }
             if k >= self.settle_samples {
                 let k_f = fault.map_or(0.0, |f| f.k);
                 let (ialpha, ibeta) = match phase {

@@ -148,3 +148,28 @@ fn bad_parameters_are_errors_not_panics() {
         }
     ));
 }
+
+#[test]
+fn a_diverging_run_is_an_error_not_nan_samples() {
+    // 100 000 pole pairs: no motor has them, and the run leaves the finite numbers within a
+    // few samples; it must say so instead of returning NaN currents.
+    let cfg = motordiag_twin::SimConfig {
+        motor: motordiag_twin::MotorParams {
+            pole_pairs: 100_000,
+            ..motordiag_twin::MotorParams::paper_500w()
+        },
+        duration_s: 0.1,
+        ..motordiag_twin::SimConfig::default()
+    };
+    match motordiag_twin::simulate(&cfg) {
+        Err(e @ motordiag_twin::TwinError::Diverged { .. }) => {
+            assert!(e.to_string().contains("pole pairs"), "{e}");
+        }
+        Err(other) => panic!("another error: {other}"),
+        Ok(out) => panic!(
+            "a run of {} samples, finite: {}",
+            out.len(),
+            out.ia.iter().all(|x| x.is_finite())
+        ),
+    }
+}

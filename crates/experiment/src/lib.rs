@@ -24,6 +24,7 @@ mod demo;
 mod error;
 mod evaluate;
 mod manifest;
+mod memory;
 mod pipeline;
 mod stream;
 
@@ -44,6 +45,7 @@ pub use evaluate::{
     evaluate, render_evaluation, Cell, Detectability, EvaluateConfig, Evaluation, Row, Split,
 };
 pub use manifest::{Entry, Manifest, CONDITION_COLUMNS};
+pub use memory::diagnose_bytes;
 pub use pipeline::{
     build_dataset, classifier_config, feature_set_name, feature_spec, log_windows,
     manifest_windows, manifest_windows_rates, model_meta, too_short, train, LogFeatures, RowOrigin,

@@ -2,10 +2,10 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context};
+use anyhow::bail;
 use motordiag_log::{Compression, Layout};
 
-use motordiag_experiment::{Condition, MotorSpec, Noise};
+use motordiag_experiment::{Condition, McapTarget, MotorSpec, Noise};
 
 /// Arguments of `simulate`.
 #[derive(Debug, Clone, clap::Args)]
@@ -136,16 +136,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .collect();
     crate::files::check_distinct(&inputs, &outputs)?;
     let condition = condition(&args)?;
-    let cfg = condition.sim_config()?;
-    let out = motordiag_twin::simulate(&cfg).context("running the motor twin")?;
-    if let Some(csv) = &args.csv {
-        let mut text = Vec::with_capacity(out.len() * 120);
-        motordiag_experiment::write_sim_csv(&out, &mut text)?;
-        crate::files::write_atomic(csv, &text)?;
-    }
-    if let Some(path) = &args.output {
-        condition.write_mcap(out, path, args.encoding, args.compression)?;
-    }
+    // Written piece by piece as the twin makes them: memory does not grow with the duration.
+    let mcap = args.output.as_deref().map(|path| McapTarget {
+        path,
+        layout: args.encoding,
+        compression: args.compression,
+    });
+    motordiag_experiment::simulate_to_files(&condition, mcap, args.csv.as_deref())?;
     Ok(())
 }
 

@@ -26,6 +26,7 @@ mod evaluate;
 mod manifest;
 mod memory;
 mod pipeline;
+mod simwrite;
 mod stream;
 
 use std::io::Write as _;
@@ -51,6 +52,7 @@ pub use pipeline::{
     manifest_windows, manifest_windows_rates, model_meta, too_short, train, LogFeatures, RowOrigin,
     TrainConfig, FEATURE_SETS,
 };
+pub use simwrite::{simulate_to_files, McapTarget, SIM_CHUNK_SAMPLES};
 pub use stream::{
     diagnose_file, diagnose_files, diagnose_log, file_windows, read_log, render_verdicts,
     stream_batches, FileVerdict, Streamed,

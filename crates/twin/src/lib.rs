@@ -128,7 +128,10 @@ pub use error::TwinError;
 pub use nameplate::{ie3_efficiency, Connection, Nameplate, LEAKAGE_PU, STATOR_LEAKAGE_SHARE};
 pub use params::{Fault, Load, Motor, MotorParams, Phase, StatorAsymmetry};
 pub use sensor::SensorModel;
-pub use sim::{simulate, SimConfig, SimOutput, Simulation, Start, MAX_AUTO_STEP_S, MAX_SAMPLES};
+pub use sim::{
+    simulate, SimChunk, SimChunks, SimConfig, SimOutput, Simulation, Start, MAX_AUTO_STEP_S,
+    MAX_SAMPLES,
+};
 pub use steady::{equivalent_circuit, fault_current_steady_state, operating_point, CircuitPoint};
 pub use supply::{Harmonic, Ramp, Supply};
 #[cfg(test)]

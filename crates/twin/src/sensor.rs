@@ -70,6 +70,31 @@ impl SensorModel {
     /// quantisation.
     pub fn apply(&self, ia: &mut [f64], ib: &mut [f64], ic: &mut [f64]) -> Result<(), TwinError> {
         self.check()?;
+        self.apply_with(&mut self.current_rng(), ia, ib, ic)
+    }
+
+    /// The noise stream of the currents (stream 0 of the seed).
+    pub(crate) fn current_rng(&self) -> ChaCha8Rng {
+        ChaCha8Rng::seed_from_u64(self.seed)
+    }
+
+    /// The noise stream of the voltages (stream 1 of the seed).
+    pub(crate) fn voltage_rng(&self) -> ChaCha8Rng {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        rng.set_stream(1);
+        rng
+    }
+
+    /// [`apply`](Self::apply) drawing from `rng` (checked sensor): consecutive slices of
+    /// one run, each with the generator the previous one left, get the draws of one call
+    /// on the whole run (every step is per sample, the draws in sample order).
+    pub(crate) fn apply_with(
+        &self,
+        rng: &mut ChaCha8Rng,
+        ia: &mut [f64],
+        ib: &mut [f64],
+        ic: &mut [f64],
+    ) -> Result<(), TwinError> {
         for (x, (g, o)) in [ia.iter_mut(), ib.iter_mut(), ic.iter_mut()]
             .into_iter()
             .zip(self.gain.into_iter().zip(self.offset_a))
@@ -78,8 +103,7 @@ impl SensorModel {
                 x.for_each(|v| *v = g * *v + o);
             }
         }
-        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-        add_noise(&mut rng, self.noise_std_a, "sensor.noise_std_a", ia, ib, ic)?;
+        add_noise(rng, self.noise_std_a, "sensor.noise_std_a", ia, ib, ic)?;
         if self.adc_lsb_a > 0.0 {
             let q = self.adc_lsb_a;
             for x in ia.iter_mut().chain(ib.iter_mut()).chain(ic.iter_mut()) {
@@ -98,10 +122,19 @@ impl SensorModel {
         vc: &mut [f64],
     ) -> Result<(), TwinError> {
         self.check()?;
-        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-        rng.set_stream(1);
+        self.apply_voltages_with(&mut self.voltage_rng(), va, vb, vc)
+    }
+
+    /// [`apply_voltages`](Self::apply_voltages) drawing from `rng` (checked sensor).
+    pub(crate) fn apply_voltages_with(
+        &self,
+        rng: &mut ChaCha8Rng,
+        va: &mut [f64],
+        vb: &mut [f64],
+        vc: &mut [f64],
+    ) -> Result<(), TwinError> {
         add_noise(
-            &mut rng,
+            rng,
             self.voltage_noise_std_v,
             "sensor.voltage_noise_std_v",
             va,

@@ -296,13 +296,45 @@ impl Simulation {
     /// Runs the simulation: RK4 on the healthy machine, the exact update of the decoupled
     /// fault loop, decimation to the output rate, then the sensor model.
     pub fn run(&self) -> Result<SimOutput, TwinError> {
-        let machine = HealthyMachine::new(&self.motor, &self.supply, self.load, self.h);
-        let fault = FaultLoop::new(&self.motor, &self.fault, self.h);
-        let n = self.samples;
+        let mut stepper = Stepper::new(self);
+        let mut out = self.empty_output(self.samples, 0);
+        stepper.advance(self.samples, &mut out)?;
+        self.sensor.apply(&mut out.ia, &mut out.ib, &mut out.ic)?;
+        if self.record_voltages {
+            self.sensor
+                .apply_voltages(&mut out.va, &mut out.vb, &mut out.vc)?;
+        }
+        Ok(out)
+    }
+
+    /// The run in consecutive pieces of at most `chunk_samples` output samples (at least
+    /// 1), so that memory stays at one piece whatever the duration: the samples, pieces
+    /// joined, are bit for bit those of [`run`](Self::run) (the same integration, the
+    /// sensor's noise drawn from one generator in the same order).
+    pub fn chunks(&self, chunk_samples: usize) -> SimChunks<'_> {
+        SimChunks {
+            stepper: Stepper::new(self),
+            chunk: chunk_samples.max(1),
+            done: 0,
+            current_rng: self.sensor.current_rng(),
+            voltage_rng: self.sensor.voltage_rng(),
+            failed: false,
+        }
+    }
+
+    /// Number of output samples of the run.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// An output with room for `n` samples, its first one output sample `first`.
+    fn empty_output(&self, n: usize, first: usize) -> SimOutput {
         let nv = if self.record_voltages { n } else { 0 };
-        let mut out = SimOutput {
+        SimOutput {
             sample_rate_hz: self.sample_rate_hz,
-            start_time_s: self.settle_samples as f64 / self.sample_rate_hz,
+            // As SimOutput::time_s of the whole run gives sample `first`, to the bit.
+            start_time_s: self.settle_samples as f64 / self.sample_rate_hz
+                + first as f64 / self.sample_rate_hz,
             internal_step_s: self.h,
             ia: Vec::with_capacity(n),
             ib: Vec::with_capacity(n),
@@ -313,42 +345,158 @@ impl Simulation {
             va: Vec::with_capacity(nv),
             vb: Vec::with_capacity(nv),
             vc: Vec::with_capacity(nv),
-        };
-        let (mut y, mut i_f) = self.initial;
-        let total = self.settle_samples + n;
-        let sqrt3_2 = 3f64.sqrt() / 2.0;
-        let phase = self.fault.phase;
-        let (ux, uy) = phase.axis();
-        // The faulted phase's voltage from [v_α, v_β] (phase a: v_α itself).
-        let project = |v: [f64; 2]| match phase {
-            Phase::A => v[0],
-            _ => ux * v[0] + uy * v[1],
-        };
+        }
+    }
+}
+
+/// One piece of a run from [`Simulation::chunks`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimChunk {
+    /// Index of the piece's first sample in the whole run.
+    pub first_index: usize,
+    /// The piece's samples. Its `start_time_s` is the clock time of its first sample, bit
+    /// for bit as [`SimOutput::time_s`] of the whole run gives it (within a piece, times
+    /// from its own `time_s` may differ from the whole run's in the last bit).
+    pub output: SimOutput,
+}
+
+/// The pieces of a run, in order (see [`Simulation::chunks`]); after an error it ends.
+#[derive(Debug)]
+pub struct SimChunks<'a> {
+    stepper: Stepper<'a>,
+    chunk: usize,
+    done: usize,
+    current_rng: rand_chacha::ChaCha8Rng,
+    voltage_rng: rand_chacha::ChaCha8Rng,
+    failed: bool,
+}
+
+impl Iterator for SimChunks<'_> {
+    type Item = Result<SimChunk, TwinError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        let sim = self.stepper.sim;
+        if self.failed || self.done >= sim.samples {
+            return None;
+        }
+        let n = self.chunk.min(sim.samples - self.done);
+        let mut out = sim.empty_output(n, self.done);
+        let result = (|| {
+            if self.done == 0 {
+                sim.sensor.check()?;
+            }
+            self.stepper.advance(n, &mut out)?;
+            sim.sensor
+                .apply_with(&mut self.current_rng, &mut out.ia, &mut out.ib, &mut out.ic)?;
+            if sim.record_voltages {
+                sim.sensor.apply_voltages_with(
+                    &mut self.voltage_rng,
+                    &mut out.va,
+                    &mut out.vb,
+                    &mut out.vc,
+                )?;
+            }
+            Ok(())
+        })();
+        if let Err(e) = result {
+            self.failed = true;
+            return Some(Err(e));
+        }
+        let first_index = self.done;
+        self.done += n;
+        Some(Ok(SimChunk {
+            first_index,
+            output: out,
+        }))
+    }
+}
+
+/// The state of a run between output samples: the integration of the healthy machine and
+/// the fault loop, before the sensor.
+#[derive(Debug)]
+struct Stepper<'a> {
+    sim: &'a Simulation,
+    machine: HealthyMachine<'a>,
+    fault: Option<FaultLoop>,
+    /// The loop update for the part of the onset step after the onset.
+    part: Option<FaultLoop>,
+    onset: Option<f64>,
+    y: [f64; 5],
+    i_f: f64,
+    step: u64,
+    v0: f64,
+    /// Next sample (settling samples included).
+    k: usize,
+}
+
+impl<'a> Stepper<'a> {
+    fn new(sim: &'a Simulation) -> Self {
+        let machine = HealthyMachine::new(&sim.motor, &sim.supply, sim.load, sim.h);
+        let fault = FaultLoop::new(&sim.motor, &sim.fault, sim.h);
         // The onset: the first step that reaches past it starts the loop at the onset time
         // (from i_f = 0) with a loop update built for the remaining part of that step.
-        let onset = self.fault.onset_s.filter(|_| fault.is_some());
+        let onset = sim.fault.onset_s.filter(|_| fault.is_some());
         let part = onset.and_then(|t_on| {
             // The step n with n h < t_on < (n + 1) h, clock times computed as in the loop.
-            let mut n = (t_on / self.h).floor().max(0.0) as u64;
-            if (n + 1) as f64 * self.h <= t_on {
+            let mut n = (t_on / sim.h).floor().max(0.0) as u64;
+            if (n + 1) as f64 * sim.h <= t_on {
                 n += 1;
             }
-            let (t0, t1) = (n as f64 * self.h, (n + 1) as f64 * self.h);
+            let (t0, t1) = (n as f64 * sim.h, (n + 1) as f64 * sim.h);
             (t0 < t_on && t_on < t1)
-                .then(|| FaultLoop::new(&self.motor, &self.fault, t1 - t_on))
+                .then(|| FaultLoop::new(&sim.motor, &sim.fault, t1 - t_on))
                 .flatten()
         });
-        let mut step: u64 = 0;
-        let mut v0 = project(machine.voltage(0.0));
-        for k in 0..total {
-            if !(y.iter().all(|v| v.is_finite()) && i_f.is_finite()) {
+        let (y, i_f) = sim.initial;
+        let mut st = Self {
+            sim,
+            machine,
+            fault,
+            part,
+            onset,
+            y,
+            i_f,
+            step: 0,
+            v0: 0.0,
+            k: 0,
+        };
+        st.v0 = st.project(st.machine.voltage(0.0));
+        st
+    }
+
+    /// The faulted phase's voltage from [v_α, v_β] (phase a: v_α itself).
+    #[inline]
+    fn project(&self, v: [f64; 2]) -> f64 {
+        match self.sim.fault.phase {
+            Phase::A => v[0],
+            p => {
+                let (ux, uy) = p.axis();
+                ux * v[0] + uy * v[1]
+            }
+        }
+    }
+
+    /// Appends the next `n` output samples (before the sensor) to `out`, integrating
+    /// through the settling samples first.
+    fn advance(&mut self, n: usize, out: &mut SimOutput) -> Result<(), TwinError> {
+        let sim = self.sim;
+        let total = sim.settle_samples + sim.samples;
+        let sqrt3_2 = 3f64.sqrt() / 2.0;
+        let phase = sim.fault.phase;
+        let (ux, uy) = phase.axis();
+        let end = (self.k.max(sim.settle_samples) + n).min(total);
+        while self.k < end {
+            let k = self.k;
+            let y = &mut self.y;
+            if !(y.iter().all(|v| v.is_finite()) && self.i_f.is_finite()) {
                 return Err(TwinError::Diverged {
-                    sample: k.saturating_sub(self.settle_samples),
-                    time_s: k as f64 / self.sample_rate_hz,
+                    sample: k.saturating_sub(sim.settle_samples),
+                    time_s: k as f64 / sim.sample_rate_hz,
                 });
             }
-            if k >= self.settle_samples {
-                let k_f = fault.map_or(0.0, |f| f.k);
+            if k >= sim.settle_samples {
+                let k_f = self.fault.map_or(0.0, |f| f.k);
+                let i_f = self.i_f;
                 let (ialpha, ibeta) = match phase {
                     Phase::A => (y[0] + k_f * i_f, y[1]),
                     _ => (y[0] + ux * k_f * i_f, y[1] + uy * k_f * i_f),
@@ -357,49 +505,45 @@ impl Simulation {
                 out.ib.push(-0.5 * ialpha + sqrt3_2 * ibeta);
                 out.ic.push(-0.5 * ialpha - sqrt3_2 * ibeta);
                 out.speed_rad_s.push(y[4]);
-                out.torque_nm.push(machine.torque(&y));
+                out.torque_nm.push(self.machine.torque(y));
                 out.fault_current_a.push(i_f);
-                if self.record_voltages {
-                    let [va, vb] = machine.voltage(step as f64 * self.h);
+                if sim.record_voltages {
+                    let [va, vb] = self.machine.voltage(self.step as f64 * sim.h);
                     out.va.push(va);
                     out.vb.push(-0.5 * va + sqrt3_2 * vb);
                     out.vc.push(-0.5 * va - sqrt3_2 * vb);
                 }
             }
+            self.k += 1;
             if k + 1 == total {
                 break;
             }
-            for _ in 0..self.substeps {
-                let t0 = step as f64 * self.h;
-                let t1 = (step + 1) as f64 * self.h;
-                machine.prepare_step(t0, t1);
-                rk4_step(&machine, t0, t1, &mut y);
-                if let Some(f) = &fault {
+            for _ in 0..sim.substeps {
+                let t0 = self.step as f64 * sim.h;
+                let t1 = (self.step + 1) as f64 * sim.h;
+                self.machine.prepare_step(t0, t1);
+                rk4_step(&self.machine, t0, t1, &mut self.y);
+                if let Some(f) = &self.fault {
                     // Both come from the machine's cache of this step's supply evaluations.
-                    let vm = project(machine.voltage(midpoint(t0, t1)));
-                    let v1 = project(machine.voltage(t1));
-                    match onset {
+                    let vm = self.project(self.machine.voltage(midpoint(t0, t1)));
+                    let v1 = self.project(self.machine.voltage(t1));
+                    match self.onset {
                         Some(t_on) if t1 <= t_on => {}
                         Some(t_on) if t0 < t_on => {
-                            if let Some(part) = &part {
-                                let von = project(self.supply.voltage_ab(t_on));
-                                let vmid = project(self.supply.voltage_ab(midpoint(t_on, t1)));
-                                i_f = part.step(0.0, von, vmid, v1);
+                            if let Some(part) = &self.part {
+                                let von = self.project(sim.supply.voltage_ab(t_on));
+                                let vmid = self.project(sim.supply.voltage_ab(midpoint(t_on, t1)));
+                                self.i_f = part.step(0.0, von, vmid, v1);
                             }
                         }
-                        _ => i_f = f.step(i_f, v0, vm, v1),
+                        _ => self.i_f = f.step(self.i_f, self.v0, vm, v1),
                     }
-                    v0 = v1;
+                    self.v0 = v1;
                 }
-                step += 1;
+                self.step += 1;
             }
         }
-        self.sensor.apply(&mut out.ia, &mut out.ib, &mut out.ic)?;
-        if self.record_voltages {
-            self.sensor
-                .apply_voltages(&mut out.va, &mut out.vb, &mut out.vc)?;
-        }
-        Ok(out)
+        Ok(())
     }
 }
 

@@ -7,6 +7,7 @@ mod fuzz_diagnose;
 mod manifest;
 mod rates;
 mod resume;
+mod simwrite;
 mod stream;
 
 /// An error and its sources, `: `-separated (as the CLI prints them).

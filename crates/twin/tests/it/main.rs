@@ -1,6 +1,7 @@
 //! End-to-end tests of the twin through its public API, one module per topic.
 
 mod asymmetry;
+mod chunks;
 mod config;
 mod fault;
 mod nameplate;

@@ -1,0 +1,157 @@
+//! A twin run written as it is simulated: piece by piece into its MCAP log and its CSV, so
+//! that memory stays at one piece whatever the duration (`simulate --duration-s 3600`).
+
+use std::io::Write;
+use std::path::Path;
+
+use motordiag_log::{AtomicFile, Compression, CurrentWriter, Layout, WriterConfig};
+
+use crate::condition::Condition;
+use crate::error::{Context, Result};
+use crate::ExperimentError;
+
+/// Output samples per piece of a run written with [`simulate_to_files`] (≈ 5 MB of samples
+/// and outputs).
+pub const SIM_CHUNK_SAMPLES: usize = 1 << 16;
+
+/// Where [`simulate_to_files`] writes an MCAP log.
+#[derive(Debug, Clone, Copy)]
+pub struct McapTarget<'a> {
+    /// The file.
+    pub path: &'a Path,
+    /// Message layout.
+    pub layout: Layout,
+    /// Chunk compression.
+    pub compression: Compression,
+}
+
+/// Simulates `condition` and writes its samples, piece by piece as
+/// [`Simulation::chunks`](motordiag_twin::Simulation::chunks) makes them, to an MCAP log
+/// (the bytes [`Condition::write_mcap`] writes for the whole run) and/or a CSV (the bytes of
+/// [`write_sim_csv`](crate::write_sim_csv)); each output appears only when complete.
+/// Returns the number of samples.
+///
+/// # Errors
+/// The twin's (an invalid condition, a run that diverges), a layout that cannot hold the
+/// voltages, or a failed write (naming the file).
+pub fn simulate_to_files(
+    condition: &Condition,
+    mcap: Option<McapTarget<'_>>,
+    csv: Option<&Path>,
+) -> Result<u64> {
+    let cfg = condition.sim_config()?;
+    let sim = motordiag_twin::Simulation::new(&cfg).context("running the motor twin")?;
+    let voltages = cfg.record_voltages;
+    let mut log = match mcap {
+        Some(t) => Some(open_mcap(condition, t, voltages)?),
+        None => None,
+    };
+    let mut table = match csv {
+        Some(path) => {
+            let mut file =
+                AtomicFile::create(path).context_with(|| format!("creating {}", path.display()))?;
+            let mut w = std::io::BufWriter::with_capacity(1 << 20, file.file().try_clone()?);
+            writeln!(w, "t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a")?;
+            Some((path, file, w))
+        }
+        None => None,
+    };
+    let mut start_s = None;
+    let mut samples = 0u64;
+    for piece in sim.chunks(SIM_CHUNK_SAMPLES) {
+        let piece = piece.context("running the motor twin")?;
+        let out = &piece.output;
+        let t0 = *start_s.get_or_insert(out.start_time_s);
+        if let Some(((path, _), writer)) = &mut log {
+            let r = 0..out.len();
+            let pushed = if voltages {
+                writer.push_with_voltages(
+                    &out.ia[r.clone()],
+                    &out.ib[r.clone()],
+                    &out.ic[r.clone()],
+                    &out.va[r.clone()],
+                    &out.vb[r.clone()],
+                    &out.vc[r],
+                )
+            } else {
+                writer.push(&out.ia, &out.ib, &out.ic)
+            };
+            pushed.context_with(|| format!("writing currents to {}", path.display()))?;
+        }
+        if let Some((path, _, w)) = &mut table {
+            // Sample times as the whole run's SimOutput::time_s gives them.
+            for k in 0..out.len() {
+                writeln!(
+                    w,
+                    "{},{},{},{},{},{},{}",
+                    t0 + (piece.first_index + k) as f64 / out.sample_rate_hz,
+                    out.ia[k],
+                    out.ib[k],
+                    out.ic[k],
+                    out.speed_rad_s[k],
+                    out.torque_nm[k],
+                    out.fault_current_a[k]
+                )
+                .map_err(ExperimentError::from)
+                .context_with(|| format!("writing {}", path.display()))?;
+            }
+        }
+        samples += out.len() as u64;
+    }
+    if let Some((path, mut file, w)) = table {
+        let what = || format!("writing {}", path.display());
+        w.into_inner()
+            .map_err(|e| ExperimentError::from(e.into_error()))
+            .context_with(what)?;
+        file.file()
+            .flush()
+            .map_err(ExperimentError::from)
+            .context_with(what)?;
+        file.commit().context_with(what)?;
+    }
+    if let Some((target, writer)) = log {
+        finish_mcap(target, writer)?;
+    }
+    Ok(samples)
+}
+
+type McapWriter = CurrentWriter<std::io::BufWriter<std::fs::File>>;
+
+/// Opens the MCAP output: its writer on a temporary file, the condition's metadata written.
+fn open_mcap<'a>(
+    condition: &Condition,
+    t: McapTarget<'a>,
+    voltages: bool,
+) -> Result<((&'a Path, AtomicFile), McapWriter)> {
+    let context = || format!("writing currents to {}", t.path.display());
+    if voltages && t.layout != Layout::Cdr {
+        return Err(ExperimentError::Invalid(format!(
+            "the {} layout holds currents only; voltages need the cdr layout",
+            t.layout
+        )));
+    }
+    let cfg = WriterConfig {
+        layout: t.layout,
+        compression: t.compression,
+        voltages,
+        ..WriterConfig::default()
+    };
+    let mut file = AtomicFile::create(t.path).context_with(context)?;
+    let sink = std::io::BufWriter::new(file.file().try_clone()?);
+    let mut w =
+        CurrentWriter::new(sink, &cfg, condition.sample_rate_hz, 0).context_with(context)?;
+    for record in &condition.metadata()? {
+        w.write_metadata(record).context_with(context)?;
+    }
+    Ok(((t.path, file), w))
+}
+
+fn finish_mcap((path, file): (&Path, AtomicFile), writer: McapWriter) -> Result<()> {
+    let context = || format!("writing currents to {}", path.display());
+    let (sink, _) = writer.finish().context_with(context)?;
+    sink.into_inner()
+        .map_err(|e| ExperimentError::from(e.into_error()))
+        .context_with(context)?;
+    file.commit().context_with(context)?;
+    Ok(())
+}

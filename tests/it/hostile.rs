@@ -159,6 +159,10 @@ fn hostile_arguments_fail_cleanly_and_leave_everything_as_it_was() {
         ),
         (&["dataset", "-o", "ds", "--loads", ""], "--loads"),
         (
+            &["dataset", "-o", "new/ds", "--sample-rate-hz", "1e9"],
+            "--sample-rate-hz",
+        ),
+        (
             &["dataset", "-o", "ds", "--noise-pct", "1e300"],
             "--noise-pct",
         ),

@@ -15,3 +15,4 @@ mod pipeline;
 mod report;
 #[cfg(unix)]
 mod stdout;
+mod voltages;

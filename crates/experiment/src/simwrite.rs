@@ -39,6 +39,9 @@ pub fn simulate_to_files(
     mcap: Option<McapTarget<'_>>,
     csv: Option<&Path>,
 ) -> Result<u64> {
+    if let Some(t) = &mcap {
+        condition.check_layout(t.layout)?;
+    }
     let cfg = condition.sim_config()?;
     let sim = motordiag_twin::Simulation::new(&cfg).context("running the motor twin")?;
     let voltages = cfg.record_voltages;
@@ -51,7 +54,11 @@ pub fn simulate_to_files(
             let mut file =
                 AtomicFile::create(path).context_with(|| format!("creating {}", path.display()))?;
             let mut w = std::io::BufWriter::with_capacity(1 << 20, file.file().try_clone()?);
-            writeln!(w, "t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a")?;
+            let extra = if voltages { ",va,vb,vc" } else { "" };
+            writeln!(
+                w,
+                "t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a{extra}"
+            )?;
             Some((path, file, w))
         }
         None => None,
@@ -80,21 +87,29 @@ pub fn simulate_to_files(
         }
         if let Some((path, _, w)) = &mut table {
             // Sample times as the whole run's SimOutput::time_s gives them.
-            for k in 0..out.len() {
-                writeln!(
-                    w,
-                    "{},{},{},{},{},{},{}",
-                    t0 + (piece.first_index + k) as f64 / out.sample_rate_hz,
-                    out.ia[k],
-                    out.ib[k],
-                    out.ic[k],
-                    out.speed_rad_s[k],
-                    out.torque_nm[k],
-                    out.fault_current_a[k]
-                )
+            let mut rows = || -> std::io::Result<()> {
+                for k in 0..out.len() {
+                    write!(
+                        w,
+                        "{},{},{},{},{},{},{}",
+                        t0 + (piece.first_index + k) as f64 / out.sample_rate_hz,
+                        out.ia[k],
+                        out.ib[k],
+                        out.ic[k],
+                        out.speed_rad_s[k],
+                        out.torque_nm[k],
+                        out.fault_current_a[k]
+                    )?;
+                    if voltages {
+                        write!(w, ",{},{},{}", out.va[k], out.vb[k], out.vc[k])?;
+                    }
+                    writeln!(w)?;
+                }
+                Ok(())
+            };
+            rows()
                 .map_err(ExperimentError::from)
                 .context_with(|| format!("writing {}", path.display()))?;
-            }
         }
         samples += out.len() as u64;
     }
@@ -124,12 +139,6 @@ fn open_mcap<'a>(
     voltages: bool,
 ) -> Result<((&'a Path, AtomicFile), McapWriter)> {
     let context = || format!("writing currents to {}", t.path.display());
-    if voltages && t.layout != Layout::Cdr {
-        return Err(ExperimentError::Invalid(format!(
-            "the {} layout holds currents only; voltages need the cdr layout",
-            t.layout
-        )));
-    }
     let cfg = WriterConfig {
         layout: t.layout,
         compression: t.compression,

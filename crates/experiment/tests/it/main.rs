@@ -9,6 +9,7 @@ mod rates;
 mod resume;
 mod simwrite;
 mod stream;
+mod voltages;
 
 /// An error and its sources, `: `-separated (as the CLI prints them).
 pub fn chain(err: &dyn std::error::Error) -> String {

@@ -17,24 +17,29 @@
 //! Long loops report through a [`Progress`] (a progress bar lives in the caller);
 //! [`NoProgress`] ignores it.
 
+mod checks;
 mod condition;
 mod dataset;
 mod demo;
 mod error;
 mod evaluate;
 mod manifest;
+mod memory;
 mod pipeline;
+mod simwrite;
 mod stream;
 
 use std::io::Write as _;
 use std::path::Path;
 
+pub use checks::MAX_CURRENT_A;
 pub use condition::{
     software_record, voltage_noise_pct, write_sim_csv, Condition, LoadSpec, MotorSpec, Noise,
     CONDITION_RECORD, DEFAULT_VOLTAGE_NOISE_PCT, MOTOR_RECORD, SOFTWARE_RECORD,
 };
 pub use dataset::{
-    generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned, Summary, VOLTAGE_COLUMN,
+    check_kept_log, generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned,
+    Summary, VOLTAGE_COLUMN,
 };
 pub use demo::run_demo;
 pub use error::{Context, ExperimentError, Result};
@@ -42,12 +47,14 @@ pub use evaluate::{
     evaluate, render_evaluation, Cell, Detectability, EvaluateConfig, Evaluation, Row, Split,
 };
 pub use manifest::{Entry, Manifest, CONDITION_COLUMNS};
+pub use memory::diagnose_bytes;
 pub use pipeline::{
     build_dataset, classifier_config, diagnose_with_voltages, feature_set_name, feature_spec,
     log_circuit, log_windows, log_windows_with_voltages, manifest_windows, manifest_windows_rates,
     manifest_windows_voltages, model_meta, motor_circuit, too_short, train, LogFeatures, RowOrigin,
     TrainConfig, FEATURE_SETS,
 };
+pub use simwrite::{simulate_to_files, McapTarget, SIM_CHUNK_SAMPLES};
 pub use stream::{
     diagnose_file, diagnose_files, diagnose_log, file_windows, read_log, render_verdicts,
     stream_batches, stream_batches_with_voltages, FileVerdict, Streamed,

@@ -17,8 +17,14 @@ use crate::ExperimentError;
 /// Reads the currents of an MCAP log with the default reader settings.
 pub fn read_log(path: &Path) -> Result<ReadOutcome> {
     let cfg = ReadConfig::default().check()?;
-    motordiag_log::read_currents_file(path, &cfg)
-        .context_with(|| format!("reading currents from {}", path.display()))
+    let read = motordiag_log::read_currents_file(path, &cfg)
+        .context_with(|| format!("reading currents from {}", path.display()))?;
+    crate::checks::steady_rate(path, &read.warnings)?;
+    crate::checks::analysis_rate(path, read.log.sample_rate_hz)?;
+    let log = &read.log;
+    crate::checks::magnitudes(0, [&log.ia, &log.ib, &log.ic])
+        .context_with(|| format!("analysing {}", path.display()))?;
+    Ok(read)
 }
 
 /// What [`stream_batches`] read.
@@ -60,7 +66,13 @@ pub fn stream_batches_with_voltages(
     let (outcome, undeclared, worked) = std::thread::scope(|scope| {
         let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(QUEUE);
         let worker = scope.spawn(move || -> Result<()> {
+            let mut first = 0u64;
             for (fs, [a, b, c], volts) in rx {
+                if first == 0 {
+                    crate::checks::analysis_rate(path, fs)?;
+                }
+                crate::checks::magnitudes(first, [&a, &b, &c])?;
+                first += a.len() as u64;
                 let v = volts.as_ref().map(|[va, vb, vc]| [&va[..], vb, vc]);
                 on_batch(fs, [&a, &b, &c], v)?;
             }
@@ -92,6 +104,8 @@ pub fn stream_batches_with_voltages(
         return Ok(None);
     }
     let outcome = outcome.context_with(|| format!("reading currents from {}", path.display()))?;
+    crate::checks::steady_rate(path, &outcome.warnings)?;
+    crate::checks::analysis_rate(path, outcome.sample_rate_hz)?;
     worked.context_with(|| format!("analysing {}", path.display()))?;
     Ok(Some(Streamed {
         sample_rate_hz: outcome.sample_rate_hz,

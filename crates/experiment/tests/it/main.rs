@@ -3,7 +3,11 @@
 #![allow(clippy::unwrap_used)]
 
 mod condition;
+mod fuzz_diagnose;
 mod manifest;
+mod rates;
+mod resume;
+mod simwrite;
 mod stream;
 mod voltage;
 mod voltages;

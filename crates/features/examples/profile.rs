@@ -45,8 +45,13 @@ fn main() -> Result<(), motordiag_features::FeatureError> {
     // The best of 30 batches of 20, wall clock: on a shared machine the minimum is the
     // figure that repeats (a mean follows the neighbours' load; the thread's CPU time in
     // /proc is only updated at scheduler ticks, too coarse for a batch).
+    // `profile STAGE` times only the stages whose name contains STAGE (e.g. under `perf`).
+    let only = std::env::args().nth(1).unwrap_or_default();
     let (batches, reps) = (30, 20);
     let time = |name: &str, fun: &mut dyn FnMut()| {
+        if !name.contains(only.as_str()) {
+            return;
+        }
         let mut best = f64::INFINITY;
         for _ in 0..batches {
             let t = std::time::Instant::now();

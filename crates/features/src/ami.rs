@@ -20,6 +20,15 @@ const GROUP: usize = 8;
 /// u32 stay within L1 (64 bins: 128 KiB would not, 32 bins: 32 KiB does).
 const GROUPED_MAX_CELLS: usize = 32 * 32;
 
+/// Bytes per sample of the one-hot table, and the largest bin count of the one-hot kernel.
+const ONE_HOT_ROW: usize = 16;
+
+/// Lags per pass of the one-hot kernel: eight 32-byte registers of counts, two lags each.
+const PASS_LAGS: usize = 16;
+
+/// Samples counted in u8 lanes before the counts are widened (a u8 holds 255).
+const U8_RUN: usize = 255;
+
 /// Entries of the cached c ln c table (32 KiB).
 const XLNX_TABLE: usize = 4096;
 
@@ -193,27 +202,30 @@ impl Binned {
             return Ok(Vec::new());
         }
         let work = (last - first + 1) * self.idx.len();
+        let parallel = work >= PARALLEL_MIN_WORK && rayon::current_num_threads() > 1;
+        if self.bins <= ONE_HOT_ROW && self.idx.len() <= u32::MAX as usize {
+            return Ok(self.at_lags_one_hot(first, last, parallel));
+        }
         let cells = self.bins * self.bins;
         if cells <= GROUPED_MAX_CELLS {
             // Lag groups are independent: in parallel when the work is large.
             let groups: Vec<usize> = (first..=last).step_by(GROUP).collect();
-            let run = |(buf, cube): &mut (Vec<u32>, Vec<u16>), start: usize| {
+            let run = |buf: &mut Vec<u32>, start: usize| {
                 let end = (start + GROUP - 1).min(last);
-                self.mi_group(start, end, buf, cube)
+                self.mi_group(start, end, buf)
             };
-            let curves: Vec<Vec<f64>> =
-                if work >= PARALLEL_MIN_WORK && rayon::current_num_threads() > 1 {
-                    groups
-                        .into_par_iter()
-                        .map_init(Default::default, run)
-                        .collect()
-                } else {
-                    let mut bufs = Default::default();
-                    groups.into_iter().map(|g| run(&mut bufs, g)).collect()
-                };
+            let curves: Vec<Vec<f64>> = if parallel {
+                groups
+                    .into_par_iter()
+                    .map_init(Default::default, run)
+                    .collect()
+            } else {
+                let mut bufs = Default::default();
+                groups.into_iter().map(|g| run(&mut bufs, g)).collect()
+            };
             return Ok(curves.concat());
         }
-        if work >= PARALLEL_MIN_WORK && rayon::current_num_threads() > 1 {
+        if parallel {
             Ok(lags
                 .into_par_iter()
                 .map_init(Vec::new, |buf, lag| self.mi(lag, buf))
@@ -229,13 +241,7 @@ impl Binned {
     /// lag's own joint histogram, so consecutive updates of one histogram are a group apart
     /// (no store-to-load chain) and b\[n\] is read once. Counts, and the reduction of
     /// [`mi`](Self::mi), are the same: so is every value, bit for bit.
-    fn mi_group(
-        &self,
-        first: usize,
-        last: usize,
-        buf: &mut Vec<u32>,
-        cube: &mut Vec<u16>,
-    ) -> Vec<f64> {
+    fn mi_group(&self, first: usize, last: usize, buf: &mut Vec<u32>) -> Vec<f64> {
         let b = self.bins;
         let cells = b * b;
         let len = self.idx.len();
@@ -246,12 +252,9 @@ impl Binned {
         let common = len - last;
         let x = &self.idx[..common];
         let ys = &self.idx[first..];
-        if g == GROUP && b <= 16 && len <= u16::MAX as usize {
-            count_group3(x, ys, b, &mut buf[..GROUP * 272], cube);
-        } else if g == GROUP && cells <= 256 {
-            count_group::<256, 272>(x, ys, b, &mut buf[..GROUP * 272]);
-        } else if g == GROUP && cells <= 1024 {
+        let stride = if g == GROUP && cells <= 1024 {
             count_group::<1024, 1040>(x, ys, b, &mut buf[..GROUP * 1040]);
+            1040
         } else {
             for (n, &xi) in x.iter().enumerate() {
                 let r = xi as usize * b;
@@ -259,12 +262,6 @@ impl Binned {
                     buf[k * cells + r + yi as usize] += 1;
                 }
             }
-        }
-        let stride = if g == GROUP && cells <= 256 {
-            272
-        } else if g == GROUP && cells <= 1024 {
-            1040
-        } else {
             cells
         };
         // The tails: lag first + k has len − first − k pairs.
@@ -284,6 +281,77 @@ impl Binned {
                 reduce(h, b, m, &mut rows, &mut cols)
             })
             .collect()
+    }
+
+    /// AMI at lags `first..=last` for b ≤ [`ONE_HOT_ROW`] bins (series shorter than 2³²),
+    /// counted row by row of the joint histograms.
+    ///
+    /// Row a of the histogram of lag τ is the histogram of b\[n + τ\] over the samples n in
+    /// bin a. With one-hot rows O\[m\]\[j\] = (b\[m\] = j) of 16 bytes, the rows a of 16
+    /// consecutive lags τ₀..τ₀+15 at once are Σ_{n in bin a} (O\[n + τ₀\], …, O\[n + τ₀ + 15\]):
+    /// eight 32-byte lines per sample, added into eight registers of u8 counts (widened to
+    /// u32 every [`U8_RUN`] samples). Line m of the table holds O\[m\] and O\[m + 1\], so every
+    /// load is aligned whatever n. No histogram is stored to while it is counted (no
+    /// store-to-load chain), and a sample costs one vector add per two lags. Table rows past
+    /// the series are zero: the tails (lag τ has len − τ pairs) count themselves. The counts
+    /// equal the plain ones and [`reduce_pass`] sums them in [`reduce`]'s order: every value
+    /// is that of [`mi`](Self::mi), bit for bit.
+    fn at_lags_one_hot(&self, first: usize, last: usize, parallel: bool) -> Vec<f64> {
+        let len = self.idx.len();
+        let b = self.bins;
+        let passes = (last - first + 1).div_ceil(PASS_LAGS);
+        // Samples with a partner at some lag of the range: n < len − first.
+        let pairs = len - first;
+        // Line j holds rows j and j + 1, row j being sample first + j (zero past the
+        // series), as far as the last pass reads.
+        let lines = pairs + passes * PASS_LAGS;
+        // The table and the sample lists are reused by the thread's next call (a fresh
+        // 300 KiB allocation per window costs its page faults).
+        let (mut table, mut pos) = ONE_HOT_SCRATCH.take();
+        let tail = &self.idx[first..];
+        table.clear();
+        table.resize(lines, Line([0; 32]));
+        // Bin indices are below 16 (the mask only tells the compiler so).
+        for (line, &i) in table.iter_mut().zip(tail) {
+            line.0[i as usize & 15] = 1;
+        }
+        for (line, &i) in table.iter_mut().zip(&tail[1..]) {
+            line.0[ONE_HOT_ROW + (i as usize & 15)] = 1;
+        }
+        // The samples n < pairs grouped by bin (counting sort, ascending within a bin).
+        let mut start = vec![0usize; b + 1];
+        for &i in &self.idx[..pairs] {
+            start[i as usize + 1] += 1;
+        }
+        for k in 0..b {
+            start[k + 1] += start[k];
+        }
+        pos.clear();
+        pos.resize(pairs, 0u32);
+        let mut next = start.clone();
+        for (n, &i) in self.idx[..pairs].iter().enumerate() {
+            pos[next[i as usize]] = n as u32;
+            next[i as usize] += 1;
+        }
+        let run = |p: usize| -> Vec<f64> {
+            let lag0 = first + p * PASS_LAGS;
+            let width = (last + 1 - lag0).min(PASS_LAGS);
+            let regs = width.div_ceil(2);
+            let row_len = 32 * regs;
+            let mut counts = vec![0u32; b * row_len];
+            for (a, out) in counts.chunks_exact_mut(row_len).enumerate() {
+                let samples = &pos[start[a]..start[a + 1]];
+                count_rows(&table, samples, p * PASS_LAGS, regs, out);
+            }
+            reduce_pass(&counts, b, row_len, width, len - lag0)
+        };
+        let curves: Vec<Vec<f64>> = if parallel {
+            (0..passes).into_par_iter().map(run).collect()
+        } else {
+            (0..passes).map(run).collect()
+        };
+        ONE_HOT_SCRATCH.set((table, pos));
+        curves.concat()
     }
 
     /// The estimator kernel. `buf` is reused joint-histogram storage.
@@ -364,77 +432,162 @@ fn count_group<const CELLS: usize, const STRIDE: usize>(
     }
 }
 
-/// Stride of one pair-of-lags cube in [`count_group3`]: 16³ counters plus 64 bytes (no
-/// 4K aliasing between cubes).
-const CUBE_STRIDE: usize = 4096 + 32;
+thread_local! {
+    /// The one-hot table and sample lists of [`Binned::at_lags_one_hot`], kept per thread.
+    static ONE_HOT_SCRATCH: std::cell::Cell<(Vec<Line>, Vec<u32>)> =
+        const { std::cell::Cell::new((Vec::new(), Vec::new())) };
+}
 
-/// [`count_group`] for b ≤ 16 and series shorter than 65 536 samples, with half the
-/// increments: lags 2p and 2p + 1 of the group share one cube of counts of
-/// (x\[n\], ys\[n + 2p\], ys\[n + 2p + 1\]), b³ ≤ 4096 cells of u16 (a count never exceeds
-/// the series length), and the two joint histograms are its marginals, exact integers.
-fn count_group3(x: &[u16], ys: &[u16], b: usize, hist: &mut [u32], cube: &mut Vec<u16>) {
-    cube.clear();
-    cube.resize(GROUP / 2 * CUBE_STRIDE, 0);
-    {
-        let mut blocks = cube.chunks_exact_mut(CUBE_STRIDE);
-        let mut next = || {
-            blocks
-                .next()
-                .and_then(|c| <&mut [u16; CUBE_STRIDE]>::try_from(c).ok())
-        };
-        let (Some(c0), Some(c1), Some(c2), Some(c3)) = (next(), next(), next(), next()) else {
-            return;
-        };
-        let bb = b * b;
-        // A smooth series puts consecutive samples into the same cell, where each increment
-        // waits for the previous one's store: the two halves of the series are interleaved,
-        // so that dependent increments are two samples apart.
-        let half = x.len() / 2;
-        let (xa, xb) = x.split_at(half);
-        // Windows of ys from sample 0 and from sample `half` (they run past `half`).
-        let (ya, yb) = (ys, &ys[half..]);
-        let cell =
-            |r: usize, y: &[u16], i: usize| (r + y[i] as usize * b + y[i + 1] as usize) & 4095;
-        for (((&xi, y), &xj), z) in xa
-            .iter()
-            .zip(ya.windows(GROUP))
-            .zip(xb)
-            .zip(yb.windows(GROUP))
-        {
-            let (r, q) = (xi as usize * bb, xj as usize * bb);
-            c0[cell(r, y, 0)] += 1;
-            c1[cell(r, y, 2)] += 1;
-            c2[cell(r, y, 4)] += 1;
-            c3[cell(r, y, 6)] += 1;
-            c0[cell(q, z, 0)] += 1;
-            c1[cell(q, z, 2)] += 1;
-            c2[cell(q, z, 4)] += 1;
-            c3[cell(q, z, 6)] += 1;
-        }
-        // An odd length leaves the last sample of the second half.
-        for n in 2 * half..x.len() {
-            let r = x[n] as usize * bb;
-            let y = &ys[n..n + GROUP];
-            c0[cell(r, y, 0)] += 1;
-            c1[cell(r, y, 2)] += 1;
-            c2[cell(r, y, 4)] += 1;
-            c3[cell(r, y, 6)] += 1;
-        }
+/// Two one-hot rows of the AMI table, aligned so that a line never straddles cache lines.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(32))]
+struct Line([u8; 32]);
+
+/// Adds the table lines row0 + n + 2k, k < `regs` (one-hot rows row0 + n .. row0 + n +
+/// 2·`regs`) of every sample n in `samples` into `out`: 32·`regs` counters, lag row0 + t
+/// and bin j at t·16 + j; `regs` in 1..=8.
+fn count_rows(table: &[Line], samples: &[u32], row0: usize, regs: usize, out: &mut [u32]) {
+    match regs {
+        1 => count_rows_n::<1>(table, samples, row0, out),
+        2 => count_rows_n::<2>(table, samples, row0, out),
+        3 => count_rows_n::<3>(table, samples, row0, out),
+        4 => count_rows_n::<4>(table, samples, row0, out),
+        5 => count_rows_n::<5>(table, samples, row0, out),
+        6 => count_rows_n::<6>(table, samples, row0, out),
+        7 => count_rows_n::<7>(table, samples, row0, out),
+        _ => count_rows_n::<8>(table, samples, row0, out),
     }
-    // Marginals: h_{2p}[i·b + j] = Σ_k C[(i·b + j)·b + k], h_{2p+1}[i·b + k] = Σ_j C[…].
-    for p in 0..GROUP / 2 {
-        let c = &cube[p * CUBE_STRIDE..p * CUBE_STRIDE + b * b * b];
-        let (lo, hi) = hist[2 * p * 272..(2 * p + 2) * 272].split_at_mut(272);
-        for i in 0..b {
-            for j in 0..b {
-                let row = &c[(i * b + j) * b..(i * b + j + 1) * b];
-                lo[i * b + j] = row.iter().map(|&v| v as u32).sum();
-                for (h, &v) in hi[i * b..(i + 1) * b].iter_mut().zip(row) {
-                    *h += v as u32;
-                }
+}
+
+/// [`count_rows`] with `R` registers: AVX2 when the CPU has it, else portable (same counts).
+fn count_rows_n<const R: usize>(table: &[Line], samples: &[u32], row0: usize, out: &mut [u32]) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(simd) = crate::sinefit::v3() {
+        return simd.vectorize(RowsAvx::<R> {
+            simd,
+            table,
+            samples,
+            row0,
+            out,
+        });
+    }
+    count_rows_portable::<R>(table, samples, row0, out);
+}
+
+/// The portable [`count_rows_n`] (also the reference the AVX2 path must equal).
+fn count_rows_portable<const R: usize>(
+    table: &[Line],
+    samples: &[u32],
+    row0: usize,
+    out: &mut [u32],
+) {
+    let add = |a: [u8; 32], b: [u8; 32]| std::array::from_fn(|l| a[l].wrapping_add(b[l]));
+    rows_kernel::<R, [u8; 32]>(table, samples, row0, out, [0; 32], add, |w| w, |a| a);
+}
+
+/// [`count_rows_n`] on AVX2: the `R` accumulators are `u8x32` registers.
+#[cfg(target_arch = "x86_64")]
+struct RowsAvx<'a, const R: usize> {
+    simd: pulp::x86::V3,
+    table: &'a [Line],
+    samples: &'a [u32],
+    row0: usize,
+    out: &'a mut [u32],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<const R: usize> pulp::NullaryFnOnce for RowsAvx<'_, R> {
+    type Output = ();
+
+    #[inline(always)]
+    fn call(self) {
+        use pulp::Simd;
+        let RowsAvx {
+            simd,
+            table,
+            samples,
+            row0,
+            out,
+        } = self;
+        rows_kernel::<R, pulp::u8x32>(
+            table,
+            samples,
+            row0,
+            out,
+            simd.splat_u8s(0),
+            |a, b| simd.add_u8s(a, b),
+            pulp::cast,
+            pulp::cast,
+        );
+    }
+}
+
+/// The row-count loop over lanes `L` of 32 u8 counters: runs of [`U8_RUN`] samples summed in
+/// `R` accumulators, then widened into `out`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn rows_kernel<const R: usize, L: Copy>(
+    table: &[Line],
+    samples: &[u32],
+    row0: usize,
+    out: &mut [u32],
+    zero: L,
+    add: impl Fn(L, L) -> L,
+    load: impl Fn([u8; 32]) -> L,
+    store: impl Fn(L) -> [u8; 32],
+) {
+    for run in samples.chunks(U8_RUN) {
+        let mut acc = [zero; R];
+        for &n in run {
+            let s = n as usize + row0;
+            // Always in range: the table holds the lines of the last pass.
+            let Some(w) = table.get(s..s + 2 * R) else {
+                continue;
+            };
+            for (k, a) in acc.iter_mut().enumerate() {
+                *a = add(*a, load(w[2 * k].0));
+            }
+        }
+        for (o, a) in out.chunks_exact_mut(32).zip(acc) {
+            for (o, c) in o.iter_mut().zip(store(a)) {
+                *o += c as u32;
             }
         }
     }
+}
+
+/// The mutual information of the `width` lags of one pass of [`Binned::at_lags_one_hot`]:
+/// `counts` holds `b` rows of `row_len` counters (lag t, bin j at t·16 + j), and lag t has
+/// `pairs0` − t pairs. The sums of every lag are [`reduce`]'s, term by term in its order,
+/// the lags' chains interleaved (adding c ln c = +0 for an empty cell changes no sum of
+/// non-negative terms).
+fn reduce_pass(counts: &[u32], b: usize, row_len: usize, width: usize, pairs0: usize) -> Vec<f64> {
+    let table = xlnx_table();
+    let xl = |c: u32| match table.get(c as usize) {
+        Some(&v) => v,
+        None => xlnx(c),
+    };
+    let mut joint = [0.0f64; PASS_LAGS];
+    let mut rows = [[0u32; ONE_HOT_ROW]; PASS_LAGS];
+    let mut cols = [[0u32; ONE_HOT_ROW]; PASS_LAGS];
+    for (i, row) in counts.chunks_exact(row_len).enumerate().take(b) {
+        for j in 0..b {
+            for t in 0..width {
+                let c = row[t * ONE_HOT_ROW + j];
+                rows[t][i] += c;
+                cols[t][j] += c;
+                joint[t] += xl(c);
+            }
+        }
+    }
+    (0..width)
+        .map(|t| {
+            let sum_rows: f64 = rows[t][..b].iter().map(|&c| xl(c)).sum();
+            let sum_cols: f64 = cols[t][..b].iter().map(|&c| xl(c)).sum();
+            let mf = (pairs0 - t) as f64;
+            (mf.ln() + (joint[t] - sum_rows - sum_cols) / mf).max(0.0)
+        })
+        .collect()
 }
 
 /// The mutual information of a joint histogram `h` (b×b, row-major) of `m` pairs;
@@ -488,4 +641,52 @@ fn xlnx_table() -> &'static [f64] {
 /// or `max_lag >= series.len()`.
 pub fn ami(series: &[f64], max_lag: usize, cfg: &AmiConfig) -> Result<Vec<f64>> {
     Binned::new(series, cfg)?.at_lags(0..=max_lag)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dispatched_row_kernel_equals_the_portable_one() {
+        let idx: Vec<u16> = (0..2_000u32).map(|i| ((i * 7919) % 13) as u16).collect();
+        let table: Vec<Line> = (0..2_100)
+            .map(|j| {
+                let mut l = Line([0; 32]);
+                if let Some(&i) = idx.get(j) {
+                    l.0[i as usize] = 1;
+                }
+                if let Some(&i) = idx.get(j + 1) {
+                    l.0[16 + i as usize] = 1;
+                }
+                l
+            })
+            .collect();
+        let samples: Vec<u32> = (0..1_900).filter(|n| n % 3 != 1).collect();
+        for regs in 1..=8 {
+            let (mut got, mut want) = (vec![0u32; 32 * regs], vec![0u32; 32 * regs]);
+            count_rows(&table, &samples, 16, regs, &mut got);
+            match regs {
+                1 => count_rows_portable::<1>(&table, &samples, 16, &mut want),
+                2 => count_rows_portable::<2>(&table, &samples, 16, &mut want),
+                3 => count_rows_portable::<3>(&table, &samples, 16, &mut want),
+                4 => count_rows_portable::<4>(&table, &samples, 16, &mut want),
+                5 => count_rows_portable::<5>(&table, &samples, 16, &mut want),
+                6 => count_rows_portable::<6>(&table, &samples, 16, &mut want),
+                7 => count_rows_portable::<7>(&table, &samples, 16, &mut want),
+                _ => count_rows_portable::<8>(&table, &samples, 16, &mut want),
+            }
+            assert_eq!(got, want, "{regs} registers");
+            // Lag 16 + t, bin j: the plain count over the samples.
+            for t in 0..2 * regs {
+                for j in 0..16u16 {
+                    let plain = samples
+                        .iter()
+                        .filter(|&&n| idx.get(n as usize + 16 + t) == Some(&j))
+                        .count() as u32;
+                    assert_eq!(got[t * 16 + j as usize], plain, "lag {t} bin {j}");
+                }
+            }
+        }
+    }
 }

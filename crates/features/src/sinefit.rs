@@ -69,7 +69,7 @@ fn dot2(x: &[f64], c: &[f64], s: &[f64]) -> (f64, f64) {
 
 /// AVX2 (x86-64-v3), detected once.
 #[cfg(target_arch = "x86_64")]
-fn v3() -> Option<pulp::x86::V3> {
+pub(crate) fn v3() -> Option<pulp::x86::V3> {
     static V3: std::sync::OnceLock<Option<pulp::x86::V3>> = std::sync::OnceLock::new();
     *V3.get_or_init(pulp::x86::V3::try_new)
 }

@@ -256,3 +256,36 @@ fn grouped_kernels_equal_the_reference_bit_for_bit() {
         }
     }
 }
+
+#[test]
+fn one_hot_kernel_equals_the_reference_on_random_series_at_every_lag() {
+    // White (no runs of equal bins) and random-walk (long runs) series, every bin count of
+    // the one-hot kernel's reach, lag ranges of one and several passes, a series longer than
+    // 65 536 samples (counts past u16) and one whose bins hold more than 255 samples in a row.
+    let mut rng = rng(17);
+    let white: Vec<f64> = (0..3_001).map(|_| rng.random::<f64>()).collect();
+    let mut walk = vec![0.0f64; 70_001];
+    for n in 1..walk.len() {
+        walk[n] = walk[n - 1] + rng.random::<f64>() - 0.5;
+    }
+    for (series, ranges) in [
+        (&white, vec![(0usize, 40usize), (1, 1), (2_950, 3_000)]),
+        (&walk, vec![(66, 166), (69_990, 70_000)]),
+    ] {
+        for bins in [2usize, 3, 9, 16] {
+            let cfg = AmiConfig {
+                bins,
+                ..AmiConfig::default()
+            };
+            let b = Binned::new(series, &cfg).expect("valid");
+            for &(lo, hi) in &ranges {
+                let got = b.at_lags(lo..=hi).expect("lags");
+                assert_eq!(got.len(), hi - lo + 1);
+                for (lag, g) in (lo..=hi).zip(&got) {
+                    let want = reference_ami(b.indices(), bins, lag);
+                    assert_eq!(g.to_bits(), want.to_bits(), "bins {bins} lag {lag}");
+                }
+            }
+        }
+    }
+}

@@ -23,10 +23,17 @@ const GROUPED_MAX_CELLS: usize = 32 * 32;
 /// Bytes per sample of the one-hot table, and the largest bin count of the one-hot kernel.
 const ONE_HOT_ROW: usize = 16;
 
-/// Lags per pass of the one-hot kernel: eight 32-byte registers of counts, two lags each.
-const PASS_LAGS: usize = 16;
+/// Lags per pass of the one-hot kernel: eight 32-byte registers of 4-bit counts, four lags
+/// (16 bins each) per register.
+const PASS_LAGS: usize = 32;
 
-/// Samples counted in u8 lanes before the counts are widened (a u8 holds 255).
+/// One-hot rows per 32-byte register (8 bytes a row: 16 bins of 4 bits).
+const LINE_ROWS: usize = 4;
+
+/// Samples counted in 4-bit lanes before they are moved to u8 lanes (a nibble holds 15).
+const NIBBLE_RUN: usize = 15;
+
+/// Samples counted in u8 lanes before the counts are widened (a u8 holds 255 = 17 × 15).
 const U8_RUN: usize = 255;
 
 /// Entries of the cached c ln c table (32 KiB).
@@ -287,57 +294,58 @@ impl Binned {
     /// counted row by row of the joint histograms.
     ///
     /// Row a of the histogram of lag τ is the histogram of b\[n + τ\] over the samples n in
-    /// bin a. With one-hot rows O\[m\]\[j\] = (b\[m\] = j) of 16 bytes, the rows a of 16
-    /// consecutive lags τ₀..τ₀+15 at once are Σ_{n in bin a} (O\[n + τ₀\], …, O\[n + τ₀ + 15\]):
-    /// eight 32-byte lines per sample, added into eight registers of u8 counts (widened to
-    /// u32 every [`U8_RUN`] samples). Line m of the table holds O\[m\] and O\[m + 1\], so every
-    /// load is aligned whatever n. No histogram is stored to while it is counted (no
-    /// store-to-load chain), and a sample costs one vector add per two lags. Table rows past
-    /// the series are zero: the tails (lag τ has len − τ pairs) count themselves. The counts
-    /// equal the plain ones and [`reduce_pass`] sums them in [`reduce`]'s order: every value
-    /// is that of [`mi`](Self::mi), bit for bit.
+    /// bin a. With one-hot rows O\[m\] (bin j of sample m a 4-bit 1 at nibble j, 8 bytes), the
+    /// rows a of 32 consecutive lags τ₀..τ₀+31 at once are Σ_{n in bin a} (O\[n + τ₀\], …,
+    /// O\[n + τ₀ + 31\]): eight 32-byte lines per sample, added into eight registers of 4-bit
+    /// counts, moved to u8 counts every [`NIBBLE_RUN`] samples and widened to u32 every
+    /// [`U8_RUN`]. No histogram is stored to while it is counted (no store-to-load chain), and a sample
+    /// costs one vector add per four lags. Table rows past the series are zero: the tails
+    /// (lag τ has len − τ pairs) count themselves. The counts equal the plain ones and
+    /// [`reduce_pass`] sums them in [`reduce`]'s order: every value is that of
+    /// [`mi`](Self::mi), bit for bit.
     fn at_lags_one_hot(&self, first: usize, last: usize, parallel: bool) -> Vec<f64> {
         let len = self.idx.len();
         let b = self.bins;
         let passes = (last - first + 1).div_ceil(PASS_LAGS);
         // Samples with a partner at some lag of the range: n < len − first.
         let pairs = len - first;
-        // Line j holds rows j and j + 1, row j being sample first + j (zero past the
-        // series), as far as the last pass reads.
+        // Row j is sample first + j (zero past the series), as far as the last pass reads.
         let lines = pairs + passes * PASS_LAGS;
         // The table and the sample lists are reused by the thread's next call (a fresh
         // 300 KiB allocation per window costs its page faults).
         let (mut table, mut pos) = ONE_HOT_SCRATCH.take();
         let tail = &self.idx[first..];
         table.clear();
-        table.resize(lines, Line([0; 32]));
-        // Bin indices are below 16 (the mask only tells the compiler so).
-        for (line, &i) in table.iter_mut().zip(tail) {
-            line.0[i as usize & 15] = 1;
+        table.extend(tail.iter().map(|&i| 1u64 << (4 * (i as u32 & 15))));
+        table.resize(lines, 0);
+        // The samples n < pairs grouped by bin, ascending (a counting sort): the samples of
+        // a bin come in runs, and their table lines overlap.
+        let mut count = [[0usize; ONE_HOT_ROW]; 4];
+        for (n, &i) in self.idx[..pairs].iter().enumerate() {
+            // Four sets of counters: a smooth series puts consecutive samples into one bin,
+            // whose counter would carry a store-to-load chain.
+            count[n % 4][i as usize & 15] += 1;
         }
-        for (line, &i) in table.iter_mut().zip(&tail[1..]) {
-            line.0[ONE_HOT_ROW + (i as usize & 15)] = 1;
-        }
-        // The samples n < pairs grouped by bin (counting sort, ascending within a bin).
         let mut start = vec![0usize; b + 1];
-        for &i in &self.idx[..pairs] {
-            start[i as usize + 1] += 1;
-        }
-        for k in 0..b {
-            start[k + 1] += start[k];
+        let mut next = [0usize; ONE_HOT_ROW];
+        for a in 0..b {
+            next[a] = start[a];
+            start[a + 1] = start[a] + (0..4).map(|r| count[r][a]).sum::<usize>();
         }
         pos.clear();
         pos.resize(pairs, 0u32);
-        let mut next = start.clone();
         for (n, &i) in self.idx[..pairs].iter().enumerate() {
-            pos[next[i as usize]] = n as u32;
-            next[i as usize] += 1;
+            let slot = &mut next[i as usize & 15];
+            if let Some(p) = pos.get_mut(*slot) {
+                *p = n as u32;
+            }
+            *slot += 1;
         }
         let run = |p: usize| -> Vec<f64> {
             let lag0 = first + p * PASS_LAGS;
             let width = (last + 1 - lag0).min(PASS_LAGS);
-            let regs = width.div_ceil(2);
-            let row_len = 32 * regs;
+            let regs = width.div_ceil(LINE_ROWS);
+            let row_len = LINE_ROWS * ONE_HOT_ROW * regs;
             let mut counts = vec![0u32; b * row_len];
             for (a, out) in counts.chunks_exact_mut(row_len).enumerate() {
                 let samples = &pos[start[a]..start[a + 1]];
@@ -434,19 +442,14 @@ fn count_group<const CELLS: usize, const STRIDE: usize>(
 
 thread_local! {
     /// The one-hot table and sample lists of [`Binned::at_lags_one_hot`], kept per thread.
-    static ONE_HOT_SCRATCH: std::cell::Cell<(Vec<Line>, Vec<u32>)> =
+    static ONE_HOT_SCRATCH: std::cell::Cell<(Vec<u64>, Vec<u32>)> =
         const { std::cell::Cell::new((Vec::new(), Vec::new())) };
 }
 
-/// Two one-hot rows of the AMI table, aligned so that a line never straddles cache lines.
-#[derive(Debug, Clone, Copy)]
-#[repr(C, align(32))]
-struct Line([u8; 32]);
-
-/// Adds the table lines row0 + n + 2k, k < `regs` (one-hot rows row0 + n .. row0 + n +
-/// 2·`regs`) of every sample n in `samples` into `out`: 32·`regs` counters, lag row0 + t
-/// and bin j at t·16 + j; `regs` in 1..=8.
-fn count_rows(table: &[Line], samples: &[u32], row0: usize, regs: usize, out: &mut [u32]) {
+/// Adds the one-hot rows row0 + n .. row0 + n + 4·`regs` (bin j of a row at nibble j) of
+/// every sample n in `samples` into `out`: 64·`regs` counters, lag row0 + t and bin j at
+/// t·16 + j; `regs` in 1..=8.
+fn count_rows(table: &[u64], samples: &[u32], row0: usize, regs: usize, out: &mut [u32]) {
     match regs {
         1 => count_rows_n::<1>(table, samples, row0, out),
         2 => count_rows_n::<2>(table, samples, row0, out),
@@ -460,7 +463,7 @@ fn count_rows(table: &[Line], samples: &[u32], row0: usize, regs: usize, out: &m
 }
 
 /// [`count_rows`] with `R` registers: AVX2 when the CPU has it, else portable (same counts).
-fn count_rows_n<const R: usize>(table: &[Line], samples: &[u32], row0: usize, out: &mut [u32]) {
+fn count_rows_n<const R: usize>(table: &[u64], samples: &[u32], row0: usize, out: &mut [u32]) {
     #[cfg(target_arch = "x86_64")]
     if let Some(simd) = crate::sinefit::v3() {
         return simd.vectorize(RowsAvx::<R> {
@@ -476,20 +479,27 @@ fn count_rows_n<const R: usize>(table: &[Line], samples: &[u32], row0: usize, ou
 
 /// The portable [`count_rows_n`] (also the reference the AVX2 path must equal).
 fn count_rows_portable<const R: usize>(
-    table: &[Line],
+    table: &[u64],
     samples: &[u32],
     row0: usize,
     out: &mut [u32],
 ) {
-    let add = |a: [u8; 32], b: [u8; 32]| std::array::from_fn(|l| a[l].wrapping_add(b[l]));
-    rows_kernel::<R, [u8; 32]>(table, samples, row0, out, [0; 32], add, |w| w, |a| a);
+    let ops = LaneOps {
+        zero: [0u8; 32],
+        add: |a: [u8; 32], b: [u8; 32]| std::array::from_fn(|l| a[l].wrapping_add(b[l])),
+        low: |a: [u8; 32]| a.map(|v| v & 15),
+        high: |a: [u8; 32]| a.map(|v| v >> 4),
+        load: |w| w,
+        store: |a| a,
+    };
+    rows_kernel::<R, [u8; 32], _, _, _, _, _>(table, samples, row0, out, ops);
 }
 
 /// [`count_rows_n`] on AVX2: the `R` accumulators are `u8x32` registers.
 #[cfg(target_arch = "x86_64")]
 struct RowsAvx<'a, const R: usize> {
     simd: pulp::x86::V3,
-    table: &'a [Line],
+    table: &'a [u64],
     samples: &'a [u32],
     row0: usize,
     out: &'a mut [u32],
@@ -501,7 +511,7 @@ impl<const R: usize> pulp::NullaryFnOnce for RowsAvx<'_, R> {
 
     #[inline(always)]
     fn call(self) {
-        use pulp::Simd;
+        use pulp::{u16x16, u8x32, Simd};
         let RowsAvx {
             simd,
             table,
@@ -509,48 +519,80 @@ impl<const R: usize> pulp::NullaryFnOnce for RowsAvx<'_, R> {
             row0,
             out,
         } = self;
-        rows_kernel::<R, pulp::u8x32>(
-            table,
-            samples,
-            row0,
-            out,
-            simd.splat_u8s(0),
-            |a, b| simd.add_u8s(a, b),
-            pulp::cast,
-            pulp::cast,
-        );
+        let mask = simd.splat_u8s(15);
+        let ops = LaneOps {
+            zero: simd.splat_u8s(0),
+            add: |a, b| simd.add_u8s(a, b),
+            low: |a| simd.and_u8s(a, mask),
+            high: |a: u8x32| {
+                let shifted: u16x16 = simd.shr_const_u16x16::<4>(pulp::cast(a));
+                simd.and_u8s(pulp::cast(shifted), mask)
+            },
+            load: pulp::cast,
+            store: pulp::cast,
+        };
+        rows_kernel::<R, u8x32, _, _, _, _, _>(table, samples, row0, out, ops);
     }
 }
 
-/// The row-count loop over lanes `L` of 32 u8 counters: runs of [`U8_RUN`] samples summed in
-/// `R` accumulators, then widened into `out`.
-#[allow(clippy::too_many_arguments)]
+/// Lane operations of [`rows_kernel`] on 32 u8 counters: wrapping add, the low and the high
+/// nibble of each byte, load from and store to bytes.
+struct LaneOps<L, A, Lo, Hi, Ld, St> {
+    zero: L,
+    add: A,
+    low: Lo,
+    high: Hi,
+    load: Ld,
+    store: St,
+}
+
+/// The row-count loop: [`NIBBLE_RUN`] samples summed in `R` accumulators of 4-bit counts,
+/// moved to 2·`R` of u8 counts (even and odd bins), widened into `out` every [`U8_RUN`].
 #[inline(always)]
-fn rows_kernel<const R: usize, L: Copy>(
-    table: &[Line],
+fn rows_kernel<const R: usize, L, A, Lo, Hi, Ld, St>(
+    table: &[u64],
     samples: &[u32],
     row0: usize,
     out: &mut [u32],
-    zero: L,
-    add: impl Fn(L, L) -> L,
-    load: impl Fn([u8; 32]) -> L,
-    store: impl Fn(L) -> [u8; 32],
-) {
+    ops: LaneOps<L, A, Lo, Hi, Ld, St>,
+) where
+    L: Copy,
+    A: Fn(L, L) -> L,
+    Lo: Fn(L) -> L,
+    Hi: Fn(L) -> L,
+    Ld: Fn([u8; 32]) -> L,
+    St: Fn(L) -> [u8; 32],
+{
+    let bytes: &[u8] = pulp::bytemuck::cast_slice(table);
     for run in samples.chunks(U8_RUN) {
-        let mut acc = [zero; R];
-        for &n in run {
-            let s = n as usize + row0;
-            // Always in range: the table holds the lines of the last pass.
-            let Some(w) = table.get(s..s + 2 * R) else {
-                continue;
-            };
-            for (k, a) in acc.iter_mut().enumerate() {
-                *a = add(*a, load(w[2 * k].0));
+        let mut even = [ops.zero; R];
+        let mut odd = [ops.zero; R];
+        for short in run.chunks(NIBBLE_RUN) {
+            let mut acc = [ops.zero; R];
+            for &n in short {
+                let s = (n as usize + row0) * 8;
+                // Always in range: the table holds the rows of the last pass.
+                let Some(w) = bytes.get(s..s + 32 * R) else {
+                    continue;
+                };
+                let Ok(w) = <&[[u8; 32]; R]>::try_from(pulp::as_arrays::<32, u8>(w).0) else {
+                    continue;
+                };
+                for (a, &v) in acc.iter_mut().zip(w) {
+                    *a = (ops.add)(*a, (ops.load)(v));
+                }
+            }
+            for k in 0..R {
+                even[k] = (ops.add)(even[k], (ops.low)(acc[k]));
+                odd[k] = (ops.add)(odd[k], (ops.high)(acc[k]));
             }
         }
-        for (o, a) in out.chunks_exact_mut(32).zip(acc) {
-            for (o, c) in o.iter_mut().zip(store(a)) {
-                *o += c as u32;
+        // Register k, byte q: lag 4k + q/8, bins 2(q mod 8) (even) and 2(q mod 8) + 1 (odd).
+        for (k, o) in out.chunks_exact_mut(2 * 32).enumerate().take(R) {
+            let (e, d) = ((ops.store)(even[k]), (ops.store)(odd[k]));
+            for q in 0..32 {
+                o[2 * q] += e[q] as u32;
+                o[2 * q + 1] += d[q] as u32;
             }
         }
     }
@@ -571,12 +613,15 @@ fn reduce_pass(counts: &[u32], b: usize, row_len: usize, width: usize, pairs0: u
     let mut rows = [[0u32; ONE_HOT_ROW]; PASS_LAGS];
     let mut cols = [[0u32; ONE_HOT_ROW]; PASS_LAGS];
     for (i, row) in counts.chunks_exact(row_len).enumerate().take(b) {
+        for (t, lag) in row.chunks_exact(ONE_HOT_ROW).enumerate().take(width) {
+            rows[t][i] = lag[..b].iter().sum();
+            for (c, &v) in cols[t].iter_mut().zip(lag) {
+                *c += v;
+            }
+        }
         for j in 0..b {
-            for t in 0..width {
-                let c = row[t * ONE_HOT_ROW + j];
-                rows[t][i] += c;
-                cols[t][j] += c;
-                joint[t] += xl(c);
+            for (t, s) in joint.iter_mut().enumerate().take(width) {
+                *s += xl(row[t * ONE_HOT_ROW + j]);
             }
         }
     }
@@ -650,21 +695,13 @@ mod tests {
     #[test]
     fn dispatched_row_kernel_equals_the_portable_one() {
         let idx: Vec<u16> = (0..2_000u32).map(|i| ((i * 7919) % 13) as u16).collect();
-        let table: Vec<Line> = (0..2_100)
-            .map(|j| {
-                let mut l = Line([0; 32]);
-                if let Some(&i) = idx.get(j) {
-                    l.0[i as usize] = 1;
-                }
-                if let Some(&i) = idx.get(j + 1) {
-                    l.0[16 + i as usize] = 1;
-                }
-                l
-            })
+        let table: Vec<u64> = (0..2_100)
+            .map(|j| idx.get(j).map_or(0, |&i| 1u64 << (4 * i)))
             .collect();
+        // Runs longer than a nibble and than a u8 can count.
         let samples: Vec<u32> = (0..1_900).filter(|n| n % 3 != 1).collect();
         for regs in 1..=8 {
-            let (mut got, mut want) = (vec![0u32; 32 * regs], vec![0u32; 32 * regs]);
+            let (mut got, mut want) = (vec![0u32; 64 * regs], vec![0u32; 64 * regs]);
             count_rows(&table, &samples, 16, regs, &mut got);
             match regs {
                 1 => count_rows_portable::<1>(&table, &samples, 16, &mut want),
@@ -678,7 +715,7 @@ mod tests {
             }
             assert_eq!(got, want, "{regs} registers");
             // Lag 16 + t, bin j: the plain count over the samples.
-            for t in 0..2 * regs {
+            for t in 0..4 * regs {
                 for j in 0..16u16 {
                     let plain = samples
                         .iter()

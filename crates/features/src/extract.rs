@@ -13,6 +13,7 @@ use crate::summary::{
     fit_centred, rms_imbalance_valid, sequence_components, ModulusStats, SequenceComponents,
     ToneFit,
 };
+use crate::sums::{give_f64, take_f64};
 
 /// A length or hop, in samples or in seconds (rounded to the nearest sample).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -407,7 +408,8 @@ impl FeatureExtractor {
         let n = phases[0].len();
         let (supply, harmonics, phasors) = self.freq.estimate_full_valid(phases)?;
         let fs = self.sample_rate_hz;
-        let mut modulus = vec![0.0; n];
+        let mut modulus = take_f64();
+        modulus.resize(n, 0.0);
         park_modulus_unchecked(phases[0], phases[1], phases[2], &mut modulus);
         let (stats, sum_sq_dev) = ModulusStats::of(&modulus);
 
@@ -432,8 +434,11 @@ impl FeatureExtractor {
         // fit_tone(&modulus, fs, f_fit) with the mean and the sum of squared deviations the
         // statistics computed (the same expressions, the same bits).
         check_finite("series", &modulus)?;
-        let centred: Vec<f64> = modulus.iter().map(|v| v - stats.mean).collect();
+        let mut centred = take_f64();
+        centred.extend(modulus.iter().map(|v| v - stats.mean));
         let twice_supply = fit_centred(&centred, fs, f_fit, stats.mean, sum_sq_dev);
+        give_f64(centred);
+        give_f64(modulus);
 
         Ok(WindowFeatures {
             start_sample,

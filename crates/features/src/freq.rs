@@ -1,5 +1,6 @@
 //! Supply-frequency estimation over the three phases (eq. 6–9).
 
+use std::cell::RefCell;
 use std::f64::consts::PI;
 use std::sync::Arc;
 
@@ -10,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{check_phases, check_sample_rate, FeatureError, Result};
 use crate::harmonics::{HarmonicFit, HarmonicOrders, JointFit, SequencePhasors};
 use crate::sinefit::{dft_sums, Gram};
+use crate::sums::{give_f64, take_f64};
 
 /// Fewest periods of the lowest searched frequency a window must span.
 ///
@@ -325,6 +327,9 @@ impl FrequencyEstimator {
                 den += wgt;
             }
         }
+        for s in spectra {
+            give_c64(s);
+        }
         let delta = if den > 0.0 { num / den } else { 0.0 };
         let w0 = ((k_best as f64 + delta) * bin).clamp(w_lo, w_hi);
 
@@ -422,8 +427,11 @@ impl FrequencyEstimator {
             });
         }
         let means = crate::sums::sum3(phases, |_, v| v).map(|s| s / n as f64);
-        let centred: [Vec<f64>; 3] =
-            std::array::from_fn(|k| phases[k].iter().map(|v| v - means[k]).collect());
+        let centred: [Vec<f64>; 3] = std::array::from_fn(|k| {
+            let mut c = take_f64();
+            c.extend(phases[k].iter().map(|v| v - means[k]));
+            c
+        });
         if centred.iter().all(|c| c.iter().all(|&v| v == 0.0)) {
             return Err(FeatureError::ConstantSignal {
                 signal: "ia, ib and ic",
@@ -438,23 +446,54 @@ impl FrequencyEstimator {
         })
     }
 
-    fn spectra(&self, centred: &[Vec<f64>; 3]) -> Result<Vec<Vec<Complex64>>> {
-        let mut scratch = self.fft.make_scratch_vec();
-        let mut out = Vec::with_capacity(3);
-        for c in centred {
-            let mut input = c.clone();
-            let mut spec = self.fft.make_output_vec();
+    /// The spectra of the three centred phases, in buffers of the thread's pool (give them
+    /// back with [`give_c64`]).
+    fn spectra(&self, centred: &[Vec<f64>; 3]) -> Result<[Vec<Complex64>; 3]> {
+        let mut scratch = take_c64();
+        scratch.resize(self.fft.get_scratch_len(), Complex64::default());
+        let mut input = take_f64();
+        let mut out = [take_c64(), take_c64(), take_c64()];
+        for (c, spec) in centred.iter().zip(&mut out) {
+            input.clear();
+            input.extend_from_slice(c);
+            spec.resize(self.len / 2 + 1, Complex64::default());
             self.fft
-                .process_with_scratch(&mut input, &mut spec, &mut scratch)
+                .process_with_scratch(&mut input, spec, &mut scratch)
                 .map_err(|_| FeatureError::TooShort {
                     samples: c.len(),
                     needed: self.len,
                     what: "the FFT length",
                 })?;
-            out.push(spec);
         }
+        give_f64(input);
+        give_c64(scratch);
         Ok(out)
     }
+}
+
+thread_local! {
+    static C64_POOL: RefCell<Vec<Vec<Complex64>>> = const { RefCell::new(Vec::new()) };
+}
+
+/// An empty complex buffer from the thread's pool (see [`take_f64`]).
+fn take_c64() -> Vec<Complex64> {
+    let mut v = C64_POOL
+        .try_with(|p| p.borrow_mut().pop())
+        .ok()
+        .flatten()
+        .unwrap_or_default();
+    v.clear();
+    v
+}
+
+/// Returns a buffer from [`take_c64`] to the thread's pool.
+fn give_c64(v: Vec<Complex64>) {
+    let _ = C64_POOL.try_with(|p| {
+        let mut p = p.borrow_mut();
+        if p.len() < 8 {
+            p.push(v);
+        }
+    });
 }
 
 fn too_short(len: usize, fs: f64, min_hz: f64, periods: f64) -> FeatureError {
@@ -473,6 +512,14 @@ struct Prepared<'a> {
     centred: [Vec<f64>; 3],
     means: [f64; 3],
     fit_offset: bool,
+}
+
+impl Drop for Prepared<'_> {
+    fn drop(&mut self) {
+        for c in &mut self.centred {
+            give_f64(std::mem::take(c));
+        }
+    }
 }
 
 impl Prepared<'_> {

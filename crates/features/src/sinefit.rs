@@ -17,7 +17,9 @@ const BLOCK: usize = 512;
 /// Per block, Σ_i x[s+i] e^{jω(s+i)} = e^{jωs} · Σ_i x[s+i] e^{jωi}: the inner sums are
 /// plain dot products with a table (they vectorise), and the base phasor comes from
 /// `sin_cos`, so the round-off stays near machine precision for any N. The table is built
-/// by a complex rotation, re-seeded exactly every 64 entries.
+/// by a complex rotation, re-seeded exactly every 64 entries. The blocks' dot products are
+/// taken two at a time ([`dot2_pair`]), each with its own accumulators, then combined in
+/// block order: the same bits as one block of one series at a time.
 pub(crate) fn dft_sums<const K: usize, const M: usize>(
     series: [&[f64]; K],
     omegas: [f64; M],
@@ -27,30 +29,132 @@ pub(crate) fn dft_sums<const K: usize, const M: usize>(
     let width = BLOCK.min(n);
     let mut tc = vec![0.0; width];
     let mut ts = vec![0.0; width];
+    let blocks = n.div_ceil(BLOCK);
+    // Task t is block t / K of series t % K.
+    let task = |t: usize| {
+        let start = (t / K) * BLOCK;
+        series[t % K]
+            .get(start..(start + BLOCK).min(n))
+            .unwrap_or(&[])
+    };
+    let mut sums = vec![(0.0, 0.0); blocks * K];
     for (m, &w) in omegas.iter().enumerate() {
-        let (sw, cw) = w.sin_cos();
-        for i in 0..width {
-            if i % 64 == 0 {
-                (ts[i], tc[i]) = (w * i as f64).sin_cos();
+        rotation_table(w, &mut tc, &mut ts);
+        let mut t = 0;
+        while t < sums.len() {
+            let xa = task(t);
+            if t + 1 < sums.len() && task(t + 1).len() == xa.len() {
+                (sums[t], sums[t + 1]) = dot2_pair(xa, task(t + 1), &tc, &ts);
+                t += 2;
             } else {
-                let (c, s) = (tc[i - 1], ts[i - 1]);
-                tc[i] = c * cw - s * sw;
-                ts[i] = s * cw + c * sw;
+                sums[t] = dot2(xa, &tc, &ts);
+                t += 1;
             }
         }
-        let mut start = 0;
-        while start < n {
-            let end = (start + BLOCK).min(n);
-            let (bs, bc) = (w * start as f64).sin_cos();
-            for k in 0..K {
-                let (sc, ss) = dot2(&series[k][start..end], &tc, &ts);
-                acc[m][k].0 += bc * sc - bs * ss;
-                acc[m][k].1 += bs * sc + bc * ss;
+        for (b, block) in sums.chunks_exact(K.max(1)).enumerate() {
+            let (bs, bc) = (w * (b * BLOCK) as f64).sin_cos();
+            for (a, &(sc, ss)) in acc[m].iter_mut().zip(block) {
+                a.0 += bc * sc - bs * ss;
+                a.1 += bs * sc + bc * ss;
             }
-            start = end;
         }
     }
     acc
+}
+
+/// Entries of the rotation table between exact seeds.
+const SEED_EVERY: usize = 64;
+
+/// (cos ωi, sin ωi) for i < `tc.len()`: `sin_cos` every [`SEED_EVERY`] entries, a complex
+/// rotation by ω in between. The segments between seeds are independent recurrences, advanced
+/// in lockstep so that their dependency chains overlap (each entry is the same expression).
+fn rotation_table(w: f64, tc: &mut [f64], ts: &mut [f64]) {
+    let width = tc.len().min(ts.len());
+    let (sw, cw) = w.sin_cos();
+    for i in (0..width).step_by(SEED_EVERY) {
+        (ts[i], tc[i]) = (w * i as f64).sin_cos();
+    }
+    for r in 1..SEED_EVERY {
+        for i in (r..width).step_by(SEED_EVERY) {
+            let (c, s) = (tc[i - 1], ts[i - 1]);
+            tc[i] = c * cw - s * sw;
+            ts[i] = s * cw + c * sw;
+        }
+    }
+}
+
+/// [`dot2`] of two equally long series against one table, in one pass: twice the
+/// independent accumulator chains of one, each fed the same products in the same order.
+fn dot2_pair(xa: &[f64], xb: &[f64], c: &[f64], s: &[f64]) -> ((f64, f64), (f64, f64)) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(simd) = v3() {
+        if xa.len() == xb.len() {
+            return simd.vectorize(Dot2PairAvx {
+                simd,
+                x: [xa, xb],
+                c,
+                s,
+            });
+        }
+    }
+    (dot2(xa, c, s), dot2(xb, c, s))
+}
+
+/// [`dot2_pair`] on AVX2: per series, the two registers of [`Dot2Avx`] per sum.
+#[cfg(target_arch = "x86_64")]
+struct Dot2PairAvx<'a> {
+    simd: pulp::x86::V3,
+    x: [&'a [f64]; 2],
+    c: &'a [f64],
+    s: &'a [f64],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl pulp::NullaryFnOnce for Dot2PairAvx<'_> {
+    type Output = ((f64, f64), (f64, f64));
+
+    #[inline(always)]
+    fn call(self) -> ((f64, f64), (f64, f64)) {
+        use pulp::f64x4;
+        let Dot2PairAvx { simd, x, c, s } = self;
+        let len = x[0].len().min(x[1].len());
+        let (c, s) = (&c[..len], &s[..len]);
+        let zero = simd.splat_f64x4(0.0);
+        let (mut ac0, mut ac1, mut as0, mut as1) = (zero, zero, zero, zero);
+        let (mut bc0, mut bc1, mut bs0, mut bs1) = (zero, zero, zero, zero);
+        let lo = |a: &[f64; 8]| f64x4(a[0], a[1], a[2], a[3]);
+        let hi = |a: &[f64; 8]| f64x4(a[4], a[5], a[6], a[7]);
+        let (cs, cr) = pulp::as_arrays::<8, f64>(c);
+        let (ss, sr) = pulp::as_arrays::<8, f64>(s);
+        let (xas, xar) = pulp::as_arrays::<8, f64>(&x[0][..len]);
+        let (xbs, xbr) = pulp::as_arrays::<8, f64>(&x[1][..len]);
+        for (((xa, xb), cc), sc) in xas.iter().zip(xbs).zip(cs).zip(ss) {
+            let (a0, a1, b0, b1) = (lo(xa), hi(xa), lo(xb), hi(xb));
+            let (cl, ch, sl, sh) = (lo(cc), hi(cc), lo(sc), hi(sc));
+            ac0 = simd.add_f64x4(ac0, simd.mul_f64x4(a0, cl));
+            ac1 = simd.add_f64x4(ac1, simd.mul_f64x4(a1, ch));
+            as0 = simd.add_f64x4(as0, simd.mul_f64x4(a0, sl));
+            as1 = simd.add_f64x4(as1, simd.mul_f64x4(a1, sh));
+            bc0 = simd.add_f64x4(bc0, simd.mul_f64x4(b0, cl));
+            bc1 = simd.add_f64x4(bc1, simd.mul_f64x4(b1, ch));
+            bs0 = simd.add_f64x4(bs0, simd.mul_f64x4(b0, sl));
+            bs1 = simd.add_f64x4(bs1, simd.mul_f64x4(b1, sh));
+        }
+        let lanes = |a: f64x4, b: f64x4| [a.0, a.1, a.2, a.3, b.0, b.1, b.2, b.3];
+        let finish = |c0, c1, s0, s1, xr: &[f64]| {
+            let mut rc: f64 = lanes(c0, c1).iter().sum();
+            let mut rs: f64 = lanes(s0, s1).iter().sum();
+            for ((&xv, &cv), &sv) in xr.iter().zip(cr).zip(sr) {
+                rc += xv * cv;
+                rs += xv * sv;
+            }
+            (rc, rs)
+        };
+        (
+            finish(ac0, ac1, as0, as1, xar),
+            finish(bc0, bc1, bs0, bs1, xbr),
+        )
+    }
 }
 
 /// (Σ x·c, Σ x·s) over the length of `x` (`c`, `s` at least as long), with eight independent
@@ -306,6 +410,43 @@ mod tests {
                 (ra.to_bits(), rb.to_bits()),
                 "len {len}"
             );
+        }
+    }
+
+    #[test]
+    fn many_series_and_lockstep_table_equal_one_at_a_time_bit_for_bit() {
+        let x: [Vec<f64>; 3] = std::array::from_fn(|k| {
+            (0..1003)
+                .map(|i| ((i * 7919 + 31 * k) % 113) as f64 * 0.37 - 20.0)
+                .collect()
+        });
+        let c: Vec<f64> = (0..1003).map(|i| (0.011 * i as f64).cos()).collect();
+        let s: Vec<f64> = (0..1003).map(|i| (0.011 * i as f64).sin()).collect();
+        for len in [0, 7, 8, 9, 512, 1003] {
+            let (ga, gb) = dot2_pair(&x[0][..len], &x[1][..len], &c, &s);
+            for (got, k) in [(ga, 0), (gb, 1)] {
+                let want = dot2_portable(&x[k][..len], &c, &s);
+                assert_eq!(got.0.to_bits(), want.0.to_bits(), "len {len}");
+                assert_eq!(got.1.to_bits(), want.1.to_bits(), "len {len}");
+            }
+        }
+        // The table as one sequential recurrence re-seeded every 64 entries.
+        let w = 0.0271;
+        for width in [1, 63, 64, 65, 300, 512] {
+            let (mut tc, mut ts) = (vec![0.0; width], vec![0.0; width]);
+            rotation_table(w, &mut tc, &mut ts);
+            let (sw, cw) = w.sin_cos();
+            let (mut rc, mut rs) = (vec![0.0f64; width], vec![0.0f64; width]);
+            for i in 0..width {
+                if i % 64 == 0 {
+                    (rs[i], rc[i]) = (w * i as f64).sin_cos();
+                } else {
+                    rc[i] = rc[i - 1] * cw - rs[i - 1] * sw;
+                    rs[i] = rs[i - 1] * cw + rc[i - 1] * sw;
+                }
+            }
+            assert_eq!(tc, rc);
+            assert_eq!(ts, rs);
         }
     }
 

@@ -1,8 +1,42 @@
-//! Sums of three series at once, each in index order (the bits of `Iterator::sum`).
+//! Sums of three series at once, each in index order (the bits of `Iterator::sum`), and
+//! per-thread reusable sample buffers.
 //!
 //! A sequential f64 sum is a chain of dependent additions, bound by their latency; three
 //! independent chains in one loop overlap, and every sum keeps its own order: the same
 //! value, bit for bit, as summing each series alone.
+
+use std::cell::RefCell;
+
+/// Buffers kept per thread by [`give_f64`].
+const POOL_LEN: usize = 16;
+
+thread_local! {
+    static F64_POOL: RefCell<Vec<Vec<f64>>> = const { RefCell::new(Vec::new()) };
+}
+
+/// An empty f64 buffer, with the capacity of one the thread returned earlier if any.
+///
+/// A window's working copies are a few 80 KB buffers: allocated afresh per window they cost
+/// page faults each time the allocator returns the freed memory to the system.
+pub(crate) fn take_f64() -> Vec<f64> {
+    let mut v = F64_POOL
+        .try_with(|p| p.borrow_mut().pop())
+        .ok()
+        .flatten()
+        .unwrap_or_default();
+    v.clear();
+    v
+}
+
+/// Returns a buffer from [`take_f64`] to the thread's pool.
+pub(crate) fn give_f64(v: Vec<f64>) {
+    let _ = F64_POOL.try_with(|p| {
+        let mut p = p.borrow_mut();
+        if p.len() < POOL_LEN {
+            p.push(v);
+        }
+    });
+}
 
 /// [Σ_n f(0, a\[n\]), Σ_n f(1, b\[n\]), Σ_n f(2, c\[n\])], each from −0.0 in index order like
 /// `Iterator::sum`; the series are equally long.

@@ -90,6 +90,27 @@ fn main() -> Result<(), motordiag_features::FeatureError> {
     time("window", &mut || {
         std::hint::black_box(fx.window(p).ok());
     });
+    // Digests of every field of the window's features (default and wide frequency range),
+    // to compare builds bit for bit.
+    let wide = FeatureConfig {
+        freq: FreqConfig {
+            min_hz: 5.0,
+            max_hz: 120.0,
+            ..FreqConfig::default()
+        },
+        ..FeatureConfig::default()
+    };
+    let fx_wide = FeatureExtractor::new(&wide, fs)?;
+    for (name, w) in [("default", fx.window(p)?), ("wide", fx_wide.window(p)?)] {
+        let text = serde_json::to_string(&w).unwrap_or_default();
+        let digest = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+        });
+        println!(
+            "{name:8} features digest {digest:016x} ({} bytes of JSON)",
+            text.len()
+        );
+    }
     let w = fx.window(p)?;
     println!(
         "f = {:.6} Hz, AMI at lag {} = {:.6} nats, 2f amplitude {:.5}, ripple pp/mean {:.5}, \

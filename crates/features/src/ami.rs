@@ -142,6 +142,28 @@ impl Binned {
                 }),
             BinEdges::Fixed { min, max } => (min, max),
         };
+        Self::from_edges(series, cfg, mean, lo, hi)
+    }
+
+    /// [`Binned::new`] of a series whose extrema the caller folded from ±∞ by `f64::min`
+    /// and `f64::max` in index order: with per-window edges and no mean removal they are the
+    /// edges (the same values as the fold of `new`, since v − 0 = v).
+    pub(crate) fn with_extrema(
+        series: &[f64],
+        cfg: &AmiConfig,
+        min: f64,
+        max: f64,
+    ) -> Result<Self> {
+        if cfg.edges != BinEdges::PerWindow || cfg.remove_mean || series.is_empty() {
+            return Self::new(series, cfg);
+        }
+        cfg.check()?;
+        check_finite("series", series)?;
+        Self::from_edges(series, cfg, 0.0, min, max)
+    }
+
+    /// Bins `series` − `mean` into `cfg.bins` equal bins over [lo, hi].
+    fn from_edges(series: &[f64], cfg: &AmiConfig, mean: f64, lo: f64, hi: f64) -> Result<Self> {
         if hi <= lo {
             return Err(FeatureError::ConstantSignal {
                 signal: "series",

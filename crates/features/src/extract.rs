@@ -7,11 +7,11 @@ use crate::ami::{AmiConfig, Binned};
 use crate::error::{check_finite, check_phases, check_sample_rate, FeatureError, Result};
 use crate::freq::{FreqConfig, FrequencyEstimator, SupplyEstimate};
 use crate::harmonics::{HarmonicFit, SequencePhasors};
-use crate::park::park_modulus_unchecked;
+use crate::park::park_modulus_sum_unchecked;
 use crate::stream::WindowStream;
 use crate::summary::{
-    fit_centred, rms_imbalance_valid, sequence_components, ModulusStats, SequenceComponents,
-    ToneFit,
+    fit_centred, rms_imbalance_of, rms_imbalance_valid, sequence_components, ModulusStats,
+    SequenceComponents, ToneFit,
 };
 use crate::sums::{give_f64, take_f64};
 
@@ -377,11 +377,16 @@ impl FeatureExtractor {
     }
 
     /// The fault-region AMI values: lags and AMI (nats) interpolated between integer lags.
-    fn ami_window(&self, modulus: &[f64], location_lags: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+    fn ami_window(
+        &self,
+        modulus: &[f64],
+        location_lags: f64,
+        stats: &ModulusStats,
+    ) -> Result<(Vec<f64>, Vec<f64>)> {
         let lags = self.cfg.fault_window.lags(location_lags);
         let lo = lags.iter().fold(f64::INFINITY, |a, &b| a.min(b)).floor() as usize;
         let hi = lags.iter().fold(0.0f64, |a, &b| a.max(b)).ceil() as usize;
-        let binned = Binned::new(modulus, &self.cfg.ami)?;
+        let binned = Binned::with_extrema(modulus, &self.cfg.ami, stats.min, stats.max)?;
         let curve = binned.at_lags(lo..=hi)?;
         let values = lags
             .iter()
@@ -406,16 +411,17 @@ impl FeatureExtractor {
     ) -> Result<WindowFeatures> {
         // The callers checked the phases (equal lengths, finite) once for all windows.
         let n = phases[0].len();
-        let (supply, harmonics, phasors) = self.freq.estimate_full_valid(phases)?;
+        let (supply, harmonics, phasors, sq_dev) = self.freq.estimate_window_valid(phases)?;
         let fs = self.sample_rate_hz;
         let mut modulus = take_f64();
         modulus.resize(n, 0.0);
-        park_modulus_unchecked(phases[0], phases[1], phases[2], &mut modulus);
-        let (stats, sum_sq_dev) = ModulusStats::of(&modulus);
+        let (sum, min, max) =
+            park_modulus_sum_unchecked(phases[0], phases[1], phases[2], &mut modulus);
+        let (stats, sum_sq_dev) = ModulusStats::of_parts(&modulus, sum, min, max);
 
         let location_lags = fs / (2.0 * supply.frequency_hz);
         let (lags, values) = if with_ami {
-            self.ami_window(&modulus, location_lags)?
+            self.ami_window(&modulus, location_lags, &stats)?
         } else {
             (Vec::new(), Vec::new())
         };
@@ -452,7 +458,10 @@ impl FeatureExtractor {
             },
             twice_supply,
             sequence: sequence_components(&supply.phases),
-            rms_imbalance: rms_imbalance_valid(phases)?,
+            rms_imbalance: match sq_dev {
+                Some(sq_dev) => rms_imbalance_of(sq_dev, phases)?,
+                None => rms_imbalance_valid(phases)?,
+            },
             harmonics,
             phasors,
         })

@@ -247,12 +247,34 @@ impl FrequencyEstimator {
         &self,
         phases: [&[f64]; 3],
     ) -> Result<(SupplyEstimate, HarmonicFit, SequencePhasors)> {
+        let (est, harmonics, phasors, _) = self.estimate_window_valid(phases)?;
+        Ok((est, harmonics, phasors))
+    }
+
+    /// [`estimate_full_valid`](Self::estimate_full_valid), and with `fit_offset` the
+    /// per-phase sums of squared deviations from the mean, Σ (x − x̄)², that the fit computed
+    /// (`None` without the offset fit).
+    pub(crate) fn estimate_window_valid(
+        &self,
+        phases: [&[f64]; 3],
+    ) -> Result<(
+        SupplyEstimate,
+        HarmonicFit,
+        SequencePhasors,
+        Option<[f64; 3]>,
+    )> {
         let p = self.prepare_valid(phases)?;
         let w = match self.cfg.method {
             FreqMethod::Fast => self.fast(&p)?,
             FreqMethod::Grid => self.grid(&p),
         };
-        self.conclude(&p, w)
+        let (est, harmonics, phasors, totals) = self.conclude_totals(&p, w)?;
+        Ok((
+            est,
+            harmonics,
+            phasors,
+            self.cfg.fit_offset.then_some(totals),
+        ))
     }
 
     /// The estimate at the maximiser `w`: fits, range edge, harmonics.
@@ -261,9 +283,19 @@ impl FrequencyEstimator {
         p: &Prepared<'_>,
         w: f64,
     ) -> Result<(SupplyEstimate, HarmonicFit, SequencePhasors)> {
-        let (mut est, joint) = p.finish(w, self.sample_rate_hz, &self.cfg.harmonics)?;
+        let (est, harmonics, phasors, _) = self.conclude_totals(p, w)?;
+        Ok((est, harmonics, phasors))
+    }
+
+    /// [`conclude`](Self::conclude) and Σx² of the fitted series.
+    fn conclude_totals(
+        &self,
+        p: &Prepared<'_>,
+        w: f64,
+    ) -> Result<(SupplyEstimate, HarmonicFit, SequencePhasors, [f64; 3])> {
+        let (mut est, joint, totals) = p.finish(w, self.sample_rate_hz, &self.cfg.harmonics)?;
         est.range_edge = self.range_edge(p, w, est.cost);
-        Ok((est, joint.harmonics(), joint.phasors()))
+        Ok((est, joint.harmonics(), joint.phasors(), totals))
     }
 
     fn range_edge(&self, p: &Prepared<'_>, w: f64, cost: f64) -> RangeEdge {
@@ -443,6 +475,7 @@ impl FrequencyEstimator {
             centred,
             means,
             fit_offset: self.cfg.fit_offset,
+            last: std::cell::Cell::new(None),
         })
     }
 
@@ -506,12 +539,17 @@ fn too_short(len: usize, fs: f64, min_hz: f64, periods: f64) -> FeatureError {
     }
 }
 
+/// (Σ x cos ωn, Σ x sin ωn) of the three phases at one ω.
+type PhaseSums = [(f64, f64); 3];
+
 /// Checked phases of one window, centred copies ready for the fits.
 struct Prepared<'a> {
     raw: [&'a [f64]; 3],
     centred: [Vec<f64>; 3],
     means: [f64; 3],
     fit_offset: bool,
+    /// The last single-frequency sums (see [`Prepared::sums_at`]).
+    last: std::cell::Cell<Option<(f64, PhaseSums)>>,
 }
 
 impl Drop for Prepared<'_> {
@@ -542,8 +580,25 @@ impl Prepared<'_> {
         }
     }
 
+    /// The sums at one frequency, from the last single-frequency evaluation when it was at
+    /// the same `w` (the fast path's final cost and the fit are).
+    fn sums_at(&self, w: f64) -> [(f64, f64); 3] {
+        if let Some((last, sums)) = self.last.get() {
+            if last.to_bits() == w.to_bits() {
+                return sums;
+            }
+        }
+        let [sums] = dft_sums(self.series(), [w]);
+        self.last.set(Some((w, sums)));
+        sums
+    }
+
     fn cost_many<const M: usize>(&self, ws: [f64; M]) -> [f64; M] {
-        let sums = dft_sums(self.series(), ws);
+        let sums: [[(f64, f64); 3]; M] = if M == 1 {
+            std::array::from_fn(|m| self.sums_at(ws[m]))
+        } else {
+            dft_sums(self.series(), ws)
+        };
         let sx = self.sum_x();
         let n = self.centred[0].len();
         std::array::from_fn(|m| {
@@ -563,8 +618,8 @@ impl Prepared<'_> {
         w: f64,
         fs: f64,
         harmonics: &HarmonicOrders,
-    ) -> Result<(SupplyEstimate, JointFit)> {
-        let [sums] = dft_sums(self.series(), [w]);
+    ) -> Result<(SupplyEstimate, JointFit, [f64; 3])> {
+        let sums = self.sums_at(w);
         let sx = self.sum_x();
         let n = self.centred[0].len();
         let g = Gram::new(w, n);
@@ -615,7 +670,7 @@ impl Prepared<'_> {
             cost,
             range_edge: RangeEdge::Inside,
         };
-        Ok((est, joint))
+        Ok((est, joint, totals))
     }
 }
 

@@ -58,6 +58,43 @@ pub(crate) fn park_modulus_unchecked(ia: &[f64], ib: &[f64], ic: &[f64], out: &m
     }
 }
 
+/// [`park_modulus_unchecked`], also returning the modulus's sum in index order from −0.0
+/// (the bits of `Iterator::sum`), minimum and maximum. The sum's chain of dependent additions
+/// runs beside the vectorised modulus instead of after it; the extrema are taken per lane
+/// (the modulus is never NaN nor −0, so they do not depend on the order).
+pub(crate) fn park_modulus_sum_unchecked(
+    ia: &[f64],
+    ib: &[f64],
+    ic: &[f64],
+    out: &mut [f64],
+) -> (f64, f64, f64) {
+    const W: usize = 8;
+    let n = out.len().min(ia.len()).min(ib.len()).min(ic.len());
+    let (mut sum, mut lo, mut hi) = (-0.0f64, [f64::INFINITY; W], [f64::NEG_INFINITY; W]);
+    let chunks = n / W;
+    for j in 0..chunks {
+        let r = j * W..(j + 1) * W;
+        let o = &mut out[r.clone()];
+        park_modulus_unchecked(&ia[r.clone()], &ib[r.clone()], &ic[r], o);
+        for (l, &m) in o.iter().enumerate() {
+            sum += m;
+            lo[l] = lo[l].min(m);
+            hi[l] = hi[l].max(m);
+        }
+    }
+    let r = chunks * W..n;
+    let o = &mut out[r.clone()];
+    park_modulus_unchecked(&ia[r.clone()], &ib[r.clone()], &ic[r], o);
+    for (l, &m) in o.iter().enumerate() {
+        sum += m;
+        lo[l] = lo[l].min(m);
+        hi[l] = hi[l].max(m);
+    }
+    let min = lo.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+    let max = hi.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+    (sum, min, max)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -66,6 +103,28 @@ mod tests {
     fn constants_are_what_they_say() {
         assert!((SQRT_2_3 - (2.0f64 / 3.0).sqrt()).abs() < 1e-15);
         assert!((INV_SQRT_6 - 1.0 / 6.0f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn fused_sum_and_extrema_equal_the_separate_ones() {
+        let n = 1_003;
+        let ph: [Vec<f64>; 3] = std::array::from_fn(|k| {
+            (0..n)
+                .map(|i| (0.031 * i as f64 + 2.1 * k as f64).cos() * (1.0 + 1e-3 * i as f64))
+                .collect()
+        });
+        let want = park_modulus(&ph[0], &ph[1], &ph[2]).expect("equal lengths");
+        for len in [0, 5, 8, 1_003] {
+            let mut got = vec![0.0; len];
+            let (sum, min, max) =
+                park_modulus_sum_unchecked(&ph[0][..len], &ph[1][..len], &ph[2][..len], &mut got);
+            assert_eq!(got, want[..len]);
+            let s: f64 = want[..len].iter().sum();
+            assert_eq!(sum.to_bits(), s.to_bits(), "len {len}");
+            let mn = want[..len].iter().fold(f64::INFINITY, |a, &b| a.min(b));
+            let mx = want[..len].iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+            assert_eq!((min.to_bits(), max.to_bits()), (mn.to_bits(), mx.to_bits()));
+        }
     }
 
     #[test]

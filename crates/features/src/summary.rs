@@ -154,13 +154,20 @@ pub(crate) fn rms_imbalance_valid(phases: [&[f64]; 3]) -> Result<f64> {
         });
     }
     let m = crate::sums::sum3(phases, |_, v| v).map(|s| s / n as f64);
-    let rms =
-        crate::sums::sum3(phases, |k, v| (v - m[k]) * (v - m[k])).map(|s| (s / n as f64).sqrt());
+    let sq_dev = crate::sums::sum3(phases, |k, v| (v - m[k]) * (v - m[k]));
+    rms_imbalance_of(sq_dev, phases)
+}
+
+/// [`rms_imbalance`] from the per-phase sums of squared deviations from the mean,
+/// Σ (x − x̄)², of phases already checked (equal lengths, finite, non-empty).
+pub(crate) fn rms_imbalance_of(sq_dev: [f64; 3], phases: [&[f64]; 3]) -> Result<f64> {
+    let n = phases[0].len();
+    let rms = sq_dev.map(|s| (s / n as f64).sqrt());
     let mean = rms.iter().sum::<f64>() / 3.0;
     if mean == 0.0 {
         return Err(FeatureError::ConstantSignal {
             signal: "ia, ib and ic",
-            value: phases[0][0],
+            value: phases[0].first().copied().unwrap_or(0.0),
         });
     }
     Ok(rms.iter().map(|r| (r - mean).abs()).fold(0.0, f64::max) / mean)
@@ -180,21 +187,15 @@ pub struct ModulusStats {
 }
 
 impl ModulusStats {
-    /// Statistics of a non-empty series, and its sum of squared deviations from the mean.
-    pub(crate) fn of(x: &[f64]) -> (Self, f64) {
+    /// Statistics of a non-empty series whose sum (in index order from −0.0), minimum and
+    /// maximum are known, and its sum of squared deviations from the mean (in index order).
+    pub(crate) fn of_parts(x: &[f64], sum: f64, min: f64, max: f64) -> (Self, f64) {
         let n = x.len() as f64;
-        let mean = x.iter().sum::<f64>() / n;
-        // One pass for the three chains (each in index order: the same values as three).
-        let (mut ss, mut min, mut max) = (-0.0f64, f64::INFINITY, f64::NEG_INFINITY);
-        for &v in x {
-            ss += (v - mean) * (v - mean);
-            min = min.min(v);
-            max = max.max(v);
-        }
-        let var = ss / n;
+        let mean = sum / n;
+        let ss = x.iter().fold(-0.0f64, |s, &v| s + (v - mean) * (v - mean));
         let stats = ModulusStats {
             mean,
-            std: var.sqrt(),
+            std: (ss / n).sqrt(),
             min,
             max,
         };

@@ -234,23 +234,11 @@ impl ToneBasis {
         let o = usize::from(offset);
         let p = o + 2 * hs.len();
         let mut m = vec![0.0; p * p];
-        // C(kω), S(kω) for the integer multipliers k = h, h ± g (at most 2·64), each computed
-        // once: k·ω is the same product for every pair giving that k.
-        let mut memo = vec![None; 2 * MAX_HARMONIC_ORDER as usize + 2];
-        let mut cs = |k: f64| match memo.get(k as usize).copied().flatten() {
-            Some(v) => v,
-            None => {
-                let v = geometric(k * omega, nf);
-                if let Some(slot) = memo.get_mut(k as usize) {
-                    *slot = Some(v);
-                }
-                v
-            }
-        };
+        let cs = |theta: f64| geometric(theta, nf);
         if offset {
             m[0] = nf;
             for (i, &h) in hs.iter().enumerate() {
-                let (c, s) = cs(h);
+                let (c, s) = cs(h * omega);
                 // Column 0 (the lower triangle): ⟨cos hω, 1⟩, ⟨sin hω, 1⟩.
                 m[(1 + 2 * i) * p] = c;
                 m[(2 + 2 * i) * p] = s;
@@ -258,8 +246,8 @@ impl ToneBasis {
         }
         for (i, &h) in hs.iter().enumerate() {
             for (j, &g) in hs.iter().enumerate().take(i + 1) {
-                let (cd, sd) = cs(h - g);
-                let (cp, sp) = cs(h + g);
+                let (cd, sd) = cs((h - g) * omega);
+                let (cp, sp) = cs((h + g) * omega);
                 let (ci, si) = (o + 2 * i, o + 2 * i + 1);
                 let (cj, sj) = (o + 2 * j, o + 2 * j + 1);
                 m[ci * p + cj] = 0.5 * (cd + cp);

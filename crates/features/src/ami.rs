@@ -641,11 +641,26 @@ fn reduce_pass(counts: &[u32], b: usize, row_len: usize, width: usize, pairs0: u
                 *c += v;
             }
         }
-        for j in 0..b {
-            for (t, s) in joint.iter_mut().enumerate().take(width) {
-                *s += xl(row[t * ONE_HOT_ROW + j]);
+    }
+    // Four lags at a time, their sums in registers; a register's lags past `width` (counted
+    // by the kernel, zero or beyond the range) are summed and dropped.
+    for (g, sums) in joint
+        .chunks_exact_mut(4)
+        .enumerate()
+        .take(width.div_ceil(4))
+    {
+        let mut acc = [0.0f64; 4];
+        for row in counts.chunks_exact(row_len).take(b) {
+            let Some(q) = row.get(64 * g..64 * g + 64) else {
+                continue;
+            };
+            for j in 0..b.min(ONE_HOT_ROW) {
+                for (u, a) in acc.iter_mut().enumerate() {
+                    *a += xl(q[u * ONE_HOT_ROW + j]);
+                }
             }
         }
+        sums.copy_from_slice(&acc);
     }
     (0..width)
         .map(|t| {

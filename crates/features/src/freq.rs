@@ -1,5 +1,6 @@
 //! Supply-frequency estimation over the three phases (eq. 6–9).
 
+use std::cell::RefCell;
 use std::f64::consts::PI;
 use std::sync::Arc;
 
@@ -10,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{check_phases, check_sample_rate, FeatureError, Result};
 use crate::harmonics::{HarmonicFit, HarmonicOrders, JointFit, SequencePhasors};
 use crate::sinefit::{dft_sums, Gram};
+use crate::sums::{give_f64, take_f64};
 
 /// Fewest periods of the lowest searched frequency a window must span.
 ///
@@ -245,12 +247,34 @@ impl FrequencyEstimator {
         &self,
         phases: [&[f64]; 3],
     ) -> Result<(SupplyEstimate, HarmonicFit, SequencePhasors)> {
+        let (est, harmonics, phasors, _) = self.estimate_window_valid(phases)?;
+        Ok((est, harmonics, phasors))
+    }
+
+    /// [`estimate_full_valid`](Self::estimate_full_valid), and with `fit_offset` the
+    /// per-phase sums of squared deviations from the mean, Σ (x − x̄)², that the fit computed
+    /// (`None` without the offset fit).
+    pub(crate) fn estimate_window_valid(
+        &self,
+        phases: [&[f64]; 3],
+    ) -> Result<(
+        SupplyEstimate,
+        HarmonicFit,
+        SequencePhasors,
+        Option<[f64; 3]>,
+    )> {
         let p = self.prepare_valid(phases)?;
         let w = match self.cfg.method {
             FreqMethod::Fast => self.fast(&p)?,
             FreqMethod::Grid => self.grid(&p),
         };
-        self.conclude(&p, w)
+        let (est, harmonics, phasors, totals) = self.conclude_totals(&p, w)?;
+        Ok((
+            est,
+            harmonics,
+            phasors,
+            self.cfg.fit_offset.then_some(totals),
+        ))
     }
 
     /// The estimate at the maximiser `w`: fits, range edge, harmonics.
@@ -259,9 +283,19 @@ impl FrequencyEstimator {
         p: &Prepared<'_>,
         w: f64,
     ) -> Result<(SupplyEstimate, HarmonicFit, SequencePhasors)> {
-        let (mut est, joint) = p.finish(w, self.sample_rate_hz, &self.cfg.harmonics)?;
+        let (est, harmonics, phasors, _) = self.conclude_totals(p, w)?;
+        Ok((est, harmonics, phasors))
+    }
+
+    /// [`conclude`](Self::conclude) and Σx² of the fitted series.
+    fn conclude_totals(
+        &self,
+        p: &Prepared<'_>,
+        w: f64,
+    ) -> Result<(SupplyEstimate, HarmonicFit, SequencePhasors, [f64; 3])> {
+        let (mut est, joint, totals) = p.finish(w, self.sample_rate_hz, &self.cfg.harmonics)?;
         est.range_edge = self.range_edge(p, w, est.cost);
-        Ok((est, joint.harmonics(), joint.phasors()))
+        Ok((est, joint.harmonics(), joint.phasors(), totals))
     }
 
     fn range_edge(&self, p: &Prepared<'_>, w: f64, cost: f64) -> RangeEdge {
@@ -324,6 +358,9 @@ impl FrequencyEstimator {
                 num += wgt * delta.clamp(-1.0, 1.0);
                 den += wgt;
             }
+        }
+        for s in spectra {
+            give_c64(s);
         }
         let delta = if den > 0.0 { num / den } else { 0.0 };
         let w0 = ((k_best as f64 + delta) * bin).clamp(w_lo, w_hi);
@@ -422,8 +459,11 @@ impl FrequencyEstimator {
             });
         }
         let means = crate::sums::sum3(phases, |_, v| v).map(|s| s / n as f64);
-        let centred: [Vec<f64>; 3] =
-            std::array::from_fn(|k| phases[k].iter().map(|v| v - means[k]).collect());
+        let centred: [Vec<f64>; 3] = std::array::from_fn(|k| {
+            let mut c = take_f64();
+            c.extend(phases[k].iter().map(|v| v - means[k]));
+            c
+        });
         if centred.iter().all(|c| c.iter().all(|&v| v == 0.0)) {
             return Err(FeatureError::ConstantSignal {
                 signal: "ia, ib and ic",
@@ -435,26 +475,58 @@ impl FrequencyEstimator {
             centred,
             means,
             fit_offset: self.cfg.fit_offset,
+            last: std::cell::Cell::new(None),
         })
     }
 
-    fn spectra(&self, centred: &[Vec<f64>; 3]) -> Result<Vec<Vec<Complex64>>> {
-        let mut scratch = self.fft.make_scratch_vec();
-        let mut out = Vec::with_capacity(3);
-        for c in centred {
-            let mut input = c.clone();
-            let mut spec = self.fft.make_output_vec();
+    /// The spectra of the three centred phases, in buffers of the thread's pool (give them
+    /// back with [`give_c64`]).
+    fn spectra(&self, centred: &[Vec<f64>; 3]) -> Result<[Vec<Complex64>; 3]> {
+        let mut scratch = take_c64();
+        scratch.resize(self.fft.get_scratch_len(), Complex64::default());
+        let mut input = take_f64();
+        let mut out = [take_c64(), take_c64(), take_c64()];
+        for (c, spec) in centred.iter().zip(&mut out) {
+            input.clear();
+            input.extend_from_slice(c);
+            spec.resize(self.len / 2 + 1, Complex64::default());
             self.fft
-                .process_with_scratch(&mut input, &mut spec, &mut scratch)
+                .process_with_scratch(&mut input, spec, &mut scratch)
                 .map_err(|_| FeatureError::TooShort {
                     samples: c.len(),
                     needed: self.len,
                     what: "the FFT length",
                 })?;
-            out.push(spec);
         }
+        give_f64(input);
+        give_c64(scratch);
         Ok(out)
     }
+}
+
+thread_local! {
+    static C64_POOL: RefCell<Vec<Vec<Complex64>>> = const { RefCell::new(Vec::new()) };
+}
+
+/// An empty complex buffer from the thread's pool (see [`take_f64`]).
+fn take_c64() -> Vec<Complex64> {
+    let mut v = C64_POOL
+        .try_with(|p| p.borrow_mut().pop())
+        .ok()
+        .flatten()
+        .unwrap_or_default();
+    v.clear();
+    v
+}
+
+/// Returns a buffer from [`take_c64`] to the thread's pool.
+fn give_c64(v: Vec<Complex64>) {
+    let _ = C64_POOL.try_with(|p| {
+        let mut p = p.borrow_mut();
+        if p.len() < 8 {
+            p.push(v);
+        }
+    });
 }
 
 fn too_short(len: usize, fs: f64, min_hz: f64, periods: f64) -> FeatureError {
@@ -467,12 +539,25 @@ fn too_short(len: usize, fs: f64, min_hz: f64, periods: f64) -> FeatureError {
     }
 }
 
+/// (Σ x cos ωn, Σ x sin ωn) of the three phases at one ω.
+type PhaseSums = [(f64, f64); 3];
+
 /// Checked phases of one window, centred copies ready for the fits.
 struct Prepared<'a> {
     raw: [&'a [f64]; 3],
     centred: [Vec<f64>; 3],
     means: [f64; 3],
     fit_offset: bool,
+    /// The last single-frequency sums (see [`Prepared::sums_at`]).
+    last: std::cell::Cell<Option<(f64, PhaseSums)>>,
+}
+
+impl Drop for Prepared<'_> {
+    fn drop(&mut self) {
+        for c in &mut self.centred {
+            give_f64(std::mem::take(c));
+        }
+    }
 }
 
 impl Prepared<'_> {
@@ -495,8 +580,25 @@ impl Prepared<'_> {
         }
     }
 
+    /// The sums at one frequency, from the last single-frequency evaluation when it was at
+    /// the same `w` (the fast path's final cost and the fit are).
+    fn sums_at(&self, w: f64) -> [(f64, f64); 3] {
+        if let Some((last, sums)) = self.last.get() {
+            if last.to_bits() == w.to_bits() {
+                return sums;
+            }
+        }
+        let [sums] = dft_sums(self.series(), [w]);
+        self.last.set(Some((w, sums)));
+        sums
+    }
+
     fn cost_many<const M: usize>(&self, ws: [f64; M]) -> [f64; M] {
-        let sums = dft_sums(self.series(), ws);
+        let sums: [[(f64, f64); 3]; M] = if M == 1 {
+            std::array::from_fn(|m| self.sums_at(ws[m]))
+        } else {
+            dft_sums(self.series(), ws)
+        };
         let sx = self.sum_x();
         let n = self.centred[0].len();
         std::array::from_fn(|m| {
@@ -516,8 +618,8 @@ impl Prepared<'_> {
         w: f64,
         fs: f64,
         harmonics: &HarmonicOrders,
-    ) -> Result<(SupplyEstimate, JointFit)> {
-        let [sums] = dft_sums(self.series(), [w]);
+    ) -> Result<(SupplyEstimate, JointFit, [f64; 3])> {
+        let sums = self.sums_at(w);
         let sx = self.sum_x();
         let n = self.centred[0].len();
         let g = Gram::new(w, n);
@@ -568,7 +670,7 @@ impl Prepared<'_> {
             cost,
             range_edge: RangeEdge::Inside,
         };
-        Ok((est, joint))
+        Ok((est, joint, totals))
     }
 }
 

@@ -507,7 +507,7 @@ fn twin_reference_follows_the_logs_motor_metadata_and_falls_back_without_it() {
             "--seeds",
             "1",
             "--duration-s",
-            "1",
+            "2.5",
             "-q",
         ],
     );
@@ -530,6 +530,9 @@ fn twin_reference_follows_the_logs_motor_metadata_and_falls_back_without_it() {
         "{}",
         fact(&doc, "supply")
     );
+    // The figures come from the first window; the facts speak of the whole log.
+    assert_eq!(fact(&doc, "duration"), "2.500 s (25000 samples)");
+    assert!(html.contains("2.500 s at 10000 Hz; figures from the first 1.000 s window"));
     let (log_a, twin_a) = pair_a(&fact(&doc, "mean modulus: log, twin"));
     assert!(
         (log_a - twin_a).abs() < 0.005 * log_a,

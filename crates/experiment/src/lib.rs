@@ -23,6 +23,7 @@ mod dataset;
 mod demo;
 mod error;
 mod evaluate;
+mod head;
 mod manifest;
 mod memory;
 mod pipeline;
@@ -46,6 +47,7 @@ pub use error::{Context, ExperimentError, Result};
 pub use evaluate::{
     evaluate, render_evaluation, Cell, Detectability, EvaluateConfig, Evaluation, Row, Split,
 };
+pub use head::{read_head, LogHead};
 pub use manifest::{Entry, Manifest, CONDITION_COLUMNS};
 pub use memory::diagnose_bytes;
 pub use pipeline::{

@@ -13,10 +13,10 @@ use crate::summary::{
     fit_centred, rms_imbalance_of, rms_imbalance_valid, sequence_components, ModulusStats,
     SequenceComponents, ToneFit,
 };
+use crate::sums::{give_f64, take_f64};
 use crate::voltage::{
     voltage_features, NegativeSequenceCircuit, VoltageFeatures, VOLTAGE_FEATURES,
 };
-use crate::sums::{give_f64, take_f64};
 
 /// A length or hop, in samples or in seconds (rounded to the nearest sample).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

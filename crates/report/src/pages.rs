@@ -13,7 +13,7 @@ use std::path::Path;
 
 use motordiag_diagnose::DiagnosisModel;
 use motordiag_experiment::{
-    diagnose_log, feature_set_name, read_log, Cell, Condition, Context as _, Detectability,
+    diagnose_file, feature_set_name, read_head, Cell, Condition, Context as _, Detectability,
     EvaluateConfig, Evaluation, FileVerdict, LoadSpec, MotorSpec, Noise, Row, CONDITION_RECORD,
     MOTOR_RECORD,
 };
@@ -346,13 +346,15 @@ pub fn diagnosis_report(
     path: &Path,
     excerpt_s: f64,
 ) -> Result<(BuiltReport, DiagnosisFigures)> {
-    let read = read_log(path)?;
+    // Two streamed passes: the verdict over the whole log, then its first window for the
+    // figures; memory is a window, whatever the length of the log.
+    let verdict = diagnose_file(model, path)?;
+    let head = read_head(path, |fs| Ok(model.features().extractor(fs)?.window_len()))?;
+    let read = &head.read;
     let log = &read.log;
-    let verdict = diagnose_log(model, log, &path.display().to_string())?;
     let fs = log.sample_rate_hz;
     let config = &model.features().config;
-    let window_len = model.features().extractor(fs)?.window_len();
-    let n = window_len.min(log.len());
+    let n = log.len();
     let phases = [&log.ia[..n], &log.ib[..n], &log.ic[..n]];
     let features = extract_window(phases, fs, config).context_with(|| {
         format!(
@@ -476,7 +478,11 @@ pub fn diagnosis_report(
         ("sample rate".to_string(), format!("{fs} Hz")),
         (
             "duration".to_string(),
-            format!("{:.3} s ({} samples)", log.duration_s(), log.len()),
+            format!(
+                "{:.3} s ({} samples)",
+                head.total_duration_s(),
+                head.total_samples
+            ),
         ),
         (
             "topic, layout".to_string(),
@@ -631,7 +637,7 @@ pub fn diagnosis_report(
         subtitle: Some(format!(
             "{:.3} s at {fs} Hz; figures from the first {window_s:.3} s window; supply \
              f̂ = {supply_hz:.3} Hz",
-            log.duration_s()
+            head.total_duration_s()
         )),
         verdict: Some(verdict_block(&verdict, model_name)?),
         sections,

@@ -117,3 +117,52 @@ fn streamed_diagnosis_is_the_whole_log_diagnosis() {
         v.verdict.sentence
     );
 }
+
+#[test]
+fn the_head_of_a_log_is_its_first_samples_with_the_whole_files_findings() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut log = log();
+    log.metadata = vec![motordiag_log::MetadataRecord {
+        name: "condition".into(),
+        entries: [("label".to_string(), "healthy".to_string())].into(),
+    }];
+    let cut = |read: &motordiag_log::ReadOutcome, n: usize| {
+        let mut r = read.clone();
+        for p in [&mut r.log.ia, &mut r.log.ib, &mut r.log.ic] {
+            p.truncate(n);
+        }
+        r.time_ns.truncate(n);
+        r
+    };
+    for declared in [true, false] {
+        let path = dir.path().join(format!("head-{declared}.mcap"));
+        if declared {
+            motordiag_log::write_log_file(&path, &log, &Default::default()).expect("write");
+        } else {
+            raw_mcap(&path, &log, false);
+        }
+        let whole = motordiag_experiment::read_log(&path).expect("whole");
+        // The head length is asked for at the log's rate.
+        let head = motordiag_experiment::read_head(&path, |fs| {
+            assert_eq!(fs, 10_000.0);
+            Ok(12_345)
+        })
+        .expect("head");
+        assert_eq!(head.total_samples, 35_000, "declared: {declared}");
+        assert_eq!(head.read.log.len(), 12_345);
+        assert_eq!(head.read, cut(&whole, 12_345), "declared: {declared}");
+        if declared {
+            assert_eq!(head.read.log.metadata, log.metadata);
+        }
+        // A head longer than the log is the whole log.
+        let all = motordiag_experiment::read_head(&path, |_| Ok(1 << 20)).expect("all");
+        assert_eq!(all.read, whole);
+    }
+    // A NaN past the head still refuses the log, as the whole read does.
+    let mut nan = log.clone();
+    nan.ic[30_000] = f64::NAN;
+    let path = dir.path().join("nan-late.mcap");
+    raw_mcap(&path, &nan, true);
+    let err = motordiag_experiment::read_head(&path, |_| Ok(100)).unwrap_err();
+    assert!(crate::chain(&err).contains("NaN"), "{}", crate::chain(&err));
+}

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use motordiag_experiment::DatasetConfig;
+use motordiag_experiment::{voltage_noise_pct, DatasetConfig};
 use motordiag_log::Layout;
 
 use crate::pipeline::Bar;
@@ -20,7 +20,7 @@ Examples:
 
 Healthy runs are repeated once per fault resistance so that classes stay balanced. Each run
 is one MCAP log named after its condition; an interrupted run continues where it stopped
-(complete logs are kept: they are written to a temporary file and renamed when done)."
+(a log there is kept when it reads whole and holds the requested condition, else redone)."
 )]
 pub struct Args {
     /// Output folder (created if missing).
@@ -63,9 +63,16 @@ pub struct Args {
     /// Output sample rate (Hz).
     #[arg(long, default_value_t = 10_000.0)]
     pub sample_rate_hz: f64,
-    /// Message layout of the logs (block is the most compact and fastest).
-    #[arg(long, default_value = "block")]
-    pub encoding: Layout,
+    /// Message layout of the logs [default: block (most compact and fastest); cdr with
+    /// --with-voltages, the only layout that holds them].
+    #[arg(long)]
+    pub encoding: Option<Layout>,
+    /// Record the terminal phase voltages va, vb, vc too.
+    #[arg(long)]
+    pub with_voltages: bool,
+    /// Voltage sensor noise, % of the phase voltage peak (default 0.5 with --with-voltages).
+    #[arg(long, value_name = "PCT", requires = "with_voltages")]
+    pub voltage_noise_pct: Option<f64>,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -88,7 +95,8 @@ impl Args {
             seed_offset: self.seed_offset,
             duration_s: self.duration_s,
             sample_rate_hz: self.sample_rate_hz,
-            encoding: self.encoding,
+            encoding: (self.encoding).unwrap_or(DatasetConfig::default_layout(self.with_voltages)),
+            voltage_noise_pct: voltage_noise_pct(self.with_voltages, self.voltage_noise_pct),
         }
     }
 }
@@ -97,13 +105,7 @@ impl Args {
 pub fn run(args: Args) -> Result<()> {
     let (manifest, summary) =
         motordiag_experiment::generate(&args.config(), &Bar::new(args.quiet))?;
-    crate::out::outln!(
-        "dataset: {} logs ({} simulated, {} kept from an earlier run); manifest {}",
-        summary.written + summary.kept,
-        summary.written,
-        summary.kept,
-        manifest.display()
-    )?;
+    crate::out::outln!("dataset: {summary}; manifest {}", manifest.display())?;
     Ok(())
 }
 

@@ -2,10 +2,10 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context};
+use anyhow::bail;
 use motordiag_log::{Compression, Layout};
 
-use motordiag_experiment::{Condition, MotorSpec, Noise};
+use motordiag_experiment::{voltage_noise_pct, Condition, McapTarget, MotorSpec, Noise};
 
 /// Arguments of `simulate`.
 #[derive(Debug, Clone, clap::Args)]
@@ -20,8 +20,8 @@ use motordiag_experiment::{Condition, MotorSpec, Noise};
         MCAP: topic /motor/currents, one CDR message per sample (--encoding cdr, opens in \
         Foxglove), json, or block; the motor parameters and the condition (supply, load, mu, \
         r_f, noise, seed, software version) are stored as Metadata records. \
-        CSV columns: t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a (SI units; floats \
-        written so they read back bit-exact). The run starts in the equivalent-circuit \
+        CSV columns: t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a (,va,vb,vc with \
+        --with-voltages; SI units; floats written so they read back bit-exact). The run starts in the equivalent-circuit \
         steady state, so every sample is steady state. Outputs appear only when complete."
 )]
 pub struct Args {
@@ -95,6 +95,12 @@ pub struct Args {
     /// Seed of the sensor noise (same seed, same bytes).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Record the terminal phase voltages va, vb, vc too (cdr layout; CSV columns va,vb,vc).
+    #[arg(long)]
+    pub with_voltages: bool,
+    /// Voltage sensor noise, % of the phase voltage peak (default 0.5 with --with-voltages).
+    #[arg(long, value_name = "PCT", requires = "with_voltages")]
+    pub voltage_noise_pct: Option<f64>,
 }
 
 /// The twin run described by the command line.
@@ -114,7 +120,7 @@ pub fn condition(args: &Args) -> anyhow::Result<Condition> {
         unbalance_pct: args.unbalance_pct,
         unbalance_angle_deg: args.unbalance_angle_deg,
         adc_lsb_a: args.adc_lsb_a,
-        voltage_noise_pct: None,
+        voltage_noise_pct: voltage_noise_pct(args.with_voltages, args.voltage_noise_pct),
         duration_s: args.duration_s,
         sample_rate_hz: args.sample_rate_hz,
         seed: args.seed,
@@ -136,16 +142,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .collect();
     crate::files::check_distinct(&inputs, &outputs)?;
     let condition = condition(&args)?;
-    let cfg = condition.sim_config()?;
-    let out = motordiag_twin::simulate(&cfg).context("running the motor twin")?;
-    if let Some(csv) = &args.csv {
-        let mut text = Vec::with_capacity(out.len() * 120);
-        motordiag_experiment::write_sim_csv(&out, &mut text)?;
-        crate::files::write_atomic(csv, &text)?;
-    }
-    if let Some(path) = &args.output {
-        condition.write_mcap(out, path, args.encoding, args.compression)?;
-    }
+    // Written piece by piece as the twin makes them: memory does not grow with the duration
+    // (the layout is checked before anything is simulated).
+    let mcap = args.output.as_deref().map(|path| McapTarget {
+        path,
+        layout: args.encoding,
+        compression: args.compression,
+    });
+    motordiag_experiment::simulate_to_files(&condition, mcap, args.csv.as_deref())?;
     Ok(())
 }
 

@@ -17,39 +17,49 @@
 //! Long loops report through a [`Progress`] (a progress bar lives in the caller);
 //! [`NoProgress`] ignores it.
 
+mod checks;
 mod condition;
 mod dataset;
 mod demo;
 mod error;
 mod evaluate;
+mod head;
 mod manifest;
+mod memory;
 mod pipeline;
+mod simwrite;
 mod stream;
 
 use std::io::Write as _;
 use std::path::Path;
 
+pub use checks::MAX_CURRENT_A;
 pub use condition::{
-    software_record, write_sim_csv, Condition, LoadSpec, MotorSpec, Noise, CONDITION_RECORD,
-    MOTOR_RECORD, SOFTWARE_RECORD,
+    software_record, voltage_noise_pct, write_sim_csv, Condition, LoadSpec, MotorSpec, Noise,
+    CONDITION_RECORD, DEFAULT_VOLTAGE_NOISE_PCT, MOTOR_RECORD, SOFTWARE_RECORD,
 };
 pub use dataset::{
-    generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned, Summary,
+    check_kept_log, generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned,
+    Summary, VOLTAGE_COLUMN,
 };
 pub use demo::run_demo;
 pub use error::{Context, ExperimentError, Result};
 pub use evaluate::{
     evaluate, render_evaluation, Cell, Detectability, EvaluateConfig, Evaluation, Row, Split,
 };
+pub use head::{read_head, LogHead};
 pub use manifest::{Entry, Manifest, CONDITION_COLUMNS};
+pub use memory::diagnose_bytes;
 pub use pipeline::{
-    build_dataset, classifier_config, feature_set_name, feature_spec, log_windows,
-    manifest_windows, manifest_windows_rates, model_meta, too_short, train, LogFeatures, RowOrigin,
+    build_dataset, classifier_config, diagnose_with_voltages, feature_set_name, feature_spec,
+    log_circuit, log_windows, log_windows_with_voltages, manifest_windows, manifest_windows_rates,
+    manifest_windows_voltages, model_meta, motor_circuit, too_short, train, LogFeatures, RowOrigin,
     TrainConfig, FEATURE_SETS,
 };
+pub use simwrite::{simulate_to_files, McapTarget, SIM_CHUNK_SAMPLES};
 pub use stream::{
     diagnose_file, diagnose_files, diagnose_log, file_windows, read_log, render_verdicts,
-    stream_batches, FileVerdict, Streamed,
+    stream_batches, stream_batches_with_voltages, FileVerdict, Streamed,
 };
 
 /// Hears of the progress of a long loop (over runs or logs); called from worker threads.

@@ -19,8 +19,14 @@ use crate::ExperimentError;
 /// Reads the currents of an MCAP log with the default reader settings.
 pub fn read_log(path: &Path) -> Result<ReadOutcome> {
     let cfg = ReadConfig::default().check()?;
-    motordiag_log::read_currents_file(path, &cfg)
-        .context_with(|| format!("reading currents from {}", path.display()))
+    let read = motordiag_log::read_currents_file(path, &cfg)
+        .context_with(|| format!("reading currents from {}", path.display()))?;
+    crate::checks::steady_rate(path, &read.warnings)?;
+    crate::checks::analysis_rate(path, read.log.sample_rate_hz)?;
+    let log = &read.log;
+    crate::checks::magnitudes(0, [&log.ia, &log.ib, &log.ic])
+        .context_with(|| format!("analysing {}", path.display()))?;
+    Ok(read)
 }
 
 /// What [`stream_batches`] read.
@@ -30,6 +36,8 @@ pub struct Streamed {
     pub sample_rate_hz: f64,
     /// Samples per phase.
     pub samples: u64,
+    /// Whether the log has phase voltages.
+    pub has_voltages: bool,
 }
 
 /// Streams the currents of the log at `path`: `on_batch` gets each batch of samples with the
@@ -43,22 +51,45 @@ pub struct Streamed {
 /// `on_batch` error after it.
 pub fn stream_batches(
     path: &Path,
-    on_batch: impl FnMut(f64, [&[f64]; 3]) -> Result<()> + Send,
+    mut on_batch: impl FnMut(f64, [&[f64]; 3]) -> Result<()> + Send,
+) -> Result<Option<Streamed>> {
+    stream_batches_with_voltages(path, |fs, currents, _| on_batch(fs, currents))
+}
+
+/// [`stream_batches`] with the phase voltages `va, vb, vc` of each batch beside its
+/// currents, when the log has them (`None` for a current-only log; see
+/// [`motordiag_log::SampleBatch::voltages`]).
+pub fn stream_batches_with_voltages(
+    path: &Path,
+    mut on_batch: impl FnMut(f64, [&[f64]; 3], Option<[&[f64]; 3]>) -> Result<()> + Send,
 ) -> Result<Option<Streamed>> {
     let cfg = ReadConfig::default().check()?;
+    // Each batch's checks, then `on_batch`.
+    let mut first = 0u64;
+    let checked = move |fs: f64, currents: [&[f64]; 3], volts: Option<[&[f64]; 3]>| {
+        if first == 0 {
+            crate::checks::analysis_rate(path, fs)?;
+        }
+        crate::checks::magnitudes(first, currents)?;
+        first += currents[0].len() as u64;
+        on_batch(fs, currents, volts)
+    };
     let (outcome, undeclared, worked) = if several_cores() {
-        stream_threaded(path, &cfg, on_batch)
+        stream_threaded(path, &cfg, checked)
     } else {
-        stream_inline(path, &cfg, on_batch)
+        stream_inline(path, &cfg, checked)
     };
     if undeclared {
         return Ok(None);
     }
     let outcome = outcome.context_with(|| format!("reading currents from {}", path.display()))?;
+    crate::checks::steady_rate(path, &outcome.warnings)?;
+    crate::checks::analysis_rate(path, outcome.sample_rate_hz)?;
     worked.context_with(|| format!("analysing {}", path.display()))?;
     Ok(Some(Streamed {
         sample_rate_hz: outcome.sample_rate_hz,
         samples: outcome.samples,
+        has_voltages: outcome.has_voltages,
     }))
 }
 
@@ -75,11 +106,11 @@ type Pass = (
     Result<()>,
 );
 
-/// [`stream_batches`] on this thread.
+/// [`stream_batches_with_voltages`] on this thread.
 fn stream_inline(
     path: &Path,
     cfg: &ValidReadConfig,
-    mut on_batch: impl FnMut(f64, [&[f64]; 3]) -> Result<()>,
+    mut on_batch: impl FnMut(f64, [&[f64]; 3], Option<[&[f64]; 3]>) -> Result<()>,
 ) -> Pass {
     let mut undeclared = false;
     let mut worked = Ok(());
@@ -91,30 +122,33 @@ fn stream_inline(
         // After a failed batch the pass goes on, so that the reader's own finding on the
         // file (NaN, a bad message) is the one reported when there is one.
         if worked.is_ok() {
-            worked = on_batch(fs, [batch.ia, batch.ib, batch.ic]);
+            worked = on_batch(fs, [batch.ia, batch.ib, batch.ic], batch.voltages);
         }
         Ok(())
     });
     (outcome, undeclared, worked)
 }
 
-/// [`stream_batches`] with `on_batch` on a worker thread.
+/// [`stream_batches_with_voltages`] with `on_batch` on a worker thread.
 fn stream_threaded(
     path: &Path,
     cfg: &ValidReadConfig,
-    mut on_batch: impl FnMut(f64, [&[f64]; 3]) -> Result<()> + Send,
+    mut on_batch: impl FnMut(f64, [&[f64]; 3], Option<[&[f64]; 3]>) -> Result<()> + Send,
 ) -> Pass {
     /// Batches in flight between the reader and the worker thread.
     const QUEUE: usize = 2;
+    /// One batch's currents and, when the log has them, voltages.
+    type Buffers = ([Vec<f64>; 3], Option<[Vec<f64>; 3]>);
     std::thread::scope(|scope| {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<(f64, [Vec<f64>; 3])>(QUEUE);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(f64, Buffers)>(QUEUE);
         // The worker hands each batch's buffers back for the reader to refill.
-        let (back, spare) = std::sync::mpsc::channel::<[Vec<f64>; 3]>();
+        let (back, spare) = std::sync::mpsc::channel::<Buffers>();
         let worker = scope.spawn(move || -> Result<()> {
-            for (fs, phases) in rx {
-                let [a, b, c] = &phases;
-                on_batch(fs, [a, b, c])?;
-                let _ = back.send(phases);
+            for (fs, buffers) in rx {
+                let ([a, b, c], volts) = &buffers;
+                let v = volts.as_ref().map(|[va, vb, vc]| [&va[..], vb, vc]);
+                on_batch(fs, [a, b, c], v)?;
+                let _ = back.send(buffers);
             }
             Ok(())
         });
@@ -124,15 +158,23 @@ fn stream_threaded(
                 undeclared = true;
                 return Err(LogError::sink("the sample rate is not declared"));
             };
-            let mut phases: [Vec<f64>; 3] = spare.try_recv().unwrap_or_default();
-            for (to, from) in phases.iter_mut().zip([batch.ia, batch.ib, batch.ic]) {
-                to.clear();
-                to.extend_from_slice(from);
-            }
+            let (mut phases, mut volts): Buffers = spare.try_recv().unwrap_or_default();
+            let refill = |to: &mut [Vec<f64>; 3], from: [&[f64]; 3]| {
+                for (to, from) in to.iter_mut().zip(from) {
+                    to.clear();
+                    to.extend_from_slice(from);
+                }
+            };
+            refill(&mut phases, [batch.ia, batch.ib, batch.ic]);
+            volts = batch.voltages.map(|v| {
+                let mut to = volts.take().unwrap_or_default();
+                refill(&mut to, v);
+                to
+            });
             // A closed queue means the worker failed (its error is reported below); the pass
             // goes on, so that the reader's own finding on the file (NaN, a bad message) is
             // the one reported when there is one.
-            let _ = tx.send((fs, phases));
+            let _ = tx.send((fs, (phases, volts)));
             Ok(())
         });
         drop(tx);
@@ -171,17 +213,24 @@ fn diagnoser_config() -> DiagnoserConfig {
 /// that memory does not grow with the length of the log; read whole otherwise.
 pub fn diagnose_file(model: &DiagnosisModel, path: &Path) -> Result<FileVerdict> {
     let name = path.display().to_string();
+    let uses_voltages = model.features().set.uses_voltages();
     let mut diag: Option<Diagnoser> = None;
-    let streamed = stream_batches(path, |fs, [a, b, c]| {
+    let streamed = stream_batches_with_voltages(path, |fs, [a, b, c], volts| {
         let d = match &mut diag {
             Some(d) => d,
             None => diag.insert(Diagnoser::with_config(model, fs, diagnoser_config())?),
         };
-        d.push(a, b, c)?;
+        match volts {
+            Some(v) if uses_voltages => d.push_with_voltages([a, b, c], v)?,
+            _ => d.push(a, b, c)?,
+        };
         Ok(())
     })?;
     let Some(s) = streamed else {
         let read = read_log(path)?;
+        if uses_voltages {
+            return crate::pipeline::diagnose_with_voltages(model, &read, &name);
+        }
         return diagnose_log(model, &read.log, &name);
     };
     let diag = match diag {

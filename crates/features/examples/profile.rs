@@ -45,8 +45,13 @@ fn main() -> Result<(), motordiag_features::FeatureError> {
     // The best of 30 batches of 20, wall clock: on a shared machine the minimum is the
     // figure that repeats (a mean follows the neighbours' load; the thread's CPU time in
     // /proc is only updated at scheduler ticks, too coarse for a batch).
+    // `profile STAGE` times only the stages whose name contains STAGE (e.g. under `perf`).
+    let only = std::env::args().nth(1).unwrap_or_default();
     let (batches, reps) = (30, 20);
     let time = |name: &str, fun: &mut dyn FnMut()| {
+        if !name.contains(only.as_str()) {
+            return;
+        }
         let mut best = f64::INFINITY;
         for _ in 0..batches {
             let t = std::time::Instant::now();
@@ -85,6 +90,27 @@ fn main() -> Result<(), motordiag_features::FeatureError> {
     time("window", &mut || {
         std::hint::black_box(fx.window(p).ok());
     });
+    // Digests of every field of the window's features (default and wide frequency range),
+    // to compare builds bit for bit.
+    let wide = FeatureConfig {
+        freq: FreqConfig {
+            min_hz: 5.0,
+            max_hz: 120.0,
+            ..FreqConfig::default()
+        },
+        ..FeatureConfig::default()
+    };
+    let fx_wide = FeatureExtractor::new(&wide, fs)?;
+    for (name, w) in [("default", fx.window(p)?), ("wide", fx_wide.window(p)?)] {
+        let text = serde_json::to_string(&w).unwrap_or_default();
+        let digest = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+        });
+        println!(
+            "{name:8} features digest {digest:016x} ({} bytes of JSON)",
+            text.len()
+        );
+    }
     let w = fx.window(p)?;
     println!(
         "f = {:.6} Hz, AMI at lag {} = {:.6} nats, 2f amplitude {:.5}, ripple pp/mean {:.5}, \

@@ -7,11 +7,15 @@ use crate::ami::{AmiConfig, Binned};
 use crate::error::{check_finite, check_phases, check_sample_rate, FeatureError, Result};
 use crate::freq::{FreqConfig, FrequencyEstimator, SupplyEstimate};
 use crate::harmonics::{HarmonicFit, SequencePhasors};
-use crate::park::park_modulus_unchecked;
+use crate::park::park_modulus_sum_unchecked;
 use crate::stream::WindowStream;
 use crate::summary::{
-    fit_centred, rms_imbalance_valid, sequence_components, ModulusStats, SequenceComponents,
-    ToneFit,
+    fit_centred, rms_imbalance_of, rms_imbalance_valid, sequence_components, ModulusStats,
+    SequenceComponents, ToneFit,
+};
+use crate::sums::{give_f64, take_f64};
+use crate::voltage::{
+    voltage_features, NegativeSequenceCircuit, VoltageFeatures, VOLTAGE_FEATURES,
 };
 
 /// A length or hop, in samples or in seconds (rounded to the nearest sample).
@@ -216,6 +220,10 @@ pub struct WindowFeatures {
     /// Fundamental and sequence phasors of that joint fit, with standard errors.
     #[serde(default)]
     pub phasors: SequencePhasors,
+    /// The voltage features, when the window was extracted with the phase voltages
+    /// ([`FeatureExtractor::window_with_voltages`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub voltage: Option<VoltageFeatures>,
 }
 
 /// Named, ordered sets of features for the classifier.
@@ -232,6 +240,11 @@ pub enum FeatureSet {
     Physics,
     /// `supply_hz`, then [`FeatureSet::Physics`], then [`FeatureSet::Ami`].
     All,
+    /// The residual of the negative-sequence current after the healthy motor's `Y₋ V₋` is
+    /// removed, from the phase voltages ([`crate::VoltageFeatures`]): `dneg_rel`, `dneg_re`,
+    /// `dneg_im`, `dneg_z`, `dneg_re_z`, `dneg_im_z`, `ripple_residual_rel`. Needs the voltages and the motor's
+    /// circuit ([`FeatureExtractor::window_with_voltages`]).
+    Voltage,
 }
 
 const PHYSICS: [&str; 8] = [
@@ -248,7 +261,12 @@ const PHYSICS: [&str; 8] = [
 impl FeatureSet {
     /// Whether the vector holds AMI values.
     pub fn uses_ami(&self) -> bool {
-        !matches!(self, FeatureSet::Physics)
+        !matches!(self, FeatureSet::Physics | FeatureSet::Voltage)
+    }
+
+    /// Whether the vector needs the phase voltages.
+    pub fn uses_voltages(&self) -> bool {
+        matches!(self, FeatureSet::Voltage)
     }
 
     /// Feature names in vector order, for AMI windows of `ami_len` values.
@@ -263,6 +281,7 @@ impl FeatureSet {
                 .chain(physics)
                 .chain(ami)
                 .collect(),
+            FeatureSet::Voltage => VOLTAGE_FEATURES.iter().map(|s| s.to_string()).collect(),
         }
     }
 }
@@ -288,7 +307,8 @@ impl WindowFeatures {
         ]
     }
 
-    /// The flat feature vector of `set`, matching [`FeatureSet::names`].
+    /// The flat feature vector of `set`, matching [`FeatureSet::names`]; for
+    /// [`FeatureSet::Voltage`] NaNs when the window has no voltage features.
     pub fn vector(&self, set: FeatureSet) -> Vec<f64> {
         let p = self.physics();
         let ami = self.ami.values.iter().copied();
@@ -300,6 +320,10 @@ impl WindowFeatures {
                 .chain(p)
                 .chain(ami)
                 .collect(),
+            FeatureSet::Voltage => match &self.voltage {
+                Some(v) => v.vector().to_vec(),
+                None => vec![f64::NAN; VOLTAGE_FEATURES.len()],
+            },
         }
     }
 }
@@ -376,11 +400,16 @@ impl FeatureExtractor {
     }
 
     /// The fault-region AMI values: lags and AMI (nats) interpolated between integer lags.
-    fn ami_window(&self, modulus: &[f64], location_lags: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+    fn ami_window(
+        &self,
+        modulus: &[f64],
+        location_lags: f64,
+        stats: &ModulusStats,
+    ) -> Result<(Vec<f64>, Vec<f64>)> {
         let lags = self.cfg.fault_window.lags(location_lags);
         let lo = lags.iter().fold(f64::INFINITY, |a, &b| a.min(b)).floor() as usize;
         let hi = lags.iter().fold(0.0f64, |a, &b| a.max(b)).ceil() as usize;
-        let binned = Binned::new(modulus, &self.cfg.ami)?;
+        let binned = Binned::with_extrema(modulus, &self.cfg.ami, stats.min, stats.max)?;
         let curve = binned.at_lags(lo..=hi)?;
         let values = lags
             .iter()
@@ -405,15 +434,17 @@ impl FeatureExtractor {
     ) -> Result<WindowFeatures> {
         // The callers checked the phases (equal lengths, finite) once for all windows.
         let n = phases[0].len();
-        let (supply, harmonics, phasors) = self.freq.estimate_full_valid(phases)?;
+        let (supply, harmonics, phasors, sq_dev) = self.freq.estimate_window_valid(phases)?;
         let fs = self.sample_rate_hz;
-        let mut modulus = vec![0.0; n];
-        park_modulus_unchecked(phases[0], phases[1], phases[2], &mut modulus);
-        let (stats, sum_sq_dev) = ModulusStats::of(&modulus);
+        let mut modulus = take_f64();
+        modulus.resize(n, 0.0);
+        let (sum, min, max) =
+            park_modulus_sum_unchecked(phases[0], phases[1], phases[2], &mut modulus);
+        let (stats, sum_sq_dev) = ModulusStats::of_parts(&modulus, sum, min, max);
 
         let location_lags = fs / (2.0 * supply.frequency_hz);
         let (lags, values) = if with_ami {
-            self.ami_window(&modulus, location_lags)?
+            self.ami_window(&modulus, location_lags, &stats)?
         } else {
             (Vec::new(), Vec::new())
         };
@@ -432,8 +463,11 @@ impl FeatureExtractor {
         // fit_tone(&modulus, fs, f_fit) with the mean and the sum of squared deviations the
         // statistics computed (the same expressions, the same bits).
         check_finite("series", &modulus)?;
-        let centred: Vec<f64> = modulus.iter().map(|v| v - stats.mean).collect();
+        let mut centred = take_f64();
+        centred.extend(modulus.iter().map(|v| v - stats.mean));
         let twice_supply = fit_centred(&centred, fs, f_fit, stats.mean, sum_sq_dev);
+        give_f64(centred);
+        give_f64(modulus);
 
         Ok(WindowFeatures {
             start_sample,
@@ -447,10 +481,110 @@ impl FeatureExtractor {
             },
             twice_supply,
             sequence: sequence_components(&supply.phases),
-            rms_imbalance: rms_imbalance_valid(phases)?,
+            rms_imbalance: match sq_dev {
+                Some(sq_dev) => rms_imbalance_of(sq_dev, phases)?,
+                None => rms_imbalance_valid(phases)?,
+            },
             harmonics,
             phasors,
+            voltage: None,
         })
+    }
+
+    /// Adds the voltage features to a window extracted from the currents: the voltages
+    /// (checked: same length, finite) fitted at the window's f̂.
+    fn add_voltages(
+        &self,
+        w: &mut WindowFeatures,
+        voltages: [&[f64]; 3],
+        circuit: &NegativeSequenceCircuit,
+    ) -> Result<()> {
+        let f = w.supply.frequency_hz;
+        let v = crate::harmonics::sequence_phasors(
+            voltages,
+            self.sample_rate_hz,
+            f,
+            &self.cfg.freq.harmonics,
+        )?;
+        for (signal, p) in [("voltages", &v.positive), ("currents", &w.phasors.positive)] {
+            if !(p.magnitude > 3.0 * p.magnitude_se && p.magnitude.is_finite()) {
+                return Err(FeatureError::NoPositiveSequence {
+                    signal,
+                    frequency_hz: f,
+                });
+            }
+        }
+        w.voltage = Some(voltage_features(
+            &w.phasors,
+            &v,
+            &w.twice_supply,
+            w.modulus.mean,
+            circuit,
+        ));
+        Ok(())
+    }
+
+    /// Features of one window with the phase voltages `va, vb, vc` (same samples as the
+    /// currents): [`Self::window`] plus [`WindowFeatures::voltage`] against `circuit`. The
+    /// AMI is computed too; [`Self::windows_with_voltages`] skips it for sets without it.
+    pub fn window_with_voltages(
+        &self,
+        phases: [&[f64]; 3],
+        voltages: [&[f64]; 3],
+        circuit: &NegativeSequenceCircuit,
+    ) -> Result<WindowFeatures> {
+        check_phases(phases)?;
+        check_voltages(phases[0].len(), voltages)?;
+        circuit.check()?;
+        let mut w = self.window_at(phases, 0, true)?;
+        self.add_voltages(&mut w, voltages, circuit)?;
+        Ok(w)
+    }
+
+    /// Every whole window of the currents and voltages (as [`Self::windows_for`]), each with
+    /// its voltage features against `circuit`, in parallel.
+    pub fn windows_with_voltages<'a>(
+        &self,
+        phases: [&'a [f64]; 3],
+        voltages: [&'a [f64]; 3],
+        circuit: &NegativeSequenceCircuit,
+        set: FeatureSet,
+    ) -> Result<Vec<WindowFeatures>> {
+        let total = check_phases(phases)?;
+        check_voltages(total, voltages)?;
+        circuit.check()?;
+        let count = if total < self.len {
+            0
+        } else {
+            (total - self.len) / self.hop + 1
+        };
+        (0..count)
+            .into_par_iter()
+            .map(|i| {
+                let (s, e) = (i * self.hop, i * self.hop + self.len);
+                let cut = |p: [&'a [f64]; 3]| -> [&'a [f64]; 3] {
+                    [&p[0][s..e], &p[1][s..e], &p[2][s..e]]
+                };
+                let mut w = self.window_at(cut(phases), s, set.uses_ami())?;
+                self.add_voltages(&mut w, cut(voltages), circuit)?;
+                Ok(w)
+            })
+            .collect()
+    }
+
+    /// [`Self::window_checked`] with the voltages (checked by the caller) and `circuit`
+    /// (checked).
+    pub(crate) fn window_checked_with_voltages(
+        &self,
+        phases: [&[f64]; 3],
+        voltages: [&[f64]; 3],
+        circuit: &NegativeSequenceCircuit,
+        start_sample: usize,
+        with_ami: bool,
+    ) -> Result<WindowFeatures> {
+        let mut w = self.window_at(phases, start_sample, with_ami)?;
+        self.add_voltages(&mut w, voltages, circuit)?;
+        Ok(w)
     }
 
     /// Cuts three equally long phases into windows (start = i·hop, only whole windows; a
@@ -536,4 +670,20 @@ pub fn extract_windows(
     cfg: &FeatureConfig,
 ) -> Result<Vec<WindowFeatures>> {
     FeatureExtractor::new(cfg, sample_rate_hz)?.windows(phases)
+}
+
+/// Checks that the three voltages have the currents' `len` samples and are finite.
+fn check_voltages(len: usize, voltages: [&[f64]; 3]) -> Result<()> {
+    let [a, b, c] = voltages;
+    if a.len() != len || b.len() != len || c.len() != len {
+        return Err(FeatureError::VoltageLengthMismatch {
+            currents: len,
+            va: a.len(),
+            vb: b.len(),
+            vc: c.len(),
+        });
+    }
+    check_finite("va", a)?;
+    check_finite("vb", b)?;
+    check_finite("vc", c)
 }

@@ -15,7 +15,7 @@
 //! With [`WriterConfig::voltages`], a [`Layout::Cdr`] message also carries the phase
 //! voltages (`float64 ia, ib, ic, va, vb, vc`, 52 bytes, schema [`VOLTAGE_SCHEMA_NAME`]);
 //! [`ReadOutcome::voltages`] returns them, and a reader that knows only the currents reads
-//! the first three fields. The streaming reader hands out the currents only.
+//! the first three fields; the streaming reader hands them out in [`SampleBatch::voltages`].
 //!
 //! Per-sample messages exist because Foxglove plots a scalar field over time only from one
 //! value per message; the block layout is ~2× smaller and faster to read.
@@ -159,14 +159,19 @@ pub use model::{
     BLOCK_SCHEMA_NAME, DEFAULT_TOPIC, JSON_SCHEMA_NAME, RATE_KEY, SAMPLE_SCHEMA_NAME,
     VOLTAGE_FIELDS, VOLTAGE_SCHEMA_NAME,
 };
-pub use output::{check_distinct, install_cleanup_on_signal, live_temp_files, AtomicFile};
+pub use output::{
+    check_distinct, check_input_file, install_cleanup_on_signal, live_temp_files, AtomicFile,
+};
 pub use read::{
     read_currents, read_currents_file, read_currents_seekable, stream_currents,
     stream_currents_file, ReadConfig, ReadOutcome, SampleBatch, StreamOutcome, ValidReadConfig,
     Warning,
 };
 pub use scan::{AttachmentInfo, SchemaInfo};
-pub use timing::{PeriodSource, TimeEvents, TimingStats};
+pub use timing::{
+    check_analysis_rate, PeriodSource, SegmentRates, TimeEvents, TimingStats, ANALYSIS_RATE_HZ,
+    RATE_SEGMENT,
+};
 pub use write::{
     write_log, write_log_file, Compression, CurrentWriter, WriteStats, WriterConfig, MAX_BLOCK_LEN,
 };

@@ -3,8 +3,14 @@
 #![allow(clippy::unwrap_used)]
 
 mod condition;
+mod fuzz_diagnose;
 mod manifest;
+mod rates;
+mod resume;
+mod simwrite;
 mod stream;
+mod voltage;
+mod voltages;
 
 /// An error and its sources, `: `-separated (as the CLI prints them).
 pub fn chain(err: &dyn std::error::Error) -> String {

@@ -449,17 +449,34 @@ pub fn software_record() -> MetadataRecord {
 /// fault_current_a`, and `va,vb,vc` (V) after them when the run recorded the terminal
 /// voltages ([`SimConfig::record_voltages`]).
 pub fn write_sim_csv(out: &SimOutput, w: &mut impl std::io::Write) -> std::io::Result<()> {
-    let voltages = !out.va.is_empty();
+    write_sim_csv_header(!out.va.is_empty(), w)?;
+    write_sim_csv_rows(out, |k| out.time_s(k), w)
+}
+
+/// The header line of [`write_sim_csv`].
+pub(crate) fn write_sim_csv_header(
+    voltages: bool,
+    w: &mut impl std::io::Write,
+) -> std::io::Result<()> {
     let extra = if voltages { ",va,vb,vc" } else { "" };
     writeln!(
         w,
         "t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a{extra}"
-    )?;
+    )
+}
+
+/// The rows of [`write_sim_csv`], sample `k` of `out` at time `time_s(k)`.
+pub(crate) fn write_sim_csv_rows(
+    out: &SimOutput,
+    time_s: impl Fn(usize) -> f64,
+    w: &mut impl std::io::Write,
+) -> std::io::Result<()> {
+    let voltages = !out.va.is_empty();
     for k in 0..out.len() {
         write!(
             w,
             "{},{},{},{},{},{},{}",
-            out.time_s(k),
+            time_s(k),
             out.ia[k],
             out.ib[k],
             out.ic[k],

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use motordiag_log::{AtomicFile, Compression, CurrentWriter, Layout, WriterConfig};
 
-use crate::condition::Condition;
+use crate::condition::{write_sim_csv_header, write_sim_csv_rows, Condition};
 use crate::error::{Context, Result};
 use crate::ExperimentError;
 
@@ -54,11 +54,7 @@ pub fn simulate_to_files(
             let mut file =
                 AtomicFile::create(path).context_with(|| format!("creating {}", path.display()))?;
             let mut w = std::io::BufWriter::with_capacity(1 << 20, file.file().try_clone()?);
-            let extra = if voltages { ",va,vb,vc" } else { "" };
-            writeln!(
-                w,
-                "t_s,ia,ib,ic,speed_rad_s,torque_nm,fault_current_a{extra}"
-            )?;
+            write_sim_csv_header(voltages, &mut w)?;
             Some((path, file, w))
         }
         None => None,
@@ -87,27 +83,8 @@ pub fn simulate_to_files(
         }
         if let Some((path, _, w)) = &mut table {
             // Sample times as the whole run's SimOutput::time_s gives them.
-            let mut rows = || -> std::io::Result<()> {
-                for k in 0..out.len() {
-                    write!(
-                        w,
-                        "{},{},{},{},{},{},{}",
-                        t0 + (piece.first_index + k) as f64 / out.sample_rate_hz,
-                        out.ia[k],
-                        out.ib[k],
-                        out.ic[k],
-                        out.speed_rad_s[k],
-                        out.torque_nm[k],
-                        out.fault_current_a[k]
-                    )?;
-                    if voltages {
-                        write!(w, ",{},{},{}", out.va[k], out.vb[k], out.vc[k])?;
-                    }
-                    writeln!(w)?;
-                }
-                Ok(())
-            };
-            rows()
+            let time_s = |k: usize| t0 + (piece.first_index + k) as f64 / out.sample_rate_hz;
+            write_sim_csv_rows(out, time_s, w)
                 .map_err(ExperimentError::from)
                 .context_with(|| format!("writing {}", path.display()))?;
         }

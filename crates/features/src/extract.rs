@@ -14,7 +14,8 @@ use crate::summary::{
     ToneFit,
 };
 use crate::voltage::{
-    voltage_features, NegativeSequenceCircuit, VoltageFeatures, VOLTAGE_FEATURES,
+    voltage_features, NegativeSequenceCircuit, UnbalanceAverage, UnbalanceTracker, VoltageFeatures,
+    VOLTAGE_FEATURES,
 };
 
 /// A length or hop, in samples or in seconds (rounded to the nearest sample).
@@ -179,6 +180,10 @@ pub struct FeatureConfig {
     pub ami: AmiConfig,
     /// Which AMI lags form the feature vector.
     pub fault_window: FaultWindow,
+    /// The averaging of the supply's unbalance factor over windows for the voltage features
+    /// (not written when default, so current-only model files stay as they were).
+    #[serde(skip_serializing_if = "UnbalanceAverage::is_default")]
+    pub voltage: UnbalanceAverage,
 }
 
 /// The fault-region AMI values of one window.
@@ -355,6 +360,7 @@ impl FeatureExtractor {
         let freq = FrequencyEstimator::new(&cfg.freq, sample_rate_hz, len)?;
         cfg.ami.check()?;
         cfg.fault_window.check()?;
+        cfg.voltage.check()?;
         let max_lag = cfg.fault_window.max_lag(sample_rate_hz, cfg.freq.min_hz) + 1;
         if max_lag + 1 >= len {
             return Err(FeatureError::TooShort {
@@ -528,7 +534,9 @@ impl FeatureExtractor {
     }
 
     /// Every whole window of the currents and voltages (as [`Self::windows_for`]), each with
-    /// its voltage features against `circuit`, in parallel.
+    /// its voltage features against `circuit`, in parallel; the supply's unbalance factor
+    /// is then averaged over windows in order ([`FeatureConfig::voltage`], `docs/design.md`
+    /// §9.5), as a [`WindowStream`] does.
     pub fn windows_with_voltages<'a>(
         &self,
         phases: [&'a [f64]; 3],
@@ -555,7 +563,19 @@ impl FeatureExtractor {
                 self.add_voltages(&mut w, cut(voltages), circuit)?;
                 Ok(w)
             })
-            .collect()
+            .collect::<Result<Vec<_>>>()
+            .map(|mut windows| {
+                let mut tracker = self.unbalance_tracker();
+                for w in &mut windows {
+                    tracker.apply_window(w, circuit);
+                }
+                windows
+            })
+    }
+
+    /// The running average of the unbalance factor for this extractor's windows.
+    pub(crate) fn unbalance_tracker(&self) -> UnbalanceTracker {
+        UnbalanceTracker::new(self.cfg.voltage, self.len, self.hop)
     }
 
     /// [`Self::window_checked`] with the voltages (checked by the caller) and `circuit`

@@ -130,5 +130,6 @@ pub use summary::{
     fit_tone, rms_imbalance, sequence_components, ModulusStats, SequenceComponents, ToneFit,
 };
 pub use voltage::{
-    voltage_features, NegativeSequenceCircuit, SpeedRipple, VoltageFeatures, VOLTAGE_FEATURES,
+    voltage_features, NegativeSequenceCircuit, SpeedRipple, UnbalanceAverage, VoltageFeatures,
+    VOLTAGE_FEATURES,
 };

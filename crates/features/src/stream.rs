@@ -4,7 +4,7 @@ use rayon::prelude::*;
 
 use crate::error::{FeatureError, Result};
 use crate::extract::{FeatureExtractor, FeatureSet, WindowFeatures};
-use crate::voltage::NegativeSequenceCircuit;
+use crate::voltage::{NegativeSequenceCircuit, UnbalanceTracker};
 
 /// Why a window of a stream has no features.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -77,6 +77,8 @@ pub struct WindowStream {
     vbuf: [Vec<f64>; 3],
     /// The motor's circuit, for the voltage features.
     circuit: Option<NegativeSequenceCircuit>,
+    /// The running average of the supply's unbalance factor over the windows returned.
+    unbalance: UnbalanceTracker,
 }
 
 const PHASE_NAMES: [&str; 6] = ["ia", "ib", "ic", "va", "vb", "vc"];
@@ -85,7 +87,9 @@ impl WindowStream {
     /// A stream of `ex`'s windows computing what `set` needs, one window after another on
     /// the calling thread.
     pub fn new(ex: FeatureExtractor, set: FeatureSet) -> Self {
+        let unbalance = ex.unbalance_tracker();
         WindowStream {
+            unbalance,
             ex,
             with_ami: set.uses_ami(),
             parallel: false,
@@ -255,6 +259,7 @@ impl WindowStream {
         }
         self.skip = 0;
         self.bad.clear();
+        self.unbalance.reset();
         out
     }
 
@@ -312,11 +317,22 @@ impl WindowStream {
                 outcome,
             }
         };
+        let from = out.len();
         if self.parallel && count > 1 {
             let windows: Vec<StreamWindow> = (0..count).into_par_iter().map(one).collect();
             out.extend(windows);
         } else {
             out.extend((0..count).map(one));
+        }
+        // The unbalance factor is averaged in signal order; a window without features
+        // restarts it.
+        if let Some(circuit) = circuit {
+            for w in &mut out[from..] {
+                match &mut w.outcome {
+                    Ok(f) => self.unbalance.apply_window(f, circuit),
+                    Err(_) => self.unbalance.reset(),
+                }
+            }
         }
         // The next window starts one hop after the last one returned.
         let done = count * hop;

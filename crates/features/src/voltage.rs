@@ -346,6 +346,13 @@ pub struct VoltageFeatures {
     /// The measured 2f component of Park's modulus less the expected one (complex), relative
     /// to the modulus mean; when 2f̂ aliases, the difference of the amplitudes.
     pub ripple_residual_rel: f64,
+    /// The supply's unbalance factor `V₋/V₊` the expectation used, with its error: the mean
+    /// over [`Self::unbalance_windows`] windows ([`UnbalanceAverage`]).
+    #[serde(default)]
+    pub unbalance: Phasor,
+    /// Windows averaged into [`Self::unbalance`] (1: this window's own).
+    #[serde(default)]
+    pub unbalance_windows: usize,
 }
 
 impl VoltageFeatures {
@@ -414,9 +421,222 @@ fn add(a: [[f64; 2]; 2], b: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
     ]
 }
 
+/// How the supply's unbalance factor `V₋/V₊` is averaged over windows before `Y₋ V₋` is
+/// removed (`docs/design.md` §9.5): a causal mean over the last `average_windows` windows
+/// (the current one included), restarted at a gap, at a window that could not be read, when
+/// f̂ moves by more than `frequency_tolerance_hz` from the held windows' mean, and when the
+/// window's `V₋/V₊` departs from the held mean by more than `reset_threshold_se` standard
+/// errors of the difference (a change of the supply, not noise).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct UnbalanceAverage {
+    /// Windows averaged, at least 1 (1: every window on its own); default 8.
+    pub average_windows: usize,
+    /// Largest departure of f̂ from the held windows' mean f̂ (Hz), > 0; default 0.5.
+    pub frequency_tolerance_hz: f64,
+    /// Departure of `V₋/V₊` from the held mean, in standard errors (√ of the Mahalanobis
+    /// distance, 2 degrees of freedom), that restarts the average, > 0; default 4.
+    pub reset_threshold_se: f64,
+}
+
+impl Default for UnbalanceAverage {
+    fn default() -> Self {
+        UnbalanceAverage {
+            average_windows: 8,
+            frequency_tolerance_hz: 0.5,
+            reset_threshold_se: 4.0,
+        }
+    }
+}
+
+impl UnbalanceAverage {
+    /// Checks every value is in its domain.
+    pub fn check(&self) -> Result<()> {
+        if self.average_windows == 0 {
+            return Err(FeatureError::BadConfig {
+                field: "voltage.average_windows",
+                value: "0".into(),
+                reason: "at least 1 window",
+            });
+        }
+        for (field, v) in [
+            (
+                "voltage.frequency_tolerance_hz",
+                self.frequency_tolerance_hz,
+            ),
+            ("voltage.reset_threshold_se", self.reset_threshold_se),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(FeatureError::BadConfig {
+                    field,
+                    value: v.to_string(),
+                    reason: "must be a positive finite number",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether this is the default (not written to model files, which then stay as they were).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+/// One window's unbalance factor, as the average holds it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Held {
+    ratio: C,
+    cov: [[f64; 2]; 2],
+    frequency_hz: f64,
+}
+
+/// The running causal average of `V₋/V₊` over windows ([`UnbalanceAverage`]); feed it the
+/// windows in signal order. The whole-log and the streaming paths share it, so both give the
+/// same features for the same signal.
+#[derive(Debug, Clone)]
+pub(crate) struct UnbalanceTracker {
+    cfg: UnbalanceAverage,
+    /// Window length and hop (samples), for the overlap of consecutive windows.
+    len: usize,
+    hop: usize,
+    held: std::collections::VecDeque<Held>,
+}
+
+impl UnbalanceTracker {
+    pub(crate) fn new(cfg: UnbalanceAverage, len: usize, hop: usize) -> Self {
+        UnbalanceTracker {
+            cfg,
+            len: len.max(1),
+            hop,
+            held: std::collections::VecDeque::new(),
+        }
+    }
+
+    /// Forgets the held windows (a gap, or a window without voltage features).
+    pub(crate) fn reset(&mut self) {
+        self.held.clear();
+    }
+
+    /// The variance factor of the mean of `k` consecutive windows' estimates relative to one
+    /// window's: `Σᵢⱼ overlap(i, j) / (k² len)` for estimates that weight their samples evenly
+    /// (`1/k` without overlap).
+    fn mean_factor(&self, k: usize) -> f64 {
+        let mut sum = 0.0;
+        for i in 0..k {
+            for j in 0..k {
+                let d = i.abs_diff(j).saturating_mul(self.hop);
+                sum += self.len.saturating_sub(d) as f64;
+            }
+        }
+        sum / ((k * k) as f64 * self.len as f64)
+    }
+
+    /// The mean ratio, its covariance and the mean f̂ of the held windows.
+    fn mean(&self) -> Option<(C, [[f64; 2]; 2], f64)> {
+        let k = self.held.len();
+        if k == 0 {
+            return None;
+        }
+        let (mut r, mut c, mut f) = (C::new(0.0, 0.0), [[0.0; 2]; 2], 0.0);
+        for h in &self.held {
+            r = r + h.ratio;
+            c = add(c, h.cov);
+            f += h.frequency_hz;
+        }
+        let inv = 1.0 / k as f64;
+        let g = self.mean_factor(k) * inv;
+        let c = [[c[0][0] * g, c[0][1] * g], [c[1][0] * g, c[1][1] * g]];
+        Some((r.scale(inv), c, f * inv))
+    }
+
+    /// [`Self::apply`] on a window's features; a window without voltage features restarts
+    /// the average.
+    pub(crate) fn apply_window(
+        &mut self,
+        w: &mut crate::WindowFeatures,
+        circuit: &NegativeSequenceCircuit,
+    ) {
+        match w.voltage.as_mut() {
+            Some(v) => self.apply(v, &w.phasors, &w.twice_supply, w.modulus.mean, circuit),
+            None => self.reset(),
+        }
+    }
+
+    /// Takes in one window's voltage features (per-window, from [`voltage_features`]) and
+    /// rewrites them against the averaged `V₋/V₊`.
+    pub(crate) fn apply(
+        &mut self,
+        v: &mut VoltageFeatures,
+        currents: &SequencePhasors,
+        twice_supply: &ToneFit,
+        modulus_mean: f64,
+        circuit: &NegativeSequenceCircuit,
+    ) {
+        let (ratio, cov) = window_unbalance(&v.voltage);
+        let now = Held {
+            ratio,
+            cov,
+            frequency_hz: currents.frequency_hz,
+        };
+        if let Some((r, c, f)) = self.mean() {
+            let d = ratio - r;
+            let s = add(cov, c);
+            let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
+            let m2 = if det > 0.0 {
+                (s[1][1] * d.re * d.re - 2.0 * s[0][1] * d.re * d.im + s[0][0] * d.im * d.im) / det
+            } else {
+                f64::INFINITY
+            };
+            let t = self.cfg.reset_threshold_se;
+            if (currents.frequency_hz - f).abs() > self.cfg.frequency_tolerance_hz
+                || m2.is_nan()
+                || m2 > t * t
+            {
+                self.held.clear();
+            }
+        }
+        if self.held.len() >= self.cfg.average_windows {
+            self.held.pop_front();
+        }
+        self.held.push_back(now);
+        if self.held.len() == 1 {
+            // One window: the per-window features as they are.
+            v.unbalance = phasor_with(ratio, cov);
+            v.unbalance_windows = 1;
+            return;
+        }
+        let Some((r, c, _)) = self.mean() else {
+            return;
+        };
+        *v = features_with_unbalance(
+            currents,
+            &v.voltage,
+            twice_supply,
+            modulus_mean,
+            circuit,
+            v.slip,
+            (r, c),
+            self.held.len(),
+        );
+    }
+}
+
+fn phasor_with(c: C, cov: [[f64; 2]; 2]) -> Phasor {
+    Phasor::new(c.re, c.im, cov)
+}
+
+/// A window's `V₋/V₊` and its covariance (the error of `V₊`, relative `≲ 1e-4`, times
+/// `|V₋/V₊| ≤ a few %` is neglected).
+fn window_unbalance(voltages: &SequencePhasors) -> (C, [[f64; 2]; 2]) {
+    let (vp, vn) = (C::of(&voltages.positive), C::of(&voltages.negative));
+    let inv = C::new(1.0, 0.0) / vp;
+    (vn * inv, congruence(inv.matrix(), cov(&voltages.negative)))
+}
+
 /// The voltage features of one window from the current and voltage sequence phasors (fitted
 /// at the same f̂ over the same samples), the 2f tone of Park's modulus and its mean, and the
-/// motor's circuit (checked by the caller).
+/// motor's circuit (checked by the caller), with the window's own `V₋` (no averaging).
 pub fn voltage_features(
     currents: &SequencePhasors,
     voltages: &SequencePhasors,
@@ -425,14 +645,71 @@ pub fn voltage_features(
     circuit: &NegativeSequenceCircuit,
 ) -> VoltageFeatures {
     let f = currents.frequency_hz;
-    let (ip, im) = (C::of(&currents.positive), C::of(&currents.negative));
-    let (vp, vn) = (C::of(&voltages.positive), C::of(&voltages.negative));
+    let (ip, vp) = (C::of(&currents.positive), C::of(&voltages.positive));
     let yp = ip / vp;
     let slip = circuit.slip_from_admittance(f, [yp.re, yp.im]);
+    let own = (C::of(&voltages.negative), cov(&voltages.negative));
+    let mut v = features_at(
+        currents,
+        voltages,
+        twice_supply,
+        modulus_mean,
+        circuit,
+        slip,
+        own,
+    );
+    let (r, c) = window_unbalance(voltages);
+    v.unbalance = phasor_with(r, c);
+    v.unbalance_windows = 1;
+    v
+}
+
+/// [`voltage_features`] with `V₋ = r V₊` from an averaged unbalance factor `r` (with its
+/// covariance) over `windows` windows.
+#[allow(clippy::too_many_arguments)]
+fn features_with_unbalance(
+    currents: &SequencePhasors,
+    voltages: &SequencePhasors,
+    twice_supply: &ToneFit,
+    modulus_mean: f64,
+    circuit: &NegativeSequenceCircuit,
+    slip: f64,
+    (r, c_r): (C, [[f64; 2]; 2]),
+    windows: usize,
+) -> VoltageFeatures {
+    let vp = C::of(&voltages.positive);
+    let vn = (r * vp, congruence(vp.matrix(), c_r));
+    let mut v = features_at(
+        currents,
+        voltages,
+        twice_supply,
+        modulus_mean,
+        circuit,
+        slip,
+        vn,
+    );
+    v.unbalance = phasor_with(r, c_r);
+    v.unbalance_windows = windows;
+    v
+}
+
+/// The features with the negative-sequence voltage `vn` (and its covariance) given.
+fn features_at(
+    currents: &SequencePhasors,
+    voltages: &SequencePhasors,
+    twice_supply: &ToneFit,
+    modulus_mean: f64,
+    circuit: &NegativeSequenceCircuit,
+    slip: f64,
+    (vn, c_vn): (C, [[f64; 2]; 2]),
+) -> VoltageFeatures {
+    let f = currents.frequency_hz;
+    let (ip, im) = (C::of(&currents.positive), C::of(&currents.negative));
+    let vp = C::of(&voltages.positive);
     let y = circuit.negative_at(vp.abs(), f, slip);
     let k = C::new(circuit.asymmetry[0], circuit.asymmetry[1]);
     let expected = y * vn + k * ip;
-    let c_expected = congruence(y.matrix(), cov(&voltages.negative));
+    let c_expected = congruence(y.matrix(), c_vn);
     let d = im - expected;
     let c_d = add(cov(&currents.negative), c_expected);
     // ΔI₋ |V₊| / (V₊ |I₊|).
@@ -467,5 +744,7 @@ pub fn voltage_features(
         residual_z,
         ripple_expected_rel: expected_ripple.abs() / mean,
         ripple_residual_rel: ripple_residual / mean,
+        unbalance: Phasor::default(),
+        unbalance_windows: 1,
     }
 }

@@ -13,8 +13,11 @@
 //!    manifest under the output directory.
 //!
 //! Run: `cargo run -p motordiag-experiment --example voltage_targets -- [OUT_DIR] [--evaluate]
-//! [--window-s S]` (the physics rule on windows of S seconds, default 1; the healthy logs are
-//! 10 s and the faulty ones 4 s long, so S ≤ 4).
+//! [--window-s S] [--fault-s D] [--average-windows K] [--skip-windows J]` (the physics rule on
+//! windows of S seconds, default 1; the healthy logs are 10 s and the faulty ones D s long,
+//! default 4, so S ≤ D; the unbalance factor averaged over K windows, default 8, 1 for every
+//! window on its own; the first J windows of every log left out of the counts, default 0,
+//! to count only windows whose average has filled).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -42,7 +45,7 @@ struct Run {
     file: String,
 }
 
-fn runs() -> Vec<Run> {
+fn runs(fault_s: f64) -> Vec<Run> {
     let motor = MotorSpec::resolve("paper-500w").expect("preset");
     let mut out = Vec::new();
     let mut seed = 0u64;
@@ -71,12 +74,12 @@ fn runs() -> Vec<Run> {
     for &f in &FREQS {
         for &u in &UNBALANCE {
             for _ in 0..3 {
-                push(0.0, 0.2, None, f, u, 10.0);
+                push(0.0, 0.2, None, f, u, fault_s.max(10.0));
             }
             for mu in [0.005, 0.05] {
                 for rf in [0.2, 2.0] {
                     for ph in [Phase::A, Phase::B, Phase::C] {
-                        push(mu, rf, Some(ph), f, u, 4.0);
+                        push(mu, rf, Some(ph), f, u, fault_s);
                     }
                 }
             }
@@ -91,8 +94,10 @@ fn physics(
     dir: &std::path::Path,
     write: bool,
     window_s: f64,
+    average: usize,
 ) -> Vec<(usize, f64, f64, usize)> {
-    let spec = FeatureSpec::new(FeatureSet::Voltage, window_s).with_supply_range((20.0, 60.0));
+    let mut spec = FeatureSpec::new(FeatureSet::Voltage, window_s).with_supply_range((20.0, 60.0));
+    spec.config.voltage.average_windows = average;
     let ex = spec.extractor(10_000.0).expect("extractor");
     let mut rows = Vec::new();
     for (k, r) in runs.iter().enumerate() {
@@ -139,13 +144,32 @@ fn main() {
             .unwrap_or_else(|| "scratch/voltage_targets".into()),
     );
     std::fs::create_dir_all(&dir).expect("output directory");
-    let runs = runs();
-    let window_s = args
+    let value = |flag: &str, default: f64| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|i| args.get(i + 1))
+            .map_or(default, |w| w.parse().expect("a number after the flag"))
+    };
+    let window_s = value("--window-s", 1.0);
+    let average = value("--average-windows", 8.0) as usize;
+    let skip = value("--skip-windows", 0.0) as usize;
+    let runs = runs(value("--fault-s", 4.0));
+    let mut index = 0;
+    let mut last = usize::MAX;
+    // (row, window index in its log)
+    let indexed: Vec<_> = physics(&runs, &dir, run_eval, window_s, average)
+        .into_iter()
+        .map(|r| {
+            index = if r.0 == last { index + 1 } else { 0 };
+            last = r.0;
+            (r, index)
+        })
+        .collect();
+    let rows: Vec<_> = indexed
         .iter()
-        .position(|a| a == "--window-s")
-        .and_then(|i| args.get(i + 1))
-        .map_or(1.0, |w| w.parse().expect("--window-s SECONDS"));
-    let rows = physics(&runs, &dir, run_eval, window_s);
+        .filter(|(_, i)| *i >= skip)
+        .map(|(r, _)| *r)
+        .collect();
 
     // 1 % false alarms on the unbalanced healthy windows.
     let quantile = |pick: fn(&(usize, f64, f64, usize)) -> f64| {
@@ -208,6 +232,35 @@ fn main() {
             "{mu:>4} {rf:>6} {u:>11} {n:>7} {:>7.3} {:>11.3} {phase:>11}",
             *flagged as f64 / *n as f64,
             *flagged_d as f64 / *n as f64
+        );
+    }
+    // Per window index: μ = 0.5 %, r_f = 0.2 Ω flagged, and healthy (unbalanced) flagged.
+    let _ = writeln!(
+        s,
+        "window_index mu0.5_rf0.2_windows flagged flagged_dir healthy_unbalanced_flagged"
+    );
+    let mut by_index: BTreeMap<usize, [usize; 5]> = BTreeMap::new();
+    for &((k, z, d, _), i) in &indexed {
+        let c = &runs[k].condition;
+        let e = by_index.entry(i).or_default();
+        if c.fault_fraction == 0.005 && c.fault_resistance_ohm == 0.2 {
+            e[0] += 1;
+            e[1] += usize::from(z > threshold);
+            e[2] += usize::from(d > threshold_d);
+        } else if c.fault_fraction == 0.0 && c.unbalance_pct > 0.0 {
+            e[3] += 1;
+            e[4] += usize::from(z > threshold);
+        }
+    }
+    for (i, e) in &by_index {
+        let r = |a: usize, b: usize| a as f64 / b.max(1) as f64;
+        let _ = writeln!(
+            s,
+            "{i:>12} {:>18} {:>7.3} {:>11.3} {:>26.3}",
+            e[0],
+            r(e[1], e[0]),
+            r(e[2], e[0]),
+            r(e[4], e[3])
         );
     }
     print!("{s}");

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Reruns the measurements behind docs/results.md: datasets from the twin, then `evaluate`.
-# Usage: scripts/experiments.sh [OUT_DIR]   (default target/experiments; about 10 minutes, most of it the neural network)
+# Usage: scripts/experiments.sh [OUT_DIR]   (default target/experiments; about 15 minutes, most of it the neural network and section V)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-target/experiments}
@@ -44,4 +44,9 @@ $M dataset -o "$out/E-test" -q --unbalance-pct 0,0.5,1,2 --fault-resistances-ohm
     --seeds 2 --seed-offset 1000
 $M evaluate "$out/B-pooled/manifest.csv" --test "$out/E-test/manifest.csv" -q \
     --features physics,all --classifiers svm > "$out/E-unbalance-test.txt"
+# V. Phase voltages beside the currents: supply unbalance 0-2 %, faults on any phase (docs/results.md V;
+# the full figures there use --seeds 2 and r_f 0.2,2 ohm, about 20 minutes of evaluate).
+run V-voltages --with-voltages --supply-hz 30,35,40,45,50 --fault-fractions 0,0.005,0.05 \
+    --fault-resistances-ohm 0.2 --fault-phases a,b,c --unbalance-pct 0,0.5,1,2 --seeds 1 \
+    --duration-s 10 -- --features physics,voltage --classifiers svm --splits cv
 echo "results in $out/*.txt"

@@ -335,8 +335,9 @@ fn figure(svg: &Svg, caption: impl Into<String>) -> Block {
 }
 
 /// Builds the diagnosis report of the log at `path` with `model` (named `model_name` on the
-/// page): reads the log, diagnoses it with [`diagnose_log`], analyses its first feature
-/// window and simulates the healthy twin reference.
+/// page): diagnoses the log streamed ([`diagnose_file`]), reads its first feature window
+/// ([`read_head`]), analyses it and simulates the healthy twin reference; memory is a
+/// window, whatever the length of the log.
 ///
 /// # Errors
 /// An unreadable or corrupt log, a log too short for one analysis, or a twin failure.

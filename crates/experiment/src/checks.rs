@@ -1,5 +1,6 @@
 //! What a log must be for its analysis to mean something, beyond what the reader checks: one
-//! sample rate throughout, the one it declares, and currents small enough to square and sum.
+//! sample rate throughout, the one it declares, and currents and voltages small enough to
+//! square and sum.
 
 use std::path::Path;
 
@@ -45,15 +46,30 @@ pub(crate) fn steady_rate(path: &Path, warnings: &[Warning]) -> Result<()> {
     Ok(())
 }
 
-/// Refuses currents too large to analyse (see [`MAX_CURRENT_A`]); `first_index` is the
-/// index of the first sample of `phases` in the log.
-pub(crate) fn magnitudes(first_index: u64, phases: [&[f64]; 3]) -> Result<()> {
-    for (name, phase) in ["ia", "ib", "ic"].iter().zip(phases) {
-        if let Some(i) = phase.iter().position(|x| x.abs() > MAX_CURRENT_A) {
+/// Largest phase-voltage magnitude analysed (V): as [`MAX_CURRENT_A`], far above any
+/// supply in any unit, far below where `Y₋·V₋` and the sums of the fit overflow.
+pub const MAX_VOLTAGE_V: f64 = 1e12;
+
+/// Refuses currents (and voltages, when given) too large to analyse (see [`MAX_CURRENT_A`],
+/// [`MAX_VOLTAGE_V`]); `first_index` is the index of the first sample of `phases` in the log.
+pub(crate) fn magnitudes(
+    first_index: u64,
+    phases: [&[f64]; 3],
+    voltages: Option<[&[f64]; 3]>,
+) -> Result<()> {
+    let currents = ["ia", "ib", "ic"].into_iter().zip(phases);
+    let volts = ["va", "vb", "vc"].into_iter().zip(voltages.into_iter().flatten());
+    for (name, signal) in currents.chain(volts) {
+        let (limit, unit) = if name.starts_with('i') {
+            (MAX_CURRENT_A, "A")
+        } else {
+            (MAX_VOLTAGE_V, "V")
+        };
+        if let Some(i) = signal.iter().position(|x| x.abs() > limit) {
             invalid!(
-                "{name} sample {} is {:e} A: too large to analyse (at most {MAX_CURRENT_A:e} A); check the units of the log",
+                "{name} sample {} is {:e} {unit}: too large to analyse (at most {limit:e} {unit}); check the units of the log",
                 first_index + i as u64,
-                phase[i]
+                signal[i]
             );
         }
     }

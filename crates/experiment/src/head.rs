@@ -97,7 +97,11 @@ pub fn read_head(path: &Path, head: impl Fn(f64) -> Result<usize>) -> Result<Log
     let outcome = outcome.context_with(|| format!("reading currents from {}", path.display()))?;
     crate::checks::steady_rate(path, &outcome.warnings)?;
     crate::checks::analysis_rate(path, outcome.sample_rate_hz)?;
-    crate::checks::magnitudes(0, [&log.ia, &log.ib, &log.ic])
+    crate::checks::magnitudes(
+        0,
+        [&log.ia, &log.ib, &log.ic],
+        volts.as_ref().map(|[a, b, c]| [a.as_slice(), b, c]),
+    )
         .context_with(|| format!("analysing {}", path.display()))?;
     log.sample_rate_hz = outcome.sample_rate_hz;
     log.start_time_ns = outcome.start_time_ns;

@@ -33,7 +33,7 @@ mod stream;
 use std::io::Write as _;
 use std::path::Path;
 
-pub use checks::MAX_CURRENT_A;
+pub use checks::{MAX_CURRENT_A, MAX_VOLTAGE_V};
 pub use condition::{
     software_record, voltage_noise_pct, write_sim_csv, Condition, LoadSpec, MotorSpec, Noise,
     CONDITION_RECORD, DEFAULT_VOLTAGE_NOISE_PCT, MOTOR_RECORD, SOFTWARE_RECORD,

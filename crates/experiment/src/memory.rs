@@ -26,7 +26,11 @@ pub fn diagnose_bytes(model: &DiagnosisModel, bytes: &[u8], name: &str) -> Resul
     crate::checks::steady_rate(path, &read.warnings)?;
     crate::checks::analysis_rate(path, read.log.sample_rate_hz)?;
     let log = &read.log;
-    crate::checks::magnitudes(0, [&log.ia, &log.ib, &log.ic])
+    crate::checks::magnitudes(
+        0,
+        [&log.ia, &log.ib, &log.ic],
+        read.voltages.as_ref().map(|[a, b, c]| [a.as_slice(), b, c]),
+    )
         .context_with(|| format!("analysing {name}"))?;
     diagnose_log(model, log, name)
 }

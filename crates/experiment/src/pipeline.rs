@@ -120,9 +120,10 @@ pub fn log_windows_with_voltages(
     let ex = extractor(config, l.sample_rate_hz)?;
     let windows = ex
         .windows_with_voltages([&l.ia, &l.ib, &l.ic], [va, vb, vc], circuit, set)
-        .context("extracting features")?;
+        .context_with(|| format!("extracting features of {}", path.display()))?;
     if windows.is_empty() {
-        return Err(too_short(l.len() as u64, l.sample_rate_hz, ex.window_len()));
+        return Err(too_short(l.len() as u64, l.sample_rate_hz, ex.window_len()))
+            .context_with(|| format!("extracting features of {}", path.display()));
     }
     Ok(windows)
 }
@@ -172,8 +173,7 @@ pub fn manifest_windows_voltages(
             let path = manifest.resolve(e);
             let log = read_log(&path)?;
             let circuit = log_circuit(&log.log, &path)?;
-            let windows = log_windows_with_voltages(&log, config, &circuit, set, &path)
-                .context_with(|| format!("extracting features of {}", path.display()))?;
+            let windows = log_windows_with_voltages(&log, config, &circuit, set, &path)?;
             progress.inc();
             Ok((windows, log.log.sample_rate_hz, circuit))
         })

@@ -24,7 +24,11 @@ pub fn read_log(path: &Path) -> Result<ReadOutcome> {
     crate::checks::steady_rate(path, &read.warnings)?;
     crate::checks::analysis_rate(path, read.log.sample_rate_hz)?;
     let log = &read.log;
-    crate::checks::magnitudes(0, [&log.ia, &log.ib, &log.ic])
+    crate::checks::magnitudes(
+        0,
+        [&log.ia, &log.ib, &log.ic],
+        read.voltages.as_ref().map(|[a, b, c]| [a.as_slice(), b, c]),
+    )
         .context_with(|| format!("analysing {}", path.display()))?;
     Ok(read)
 }
@@ -70,7 +74,7 @@ pub fn stream_batches_with_voltages(
         if first == 0 {
             crate::checks::analysis_rate(path, fs)?;
         }
-        crate::checks::magnitudes(first, currents)?;
+        crate::checks::magnitudes(first, currents, volts)?;
         first += currents[0].len() as u64;
         on_batch(fs, currents, volts)
     };

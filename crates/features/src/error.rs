@@ -110,6 +110,15 @@ pub enum FeatureError {
         /// The supply frequency of the window, Hz.
         frequency_hz: f64,
     },
+    /// A voltage feature came out infinite or NaN: the window's voltages or currents are
+    /// out of the range the sequence fit and `Y₋·V₋` can carry.
+    #[error("the voltage feature `{feature}` of the window is not finite ({value}); check the units and the range of the phase voltages")]
+    VoltageFeatureNotFinite {
+        /// The feature's name (in [`crate::VOLTAGE_FEATURES`]).
+        feature: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// The feature set uses the phase voltages and none were given.
     #[error("the voltage features need the phase voltages va, vb, vc beside the currents, and none were given")]
     MissingVoltages,

@@ -520,13 +520,15 @@ impl FeatureExtractor {
                 });
             }
         }
-        w.voltage = Some(voltage_features(
-            &w.phasors,
-            &v,
-            &w.twice_supply,
-            w.modulus.mean,
-            circuit,
-        ));
+        let vf = voltage_features(&w.phasors, &v, &w.twice_supply, w.modulus.mean, circuit);
+        let values = vf.vector();
+        if let Some(k) = values.iter().position(|x| !x.is_finite()) {
+            return Err(FeatureError::VoltageFeatureNotFinite {
+                feature: VOLTAGE_FEATURES[k],
+                value: values[k],
+            });
+        }
+        w.voltage = Some(vf);
         Ok(())
     }
 

@@ -116,4 +116,19 @@ fn a_voltage_model_trains_from_logs_with_voltages_and_needs_them() {
         e.contains("plain.mcap") && e.contains("no phase voltages"),
         "{e}"
     );
+    // The path is named once.
+    assert_eq!(e.matches("plain.mcap").count(), 1, "{e}");
+
+    // Voltages far out of range (a unit slip) are named, not turned into NaN features.
+    let c = cond(0.0, 1.0, 0.0, 8);
+    let mut out = motordiag_twin::simulate(&c.sim_config().unwrap()).unwrap();
+    out.va[5_000] = 1e300;
+    let huge = dir.path().join("huge.mcap");
+    c.write_mcap(out, &huge, Layout::Cdr, Compression::Zstd)
+        .unwrap();
+    let e = chain(&diagnose_file(&model, &huge).unwrap_err());
+    assert!(
+        e.contains("huge.mcap") && e.contains("va sample 5000 is 1e300 V: too large"),
+        "{e}"
+    );
 }

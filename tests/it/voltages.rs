@@ -333,4 +333,41 @@ fn report_draws_the_phasor_diagram_only_for_a_log_with_voltages() {
     );
     assert!(!d.join("csvg/phasors.svg").exists());
     assert!(!read(d, "c.html").contains("Sequence components"));
+
+    // A log without voltages reported into the folder of one with them: no stale phasor
+    // diagram of the other log is left beside its figures.
+    ok(d, &["report", "c.mcap", "-o", "c2.html", "--svg", "vsvg"]);
+    assert!(!d.join("vsvg/phasors.svg").exists());
+    let left = std::fs::read_dir(d.join("vsvg"))
+        .expect("the folder")
+        .count();
+    assert!(left >= 4, "the other figures are there: {left}");
+
+    // Swapped voltage channels: the report is still made, from the currents, and says why
+    // the voltages were left out.
+    ok(d, &["export", "v.mcap", "-o", "vexp.csv"]);
+    ok(
+        d,
+        &[
+            "import",
+            "vexp.csv",
+            "--columns",
+            "ia,ib,ic,va,vc,vb",
+            "--sample-rate-hz",
+            "10000",
+            "-o",
+            "swapped.mcap",
+        ],
+    );
+    ok(
+        d,
+        &["report", "swapped.mcap", "-o", "s.html", "--svg", "ssvg"],
+    );
+    let page = read(d, "s.html");
+    assert!(!page.contains("Sequence components"));
+    assert!(
+        page.contains("check the order of the channels"),
+        "no note on the voltages"
+    );
+    assert!(!d.join("ssvg/phasors.svg").exists());
 }

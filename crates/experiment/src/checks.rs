@@ -58,7 +58,9 @@ pub(crate) fn magnitudes(
     voltages: Option<[&[f64]; 3]>,
 ) -> Result<()> {
     let currents = ["ia", "ib", "ic"].into_iter().zip(phases);
-    let volts = ["va", "vb", "vc"].into_iter().zip(voltages.into_iter().flatten());
+    let volts = ["va", "vb", "vc"]
+        .into_iter()
+        .zip(voltages.into_iter().flatten());
     for (name, signal) in currents.chain(volts) {
         let (limit, unit) = if name.starts_with('i') {
             (MAX_CURRENT_A, "A")

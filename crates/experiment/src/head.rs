@@ -102,7 +102,7 @@ pub fn read_head(path: &Path, head: impl Fn(f64) -> Result<usize>) -> Result<Log
         [&log.ia, &log.ib, &log.ic],
         volts.as_ref().map(|[a, b, c]| [a.as_slice(), b, c]),
     )
-        .context_with(|| format!("analysing {}", path.display()))?;
+    .context_with(|| format!("analysing {}", path.display()))?;
     log.sample_rate_hz = outcome.sample_rate_hz;
     log.start_time_ns = outcome.start_time_ns;
     log.metadata = outcome.metadata;

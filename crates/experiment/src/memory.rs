@@ -31,6 +31,6 @@ pub fn diagnose_bytes(model: &DiagnosisModel, bytes: &[u8], name: &str) -> Resul
         [&log.ia, &log.ib, &log.ic],
         read.voltages.as_ref().map(|[a, b, c]| [a.as_slice(), b, c]),
     )
-        .context_with(|| format!("analysing {name}"))?;
+    .context_with(|| format!("analysing {name}"))?;
     diagnose_log(model, log, name)
 }

@@ -29,7 +29,7 @@ pub fn read_log(path: &Path) -> Result<ReadOutcome> {
         [&log.ia, &log.ib, &log.ic],
         read.voltages.as_ref().map(|[a, b, c]| [a.as_slice(), b, c]),
     )
-        .context_with(|| format!("analysing {}", path.display()))?;
+    .context_with(|| format!("analysing {}", path.display()))?;
     Ok(read)
 }
 

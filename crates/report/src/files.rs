@@ -1,4 +1,4 @@
-//! `--svg DIR`: each figure as its own `.svg` file, all of them or none.
+//! `--svg DIR`: each figure as its own `.svg` file, all written before any is put in place.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -8,8 +8,9 @@ use motordiag_log::AtomicFile;
 use super::figures::Svg;
 use super::ReportError;
 
-/// Writes each `(name, figure)` to `dir/name.svg` and returns the paths, in order: all of
-/// them, or none (see [`stage_svg_files`]).
+/// Writes each `(name, figure)` to `dir/name.svg` and returns the paths, in order: a
+/// failure while writing leaves none of them (see [`stage_svg_files`]); the renames into
+/// place come last, one by one.
 ///
 /// # Errors
 /// As [`stage_svg_files`], and a failed rename into place.
@@ -39,7 +40,8 @@ impl StagedSvgFiles {
     /// Renames every figure into place and returns the paths, in order.
     ///
     /// # Errors
-    /// A failed sync or rename (with the path); the figures not yet renamed are deleted.
+    /// A failed sync or rename (with the path): the figures renamed before it stay in place,
+    /// the ones not yet renamed are deleted.
     pub fn commit(mut self) -> Result<Vec<PathBuf>, ReportError> {
         let paths = self.paths();
         for file in std::mem::take(&mut self.files) {

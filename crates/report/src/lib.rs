@@ -163,6 +163,12 @@ pub enum ReportError {
         /// The name given twice.
         name: String,
     },
+    /// The log's phase voltages give no supply to drive the twin with (dead or swapped
+    /// channels); the report then leaves them out.
+    UnusableVoltages {
+        /// Why, with the measured values.
+        reason: String,
+    },
     /// Reading, diagnosing or simulating for the report (the log, the model, the twin).
     Experiment(ExperimentError),
     /// Writing a file.
@@ -247,6 +253,7 @@ impl std::fmt::Display for ReportError {
                 f,
                 "two figures are named {name:?}; give each figure its own name"
             ),
+            Self::UnusableVoltages { reason } => f.write_str(reason),
             Self::Experiment(e) => e.fmt(f),
             Self::Io { context, .. } => f.write_str(context),
         }

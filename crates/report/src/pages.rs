@@ -39,6 +39,10 @@ pub struct BuiltReport {
     pub page: crate::Report,
     /// Every figure with its file stem for `--svg DIR`, in page order.
     pub figures: Vec<(String, Svg)>,
+    /// Stems of figures this kind of page draws for some logs but not for this one (the
+    /// phasor diagram of a log without voltages): `write` removes an old `DIR/<stem>.svg`,
+    /// so that the folder never holds figures of two logs.
+    pub not_drawn: Vec<String>,
 }
 
 /// The numbers of a diagnosis report that tests and callers may want without parsing HTML.
@@ -62,8 +66,10 @@ impl BuiltReport {
     /// # Errors
     /// A figure name that is not a plain file stem, or an I/O failure (with the path).
     pub fn write(&self, html: &Path, svg_dir: Option<&Path>) -> Result<()> {
-        // Every file is written whole before any is renamed into place: a failure (a full
-        // disk) leaves none of them, and no folder made for them.
+        // Every file is written whole before any is renamed into place: a failure while
+        // writing (a full disk) leaves none of them, and no folder made for them. The renames
+        // come last, one by one; a rename that fails (rare: the folder vanished) can leave
+        // the figures renamed before it.
         let staged = match svg_dir {
             Some(dir) => {
                 let named: Vec<(&str, &Svg)> =
@@ -83,6 +89,16 @@ impl BuiltReport {
             .map_err(|e| io("writing", e))?;
         if let Some(staged) = staged {
             staged.commit()?;
+        }
+        for stem in svg_dir.map_or(&[][..], |_| &self.not_drawn[..]) {
+            let old = svg_dir.unwrap_or(Path::new("")).join(format!("{stem}.svg"));
+            let regular = std::fs::symlink_metadata(&old).is_ok_and(|m| m.file_type().is_file());
+            if regular {
+                std::fs::remove_file(&old).map_err(|source| ReportError::Io {
+                    context: format!("removing the earlier figure {}", old.display()),
+                    source,
+                })?;
+            }
         }
         file.commit()
             .context_with(|| format!("writing {}", html.display()))?;
@@ -381,14 +397,29 @@ pub fn diagnosis_report(
     let mut reference = reference_condition(log, supply_hz, n)?;
     // With voltages: the sequence fits of the analysed window, and the twin on the log's
     // measured unbalance (its I₋ is what a healthy motor draws there), voltages recorded.
+    // Voltages that give no usable sequence components (a dead or swapped channel, a unit
+    // slip) leave the reference on the log's metadata and the page without the phasor
+    // diagram, said so in the log's facts: the currents' figures do not depend on them.
+    let mut voltage_note = None;
     let measured = match &read.voltages {
-        Some([va, vb, vc]) => Some(Measured::fit(
+        Some([va, vb, vc]) => match Measured::fit(
             phases,
             [&va[..n], &vb[..n], &vc[..n]],
             fs,
             supply_hz,
             "log's",
-        )?),
+        )
+        .and_then(|m| m.check_unbalance().map(|()| m))
+        {
+            Ok(m) => Some(m),
+            Err(e) => {
+                voltage_note = Some(format!(
+                    "not used: {e}; the healthy twin runs on the recorded condition, and the \
+                     page has no phasor diagram"
+                ));
+                None
+            }
+        },
         None => None,
     };
     if let Some(m) = &measured {
@@ -496,6 +527,9 @@ pub fn diagnosis_report(
     ];
     for w in &read.warnings {
         log_facts.push(("reader warning".to_string(), format!("{w:?}")));
+    }
+    if let Some(note) = voltage_note {
+        log_facts.push(("phase voltages va, vb, vc".to_string(), note));
     }
     if let Some(cond) = record(log, CONDITION_RECORD) {
         let recorded: Vec<String> = cond
@@ -651,8 +685,19 @@ pub fn diagnosis_report(
         ("ami".to_string(), ami_fig),
     ];
     let mut figures = figures;
+    let not_drawn = match phasor_fig {
+        Some(_) => Vec::new(),
+        None => vec!["phasors".to_string()],
+    };
     figures.extend(phasor_fig.map(|svg| ("phasors".to_string(), svg)));
-    Ok((BuiltReport { page, figures }, numbers))
+    Ok((
+        BuiltReport {
+            page,
+            figures,
+            not_drawn,
+        },
+        numbers,
+    ))
 }
 
 /// The section of the phasor diagram and its numbers.
@@ -1047,7 +1092,11 @@ pub fn evaluation_report(ev: &Evaluation, args: &EvaluateConfig) -> Result<Built
         verdict: None,
         sections,
     };
-    Ok(BuiltReport { page, figures })
+    Ok(BuiltReport {
+        page,
+        figures,
+        not_drawn: Vec::new(),
+    })
 }
 
 fn names<'a>(names: impl Iterator<Item = &'a str>) -> String {

@@ -62,6 +62,10 @@ fn unbalance_of(v_pos: Phasor, v_neg: Phasor) -> (f64, f64) {
     (100.0 * z.abs(), z.arg().to_degrees())
 }
 
+/// The largest supply voltage unbalance the report drives the twin with (%): far above the
+/// 1–3 % of real supplies, far below the ≈ 100 % of two swapped voltage channels.
+pub const MAX_UNBALANCE_PCT: f64 = 20.0;
+
 /// The sequence fits of one set of voltages and currents.
 #[derive(Debug, Clone)]
 pub(crate) struct Measured {
@@ -90,6 +94,26 @@ impl Measured {
         let amps = sequence_phasors(currents, sample_rate_hz, frequency_hz, &orders)
             .context_with(|| format!("fitting the sequence phasors of the {whose} currents"))?;
         Ok(Self { volts, amps })
+    }
+
+    /// Whether the voltages are a supply the twin can be driven with: a positive sequence
+    /// above its fit's noise and an unbalance `|V₋|/|V₊|` below [`MAX_UNBALANCE_PCT`]
+    /// (swapped channels give ≈ 100 %, dead ones no positive sequence).
+    pub(crate) fn check_unbalance(&self) -> Result<(), ReportError> {
+        let p = &self.volts.positive;
+        if !(p.magnitude.is_finite() && p.magnitude > 3.0 * p.magnitude_se) {
+            return Err(ReportError::UnusableVoltages { reason: format!(
+                "the voltages have no positive-sequence fundamental at the supply frequency above their noise (|V+| = {:.3e} V ± {:.1e}); check the channels",
+                p.magnitude, p.magnitude_se
+            )});
+        }
+        let (pct, _) = self.unbalance();
+        if pct.is_nan() || pct >= MAX_UNBALANCE_PCT {
+            return Err(ReportError::UnusableVoltages { reason: format!(
+                "the voltages' unbalance |V-|/|V+| is {pct:.1} %, above the {MAX_UNBALANCE_PCT} % of any supply a motor runs on; check the order of the channels (a b c)"
+            )});
+        }
+        Ok(())
     }
 
     /// `|V₋|/|V₊|` (%) and the angle of `V₋` relative to `V₊` (degrees).

@@ -140,7 +140,8 @@ pub struct NegativeSequenceCircuit {
     pub speed_ripple: Option<SpeedRipple>,
     /// A constant negative-sequence current `k I₊` the healthy motor draws besides `Y₋ V₋`
     /// (`[Re k, Im k]`): stator asymmetry (`docs/design.md` §1.9) and phase gain mismatch of
-    /// the sensors, learned from healthy logs by calibration; zero by default.
+    /// the sensors. Zero by default; nothing fits it yet (training takes the circuit from the
+    /// motor's parameters), so a value here is given by hand in the model file.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub asymmetry: [f64; 2],
 }

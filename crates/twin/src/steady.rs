@@ -298,7 +298,7 @@ pub fn negative_sequence_admittance_with_speed_ripple(
 /// `V_x = a^{−x} V₊ + a^{x} V₋` (x = 0, 1, 2 for a, b, c), so `I_f = μ V_x / Z_f` with
 /// `Z_f = r_f + μ'(R_x + jωL_x)` ([`fault_current_steady_state`]), and the added line
 /// currents `μ I_f (2/3 on x, −1/3 on the others)` have `ΔI₊ = a^{x} μ I_f / 3` and
-/// `x/design.md` §9.2). With an ideal voltage source the
+/// `ΔI₋ = a^{−x} μ I_f / 3` (`docs/design.md` §9.2). With an ideal voltage source the
 /// healthy machine does not see the loop, so these add to the healthy motor's currents
 /// exactly. Zero for a healthy fault.
 pub fn fault_sequence_currents(

@@ -67,7 +67,14 @@ pub(crate) fn magnitudes(
         } else {
             (MAX_VOLTAGE_V, "V")
         };
-        if let Some(i) = signal.iter().position(|x| x.abs() > limit) {
+        // A branch-free pass per block (it vectorises; this runs on every sample of every
+        // log), the position only in the block that has one.
+        let found = signal
+            .chunks(256)
+            .enumerate()
+            .find(|(_, b)| b.iter().fold(false, |any, x| any | (x.abs() > limit)))
+            .and_then(|(k, b)| b.iter().position(|x| x.abs() > limit).map(|i| 256 * k + i));
+        if let Some(i) = found {
             invalid!(
                 "{name} sample {} is {:e} {unit}: too large to analyse (at most {limit:e} {unit}); check the units of the log",
                 first_index + i as u64,

@@ -9,9 +9,7 @@ use std::str::FromStr;
 use crate::error::{invalid, Context, Result};
 use crate::ExperimentError;
 use motordiag_diagnose::{ClassLabel, Phase};
-use motordiag_log::{
-    AtomicFile, Compression, CurrentLog, CurrentWriter, Layout, MetadataRecord, WriterConfig,
-};
+use motordiag_log::{Compression, Layout, MetadataRecord};
 use motordiag_twin::{Fault, Load, MotorParams, SensorModel, SimConfig, SimOutput, Supply};
 
 /// Voltage sensor noise (% of the phase voltage peak) of `--with-voltages` when
@@ -316,54 +314,12 @@ impl Condition {
                 "the {layout} layout holds currents only; voltages need the cdr layout"
             )));
         }
-        let log = CurrentLog {
-            sample_rate_hz: out.sample_rate_hz,
-            start_time_ns: 0,
-            ia: out.ia,
-            ib: out.ib,
-            ic: out.ic,
-            metadata: self.metadata()?,
-        };
-        let cfg = WriterConfig {
+        let target = crate::McapTarget {
+            path,
             layout,
             compression,
-            voltages,
-            ..WriterConfig::default()
         };
-        let context = || format!("writing currents to {}", path.display());
-        if !voltages {
-            motordiag_log::write_log_file(path, &log, &cfg).context_with(context)?;
-            return Ok(());
-        }
-        let mut file = AtomicFile::create(path).context_with(context)?;
-        {
-            let sink = std::io::BufWriter::new(file.file());
-            let mut w = CurrentWriter::new(sink, &cfg, log.sample_rate_hz, log.start_time_ns)
-                .context_with(context)?;
-            for record in &log.metadata {
-                w.write_metadata(record).context_with(context)?;
-            }
-            const BATCH: usize = 1 << 16;
-            let n = log.len();
-            for start in (0..n).step_by(BATCH) {
-                let r = start..(start + BATCH).min(n);
-                w.push_with_voltages(
-                    &log.ia[r.clone()],
-                    &log.ib[r.clone()],
-                    &log.ic[r.clone()],
-                    &out.va[r.clone()],
-                    &out.vb[r.clone()],
-                    &out.vc[r],
-                )
-                .context_with(context)?;
-            }
-            let (mut sink, _) = w.finish().context_with(context)?;
-            std::io::Write::flush(&mut sink)
-                .map_err(ExperimentError::from)
-                .context_with(context)?;
-        }
-        file.commit().context_with(context)?;
-        Ok(())
+        crate::simwrite::write_run_mcap(self, &out, target)
     }
 
     /// The class label of this condition: `healthy`, or `mu<percent>` (e.g. `mu5`).

@@ -5,6 +5,7 @@ use std::io::Write;
 use std::path::Path;
 
 use motordiag_log::{AtomicFile, Compression, CurrentWriter, Layout, WriterConfig};
+use motordiag_twin::SimOutput;
 
 use crate::condition::{write_sim_csv_header, write_sim_csv_rows, Condition};
 use crate::error::{Context, Result};
@@ -66,20 +67,8 @@ pub fn simulate_to_files(
         let out = &piece.output;
         let t0 = *start_s.get_or_insert(out.start_time_s);
         if let Some(((path, _), writer)) = &mut log {
-            let r = 0..out.len();
-            let pushed = if voltages {
-                writer.push_with_voltages(
-                    &out.ia[r.clone()],
-                    &out.ib[r.clone()],
-                    &out.ic[r.clone()],
-                    &out.va[r.clone()],
-                    &out.vb[r.clone()],
-                    &out.vc[r],
-                )
-            } else {
-                writer.push(&out.ia, &out.ib, &out.ic)
-            };
-            pushed.context_with(|| format!("writing currents to {}", path.display()))?;
+            push_samples(writer, out, 0..out.len())
+                .context_with(|| format!("writing currents to {}", path.display()))?;
         }
         if let Some((path, _, w)) = &mut table {
             // Sample times as the whole run's SimOutput::time_s gives them.
@@ -108,6 +97,46 @@ pub fn simulate_to_files(
 }
 
 type McapWriter = CurrentWriter<std::io::BufWriter<std::fs::File>>;
+
+/// Writes a whole run already in memory to the MCAP log `t` in pieces of
+/// [`SIM_CHUNK_SAMPLES`], the bytes [`simulate_to_files`] writes for it
+/// ([`Condition::write_mcap`]).
+pub(crate) fn write_run_mcap(
+    condition: &Condition,
+    out: &SimOutput,
+    t: McapTarget<'_>,
+) -> Result<()> {
+    let voltages = !out.va.is_empty();
+    let ((path, file), mut writer) = open_mcap(condition, t, voltages)?;
+    for start in (0..out.len()).step_by(SIM_CHUNK_SAMPLES) {
+        push_samples(
+            &mut writer,
+            out,
+            start..(start + SIM_CHUNK_SAMPLES).min(out.len()),
+        )
+        .context_with(|| format!("writing currents to {}", path.display()))?;
+    }
+    finish_mcap((path, file), writer)
+}
+
+/// Appends samples `r` of `out`, with their voltages when the run recorded them.
+fn push_samples(
+    w: &mut McapWriter,
+    out: &SimOutput,
+    r: std::ops::Range<usize>,
+) -> std::result::Result<(), motordiag_log::LogError> {
+    if out.va.is_empty() {
+        return w.push(&out.ia[r.clone()], &out.ib[r.clone()], &out.ic[r]);
+    }
+    w.push_with_voltages(
+        &out.ia[r.clone()],
+        &out.ib[r.clone()],
+        &out.ic[r.clone()],
+        &out.va[r.clone()],
+        &out.vb[r.clone()],
+        &out.vc[r],
+    )
+}
 
 /// Opens the MCAP output: its writer on a temporary file, the condition's metadata written.
 fn open_mcap<'a>(

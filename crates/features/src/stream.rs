@@ -225,15 +225,7 @@ impl WindowStream {
                 }
             }
         }
-        for (buf, p) in self.buf.iter_mut().zip([a, b, c]) {
-            buf.extend_from_slice(p);
-        }
-        if let Some(v) = v {
-            for (buf, p) in self.vbuf.iter_mut().zip(v) {
-                buf.extend_from_slice(p);
-            }
-        }
-        self.drain_windows(out);
+        self.take_windows([a, b, c], v, out);
         Ok(())
     }
 
@@ -274,42 +266,83 @@ impl WindowStream {
         self.buf[0].len()
     }
 
-    fn drain_windows(&mut self, out: &mut Vec<StreamWindow>) {
+    /// Returns the windows that the held samples followed by `inc` (and the voltages
+    /// `vinc`, when the stream computes voltage features) complete, then holds what the next
+    /// window needs.
+    ///
+    /// A window that starts in the held samples is completed in the hold from `inc`; a
+    /// window that lies in `inc` is read there in place. Only the head of a piece that
+    /// finishes a window begun before it, and the tail the next window starts in, are copied
+    /// (at most two windows per piece, however long the piece).
+    fn take_windows(
+        &mut self,
+        inc: [&[f64]; 3],
+        vinc: Option<[&[f64]; 3]>,
+        out: &mut Vec<StreamWindow>,
+    ) {
         let (len, hop) = (self.ex.window_len(), self.ex.hop());
         let held = self.buf[0].len();
-        if held < len {
+        let m = inc[0].len();
+        let total = held + m;
+        // Windows complete once the hold and the piece are joined, and those of them that
+        // start in the hold (window i starts i·hop after the first held sample).
+        let count = if total >= len {
+            (total - len) / hop + 1
+        } else {
+            0
+        };
+        let in_held = count.min(held.div_ceil(hop));
+        let need = match (count, in_held) {
+            (0, _) => m,
+            (_, 0) => 0,
+            _ => ((in_held - 1) * hop + len - held).min(m),
+        };
+        for (buf, p) in self.buf.iter_mut().zip(inc) {
+            buf.extend_from_slice(&p[..need]);
+        }
+        if let Some(v) = vinc {
+            for (buf, p) in self.vbuf.iter_mut().zip(v) {
+                buf.extend_from_slice(&p[..need]);
+            }
+        }
+        if count == 0 {
+            // All held; a skip still pending stays so.
             return;
         }
-        let count = (held - len) / hop + 1;
         let [a, b, c] = &self.buf;
         let [va, vb, vc] = &self.vbuf;
+        let hold = ([&a[..], &b[..], &c[..]], [&va[..], &vb[..], &vc[..]]);
+        let piece = (inc, vinc.unwrap_or([&[], &[], &[]]));
         let (offset, bad, ex, with_ami) = (self.offset, &self.bad, &self.ex, self.with_ami);
         let circuit = self.circuit.as_ref();
         let one = |i: usize| -> StreamWindow {
-            let s = i * hop;
-            let start = offset + s;
-            let at = bad.partition_point(|&(j, _, _)| j < start);
-            let first_bad = bad.get(at).filter(|&&(j, _, _)| j < start + len).copied();
+            let start = offset + i * hop;
+            // Where the window's samples are: the hold, or the piece.
+            let (src, at) = if i < in_held {
+                (&hold, i * hop)
+            } else {
+                (&piece, i * hop - held)
+            };
+            let (cur, volt) = *src;
+            let k = bad.partition_point(|&(j, _, _)| j < start);
+            let first_bad = bad.get(k).filter(|&&(j, _, _)| j < start + len).copied();
             let outcome = match first_bad {
                 Some((index, k, value)) => Err(WindowIssue::NonFinite {
                     signal: PHASE_NAMES[k],
                     index,
                     value,
                 }),
-                None => {
-                    let phases = [&a[s..s + len], &b[s..s + len], &c[s..s + len]];
-                    match circuit {
-                        Some(circuit) => ex.window_checked_with_voltages(
-                            phases,
-                            [&va[s..s + len], &vb[s..s + len], &vc[s..s + len]],
-                            circuit,
-                            start,
-                            with_ami,
-                        ),
-                        None => ex.window_checked(phases, start, with_ami),
-                    }
-                    .map_err(WindowIssue::Features)
+                None => match circuit {
+                    Some(circuit) => ex.window_checked_with_voltages(
+                        span(cur, at, len),
+                        span(volt, at, len),
+                        circuit,
+                        start,
+                        with_ami,
+                    ),
+                    None => ex.window_checked(span(cur, at, len), start, with_ami),
                 }
+                .map_err(WindowIssue::Features),
             };
             StreamWindow {
                 start_sample: start,
@@ -334,18 +367,36 @@ impl WindowStream {
                 }
             }
         }
-        // The next window starts one hop after the last one returned.
+        // The next window starts one hop after the last one returned: hold the samples from
+        // there on (of the hold joined with the piece), or skip to it.
         let done = count * hop;
-        for b in &mut self.buf {
-            b.drain(..done.min(held));
+        let kept = held + need;
+        let keep = |buf: &mut Vec<f64>, p: &[f64]| {
+            if done <= kept {
+                buf.drain(..done);
+                buf.extend_from_slice(&p[need..]);
+            } else {
+                buf.clear();
+                buf.extend_from_slice(&p[(done - held).min(m)..]);
+            }
+        };
+        for (buf, p) in self.buf.iter_mut().zip(inc) {
+            keep(buf, p);
         }
-        for b in &mut self.vbuf {
-            b.drain(..done.min(b.len()));
+        if let Some(v) = vinc {
+            for (buf, p) in self.vbuf.iter_mut().zip(v) {
+                keep(buf, p);
+            }
         }
-        self.skip = done.saturating_sub(held);
+        self.skip = done.saturating_sub(total);
         self.offset += done;
         let offset = self.offset;
         let gone = self.bad.partition_point(|&(j, _, _)| j < offset);
         self.bad.drain(..gone);
     }
+}
+
+/// Samples `at..at + len` of each of three signals.
+fn span(x: [&[f64]; 3], at: usize, len: usize) -> [&[f64]; 3] {
+    x.map(|p| &p[at..at + len])
 }

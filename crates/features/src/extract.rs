@@ -13,7 +13,7 @@ use crate::summary::{
     fit_centred, rms_imbalance_of, rms_imbalance_valid, sequence_components, ModulusStats,
     SequenceComponents, ToneFit,
 };
-use crate::sums::{give_f64, take_f64};
+use crate::sums::{give_f64, take_f64, take_f64_len};
 use crate::voltage::{
     voltage_features, NegativeSequenceCircuit, UnbalanceAverage, UnbalanceTracker, VoltageFeatures,
     VOLTAGE_FEATURES,
@@ -442,8 +442,8 @@ impl FeatureExtractor {
         let n = phases[0].len();
         let (supply, harmonics, phasors, sq_dev) = self.freq.estimate_window_valid(phases)?;
         let fs = self.sample_rate_hz;
-        let mut modulus = take_f64();
-        modulus.resize(n, 0.0);
+        // Park writes every entry.
+        let mut modulus = take_f64_len(n);
         let (sum, min, max) =
             park_modulus_sum_unchecked(phases[0], phases[1], phases[2], &mut modulus);
         let (stats, sum_sq_dev) = ModulusStats::of_parts(&modulus, sum, min, max);

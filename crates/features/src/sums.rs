@@ -28,6 +28,20 @@ pub(crate) fn take_f64() -> Vec<f64> {
     v
 }
 
+/// A buffer of `n` entries from the thread's pool, for a caller that writes every entry
+/// before reading it: a pooled buffer keeps the values of its last use (only the part it
+/// grows by is zeroed), so that a window does not zero-fill memory it overwrites anyway.
+pub(crate) fn take_f64_len(n: usize) -> Vec<f64> {
+    let mut v = F64_POOL
+        .try_with(|p| p.borrow_mut().pop())
+        .ok()
+        .flatten()
+        .unwrap_or_default();
+    v.truncate(n);
+    v.resize(n, 0.0);
+    v
+}
+
 /// Returns a buffer from [`take_f64`] to the thread's pool.
 pub(crate) fn give_f64(v: Vec<f64>) {
     let _ = F64_POOL.try_with(|p| {

@@ -4,13 +4,17 @@ use std::cell::RefCell;
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-use realfft::num_complex::Complex64;
-use realfft::{RealFftPlanner, RealToComplex};
+use rustfft::num_complex::Complex64;
+use rustfft::{Fft, FftPlanner};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check_phases, check_sample_rate, FeatureError, Result};
 use crate::harmonics::{HarmonicFit, HarmonicOrders, JointFit, SequencePhasors};
+use crate::park::{INV_SQRT_2, INV_SQRT_6, SQRT_2_3};
 use crate::sinefit::{dft_sums, Gram};
+
+/// 1/√3.
+const INV_SQRT_3: f64 = 0.577_350_269_189_625_8;
 use crate::sums::{give_f64, take_f64};
 
 /// Fewest periods of the lowest searched frequency a window must span.
@@ -24,7 +28,7 @@ pub const MIN_PERIODS: f64 = 2.0;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum FreqMethod {
-    /// FFT coarse search over the summed per-phase spectra, Candan's interpolator, then
+    /// FFT coarse search over the Park vector's spectrum at ±f, Candan's interpolator, then
     /// Newton steps on the exact J (default; ~100× cheaper than the grid).
     #[default]
     Fast,
@@ -142,7 +146,8 @@ pub struct FrequencyEstimator {
     cfg: FreqConfig,
     sample_rate_hz: f64,
     len: usize,
-    fft: Arc<dyn RealToComplex<f64>>,
+    /// The complex FFT of a window (the coarse search).
+    fft: Arc<dyn Fft<f64>>,
 }
 
 impl std::fmt::Debug for FrequencyEstimator {
@@ -197,7 +202,7 @@ impl FrequencyEstimator {
                 reason: "the grid needs at least 2 points",
             });
         }
-        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(len);
+        let fft = FftPlanner::<f64>::new().plan_fft_forward(len.max(1));
         Ok(FrequencyEstimator {
             cfg: cfg.clone(),
             sample_rate_hz,
@@ -331,11 +336,19 @@ impl FrequencyEstimator {
         let bin = 2.0 * PI / n as f64;
         let (w_lo, w_hi) = (self.omega(self.cfg.min_hz), self.omega(self.cfg.max_hz));
 
-        // Coarse: the largest summed power bin in the range (one bin of slack each side).
-        let spectra = self.spectra(&p.centred)?;
+        // Coarse: the bin of the range (one bin of slack each side) with the most power of
+        // the centred phases' Park vector at ±f, |P[k]|² + |P[N−k]|², plus 2|Z[k]|² of their
+        // zero sequence when it carries any: together twice Σ_phases |X[k]|² (docs/design.md
+        // §3.5).
+        let (spectrum, zero) = self.park_spectrum(&p.centred);
+        let s = &spectrum[..];
+        let z = zero.as_deref();
+        let at = |k: usize| s[k % n];
         let k_lo = ((w_lo / bin).floor() as usize).max(1);
         let k_hi = ((w_hi / bin).ceil() as usize).min(n / 2 - 1);
-        let power = |k: usize| spectra.iter().map(|s| s[k].norm_sqr()).sum::<f64>();
+        let power = |k: usize| {
+            at(k).norm_sqr() + at(n - k).norm_sqr() + z.map_or(0.0, |z| 2.0 * z[k].norm_sqr())
+        };
         let mut k_best = k_lo;
         let mut p_best = f64::NEG_INFINITY;
         for k in k_lo..=k_hi {
@@ -345,22 +358,29 @@ impl FrequencyEstimator {
                 k_best = k;
             }
         }
-        // Candan (2011): Jacobsen's estimator with the tan(π/N)/(π/N) bias correction,
-        // weighted over the phases by their peak power.
+        // Candan (2011): Jacobsen's estimator with the tan(π/N)/(π/N) bias correction, on
+        // the positive-sequence peak at +f, the negative-sequence one at −f (its bins
+        // mirrored) and the zero sequence's, weighted by their peak power.
         let corr = (PI / n as f64).tan() / (PI / n as f64);
         let (mut num, mut den) = (0.0, 0.0);
-        for s in &spectra {
-            let (xm, x0, xp) = (s[k_best - 1], s[k_best], s[k_best + 1]);
+        let k = k_best;
+        let peaks = [
+            Some((at(k - 1), at(k), at(k + 1), 1.0)),
+            Some((at(n - k + 1), at(n - k), at(n - k - 1), 1.0)),
+            z.map(|z| (z[k - 1], z[k], z[k + 1], 2.0)),
+        ];
+        for (xm, x0, xp, share) in peaks.into_iter().flatten() {
             let d = 2.0 * x0 - xm - xp;
             if d.norm_sqr() > 0.0 {
                 let delta = corr * ((xm - xp) / d).re;
-                let wgt = x0.norm_sqr();
+                let wgt = share * x0.norm_sqr();
                 num += wgt * delta.clamp(-1.0, 1.0);
                 den += wgt;
             }
         }
-        for s in spectra {
-            give_c64(s);
+        give_c64(spectrum);
+        if let Some(z) = zero {
+            give_c64(z);
         }
         let delta = if den > 0.0 { num / den } else { 0.0 };
         let w0 = ((k_best as f64 + delta) * bin).clamp(w_lo, w_hi);
@@ -479,28 +499,38 @@ impl FrequencyEstimator {
         })
     }
 
-    /// The spectra of the three centred phases, in buffers of the thread's pool (give them
-    /// back with [`give_c64`]).
-    fn spectra(&self, centred: &[Vec<f64>; 3]) -> Result<[Vec<Complex64>; 3]> {
-        let mut scratch = take_c64();
-        scratch.resize(self.fft.get_scratch_len(), Complex64::default());
-        let mut input = take_f64();
-        let mut out = [take_c64(), take_c64(), take_c64()];
-        for (c, spec) in centred.iter().zip(&mut out) {
-            input.clear();
-            input.extend_from_slice(c);
-            spec.resize(self.len / 2 + 1, Complex64::default());
-            self.fft
-                .process_with_scratch(&mut input, spec, &mut scratch)
-                .map_err(|_| FeatureError::TooShort {
-                    samples: c.len(),
-                    needed: self.len,
-                    what: "the FFT length",
-                })?;
-        }
-        give_f64(input);
+    /// The DFT of the Park vector i_d + j·i_q of the three centred phases (eq. 1, as
+    /// [`crate::park_modulus`]): one complex FFT instead of a real one per phase. With it
+    /// the DFT of their zero sequence (a + b + c)/√3, which the Park vector leaves out, when
+    /// that holds more than 1 % of the Park vector's energy (never for the line currents of
+    /// a three-wire motor; always for three copies of one signal). Buffers of the thread's
+    /// pool (give them back).
+    fn park_spectrum(&self, centred: &[Vec<f64>; 3]) -> (Vec<Complex64>, Option<Vec<Complex64>>) {
+        let [a, b, c] = centred;
+        let mut buf = take_c64_len(0);
+        let (mut e_park, mut e_zero) = (0.0, 0.0);
+        buf.extend(a.iter().zip(b).zip(c).map(|((&a, &b), &c)| {
+            let (d, q) = (SQRT_2_3 * a - INV_SQRT_6 * (b + c), INV_SQRT_2 * (b - c));
+            let z = a + b + c;
+            e_park += d * d + q * q;
+            e_zero += z * z / 3.0;
+            Complex64::new(d, q)
+        }));
+        let mut scratch = take_c64_len(self.fft.get_inplace_scratch_len());
+        self.fft.process_with_scratch(&mut buf, &mut scratch);
+        let zero = (e_zero > 1e-2 * e_park).then(|| {
+            let mut z = take_c64_len(0);
+            z.extend(
+                a.iter()
+                    .zip(b)
+                    .zip(c)
+                    .map(|((&a, &b), &c)| Complex64::new((a + b + c) * INV_SQRT_3, 0.0)),
+            );
+            self.fft.process_with_scratch(&mut z, &mut scratch);
+            z
+        });
         give_c64(scratch);
-        Ok(out)
+        (buf, zero)
     }
 }
 
@@ -508,18 +538,20 @@ thread_local! {
     static C64_POOL: RefCell<Vec<Vec<Complex64>>> = const { RefCell::new(Vec::new()) };
 }
 
-/// An empty complex buffer from the thread's pool (see [`take_f64`]).
-fn take_c64() -> Vec<Complex64> {
+/// A complex buffer of `n` entries from the thread's pool, for a caller that writes every
+/// entry before reading it (see [`crate::sums::take_f64_len`]).
+fn take_c64_len(n: usize) -> Vec<Complex64> {
     let mut v = C64_POOL
         .try_with(|p| p.borrow_mut().pop())
         .ok()
         .flatten()
         .unwrap_or_default();
-    v.clear();
+    v.truncate(n);
+    v.resize(n, Complex64::default());
     v
 }
 
-/// Returns a buffer from [`take_c64`] to the thread's pool.
+/// Returns a buffer from [`take_c64_len`] to the thread's pool.
 fn give_c64(v: Vec<Complex64>) {
     let _ = C64_POOL.try_with(|p| {
         let mut p = p.borrow_mut();

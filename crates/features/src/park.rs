@@ -3,11 +3,11 @@
 use crate::error::{check_phases, Result};
 
 /// √(2/3): weight of phase a in the d component.
-const SQRT_2_3: f64 = 0.816_496_580_927_726;
+pub(crate) const SQRT_2_3: f64 = 0.816_496_580_927_726;
 /// 1/√6: weight of phases b and c in the d component.
-const INV_SQRT_6: f64 = 0.408_248_290_463_863;
+pub(crate) const INV_SQRT_6: f64 = 0.408_248_290_463_863;
 /// 1/√2: weight of phases b and c in the q component.
-const INV_SQRT_2: f64 = std::f64::consts::FRAC_1_SQRT_2;
+pub(crate) const INV_SQRT_2: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
 /// Park's vector components of a three-phase current set, same unit as the currents (A).
 #[derive(Debug, Clone, PartialEq, Default)]

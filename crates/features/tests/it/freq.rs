@@ -237,3 +237,49 @@ fn grid_method_is_selectable() {
     // 40 Hz is exactly grid point 200 of 20..60 in 0.1 Hz steps.
     assert!((e.frequency_hz - 40.0).abs() < 1e-9);
 }
+
+#[test]
+fn the_coarse_search_finds_the_supply_in_any_sequence() {
+    // The coarse search reads the Park vector's spectrum at ±f (and the zero sequence's
+    // when it carries power): a supply of either phase order, one phase alone, a strongly
+    // unbalanced one and three copies of one signal (no Park vector at all) must all give
+    // the continuous maximum of J, which the grid brackets.
+    let (fs, n) = (10_000.0, 10_000);
+    let cfg = FreqConfig {
+        grid_points: 2001,
+        ..FreqConfig::default()
+    };
+    let step = (cfg.max_hz - cfg.min_hz) / (cfg.grid_points - 1) as f64;
+    let est = FrequencyEstimator::new(&cfg, fs, n).expect("valid");
+    let cases: [(&str, f64, [f64; 3]); 5] = [
+        ("positive sequence", -1.0, [1.0; 3]),
+        ("negative sequence", 1.0, [1.0; 3]),
+        ("one phase alone", -1.0, [1.0, 0.0, 0.0]),
+        ("unbalanced", -1.0, [1.0, 0.2, 0.6]),
+        ("zero sequence", 0.0, [1.0; 3]),
+    ];
+    let mut r = rng(11);
+    for (name, seq, amp) in cases {
+        let f = uniform(&mut r, 21.0, 59.0);
+        let mut s = Signal::balanced(fs, f, n, 1.0, 0.7);
+        s.tones[0].seq = seq;
+        s.tones[0].amp = amp;
+        s.noise_sigma = 0.01;
+        s.seed = 5;
+        let x = s.generate();
+        let fast = est.estimate_fast(refs(&x)).expect("fast");
+        let grid = est.estimate_grid(refs(&x)).expect("grid");
+        assert!(
+            (fast.frequency_hz - f).abs() < 1e-3,
+            "{name}: f̂ {} vs {f}",
+            fast.frequency_hz
+        );
+        assert!(
+            (fast.frequency_hz - grid.frequency_hz).abs() <= step,
+            "{name}: {} vs grid {}",
+            fast.frequency_hz,
+            grid.frequency_hz
+        );
+        assert!(fast.cost >= grid.cost * (1.0 - 1e-12), "{name}");
+    }
+}

@@ -15,7 +15,7 @@ use crate::sinefit::{dft_sums, Gram};
 
 /// 1/√3.
 const INV_SQRT_3: f64 = 0.577_350_269_189_625_8;
-use crate::sums::{give_f64, take_f64};
+use crate::sums::{give_f64, take_f64_len};
 
 /// Fewest periods of the lowest searched frequency a window must span.
 ///
@@ -340,7 +340,7 @@ impl FrequencyEstimator {
         // the centred phases' Park vector at ±f, |P[k]|² + |P[N−k]|², plus 2|Z[k]|² of their
         // zero sequence when it carries any: together twice Σ_phases |X[k]|² (docs/design.md
         // §3.5).
-        let (spectrum, zero) = self.park_spectrum(&p.centred);
+        let (spectrum, zero) = self.park_spectrum(p);
         let s = &spectrum[..];
         let z = zero.as_deref();
         let at = |k: usize| s[k % n];
@@ -479,11 +479,7 @@ impl FrequencyEstimator {
             });
         }
         let means = crate::sums::sum3(phases, |_, v| v).map(|s| s / n as f64);
-        let centred: [Vec<f64>; 3] = std::array::from_fn(|k| {
-            let mut c = take_f64();
-            c.extend(phases[k].iter().map(|v| v - means[k]));
-            c
-        });
+        let (centred, zero_share) = centre(phases, means);
         if centred.iter().all(|c| c.iter().all(|&v| v == 0.0)) {
             return Err(FeatureError::ConstantSignal {
                 signal: "ia, ib and ic",
@@ -494,6 +490,7 @@ impl FrequencyEstimator {
             raw: phases,
             centred,
             means,
+            zero_share,
             fit_offset: self.cfg.fit_offset,
             last: std::cell::Cell::new(None),
         })
@@ -505,20 +502,15 @@ impl FrequencyEstimator {
     /// that holds more than 1 % of the Park vector's energy (never for the line currents of
     /// a three-wire motor; always for three copies of one signal). Buffers of the thread's
     /// pool (give them back).
-    fn park_spectrum(&self, centred: &[Vec<f64>; 3]) -> (Vec<Complex64>, Option<Vec<Complex64>>) {
-        let [a, b, c] = centred;
+    fn park_spectrum(&self, p: &Prepared<'_>) -> (Vec<Complex64>, Option<Vec<Complex64>>) {
+        let ([a, b, c], zero_share) = (&p.centred, p.zero_share);
         let mut buf = take_c64_len(0);
-        let (mut e_park, mut e_zero) = (0.0, 0.0);
         buf.extend(a.iter().zip(b).zip(c).map(|((&a, &b), &c)| {
-            let (d, q) = (SQRT_2_3 * a - INV_SQRT_6 * (b + c), INV_SQRT_2 * (b - c));
-            let z = a + b + c;
-            e_park += d * d + q * q;
-            e_zero += z * z / 3.0;
-            Complex64::new(d, q)
+            Complex64::new(SQRT_2_3 * a - INV_SQRT_6 * (b + c), INV_SQRT_2 * (b - c))
         }));
         let mut scratch = take_c64_len(self.fft.get_inplace_scratch_len());
         self.fft.process_with_scratch(&mut buf, &mut scratch);
-        let zero = (e_zero > 1e-2 * e_park).then(|| {
+        let zero = (zero_share > 1e-2).then(|| {
             let mut z = take_c64_len(0);
             z.extend(
                 a.iter()
@@ -532,6 +524,21 @@ impl FrequencyEstimator {
         give_c64(scratch);
         (buf, zero)
     }
+}
+
+/// The phases less their means, in buffers of the thread's pool, and the share
+/// Σ(a + b + c)²/3 / Σ(i_d² + i_q²) of their zero sequence's energy in their Park vector's
+/// (the two add up to Σ(a² + b² + c²)). The share only decides whether the coarse search
+/// needs the zero sequence's spectrum.
+fn centre(phases: [&[f64]; 3], means: [f64; 3]) -> ([Vec<f64>; 3], f64) {
+    let centred: [Vec<f64>; 3] = std::array::from_fn(|k| {
+        let mut c = take_f64_len(0);
+        c.extend(phases[k].iter().map(|v| v - means[k]));
+        c
+    });
+    let [a, b, c] = &centred;
+    let (total, zero) = crate::sums::energy_and_zero_sequence([a, b, c]);
+    (centred, zero / (total - zero))
 }
 
 thread_local! {
@@ -579,6 +586,8 @@ struct Prepared<'a> {
     raw: [&'a [f64]; 3],
     centred: [Vec<f64>; 3],
     means: [f64; 3],
+    /// The centred phases' zero-sequence energy over their Park vector's (see [`centre`]).
+    zero_share: f64,
     fit_offset: bool,
     /// The last single-frequency sums (see [`Prepared::sums_at`]).
     last: std::cell::Cell<Option<(f64, PhaseSums)>>,

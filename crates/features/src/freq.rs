@@ -12,10 +12,10 @@ use crate::error::{check_phases, check_sample_rate, FeatureError, Result};
 use crate::harmonics::{HarmonicFit, HarmonicOrders, JointFit, SequencePhasors};
 use crate::park::{INV_SQRT_2, INV_SQRT_6, SQRT_2_3};
 use crate::sinefit::{dft_sums, Gram};
+use crate::sums::{give_f64, take_f64_len};
 
 /// 1/√3.
 const INV_SQRT_3: f64 = 0.577_350_269_189_625_8;
-use crate::sums::{give_f64, take_f64_len};
 
 /// Fewest periods of the lowest searched frequency a window must span.
 ///
@@ -479,7 +479,7 @@ impl FrequencyEstimator {
             });
         }
         let means = crate::sums::sum3(phases, |_, v| v).map(|s| s / n as f64);
-        let (centred, zero_share) = centre(phases, means);
+        let (centred, with_zero) = centre(phases, means);
         if centred.iter().all(|c| c.iter().all(|&v| v == 0.0)) {
             return Err(FeatureError::ConstantSignal {
                 signal: "ia, ib and ic",
@@ -490,7 +490,7 @@ impl FrequencyEstimator {
             raw: phases,
             centred,
             means,
-            zero_share,
+            with_zero,
             fit_offset: self.cfg.fit_offset,
             last: std::cell::Cell::new(None),
         })
@@ -503,14 +503,14 @@ impl FrequencyEstimator {
     /// a three-wire motor; always for three copies of one signal). Buffers of the thread's
     /// pool (give them back).
     fn park_spectrum(&self, p: &Prepared<'_>) -> (Vec<Complex64>, Option<Vec<Complex64>>) {
-        let ([a, b, c], zero_share) = (&p.centred, p.zero_share);
+        let [a, b, c] = &p.centred;
         let mut buf = take_c64_len(0);
         buf.extend(a.iter().zip(b).zip(c).map(|((&a, &b), &c)| {
             Complex64::new(SQRT_2_3 * a - INV_SQRT_6 * (b + c), INV_SQRT_2 * (b - c))
         }));
         let mut scratch = take_c64_len(self.fft.get_inplace_scratch_len());
         self.fft.process_with_scratch(&mut buf, &mut scratch);
-        let zero = (zero_share > 1e-2).then(|| {
+        let zero = p.with_zero.then(|| {
             let mut z = take_c64_len(0);
             z.extend(
                 a.iter()
@@ -526,11 +526,14 @@ impl FrequencyEstimator {
     }
 }
 
-/// The phases less their means, in buffers of the thread's pool, and the share
-/// Σ(a + b + c)²/3 / Σ(i_d² + i_q²) of their zero sequence's energy in their Park vector's
-/// (the two add up to Σ(a² + b² + c²)). The share only decides whether the coarse search
-/// needs the zero sequence's spectrum.
-fn centre(phases: [&[f64]; 3], means: [f64; 3]) -> ([Vec<f64>; 3], f64) {
+/// The phases less their means, in buffers of the thread's pool, and whether their zero
+/// sequence's energy Σ(a + b + c)²/3 exceeds 1 % of their Park vector's Σ(i_d² + i_q²) (the
+/// two add up to Σ(a² + b² + c²)), so that the coarse search needs the zero sequence's
+/// spectrum. For three copies of one signal the Park vector is exactly zero and the
+/// difference that gives its energy is rounding of either sign: the comparison, not a
+/// ratio, takes that as "the zero sequence holds it all". (Samples beyond ~1e154 overflow
+/// the energies to NaN, which answers no, as the spectra overflow anyway.)
+fn centre(phases: [&[f64]; 3], means: [f64; 3]) -> ([Vec<f64>; 3], bool) {
     let centred: [Vec<f64>; 3] = std::array::from_fn(|k| {
         let mut c = take_f64_len(0);
         c.extend(phases[k].iter().map(|v| v - means[k]));
@@ -538,7 +541,7 @@ fn centre(phases: [&[f64]; 3], means: [f64; 3]) -> ([Vec<f64>; 3], f64) {
     });
     let [a, b, c] = &centred;
     let (total, zero) = crate::sums::energy_and_zero_sequence([a, b, c]);
-    (centred, zero / (total - zero))
+    (centred, zero > 1e-2 * (total - zero))
 }
 
 thread_local! {
@@ -586,8 +589,9 @@ struct Prepared<'a> {
     raw: [&'a [f64]; 3],
     centred: [Vec<f64>; 3],
     means: [f64; 3],
-    /// The centred phases' zero-sequence energy over their Park vector's (see [`centre`]).
-    zero_share: f64,
+    /// Whether the centred phases' zero sequence holds over 1 % of their Park vector's
+    /// energy, so that the coarse search adds its spectrum (see [`centre`]).
+    with_zero: bool,
     fit_offset: bool,
     /// The last single-frequency sums (see [`Prepared::sums_at`]).
     last: std::cell::Cell<Option<(f64, PhaseSums)>>,

@@ -29,8 +29,9 @@
 //! var(f̂) ≥ 12 Fs² / ((2π)² η N (N² − 1)), η = Σ_k A_k² / (2σ²), at moderate SNR.
 //!
 //! [`FreqMethod::Grid`] evaluates J on a dense grid (the paper's "simple search", kept as
-//! the reference). [`FreqMethod::Fast`] takes the largest bin of Σ_k |FFT(x_k)|² in the
-//! range, refines it with Candan's bias-corrected Jacobsen interpolator
+//! the reference). [`FreqMethod::Fast`] takes the bin of the range with the most power of
+//! the phases' Park vector at ±f (plus their zero sequence's, when it holds any: together
+//! twice Σ_k |FFT(x_k)|²), refines it with Candan's bias-corrected Jacobsen interpolator
 //! δ = tan(π/N)/(π/N)·Re[(X₋ − X₊)/(2X₀ − X₋ − X₊)], then takes safeguarded Newton steps
 //! on the exact J. The same fit gives every phase's amplitude, phase angle and offset.
 //! A window must span at least [`MIN_PERIODS`] periods of the lowest searched frequency.

@@ -251,22 +251,31 @@ fn the_coarse_search_finds_the_supply_in_any_sequence() {
     };
     let step = (cfg.max_hz - cfg.min_hz) / (cfg.grid_points - 1) as f64;
     let est = FrequencyEstimator::new(&cfg, fs, n).expect("valid");
-    let cases: [(&str, f64, [f64; 3]); 5] = [
+    let cases: [(&str, f64, [f64; 3]); 6] = [
         ("positive sequence", -1.0, [1.0; 3]),
         ("negative sequence", 1.0, [1.0; 3]),
         ("one phase alone", -1.0, [1.0, 0.0, 0.0]),
         ("unbalanced", -1.0, [1.0, 0.2, 0.6]),
         ("zero sequence", 0.0, [1.0; 3]),
+        // Without noise: the Park vector is exactly zero.
+        ("three exact copies", 0.0, [1.0; 3]),
     ];
     let mut r = rng(11);
-    for (name, seq, amp) in cases {
+    for (name, seq, amp) in cases.into_iter().flat_map(|c| [c; 4]) {
         let f = uniform(&mut r, 21.0, 59.0);
         let mut s = Signal::balanced(fs, f, n, 1.0, 0.7);
         s.tones[0].seq = seq;
         s.tones[0].amp = amp;
-        s.noise_sigma = 0.01;
+        s.noise_sigma = if name == "three exact copies" {
+            0.0
+        } else {
+            0.01
+        };
         s.seed = 5;
         let x = s.generate();
+        if s.noise_sigma == 0.0 {
+            assert!(x[0] == x[1] && x[1] == x[2], "{name}: three copies");
+        }
         let fast = est.estimate_fast(refs(&x)).expect("fast");
         let grid = est.estimate_grid(refs(&x)).expect("grid");
         assert!(

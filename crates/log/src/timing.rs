@@ -298,14 +298,39 @@ impl Timing {
         let jitter = jitter_limit.min(EXACT).floor() as u64;
         let (mut prev, mut regular) = (self.prev, true);
         let (mut sum, mut max_dev, mut excess) = (0u64, 0u64, 0u64);
-        for &t in times {
-            let d = t.wrapping_sub(prev);
-            regular &= (t > prev) & (d <= gap);
-            let dev = d.abs_diff(p);
-            sum = sum.wrapping_add(dev.wrapping_mul(dev));
-            max_dev = max_dev.max(dev);
-            excess += u64::from(dev > jitter);
-            prev = t;
+        // Every spacing exactly the period (a writer's clock, a block's sample times): each
+        // deviation is 0, so the loop below would add nothing but the counts. Checked in one
+        // branch-free pass of subtractions, several times cheaper than that loop.
+        let exact_spacing = |t: &[u64]| {
+            t.windows(2)
+                .fold(true, |ok, w| ok & (w[1].wrapping_sub(w[0]) == p))
+        };
+        // Steps of p modulo 2⁶⁴ that end where unwrapped steps would have not wrapped.
+        let unwrapped = |first: u64, last: u64| {
+            ((times.len() - 1) as u64)
+                .checked_mul(p)
+                .and_then(|span| first.checked_add(span))
+                == Some(last)
+        };
+        let periodic = 0 < p
+            && p <= gap
+            && times
+                .first()
+                .is_some_and(|&t| t.wrapping_sub(prev) == p && t > prev)
+            && times.last().is_some_and(|&l| unwrapped(times[0], l))
+            && exact_spacing(times);
+        if periodic {
+            prev = times[times.len() - 1];
+        } else {
+            for &t in times {
+                let d = t.wrapping_sub(prev);
+                regular &= (t > prev) & (d <= gap);
+                let dev = d.abs_diff(p);
+                sum = sum.wrapping_add(dev.wrapping_mul(dev));
+                max_dev = max_dev.max(dev);
+                excess += u64::from(dev > jitter);
+                prev = t;
+            }
         }
         // Regular spacings keep |dev| ≤ max(p, gap − p) < 2⁵², but the squares and their
         // sum (from the sum so far) must stay exact, and the u64 sum must not have wrapped.
@@ -497,6 +522,48 @@ mod tests {
             assert_eq!(sliced.rms_jitter_ns.to_bits(), one.rms_jitter_ns.to_bits());
             assert!(one.gaps.count >= 1 && one.duplicates.count == 1, "{one:?}");
             assert_eq!(one.backwards.count, 1);
+        }
+    }
+
+    #[test]
+    fn exactly_periodic_slices_match_push_one_by_one() {
+        // The shortcut for spacings of exactly the period: whole runs, a run that passes the
+        // end of u64 (each step is +p modulo 2^64, but the clock wrapped: backward steps),
+        // a run with one spacing off by 1 ns, and a slice that starts after a gap.
+        let p = 100_000u64;
+        let from = |start: u64, n: u64| (0..n).map(move |i| start.wrapping_add(i * p));
+        let mut off: Vec<u64> = from(0, 9000).collect();
+        off[4000] += 1;
+        let mut gapped: Vec<u64> = from(0, 5000).collect();
+        gapped.extend(from(600_000_000, 5000));
+        let cases: [(&str, Vec<u64>); 4] = [
+            ("whole", from(7, 12_000).collect()),
+            ("wraps", from(u64::MAX - 3000 * p, 6000).collect()),
+            ("off by one", off),
+            ("gap", gapped),
+        ];
+        for (name, times) in cases {
+            let one = run(&times, Some(p as f64));
+            for part in [1usize, 999, 4096, 5000, 12_000] {
+                let mut s = Timing::new(1.5, 1e-3);
+                s.set_nominal(p as f64, PeriodSource::ChannelMetadata);
+                for slice in times.chunks(part) {
+                    s.push_slice(slice);
+                }
+                let sliced = s.finish();
+                assert_eq!(sliced, one, "{name}, slices of {part}");
+                assert_eq!(
+                    sliced.rms_jitter_ns.to_bits(),
+                    one.rms_jitter_ns.to_bits(),
+                    "{name}"
+                );
+            }
+            match name {
+                "wraps" => assert!(one.backwards.count >= 1, "{one:?}"),
+                "off by one" => assert_eq!(one.max_jitter_ns, 1.0),
+                "gap" => assert_eq!(one.gaps.count, 1),
+                _ => assert_eq!(one.max_jitter_ns, 0.0),
+            }
         }
     }
 

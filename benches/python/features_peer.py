@@ -5,8 +5,9 @@ The same window as the Rust bench, sample for sample (splitmix64 uniforms throug
 Box-Muller, seed 42): 1 s at 10 kHz, 1 A positive sequence at 43.21 Hz, 3 % negative
 sequence, 0.5 % white noise. The same computation, written independently in numpy:
 - Park modulus sqrt(I_d^2 + I_q^2) (eq. 1-3);
-- f by the largest bin of the summed per-phase power spectra in 20..60 Hz, Candan's
-  bias-corrected interpolator, then Newton steps (central differences) on the exact
+- f by the largest bin in 20..60 Hz of |P(f)|^2 + |P(-f)|^2, P the FFT of the centred
+  phases' Park vector (plus 2|Z|^2 of their zero sequence when it holds over 1 % of the
+  energy), Candan's bias-corrected interpolator on those peaks, then Newton steps (central differences) on the exact
   least-squares cost J(w) = mean over phases of the energy projected on {1, cos wn, sin wn};
 - AMI of the modulus over the 101 lags round(Fs/(2f)) +- 50, 16 equal bins over the
   window's min..max, each lag's joint histogram with the pairs' own marginals, in nats;
@@ -70,16 +71,28 @@ def cost(xc, w, n_idx):
 def supply(x):
     n_idx = np.arange(N, dtype=np.float64)
     xc = x - x.mean(axis=1, keepdims=True)
-    spec = np.fft.rfft(xc, axis=1)
+    d = np.sqrt(2.0 / 3.0) * xc[0] - (xc[1] + xc[2]) / np.sqrt(6.0)
+    q = (xc[1] - xc[2]) / np.sqrt(2.0)
+    p = np.fft.fft(d + 1j * q)
+    zs = xc.sum(axis=0) / np.sqrt(3.0)
+    e_zero = float(zs @ zs)
+    z = np.fft.fft(zs) if e_zero > 1e-2 * float(d @ d + q @ q) else None
     binw = 2 * np.pi / N
     w_lo, w_hi = 2 * np.pi * F_MIN / FS, 2 * np.pi * F_MAX / FS
     k_lo, k_hi = max(int(np.floor(w_lo / binw)), 1), min(int(np.ceil(w_hi / binw)), N // 2 - 1)
-    power = np.sum(np.abs(spec[:, k_lo:k_hi + 1]) ** 2, axis=0)
+    ks = np.arange(k_lo, k_hi + 1)
+    power = np.abs(p[ks]) ** 2 + np.abs(p[N - ks]) ** 2
+    if z is not None:
+        power += 2 * np.abs(z[ks]) ** 2
     k = k_lo + int(np.argmax(power))
-    xm, x0, xp = spec[:, k - 1], spec[:, k], spec[:, k + 1]
+    # The peak at +f, the one at -f with its bins mirrored, the zero sequence's.
+    peaks = [(p[k - 1], p[k], p[k + 1], 1.0), (p[(N - k + 1) % N], p[N - k], p[N - k - 1], 1.0)]
+    if z is not None:
+        peaks.append((z[k - 1], z[k], z[k + 1], 2.0))
+    xm, x0, xp, share = (np.array(v) for v in zip(*peaks))
     corr = np.tan(np.pi / N) / (np.pi / N)
     delta = np.clip(corr * np.real((xm - xp) / (2 * x0 - xm - xp)), -1, 1)
-    wgt = np.abs(x0) ** 2
+    wgt = share * np.abs(x0) ** 2
     w = float(np.clip((k + np.sum(wgt * delta) / np.sum(wgt)) * binw, w_lo, w_hi))
     h = 1e-3 * binw
     for _ in range(12):

@@ -10,7 +10,10 @@ fn builtin_model_rebuilds_identically() {
     // The commands of crates/diagnose/models/README.md, on the debug binary: IEEE arithmetic without
     // fast-math gives the same bits at every optimisation level.
     let dir = tempfile::tempdir().unwrap();
-    ok(dir.path(), &["dataset", "-o", "data", "-q"]);
+    ok(
+        dir.path(),
+        &["dataset", "-o", "data", "-q", "--noise-pct", "0.1,0.5,1"],
+    );
     ok(
         dir.path(),
         &[

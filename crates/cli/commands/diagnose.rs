@@ -17,7 +17,7 @@ Examples:
   motordiag diagnose motor.mcap
   motordiag diagnose logs/*.mcap --model model.json --json
 
-Without --model: the built-in model (the paper's 500 W twin, 20-50 Hz, 0.5 % noise). A window
+Without --model: the built-in model (the paper's 500 W twin, 20-50 Hz, 0.1-1 % noise). A window
 is \"cannot tell\" when unreadable (a dead motor; logs with NaN or gaps are refused whole),
 when its supply lies outside the training range or on the search edge, or when more than 10 %
 of the fundamental is left after it and its harmonics. 3 consecutive fault windows (or most

@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
-use motordiag_log::Warning;
+use motordiag_log::{ReadOutcome, Warning};
 
-use crate::error::{invalid, Result};
+use crate::error::{invalid, Context, Result};
 
 /// Largest current magnitude analysed (A). Far above any motor's current in any unit a
 /// logger uses (a 1 MA motor logged in µA), and far below where the squares and sums of the
@@ -90,4 +90,19 @@ pub(crate) fn magnitudes(
 pub(crate) fn analysis_rate(path: &Path, sample_rate_hz: f64) -> Result<()> {
     motordiag_log::check_analysis_rate(&path.display().to_string(), sample_rate_hz)?;
     Ok(())
+}
+
+/// The refusals of a log read whole: its rate must stay steady and lie in the analysed range
+/// ([`steady_rate`], [`analysis_rate`]), its currents and voltages must be small enough to
+/// analyse ([`magnitudes`]). `path` names the log.
+pub(crate) fn whole_log(path: &Path, read: &ReadOutcome) -> Result<()> {
+    steady_rate(path, &read.warnings)?;
+    analysis_rate(path, read.log.sample_rate_hz)?;
+    let log = &read.log;
+    magnitudes(
+        0,
+        [&log.ia, &log.ib, &log.ic],
+        read.voltages.as_ref().map(|[a, b, c]| [a.as_slice(), b, c]),
+    )
+    .context_with(|| format!("analysing {}", path.display()))
 }

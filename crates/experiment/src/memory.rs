@@ -22,15 +22,6 @@ pub fn diagnose_bytes(model: &DiagnosisModel, bytes: &[u8], name: &str) -> Resul
     let cfg = ReadConfig::default().check()?;
     let read = motordiag_log::read_currents_seekable(Cursor::new(bytes), &cfg)
         .context_with(|| format!("reading currents from {name}"))?;
-    let path = Path::new(name);
-    crate::checks::steady_rate(path, &read.warnings)?;
-    crate::checks::analysis_rate(path, read.log.sample_rate_hz)?;
-    let log = &read.log;
-    crate::checks::magnitudes(
-        0,
-        [&log.ia, &log.ib, &log.ic],
-        read.voltages.as_ref().map(|[a, b, c]| [a.as_slice(), b, c]),
-    )
-    .context_with(|| format!("analysing {name}"))?;
-    diagnose_log(model, log, name)
+    crate::checks::whole_log(Path::new(name), &read)?;
+    diagnose_log(model, &read.log, name)
 }

@@ -21,15 +21,7 @@ pub fn read_log(path: &Path) -> Result<ReadOutcome> {
     let cfg = ReadConfig::default().check()?;
     let read = motordiag_log::read_currents_file(path, &cfg)
         .context_with(|| format!("reading currents from {}", path.display()))?;
-    crate::checks::steady_rate(path, &read.warnings)?;
-    crate::checks::analysis_rate(path, read.log.sample_rate_hz)?;
-    let log = &read.log;
-    crate::checks::magnitudes(
-        0,
-        [&log.ia, &log.ib, &log.ic],
-        read.voltages.as_ref().map(|[a, b, c]| [a.as_slice(), b, c]),
-    )
-    .context_with(|| format!("analysing {}", path.display()))?;
+    crate::checks::whole_log(path, &read)?;
     Ok(read)
 }
 

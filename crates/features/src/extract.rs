@@ -384,6 +384,15 @@ impl FeatureExtractor {
         &self.cfg
     }
 
+    /// How many whole windows `samples` consecutive samples hold (window i starts i hops in).
+    pub(crate) fn window_count(&self, samples: usize) -> usize {
+        if samples < self.len {
+            0
+        } else {
+            (samples - self.len) / self.hop + 1
+        }
+    }
+
     /// Window length, samples.
     pub fn window_len(&self) -> usize {
         self.len
@@ -563,20 +572,13 @@ impl FeatureExtractor {
         let total = check_phases(phases)?;
         check_voltages(total, voltages)?;
         circuit.check()?;
-        let count = if total < self.len {
-            0
-        } else {
-            (total - self.len) / self.hop + 1
-        };
+        let count = self.window_count(total);
         (0..count)
             .into_par_iter()
             .map(|i| {
-                let (s, e) = (i * self.hop, i * self.hop + self.len);
-                let cut = |p: [&'a [f64]; 3]| -> [&'a [f64]; 3] {
-                    [&p[0][s..e], &p[1][s..e], &p[2][s..e]]
-                };
-                let mut w = self.window_at(cut(phases), s, set.uses_ami())?;
-                self.add_voltages(&mut w, cut(voltages), circuit)?;
+                let s = i * self.hop;
+                let mut w = self.window_at(span(phases, s, self.len), s, set.uses_ami())?;
+                self.add_voltages(&mut w, span(voltages, s, self.len), circuit)?;
                 Ok(w)
             })
             .collect::<Result<Vec<_>>>()
@@ -636,21 +638,12 @@ impl FeatureExtractor {
         with_ami: bool,
     ) -> Result<Vec<WindowFeatures>> {
         let total = check_phases(phases)?;
-        let count = if total < self.len {
-            0
-        } else {
-            (total - self.len) / self.hop + 1
-        };
+        let count = self.window_count(total);
         (0..count)
             .into_par_iter()
             .map(|i| {
                 let s = i * self.hop;
-                let e = s + self.len;
-                self.window_at(
-                    [&phases[0][s..e], &phases[1][s..e], &phases[2][s..e]],
-                    offset + s,
-                    with_ami,
-                )
+                self.window_at(span(phases, s, self.len), offset + s, with_ami)
             })
             .collect()
     }
@@ -708,4 +701,9 @@ fn check_voltages(len: usize, voltages: [&[f64]; 3]) -> Result<()> {
     check_finite("va", a)?;
     check_finite("vb", b)?;
     check_finite("vc", c)
+}
+
+/// Samples `at..at + len` of each of three signals.
+pub(crate) fn span(x: [&[f64]; 3], at: usize, len: usize) -> [&[f64]; 3] {
+    x.map(|p| &p[at..at + len])
 }

@@ -3,7 +3,7 @@
 use rayon::prelude::*;
 
 use crate::error::{FeatureError, Result};
-use crate::extract::{FeatureExtractor, FeatureSet, WindowFeatures};
+use crate::extract::{span, FeatureExtractor, FeatureSet, WindowFeatures};
 use crate::voltage::{NegativeSequenceCircuit, UnbalanceTracker};
 
 /// Why a window of a stream has no features.
@@ -286,11 +286,7 @@ impl WindowStream {
         let total = held + m;
         // Windows complete once the hold and the piece are joined, and those of them that
         // start in the hold (window i starts i·hop after the first held sample).
-        let count = if total >= len {
-            (total - len) / hop + 1
-        } else {
-            0
-        };
+        let count = self.ex.window_count(total);
         let in_held = count.min(held.div_ceil(hop));
         let need = match (count, in_held) {
             (0, _) => m,
@@ -394,9 +390,4 @@ impl WindowStream {
         let gone = self.bad.partition_point(|&(j, _, _)| j < offset);
         self.bad.drain(..gone);
     }
-}
-
-/// Samples `at..at + len` of each of three signals.
-fn span(x: [&[f64]; 3], at: usize, len: usize) -> [&[f64]; 3] {
-    x.map(|p| &p[at..at + len])
 }

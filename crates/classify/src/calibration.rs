@@ -31,6 +31,12 @@ pub struct PlattSigmoid {
     pub b: f64,
 }
 
+impl PlattSigmoid {
+    /// The sigmoid of a pair whose classes cannot be told apart: `P = 1/2` whatever the
+    /// decision value.
+    pub const INDISTINGUISHABLE: PlattSigmoid = PlattSigmoid { a: 0.0, b: 0.0 };
+}
+
 /// `log(1 + exp(x))` without overflow or cancellation.
 fn log1p_exp(x: f64) -> f64 {
     if x >= 0.0 {

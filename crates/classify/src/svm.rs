@@ -144,10 +144,12 @@ struct BinarySvm {
 /// each fold's decision values come from a machine trained on the other four. Whole groups
 /// are dealt (shuffled under the seed and the class pair) when the pair has at least 5
 /// groups and each class at least 2, so that near-identical windows of one run are never on
-/// both sides; otherwise single rows, as LIBSVM does. If a fold's training side would lack a
-/// class, or a fit gives a sigmoid that does not rise with the decision value (`A ≥ 0`), the
-/// model stays uncalibrated and predictions fall back to the soft votes. Predictions then
-/// couple the pairwise probabilities ([`crate::couple_pairwise`]).
+/// both sides; otherwise single rows, as LIBSVM does. A pair whose held-out decision values
+/// do not order its classes (a fitted `A ≥ 0`: the classes cannot be told apart, as a
+/// fault's μ and r_f) gets the flat [`crate::PlattSigmoid::INDISTINGUISHABLE`]. If a fold's
+/// training side would lack a class, or a fit fails, the model stays uncalibrated and
+/// predictions fall back to the soft votes. Predictions then couple the pairwise
+/// probabilities ([`crate::couple_pairwise`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(from = "SvmModelFile", into = "SvmModelFile")]
 pub struct SvmModel {
@@ -599,9 +601,15 @@ impl SvmModel {
                     }
                 }
                 let labels: Vec<bool> = sub.iter().map(|&i| data.labels[i] == m.positive).collect();
-                PlattSigmoid::fit(&dec, &labels)
-                    .ok()
-                    .filter(|s| s.is_finite() && s.a < 0.0)
+                match PlattSigmoid::fit(&dec, &labels) {
+                    Ok(s) if s.is_finite() && s.a < 0.0 => Some(s),
+                    // Held-out decision values that do not rise with the class: the two
+                    // classes cannot be told apart (e.g. a fault's μ and r_f, which the
+                    // currents confound). The pair then says 1/2 for either, and the
+                    // coupling shares their probability.
+                    Ok(s) if s.is_finite() => Some(PlattSigmoid::INDISTINGUISHABLE),
+                    _ => None,
+                }
             })
             .collect();
         if sigmoids.iter().all(Option::is_some) {

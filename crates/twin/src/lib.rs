@@ -126,7 +126,7 @@ mod supply;
 pub use complex::Phasor;
 pub use error::TwinError;
 pub use nameplate::{ie3_efficiency, Connection, Nameplate, LEAKAGE_PU, STATOR_LEAKAGE_SHARE};
-pub use params::{Fault, Load, Motor, MotorParams, Phase, StatorAsymmetry};
+pub use params::{Fault, Load, Motor, MotorParams, Phase, RatedPoint, StatorAsymmetry};
 pub use sensor::SensorModel;
 pub use sim::{
     simulate, SimChunk, SimChunks, SimConfig, SimOutput, Simulation, Start, MAX_AUTO_STEP_S,

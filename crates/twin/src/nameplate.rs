@@ -5,7 +5,7 @@ use std::f64::consts::{PI, SQRT_2, TAU};
 use serde::{Deserialize, Serialize};
 
 use crate::params::positive;
-use crate::{Load, MotorParams, Phasor, StatorAsymmetry, TwinError};
+use crate::{Load, MotorParams, Phasor, RatedPoint, StatorAsymmetry, TwinError};
 
 /// How the stator winding is connected to the three lines.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -314,6 +314,11 @@ impl MotorParams {
             rated_voltage_peak_v: v_ph * SQRT_2,
             rated_frequency_hz: f,
             asymmetry: StatorAsymmetry::default(),
+            rated: Some(RatedPoint {
+                torque_nm: plate.rated_torque_nm()?,
+                current_a: plate.current_a,
+                speed_rpm: plate.speed_rpm,
+            }),
         };
         params.check()?;
         Ok(params)

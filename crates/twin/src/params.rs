@@ -37,6 +37,24 @@ pub struct MotorParams {
     /// motor). `Default`: a symmetric machine; it is not written to TOML/JSON when zero.
     #[serde(default, skip_serializing_if = "StatorAsymmetry::is_symmetric")]
     pub asymmetry: StatorAsymmetry,
+    /// The nameplate's rated operating point, where the parameters came from one
+    /// ([`MotorParams::from_nameplate`]); the simulation does not use it, the calibration
+    /// compares a fitted load with it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rated: Option<RatedPoint>,
+}
+
+/// The rated operating point of a nameplate: what the motor draws and delivers at its
+/// rated voltage, frequency and load.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RatedPoint {
+    /// Rated shaft torque (N·m).
+    pub torque_nm: f64,
+    /// Rated line current (A, RMS).
+    pub current_a: f64,
+    /// Rated speed (rpm).
+    pub speed_rpm: f64,
 }
 
 /// Per-phase stator mismatch of a healthy motor, relative to the nominal values of
@@ -104,6 +122,7 @@ impl MotorParams {
             rated_voltage_peak_v: 80.0,
             rated_frequency_hz: 50.0,
             asymmetry: StatorAsymmetry::default(),
+            rated: None,
         }
     }
 
@@ -123,6 +142,7 @@ impl MotorParams {
             rated_voltage_peak_v: 400.0 * std::f64::consts::SQRT_2 / 3f64.sqrt(),
             rated_frequency_hz: 50.0,
             asymmetry: StatorAsymmetry::default(),
+            rated: None,
         }
     }
 

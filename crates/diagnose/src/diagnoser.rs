@@ -5,7 +5,9 @@ use std::collections::VecDeque;
 use motordiag_features::{StreamWindow, WindowFeatures, WindowIssue, WindowStream};
 
 use crate::model::DiagnosisModel;
-use crate::verdict::{aggregate, AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict};
+use crate::verdict::{
+    aggregate_with_hop, AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict,
+};
 use crate::DiagnoseError;
 
 /// Estimated supply frequencies this far outside the training range are still accepted (Hz).
@@ -19,7 +21,9 @@ pub const MAX_RESIDUAL_REL: f64 = 0.10;
 /// Settings of a [`Diagnoser`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DiagnoserConfig {
-    /// How window verdicts become a log verdict.
+    /// How window verdicts become a log verdict. A model that carries its own decision (one
+    /// trained for one motor, [`crate::MotorDecision`]) sets [`AggregateRule::min_fault_s`]
+    /// from it.
     pub rule: AggregateRule,
     /// Windows in the rolling verdict ([`Diagnoser::rolling`]).
     pub rolling_windows: usize,
@@ -56,6 +60,7 @@ pub struct Diagnoser<'m> {
     cfg: DiagnoserConfig,
     fs: f64,
     window_s: f64,
+    hop_s: f64,
     /// Seconds of record missing before the samples now pushed (the sum of the gaps).
     gap_s: f64,
     samples: u64,
@@ -101,6 +106,11 @@ impl<'m> Diagnoser<'m> {
             )));
         }
         let window_s = ex.window_len() as f64 / sample_rate_hz;
+        let hop_s = ex.hop() as f64 / sample_rate_hz;
+        let mut cfg = cfg;
+        if let Some(d) = model.meta().decision {
+            cfg.rule.min_fault_s = Some(d.min_fault_s);
+        }
         let stream =
             match (&spec.circuit, spec.set.uses_voltages()) {
                 (Some(circuit), true) => WindowStream::with_voltages(ex, spec.set, *circuit)
@@ -117,6 +127,7 @@ impl<'m> Diagnoser<'m> {
             cfg,
             fs: sample_rate_hz,
             window_s,
+            hop_s,
             gap_s: 0.0,
             samples: 0,
             scratch: Vec::new(),
@@ -250,11 +261,12 @@ impl<'m> Diagnoser<'m> {
     pub fn rolling(&self) -> LogVerdict {
         let windows: Vec<WindowVerdict> = self.recent.iter().cloned().collect();
         let duration_s = windows.len() as f64 * self.window_s;
-        aggregate(
+        aggregate_with_hop(
             self.model,
             windows,
             duration_s,
             self.window_s,
+            self.hop_s,
             &self.cfg.rule,
         )
     }
@@ -262,11 +274,12 @@ impl<'m> Diagnoser<'m> {
     /// The verdict over everything pushed (a log shorter than one window: cannot tell).
     pub fn finish(self) -> LogVerdict {
         let duration_s = self.samples as f64 / self.fs + self.gap_s;
-        aggregate(
+        aggregate_with_hop(
             self.model,
             self.windows,
             duration_s,
             self.window_s,
+            self.hop_s,
             &self.cfg.rule,
         )
     }
@@ -332,13 +345,32 @@ impl<'m> Diagnoser<'m> {
             .classifier()
             .predict(&self.model.classifier_input(f))
             .map_err(DiagnoseError::Classify)?;
-        let verdict = Verdict::of_class(self.model, p.class, p.confidence());
+        let (class, probability) = match self.model.meta().decision {
+            // A motor's own decision: fault when the fault classes together pass its
+            // threshold, the class then the most probable fault class.
+            Some(d) if p.probabilities.len() == self.model.class_names().len() => {
+                let h = self.model.healthy_class();
+                let healthy = p.probabilities[h];
+                let top_fault = p
+                    .probabilities
+                    .iter()
+                    .enumerate()
+                    .filter(|&(i, _)| i != h)
+                    .max_by(|a, b| a.1.total_cmp(b.1));
+                match top_fault {
+                    Some((c, &pc)) if 1.0 - healthy >= d.fault_probability => (c, pc),
+                    _ => (h, healthy),
+                }
+            }
+            _ => (p.class, p.confidence()),
+        };
+        let verdict = Verdict::of_class(self.model, class, probability);
         let probabilities = if p.probabilities.is_empty() {
             p.scores
         } else {
             p.probabilities
         };
-        Ok(judged(verdict, probabilities, Some(p.class)))
+        Ok(judged(verdict, probabilities, Some(class)))
     }
 
     /// Why the window's features are not to be classified, if they are not.
@@ -372,11 +404,21 @@ impl<'m> Diagnoser<'m> {
                     / p.amplitude.max(f64::MIN_POSITIVE)
             })
             .fold(0.0, f64::max);
-        if residual_rel > MAX_RESIDUAL_REL {
-            return Some(CannotTell::Distorted {
-                residual_rel,
-                limit: MAX_RESIDUAL_REL,
-            });
+        match self.model.meta().max_residual_rel {
+            // A motor's own limit: what its healthy logs showed, with a margin.
+            Some(limit) if residual_rel > limit => {
+                return Some(CannotTell::UnlikeHealthy {
+                    residual_rel,
+                    limit,
+                })
+            }
+            None if residual_rel > MAX_RESIDUAL_REL => {
+                return Some(CannotTell::Distorted {
+                    residual_rel,
+                    limit: MAX_RESIDUAL_REL,
+                })
+            }
+            _ => {}
         }
         None
     }

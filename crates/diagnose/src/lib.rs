@@ -66,8 +66,8 @@ pub use diagnoser::{Diagnoser, DiagnoserConfig, FREQ_MARGIN_HZ, MAX_RESIDUAL_REL
 pub use error::DiagnoseError;
 pub use label::{trim_float, ClassLabel, Phase};
 pub use model::{
-    DiagnosisModel, FeatureSpec, ModelMeta, BUILTIN_MODEL_JSON, DEFAULT_SUPPLY_RANGE_HZ,
-    MAX_WINDOW_S, MAX_WINDOW_SAMPLES,
+    DiagnosisModel, FeatureSpec, ModelMeta, MotorDecision, BUILTIN_MODEL_JSON,
+    DEFAULT_SUPPLY_RANGE_HZ, MAX_WINDOW_S, MAX_WINDOW_SAMPLES,
 };
 pub use verdict::{aggregate, AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict};
 

@@ -108,6 +108,31 @@ pub struct ModelMeta {
     /// this motor's healthy state (a model trained for one motor, `train --motor`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub baseline: Option<Vec<f64>>,
+    /// The largest fit residual (RMS·√2 after the fundamental and its harmonics, relative to
+    /// the fundamental, worst phase) a window may show and still be classified: for a model
+    /// of one motor, what its own healthy logs showed with a margin (`docs/design.md`
+    /// §10.4); absent, the generic [`crate::MAX_RESIDUAL_REL`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_residual_rel: Option<f64>,
+    /// How this model's window probabilities become verdicts, where it was set from the
+    /// motor's own healthy logs (a model trained for one motor); absent, the most probable
+    /// class and [`DiagnoserConfig::rule`](crate::DiagnoserConfig).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub decision: Option<MotorDecision>,
+}
+
+/// The decision rule of a model trained for one motor, measured on its healthy logs
+/// (`docs/design.md` §10).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorDecision {
+    /// A window reads fault when the fault classes together have at least this
+    /// probability (1 − P(healthy)), in (0, 1); the class is then the most probable fault
+    /// class. Set above what the healthy logs left out of training reached.
+    pub fault_probability: f64,
+    /// A log is flagged when consecutive fault windows cover at least this long (s): a fault
+    /// present for that long, switched in and out during the recording.
+    pub min_fault_s: f64,
 }
 
 /// A model ready to diagnose: a classifier, the features it was trained on, the conditions
@@ -267,6 +292,32 @@ impl DiagnosisModel {
                     ))
                 }
                 Some(c) => c.check().map_err(|e| bad(field, format!("is invalid: {e}")))?,
+            }
+        }
+        if let Some(r) = meta.max_residual_rel {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(bad(
+                    "feature_config.max_residual_rel",
+                    format!("must be finite and above 0 (found {r})"),
+                ));
+            }
+        }
+        if let Some(d) = &meta.decision {
+            if !(d.fault_probability > 0.0 && d.fault_probability < 1.0) {
+                return Err(bad(
+                    "feature_config.decision.fault_probability",
+                    format!("must lie in (0, 1) (found {})", d.fault_probability),
+                ));
+            }
+            if !(d.min_fault_s.is_finite() && d.min_fault_s >= 0.0 && d.min_fault_s <= MAX_WINDOW_S)
+            {
+                return Err(bad(
+                    "feature_config.decision.min_fault_s",
+                    format!(
+                        "must lie in [0, {MAX_WINDOW_S}] s (found {})",
+                        d.min_fault_s
+                    ),
+                ));
             }
         }
         let expected = meta.features.feature_names();

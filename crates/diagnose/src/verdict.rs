@@ -41,6 +41,15 @@ pub enum CannotTell {
         /// The accepted limit.
         limit: f64,
     },
+    /// What is left after the fitted fundamental and its harmonics is well beyond what this
+    /// motor's healthy logs showed (a model calibrated for one motor): something else is in
+    /// the currents than the model has seen.
+    UnlikeHealthy {
+        /// The largest per-phase residual RMS·√2 relative to that phase's fundamental.
+        residual_rel: f64,
+        /// The model's limit (its healthy logs' largest, with a margin).
+        limit: f64,
+    },
     /// A sample of the window is NaN or infinite.
     NonFinite {
         /// The phase (`ia`, `ib`, `ic`).
@@ -94,6 +103,15 @@ impl fmt::Display for CannotTell {
             } => write!(
                 f,
                 "currents too noisy or distorted: {:.0} % of the fundamental left after the fundamental and its harmonics (limit {:.0} %)",
+                residual_rel * 100.0,
+                limit * 100.0
+            ),
+            CannotTell::UnlikeHealthy {
+                residual_rel,
+                limit,
+            } => write!(
+                f,
+                "unlike this motor's healthy logs: {:.0} % of the fundamental left after the fundamental and its harmonics, beyond the {:.0} % its healthy logs allow (interference, a loose sensor or another machine on the channel?)",
                 residual_rel * 100.0,
                 limit * 100.0
             ),
@@ -261,6 +279,10 @@ pub struct LogVerdict {
     /// When the log is flagged: the start of the first sustained run of fault windows (s), or,
     /// flagged by a majority of fault windows without such a run, the first fault window's.
     pub onset_s: Option<f64>,
+    /// When the flagging run of fault windows ends before the last window with a verdict
+    /// (the fault went away again, or was switched off): its end (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub end_s: Option<f64>,
     /// Mean estimated supply frequency over the readable windows (Hz).
     pub supply_hz: Option<f64>,
     /// Mean relative 2f ripple of the Park modulus over the readable windows, with its
@@ -277,7 +299,22 @@ pub struct LogVerdict {
 pub struct AggregateRule {
     /// A run of this many consecutive fault windows (windows without a verdict skipped)
     /// flags the log; with fewer decided windows than this, all of them must be faults.
+    /// Unused when [`Self::min_fault_s`] is set.
     pub min_fault_run: usize,
+    /// Instead of a count: a run of consecutive fault windows flags the log when the fault
+    /// time it stands for, its windows times the hop between them, reaches this many seconds
+    /// (windows overlap by more than half when the hop is short; a window reads fault when
+    /// most of it is, so the estimate is the run's window count times the hop). A model
+    /// trained for one motor sets it ([`crate::MotorDecision`]).
+    pub min_fault_s: Option<f64>,
+}
+
+/// A flagging run of fault windows, indices into the decided windows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Run {
+    first: usize,
+    /// Last window of the run, when the run is the flagging rule's (not the majority's).
+    last: Option<usize>,
 }
 
 impl AggregateRule {
@@ -308,7 +345,52 @@ impl AggregateRule {
 
 impl Default for AggregateRule {
     fn default() -> Self {
-        AggregateRule { min_fault_run: 3 }
+        AggregateRule {
+            min_fault_run: 3,
+            min_fault_s: None,
+        }
+    }
+}
+
+impl AggregateRule {
+    /// The flagging run among decided windows `(start_s, is_fault)` in time order, `hop_s`
+    /// apart: with [`Self::min_fault_s`], the first run of consecutive fault windows whose
+    /// count times `hop_s` reaches it (or, with fewer windows than that in the log, all of
+    /// them); else [`Self::onset`]. Either way a majority of fault windows flags too.
+    fn flagging_run(&self, faults: &[bool], hop_s: f64) -> Option<Run> {
+        let Some(need_s) = self.min_fault_s else {
+            return self.onset(faults).map(|first| Run { first, last: None });
+        };
+        if faults.is_empty() {
+            return None;
+        }
+        let hop = if hop_s > 0.0 { hop_s } else { 1.0 };
+        // Windows a run needs; never more than the log holds.
+        let need = ((need_s / hop) - 1e-9).ceil().max(1.0) as usize;
+        let need = need.min(faults.len());
+        let mut i = 0;
+        while i < faults.len() {
+            if !faults[i] {
+                i += 1;
+                continue;
+            }
+            let mut j = i;
+            while j + 1 < faults.len() && faults[j + 1] {
+                j += 1;
+            }
+            if j + 1 - i >= need {
+                return Some(Run {
+                    first: i,
+                    last: Some(j),
+                });
+            }
+            i = j + 1;
+        }
+        let n_fault = faults.iter().filter(|&&f| f).count();
+        (2 * n_fault > faults.len())
+            .then(|| faults.iter().position(|&f| f))
+            .flatten()
+            .map(|first| Run { first, last: None })
     }
 }
 
@@ -324,6 +406,20 @@ pub fn aggregate(
     windows: Vec<WindowVerdict>,
     duration_s: f64,
     window_s: f64,
+    rule: &AggregateRule,
+) -> LogVerdict {
+    aggregate_with_hop(model, windows, duration_s, window_s, window_s, rule)
+}
+
+/// [`aggregate`] for windows `hop_s` apart (overlapping when `hop_s < window_s`). With
+/// [`AggregateRule::min_fault_s`] the onset and end are those of the fault the run stands
+/// for: half a hop before the first window's middle and after the last one's.
+pub fn aggregate_with_hop(
+    model: &DiagnosisModel,
+    windows: Vec<WindowVerdict>,
+    duration_s: f64,
+    window_s: f64,
+    hop_s: f64,
     rule: &AggregateRule,
 ) -> LogVerdict {
     let n = windows.len();
@@ -342,20 +438,24 @@ pub fn aggregate(
     } else {
         fault_windows as f64 / decided.len() as f64
     };
-    let base =
-        |verdict: Verdict, agreement: f64, onset_s: Option<f64>, sentence: String| LogVerdict {
-            verdict,
-            windows: n,
-            decided: decided.len(),
-            fault_windows,
-            fault_share,
-            agreement,
-            onset_s,
-            supply_hz,
-            ripple_2f_rel: ripple,
-            sentence,
-            per_window: Vec::new(),
-        };
+    let base = |verdict: Verdict,
+                agreement: f64,
+                onset_s: Option<f64>,
+                end_s: Option<f64>,
+                sentence: String| LogVerdict {
+        verdict,
+        windows: n,
+        decided: decided.len(),
+        fault_windows,
+        fault_share,
+        agreement,
+        onset_s,
+        end_s,
+        supply_hz,
+        ripple_2f_rel: ripple,
+        sentence,
+        per_window: Vec::new(),
+    };
     let mut out = if decided.is_empty() {
         let reason = match most_frequent_reason(&windows) {
             Some(r) => r,
@@ -365,16 +465,22 @@ pub fn aggregate(
             },
         };
         let sentence = format!("Cannot tell: {reason}.");
-        base(Verdict::cannot_tell(reason), 0.0, None, sentence)
+        base(Verdict::cannot_tell(reason), 0.0, None, None, sentence)
     } else {
         let faults: Vec<bool> = decided
             .iter()
             .map(|w| w.verdict.is_fault() == Some(true))
             .collect();
-        let onset = rule.onset(&faults);
-        match onset {
-            Some(first) => {
-                let from = &decided[first..];
+        match rule.flagging_run(&faults, hop_s) {
+            Some(run) => {
+                let first = run.first;
+                let timed = rule.min_fault_s.is_some() && run.last.is_some();
+                // A timed run's class and agreement are those of the run itself (the fault
+                // may have gone away after it).
+                let from = match run.last {
+                    Some(last) if timed => &decided[first..=last],
+                    _ => &decided[first..],
+                };
                 let class = most_frequent_class(model, from.iter().copied(), true)
                     .unwrap_or(model.healthy_class());
                 let voters: Vec<&&WindowVerdict> = from
@@ -384,16 +490,28 @@ pub fn aggregate(
                 let probability = mean(voters.iter().map(|w| w.verdict.probability()));
                 let verdict = Verdict::of_class(model, class, probability);
                 let agreement = voters.len() as f64 / from.len() as f64;
-                let onset_s = from[0].start_s;
+                let mid = |w: &WindowVerdict| w.start_s + 0.5 * w.duration_s;
+                let onset_s = if timed {
+                    (mid(from[0]) - 0.5 * hop_s).max(0.0)
+                } else {
+                    from[0].start_s
+                };
+                // The fault went away when healthy windows follow the run.
+                let end_s = match run.last {
+                    Some(last) if timed && last + 1 < decided.len() => {
+                        Some(mid(decided[last]) + 0.5 * hop_s)
+                    }
+                    _ => None,
+                };
                 let sentence = fault_sentence(
                     &verdict,
                     voters.len(),
                     from.len(),
-                    onset_s,
+                    (onset_s, end_s),
                     supply_hz,
                     ripple,
                 );
-                base(verdict, agreement, Some(onset_s), sentence)
+                base(verdict, agreement, Some(onset_s), end_s, sentence)
             }
             None => {
                 let h = model.healthy_class();
@@ -411,7 +529,7 @@ pub fn aggregate(
                     supply_hz.map(|f| format!("supply {f:.2} Hz, ")).unwrap_or_default(),
                     ripple_text(ripple)
                 );
-                base(verdict, agreement, None, sentence)
+                base(verdict, agreement, None, None, sentence)
             }
         }
     };
@@ -488,7 +606,7 @@ fn fault_sentence(
     verdict: &Verdict,
     agree: usize,
     of: usize,
-    onset_s: f64,
+    (onset_s, end_s): (f64, Option<f64>),
     supply_hz: Option<f64>,
     ripple: Option<MeanSe>,
 ) -> String {
@@ -513,8 +631,12 @@ fn fault_sentence(
         (None, Some(ph)) => format!(" on phase {ph}"),
         (None, None) => String::new(),
     };
+    let when = match end_s {
+        Some(end) => format!("from {onset_s:.2} s to {end:.2} s"),
+        None => format!("from {onset_s:.2} s on"),
+    };
     format!(
-        "Stator inter-turn fault, class {class}{like}, from {onset_s:.2} s on: {agree} of {of} windows agree ({}probability {probability:.2}{}). Check the stator winding insulation of the motor soon.",
+        "Stator inter-turn fault, class {class}{like}, {when}: {agree} of {of} windows agree ({}probability {probability:.2}{}). Check the stator winding insulation of the motor soon.",
         supply_hz.map(|f| format!("supply {f:.2} Hz, ")).unwrap_or_default(),
         ripple_text(ripple)
     )

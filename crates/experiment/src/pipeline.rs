@@ -334,6 +334,8 @@ pub fn model_meta(
         healthy_label: class_names.iter().find(|c| *c == "healthy").cloned(),
         sample_rate_hz: (flo <= fhi).then_some([flo, fhi]),
         baseline: None,
+        max_residual_rel: None,
+        decision: None,
     }
 }
 

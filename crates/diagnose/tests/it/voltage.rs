@@ -102,6 +102,8 @@ fn voltage_model() -> DiagnosisModel {
             healthy_label: Some("healthy".into()),
             sample_rate_hz: Some([10_000.0, 10_000.0]),
             baseline: None,
+            max_residual_rel: None,
+            decision: None,
         },
     )
     .expect("a valid model")

@@ -12,6 +12,7 @@ mod monitor;
 #[cfg(unix)]
 mod outputs;
 mod pipeline;
+mod real_motor;
 mod report;
 #[cfg(unix)]
 mod stdout;

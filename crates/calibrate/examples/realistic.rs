@@ -1,22 +1,41 @@
-//! The nameplate → calibrate → train → diagnose flow measured on twin logs made to look real:
-//! for each motor, known only by its nameplate, four healthy logs → [`calibrate`] →
-//! [`train_for_motor`] → diagnose held-out logs (healthy ones, and faults of 10–40 % of a
-//! random phase's turns switched on at a random time).
+//! The nameplate → calibrate → train → diagnose flow measured on twin logs made to look like
+//! a real test bench's: for each motor, known only by its nameplate and the load it was
+//! recorded at, three healthy 5 s logs → [`calibrate_with_holdout`] → [`train_for_motor`] →
+//! diagnose held-out 5 s logs (healthy ones, and faults of 10–40 % of a random phase's turns
+//! switched on for 1.5–3.5 s of the log).
 //!
-//! The "real" motors differ from their nameplate twins: magnetising inductance and
-//! resistances off by up to ±15 %, per-phase sensor gains off by 1.5–4 %, stator leakage
-//! and resistance mismatch of up to 14 %, a 6–10 % 5th and a 0.5–1.5 % 7th supply harmonic, 1 % sensor noise (of
-//! the peak current), 60 Hz, 1 kHz. Nothing of this is told to the calibration.
+//! The "real" motors differ from their nameplate twins (nothing of this is told to the
+//! calibration):
+//! - magnetising inductance and resistances off by up to ±15 %;
+//! - per-phase sensor gains off by 1.5–4 % (and moved by up to 1 % between recordings), an
+//!   unknown current scale of 0.5–2 recording units per ampere;
+//! - interference the d-q twin cannot make: 6–9 discrete lines at frequencies that are not
+//!   harmonics of the supply (among them a pair f_x ± f, a modulation locked to the
+//!   fundamental, and lines above Nyquist folded back as a DAQ without anti-alias filter
+//!   does), summing to 30–50 % of the fundamental (RMS·√2), their amplitudes moving by
+//!   ±10 % between recordings; a 6–10 % 5th and a 0.5–1.5 % 7th supply harmonic; 1 %
+//!   sensor noise;
+//! - a supply unbalance that changes between recordings: each recording's own, moving the
+//!   healthy I−/I+ by 1–4 % of I+ from the motor's common value;
+//! - 60 Hz, 1 kHz; motors unloaded (as the shared real bench) or at 30–90 % of rated torque,
+//!   stated to the calibration as a user of a test bench knows it.
+//!
+//! The fault's switch-off is made by joining the faulty run to the healthy one of the same
+//! seed at the end time (the loop's current stops at once; a real switch opens within a
+//! cycle).
 //!
 //! ```sh
 //! cargo run --release -p motordiag-calibrate --example realistic [LOGS_PER_CLASS]
 //! ```
 
-use motordiag_calibrate::{calibrate, train_for_motor, CalibrationConfig, MotorTraining};
+use motordiag_calibrate::{
+    calibrate_with_holdout, fault_signature, healthy_drift_floor, train_for_motor,
+    CalibrationConfig, HealthyLog, MotorTraining,
+};
 use motordiag_diagnose::{Diagnoser, Verdict};
 use motordiag_twin::{
-    simulate, Connection, Fault, Harmonic, Load, MotorParams, Nameplate, Phase, SensorModel,
-    SimConfig, SimOutput, StatorAsymmetry, Supply,
+    negative_sequence_admittance, operating_point, simulate, Connection, Fault, Harmonic, Load,
+    MotorParams, Nameplate, Phase, SensorModel, SimConfig, Supply,
 };
 
 /// A small deterministic generator (SplitMix64), so that the example needs no dependency.
@@ -51,26 +70,80 @@ fn plates() -> Vec<Nameplate> {
     };
     vec![
         p(0.37, 230.0, 1.6, 1720.0, 0.70, 0.80),
-        p(0.75, 460.0, 1.5, 1740.0, 0.74, 0.855),
+        p(0.56, 230.0, 3.0, 1725.0, 0.72, 0.82),
         p(2.2, 460.0, 3.8, 1755.0, 0.80, 0.895),
     ]
+}
+
+/// One interference line: frequency (Hz, may lie above Nyquist and fold), amplitude relative
+/// to the fundamental, sequence (+1, −1 or 0: how its phase turns from phase to phase),
+/// phase, and per-phase amplitude spread.
+#[derive(Clone, Copy)]
+struct Line {
+    hz: f64,
+    rel: f64,
+    sequence: f64,
+    phase: f64,
+    spread: [f64; 3],
+    /// Locked to the fundamental: its phase moves with the fundamental's (a sideband of a
+    /// modulation), with this sign.
+    locked: f64,
 }
 
 /// One motor as it really is, unknown to the calibration.
 struct RealMotor {
     params: MotorParams,
     gain: [f64; 3],
+    scale: f64,
     torque_nm: f64,
     harmonics: Vec<Harmonic>,
+    lines: Vec<Line>,
+    /// The common equivalent unbalance V−/V+ (fraction, angle).
+    unbalance: (f64, f64),
+    /// |Y+/Y−| at the operating point: V− that moves I−/I+ by x moves it by x·this.
+    v_per_i: f64,
+}
+
+/// One recording's conditions.
+struct Recording {
+    unbalance: (f64, f64),
+    gain: [f64; 3],
+    line_gain: Vec<f64>,
+    line_phase: Vec<f64>,
+    seed: u64,
 }
 
 impl RealMotor {
-    fn run(&self, fault: Fault, seed: u64, duration_s: f64, fs: f64) -> SimOutput {
-        let cfg = SimConfig {
+    fn recording(&self, rng: &mut Rng, seed: u64) -> Recording {
+        // The healthy I−/I+ moves by 1–4 % of I+: the supply's V−/V+ by that over |Y−/Y+|.
+        let di = rng.uniform(0.01, 0.04);
+        let ang = rng.uniform(-std::f64::consts::PI, std::f64::consts::PI);
+        let (u, a) = self.unbalance;
+        let (re, im) = (
+            u * a.cos() + di / self.v_per_i * ang.cos(),
+            u * a.sin() + di / self.v_per_i * ang.sin(),
+        );
+        Recording {
+            unbalance: (re.hypot(im), im.atan2(re)),
+            gain: std::array::from_fn(|k| self.gain[k] * (1.0 + rng.uniform(-0.01, 0.01))),
+            line_gain: self.lines.iter().map(|_| rng.uniform(0.9, 1.1)).collect(),
+            line_phase: self
+                .lines
+                .iter()
+                .map(|_| rng.uniform(0.0, std::f64::consts::TAU))
+                .collect(),
+            seed,
+        }
+    }
+
+    fn config(&self, rec: &Recording, fault: Fault, duration_s: f64, fs: f64) -> SimConfig {
+        SimConfig {
             motor: self.params.clone(),
             supply: Supply {
                 frequency_hz: 60.0,
                 harmonics: self.harmonics.clone(),
+                negative_sequence_fraction: rec.unbalance.0,
+                negative_sequence_angle_rad: rec.unbalance.1,
                 ..Supply::default()
             },
             load: Load::Constant {
@@ -78,26 +151,149 @@ impl RealMotor {
             },
             fault,
             sensor: SensorModel {
-                gain: self.gain,
-                seed,
+                gain: rec.gain.map(|g| g * self.scale),
+                seed: rec.seed,
                 ..SensorModel::default()
             },
             duration_s,
             sample_rate_hz: fs,
             ..SimConfig::default()
-        };
-        // 1 % noise of this motor's peak current.
-        let clean = simulate(&cfg).expect("the twin runs");
-        let peak = clean.ia.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        let cfg = SimConfig {
-            sensor: SensorModel {
-                noise_std_a: 0.01 * peak,
-                ..cfg.sensor
-            },
-            ..cfg
-        };
-        simulate(&cfg).expect("the twin runs")
+        }
     }
+
+    /// A recording: the twin's currents (the fault on from `on_s` to `off_s`), then the
+    /// interference lines, folded at Nyquist by sampling, and 1 % noise.
+    fn run(
+        &self,
+        rec: &Recording,
+        fault: Option<(Fault, f64, f64)>,
+        duration_s: f64,
+        fs: f64,
+    ) -> [Vec<f64>; 3] {
+        let healthy =
+            simulate(&self.config(rec, Fault::healthy(), duration_s, fs)).expect("the twin runs");
+        let mut out = [healthy.ia.clone(), healthy.ib.clone(), healthy.ic.clone()];
+        if let Some((f, on, off)) = fault {
+            let faulty = simulate(&self.config(
+                rec,
+                Fault {
+                    onset_s: Some(on),
+                    ..f
+                },
+                duration_s,
+                fs,
+            ))
+            .expect("the twin runs");
+            let end = ((off * fs).round() as usize).min(out[0].len());
+            for (o, x) in out.iter_mut().zip([&faulty.ia, &faulty.ib, &faulty.ic]) {
+                o[..end].copy_from_slice(&x[..end]);
+            }
+        }
+        let peak = healthy.ia.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        // The fundamental's phase at the first sample (phase a), for the locked lines.
+        let fit = motordiag_features::fit_tone(&healthy.ia, fs, 60.0).expect("a tone");
+        let mut noise = Rng(rec.seed ^ 0xABCD);
+        for (l, line) in self.lines.iter().enumerate() {
+            for (k, o) in out.iter_mut().enumerate() {
+                let amp = peak * line.rel * rec.line_gain[l] * line.spread[k];
+                let shift = -line.sequence * k as f64 * std::f64::consts::TAU / 3.0;
+                let phi = if line.locked != 0.0 {
+                    line.phase + line.locked * fit.phase_rad
+                } else {
+                    rec.line_phase[l]
+                };
+                let w = std::f64::consts::TAU * line.hz / fs;
+                for (n, v) in o.iter_mut().enumerate() {
+                    *v += amp * (w * n as f64 + phi + shift).cos();
+                }
+            }
+        }
+        for o in &mut out {
+            for v in o.iter_mut() {
+                // 1 % of the peak, Gaussian by the sum of 12 uniforms.
+                let g: f64 = (0..12).map(|_| noise.next()).sum::<f64>() - 6.0;
+                *v += 0.01 * peak * g;
+            }
+        }
+        out
+    }
+}
+
+/// 6–9 lines summing to `total` of the fundamental (RMS·√2), none within 4 Hz of a
+/// harmonic of 60 Hz (after folding at 500 Hz), one pair f_x ± 60 Hz locked to the
+/// fundamental, two above Nyquist.
+fn lines(rng: &mut Rng, total: f64) -> Vec<Line> {
+    let fold = |f: f64| {
+        let x = f.rem_euclid(1000.0);
+        if x > 500.0 {
+            1000.0 - x
+        } else {
+            x
+        }
+    };
+    let clear = |f: f64| {
+        let x = fold(f);
+        let h = (x / 60.0).round() * 60.0;
+        (x - h).abs() > 4.0 && x > 8.0 && x < 492.0
+    };
+    let pick = |rng: &mut Rng, lo: f64, hi: f64| loop {
+        let f = rng.uniform(lo, hi);
+        if clear(f) {
+            return f;
+        }
+    };
+    let mut out = Vec::new();
+    // The modulation pair.
+    let fx = loop {
+        let f = rng.uniform(120.0, 300.0);
+        if clear(f - 60.0) && clear(f + 60.0) {
+            break f;
+        }
+    };
+    let phase = rng.uniform(0.0, std::f64::consts::TAU);
+    let spread = |rng: &mut Rng| {
+        [
+            rng.uniform(0.5, 1.5),
+            rng.uniform(0.5, 1.5),
+            rng.uniform(0.5, 1.5),
+        ]
+    };
+    for (hz, locked, seq) in [(fx - 60.0, -1.0, -1.0), (fx + 60.0, 1.0, 1.0)] {
+        out.push(Line {
+            hz,
+            rel: 1.0,
+            sequence: seq,
+            phase,
+            spread: spread(rng),
+            locked,
+        });
+    }
+    let n = 4 + (rng.next() * 4.0) as usize;
+    for i in 0..n {
+        let hz = if i < 2 {
+            pick(rng, 520.0, 980.0) // folded by the DAQ
+        } else {
+            pick(rng, 20.0, 480.0)
+        };
+        out.push(Line {
+            hz,
+            rel: rng.uniform(0.3, 1.0),
+            sequence: [1.0, -1.0, 0.0][(rng.next() * 3.0) as usize % 3],
+            phase: 0.0,
+            spread: spread(rng),
+            locked: 0.0,
+        });
+    }
+    // Scale so that the lines' RMS·√2 (over the phases) is `total` of the fundamental.
+    let power: f64 = out
+        .iter()
+        .map(|l| l.rel * l.rel * l.spread.iter().map(|s| s * s).sum::<f64>() / 3.0)
+        .sum();
+    let k = total / power.sqrt();
+    for l in &mut out {
+        l.rel *= k;
+    }
+    out
 }
 
 fn main() {
@@ -108,7 +304,9 @@ fn main() {
     let fs = 1000.0;
     let mut rng = Rng(7);
     let (mut tp, mut faults, mut fp, mut healthy, mut phase_ok) = (0, 0, 0, 0, 0);
-    let mut onset_err = Vec::new();
+    let (mut onset_err, mut end_err) = (Vec::new(), Vec::new());
+    // Faults above twice the motor's healthy drift (detectable by the physics) and below.
+    let (mut above, mut above_tp, mut below, mut below_tp) = (0, 0, 0, 0);
     for (m, plate) in plates().iter().enumerate() {
         let nominal = MotorParams::from_nameplate(plate).expect("a valid plate");
         let rated = plate.rated_torque_nm().expect("rated torque");
@@ -116,10 +314,17 @@ fn main() {
         params.magnetizing_h *= rng.uniform(0.85, 1.15);
         params.stator_resistance_ohm *= rng.uniform(0.85, 1.15);
         params.rotor_resistance_ohm *= rng.uniform(0.85, 1.15);
-        params.asymmetry = StatorAsymmetry {
-            resistance_rel: [0.05, -0.01, -0.04],
-            leakage_rel: [-0.12, 0.14, -0.02],
+        let torque_nm = if m == 1 {
+            0.0
+        } else {
+            rng.uniform(0.3, 0.9) * rated
         };
+        let motor = params.check().expect("valid");
+        let v = params.rated_voltage_peak_v;
+        let pt = operating_point(&motor, v, 60.0, &Load::Constant { torque_nm }).expect("runs");
+        let y_pos = pt.stator_current.abs() / v;
+        let y_neg = negative_sequence_admittance(&motor, 60.0, pt.slip).abs();
+        let total = rng.uniform(0.30, 0.50);
         let real = RealMotor {
             params,
             gain: [
@@ -127,7 +332,8 @@ fn main() {
                 1.0 - rng.uniform(0.015, 0.04),
                 1.0 + rng.uniform(-0.01, 0.01),
             ],
-            torque_nm: rng.uniform(0.3, 0.9) * rated,
+            scale: rng.uniform(0.5, 2.0),
+            torque_nm,
             harmonics: vec![
                 Harmonic {
                     order: 5,
@@ -140,49 +346,76 @@ fn main() {
                     phase_rad: rng.uniform(-3.0, 3.0),
                 },
             ],
+            lines: lines(&mut rng, total),
+            unbalance: (rng.uniform(0.002, 0.006), rng.uniform(-3.0, 3.0)),
+            v_per_i: y_neg / y_pos,
         };
-        // Four healthy logs of 5 s: the calibration's only input besides the nameplate.
-        let logs: Vec<SimOutput> = (0..4)
-            .map(|s| real.run(Fault::healthy(), 100 * m as u64 + s, 5.0, fs))
+        // Three healthy recordings of 5 s: the calibration's only input besides the nameplate
+        // and the load.
+        let logs: Vec<[Vec<f64>; 3]> = (0..3)
+            .map(|s| {
+                let rec = real.recording(&mut rng, 100 * m as u64 + s);
+                real.run(&rec, None, 5.0, fs)
+            })
             .collect();
-        let slices: Vec<(f64, [&[f64]; 3])> = logs
+        if let Some(dir) = std::env::var_os("REALISTIC_DUMP") {
+            for (i, o) in logs.iter().enumerate() {
+                let text: String = (0..o[0].len())
+                    .map(|n| format!("{},{},{}\n", o[0][n], o[1][n], o[2][n]))
+                    .collect();
+                let path = std::path::Path::new(&dir).join(format!("m{m}_h{i}.csv"));
+                std::fs::write(path, text).expect("writes");
+            }
+        }
+        let slices: Vec<HealthyLog<'_>> = logs
             .iter()
-            .map(|o| (fs, [&o.ia[..], &o.ib[..], &o.ic[..]]))
+            .map(|o| HealthyLog {
+                sample_rate_hz: fs,
+                phases: [&o[0][..], &o[1][..], &o[2][..]],
+            })
             .collect();
+        let cfg = CalibrationConfig {
+            load_torque_nm: Some(torque_nm),
+            ..CalibrationConfig::default()
+        };
+        let training = MotorTraining::default();
         let profile =
-            calibrate(&nominal, &slices, &CalibrationConfig::default()).expect("calibrates");
-        let model = train_for_motor(&profile, &MotorTraining::default()).expect("trains");
-        let fifth = motordiag_calibrate::measure_log(slices[0].1, fs, (5.0, 120.0), 0)
-            .ok()
-            .and_then(|m| m.harmonics.iter().find(|h| h.0 == 5).map(|h| h.1))
-            .unwrap_or(f64::NAN);
+            calibrate_with_holdout(&nominal, &slices, &cfg, &training).expect("calibrates");
+        let model = train_for_motor(&profile, &training).expect("trains");
+        if std::env::var_os("REALISTIC_REPORT").is_some() {
+            println!("{}", profile.report());
+        }
         println!(
-            "motor {m}: {} kW; healthy negative sequence {:.2} % (calibrated twin {:.2} %), 5th harmonic current {:.1} % of the fundamental, load {:.2} N·m (true {:.2}), {} harmonics fitted",
+            "motor {m}: {} kW at {:.2} N·m; scale {:.3} (true {:.3}); interference {:.0} % (lines {:.0} %); healthy I-/I+ {:.2} %, moving {:.2} % between logs; held-out healthy logs flagged: {} of {}; threshold {:.3}",
             plate.power_kw,
+            torque_nm,
+            profile.fit.current_scale,
+            real.scale,
+            100.0 * profile.fit.interference_rel,
+            100.0 * total,
             100.0 * profile.fit.measured_negative_sequence,
-            100.0 * profile.fit.fitted_negative_sequence,
-            100.0 * fifth,
-            profile.load_torque_nm.iter().sum::<f64>() / 4.0,
-            real.torque_nm,
-            profile.harmonics.len()
+            100.0 * profile.fit.negative_sequence_spread,
+            profile.fit.held_out.iter().filter(|h| h.flagged).count(),
+            profile.fit.held_out.len(),
+            profile.fault_probability.unwrap_or(f64::NAN)
         );
         let rs = real.params.stator_resistance_ohm;
+        let floor = healthy_drift_floor(&profile, &training).expect("a floor");
         for k in 0..2 * per_class {
             let faulty = k % 2 == 1;
-            let (fault, onset, phase) = if faulty {
+            let rec = real.recording(&mut rng, 10_000 + 1000 * m as u64 + k as u64);
+            let (fault, phase) = if faulty {
                 let phase = [Phase::A, Phase::B, Phase::C][(rng.next() * 3.0) as usize % 3];
-                let onset = rng.uniform(2.0, 8.0);
-                let fault = Fault {
-                    onset_s: Some(onset),
-                    ..Fault::on(phase, rng.uniform(0.10, 0.40), rng.uniform(0.1, 1.0) * rs)
-                };
-                (fault, onset, Some(phase))
+                let on_for = rng.uniform(1.5, 3.5);
+                let on = rng.uniform(0.0, 5.0 - on_for);
+                let f = Fault::on(phase, rng.uniform(0.10, 0.40), rng.uniform(0.1, 1.0) * rs);
+                (Some((f, on, on + on_for)), Some(phase))
             } else {
-                (Fault::healthy(), 0.0, None)
+                (None, None)
             };
-            let out = real.run(fault, 10_000 + 1000 * m as u64 + k as u64, 12.0, fs);
+            let out = real.run(&rec, fault, 5.0, fs);
             let mut d = Diagnoser::new(&model, fs).expect("a diagnoser");
-            d.push(&out.ia, &out.ib, &out.ic).expect("equal lengths");
+            d.push(&out[0], &out[1], &out[2]).expect("equal lengths");
             let v = d.finish();
             let flagged = v.verdict.is_fault() == Some(true);
             if !faulty {
@@ -191,6 +424,16 @@ fn main() {
                 continue;
             }
             faults += 1;
+            let sig = fault
+                .map(|(f, _, _)| fault_signature(&profile, &f).expect("a signature"))
+                .unwrap_or(0.0);
+            if sig >= 2.0 * floor {
+                above += 1;
+                above_tp += usize::from(flagged);
+            } else {
+                below += 1;
+                below_tp += usize::from(flagged);
+            }
             if !flagged {
                 continue;
             }
@@ -200,16 +443,27 @@ fn main() {
                     phase_ok += 1;
                 }
             }
-            if let Some(t) = v.onset_s {
-                onset_err.push(t - onset);
+            if let (Some(t), Some((_, on, off))) = (v.onset_s, fault) {
+                onset_err.push(t - on);
+                if off < 5.0 - 0.5 {
+                    if let Some(e) = v.end_s {
+                        end_err.push(e - off);
+                    }
+                }
             }
         }
     }
-    let mean_onset = onset_err.iter().sum::<f64>() / onset_err.len().max(1) as f64;
+    let mean_abs = |x: &[f64]| x.iter().map(|v| v.abs()).sum::<f64>() / x.len().max(1) as f64;
     println!(
-        "per log: detection {tp}/{faults} = {:.1} %, false alarms {fp}/{healthy} = {:.1} %, phase right in {phase_ok}/{tp} = {:.1} % of flagged faults, onset reported {mean_onset:+.2} s after the switch-in on average",
+        "per log: detection {tp}/{faults} = {:.1} %, false alarms {fp}/{healthy} = {:.1} %, phase right in {phase_ok}/{tp} = {:.1} % of flagged faults; onset within {:.2} s on average, end within {:.2} s ({} of the faults that ended 0.5 s or more before the log's end had one)",
         100.0 * tp as f64 / faults.max(1) as f64,
         100.0 * fp as f64 / healthy.max(1) as f64,
         100.0 * phase_ok as f64 / tp.max(1) as f64,
+        mean_abs(&onset_err),
+        mean_abs(&end_err),
+        end_err.len()
+    );
+    println!(
+        "faults whose negative sequence is at least twice the motor's healthy drift: {above_tp}/{above} flagged; below it (indistinguishable from the drift by the physics): {below_tp}/{below}"
     );
 }

@@ -1,16 +1,21 @@
-//! The fit: load point, sensors and asymmetry by regularised Gauss–Newton through the twin,
-//! then harmonics, noise and the healthy baseline (method in the crate docs).
+//! The fit (method in the crate docs and `docs/design.md` §10): sensor gains from the zero
+//! sequence, the current scale and each log's load, the equivalent supply unbalance per log
+//! on the equivalent circuit, harmonics through one twin run, the recorded interference, the
+//! healthy baseline and the fit report.
 
 use faer::linalg::solvers::SolveLstsq;
 use faer::Mat;
-use motordiag_features::{fit_tone, FeatureSet};
+use motordiag_features::FeatureSet;
 use motordiag_twin::{
-    equivalent_circuit, simulate, Harmonic, Load, MotorParams, SensorModel, SimConfig,
-    StatorAsymmetry, Supply,
+    equivalent_circuit, negative_sequence_admittance, operating_point, simulate, Harmonic, Load,
+    Motor, MotorParams, Phasor, SensorModel, SimConfig, StatorAsymmetry, Supply,
 };
 
 use crate::measure::{measure_log, wrap, LogMeasurement};
-use crate::profile::{Baseline, FeatureStats, FitSummary, MotorProfile};
+use crate::profile::{
+    Baseline, FeatureStats, FitSummary, Interference, InterferenceLog, LoadSource, LogFit,
+    MotorProfile, ScaleSource,
+};
 use crate::CalibrateError;
 
 /// Settings of [`calibrate`].
@@ -18,121 +23,243 @@ use crate::CalibrateError;
 pub struct CalibrationConfig {
     /// Supply frequencies searched (Hz).
     pub supply_range_hz: (f64, f64),
-    /// Gauss–Newton iterations at most.
+    /// Iterations of the sensor-gain fit at most.
     pub max_iterations: usize,
-    /// Ridge weight, relative to the mean current amplitude per unit of a dimensionless
-    /// parameter (gain or relative mismatch).
-    pub ridge: f64,
-    /// Simulated time per model evaluation after settling (s).
+    /// Largest relative sensor gain: the gains of phases b and c lie within `1/g..g` of
+    /// phase a's by construction of the fit's parametrisation.
+    pub max_gain_ratio: f64,
+    /// Prior standard deviation of a sensor's gain (relative): what holds the gains where
+    /// the zero sequence cannot tell them.
+    pub gain_prior: f64,
+    /// Largest equivalent supply unbalance |V−/V+| (fraction), by construction.
+    pub max_unbalance: f64,
+    /// The load torque the logs were recorded at (N·m; 0 = unloaded), when known. The
+    /// current scale is then fitted.
+    pub load_torque_nm: Option<f64>,
+    /// Recording units per ampere, when known. Without it (and without a load) the
+    /// recording is taken in amperes as long as that fits the motor within its rating.
+    pub current_scale: Option<f64>,
+    /// Simulated time of the harmonic probe after settling (s).
     pub sim_duration_s: f64,
+    /// Most samples per phase of recorded interference kept in the profile (over all logs).
+    pub max_interference_samples: usize,
 }
 
 impl Default for CalibrationConfig {
     fn default() -> Self {
         CalibrationConfig {
             supply_range_hz: (5.0, 120.0),
-            max_iterations: 8,
-            ridge: 1e-3,
-            sim_duration_s: 0.4,
+            max_iterations: 30,
+            max_gain_ratio: 1.6,
+            gain_prior: 0.1,
+            max_unbalance: 0.08,
+            load_torque_nm: None,
+            current_scale: None,
+            sim_duration_s: 1.0,
+            max_interference_samples: 60_000,
         }
     }
 }
 
-/// The shared parameters of the fit beside each log's load torque: sensor gains of b and c
-/// (mean gain 1) and stator resistance and leakage mismatch of b and c (zero mean).
-const SHARED: usize = 6;
-
-/// Gains, resistance mismatch and leakage mismatch of a, b, c from the shared parameters.
-fn expand(shared: &[f64]) -> ([f64; 3], [f64; 3], [f64; 3]) {
-    let three = |b: f64, c: f64| [-(b + c), b, c];
-    let g = three(shared[0], shared[1]).map(|d| 1.0 + d);
-    (g, three(shared[2], shared[3]), three(shared[4], shared[5]))
-}
-
-/// The five numbers fitted per log: |P_a|, Re P_b, Im P_b, Re P_c, Im P_c (phase a's
-/// angle rotated to 0).
-fn observed(p: &[[f64; 2]; 3]) -> [f64; 5] {
-    [p[0][0].hypot(p[0][1]), p[1][0], p[1][1], p[2][0], p[2][1]]
-}
-
-struct Model<'a> {
-    motor: &'a MotorParams,
-    fs: f64,
-    duration_s: f64,
-}
-
-impl Model<'_> {
-    fn config(
-        &self,
-        f: f64,
-        torque: f64,
-        shared: &[f64],
-        harmonics: Vec<Harmonic>,
-        duration_s: f64,
-    ) -> SimConfig {
-        let (gain, r, l) = expand(shared);
-        let mut motor = self.motor.clone();
-        motor.asymmetry = StatorAsymmetry {
-            resistance_rel: r,
-            leakage_rel: l,
-        };
-        SimConfig {
-            motor,
-            supply: Supply {
-                frequency_hz: f,
-                harmonics,
-                ..Supply::default()
-            },
-            load: Load::Constant {
-                torque_nm: torque.max(0.0),
-            },
-            sensor: SensorModel {
-                gain,
-                ..SensorModel::default()
-            },
-            duration_s,
-            sample_rate_hz: self.fs,
-            settling_s: 0.2,
-            ..SimConfig::default()
+impl CalibrationConfig {
+    /// Checks the settings; one error naming the field.
+    pub fn check(&self) -> Result<(), CalibrateError> {
+        let bad = |field: &'static str, reason: String| CalibrateError::Config { field, reason };
+        let (lo, hi) = self.supply_range_hz;
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi) {
+            return Err(bad(
+                "supply_range_hz",
+                format!("needs 0 < lo < hi (given {lo}:{hi})"),
+            ));
         }
-    }
-
-    /// The twin's per-phase fundamental phasors at `f`, phase a's angle rotated to 0.
-    fn phasors(
-        &self,
-        f: f64,
-        torque: f64,
-        shared: &[f64],
-    ) -> Result<[[f64; 2]; 3], CalibrateError> {
-        let out = simulate(&self.config(f, torque, shared, Vec::new(), self.duration_s))
-            .map_err(CalibrateError::Twin)?;
-        let mut fits = Vec::with_capacity(3);
-        for x in [&out.ia, &out.ib, &out.ic] {
-            fits.push(
-                fit_tone(x, self.fs, f).map_err(|source| CalibrateError::Features {
-                    log: usize::MAX,
-                    source,
-                })?,
-            );
+        if !(self.max_gain_ratio.is_finite() && self.max_gain_ratio > 1.0) {
+            return Err(bad(
+                "max_gain_ratio",
+                format!("must be above 1 (given {})", self.max_gain_ratio),
+            ));
         }
-        let pa = fits[0].phase_rad;
-        Ok(std::array::from_fn(|k| {
-            let a = fits[k].phase_rad - pa;
-            [fits[k].amplitude * a.cos(), fits[k].amplitude * a.sin()]
-        }))
+        if !(self.gain_prior.is_finite() && self.gain_prior > 0.0) {
+            return Err(bad(
+                "gain_prior",
+                format!("must be above 0 (given {})", self.gain_prior),
+            ));
+        }
+        if !(self.max_unbalance > 0.0 && self.max_unbalance < 1.0) {
+            return Err(bad(
+                "max_unbalance",
+                format!("must lie in (0, 1) (given {})", self.max_unbalance),
+            ));
+        }
+        if let Some(t) = self.load_torque_nm {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(bad(
+                    "load_torque_nm",
+                    format!("must be finite and at least 0 (given {t})"),
+                ));
+            }
+        }
+        if let Some(s) = self.current_scale {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(bad(
+                    "current_scale",
+                    format!("must be finite and above 0 (given {s})"),
+                ));
+            }
+        }
+        if !(self.sim_duration_s.is_finite() && self.sim_duration_s > 0.0) {
+            return Err(bad(
+                "sim_duration_s",
+                format!("must be above 0 (given {})", self.sim_duration_s),
+            ));
+        }
+        Ok(())
     }
 }
 
-/// The load torque at which the equivalent circuit draws the measured positive-sequence
-/// current, or `None` when the current is below the no-load current.
+/// One healthy log handed to [`calibrate`]: its sample rate and three phase currents.
+#[derive(Debug, Clone, Copy)]
+pub struct HealthyLog<'a> {
+    /// Sample rate (Hz).
+    pub sample_rate_hz: f64,
+    /// Phase currents a, b, c (recording units), equal lengths.
+    pub phases: [&'a [f64]; 3],
+}
+
+const ALPHA: Phasor = Phasor {
+    re: -0.5,
+    im: 0.866_025_403_784_438_6,
+};
+
+fn cx(p: [f64; 2]) -> Phasor {
+    Phasor::new(p[0], p[1])
+}
+
+/// Zero, positive and negative sequence of three phasors: (a + b + c)/3,
+/// (a + α b + α² c)/3, (a + α² b + α c)/3.
+fn sequences(p: [Phasor; 3]) -> [Phasor; 3] {
+    let a2 = ALPHA * ALPHA;
+    let third = 1.0 / 3.0;
+    [
+        (p[0] + p[1] + p[2]).scale(third),
+        (p[0] + ALPHA * p[1] + a2 * p[2]).scale(third),
+        (p[0] + a2 * p[1] + ALPHA * p[2]).scale(third),
+    ]
+}
+
+/// Per-phase gains (mean 1) of the parameters θ (b and c relative to a, bounded by
+/// `ln max_ratio` through tanh: no step can leave the bounds).
+fn gains_of(theta: &[f64], max_ratio: f64) -> [f64; 3] {
+    let l = max_ratio.ln();
+    let r = [
+        1.0,
+        (l * theta[0].tanh()).exp(),
+        (l * theta[1].tanh()).exp(),
+    ];
+    let mean = r.iter().sum::<f64>() / 3.0;
+    r.map(|g| g / mean)
+}
+
+/// The zero sequence of each log's gain-corrected phasors relative to its positive
+/// sequence (re, im per log), then the prior rows.
+fn gain_residuals(meas: &[LogMeasurement], theta: &[f64], cfg: &CalibrationConfig) -> Vec<f64> {
+    let g = gains_of(theta, cfg.max_gain_ratio);
+    let mut r = Vec::with_capacity(2 * meas.len() + 2);
+    // The zero sequence of a window is known to about 0.5 % of I+ (interference, drift).
+    let sigma_zero = 0.005;
+    for m in meas {
+        let q: [Phasor; 3] = std::array::from_fn(|k| cx(m.phasors[k]).scale(1.0 / g[k]));
+        let [z, p, _] = sequences(q);
+        let rel = z / p;
+        r.push(rel.re / sigma_zero);
+        r.push(rel.im / sigma_zero);
+    }
+    for gk in &g[1..] {
+        r.push((gk / g[0]).ln() / cfg.gain_prior);
+    }
+    r
+}
+
+/// Levenberg–Marquardt on the two gain parameters (each step a QR least-squares solve,
+/// `faer`); returns the parameters and the iterations.
+fn fit_gains(
+    meas: &[LogMeasurement],
+    cfg: &CalibrationConfig,
+) -> Result<(Vec<f64>, usize), CalibrateError> {
+    let cost = |t: &[f64]| {
+        gain_residuals(meas, t, cfg)
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+    };
+    let mut theta = vec![0.0; 2];
+    let mut c = cost(&theta);
+    let mut mu: f64 = 1e-3;
+    let mut iterations = 0;
+    for _ in 0..cfg.max_iterations {
+        iterations += 1;
+        let r0 = gain_residuals(meas, &theta, cfg);
+        let rows = r0.len() + 2;
+        let mut a = Mat::<f64>::zeros(rows, 2);
+        let mut b = Mat::<f64>::zeros(rows, 1);
+        for k in 0..2 {
+            let h = 1e-6;
+            let mut t = theta.clone();
+            t[k] += h;
+            for (i, (p, q)) in gain_residuals(meas, &t, cfg).iter().zip(&r0).enumerate() {
+                a[(i, k)] = (p - q) / h;
+            }
+        }
+        for (i, v) in r0.iter().enumerate() {
+            b[(i, 0)] = -v;
+        }
+        let mut improved = false;
+        for _ in 0..12 {
+            let mut am = a.clone();
+            for k in 0..2 {
+                am[(r0.len() + k, k)] = mu.sqrt();
+            }
+            let delta = am.qr().solve_lstsq(&b);
+            let step = [delta[(0, 0)], delta[(1, 0)]];
+            if step.iter().any(|d| !d.is_finite()) {
+                return Err(CalibrateError::Solve(
+                    "the sensor-gain step is not finite".into(),
+                ));
+            }
+            let trial: Vec<f64> = theta.iter().zip(step).map(|(t, d)| t + d).collect();
+            let ct = cost(&trial);
+            if ct <= c {
+                let small = step.iter().all(|d| d.abs() < 1e-10);
+                theta = trial;
+                c = ct;
+                mu = (mu * 0.3).max(1e-12);
+                improved = !small;
+                break;
+            }
+            mu *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    Ok((theta, iterations))
+}
+
+/// The phase voltage (peak) of the V/f supply at `f`.
+fn vf_voltage(motor: &MotorParams, f: f64) -> f64 {
+    motor.rated_voltage_peak_v * f / motor.rated_frequency_hz
+}
+
+/// The load torque at which the equivalent circuit draws the positive-sequence current
+/// `current` (A, peak): `Ok(None)` below the no-load current, `Err(current at pull-out)`
+/// above what the motor draws on the stable side of pull-out.
 fn load_for_current(
+    m: &Motor,
     motor: &MotorParams,
     f: f64,
     current: f64,
-) -> Result<Option<f64>, CalibrateError> {
-    let m = motor.check().map_err(CalibrateError::Twin)?;
-    let v = motor.rated_voltage_peak_v * f / motor.rated_frequency_hz;
-    let at = |s: f64| equivalent_circuit(&m, v, f, s);
+) -> Result<Option<f64>, f64> {
+    let v = vf_voltage(motor, f);
+    let at = |s: f64| equivalent_circuit(m, v, f, s);
     if current < at(1e-7).stator_current.abs() {
         return Ok(None);
     }
@@ -152,9 +279,7 @@ fn load_for_current(
         }
     }
     if at(hi).stator_current.abs() < current {
-        return Err(CalibrateError::Unreachable(format!(
-            "the measured current {current:.3} A (peak, positive sequence) is more than this motor draws at pull-out on a {f:.2} Hz V/f supply; check the motor's nameplate, the sensor scale and the connection"
-        )));
+        return Err(at(hi).stator_current.abs());
     }
     let mut lo = 1e-7;
     for _ in 0..100 {
@@ -178,14 +303,15 @@ fn magnetizing_for_current(
         let mut p = motor.clone();
         p.magnetizing_h = lm;
         let m = p.check().map_err(CalibrateError::Twin)?;
-        let v = motor.rated_voltage_peak_v * f / motor.rated_frequency_hz;
-        Ok(equivalent_circuit(&m, v, f, 1e-7).stator_current.abs())
+        Ok(equivalent_circuit(&m, vf_voltage(motor, f), f, 1e-7)
+            .stator_current
+            .abs())
     };
     // The no-load current falls as Lm grows.
     let (mut lo, mut hi) = (motor.magnetizing_h, motor.magnetizing_h * 20.0);
     if draw(hi)? > current {
         return Err(CalibrateError::Unreachable(format!(
-            "the measured current {current:.3} A (peak) is below what this motor draws unloaded even with 20 times its magnetising inductance; check the sensor scale"
+            "the measured current {current:.3} A (peak) is below what this motor draws unloaded even with 20 times its magnetising inductance; check the sensor scale (--current-scale) or state the load"
         )));
     }
     for _ in 0..100 {
@@ -199,187 +325,445 @@ fn magnetizing_for_current(
     Ok((lo * hi).sqrt())
 }
 
-/// Calibrates `motor` (e.g. from its nameplate) to its healthy logs: `(sample rate, [ia, ib,
-/// ic])` each, all at one sample rate. See the crate docs for the method.
+/// The circuit at load `torque` and frequency `f`: slip, positive-sequence admittance
+/// I+/V+ and negative-sequence admittance I−/V−.
+fn circuit_at(
+    m: &Motor,
+    motor: &MotorParams,
+    f: f64,
+    torque: f64,
+) -> Result<(f64, Phasor, Phasor), CalibrateError> {
+    let v = vf_voltage(motor, f);
+    let pt = operating_point(m, v, f, &Load::Constant { torque_nm: torque })
+        .map_err(CalibrateError::Twin)?;
+    let y_pos = pt.stator_current.scale(1.0 / v);
+    let y_neg = negative_sequence_admittance(m, f, pt.slip);
+    Ok((pt.slip, y_pos, y_neg))
+}
+
+/// Calibrates `motor` (e.g. from its nameplate) to its healthy logs, all at one sample rate.
+/// See the crate docs for the method. What the logs cannot tell is held (and said so in
+/// [`FitSummary`]); the fit itself cannot leave the physical bounds of its parameters.
 pub fn calibrate(
     motor: &MotorParams,
-    logs: &[(f64, [&[f64]; 3])],
+    logs: &[HealthyLog<'_>],
     cfg: &CalibrationConfig,
 ) -> Result<MotorProfile, CalibrateError> {
-    let Some(&(fs, _)) = logs.first() else {
+    cfg.check()?;
+    let Some(first) = logs.first() else {
         return Err(CalibrateError::NotEnoughData(
             "calibration needs at least one healthy log".into(),
         ));
     };
-    if let Some((i, (other, _))) = logs.iter().enumerate().find(|(_, (r, _))| *r != fs) {
+    let fs = first.sample_rate_hz;
+    if let Some((i, other)) = logs
+        .iter()
+        .enumerate()
+        .find(|(_, l)| l.sample_rate_hz != fs)
+    {
         return Err(CalibrateError::NotEnoughData(format!(
-            "log {i} is sampled at {other} Hz, log 0 at {fs} Hz: calibrate logs of one sample rate together"
+            "log {i} is sampled at {} Hz, log 0 at {fs} Hz: calibrate logs of one sample rate together",
+            other.sample_rate_hz
         )));
     }
     let meas: Vec<LogMeasurement> = logs
         .iter()
         .enumerate()
-        .map(|(i, (fs, p))| measure_log(*p, *fs, cfg.supply_range_hz, i))
+        .map(|(i, l)| measure_log(l.phases, fs, cfg.supply_range_hz, i))
         .collect::<Result<_, _>>()?;
-    let mut motor = motor.clone();
-    motor.asymmetry = StatorAsymmetry::default();
-
-    // 1. The magnetising inductance, when a log draws less than the nameplate twin's no-load
-    //    current (the least-loaded such log taken as unloaded), then the load point per log.
-    let mut refitted = false;
-    let loads = |motor: &MotorParams| -> Result<Vec<Option<f64>>, CalibrateError> {
-        meas.iter()
-            .map(|m| load_for_current(motor, m.supply_hz, m.positive_sequence_a()))
-            .collect()
-    };
-    let mut initial = loads(&motor)?;
-    let below = meas
-        .iter()
-        .zip(&initial)
-        .filter(|(_, t)| t.is_none())
-        .map(|(m, _)| m)
-        .min_by(|a, b| a.positive_sequence_a().total_cmp(&b.positive_sequence_a()));
-    if let Some(m) = below {
-        motor.magnetizing_h =
-            magnetizing_for_current(&motor, m.supply_hz, m.positive_sequence_a())?;
-        refitted = true;
-        initial = loads(&motor)?;
-    }
-    let torque0: Vec<f64> = initial.into_iter().map(|t| t.unwrap_or(0.0)).collect();
-
-    // 2. Gauss–Newton on the load torques and the shared sensor/asymmetry parameters.
-    let model = Model {
-        motor: &motor,
-        fs,
-        duration_s: cfg.sim_duration_s,
-    };
     let n_logs = meas.len();
-    let n_par = n_logs + SHARED;
-    let amp = meas
-        .iter()
-        .map(LogMeasurement::positive_sequence_a)
-        .sum::<f64>()
-        / n_logs as f64;
-    let t_scale = torque0.iter().fold(0.0f64, |a, &b| a.max(b)).max(1e-3);
-    let mut theta: Vec<f64> = torque0.iter().copied().chain([0.0; SHARED]).collect();
-    let theta0 = theta.clone();
-    let scale = |k: usize| if k < n_logs { t_scale } else { 1.0 };
-    let y: Vec<f64> = meas.iter().flat_map(|m| observed(&m.phasors)).collect();
-    let predict = |theta: &[f64]| -> Result<Vec<f64>, CalibrateError> {
-        let mut out = Vec::with_capacity(5 * n_logs);
-        for (i, m) in meas.iter().enumerate() {
-            out.extend(observed(&model.phasors(
-                m.supply_hz,
-                theta[i],
-                &theta[n_logs..],
-            )?));
-        }
-        Ok(out)
-    };
-    let sqrt_lambda = cfg.ridge * amp;
-    let mut fitted = predict(&theta)?;
-    let mut iterations = 0;
-    for _ in 0..cfg.max_iterations {
-        iterations += 1;
-        let rows = y.len() + n_par;
-        let mut a = Mat::<f64>::zeros(rows, n_par);
-        let mut b = Mat::<f64>::zeros(rows, 1);
-        for k in 0..n_par {
-            let h = if k < n_logs { 1e-3 * t_scale } else { 1e-4 };
-            let mut t = theta.clone();
-            t[k] += h;
-            let moved = predict(&t)?;
-            for (r, (p, q)) in moved.iter().zip(&fitted).enumerate() {
-                a[(r, k)] = (p - q) / h;
+    let mut warnings = Vec::new();
+    for i in 0..n_logs {
+        for j in i + 1..n_logs {
+            if meas[i].phasors == meas[j].phasors && meas[i].supply_hz == meas[j].supply_hz {
+                warnings.push(format!(
+                    "logs {i} and {j} are the same recording: it counts twice in the baseline"
+                ));
             }
-            a[(y.len() + k, k)] = sqrt_lambda / scale(k);
-        }
-        for (r, (yi, fi)) in y.iter().zip(&fitted).enumerate() {
-            b[(r, 0)] = yi - fi;
-        }
-        for k in 0..n_par {
-            b[(y.len() + k, 0)] = -sqrt_lambda * (theta[k] - theta0[k]) / scale(k);
-        }
-        let delta = a.qr().solve_lstsq(&b);
-        let step: Vec<f64> = (0..n_par).map(|k| delta[(k, 0)]).collect();
-        if step.iter().any(|d| !d.is_finite()) {
-            return Err(CalibrateError::Solve("the step is not finite".into()));
-        }
-        // Accept the step only if it lowers the penalised cost; halve it otherwise.
-        let cost = |theta: &[f64], fitted: &[f64]| -> f64 {
-            let misfit: f64 = y.iter().zip(fitted).map(|(a, b)| (a - b) * (a - b)).sum();
-            let ridge: f64 = (0..n_par)
-                .map(|k| (sqrt_lambda * (theta[k] - theta0[k]) / scale(k)).powi(2))
-                .sum();
-            misfit + ridge
-        };
-        let before = cost(&theta, &fitted);
-        let mut factor = 1.0;
-        let mut accepted = None;
-        for _ in 0..6 {
-            let mut trial: Vec<f64> = theta
-                .iter()
-                .zip(&step)
-                .map(|(t, d)| t + factor * d)
-                .collect();
-            for t in trial.iter_mut().take(n_logs) {
-                *t = t.max(0.0); // a load torque is not negative
-            }
-            let f = predict(&trial)?;
-            if cost(&trial, &f) <= before {
-                accepted = Some((trial, f));
-                break;
-            }
-            factor *= 0.5;
-        }
-        let Some((next, f)) = accepted else {
-            break; // no step lowers the cost: converged as far as the model allows
-        };
-        let small = next
-            .iter()
-            .zip(&theta)
-            .enumerate()
-            .all(|(k, (a, b))| ((a - b) / scale(k)).abs() < 1e-6);
-        theta = next;
-        fitted = f;
-        if small {
-            break;
         }
     }
-    let residual = y
+    let (f_lo, f_hi) = meas
         .iter()
-        .zip(&fitted)
-        .map(|(a, b)| (a - b) * (a - b))
-        .sum::<f64>();
-    let residual_rel = (residual / y.len() as f64).sqrt() / amp;
-    let (gain, r_rel, l_rel) = expand(&theta[n_logs..]);
-    // The fitted phasors are those of `fitted` (phase a on the real axis, so `observed`
-    // holds all of them).
-    let fitted_neg = fitted
-        .chunks(5)
-        .zip(&meas)
-        .map(|(f, m)| {
-            let lm = LogMeasurement {
-                phasors: [[f[0], 0.0], [f[1], f[2]], [f[3], f[4]]],
-                ..m.clone()
-            };
-            let (re, im) = lm.negative_sequence_ratio();
-            re.hypot(im)
-        })
-        .sum::<f64>()
-        / n_logs as f64;
-    let measured_neg = meas
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), m| {
+            (a.min(m.supply_hz), b.max(m.supply_hz))
+        });
+    if f_hi - f_lo > 2.0 {
+        warnings.push(format!(
+            "the logs are at supply frequencies from {f_lo:.2} to {f_hi:.2} Hz: a model is trained at each log's own frequency, but check that they are of one motor on one kind of supply"
+        ));
+    }
+
+    // 1. Sensor gains: a three-wire motor's line currents sum to zero, so the zero sequence
+    //    of the measured phasors is the sensors' gain mismatch (docs/design.md §10.1).
+    let (theta, iterations) = fit_gains(&meas, cfg)?;
+    let gains = gains_of(&theta, cfg.max_gain_ratio);
+    // Each log's own gains too (split-core sensors move when re-clamped): its phasors are
+    // reproduced with them, and the training runs at each log's own.
+    let log_gains: Vec<[f64; 3]> = meas
         .iter()
         .map(|m| {
-            let (re, im) = m.negative_sequence_ratio();
-            re.hypot(im)
+            fit_gains(std::slice::from_ref(m), cfg).map(|(t, _)| gains_of(&t, cfg.max_gain_ratio))
         })
-        .sum::<f64>()
-        / n_logs as f64;
+        .collect::<Result<_, _>>()?;
+    let corrected_with = |m: &LogMeasurement, g: &[f64; 3]| -> [Phasor; 3] {
+        std::array::from_fn(|k| cx(m.phasors[k]).scale(1.0 / g[k]))
+    };
+    let seqs: Vec<[Phasor; 3]> = meas
+        .iter()
+        .zip(&log_gains)
+        .map(|(m, g)| sequences(corrected_with(m, g)))
+        .collect();
+    // The zero sequence the shared gains leave: how much the sensors moved between logs.
+    let zero_left: Vec<f64> = meas
+        .iter()
+        .map(|m| {
+            let s = sequences(corrected_with(m, &gains));
+            (s[0] / s[1]).abs()
+        })
+        .collect();
 
-    // 3. Harmonics: the twin's harmonic currents for a known 1 % of each order.
-    let f_mean = meas.iter().map(|m| m.supply_hz).sum::<f64>() / n_logs as f64;
-    let t_mean = theta[..n_logs].iter().sum::<f64>() / n_logs as f64;
+    // 2. Current scale and load per log.
+    let mut motor = motor.clone();
+    motor.asymmetry = StatorAsymmetry::default();
+    let m0 = motor.check().map_err(CalibrateError::Twin)?;
+    let level: Vec<f64> = seqs.iter().map(|s| s[1].abs()).collect();
+    let rated_torque = motor.rated.map(|r| r.torque_nm);
+    let mut refitted = false;
+    let (scale, scale_source, loads, load_source) = match (cfg.load_torque_nm, cfg.current_scale) {
+        (Some(t), stated) => {
+            let (scale, source) = match stated {
+                Some(s) => (s, ScaleSource::Stated),
+                None => {
+                    let mut sum = 0.0;
+                    for (m, l) in meas.iter().zip(&level) {
+                        let (_, y_pos, _) = circuit_at(&m0, &motor, m.supply_hz, t)?;
+                        sum += l / (y_pos.abs() * vf_voltage(&motor, m.supply_hz));
+                    }
+                    (sum / n_logs as f64, ScaleSource::Fitted)
+                }
+            };
+            (scale, source, vec![t; n_logs], LoadSource::Stated)
+        }
+        (None, stated) => {
+            let scale = stated.unwrap_or(1.0);
+            let attempt =
+                |motor: &MotorParams| -> Result<Vec<Result<Option<f64>, f64>>, CalibrateError> {
+                    let m = motor.check().map_err(CalibrateError::Twin)?;
+                    Ok(meas
+                        .iter()
+                        .zip(&level)
+                        .map(|(x, l)| load_for_current(&m, motor, x.supply_hz, l / scale))
+                        .collect())
+                };
+            let mut found = attempt(&motor)?;
+            // A log below the nameplate twin's no-load current: the magnetising inductance
+            // is too small; refit it on the least-loaded such log, taken as unloaded.
+            let below = found
+                .iter()
+                .zip(&level)
+                .filter(|(r, _)| matches!(r, Ok(None)))
+                .map(|(_, l)| *l)
+                .enumerate()
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((i, l)) = below {
+                let f = meas
+                    .iter()
+                    .zip(&found)
+                    .filter(|(_, r)| matches!(r, Ok(None)))
+                    .nth(i)
+                    .map(|(m, _)| m.supply_hz)
+                    .unwrap_or(meas[0].supply_hz);
+                motor.magnetizing_h = magnetizing_for_current(&motor, f, l / scale)?;
+                refitted = true;
+                found = attempt(&motor)?;
+            }
+            let over_rating = |t: f64| rated_torque.is_some_and(|r| t > 1.25 * r);
+            let implausible = found.iter().enumerate().find(|(_, r)| match r {
+                Err(_) => true,
+                Ok(Some(t)) => over_rating(*t),
+                Ok(None) => false,
+            });
+            match (implausible, stated) {
+                (None, _) => (
+                    scale,
+                    if stated.is_some() {
+                        ScaleSource::Stated
+                    } else {
+                        ScaleSource::Amperes
+                    },
+                    found
+                        .iter()
+                        .map(|r| r.ok().flatten().unwrap_or(0.0))
+                        .collect(),
+                    LoadSource::FromCurrent,
+                ),
+                (Some((i, r)), Some(_)) => {
+                    return Err(CalibrateError::Unreachable(match r {
+                        Err(max) => format!(
+                            "log {i} draws {:.3} A (peak) at the stated scale, more than this motor draws at pull-out ({max:.3} A) on a {:.2} Hz V/f supply; check the scale, the nameplate and the connection",
+                            level[i] / scale, meas[i].supply_hz
+                        ),
+                        Ok(t) => format!(
+                            "log {i} draws {:.3} A (peak) at the stated scale: a load of {:.2} N·m, more than 1.25 times the rated {:.2} N·m; check the scale, the nameplate and the connection",
+                            level[i] / scale,
+                            t.unwrap_or(0.0),
+                            rated_torque.unwrap_or(0.0)
+                        ),
+                    }));
+                }
+                (Some((i, r)), None) => {
+                    // The level cannot be amperes of this motor within its rating: an unknown
+                    // scale. The load cannot then be told from the currents; hold it at no
+                    // load and fit the scale (state --load-nm when the motor was loaded).
+                    let what = match r {
+                        Err(_) => "more than this motor draws at pull-out".to_string(),
+                        Ok(t) => format!(
+                            "a load of {:.2} N·m, more than 1.25 times the rated {:.2} N·m",
+                            t.unwrap_or(0.0),
+                            rated_torque.unwrap_or(0.0)
+                        ),
+                    };
+                    warnings.push(format!(
+                        "log {i} reads {:.3} (peak) in the recording's units, which as amperes would be {what}: taken as an unknown current scale with the motor unloaded; state the load (--load-nm) or the scale (--current-scale) if that is not so",
+                        level[i]
+                    ));
+                    refitted = false;
+                    motor.magnetizing_h = m0.params().magnetizing_h;
+                    let m = motor.check().map_err(CalibrateError::Twin)?;
+                    let mut sum = 0.0;
+                    for (x, l) in meas.iter().zip(&level) {
+                        let (_, y_pos, _) = circuit_at(&m, &motor, x.supply_hz, 0.0)?;
+                        sum += l / (y_pos.abs() * vf_voltage(&motor, x.supply_hz));
+                    }
+                    (
+                        sum / n_logs as f64,
+                        ScaleSource::Fitted,
+                        vec![0.0; n_logs],
+                        LoadSource::HeldUnloaded,
+                    )
+                }
+            }
+        }
+    };
+    if let (Some(r), LoadSource::Stated) = (rated_torque, load_source) {
+        if loads[0] > 1.25 * r {
+            warnings.push(format!(
+                "the stated load {:.2} N·m is more than 1.25 times the rated {r:.2} N·m",
+                loads[0]
+            ));
+        }
+    }
+    let m = motor.check().map_err(CalibrateError::Twin)?;
+
+    // 3. The equivalent supply unbalance per log: I−/I+ = (V−/V+)·Y−/Y+ on the circuit at
+    //    the log's slip, bounded by max_unbalance through tanh.
+    let mut logs_fit = Vec::with_capacity(n_logs);
+    let mut unbalance = Vec::with_capacity(n_logs);
+    let mut predicted_neg = Vec::with_capacity(n_logs);
+    let mut misfit2 = 0.0;
+    for (i, x) in meas.iter().enumerate() {
+        let [_, pos, neg] = seqs[i];
+        let g = log_gains[i];
+        let ratio = neg / pos;
+        let (_, y_pos, y_neg) = circuit_at(&m, &motor, x.supply_hz, loads[i])?;
+        let raw = ratio * y_pos / y_neg;
+        let u_max = cfg.max_unbalance;
+        let mag = u_max * (raw.abs() / u_max).tanh();
+        if raw.abs() > 0.9 * u_max {
+            warnings.push(format!(
+                "log {i}: its healthy negative sequence ({:.1} % of I+) would need {:.1} % supply unbalance; held at {:.1} %: check the wiring (a reversed or swapped sensor) and that the motor is healthy",
+                100.0 * ratio.abs(),
+                100.0 * raw.abs(),
+                100.0 * mag
+            ));
+        }
+        let u = Phasor::from_polar(mag, raw.arg());
+        unbalance.push([mag, raw.arg()]);
+        // The calibrated twin's phasors of this log, phase a's angle rotated to 0.
+        let v = vf_voltage(&motor, x.supply_hz);
+        let i_pos = y_pos.scale(v * scale);
+        let i_neg = (u * y_neg).scale(v * scale);
+        let a2 = ALPHA * ALPHA;
+        let twin: [Phasor; 3] = [
+            (i_pos + i_neg).scale(g[0]),
+            (a2 * i_pos + ALPHA * i_neg).scale(g[1]),
+            (ALPHA * i_pos + a2 * i_neg).scale(g[2]),
+        ];
+        let rot = twin[0].conj().scale(1.0 / twin[0].abs());
+        let twin = twin.map(|p| p * rot);
+        predicted_neg.push({
+            let s = sequences(twin);
+            (s[2] / s[1]).abs()
+        });
+        let e2: f64 = (0..3)
+            .map(|k| (twin[k] - cx(x.phasors[k])).norm_sqr())
+            .sum::<f64>()
+            / 3.0;
+        misfit2 += e2 / n_logs as f64;
+        let spread = {
+            let w = &x.window_negative_sequence;
+            let mean = w
+                .iter()
+                .fold([0.0, 0.0], |a, v| [a[0] + v[0], a[1] + v[1]])
+                .map(|v| v / w.len().max(1) as f64);
+            (w.iter()
+                .map(|v| (v[0] - mean[0]).powi(2) + (v[1] - mean[1]).powi(2))
+                .sum::<f64>()
+                / w.len().max(1) as f64)
+                .sqrt()
+        };
+        let measured_ratio = {
+            let (re, im) = x.negative_sequence_ratio();
+            re.hypot(im)
+        };
+        logs_fit.push(LogFit {
+            windows: x.windows,
+            supply_hz: x.supply_hz,
+            current_peak: level[i],
+            load_torque_nm: loads[i],
+            negative_sequence: measured_ratio,
+            negative_sequence_window_spread: spread,
+            unbalance: [mag, raw.arg()],
+            zero_sequence_left: zero_left[i],
+            gains: g,
+            phasor_residual_rel: e2.sqrt() / pos.abs(),
+            max_window_residual_rel: x.window_residual_rel.iter().copied().fold(0.0, f64::max),
+        });
+    }
+    for (i, l) in logs_fit.iter().enumerate() {
+        if l.zero_sequence_left > 0.03 {
+            warnings.push(format!(
+                "log {i}: {:.1} % of I+ is left in the zero sequence with the shared sensor gains: its sensors (or their placement) differ from the other logs', or it is of another motor",
+                100.0 * l.zero_sequence_left
+            ));
+        }
+    }
+    let amp = level.iter().sum::<f64>() / n_logs as f64;
+    let mean_of = |v: &[[f64; 2]]| {
+        let s = v
+            .iter()
+            .fold(Phasor::from(0.0), |a, u| a + Phasor::from_polar(u[0], u[1]));
+        s.scale(1.0 / v.len() as f64)
+    };
+    let common = mean_of(&unbalance);
+    let unbalance_spread = (unbalance
+        .iter()
+        .map(|u| (Phasor::from_polar(u[0], u[1]) - common).norm_sqr())
+        .sum::<f64>()
+        / n_logs as f64)
+        .sqrt();
+    let ratios: Vec<Phasor> = seqs.iter().map(|s| s[2] / s[1]).collect();
+    let ratio_mean = ratios
+        .iter()
+        .fold(Phasor::from(0.0), |a, r| a + *r)
+        .scale(1.0 / n_logs as f64);
+    let negative_sequence_spread = (ratios
+        .iter()
+        .map(|r| (*r - ratio_mean).norm_sqr())
+        .sum::<f64>()
+        / n_logs as f64)
+        .sqrt();
+    // Another motor among the logs: with the load held, the levels should agree.
+    if load_source != LoadSource::FromCurrent && n_logs > 1 {
+        let mut sorted = level.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median = sorted[n_logs / 2];
+        for (i, l) in level.iter().enumerate() {
+            if (l / median - 1.0).abs() > 0.25 {
+                warnings.push(format!(
+                    "log {i} reads {l:.3} (peak), {:+.0} % from the logs' median at the same held load: another load, another scale or another motor?",
+                    100.0 * (l / median - 1.0)
+                ));
+            }
+        }
+    }
+    let sensor_gain = gains.map(|g| g * scale);
+
+    // 4. Harmonics: the twin's harmonic currents for a known 1 % of each order.
+    let f_mean = meas.iter().map(|x| x.supply_hz).sum::<f64>() / n_logs as f64;
+    let t_mean = loads.iter().sum::<f64>() / n_logs as f64;
+    let harmonics = fit_harmonics(&motor, &meas, fs, f_mean, t_mean, sensor_gain, cfg)?;
+
+    // 5. Offsets, interference, baseline.
+    let mut offsets = [0.0; 3];
+    for x in &meas {
+        for (o, v) in offsets.iter_mut().zip(x.offsets_a) {
+            *o += v / n_logs as f64;
+        }
+    }
+    let interference = record_interference(&meas, fs, cfg.max_interference_samples);
+    let interference_rel = {
+        let (mut s, mut n) = (0.0, 0usize);
+        for x in &meas {
+            for r in &x.residual {
+                s += r.iter().map(|v| v * v).sum::<f64>();
+                n += r.len();
+            }
+        }
+        (s / n.max(1) as f64).sqrt() * std::f64::consts::SQRT_2 / amp
+    };
+    let baseline = baseline_of(&meas);
+    let max_window_residual_rel = logs_fit
+        .iter()
+        .map(|l| l.max_window_residual_rel)
+        .fold(0.0, f64::max);
+    let measured_neg = logs_fit.iter().map(|l| l.negative_sequence).sum::<f64>() / n_logs as f64;
+    let fitted_neg = predicted_neg.iter().sum::<f64>() / n_logs as f64;
+    Ok(MotorProfile {
+        motor,
+        supply_hz: f_mean,
+        sample_rate_hz: fs,
+        load_torque_nm: loads,
+        supply_hz_per_log: meas.iter().map(|x| x.supply_hz).collect(),
+        unbalance_per_log: unbalance,
+        sensor: SensorModel {
+            // The recorded interference carries the sensors' noise.
+            noise_std_a: 0.0,
+            gain: sensor_gain,
+            offset_a: offsets,
+            ..SensorModel::default()
+        },
+        harmonics,
+        baseline,
+        fit: FitSummary {
+            iterations,
+            residual_rel: misfit2.sqrt() / amp,
+            measured_negative_sequence: measured_neg,
+            fitted_negative_sequence: fitted_neg,
+            magnetizing_refitted: refitted,
+            current_scale: scale,
+            scale_source,
+            load_source,
+            common_unbalance: [common.abs(), common.arg()],
+            unbalance_spread,
+            negative_sequence_spread,
+            max_window_residual_rel,
+            interference_rel,
+            logs: logs_fit,
+            held_out: Vec::new(),
+            warnings,
+        },
+        // Windows as distorted as the healthy ones pass, with a quarter more and two points
+        // of the fundamental to spare (docs/design.md §10.4).
+        max_residual_rel: Some(1.25 * max_window_residual_rel + 0.02),
+        fault_probability: None,
+        interference,
+    })
+}
+
+/// The supply harmonics that reproduce the measured harmonic currents: one twin run with a
+/// known 1 % of each order gives the harmonic admittance (the machine is linear at constant
+/// speed), and the measured harmonic (its phase relative to h times the fundamental's, free
+/// of the time origin) divided by it the voltage harmonic.
+fn fit_harmonics(
+    motor: &MotorParams,
+    meas: &[LogMeasurement],
+    fs: f64,
+    f: f64,
+    torque: f64,
+    gain: [f64; 3],
+    cfg: &CalibrationConfig,
+) -> Result<Vec<Harmonic>, CalibrateError> {
     let probe: Vec<Harmonic> = meas[0]
         .harmonics
         .iter()
@@ -389,109 +773,141 @@ pub fn calibrate(
             phase_rad: 0.0,
         })
         .collect();
+    if probe.is_empty() {
+        return Ok(Vec::new());
+    }
+    let out = simulate(&SimConfig {
+        motor: motor.clone(),
+        supply: Supply {
+            frequency_hz: f,
+            harmonics: probe,
+            ..Supply::default()
+        },
+        load: Load::Constant { torque_nm: torque },
+        sensor: SensorModel {
+            gain,
+            ..SensorModel::default()
+        },
+        duration_s: cfg.sim_duration_s,
+        sample_rate_hz: fs,
+        settling_s: 0.2,
+        ..SimConfig::default()
+    })
+    .map_err(CalibrateError::Twin)?;
+    let sim = measure_log(
+        [&out.ia, &out.ib, &out.ic],
+        fs,
+        cfg.supply_range_hz,
+        usize::MAX,
+    )?;
     let mut harmonics = Vec::new();
-    if !probe.is_empty() {
-        let model_h = Model {
-            motor: &motor,
-            fs,
-            duration_s: 1.0,
+    for &(order, _, _) in &meas[0].harmonics {
+        let measured: Vec<(f64, f64)> = meas
+            .iter()
+            .filter_map(|m| {
+                m.harmonics
+                    .iter()
+                    .find(|h| h.0 == order)
+                    .map(|h| (h.1, h.2))
+            })
+            .collect();
+        let Some(&(_, rel_sim, ang_sim)) = sim.harmonics.iter().find(|h| h.0 == order) else {
+            continue;
         };
-        let probe_cfg = model_h.config(f_mean, t_mean, &theta[n_logs..], probe.clone(), 1.0);
-        let out = simulate(&probe_cfg).map_err(CalibrateError::Twin)?;
-        let sim = measure_log(
-            [&out.ia, &out.ib, &out.ic],
-            fs,
-            cfg.supply_range_hz,
-            usize::MAX,
-        )?;
-        for &(order, _, _) in &meas[0].harmonics {
-            let measured: Vec<(f64, f64)> = meas
-                .iter()
-                .filter_map(|m| {
-                    m.harmonics
-                        .iter()
-                        .find(|h| h.0 == order)
-                        .map(|h| (h.1, h.2))
-                })
-                .collect();
-            let Some(&(_, rel_sim, ang_sim)) = sim.harmonics.iter().find(|h| h.0 == order) else {
-                continue;
-            };
-            let (mut re, mut im) = (0.0, 0.0);
-            for (rel, ang) in &measured {
-                re += rel * ang.cos() / measured.len() as f64;
-                im += rel * ang.sin() / measured.len() as f64;
-            }
-            let rel = re.hypot(im);
-            let fraction = 0.01 * rel / rel_sim.max(f64::MIN_POSITIVE);
-            // Below ~0.1 % of the fundamental a harmonic is indistinguishable from noise.
-            if fraction >= 1e-3 {
-                harmonics.push(Harmonic {
-                    order,
-                    fraction,
-                    phase_rad: wrap(im.atan2(re) - ang_sim),
-                });
-            }
+        let (mut re, mut im) = (0.0, 0.0);
+        for (rel, ang) in &measured {
+            re += rel * ang.cos() / measured.len() as f64;
+            im += rel * ang.sin() / measured.len() as f64;
+        }
+        let rel = re.hypot(im);
+        let fraction = 0.01 * rel / rel_sim.max(f64::MIN_POSITIVE);
+        // Below ~0.1 % of the fundamental a harmonic is indistinguishable from noise.
+        if fraction >= 1e-3 {
+            harmonics.push(Harmonic {
+                order,
+                fraction: fraction.min(0.5),
+                phase_rad: wrap(im.atan2(re) - ang_sim),
+            });
         }
     }
+    Ok(harmonics)
+}
 
-    // 4. Noise, offsets, baseline.
-    let noise = meas.iter().map(|m| m.noise_rms_a).sum::<f64>() / n_logs as f64;
-    let mut offsets = [0.0; 3];
-    for m in &meas {
-        for (o, v) in offsets.iter_mut().zip(m.offsets_a) {
-            *o += v / n_logs as f64;
-        }
+/// The logs' residuals, at most `max_samples` per phase in all (an equal share of each log),
+/// quantised to 16 bits.
+fn record_interference(meas: &[LogMeasurement], fs: f64, max_samples: usize) -> Interference {
+    let peak = meas
+        .iter()
+        .flat_map(|m| m.residual.iter().flatten())
+        .fold(0.0f64, |a, v| a.max(v.abs()));
+    let lsb = if peak > 0.0 { peak / 32_000.0 } else { 1.0 };
+    let share = max_samples / meas.len().max(1);
+    let logs = meas
+        .iter()
+        .map(|m| {
+            let q = |k: usize| -> Vec<i16> {
+                m.residual[k]
+                    .iter()
+                    .take(share)
+                    .map(|v| (v / lsb).round().clamp(-32_767.0, 32_767.0) as i16)
+                    .collect()
+            };
+            let window_len = m.residual[0].len() / m.windows.max(1);
+            InterferenceLog {
+                window_len,
+                fundamental: m
+                    .window_fundamental
+                    .iter()
+                    .take(q(0).len().div_ceil(window_len.max(1)))
+                    .copied()
+                    .collect(),
+                ia: q(0),
+                ib: q(1),
+                ic: q(2),
+            }
+        })
+        .collect();
+    Interference {
+        sample_rate_hz: fs,
+        lsb,
+        logs,
     }
+}
+
+/// Mean and spread of each physics feature over the healthy windows, and between logs.
+fn baseline_of(meas: &[LogMeasurement]) -> Baseline {
     let names = FeatureSet::Physics.names(0);
     let rows: Vec<&Vec<f64>> = meas.iter().flat_map(|m| m.physics.iter()).collect();
+    let std = |x: &[f64]| {
+        let n = x.len() as f64;
+        let mean = x.iter().sum::<f64>() / n;
+        let var = if x.len() > 1 {
+            x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0)
+        } else {
+            0.0
+        };
+        (mean, var.sqrt())
+    };
     let features = names
         .iter()
         .enumerate()
         .map(|(j, name)| {
             let x: Vec<f64> = rows.iter().map(|r| r[j]).collect();
-            let n = x.len() as f64;
-            let mean = x.iter().sum::<f64>() / n;
-            let var = if x.len() > 1 {
-                x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0)
-            } else {
-                0.0
-            };
+            let (mean, sd) = std(&x);
+            let per_log: Vec<f64> = meas
+                .iter()
+                .map(|m| m.physics.iter().map(|r| r[j]).sum::<f64>() / m.physics.len() as f64)
+                .collect();
             FeatureStats {
                 name: name.clone(),
                 mean,
-                std: var.sqrt(),
+                std: sd,
+                std_between_logs: std(&per_log).1,
             }
         })
         .collect();
-    let mut fitted_motor = motor.clone();
-    fitted_motor.asymmetry = StatorAsymmetry {
-        resistance_rel: r_rel,
-        leakage_rel: l_rel,
-    };
-    Ok(MotorProfile {
-        motor: fitted_motor,
-        supply_hz: f_mean,
-        sample_rate_hz: fs,
-        load_torque_nm: theta[..n_logs].to_vec(),
-        supply_hz_per_log: meas.iter().map(|m| m.supply_hz).collect(),
-        sensor: SensorModel {
-            noise_std_a: noise,
-            gain,
-            offset_a: offsets,
-            ..SensorModel::default()
-        },
-        harmonics,
-        baseline: Baseline {
-            windows: rows.len(),
-            features,
-        },
-        fit: FitSummary {
-            iterations,
-            residual_rel,
-            measured_negative_sequence: measured_neg,
-            fitted_negative_sequence: fitted_neg,
-            magnetizing_refitted: refitted,
-        },
-    })
+    Baseline {
+        windows: rows.len(),
+        features,
+    }
 }

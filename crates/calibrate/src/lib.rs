@@ -44,14 +44,20 @@
 //! unloaded).
 
 mod fit;
+mod holdout;
 mod measure;
 mod profile;
+mod report;
 mod train;
 
-pub use fit::{calibrate, CalibrationConfig};
+pub use fit::{calibrate, CalibrationConfig, HealthyLog};
+pub use holdout::{calibrate_with_holdout, HOLDOUT_MARGIN};
 pub use measure::{measure_log, LogMeasurement, HARMONIC_ORDERS};
-pub use profile::{Baseline, FeatureStats, FitSummary, MotorProfile};
-pub use train::{train_for_motor, MotorTraining};
+pub use profile::{
+    Baseline, FeatureStats, FitSummary, HeldOut, Interference, InterferenceLog, LoadSource, LogFit,
+    MotorProfile, OperatingPoint, ScaleSource,
+};
+pub use train::{fault_signature, healthy_drift_floor, train_for_motor, MotorTraining};
 
 /// Everything that can go wrong in a calibration.
 #[derive(Debug, thiserror::Error)]
@@ -60,6 +66,23 @@ pub enum CalibrateError {
     /// No log was given, or a log holds no whole window.
     #[error("{0}")]
     NotEnoughData(String),
+    /// A setting is out of its range.
+    #[error("calibration setting {field} {reason}")]
+    Config {
+        /// The setting.
+        field: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A log left out of the calibration could not be diagnosed.
+    #[error("diagnosing the held-out log {log}")]
+    HoldOut {
+        /// Index of the log.
+        log: usize,
+        /// What the diagnosis found.
+        #[source]
+        source: motordiag_diagnose::DiagnoseError,
+    },
     /// A log's windows could not be measured.
     #[error("measuring log {log}")]
     Features {

@@ -3,7 +3,9 @@
 
 use std::f64::consts::{PI, TAU};
 
-use motordiag_features::{fit_tone, FeatureConfig, FeatureExtractor, FeatureSet};
+use motordiag_features::{
+    fit_harmonics, fit_tone, FeatureConfig, FeatureExtractor, FeatureSet, HarmonicOrders,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::CalibrateError;
@@ -35,6 +37,20 @@ pub struct LogMeasurement {
     pub noise_rms_a: f64,
     /// The physics feature vectors of the windows ([`FeatureSet::Physics`] order).
     pub physics: Vec<Vec<f64>>,
+    /// Per window the fit residual the diagnosis gates on: the largest per-phase RMS·√2
+    /// left after the fundamental and its harmonics up to the 15th, relative to the
+    /// phase's fundamental.
+    pub window_residual_rel: Vec<f64>,
+    /// Per window the supply frequency (Hz) and phase a's fundamental phase at the
+    /// window's first sample (rad).
+    pub window_fundamental: Vec<[f64; 2]>,
+    /// Per window the measured negative-to-positive sequence ratio (re, im).
+    pub window_negative_sequence: Vec<[f64; 2]>,
+    /// What is left of the log after, per window, its offset and fundamental (harmonics,
+    /// interference, noise), per phase (unit of the input); the windows one after another
+    /// (whole windows only). Not serialised.
+    #[serde(skip)]
+    pub residual: [Vec<f64>; 3],
 }
 
 impl LogMeasurement {
@@ -96,7 +112,14 @@ pub fn measure_log(
         harmonics: Vec::new(),
         noise_rms_a: 0.0,
         physics: Vec::new(),
+        window_residual_rel: Vec::new(),
+        window_negative_sequence: Vec::new(),
+        window_fundamental: Vec::new(),
+        residual: Default::default(),
     };
+    // The residual keeps the harmonics: recorded with the interference, they keep their
+    // phase relation to the fundamental (docs/design.md §10.3).
+    let fundamental_only = HarmonicOrders::List { orders: Vec::new() };
     let orders: Vec<u32> = HARMONIC_ORDERS.to_vec();
     let mut harm = vec![(0.0f64, 0.0f64); orders.len()];
     let mut harm_n = vec![0usize; orders.len()];
@@ -136,6 +159,42 @@ pub fn measure_log(
         }
         m.noise_rms_a += noise / n;
         m.physics.push(w.vector(FeatureSet::Physics));
+        m.window_residual_rel.push(
+            w.supply
+                .phases
+                .iter()
+                .map(|p| {
+                    p.harmonic_residual_rms * std::f64::consts::SQRT_2
+                        / p.amplitude.max(f64::MIN_POSITIVE)
+                })
+                .fold(0.0, f64::max),
+        );
+        let seq = &w.sequence;
+        m.window_negative_sequence.push([
+            seq.ratio * seq.angle_rad.cos(),
+            seq.ratio * seq.angle_rad.sin(),
+        ]);
+        // The residual: the window less its offset, fundamental and the twin's harmonics.
+        let window: [&[f64]; 3] = std::array::from_fn(|k| &phases[k][s..e]);
+        let fit = fit_harmonics(window, sample_rate_hz, f, &fundamental_only).map_err(feat)?;
+        m.window_fundamental
+            .push([f, fit.phases[0].fundamental_phase_rad]);
+        let dw = TAU * f / sample_rate_hz;
+        for (k, ph) in fit.phases.iter().enumerate() {
+            let model = |i: usize| {
+                let t = dw * i as f64;
+                let mut v = ph.fundamental * (t + ph.fundamental_phase_rad).cos();
+                for ((&h, a), p) in fit.orders.iter().zip(&ph.amplitudes).zip(&ph.phases_rad) {
+                    v += a * (h as f64 * t + p).cos();
+                }
+                v
+            };
+            let start = m.residual[k].len();
+            m.residual[k].extend(window[k].iter().enumerate().map(|(i, x)| x - model(i)));
+            let part = &mut m.residual[k][start..];
+            let offset = part.iter().sum::<f64>() / part.len() as f64;
+            part.iter_mut().for_each(|v| *v -= offset);
+        }
     }
     for (i, &h) in orders.iter().enumerate() {
         if harm_n[i] > 0 {

@@ -1,4 +1,5 @@
-//! The calibrated motor: a twin of this motor and its healthy baseline, as a TOML file.
+//! The calibrated motor: a twin of this motor, what its recordings hold beyond the twin, its
+//! healthy baseline and the fit report, as a TOML file.
 
 use motordiag_twin::{Harmonic, Load, MotorParams, SensorModel, SimConfig, Supply};
 use serde::{Deserialize, Serialize};
@@ -7,18 +8,24 @@ use crate::CalibrateError;
 
 /// Mean and standard deviation of one feature over the healthy windows.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FeatureStats {
     /// Feature name ([`motordiag_features::FeatureSet::Physics`] names).
     pub name: String,
     /// Mean.
     pub mean: f64,
-    /// Standard deviation (n − 1).
+    /// Standard deviation over all healthy windows (n − 1).
     pub std: f64,
+    /// Standard deviation of the per-log means (n − 1; 0 with one log): how far one
+    /// recording's healthy state sits from another's.
+    #[serde(default)]
+    pub std_between_logs: f64,
 }
 
 /// The distribution of the physics features on the motor's own healthy windows: what
 /// "healthy" looks like for this motor, asymmetry, sensors and supply included.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
 pub struct Baseline {
     /// Healthy windows measured.
     pub windows: usize,
@@ -26,10 +33,88 @@ pub struct Baseline {
     pub features: Vec<FeatureStats>,
 }
 
-/// How well the fit reproduces the healthy logs.
+/// Where the current scale came from (recording units per ampere).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ScaleSource {
+    /// Given by the user.
+    Stated,
+    /// Taken as amperes (1): the currents fit this motor's circuit at a load within its
+    /// rating.
+    #[default]
+    Amperes,
+    /// Fitted: the recording's level divided by what the twin draws at the stated or held
+    /// load.
+    Fitted,
+}
+
+/// Where each log's load came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum LoadSource {
+    /// Given by the user.
+    Stated,
+    /// From the current level on the equivalent circuit (the scale known).
+    #[default]
+    FromCurrent,
+    /// Held unloaded: the current level could not be amperes of this motor within its
+    /// rating, so it was taken as an unknown scale (the load then cannot be told).
+    HeldUnloaded,
+}
+
+/// What was fitted for one healthy log, and how well.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LogFit {
+    /// Windows measured.
+    pub windows: usize,
+    /// Supply frequency (Hz, mean of the windows).
+    pub supply_hz: f64,
+    /// Positive-sequence current after the sensor gains (recording units, peak).
+    pub current_peak: f64,
+    /// Load torque (N·m).
+    pub load_torque_nm: f64,
+    /// Measured |I−|/|I+| (mean phasors).
+    pub negative_sequence: f64,
+    /// Spread of |I−|/|I+| between the log's windows, as the RMS distance of the windows'
+    /// complex ratios from their mean.
+    pub negative_sequence_window_spread: f64,
+    /// The equivalent supply unbalance V−/V+ fitted to this log: fraction and angle (rad).
+    pub unbalance: [f64; 2],
+    /// Zero sequence left in the phasors with the shared sensor gains, relative to |I+|
+    /// (0 for sensors that differ by their gains alone and did not move between logs).
+    pub zero_sequence_left: f64,
+    /// This log's own sensor gains (mean 1, the scale not included): those that leave its
+    /// zero sequence smallest under the same prior.
+    pub gains: [f64; 3],
+    /// RMS misfit of the calibrated twin's per-phase phasors, relative to |I+|.
+    pub phasor_residual_rel: f64,
+    /// Largest window fit residual (the quantity the diagnosis gates on).
+    pub max_window_residual_rel: f64,
+}
+
+/// One log left out of the calibration: calibrated and trained on the others, then
+/// diagnosed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeldOut {
+    /// Index of the log.
+    pub log: usize,
+    /// Windows with a verdict.
+    pub decided: usize,
+    /// Windows read as fault by the most probable class.
+    pub fault_windows: usize,
+    /// Largest fault probability (1 − P(healthy)) over its windows.
+    pub max_fault_probability: f64,
+    /// Whether the log was flagged faulty (by the most probable class and the log rule).
+    pub flagged: bool,
+}
+
+/// How well the fit reproduces the healthy logs, what was fitted and what was held.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
 pub struct FitSummary {
-    /// Gauss–Newton iterations.
+    /// Iterations of the sensor-gain fit.
     pub iterations: usize,
     /// RMS of the phasor residual after the fit, relative to the mean current amplitude.
     pub residual_rel: f64,
@@ -40,13 +125,187 @@ pub struct FitSummary {
     /// Whether the magnetising inductance was refitted (an unloaded motor drawing less than
     /// the nameplate's no-load current).
     pub magnetizing_refitted: bool,
+    /// Recording units per ampere, folded into the sensor gains.
+    #[serde(default)]
+    pub current_scale: f64,
+    /// Where the scale came from.
+    #[serde(default)]
+    pub scale_source: ScaleSource,
+    /// Where the loads came from.
+    #[serde(default)]
+    pub load_source: LoadSource,
+    /// The motor's own negative sequence, common to its logs: the mean equivalent supply
+    /// unbalance V−/V+ (fraction, angle in rad). From currents at one load point winding
+    /// asymmetry and supply unbalance draw the same I−; this term carries both.
+    #[serde(default)]
+    pub common_unbalance: [f64; 2],
+    /// RMS distance of the logs' equivalent unbalances from the common one (fraction): the
+    /// drift of the mains between recordings.
+    #[serde(default)]
+    pub unbalance_spread: f64,
+    /// RMS distance of the logs' complex I−/I+ from their mean: the healthy negative
+    /// sequence's spread between recordings, the floor a fault must rise above.
+    #[serde(default)]
+    pub negative_sequence_spread: f64,
+    /// Largest window fit residual over all healthy windows.
+    #[serde(default)]
+    pub max_window_residual_rel: f64,
+    /// RMS of the recorded interference (what the twin does not model), relative to the
+    /// mean fundamental, RMS·√2.
+    #[serde(default)]
+    pub interference_rel: f64,
+    /// Per log.
+    #[serde(default)]
+    pub logs: Vec<LogFit>,
+    /// Each log left out in turn (empty with one log).
+    #[serde(default)]
+    pub held_out: Vec<HeldOut>,
+    /// What the fit found questionable, in words.
+    #[serde(default)]
+    pub warnings: Vec<String>,
+}
+
+/// What the recordings hold beyond the twin (slot and eccentricity lines, aliased content,
+/// the sensors' own noise): the residual of each healthy log after its offset, fundamental
+/// and harmonics, quantised to `lsb` per step, per phase, with the log's fundamental (its
+/// frequency and phase a's phase per window), so that `train --motor` adds it to the twin's
+/// runs in the same phase relation to the fundamental as it was recorded in: lines that
+/// come in pairs f_x ± f (a modulation of the flux) keep their relation to it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Interference {
+    /// Sample rate of the recordings (Hz).
+    pub sample_rate_hz: f64,
+    /// Quantisation step (recording units).
+    pub lsb: f64,
+    /// Per healthy log.
+    pub logs: Vec<InterferenceLog>,
+}
+
+/// One healthy log's residual.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct InterferenceLog {
+    /// Samples per window of the fundamental's track.
+    pub window_len: usize,
+    /// Per window from the log's start: supply frequency (Hz) and phase a's fundamental
+    /// phase at the window's first sample (rad, x = A cos(ωn + φ)).
+    pub fundamental: Vec<[f64; 2]>,
+    /// Phase a's residual in steps of `lsb`.
+    pub ia: Vec<i16>,
+    /// Phase b's.
+    pub ib: Vec<i16>,
+    /// Phase c's.
+    pub ic: Vec<i16>,
+}
+
+impl Interference {
+    /// Samples held per phase over all logs.
+    pub fn len(&self) -> usize {
+        self.logs.iter().map(|l| l.ia.len()).sum()
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The usable logs (with samples and a fundamental track).
+    fn usable(&self) -> Vec<&InterferenceLog> {
+        self.logs
+            .iter()
+            .filter(|l| {
+                !l.ia.is_empty()
+                    && l.ia.len() == l.ib.len()
+                    && l.ia.len() == l.ic.len()
+                    && !l.fundamental.is_empty()
+                    && l.window_len > 0
+            })
+            .collect()
+    }
+
+    /// `n` samples per phase of log `log`'s interference (wrapping over the logs) for run
+    /// `run` of a twin whose phase a's fundamental has phase `phase_rad` at the run's first
+    /// sample and runs at `supply_hz`. The piece starts at a sample where the recorded
+    /// fundamental had the twin's phase (within a degree where the log has such samples, the
+    /// closest otherwise), chosen among those by the golden ratio of `run`; a run longer
+    /// than the log goes on from another aligned sample. `None` when nothing was recorded.
+    pub fn segment(
+        &self,
+        log: usize,
+        run: usize,
+        n: usize,
+        phase_rad: f64,
+        supply_hz: f64,
+    ) -> Option<[Vec<f64>; 3]> {
+        let logs = self.usable();
+        let l = logs.get(log % logs.len().max(1))?;
+        let len = l.ia.len();
+        let fs = self.sample_rate_hz;
+        let tau = std::f64::consts::TAU;
+        let golden = 0.618_033_988_749_894_9;
+        let mut out: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(n));
+        let mut piece = 0usize;
+        while out[0].len() < n {
+            let j = out[0].len();
+            let want = phase_rad + tau * supply_hz * j as f64 / fs;
+            let last = len.saturating_sub(n - j).max(1).min(len);
+            let error = |i: usize| {
+                let e = (l.phase_at(i, fs) - want).rem_euclid(tau);
+                e.min(tau - e)
+            };
+            let tol = 1f64.to_radians();
+            let close: Vec<usize> = (0..last).filter(|&i| error(i) <= tol).collect();
+            let from = if close.is_empty() {
+                (0..last)
+                    .min_by(|&a, &b| error(a).total_cmp(&error(b)))
+                    .unwrap_or(0)
+            } else {
+                close[(((run + piece) as f64 * golden).fract() * close.len() as f64) as usize
+                    % close.len()]
+            };
+            let take = (len - from).min(n - j);
+            for (o, src) in out.iter_mut().zip([&l.ia, &l.ib, &l.ic]) {
+                o.extend(
+                    src[from..from + take]
+                        .iter()
+                        .map(|&v| f64::from(v) * self.lsb),
+                );
+            }
+            piece += 1;
+        }
+        Some(out)
+    }
+}
+
+impl InterferenceLog {
+    /// The recorded fundamental's phase (phase a, rad) at sample `i`: its window's phase at
+    /// the window's start, advanced at the window's frequency.
+    pub fn phase_at(&self, i: usize, sample_rate_hz: f64) -> f64 {
+        let w = (i / self.window_len.max(1)).min(self.fundamental.len().saturating_sub(1));
+        let [f, phi] = self.fundamental[w];
+        phi + std::f64::consts::TAU * f * (i - w * self.window_len) as f64 / sample_rate_hz
+    }
+}
+
+/// One healthy log's operating point, as the twin reproduces it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OperatingPoint {
+    /// Supply frequency (Hz).
+    pub supply_hz: f64,
+    /// Load torque (N·m).
+    pub load_torque_nm: f64,
+    /// Equivalent supply unbalance V−/V+: fraction and angle (rad).
+    pub unbalance: [f64; 2],
+    /// Sensor gains, the current scale included.
+    pub gain: [f64; 3],
 }
 
 /// A motor calibrated from its healthy logs: its twin and its healthy baseline.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MotorProfile {
-    /// The motor's parameters, its inherent stator asymmetry included.
+    /// The motor's parameters.
     pub motor: MotorParams,
     /// The supply frequency of the healthy logs (Hz, mean).
     pub supply_hz: f64,
@@ -58,7 +317,11 @@ pub struct MotorProfile {
     /// The supply frequency per healthy log (Hz), beside `load_torque_nm`.
     #[serde(default)]
     pub supply_hz_per_log: Vec<f64>,
-    /// The current sensors: per-phase gains and offsets, noise.
+    /// The equivalent supply unbalance per healthy log: V−/V+ fraction and angle (rad).
+    #[serde(default)]
+    pub unbalance_per_log: Vec<[f64; 2]>,
+    /// The current sensors: per-phase gains (the current scale included) and offsets;
+    /// the noise is in the recorded interference when there is one.
     pub sensor: SensorModel,
     /// Supply voltage harmonics (fractions of the fundamental, phases).
     pub harmonics: Vec<Harmonic>,
@@ -66,6 +329,17 @@ pub struct MotorProfile {
     pub baseline: Baseline,
     /// How well the fit reproduces the logs.
     pub fit: FitSummary,
+    /// A window is "cannot tell" when its fit residual exceeds this (the healthy logs'
+    /// largest, with a margin).
+    #[serde(default)]
+    pub max_residual_rel: Option<f64>,
+    /// A window reads fault when its fault probability reaches this (set above what the
+    /// healthy logs left out of calibration reached); `None`: the most probable class.
+    #[serde(default)]
+    pub fault_probability: Option<f64>,
+    /// What the recordings hold beyond the twin.
+    #[serde(default)]
+    pub interference: Interference,
 }
 
 impl MotorProfile {
@@ -77,14 +351,18 @@ impl MotorProfile {
         }
     }
 
-    /// A healthy twin run of this motor (`duration_s` long, noise from `seed`); callers set
-    /// the fault, the supply frequency or the duration on the result.
+    /// A healthy twin run of this motor (`duration_s` long, noise from `seed`) at the mean
+    /// operating point and the common unbalance, without the recorded interference; callers
+    /// set the fault, the supply frequency or the duration on the result.
     pub fn sim_config(&self, duration_s: f64, seed: u64) -> SimConfig {
+        let [u, angle] = self.fit.common_unbalance;
         SimConfig {
             motor: self.motor.clone(),
             supply: Supply {
                 frequency_hz: self.supply_hz,
                 harmonics: self.harmonics.clone(),
+                negative_sequence_fraction: u,
+                negative_sequence_angle_rad: angle,
                 ..Supply::default()
             },
             load: self.load(),
@@ -98,19 +376,29 @@ impl MotorProfile {
         }
     }
 
-    /// The operating points of the healthy logs: (supply Hz, load torque N·m) per log.
-    pub fn operating_points(&self) -> Vec<(f64, f64)> {
+    /// The operating points of the healthy logs, one per log.
+    pub fn operating_points(&self) -> Vec<OperatingPoint> {
         self.load_torque_nm
             .iter()
             .enumerate()
-            .map(|(i, &t)| {
-                (
-                    self.supply_hz_per_log
-                        .get(i)
-                        .copied()
-                        .unwrap_or(self.supply_hz),
-                    t,
-                )
+            .map(|(i, &t)| OperatingPoint {
+                supply_hz: self
+                    .supply_hz_per_log
+                    .get(i)
+                    .copied()
+                    .unwrap_or(self.supply_hz),
+                load_torque_nm: t,
+                unbalance: self
+                    .unbalance_per_log
+                    .get(i)
+                    .copied()
+                    .unwrap_or(self.fit.common_unbalance),
+                gain: self
+                    .fit
+                    .logs
+                    .get(i)
+                    .map(|l| l.gains.map(|g| g * self.fit.current_scale))
+                    .unwrap_or(self.sensor.gain),
             })
             .collect()
     }

@@ -3,8 +3,10 @@
 //! classifier trained on it that sees each window relative to the motor's healthy baseline.
 
 use motordiag_classify::{ClassifierConfig, Dataset};
-use motordiag_diagnose::{ClassLabel, DiagnosisModel, FeatureSpec, ModelMeta, Phase};
-use motordiag_features::{FeatureExtractor, FeatureSet};
+use motordiag_diagnose::{
+    ClassLabel, DiagnosisModel, FeatureSpec, ModelMeta, MotorDecision, Phase,
+};
+use motordiag_features::{fit_tone, FeatureExtractor, FeatureSet, Span};
 use motordiag_twin::{simulate, Fault};
 use rayon::prelude::*;
 
@@ -20,12 +22,29 @@ pub struct MotorTraining {
     pub resistances_rel: Vec<f64>,
     /// Faulted phases.
     pub phases: Vec<Phase>,
-    /// Runs (seeds) per condition; healthy runs get this many per fault resistance.
+    /// Runs (seeds) per fault condition.
     pub seeds: u64,
     /// Seconds per run.
     pub duration_s: f64,
     /// Analysis window (s).
     pub window_s: f64,
+    /// Least drift of the supply's unbalance V−/V+ between recordings the training runs
+    /// cover (fraction): the mains' unbalance moves over hours by a few tenths of a per
+    /// cent, more than two or three healthy logs can show.
+    pub unbalance_drift: f64,
+    /// Least drift of each current sensor's gain between recordings the training runs cover
+    /// (relative): split-core sensors are re-clamped between recordings, and their ratio
+    /// holds to a few per cent.
+    pub gain_drift: f64,
+    /// Healthy runs per fault run of one class (the healthy class covers the unbalance
+    /// drift, so it gets more runs).
+    pub healthy_runs: u64,
+    /// Hop between analysis windows (s): windows overlap, so that a fault present for part
+    /// of a log covers several of them.
+    pub hop_s: f64,
+    /// A log is flagged when consecutive fault windows stand for this much fault time (s):
+    /// their count times the hop ([`motordiag_diagnose::AggregateRule::min_fault_s`]).
+    pub min_fault_s: f64,
     /// Supply frequencies searched (Hz).
     pub supply_range_hz: (f64, f64),
     /// The classifier.
@@ -41,6 +60,11 @@ impl Default for MotorTraining {
             seeds: 3,
             duration_s: 3.0,
             window_s: 1.0,
+            hop_s: 0.25,
+            unbalance_drift: 0.005,
+            gain_drift: 0.03,
+            healthy_runs: 24,
+            min_fault_s: 1.0,
             supply_range_hz: motordiag_diagnose::DEFAULT_SUPPLY_RANGE_HZ,
             classifier: ClassifierConfig::default_for(motordiag_classify::ClassifierKind::Svm),
         }
@@ -53,6 +77,87 @@ fn twin_phase(p: Phase) -> motordiag_twin::Phase {
         Phase::B => motordiag_twin::Phase::B,
         Phase::C => motordiag_twin::Phase::C,
     }
+}
+
+/// The motor's mean operating point: supply (Hz), load (N·m), the circuit's positive- and
+/// negative-sequence admittances there, and the V/f voltage (peak).
+fn mean_point(
+    profile: &MotorProfile,
+) -> Result<(motordiag_twin::Motor, f64, f64, f64, f64, f64), CalibrateError> {
+    let m = profile.motor.check().map_err(CalibrateError::Twin)?;
+    let f = profile.supply_hz;
+    let torque = profile.load().torque_nm(0.0).max(0.0);
+    let v = profile.motor.rated_voltage_peak_v * f / profile.motor.rated_frequency_hz;
+    let pt = motordiag_twin::operating_point(
+        &m,
+        v,
+        f,
+        &motordiag_twin::Load::Constant { torque_nm: torque },
+    )
+    .map_err(CalibrateError::Twin)?;
+    let y_pos = pt.stator_current.abs() / v;
+    let y_neg = motordiag_twin::negative_sequence_admittance(&m, f, pt.slip).abs();
+    Ok((m, f, torque, v, y_pos, y_neg))
+}
+
+/// The negative sequence a fault adds, relative to the positive-sequence current, at the
+/// motor's mean operating point in steady state: |ΔI−| / |I+| (`fault_sequence_currents`).
+pub fn fault_signature(profile: &MotorProfile, fault: &Fault) -> Result<f64, CalibrateError> {
+    let (m, f, _, v, y_pos, _) = mean_point(profile)?;
+    let [_, di_neg] = motordiag_twin::fault_sequence_currents(
+        &m,
+        fault,
+        motordiag_twin::Phasor::from(v),
+        motordiag_twin::Phasor::from(0.0),
+        f,
+    )
+    .map_err(CalibrateError::Twin)?;
+    Ok(di_neg.abs() / (y_pos * v))
+}
+
+/// How far a healthy recording's I−/I+ may sit from the motor's baseline: the radius that
+/// holds 95 % of new recordings by the calibration's logs, and at least the prior drift of
+/// the mains' unbalance ([`MotorTraining::unbalance_drift`]) through the motor's |Y−/Y+|.
+pub fn healthy_drift_floor(
+    profile: &MotorProfile,
+    t: &MotorTraining,
+) -> Result<f64, CalibrateError> {
+    let (_, _, _, _, y_pos, y_neg) = mean_point(profile)?;
+    let n = profile.fit.logs.len();
+    Ok(coverage_radius(profile.fit.negative_sequence_spread, n)
+        .max(t.unbalance_drift * y_neg / y_pos))
+}
+
+/// The radius of the disc that holds 95 % of a new recording's deviation, from the RMS
+/// distance `spread` of `n` logs from their mean: per axis σ̂ = spread·√(n / (2(n − 1)))
+/// (the mean of n logs takes one degree of freedom), radius √(−2 ln 0.05)·σ̂ = 2.45 σ̂ for
+/// a two-dimensional Gaussian; 0 with fewer than two logs (nothing measured).
+fn coverage_radius(spread: f64, n: usize) -> f64 {
+    if n < 2 {
+        return 0.0;
+    }
+    let n = n as f64;
+    (-2.0 * 0.05f64.ln()).sqrt() * spread * (n / (2.0 * (n - 1.0))).sqrt()
+}
+
+/// RMS distance of the logs' own sensor gains from their mean (relative).
+fn gain_spread(profile: &MotorProfile) -> f64 {
+    let logs = &profile.fit.logs;
+    if logs.len() < 2 {
+        return 0.0;
+    }
+    let n = logs.len() as f64;
+    let mean: [f64; 3] = std::array::from_fn(|k| logs.iter().map(|l| l.gains[k]).sum::<f64>() / n);
+    let ss: f64 = logs
+        .iter()
+        .map(|l| {
+            (0..3)
+                .map(|k| (l.gains[k] / mean[k] - 1.0).powi(2))
+                .sum::<f64>()
+                / 3.0
+        })
+        .sum();
+    (ss / n).sqrt()
 }
 
 /// Trains the physics-feature model of the motor of `profile` on its own twin: healthy runs
@@ -81,7 +186,7 @@ pub fn train_for_motor(
     }
     // (label, fault, group) per run.
     let mut runs: Vec<(ClassLabel, Fault, String)> = Vec::new();
-    for seed in 0..t.seeds * t.resistances_rel.len().max(1) as u64 {
+    for seed in 0..t.healthy_runs {
         runs.push((
             ClassLabel::Healthy,
             Fault::healthy(),
@@ -102,8 +207,61 @@ pub fn train_for_motor(
             }
         }
     }
-    let spec =
+    // Faults whose negative sequence stays inside what this motor's healthy recordings drift
+    // over are indistinguishable from healthy (docs/design.md §10.6): not trained, so that the
+    // healthy class is not taught to look like a fault.
+    let floor = healthy_drift_floor(profile, t)?;
+    let mut kept = Vec::with_capacity(runs.len());
+    for run in runs {
+        if run.0.is_healthy() || fault_signature(profile, &run.1)? >= 2.0 * floor {
+            kept.push(run);
+        }
+    }
+    let runs = kept;
+    if runs.iter().all(|r| r.0.is_healthy()) {
+        return Err(CalibrateError::Train(format!(
+            "no fault of the training grid draws a negative sequence above twice this motor's healthy drift ({:.2} % of I+): from its currents no such fault can be told from healthy; calibrate on logs of steadier supply or train larger faults",
+            100.0 * floor
+        )));
+    }
+    if !(t.hop_s.is_finite() && t.hop_s > 0.0 && t.hop_s <= t.window_s) {
+        return Err(CalibrateError::Train(format!(
+            "the hop between windows must lie in (0, {}] s (not {})",
+            t.window_s, t.hop_s
+        )));
+    }
+    let mut spec =
         FeatureSpec::new(FeatureSet::Physics, t.window_s).with_supply_range(t.supply_range_hz);
+    spec.config.window.hop = Span::Seconds(t.hop_s);
+    // The unbalance moves between recordings by what calibration saw (the radius that holds
+    // 95 % of new recordings), and at least by the prior drift of the mains.
+    let n_logs = profile.fit.logs.len();
+    let spread = coverage_radius(profile.fit.unbalance_spread, n_logs).max(t.unbalance_drift);
+    let gain_drift = coverage_radius(gain_spread(profile), n_logs).max(t.gain_drift);
+    let golden = 0.618_033_988_749_894_9;
+    // Phase a's fundamental phase at the first sample of a healthy run at each operating
+    // point: the recorded interference is added in the same relation to it as recorded.
+    let window_len = (t.window_s * profile.sample_rate_hz).round() as usize;
+    let reference_phase: Vec<f64> = points
+        .iter()
+        .enumerate()
+        .map(|(i, point)| -> Result<f64, CalibrateError> {
+            let mut cfg = profile.sim_config(t.window_s, 0);
+            cfg.supply.frequency_hz = point.supply_hz;
+            cfg.load = motordiag_twin::Load::Constant {
+                torque_nm: point.load_torque_nm.max(0.0),
+            };
+            cfg.sensor.gain = point.gain;
+            cfg.supply.harmonics.clear();
+            let out = simulate(&cfg).map_err(CalibrateError::Twin)?;
+            let n = out.ia.len().min(window_len);
+            Ok(
+                fit_tone(&out.ia[..n], profile.sample_rate_hz, point.supply_hz)
+                    .map_err(|source| CalibrateError::Features { log: i, source })?
+                    .phase_rad,
+            )
+        })
+        .collect::<Result<_, _>>()?;
     let ex = FeatureExtractor::new(&spec.config, profile.sample_rate_hz)
         .map_err(|source| CalibrateError::Features { log: 0, source })?;
     let windows: Vec<Vec<(Vec<f64>, f64)>> = runs
@@ -112,13 +270,56 @@ pub fn train_for_motor(
         .map(
             |(i, (_, fault, _))| -> Result<Vec<(Vec<f64>, f64)>, CalibrateError> {
                 let mut cfg = profile.sim_config(t.duration_s, 1000 + i as u64);
-                let (f, torque) = points[i % points.len()];
+                let point = points[i % points.len()];
+                let (f, torque, [u, angle]) =
+                    (point.supply_hz, point.load_torque_nm, point.unbalance);
+                // Each sensor's gain moved by up to the drift (another low-discrepancy draw).
+                let drift: [f64; 3] = std::array::from_fn(|k| {
+                    let x = ((i as f64 + 1.0)
+                        * golden
+                        * [0.569_840_290_998, 0.754_877_666, 0.341_163_901_914][k])
+                        .fract();
+                    1.0 + gain_drift * (2.0 * x - 1.0)
+                });
+                cfg.sensor.gain = std::array::from_fn(|k| point.gain[k] * drift[k]);
                 cfg.supply.frequency_hz = f;
                 cfg.load = motordiag_twin::Load::Constant {
                     torque_nm: torque.max(0.0),
                 };
+                // The log's own unbalance, moved by up to the spread calibration saw between
+                // logs (a low-discrepancy draw over the disc: deterministic, no seed needed).
+                let (r, phi) = (
+                    spread * ((i as f64 * golden * 0.754_877_666).fract()).sqrt(),
+                    std::f64::consts::TAU * (i as f64 * golden).fract(),
+                );
+                let (re, im) = (
+                    u * angle.cos() + r * phi.cos(),
+                    u * angle.sin() + r * phi.sin(),
+                );
+                cfg.supply.negative_sequence_fraction = re.hypot(im).min(0.5);
+                cfg.supply.negative_sequence_angle_rad = im.atan2(re);
                 cfg.fault = *fault;
-                let out = simulate(&cfg).map_err(CalibrateError::Twin)?;
+                if !profile.interference.is_empty() {
+                    // The recorded residual carries the harmonics, in their recorded phase.
+                    cfg.supply.harmonics.clear();
+                }
+                let mut out = simulate(&cfg).map_err(CalibrateError::Twin)?;
+                // What the recordings hold beyond the twin.
+                let phase0 = reference_phase[i % points.len()];
+                if let Some(seg) = profile.interference.segment(
+                    i % points.len(),
+                    i / points.len(),
+                    out.ia.len(),
+                    phase0,
+                    f,
+                ) {
+                    for (x, r) in [&mut out.ia, &mut out.ib, &mut out.ic]
+                        .into_iter()
+                        .zip(&seg)
+                    {
+                        x.iter_mut().zip(r).for_each(|(v, e)| *v += e);
+                    }
+                }
                 let w = ex
                     .windows_for([&out.ia, &out.ib, &out.ic], FeatureSet::Physics)
                     .map_err(|source| CalibrateError::Features { log: i, source })?;
@@ -193,6 +394,11 @@ pub fn train_for_motor(
         healthy_label: Some("healthy".into()),
         sample_rate_hz: Some([profile.sample_rate_hz; 2]),
         baseline: Some(baseline),
+        max_residual_rel: profile.max_residual_rel,
+        decision: Some(MotorDecision {
+            fault_probability: profile.fault_probability.unwrap_or(0.5),
+            min_fault_s: t.min_fault_s,
+        }),
     };
     DiagnosisModel::new(model, meta).map_err(|e| CalibrateError::Train(e.to_string()))
 }

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use motordiag_calibrate::{calibrate, CalibrationConfig};
+use motordiag_calibrate::{calibrate_with_holdout, CalibrationConfig, HealthyLog, MotorTraining};
 
 use crate::pipeline;
 
@@ -15,13 +15,24 @@ use crate::pipeline;
 Examples:
   motordiag motor --power-kw 0.75 --voltage-v 460 --current-a 1.5 --speed-rpm 1740 --supply-hz 60 -o motor.toml
   motordiag calibrate healthy1.mcap healthy2.mcap --motor motor.toml -o my-motor.toml
+  motordiag calibrate healthy*.mcap --motor motor.toml --load-nm 0 -o my-motor.toml
   motordiag train --motor my-motor.toml -o model.json
 
-Fits what healthy currents can tell: the load point (or the magnetising current of an unloaded
-motor), per-phase sensor gains and the motor's inherent stator asymmetry (together: its healthy
-negative sequence), supply harmonics, sensor offsets and noise; and records the healthy
-baseline (the physics features of its own windows). From one load point, sensor gains and
-winding asymmetry are not separable; logs at several loads separate them."
+Fits what healthy currents can tell and holds what they cannot, and prints the fit report:
+- per-phase sensor gains, from the zero sequence (the line currents of a three-wire motor sum
+  to zero, so what does not is the sensors');
+- the current scale and each log's load: with --load-nm (0 = unloaded) the scale is fitted;
+  with --current-scale the load follows from the current; with neither the recording is taken
+  in amperes unless that would put the motor above its rating, and then the scale is fitted
+  with the motor held unloaded (a warning says so);
+- each log's negative sequence as an equivalent supply unbalance (winding asymmetry and mains
+  unbalance draw the same I- at one load point: one combined term; its drift between logs is
+  the floor a fault must rise above); supply harmonics; offsets;
+- the interference the twin does not model (slot and eccentricity lines, aliasing, noise),
+  recorded from the logs for train --motor to add to the twin's runs;
+- the healthy baseline and, with two or more logs, each log left out in turn (calibrated and
+  trained on the others, then diagnosed): the fault-probability threshold is set above what
+  those healthy logs reached."
 )]
 pub struct Args {
     /// Healthy MCAP logs of the motor (one sample rate).
@@ -30,6 +41,16 @@ pub struct Args {
     /// The motor's parameters (TOML from `motordiag motor`, or a preset).
     #[arg(long)]
     pub motor: String,
+    /// The load the logs were recorded at (N·m; 0 = unloaded), when known: the current scale
+    /// is then fitted.
+    #[arg(long)]
+    pub load_nm: Option<f64>,
+    /// Recording units per ampere (e.g. volts per ampere of a current clamp), when known.
+    #[arg(long)]
+    pub current_scale: Option<f64>,
+    /// Machine-readable output: the fit report as JSON.
+    #[arg(long)]
+    pub json: bool,
     /// Supply frequencies searched, LO:HI in Hz.
     #[arg(long, default_value = "5:120", value_parser = pipeline::parse_supply_range)]
     pub supply_range_hz: (f64, f64),
@@ -52,19 +73,25 @@ pub fn run(args: Args) -> Result<()> {
         .iter()
         .map(|p| motordiag_experiment::read_log(p))
         .collect::<Result<_, _>>()?;
-    let slices: Vec<(f64, [&[f64]; 3])> = logs
+    let slices: Vec<HealthyLog<'_>> = logs
         .iter()
         .map(|r| {
             let l = &r.log;
-            (l.sample_rate_hz, [&l.ia[..], &l.ib[..], &l.ic[..]])
+            HealthyLog {
+                sample_rate_hz: l.sample_rate_hz,
+                phases: [&l.ia[..], &l.ib[..], &l.ic[..]],
+            }
         })
         .collect();
     let cfg = CalibrationConfig {
         supply_range_hz: args.supply_range_hz,
+        load_torque_nm: args.load_nm,
+        current_scale: args.current_scale,
         ..CalibrationConfig::default()
     };
     let names: Vec<String> = args.files.iter().map(|p| p.display().to_string()).collect();
-    let profile = calibrate(&motor, &slices, &cfg).with_context(|| {
+    let training = MotorTraining::default();
+    let profile = calibrate_with_holdout(&motor, &slices, &cfg, &training).with_context(|| {
         format!(
             "calibrating the motor from {} (logs numbered from 0 in this order)",
             names.join(", ")
@@ -72,18 +99,16 @@ pub fn run(args: Args) -> Result<()> {
     })?;
     let text = profile.to_toml_string()?;
     crate::files::write_atomic(&args.output, text.as_bytes())?;
-    let f = &profile.fit;
-    crate::out::outln!(
-        "calibrated on {} healthy windows at {:.2} Hz: load {:.3} N·m, negative sequence {:.2} % (twin {:.2} %), noise {:.4} A, {} harmonics, residual {:.2} %; {}",
-        profile.baseline.windows,
-        profile.supply_hz,
-        profile.load().torque_nm(0.0),
-        100.0 * f.measured_negative_sequence,
-        100.0 * f.fitted_negative_sequence,
-        profile.sensor.noise_std_a,
-        profile.harmonics.len(),
-        100.0 * f.residual_rel,
-        args.output.display()
-    )?;
+    if args.json {
+        crate::out::outln!("{}", serde_json::to_string_pretty(&profile.fit)?)?;
+    } else {
+        let names: Vec<String> = names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| format!("  log {i}: {n}"))
+            .collect();
+        crate::out::out!("{}{}\n", profile.report(), names.join("\n"))?;
+        crate::out::outln!("profile {}", args.output.display())?;
+    }
     Ok(())
 }

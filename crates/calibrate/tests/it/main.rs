@@ -1,11 +1,18 @@
 //! Calibration against twin logs of a motor whose parameters are known and perturbed away
 //! from its nameplate twin: the fit recovers what healthy currents can tell.
 
-use motordiag_calibrate::{calibrate, measure_log, CalibrationConfig};
+use motordiag_calibrate::{calibrate, measure_log, CalibrationConfig, HealthyLog};
 use motordiag_twin::{
     simulate, Connection, Harmonic, Load, MotorParams, Nameplate, SensorModel, SimConfig,
     StatorAsymmetry, Supply,
 };
+
+fn log<'a>(fs: f64, a: &'a [f64], b: &'a [f64], c: &'a [f64]) -> HealthyLog<'a> {
+    HealthyLog {
+        sample_rate_hz: fs,
+        phases: [a, b, c],
+    }
+}
 
 /// A small 4-pole motor on 60 Hz mains, as on the nameplate.
 fn plate() -> Nameplate {
@@ -87,7 +94,7 @@ fn calibration_recovers_the_load_harmonics_noise_offsets_and_the_healthy_asymmet
     let (a, b, c) = real_log(truth.torque_nm, 1, &truth);
     let nameplate_motor = MotorParams::from_nameplate(&plate()).expect("a valid plate");
     let cfg = CalibrationConfig::default();
-    let p = calibrate(&nameplate_motor, &[(1000.0, [&a, &b, &c])], &cfg).expect("calibrates");
+    let p = calibrate(&nameplate_motor, &[log(1000.0, &a, &b, &c)], &cfg).expect("calibrates");
 
     // The load, within 3 %.
     let t = p.load_torque_nm[0];
@@ -116,14 +123,49 @@ fn calibration_recovers_the_load_harmonics_noise_offsets_and_the_healthy_asymmet
         - std::f64::consts::PI;
     assert!(dphi.abs() < 0.1, "{h5:?}");
     assert!(p.harmonics.iter().any(|h| h.order == 7));
-    // Noise within 20 %, offsets within 2 mA.
-    let noise = p.sensor.noise_std_a;
+    // The recorded interference is what is left after the fundamental: the noise and the
+    // harmonic currents (measured independently per phase by single-tone fits), within 10 %.
+    let mut want = 0.0;
+    for x in [&a, &b, &c] {
+        let h = |order: f64| {
+            motordiag_features::fit_tone(x, 1000.0, order * 60.0)
+                .expect("a tone")
+                .amplitude
+        };
+        want += (truth.noise_a.powi(2) + 0.5 * (h(5.0).powi(2) + h(7.0).powi(2))) / 3.0;
+    }
+    let got = {
+        let i = &p.interference;
+        let (mut s, mut n) = (0.0, 0usize);
+        for l in &i.logs {
+            for x in [&l.ia, &l.ib, &l.ic] {
+                s += x
+                    .iter()
+                    .map(|&v| (f64::from(v) * i.lsb).powi(2))
+                    .sum::<f64>();
+                n += x.len();
+            }
+        }
+        s / n as f64
+    };
     assert!(
-        (noise - truth.noise_a).abs() < 0.2 * truth.noise_a,
-        "noise {noise}"
+        (got.sqrt() - want.sqrt()).abs() < 0.1 * want.sqrt(),
+        "interference RMS {} vs {}",
+        got.sqrt(),
+        want.sqrt()
     );
     for (o, t) in p.sensor.offset_a.iter().zip(truth.offset_a) {
         assert!((o - t).abs() < 2e-3, "offsets {:?}", p.sensor.offset_a);
+    }
+    // The gains are those of the sensors: recovered from the zero sequence within 0.5 %.
+    let mean_true = truth.gain.iter().sum::<f64>() / 3.0;
+    for (g, t) in p.sensor.gain.iter().zip(truth.gain) {
+        assert!(
+            (g - t / mean_true).abs() < 5e-3,
+            "gains {:?} vs {:?}",
+            p.sensor.gain,
+            truth.gain
+        );
     }
     // The gains have mean 1 (the overall scale goes into the load).
     let mean_gain = p.sensor.gain.iter().sum::<f64>() / 3.0;
@@ -181,7 +223,7 @@ fn an_unloaded_motor_refits_the_magnetising_current() {
     let out = simulate(&cfg).expect("the twin runs");
     let p = calibrate(
         &nameplate_motor,
-        &[(1000.0, [&out.ia, &out.ib, &out.ic])],
+        &[log(1000.0, &out.ia, &out.ib, &out.ic)],
         &CalibrationConfig::default(),
     )
     .expect("calibrates");
@@ -202,7 +244,7 @@ fn no_logs_or_mixed_rates_are_refused() {
     let x = vec![0.0; 10];
     let e = calibrate(
         &m,
-        &[(1000.0, [&x, &x, &x]), (2000.0, [&x, &x, &x])],
+        &[log(1000.0, &x, &x, &x), log(2000.0, &x, &x, &x)],
         &CalibrationConfig::default(),
     )
     .unwrap_err();
@@ -236,8 +278,8 @@ fn a_motor_model_covers_every_operating_point_of_its_healthy_logs() {
     let p = calibrate(
         &motor,
         &[
-            (1000.0, [&a.ia, &a.ib, &a.ic]),
-            (1000.0, [&b.ia, &b.ib, &b.ic]),
+            log(1000.0, &a.ia, &a.ib, &a.ic),
+            log(1000.0, &b.ia, &b.ib, &b.ic),
         ],
         &CalibrationConfig::default(),
     )
@@ -262,4 +304,124 @@ fn a_motor_model_covers_every_operating_point_of_its_healthy_logs() {
     let out = simulate(&cfg).expect("the twin runs");
     d.push(&out.ia, &out.ib, &out.ic).expect("push");
     assert_eq!(d.finish().verdict.class(), Some("b:mu20"));
+}
+
+/// An unloaded motor on a supply whose unbalance differs between two recordings, read with
+/// sensors of unequal gains and an unknown scale.
+fn unbalanced_log(u: (f64, f64), gain: [f64; 3], seed: u64) -> motordiag_twin::SimOutput {
+    let cfg = SimConfig {
+        motor: MotorParams::from_nameplate(&plate()).expect("a valid plate"),
+        supply: Supply {
+            frequency_hz: 60.0,
+            negative_sequence_fraction: u.0,
+            negative_sequence_angle_rad: u.1,
+            ..Supply::default()
+        },
+        load: Load::Constant { torque_nm: 0.0 },
+        sensor: SensorModel {
+            gain,
+            noise_std_a: 0.002,
+            seed,
+            ..SensorModel::default()
+        },
+        duration_s: 3.0,
+        sample_rate_hz: 1000.0,
+        settling_s: 0.5,
+        ..SimConfig::default()
+    };
+    simulate(&cfg).expect("the twin runs")
+}
+
+#[test]
+fn per_log_unbalance_gains_and_an_unknown_scale_are_recovered() {
+    // Gains 1.1 / 0.9 / 1.0 around a scale of 1.8 recording units per ampere.
+    let scale = 1.8;
+    let gain = [1.1 * scale, 0.9 * scale, 1.0 * scale];
+    let (u1, u2) = ((0.004, 0.5), (0.008, -2.0));
+    let a = unbalanced_log(u1, gain, 1);
+    let b = unbalanced_log(u2, gain, 2);
+    let motor = MotorParams::from_nameplate(&plate()).expect("a valid plate");
+    let logs = [
+        log(1000.0, &a.ia, &a.ib, &a.ic),
+        log(1000.0, &b.ia, &b.ib, &b.ic),
+    ];
+    // The load stated (unloaded): the scale is fitted, not turned into load.
+    let cfg = CalibrationConfig {
+        load_torque_nm: Some(0.0),
+        ..CalibrationConfig::default()
+    };
+    let p = calibrate(&motor, &logs, &cfg).expect("calibrates");
+    assert_eq!(p.fit.scale_source, motordiag_calibrate::ScaleSource::Fitted);
+    assert!(
+        (p.fit.current_scale - scale).abs() < 0.01 * scale,
+        "{}",
+        p.fit.current_scale
+    );
+    assert_eq!(p.load_torque_nm, vec![0.0, 0.0]);
+    for (g, t) in p.sensor.gain.iter().zip(gain) {
+        assert!(
+            (g - t).abs() < 0.01 * t,
+            "gains {:?} vs {gain:?}",
+            p.sensor.gain
+        );
+    }
+    // Each log's own supply unbalance, fraction within 5 % and angle within 0.05 rad.
+    for (got, want) in p.unbalance_per_log.iter().zip([u1, u2]) {
+        assert!(
+            (got[0] - want.0).abs() < 0.05 * want.0,
+            "{got:?} vs {want:?}"
+        );
+        let d = (got[1] - want.1 + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        assert!(d.abs() < 0.05, "{got:?} vs {want:?}");
+    }
+    // Not told the load, the recording's level (above what the motor draws at its rating)
+    // is taken as an unknown scale with the motor held unloaded, and a warning says so.
+    let auto = calibrate(&motor, &logs, &CalibrationConfig::default()).expect("calibrates");
+    assert_eq!(
+        auto.fit.load_source,
+        motordiag_calibrate::LoadSource::HeldUnloaded
+    );
+    assert!((auto.fit.current_scale - scale).abs() < 0.01 * scale);
+    assert!(
+        auto.fit
+            .warnings
+            .iter()
+            .any(|w| w.contains("unknown current scale")),
+        "{:?}",
+        auto.fit.warnings
+    );
+}
+
+#[test]
+fn the_fit_stays_inside_its_bounds_on_logs_no_motor_draws() {
+    // A reversed sensor on phase b and a phase c reading three times too much: no physical
+    // gains or unbalance reproduce it, and the fit must neither fail nor leave its bounds.
+    let mut x = unbalanced_log((0.0, 0.0), [1.0; 3], 3);
+    x.ib.iter_mut().for_each(|v| *v = -*v);
+    x.ic.iter_mut().for_each(|v| *v *= 3.0);
+    let motor = MotorParams::from_nameplate(&plate()).expect("a valid plate");
+    let cfg = CalibrationConfig::default();
+    let p = calibrate(&motor, &[log(1000.0, &x.ia, &x.ib, &x.ic)], &cfg).expect("calibrates");
+    let g: Vec<f64> = p
+        .sensor
+        .gain
+        .iter()
+        .map(|g| g / p.fit.current_scale)
+        .collect();
+    for gk in &g[1..] {
+        let r = gk / g[0];
+        assert!(
+            r > 0.0 && r.max(1.0 / r) <= cfg.max_gain_ratio * 1.000_001,
+            "gains {g:?}"
+        );
+    }
+    for u in &p.unbalance_per_log {
+        assert!(u[0] <= cfg.max_unbalance, "{u:?}");
+    }
+    assert!(p.load_torque_nm.iter().all(|&t| t >= 0.0));
+    assert!(
+        !p.fit.warnings.is_empty(),
+        "a log like this is worth a word"
+    );
 }

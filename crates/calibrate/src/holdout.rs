@@ -1,0 +1,94 @@
+//! The false-alarm margin from the motor's own healthy logs: each log left out in turn, the
+//! motor calibrated and its model trained on the others, the left-out log diagnosed
+//! (`docs/design.md` §10.5).
+
+use motordiag_diagnose::Diagnoser;
+use motordiag_twin::MotorParams;
+
+use crate::fit::{calibrate, CalibrationConfig, HealthyLog};
+use crate::profile::{HeldOut, MotorProfile};
+use crate::train::{train_for_motor, MotorTraining};
+use crate::CalibrateError;
+
+/// The fault-probability threshold sits this far above the largest fault probability a
+/// left-out healthy log reached (and at 0.5 at least).
+pub const HOLDOUT_MARGIN: f64 = 0.1;
+
+/// Highest threshold set: above it a window could never read fault.
+const MAX_THRESHOLD: f64 = 0.99;
+
+/// [`calibrate`], then each log left out in turn: calibrated and trained (`training`) on the
+/// others, the left-out log diagnosed. The profile records per left-out log what its
+/// windows read ([`crate::FitSummary::held_out`]) and sets the fault-probability threshold
+/// ([`MotorProfile::fault_probability`]) [`HOLDOUT_MARGIN`] above the largest fault
+/// probability a healthy log reached, so that none of its windows would have read fault.
+/// With one log nothing can be left out: the threshold stays unset, and a warning says so.
+pub fn calibrate_with_holdout(
+    motor: &MotorParams,
+    logs: &[HealthyLog<'_>],
+    cfg: &CalibrationConfig,
+    training: &MotorTraining,
+) -> Result<MotorProfile, CalibrateError> {
+    let mut profile = calibrate(motor, logs, cfg)?;
+    if logs.len() < 2 {
+        profile.fit.warnings.push(
+            "one healthy log: none can be left out to measure the false-alarm margin; calibrate on two or more".into(),
+        );
+        return Ok(profile);
+    }
+    let mut held = Vec::with_capacity(logs.len());
+    for (i, log) in logs.iter().enumerate() {
+        let others: Vec<HealthyLog<'_>> = logs
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, l)| *l)
+            .collect();
+        let p = calibrate(motor, &others, cfg)?;
+        let model = train_for_motor(&p, training)?;
+        let hold = |source| CalibrateError::HoldOut { log: i, source };
+        let mut d = Diagnoser::new(&model, log.sample_rate_hz).map_err(hold)?;
+        let [a, b, c] = log.phases;
+        d.push(a, b, c).map_err(hold)?;
+        let v = d.finish();
+        let h = model.healthy_class();
+        let decided: Vec<_> = v
+            .per_window
+            .iter()
+            .filter(|w| w.class_index.is_some())
+            .collect();
+        let max_fault_probability = decided
+            .iter()
+            .filter(|w| w.probabilities.len() == model.class_names().len())
+            .map(|w| 1.0 - w.probabilities[h])
+            .fold(0.0, f64::max);
+        held.push(HeldOut {
+            log: i,
+            decided: decided.len(),
+            fault_windows: v.fault_windows,
+            max_fault_probability,
+            flagged: v.verdict.is_fault() == Some(true),
+        });
+    }
+    let worst = held
+        .iter()
+        .map(|h| h.max_fault_probability)
+        .fold(0.0, f64::max);
+    let threshold = (worst + HOLDOUT_MARGIN).clamp(0.5, MAX_THRESHOLD);
+    if worst + HOLDOUT_MARGIN > MAX_THRESHOLD {
+        profile.fit.warnings.push(format!(
+            "a healthy log left out of calibration reached a fault probability of {worst:.3}: this motor's healthy logs differ from each other more than its twin explains, and false alarms are to be expected"
+        ));
+    }
+    for h in &held {
+        if h.decided == 0 {
+            profile.fit.warnings.push(format!(
+                "log {} left out of calibration got no verdict in any window: it is unlike the other logs",
+                h.log
+            ));
+        }
+    }
+    profile.fault_probability = Some(threshold);
+    profile.fit.held_out = held;
+    Ok(profile)
+}

@@ -10,7 +10,7 @@
 //! - per-phase sensor gains off by 1.5–4 % (and moved by up to 1 % between recordings), an
 //!   unknown current scale of 0.5–2 recording units per ampere;
 //! - interference the d-q twin cannot make: 6–9 discrete lines at frequencies that are not
-//!   harmonics of the supply (among them a pair f_x ± f, a modulation locked to the
+//!   harmonics of the supply, 15 Hz or more from the nearest (among them a pair f_x ± f, a modulation locked to the
 //!   fundamental, and lines above Nyquist folded back as a DAQ without anti-alias filter
 //!   does), summing to 30–50 % of the fundamental (RMS·√2), their amplitudes moving by
 //!   ±10 % between recordings; a 6–10 % 5th and a 0.5–1.5 % 7th supply harmonic; 1 %
@@ -219,8 +219,9 @@ impl RealMotor {
     }
 }
 
-/// 6–9 lines summing to `total` of the fundamental (RMS·√2), none within 4 Hz of a
-/// harmonic of 60 Hz (after folding at 500 Hz), one pair f_x ± 60 Hz locked to the
+/// 6–9 lines summing to `total` of the fundamental (RMS·√2), none within 15 Hz of a
+/// harmonic of 60 Hz (after folding at 500 Hz; the real motor's lines sit 19–38 Hz from the
+/// nearest harmonic: rotor-slot and eccentricity frequencies are not near them), one pair f_x ± 60 Hz locked to the
 /// fundamental, two above Nyquist.
 fn lines(rng: &mut Rng, total: f64) -> Vec<Line> {
     let fold = |f: f64| {
@@ -234,7 +235,7 @@ fn lines(rng: &mut Rng, total: f64) -> Vec<Line> {
     let clear = |f: f64| {
         let x = fold(f);
         let h = (x / 60.0).round() * 60.0;
-        (x - h).abs() > 4.0 && x > 8.0 && x < 492.0
+        (x - h).abs() > 15.0 && x > 15.0 && x < 485.0
     };
     let pick = |rng: &mut Rng, lo: f64, hi: f64| loop {
         let f = rng.uniform(lo, hi);
@@ -421,6 +422,22 @@ fn main() {
             if !faulty {
                 healthy += 1;
                 fp += usize::from(flagged);
+                if flagged && std::env::var_os("REALISTIC_REPORT").is_some() {
+                    let marks: String = v
+                        .per_window
+                        .iter()
+                        .map(|w| match w.verdict.is_fault() {
+                            Some(true) => 'F',
+                            Some(false) => '.',
+                            None => '?',
+                        })
+                        .collect();
+                    println!(
+                        "  false alarm on motor {m}: {marks} (unbalance {:.2} % at {:.0} deg)",
+                        100.0 * rec.unbalance.0,
+                        rec.unbalance.1.to_degrees()
+                    );
+                }
                 continue;
             }
             faults += 1;

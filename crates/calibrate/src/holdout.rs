@@ -81,6 +81,12 @@ pub fn calibrate_with_holdout(
         ));
     }
     for h in &held {
+        if h.flagged {
+            profile.fit.warnings.push(format!(
+                "log {} left out of calibration was flagged faulty by the model of the others ({} of {} windows): healthy recordings of this motor differ by more than a few logs show; expect false alarms, and calibrate on more healthy logs",
+                h.log, h.fault_windows, h.decided
+            ));
+        }
         if h.decided == 0 {
             profile.fit.warnings.push(format!(
                 "log {} left out of calibration got no verdict in any window: it is unlike the other logs",

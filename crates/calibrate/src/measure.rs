@@ -37,9 +37,8 @@ pub struct LogMeasurement {
     pub noise_rms_a: f64,
     /// The physics feature vectors of the windows ([`FeatureSet::Physics`] order).
     pub physics: Vec<Vec<f64>>,
-    /// Per window the fit residual the diagnosis gates on: the largest per-phase RMS·√2
-    /// left after the fundamental and its harmonics up to the 15th, relative to the
-    /// phase's fundamental.
+    /// Per window the fit residual a motor's model gates on
+    /// ([`motordiag_diagnose::window_residual_rel`]).
     pub window_residual_rel: Vec<f64>,
     /// Per window the supply frequency (Hz) and phase a's fundamental phase at the
     /// window's first sample (rad).
@@ -159,16 +158,8 @@ pub fn measure_log(
         }
         m.noise_rms_a += noise / n;
         m.physics.push(w.vector(FeatureSet::Physics));
-        m.window_residual_rel.push(
-            w.supply
-                .phases
-                .iter()
-                .map(|p| {
-                    p.harmonic_residual_rms * std::f64::consts::SQRT_2
-                        / p.amplitude.max(f64::MIN_POSITIVE)
-                })
-                .fold(0.0, f64::max),
-        );
+        m.window_residual_rel
+            .push(motordiag_diagnose::window_residual_rel(w));
         let seq = &w.sequence;
         m.window_negative_sequence.push([
             seq.ratio * seq.angle_rad.cos(),

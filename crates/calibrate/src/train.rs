@@ -32,6 +32,10 @@ pub struct MotorTraining {
     /// cover (fraction): the mains' unbalance moves over hours by a few tenths of a per
     /// cent, more than two or three healthy logs can show.
     pub unbalance_drift: f64,
+    /// Least drift of the healthy I−/I+ between recordings the training runs cover (fraction
+    /// of I+): a mains-fed motor's moves by up to 4 % of I+ between recordings (measured on
+    /// a real motor's, `tests/data/real/README.md`), more than a few healthy logs can show.
+    pub negative_sequence_drift: f64,
     /// Least drift of each current sensor's gain between recordings the training runs cover
     /// (relative): split-core sensors are re-clamped between recordings, and their ratio
     /// holds to a few per cent.
@@ -62,9 +66,10 @@ impl Default for MotorTraining {
             window_s: 1.0,
             hop_s: 0.25,
             unbalance_drift: 0.005,
+            negative_sequence_drift: 0.04,
             gain_drift: 0.03,
             healthy_runs: 24,
-            min_fault_s: 1.0,
+            min_fault_s: 0.75,
             supply_range_hz: motordiag_diagnose::DEFAULT_SUPPLY_RANGE_HZ,
             classifier: ClassifierConfig::default_for(motordiag_classify::ClassifierKind::Svm),
         }
@@ -116,8 +121,9 @@ pub fn fault_signature(profile: &MotorProfile, fault: &Fault) -> Result<f64, Cal
 }
 
 /// How far a healthy recording's I−/I+ may sit from the motor's baseline: the radius that
-/// holds 95 % of new recordings by the calibration's logs, and at least the prior drift of
-/// the mains' unbalance ([`MotorTraining::unbalance_drift`]) through the motor's |Y−/Y+|.
+/// holds 95 % of new recordings by the calibration's logs, and at least the prior drifts
+/// ([`MotorTraining::unbalance_drift`] through the motor's |Y−/Y+|,
+/// [`MotorTraining::negative_sequence_drift`]).
 pub fn healthy_drift_floor(
     profile: &MotorProfile,
     t: &MotorTraining,
@@ -130,14 +136,16 @@ pub fn healthy_drift_floor(
 
 /// The radius of the disc that holds 95 % of a new recording's deviation, from the RMS
 /// distance `spread` of `n` logs from their mean: per axis σ̂ = spread·√(n / (2(n − 1)))
-/// (the mean of n logs takes one degree of freedom), radius √(−2 ln 0.05)·σ̂ = 2.45 σ̂ for
-/// a two-dimensional Gaussian; 0 with fewer than two logs (nothing measured).
+/// (the mean of n logs takes one degree of freedom), radius √(−2 ln 0.05)·σ̂·√(1 + 1/n):
+/// 95 % of a two-dimensional Gaussian around a mean known to σ̂/√n; 0 with fewer than two
+/// logs (nothing measured).
 fn coverage_radius(spread: f64, n: usize) -> f64 {
     if n < 2 {
         return 0.0;
     }
     let n = n as f64;
-    (-2.0 * 0.05f64.ln()).sqrt() * spread * (n / (2.0 * (n - 1.0))).sqrt()
+    // A new recording deviates from the logs' mean by its own spread and the mean's error.
+    (-2.0 * 0.05f64.ln()).sqrt() * spread * (n / (2.0 * (n - 1.0))).sqrt() * (1.0 + 1.0 / n).sqrt()
 }
 
 /// RMS distance of the logs' own sensor gains from their mean (relative).
@@ -236,7 +244,10 @@ pub fn train_for_motor(
     // The unbalance moves between recordings by what calibration saw (the radius that holds
     // 95 % of new recordings), and at least by the prior drift of the mains.
     let n_logs = profile.fit.logs.len();
-    let spread = coverage_radius(profile.fit.unbalance_spread, n_logs).max(t.unbalance_drift);
+    let (_, _, _, _, y_pos, y_neg) = mean_point(profile)?;
+    let spread = coverage_radius(profile.fit.unbalance_spread, n_logs)
+        .max(t.unbalance_drift)
+        .max(t.negative_sequence_drift * y_pos / y_neg);
     let gain_drift = coverage_radius(gain_spread(profile), n_logs).max(t.gain_drift);
     let golden = 0.618_033_988_749_894_9;
     // Phase a's fundamental phase at the first sample of a healthy run at each operating

@@ -18,6 +18,32 @@ pub const FREQ_MARGIN_HZ: f64 = 2.0;
 /// content passes, broadband noise or an unrelated signal does not.
 pub const MAX_RESIDUAL_REL: f64 = 0.10;
 
+/// The largest per-phase fit residual (RMS·√2 after the fundamental and its harmonics)
+/// relative to that phase's fundamental: the generic gate's measure ([`MAX_RESIDUAL_REL`]).
+fn residual_rel(f: &WindowFeatures) -> f64 {
+    f.supply
+        .phases
+        .iter()
+        .map(|p| {
+            p.harmonic_residual_rms * std::f64::consts::SQRT_2 / p.amplitude.max(f64::MIN_POSITIVE)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The largest per-phase fit residual (RMS·√2 after the fundamental and its harmonics)
+/// relative to the mean fundamental of the three phases: the measure of a motor's own gate
+/// ([`crate::ModelMeta::max_residual_rel`]). Relative to the mean, not to each phase's own,
+/// because a fault moves the phases' amplitudes apart while the interference stays.
+pub fn window_residual_rel(f: &WindowFeatures) -> f64 {
+    let mean = f.supply.phases.iter().map(|p| p.amplitude).sum::<f64>() / 3.0;
+    f.supply
+        .phases
+        .iter()
+        .map(|p| p.harmonic_residual_rms * std::f64::consts::SQRT_2)
+        .fold(0.0, f64::max)
+        / mean.max(f64::MIN_POSITIVE)
+}
+
 /// Settings of a [`Diagnoser`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DiagnoserConfig {
@@ -395,20 +421,12 @@ impl<'m> Diagnoser<'m> {
                 trained_max_hz: hi,
             });
         }
-        let residual_rel = f
-            .supply
-            .phases
-            .iter()
-            .map(|p| {
-                p.harmonic_residual_rms * std::f64::consts::SQRT_2
-                    / p.amplitude.max(f64::MIN_POSITIVE)
-            })
-            .fold(0.0, f64::max);
+        let residual_rel = residual_rel(f);
         match self.model.meta().max_residual_rel {
             // A motor's own limit: what its healthy logs showed, with a margin.
-            Some(limit) if residual_rel > limit => {
+            Some(limit) if window_residual_rel(f) > limit => {
                 return Some(CannotTell::UnlikeHealthy {
-                    residual_rel,
+                    residual_rel: window_residual_rel(f),
                     limit,
                 })
             }

@@ -62,7 +62,9 @@ mod label;
 mod model;
 mod verdict;
 
-pub use diagnoser::{Diagnoser, DiagnoserConfig, FREQ_MARGIN_HZ, MAX_RESIDUAL_REL};
+pub use diagnoser::{
+    window_residual_rel, Diagnoser, DiagnoserConfig, FREQ_MARGIN_HZ, MAX_RESIDUAL_REL,
+};
 pub use error::DiagnoseError;
 pub use label::{trim_float, ClassLabel, Phase};
 pub use model::{

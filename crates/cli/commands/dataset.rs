@@ -17,6 +17,7 @@ Examples:
   motordiag dataset -o data/                       # the paper's grid at 0.5 % noise
   motordiag dataset -o data/ --fault-resistances-ohm 0.2 --noise-pct 0.1
   motordiag dataset -o data/ --unbalance-pct 0,1 --seeds 5
+  motordiag dataset -o data/ --supply-hz 50,60 --sample-rate-hz 1000,2000,5000,10000
 
 Healthy runs are repeated once per fault resistance so that classes stay balanced. Each run
 is one MCAP log named after its condition; an interrupted run continues where it stopped
@@ -60,9 +61,15 @@ pub struct Args {
     /// Duration of each run (s).
     #[arg(long, default_value_t = 2.0)]
     pub duration_s: f64,
-    /// Output sample rate (Hz).
-    #[arg(long, default_value_t = 10_000.0)]
-    pub sample_rate_hz: f64,
+    /// Output sample rates (Hz), a grid axis like --supply-hz; logs at a rate other than
+    /// 10000 carry it in their names (_fs1000).
+    #[arg(
+        long,
+        visible_alias = "sample-rates-hz",
+        value_delimiter = ',',
+        default_value = "10000"
+    )]
+    pub sample_rate_hz: Vec<f64>,
     /// Message layout of the logs [default: block (most compact and fastest); cdr with
     /// --with-voltages, the only layout that holds them].
     #[arg(long)]
@@ -94,7 +101,7 @@ impl Args {
             seeds: self.seeds,
             seed_offset: self.seed_offset,
             duration_s: self.duration_s,
-            sample_rate_hz: self.sample_rate_hz,
+            sample_rate_hz: self.sample_rate_hz.clone(),
             encoding: (self.encoding).unwrap_or(DatasetConfig::default_layout(self.with_voltages)),
             voltage_noise_pct: voltage_noise_pct(self.with_voltages, self.voltage_noise_pct),
         }

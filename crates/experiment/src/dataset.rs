@@ -41,8 +41,8 @@ pub struct DatasetConfig {
     pub seed_offset: u64,
     /// Duration of each run (s).
     pub duration_s: f64,
-    /// Output sample rate (Hz).
-    pub sample_rate_hz: f64,
+    /// Output sample rates (Hz), one grid axis like the supply frequencies.
+    pub sample_rate_hz: Vec<f64>,
     /// Message layout of the logs.
     pub encoding: Layout,
     /// Record the twin's terminal phase voltages too, with this sensor noise in % of the
@@ -66,7 +66,7 @@ impl Default for DatasetConfig {
             seeds: 3,
             seed_offset: 0,
             duration_s: 2.0,
-            sample_rate_hz: 10_000.0,
+            sample_rate_hz: vec![DEFAULT_SAMPLE_RATE_HZ],
             encoding: Layout::Block,
             voltage_noise_pct: None,
         }
@@ -88,6 +88,10 @@ impl DatasetConfig {
 /// The manifest column of a dataset with voltages: their sensor noise, % of the phase
 /// voltage peak (absent from a current-only dataset's manifest).
 pub const VOLTAGE_COLUMN: &str = "voltage_noise_pct";
+
+/// The sample rate of a dataset when none is given (Hz); the file names of its logs leave
+/// it out, logs at another rate carry theirs (`_fs1000`).
+pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 10_000.0;
 
 /// Most seeds per condition a dataset takes.
 pub const MAX_SEEDS: u64 = 10_000;
@@ -122,6 +126,12 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
     if args.supply_hz.is_empty() || args.fault_fractions.is_empty() {
         invalid!("give at least one supply frequency and one fault fraction");
     }
+    if args.sample_rate_hz.is_empty() {
+        invalid!("--sample-rate-hz: give at least one sample rate");
+    }
+    for &fs in &args.sample_rate_hz {
+        motordiag_log::check_analysis_rate("--sample-rate-hz", fs)?;
+    }
     if args.loads.is_empty() {
         invalid!("--loads: give at least one load (fan, fan:K or const:T)");
     }
@@ -135,7 +145,7 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
             l.parse()
         })
         .collect::<Result<_>>()?;
-    let runs_per_seed = (args.supply_hz.len() * loads.len())
+    let runs_per_seed = (args.sample_rate_hz.len() * args.supply_hz.len() * loads.len())
         .saturating_mul(args.noise_pct.len() * args.unbalance_pct.len())
         .saturating_mul(args.fault_fractions.len() * args.fault_resistances_ohm.len())
         .saturating_mul(args.fault_phases.len().max(1)) as u64;
@@ -153,7 +163,13 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
         );
     }
     let mut runs = Vec::new();
-    for &f in &args.supply_hz {
+    // The sample rate is the outermost axis: a grid of one rate plans the runs and seeds it
+    // planned before the rate was an axis (and, at the default rate, the same file names).
+    let rate_supply = args
+        .sample_rate_hz
+        .iter()
+        .flat_map(|&fs| args.supply_hz.iter().map(move |&f| (fs, f)));
+    for (fs, f) in rate_supply {
         for load in &loads {
             for &noise in &args.noise_pct {
                 for &unb in &args.unbalance_pct {
@@ -188,20 +204,25 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
                                         adc_lsb_a: 0.0,
                                         voltage_noise_pct: args.voltage_noise_pct,
                                         duration_s: args.duration_s,
-                                        sample_rate_hz: args.sample_rate_hz,
+                                        sample_rate_hz: fs,
                                         seed,
                                     };
                                     condition.check_layout(args.encoding)?;
                                     condition.voltage_noise_std_v()?;
                                     let label = condition.label();
                                     let file = format!(
-                                        "{}_f{}_rf{}_{}_n{}_u{}_s{seed}{}.mcap",
+                                        "{}_f{}_rf{}_{}_n{}_u{}_s{seed}{}{}.mcap",
                                         label.replace(':', "-"),
                                         trim_float(f),
                                         if healthy { "-".into() } else { trim_float(rf) },
                                         load.to_string().replace(':', "-"),
                                         trim_float(noise),
                                         trim_float(unb),
+                                        if fs == DEFAULT_SAMPLE_RATE_HZ {
+                                            String::new()
+                                        } else {
+                                            format!("_fs{}", trim_float(fs))
+                                        },
                                         // Logs with voltages never pass for current-only ones
                                         // (or for another voltage noise) on a resumed run.
                                         args.voltage_noise_pct
@@ -210,6 +231,7 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
                                     );
                                     let columns = BTreeMap::from([
                                         ("supply_hz".into(), trim_float(f)),
+                                        ("sample_rate_hz".into(), trim_float(fs)),
                                         ("load".into(), load.to_string()),
                                         ("fault_fraction".into(), trim_float(mu)),
                                         (

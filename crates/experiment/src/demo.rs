@@ -40,7 +40,11 @@ pub fn run_demo(
         "   {} logs of {} s at {} Hz in {}\n",
         summary.written + summary.kept,
         ds.duration_s,
-        ds.sample_rate_hz,
+        ds.sample_rate_hz
+            .iter()
+            .map(|&fs| motordiag_diagnose::trim_float(fs))
+            .collect::<Vec<_>>()
+            .join(", "),
         data.display()
     )?;
 

@@ -40,7 +40,7 @@ pub use condition::{
 };
 pub use dataset::{
     check_kept_log, generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned,
-    Summary, VOLTAGE_COLUMN,
+    Summary, DEFAULT_SAMPLE_RATE_HZ, VOLTAGE_COLUMN,
 };
 pub use demo::run_demo;
 pub use error::{Context, ExperimentError, Result};

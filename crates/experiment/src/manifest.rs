@@ -2,7 +2,7 @@
 //!
 //! Columns `path` and `label` are required; `group` (the unit that never straddles train and
 //! test) defaults to the path. Any other column is kept as a condition key (the dataset
-//! command writes `supply_hz`, `load`, `fault_fraction`, `fault_resistance_ohm`, `noise_pct`,
+//! command writes `supply_hz`, `sample_rate_hz`, `load`, `fault_fraction`, `fault_resistance_ohm`, `noise_pct`,
 //! `unbalance_pct`, `seed`), so that a hand-written manifest of real logs works as well as a
 //! generated one. Relative paths are relative to the manifest's folder.
 
@@ -48,8 +48,9 @@ pub struct Manifest {
 }
 
 /// The condition columns the dataset command writes, in order.
-pub const CONDITION_COLUMNS: [&str; 8] = [
+pub const CONDITION_COLUMNS: [&str; 9] = [
     "supply_hz",
+    "sample_rate_hz",
     "load",
     "fault_fraction",
     "fault_resistance_ohm",

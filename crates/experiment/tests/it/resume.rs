@@ -76,10 +76,6 @@ fn dataset_resume_redoes_logs_of_another_duration_rate_or_motor() {
             ..base.clone()
         },
         DatasetConfig {
-            sample_rate_hz: 8000.0,
-            ..base.clone()
-        },
-        DatasetConfig {
             motor: "abb-2k2".into(),
             ..base.clone()
         },
@@ -106,6 +102,30 @@ fn dataset_resume_redoes_logs_of_another_duration_rate_or_motor() {
         assert!(
             crate::chain(&err).contains("not the requested one")
                 || crate::chain(&err).contains("samples"),
+            "{err}"
+        );
+    }
+    // Another rate names its logs after the rate (_fs8000): they are written beside the
+    // 10 kHz ones, and a 10 kHz log never passes for one at 8 kHz.
+    let rate = DatasetConfig {
+        sample_rate_hz: vec![8000.0],
+        ..base.clone()
+    };
+    let (_, s) = generate(&rate, &NoProgress).unwrap();
+    assert_eq!(
+        s,
+        Summary {
+            written: 4,
+            kept: 0,
+            redone: 0
+        }
+    );
+    for (r, b) in plan(&rate).unwrap().iter().zip(plan(&base).unwrap()) {
+        assert_eq!(r.file, b.file.replace(".mcap", "_fs8000.mcap"));
+        check_kept_log(&r.condition, &rate.output.join(&r.file)).unwrap();
+        let err = check_kept_log(&r.condition, &rate.output.join(&b.file)).unwrap_err();
+        assert!(
+            crate::chain(&err).contains("not the requested one"),
             "{err}"
         );
     }
@@ -156,4 +176,50 @@ fn dataset_refuses_a_seed_offset_that_would_wrap_and_an_empty_load() {
     let err = plan(&cfg).unwrap_err().to_string();
     assert!(err.contains("--loads \"\""), "{err}");
     assert!(!dir.path().join("d").exists());
+}
+
+#[test]
+fn a_dataset_over_several_sample_rates_plans_each_rate_as_a_grid_axis() {
+    let dir = tempfile::tempdir().unwrap();
+    let one = small(&dir.path().join("d"));
+    let both = DatasetConfig {
+        sample_rate_hz: vec![10_000.0, 1000.0],
+        ..one.clone()
+    };
+    let (a, b) = (plan(&one).unwrap(), plan(&both).unwrap());
+    assert_eq!(b.len(), 2 * a.len());
+    // The first rate's runs are those of the one-rate grid: same conditions, seeds and names.
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.condition, y.condition);
+        assert_eq!(x.file, y.file);
+    }
+    // The second rate's runs have their own seeds, their rate in the name and the manifest.
+    let seeds: std::collections::BTreeSet<u64> = b.iter().map(|r| r.condition.seed).collect();
+    assert_eq!(seeds.len(), b.len());
+    for (x, y) in a.iter().zip(&b[a.len()..]) {
+        assert_eq!(y.condition.sample_rate_hz, 1000.0);
+        assert_eq!(y.columns["sample_rate_hz"], "1000");
+        assert_eq!(x.columns["sample_rate_hz"], "10000");
+        assert!(y.file.ends_with("_fs1000.mcap"), "{}", y.file);
+        let stem = |f: &str| f.rsplit_once("_s").unwrap().0.to_string();
+        assert_eq!(stem(&x.file), stem(&y.file));
+    }
+    let (manifest, summary) = generate(&both, &NoProgress).unwrap();
+    assert_eq!(summary.written, b.len());
+    let text = std::fs::read_to_string(manifest).unwrap();
+    assert!(
+        text.lines().next().unwrap().contains(",sample_rate_hz,"),
+        "{text}"
+    );
+    for r in &b {
+        check_kept_log(&r.condition, &both.output.join(&r.file)).unwrap();
+    }
+    for bad in [vec![], vec![10.0]] {
+        let err = plan(&DatasetConfig {
+            sample_rate_hz: bad,
+            ..one.clone()
+        })
+        .unwrap_err();
+        assert!(err.to_string().contains("--sample-rate-hz"), "{err}");
+    }
 }

@@ -11,6 +11,9 @@ use crate::DiagnoseError;
 /// Estimated supply frequencies this far outside the training range are still accepted (Hz).
 pub const FREQ_MARGIN_HZ: f64 = 2.0;
 
+/// Sample rates this far (relative) outside the model's training rates are still accepted.
+pub const SAMPLE_RATE_TOLERANCE: f64 = 0.01;
+
 /// Largest per-phase fit residual (RMS·√2, after the fundamental and its harmonics up to the
 /// 15th are removed) relative to the fundamental for a verdict: a real motor's harmonic
 /// content passes, broadband noise or an unrelated signal does not.
@@ -46,7 +49,8 @@ impl Default for DiagnoserConfig {
 ///
 /// The windows and verdicts do not depend on how the samples are chunked. A window that
 /// cannot be read (a non-finite sample, a dead motor, a supply outside the model's range)
-/// gets a "cannot tell" verdict with its reason, and the stream goes on; [`gap`](Self::gap)
+/// gets a "cannot tell" verdict with its reason, and the stream goes on (every window does, on
+/// a log sampled at a rate outside the model's training rates); [`gap`](Self::gap)
 /// ends the current window at a gap in the record. In steady state nothing is allocated per
 /// sample; the verdicts kept for [`finish`](Self::finish) grow by one per window.
 #[derive(Debug, Clone)]
@@ -55,6 +59,8 @@ pub struct Diagnoser<'m> {
     stream: WindowStream,
     cfg: DiagnoserConfig,
     fs: f64,
+    /// Why no window of this log gets a verdict, decided at construction (its sample rate).
+    outside: Option<CannotTell>,
     window_s: f64,
     /// Seconds of record missing before the samples now pushed (the sum of the gaps).
     gap_s: f64,
@@ -68,8 +74,9 @@ impl<'m> Diagnoser<'m> {
     /// A diagnoser for samples at `sample_rate_hz`, with the default settings.
     ///
     /// Errors when the model's features cannot be computed at this rate (a window too short
-    /// for the frequency search or the AMI lags), or when the model's features depend on the
-    /// sample rate (AMI) and it was trained at another.
+    /// for the frequency search or the AMI lags). A rate outside those of the model's
+    /// training logs ([`SAMPLE_RATE_TOLERANCE`]) is no error: every window then says
+    /// "cannot tell" ([`CannotTell::OutsideSampleRate`]).
     pub fn new(model: &'m DiagnosisModel, sample_rate_hz: f64) -> Result<Self, DiagnoseError> {
         Self::with_config(model, sample_rate_hz, DiagnoserConfig::default())
     }
@@ -81,16 +88,18 @@ impl<'m> Diagnoser<'m> {
         cfg: DiagnoserConfig,
     ) -> Result<Self, DiagnoseError> {
         let spec = model.features();
-        if let (true, Some((lo, hi))) = (spec.set.uses_ami(), model.sample_rate_range_hz()) {
-            // AMI lags are counted in samples: a model's AMI values are those of its rate.
-            if sample_rate_hz < lo * 0.99 || sample_rate_hz > hi * 1.01 {
-                return Err(DiagnoseError::SampleRate(format!(
-                    "the model {} uses AMI features, which depend on the sample rate; it was trained on logs at {} Hz and this log is sampled at {sample_rate_hz} Hz: train a model at this rate, or use the physics features",
-                    model.source(),
-                    if lo == hi { format!("{lo}") } else { format!("{lo}-{hi}") }
-                )));
-            }
-        }
+        // Every feature changes with the rate: the AMI lags are counted in samples, the
+        // ripple and noise statistics with the noise bandwidth, aliasing with the harmonics.
+        let outside = model.sample_rate_range_hz().and_then(|(lo, hi)| {
+            let tol = SAMPLE_RATE_TOLERANCE;
+            (sample_rate_hz < lo * (1.0 - tol) || sample_rate_hz > hi * (1.0 + tol)).then_some(
+                CannotTell::OutsideSampleRate {
+                    sample_rate_hz,
+                    trained_min_hz: lo,
+                    trained_max_hz: hi,
+                },
+            )
+        });
         let ex = spec.extractor(sample_rate_hz)?;
         if ex.window_len() > crate::model::MAX_WINDOW_SAMPLES {
             return Err(DiagnoseError::SampleRate(format!(
@@ -116,6 +125,7 @@ impl<'m> Diagnoser<'m> {
             stream,
             cfg,
             fs: sample_rate_hz,
+            outside,
             window_s,
             gap_s: 0.0,
             samples: 0,
@@ -324,6 +334,13 @@ impl<'m> Diagnoser<'m> {
             probabilities,
             class_index,
         };
+        if let Some(reason) = &self.outside {
+            return Ok(judged(
+                Verdict::cannot_tell(reason.clone()),
+                Vec::new(),
+                None,
+            ));
+        }
         if let Some(reason) = self.gate(f) {
             return Ok(judged(Verdict::cannot_tell(reason), Vec::new(), None));
         }

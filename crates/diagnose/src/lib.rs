@@ -14,8 +14,9 @@
 //! - [`Verdict`]: healthy, a fault with its class (severity and phase where the class states
 //!   them), or cannot tell with a typed [`CannotTell`] reason. A window is "cannot tell" when
 //!   it cannot be read (a non-finite sample, a gap, a dead motor), when its supply frequency
-//!   lies outside the model's training range or on the edge of the searched range, or when
-//!   the currents are too distorted for the fit.
+//!   lies outside the model's training range or on the edge of the searched range, when the
+//!   log's sample rate lies outside the training logs' rates, or when the currents are too
+//!   distorted for the fit.
 //! - [`aggregate`]: a log is flagged faulty when a sustained run of fault windows appears
 //!   (so a fault switched in partway through a recording is found, with its onset), or when
 //!   fault windows are the majority.
@@ -62,7 +63,9 @@ mod label;
 mod model;
 mod verdict;
 
-pub use diagnoser::{Diagnoser, DiagnoserConfig, FREQ_MARGIN_HZ, MAX_RESIDUAL_REL};
+pub use diagnoser::{
+    Diagnoser, DiagnoserConfig, FREQ_MARGIN_HZ, MAX_RESIDUAL_REL, SAMPLE_RATE_TOLERANCE,
+};
 pub use error::DiagnoseError;
 pub use label::{trim_float, ClassLabel, Phase};
 pub use model::{

@@ -23,6 +23,17 @@ pub enum CannotTell {
         /// The training range (Hz).
         trained_max_hz: f64,
     },
+    /// The log's sample rate lies outside the rates of the model's training logs: the
+    /// features (noise bandwidth, aliasing, AMI lags) are not those it learned. Decided once
+    /// for the whole log, every window says it.
+    OutsideSampleRate {
+        /// The log's sample rate (Hz).
+        sample_rate_hz: f64,
+        /// The training logs' rates (Hz).
+        trained_min_hz: f64,
+        /// The training logs' rates (Hz).
+        trained_max_hz: f64,
+    },
     /// The estimate sits at an edge of the searched frequency range: the true supply may lie
     /// beyond it.
     SupplyAtSearchEdge {
@@ -69,6 +80,9 @@ pub enum CannotTell {
     },
 }
 
+/// What to do when a log lies outside what a model knows (its supply, its sample rate).
+const CALIBRATE_HINT: &str = "calibrate a model for this motor: `motordiag calibrate HEALTHY.mcap... --motor motor.toml -o my-motor.toml && motordiag train --motor my-motor.toml -o model.json`";
+
 impl fmt::Display for CannotTell {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -78,7 +92,25 @@ impl fmt::Display for CannotTell {
                 trained_max_hz,
             } => write!(
                 f,
-                "outside the model's range (trained {trained_min_hz:.1}-{trained_max_hz:.1} Hz, this window {supply_hz:.2} Hz)"
+                "outside the model's range (trained {trained_min_hz:.1}-{trained_max_hz:.1} Hz, this window {supply_hz:.2} Hz); {CALIBRATE_HINT}"
+            ),
+            CannotTell::OutsideSampleRate {
+                sample_rate_hz,
+                trained_min_hz,
+                trained_max_hz,
+            } => write!(
+                f,
+                "the log is sampled at {} Hz, outside the model's training rates ({}); {CALIBRATE_HINT}",
+                crate::label::trim_float(*sample_rate_hz),
+                if trained_min_hz == trained_max_hz {
+                    format!("{} Hz", crate::label::trim_float(*trained_min_hz))
+                } else {
+                    format!(
+                        "{}-{} Hz",
+                        crate::label::trim_float(*trained_min_hz),
+                        crate::label::trim_float(*trained_max_hz)
+                    )
+                }
             ),
             CannotTell::SupplyAtSearchEdge {
                 supply_hz,

@@ -213,6 +213,58 @@ fn a_supply_outside_the_training_range_cannot_tell() {
     };
     let expected = format!("trained {lo:.1}-{hi:.1} Hz, this window {f:.2} Hz");
     assert!(msg.contains(&expected), "{msg}");
+    assert!(msg.contains("calibrate a model for this motor"), "{msg}");
+}
+
+#[test]
+fn a_sample_rate_outside_the_training_rates_cannot_tell_with_what_to_do() {
+    // The built-in model with its training rates narrowed to 5-10 kHz.
+    let mut v: serde_json::Value =
+        serde_json::from_str(motordiag_diagnose::BUILTIN_MODEL_JSON).expect("json");
+    v["feature_config"]["sample_rate_hz"] = serde_json::json!([5000.0, 10_000.0]);
+    let model = DiagnosisModel::from_json(&v.to_string(), "m.json").expect("loads");
+    let verdicts = |fs: f64| {
+        let x = currents(fs, 40.0, 3 * fs as usize, 3.0, 0.0, 0.005, 33);
+        let mut d = Diagnoser::new(&model, fs).expect("a diagnoser, not an error");
+        let w = d.push(&x[0], &x[1], &x[2]).expect("push");
+        (w, d.finish())
+    };
+    for fs in [2000.0, 20_000.0] {
+        let (windows, log) = verdicts(fs);
+        assert_eq!(windows.len(), 3);
+        for w in &windows {
+            assert_eq!(
+                w.verdict.reason(),
+                Some(&CannotTell::OutsideSampleRate {
+                    sample_rate_hz: fs,
+                    trained_min_hz: 5000.0,
+                    trained_max_hz: 10_000.0
+                })
+            );
+            // The window was read: its supply is still reported.
+            assert!((w.supply_hz.expect("read") - 40.0).abs() < 0.01);
+        }
+        assert!(log.verdict.is_fault().is_none(), "{}", log.sentence);
+        assert!(
+            log.sentence.contains(&format!(
+                "sampled at {fs} Hz, outside the model's training rates (5000-10000 Hz)"
+            )),
+            "{}",
+            log.sentence
+        );
+        assert!(
+            log.sentence.contains("calibrate a model for this motor")
+                && log.sentence.contains("motordiag train --motor"),
+            "{}",
+            log.sentence
+        );
+    }
+    // Inside the range, and within the tolerance of its ends: verdicts.
+    for fs in [5000.0, 7000.0, 10_050.0, 4960.0] {
+        let (windows, log) = verdicts(fs);
+        assert!(windows.iter().all(|w| w.class_index.is_some()), "{fs} Hz");
+        assert_eq!(log.verdict.is_fault(), Some(false), "{}", log.sentence);
+    }
 }
 
 #[test]

@@ -12,7 +12,20 @@ fn builtin_model_rebuilds_identically() {
     let dir = tempfile::tempdir().unwrap();
     ok(
         dir.path(),
-        &["dataset", "-o", "data", "-q", "--noise-pct", "0.1,0.5,1"],
+        &[
+            "dataset",
+            "-o",
+            "data",
+            "-q",
+            "--supply-hz",
+            "20,30,40,50,60",
+            "--sample-rate-hz",
+            "1000,2000,5000,10000",
+            "--noise-pct",
+            "0.1,0.5,1",
+            "--seeds",
+            "2",
+        ],
     );
     ok(
         dir.path(),

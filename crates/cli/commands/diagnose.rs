@@ -17,10 +17,12 @@ Examples:
   motordiag diagnose motor.mcap
   motordiag diagnose logs/*.mcap --model model.json --json
 
-Without --model: the built-in model (the paper's 500 W twin, 20-50 Hz, 0.1-1 % noise). A window
-is \"cannot tell\" when unreadable (a dead motor; logs with NaN or gaps are refused whole),
-when its supply lies outside the training range or on the search edge, or when more than 10 %
-of the fundamental is left after it and its harmonics. 3 consecutive fault windows (or most
+Without --model: the built-in model (the paper's 500 W twin, 20-60 Hz, sampled at 1-10 kHz,
+0.1-1 % noise). A window is \"cannot tell\" when unreadable (a dead motor; logs with NaN or
+gaps are refused whole), when its supply lies outside the training range or on the search
+edge, when the log's sample rate lies outside the training rates, or when more than 10 % of
+the fundamental is left after it and its harmonics; outside the model's supply or rate,
+calibrate a model for the motor (motordiag calibrate, then motordiag train --motor). 3 consecutive fault windows (or most
 windows) flag a log, from the onset of that run. Probabilities are calibrated; the class is
 the training fault that looks alike (the 2f ripple is the severity the currents tell)."
 )]

@@ -123,8 +123,8 @@ pub struct DiagnosisModel {
 }
 
 impl DiagnosisModel {
-    /// The built-in model: the paper's 500 W twin, 20–50 Hz, 0.1–1 % noise, an RBF SVM on the
-    /// physics features (see `models/README.md`).
+    /// The built-in model: the paper's 500 W twin, 20–60 Hz, sampled at 1–10 kHz, 0.1–1 %
+    /// noise, an RBF SVM on the physics features (see `models/README.md`).
     pub fn builtin() -> DiagnosisModel {
         static BUILTIN: OnceLock<DiagnosisModel> = OnceLock::new();
         BUILTIN

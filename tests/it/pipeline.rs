@@ -404,3 +404,66 @@ fn a_1_khz_60_hz_dataset_trains_and_diagnoses() {
         assert_eq!(v[0]["class"], cols[1], "{}", v[0]["sentence"]);
     }
 }
+
+#[test]
+fn builtin_model_diagnoses_60_hz_at_1_khz_and_cannot_tell_outside_its_rates() {
+    let dir = tempfile::tempdir().unwrap();
+    let simulate = |out: &str, rate: &str, duration: &str, extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            "-o",
+            out,
+            "--supply-hz",
+            "60",
+            "--sample-rate-hz",
+            rate,
+            "--duration-s",
+            duration,
+            "--noise-pct",
+            "0.2",
+            "--seed",
+            "2",
+        ];
+        args.extend(extra);
+        ok(dir.path(), &args);
+    };
+    // 60 Hz mains at 1 kHz, inside the built-in model's supply and rate range; r_f = 0.5 ohm
+    // is not among its training resistances.
+    simulate("healthy.mcap", "1000", "4", &[]);
+    simulate(
+        "fault.mcap",
+        "1000",
+        "4",
+        &["--fault-fraction", "0.05", "--fault-resistance-ohm", "0.5"],
+    );
+    let v = json(dir.path(), &["diagnose", "--json", "healthy.mcap"]);
+    assert_eq!(v[0]["verdict"], "healthy", "{}", v[0]["sentence"]);
+    assert_eq!(v[0]["decided"], 4);
+    assert!((v[0]["supply_hz"].as_f64().unwrap() - 60.0).abs() < 0.01);
+    let v = json(dir.path(), &["diagnose", "--json", "fault.mcap"]);
+    assert_eq!(v[0]["verdict"], "fault", "{}", v[0]["sentence"]);
+    assert_eq!(v[0]["class"], "mu5", "{}", v[0]["sentence"]);
+    // Rates outside the 1-10 kHz it was trained at: cannot tell, the rate named, what to do
+    // said, and no error.
+    for rate in ["500", "20000"] {
+        let file = format!("at{rate}.mcap");
+        simulate(&file, rate, "2", &[]);
+        let v = json(dir.path(), &["diagnose", "--json", &file]);
+        assert_eq!(v[0]["verdict"], "cannot_tell", "{}", v[0]["sentence"]);
+        assert_eq!(v[0]["reason"]["kind"], "outside_sample_rate");
+        assert_eq!(v[0]["reason"]["trained_min_hz"], 1000.0);
+        assert_eq!(v[0]["reason"]["trained_max_hz"], 10000.0);
+        let text = ok(dir.path(), &["diagnose", &file]);
+        assert!(
+            text.contains(&format!(
+                "Cannot tell: the log is sampled at {rate} Hz, outside the model's training rates (1000-10000 Hz)"
+            )),
+            "{text}"
+        );
+        assert!(
+            text.contains("calibrate a model for this motor")
+                && text.contains("motordiag train --motor"),
+            "{text}"
+        );
+    }
+}

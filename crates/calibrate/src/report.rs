@@ -74,17 +74,25 @@ impl MotorProfile {
         );
         let _ = writeln!(
             s,
-            "  interference      {:.1} % of the fundamental (RMS*sqrt2) left after the fundamental and the harmonics {}: recorded, added to the twin's training runs",
-            pct(f.interference_rel),
-            self.harmonics
-                .iter()
-                .map(|h| format!("{} ({:.1} % V)", h.order, pct(h.fraction)))
-                .collect::<Vec<_>>()
-                .join(", ")
+            "  interference      {:.1} % of the fundamental (RMS*sqrt2) left after it: harmonics, lines, noise, recorded with the fundamental's phase and added to the twin's training runs",
+            pct(f.interference_rel)
         );
         let _ = writeln!(
             s,
-            "  residual gate     windows beyond {:.1} % are cannot tell (healthy logs up to {:.1} %)",
+            "  supply harmonics  {} (the twin's, for its own runs; training uses the recorded ones)",
+            if self.harmonics.is_empty() {
+                "none above 0.1 %".to_string()
+            } else {
+                self.harmonics
+                    .iter()
+                    .map(|h| format!("{}: {:.1} % of V", h.order, pct(h.fraction)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
+        );
+        let _ = writeln!(
+            s,
+            "  residual gate     windows whose fit residual exceeds {:.1} % of the mean fundamental are cannot tell (healthy logs up to {:.1} %)",
             pct(self.max_residual_rel.unwrap_or(f64::NAN)),
             pct(f.max_window_residual_rel)
         );

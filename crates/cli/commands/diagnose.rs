@@ -22,9 +22,15 @@ Without --model: the built-in model (the paper's 500 W twin, 20-60 Hz, sampled a
 gaps are refused whole), when its supply lies outside the training range or on the search
 edge, when the log's sample rate lies outside the training rates, or when more than 10 % of
 the fundamental is left after it and its harmonics; outside the model's supply or rate,
-calibrate a model for the motor (motordiag calibrate, then motordiag train --motor). 3 consecutive fault windows (or most
-windows) flag a log, from the onset of that run. Probabilities are calibrated; the class is
-the training fault that looks alike (the 2f ripple is the severity the currents tell)."
+calibrate a model for the motor (motordiag calibrate, then motordiag train --motor).
+3 consecutive fault windows (or most windows) flag a log, from the onset of that run.
+
+A model of one motor (train --motor) brings its own rules: 1 s windows 0.25 s apart, cannot
+tell when a window's fit residual is well beyond what the motor's healthy logs showed, a
+window is a fault above the fault probability its healthy logs set, and a log is flagged
+when consecutive fault windows stand for 0.75 s of fault, with the onset and (when the fault
+goes away) the end. Probabilities are calibrated; the class is the training fault that
+looks alike (the 2f ripple is the severity the currents tell)."
 )]
 pub struct Args {
     /// MCAP logs of three-phase currents.

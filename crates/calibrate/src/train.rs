@@ -40,6 +40,9 @@ pub struct MotorTraining {
     /// (relative): split-core sensors are re-clamped between recordings, and their ratio
     /// holds to a few per cent.
     pub gain_drift: f64,
+    /// How much the recorded interference's level moves between recordings (relative): each
+    /// run adds it scaled by a factor within `1 ± interference_drift`.
+    pub interference_drift: f64,
     /// Healthy runs per fault run of one class (the healthy class covers the unbalance
     /// drift, so it gets more runs).
     pub healthy_runs: u64,
@@ -68,6 +71,7 @@ impl Default for MotorTraining {
             unbalance_drift: 0.005,
             negative_sequence_drift: 0.04,
             gain_drift: 0.03,
+            interference_drift: 0.15,
             healthy_runs: 24,
             min_fault_s: 0.75,
             supply_range_hz: motordiag_diagnose::DEFAULT_SUPPLY_RANGE_HZ,

@@ -743,9 +743,9 @@ pub fn calibrate(
             held_out: Vec::new(),
             warnings,
         },
-        // Windows as distorted as the healthy ones pass, with a quarter more and two points
-        // of the fundamental to spare (docs/design.md §10.4).
-        max_residual_rel: Some(1.25 * max_window_residual_rel + 0.02),
+        // "Well beyond" the healthy windows: half again as much and five points of the mean
+        // fundamental more (docs/design.md §10.4).
+        max_residual_rel: Some(1.5 * max_window_residual_rel + 0.05),
         fault_probability: None,
         interference,
     })

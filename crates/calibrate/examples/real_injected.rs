@@ -17,11 +17,10 @@
 use std::path::Path;
 
 use motordiag_calibrate::{
-    calibrate_with_holdout, train_for_motor, CalibrationConfig, HealthyLog, MotorProfile,
-    MotorTraining,
+    calibrate_with_holdout, train_for_motor, CalibrationConfig, HealthyLog, MotorTraining,
 };
 use motordiag_diagnose::{Diagnoser, Verdict};
-use motordiag_twin::{simulate, Connection, Fault, MotorParams, Nameplate, Phase};
+use motordiag_twin::{Connection, Fault, MotorParams, Nameplate, Phase};
 
 fn read_csv(path: &Path) -> [Vec<f64>; 3] {
     let text = std::fs::read_to_string(path).expect("the recording reads");
@@ -32,56 +31,6 @@ fn read_csv(path: &Path) -> [Vec<f64>; 3] {
         }
     }
     out
-}
-
-/// `x` turned by `phi` at frequency `f` (exact for a sinusoid: its quadrature from the
-/// previous sample).
-fn turned(x: &[f64], phi: f64, f: f64, fs: f64) -> Vec<f64> {
-    let wh = std::f64::consts::TAU * f / fs;
-    (0..x.len())
-        .map(|n| {
-            let prev = if n == 0 { x[0] } else { x[n - 1] };
-            let quad = (prev - wh.cos() * x[n]) / wh.sin();
-            phi.cos() * x[n] - phi.sin() * quad
-        })
-        .collect()
-}
-
-/// The twin's currents, faulty (on from `on` to `off`) minus healthy, at the profile's mean
-/// operating point, turned onto the recording's fundamental phase `phase_rad`.
-fn fault_delta(
-    p: &MotorProfile,
-    fault: Fault,
-    on: f64,
-    off: f64,
-    n: usize,
-    phase_rad: f64,
-) -> [Vec<f64>; 3] {
-    let fs = p.sample_rate_hz;
-    let duration = n as f64 / fs;
-    let mut cfg = p.sim_config(duration, 0);
-    cfg.supply.harmonics.clear();
-    let healthy = simulate(&cfg).expect("the twin runs");
-    cfg.fault = Fault {
-        onset_s: Some(on),
-        ..fault
-    };
-    let faulty = simulate(&cfg).expect("the twin runs");
-    let twin_phase = motordiag_features::fit_tone(&healthy.ia[..1000.min(n)], fs, p.supply_hz)
-        .expect("a tone")
-        .phase_rad;
-    let end = ((off * fs).round() as usize).min(n);
-    let pairs = [
-        (&faulty.ia, &healthy.ia),
-        (&faulty.ib, &healthy.ib),
-        (&faulty.ic, &healthy.ic),
-    ];
-    pairs.map(|(f, h)| {
-        let d: Vec<f64> = (0..n)
-            .map(|i| if i < end { f[i] - h[i] } else { 0.0 })
-            .collect();
-        turned(&d, phase_rad - twin_phase, p.supply_hz, fs)
-    })
 }
 
 fn main() {
@@ -151,14 +100,14 @@ fn main() {
                 for on_for in [1.5, 2.5, 3.5] {
                     k += 1;
                     let start = (5.0 - on_for) * ((k as f64 * 0.618_033_988_75).fract());
-                    let delta = fault_delta(
-                        &profile,
-                        Fault::on(phase, mu, rf_rel * rs),
-                        start,
-                        start + on_for,
-                        n,
-                        phase0,
-                    );
+                    let delta = profile
+                        .fault_added_currents(
+                            Fault::on(phase, mu, rf_rel * rs),
+                            (start, start + on_for),
+                            n,
+                            phase0,
+                        )
+                        .expect("the twin runs");
                     let x: [Vec<f64>; 3] = std::array::from_fn(|c| {
                         base[c].iter().zip(&delta[c]).map(|(a, b)| a + b).collect()
                     });

@@ -403,6 +403,59 @@ impl MotorProfile {
             .collect()
     }
 
+    /// What the calibrated twin says a fault adds to this motor's recorded currents: its
+    /// currents faulty (the fault on from `on_s` to `off_s`) less healthy, `n` samples at the
+    /// mean operating point (sensor gains and scale included), turned onto a recording whose
+    /// phase a's fundamental has phase `phase_rad` at its first sample. Added to a healthy
+    /// recording of the motor, it puts the twin's fault on the real interference (the
+    /// turning is exact for the fundamental, which carries the fault's current).
+    pub fn fault_added_currents(
+        &self,
+        fault: motordiag_twin::Fault,
+        (on_s, off_s): (f64, f64),
+        n: usize,
+        phase_rad: f64,
+    ) -> Result<[Vec<f64>; 3], CalibrateError> {
+        let fs = self.sample_rate_hz;
+        let mut cfg = self.sim_config(n as f64 / fs, 0);
+        cfg.supply.harmonics.clear();
+        let healthy = motordiag_twin::simulate(&cfg).map_err(CalibrateError::Twin)?;
+        cfg.fault = motordiag_twin::Fault {
+            onset_s: Some(on_s.max(0.0)),
+            ..fault
+        };
+        let faulty = motordiag_twin::simulate(&cfg).map_err(CalibrateError::Twin)?;
+        let m = healthy.ia.len().min(n);
+        let window = m
+            .min((fs / self.supply_hz.max(1e-9) * 20.0) as usize)
+            .max(4);
+        let twin_phase = motordiag_features::fit_tone(&healthy.ia[..window], fs, self.supply_hz)
+            .map_err(|source| CalibrateError::Features { log: 0, source })?
+            .phase_rad;
+        let end = ((off_s * fs).round().max(0.0) as usize).min(m);
+        let phi = phase_rad - twin_phase;
+        // x turned by φ at f: x cos φ − x_q sin φ, x_q the quadrature from the previous sample
+        // (exact for a sinusoid at f).
+        let wh = std::f64::consts::TAU * self.supply_hz / fs;
+        let pairs = [
+            (&faulty.ia, &healthy.ia),
+            (&faulty.ib, &healthy.ib),
+            (&faulty.ic, &healthy.ic),
+        ];
+        Ok(pairs.map(|(f, h)| {
+            let d: Vec<f64> = (0..n)
+                .map(|i| if i < end { f[i] - h[i] } else { 0.0 })
+                .collect();
+            (0..n)
+                .map(|i| {
+                    let prev = if i == 0 { d[0] } else { d[i - 1] };
+                    let quad = (prev - wh.cos() * d[i]) / wh.sin();
+                    phi.cos() * d[i] - phi.sin() * quad
+                })
+                .collect()
+        }))
+    }
+
     /// Parses a profile (TOML).
     pub fn from_toml_str(text: &str) -> Result<Self, CalibrateError> {
         toml::from_str(text).map_err(CalibrateError::Parse)

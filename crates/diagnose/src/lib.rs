@@ -73,7 +73,9 @@ pub use model::{
     DiagnosisModel, FeatureSpec, ModelMeta, MotorDecision, BUILTIN_MODEL_JSON,
     DEFAULT_SUPPLY_RANGE_HZ, MAX_WINDOW_S, MAX_WINDOW_SAMPLES,
 };
-pub use verdict::{aggregate, AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict};
+pub use verdict::{
+    aggregate, aggregate_with_hop, AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict,
+};
 
 #[cfg(test)]
 mod tests {

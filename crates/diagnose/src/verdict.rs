@@ -445,7 +445,8 @@ pub fn aggregate(
 
 /// [`aggregate`] for windows `hop_s` apart (overlapping when `hop_s < window_s`). With
 /// [`AggregateRule::min_fault_s`] the onset and end are those of the fault the run stands
-/// for: half a hop before the first window's middle and after the last one's.
+/// for: three quarters into the run's first window, a quarter into its last (a window reads
+/// fault once part of it is faulty, `docs/design.md` §10.7).
 pub fn aggregate_with_hop(
     model: &DiagnosisModel,
     windows: Vec<WindowVerdict>,
@@ -522,17 +523,21 @@ pub fn aggregate_with_hop(
                 let probability = mean(voters.iter().map(|w| w.verdict.probability()));
                 let verdict = Verdict::of_class(model, class, probability);
                 let agreement = voters.len() as f64 / from.len() as f64;
-                let mid = |w: &WindowVerdict| w.start_s + 0.5 * w.duration_s;
+                // A window reads fault once a share θ of it is faulty: a few per cent of a
+                // large short, about half of a small one. With θ taken as 1/4 the onset is
+                // three quarters into the run's first window and the end a quarter into its
+                // last (a quarter window off at θ = 1/2 or θ → 0).
                 let onset_s = if timed {
-                    (mid(from[0]) - 0.5 * hop_s).max(0.0)
+                    from[0].start_s + 0.75 * from[0].duration_s
                 } else {
                     from[0].start_s
                 };
                 // The fault went away when healthy windows follow the run.
                 let end_s = match run.last {
-                    Some(last) if timed && last + 1 < decided.len() => {
-                        Some(mid(decided[last]) + 0.5 * hop_s)
-                    }
+                    Some(last) if timed && last + 1 < decided.len() => Some(
+                        (decided[last].start_s + hop_s)
+                            .min(decided[last].start_s + decided[last].duration_s),
+                    ),
                     _ => None,
                 };
                 let sentence = fault_sentence(

@@ -425,3 +425,90 @@ fn the_fit_stays_inside_its_bounds_on_logs_no_motor_draws() {
         "a log like this is worth a word"
     );
 }
+
+/// The real motor's recordings (`tests/data/real/`, see its README).
+fn real_recording(name: &str) -> [Vec<f64>; 3] {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data/real")
+        .join(format!("{name}.csv"));
+    let text = std::fs::read_to_string(&path).expect("the recording reads");
+    let mut out: [Vec<f64>; 3] = Default::default();
+    for line in text.lines() {
+        for (k, v) in line.split(',').enumerate() {
+            out[k].push(v.trim().parse().expect("a number"));
+        }
+    }
+    out
+}
+
+#[test]
+fn a_twin_fault_on_a_real_recording_is_found_with_its_phase_onset_and_end() {
+    use motordiag_calibrate::{calibrate_with_holdout, train_for_motor, MotorTraining};
+    let plate = Nameplate {
+        power_kw: 0.56,
+        voltage_v: 230.0,
+        current_a: 3.0,
+        speed_rpm: 1725.0,
+        supply_hz: 60.0,
+        poles: Some(4),
+        connection: Connection::Star,
+        power_factor: None,
+        efficiency: None,
+        inertia_kg_m2: None,
+    };
+    let motor = MotorParams::from_nameplate(&plate).expect("a valid plate");
+    let (a, b, held) = (
+        real_recording("healthy_002"),
+        real_recording("healthy_003"),
+        real_recording("healthy_001"),
+    );
+    let training = MotorTraining::default();
+    let p = calibrate_with_holdout(
+        &motor,
+        &[
+            log(1000.0, &a[0], &a[1], &a[2]),
+            log(1000.0, &b[0], &b[1], &b[2]),
+        ],
+        &CalibrationConfig::default(),
+        &training,
+    )
+    .expect("calibrates");
+    assert_eq!(p.fit.held_out.len(), 2);
+    let model = train_for_motor(&p, &training).expect("trains");
+    let diagnose = |x: &[Vec<f64>; 3]| {
+        let mut d = motordiag_diagnose::Diagnoser::new(&model, 1000.0).expect("a diagnoser");
+        d.push(&x[0], &x[1], &x[2]).expect("push");
+        d.finish()
+    };
+    // The recording left out reads healthy as it is ...
+    let v = diagnose(&held);
+    assert_eq!(v.verdict.class(), Some("healthy"), "{}", v.sentence);
+    assert_eq!(v.fault_windows, 0);
+    // ... and, with the twin's 20 % short of phase b (r_f = 0.1 Rs) on from 1.2 to 3.4 s,
+    // is flagged on phase b, the onset and end within half a second.
+    let phase0 = motordiag_features::fit_tone(&held[0][..1000], 1000.0, p.supply_hz)
+        .expect("a tone")
+        .phase_rad;
+    let fault = motordiag_twin::Fault::on(
+        motordiag_twin::Phase::B,
+        0.2,
+        0.1 * p.motor.stator_resistance_ohm,
+    );
+    let delta = p
+        .fault_added_currents(fault, (1.2, 3.4), held[0].len(), phase0)
+        .expect("the twin runs");
+    let x: [Vec<f64>; 3] =
+        std::array::from_fn(|k| held[k].iter().zip(&delta[k]).map(|(a, b)| a + b).collect());
+    let v = diagnose(&x);
+    match &v.verdict {
+        motordiag_diagnose::Verdict::Fault { phase, .. } => {
+            assert_eq!(*phase, Some(motordiag_diagnose::Phase::B), "{}", v.sentence)
+        }
+        other => panic!("not flagged: {other:?}; {}", v.sentence),
+    }
+    let (on, end) = (v.onset_s.expect("an onset"), v.end_s.expect("an end"));
+    assert!(
+        (on - 1.2).abs() < 0.5 && (end - 3.4).abs() < 0.5,
+        "{on} .. {end}"
+    );
+}

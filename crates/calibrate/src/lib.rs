@@ -110,6 +110,14 @@ pub enum CalibrateError {
     /// Training the motor's model failed.
     #[error("training the motor's model: {0}")]
     Train(String),
+    /// A profile's field is out of its range (a hand edit).
+    #[error("the motor profile's {field} {reason}")]
+    BadProfile {
+        /// The field.
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A profile does not serialise.
     #[error("writing the motor profile")]
     Write(#[source] toml::ser::Error),

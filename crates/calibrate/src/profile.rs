@@ -456,9 +456,180 @@ impl MotorProfile {
         }))
     }
 
-    /// Parses a profile (TOML).
+    /// Parses a profile (TOML) and checks it ([`MotorProfile::check`]).
     pub fn from_toml_str(text: &str) -> Result<Self, CalibrateError> {
-        toml::from_str(text).map_err(CalibrateError::Parse)
+        let p: MotorProfile = toml::from_str(text).map_err(CalibrateError::Parse)?;
+        p.check()?;
+        Ok(p)
+    }
+
+    /// Checks what a hand edit could break: the twin's own parameters (motor, sensors,
+    /// supply harmonics below Nyquist) through the twin's checks, the per-log lists of one
+    /// length, every number finite and in its range, the recorded interference's shape.
+    /// One error naming the field.
+    pub fn check(&self) -> Result<(), CalibrateError> {
+        let bad = |field: &str, reason: String| CalibrateError::BadProfile {
+            field: field.to_string(),
+            reason,
+        };
+        let positive = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(
+                    field,
+                    format!("must be finite and above 0 (found {v})"),
+                ))
+            }
+        };
+        positive("sample_rate_hz", self.sample_rate_hz)?;
+        positive("supply_hz", self.supply_hz)?;
+        let n = self.load_torque_nm.len();
+        if n == 0 {
+            return Err(bad("load_torque_nm", "holds no log's load".into()));
+        }
+        for (field, len) in [
+            ("supply_hz_per_log", self.supply_hz_per_log.len()),
+            ("unbalance_per_log", self.unbalance_per_log.len()),
+            ("fit.logs", self.fit.logs.len()),
+        ] {
+            if len != n && len != 0 {
+                return Err(bad(
+                    field,
+                    format!("holds {len} entries for the {n} logs of load_torque_nm"),
+                ));
+            }
+        }
+        for (i, &t) in self.load_torque_nm.iter().enumerate() {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(bad(
+                    &format!("load_torque_nm[{i}]"),
+                    format!("must be finite and at least 0 (found {t})"),
+                ));
+            }
+        }
+        for (i, &f) in self.supply_hz_per_log.iter().enumerate() {
+            positive(&format!("supply_hz_per_log[{i}]"), f)?;
+            if 2.0 * f >= self.sample_rate_hz {
+                return Err(bad(
+                    &format!("supply_hz_per_log[{i}]"),
+                    format!("{f} Hz is not below Nyquist at {} Hz", self.sample_rate_hz),
+                ));
+            }
+        }
+        let unbalance = |field: &str, u: [f64; 2]| {
+            if u[0].is_finite() && (0.0..0.5).contains(&u[0]) && u[1].is_finite() {
+                Ok(())
+            } else {
+                Err(bad(
+                    field,
+                    format!("needs a fraction in [0, 0.5) and a finite angle (found {u:?})"),
+                ))
+            }
+        };
+        for (i, &u) in self.unbalance_per_log.iter().enumerate() {
+            unbalance(&format!("unbalance_per_log[{i}]"), u)?;
+        }
+        unbalance("fit.common_unbalance", self.fit.common_unbalance)?;
+        for (i, l) in self.fit.logs.iter().enumerate() {
+            for (k, &g) in l.gains.iter().enumerate() {
+                positive(&format!("fit.logs[{i}].gains[{k}]"), g)?;
+            }
+        }
+        if !self.fit.logs.is_empty() {
+            positive("fit.current_scale", self.fit.current_scale)?;
+        }
+        for (field, v) in [
+            ("fit.unbalance_spread", self.fit.unbalance_spread),
+            (
+                "fit.negative_sequence_spread",
+                self.fit.negative_sequence_spread,
+            ),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(bad(
+                    field,
+                    format!("must be finite and at least 0 (found {v})"),
+                ));
+            }
+        }
+        if let Some(r) = self.max_residual_rel {
+            positive("max_residual_rel", r)?;
+        }
+        if let Some(p) = self.fault_probability {
+            if !(p > 0.0 && p < 1.0) {
+                return Err(bad(
+                    "fault_probability",
+                    format!("must lie in (0, 1) (found {p})"),
+                ));
+            }
+        }
+        let i = &self.interference;
+        if !i.logs.is_empty() {
+            positive("interference.lsb", i.lsb)?;
+            if i.sample_rate_hz != self.sample_rate_hz {
+                return Err(bad(
+                    "interference.sample_rate_hz",
+                    format!(
+                        "is {} Hz, the profile's logs {} Hz",
+                        i.sample_rate_hz, self.sample_rate_hz
+                    ),
+                ));
+            }
+            for (k, l) in i.logs.iter().enumerate() {
+                let field = |f: &str| format!("interference.logs[{k}].{f}");
+                if l.ia.len() != l.ib.len() || l.ia.len() != l.ic.len() {
+                    return Err(bad(
+                        &field("ia/ib/ic"),
+                        format!(
+                            "have {}, {} and {} samples: one length for the three phases",
+                            l.ia.len(),
+                            l.ib.len(),
+                            l.ic.len()
+                        ),
+                    ));
+                }
+                if l.window_len == 0 && !l.ia.is_empty() {
+                    return Err(bad(&field("window_len"), "must be at least 1".into()));
+                }
+                if l.fundamental.len() < l.ia.len().div_ceil(l.window_len.max(1)) {
+                    return Err(bad(
+                        &field("fundamental"),
+                        format!(
+                            "holds {} windows for {} samples of {} per window",
+                            l.fundamental.len(),
+                            l.ia.len(),
+                            l.window_len
+                        ),
+                    ));
+                }
+                for (w, [f, phi]) in l.fundamental.iter().enumerate() {
+                    if !(f.is_finite() && *f > 0.0 && phi.is_finite()) {
+                        return Err(bad(
+                            &field(&format!("fundamental[{w}]")),
+                            format!(
+                                "needs a frequency above 0 and a finite phase (found [{f}, {phi}])"
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        // The twin's own checks: motor, sensors, supply and its harmonics, at each log's point.
+        for (k, point) in self.operating_points().iter().enumerate() {
+            let mut cfg = self.sim_config(1.0, 0);
+            cfg.supply.frequency_hz = point.supply_hz;
+            cfg.sensor.gain = point.gain;
+            cfg.supply.negative_sequence_fraction = point.unbalance[0];
+            cfg.supply.negative_sequence_angle_rad = point.unbalance[1];
+            motordiag_twin::Simulation::new(&cfg).map_err(|e| {
+                bad(
+                    &format!("(the twin of log {k})"),
+                    format!("is refused by the twin: {e}"),
+                )
+            })?;
+        }
+        Ok(())
     }
 
     /// The profile as TOML.

@@ -181,6 +181,7 @@ pub fn train_for_motor(
     profile: &MotorProfile,
     t: &MotorTraining,
 ) -> Result<DiagnosisModel, CalibrateError> {
+    profile.check()?;
     // The baseline was measured on the calibration's 1 s windows.
     if t.window_s != 1.0 {
         return Err(CalibrateError::Train(format!(

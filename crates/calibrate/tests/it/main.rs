@@ -512,3 +512,44 @@ fn a_twin_fault_on_a_real_recording_is_found_with_its_phase_onset_and_end() {
         "{on} .. {end}"
     );
 }
+
+#[test]
+fn a_hand_edited_profile_is_refused_with_the_field_named() {
+    let a = unbalanced_log((0.004, 0.5), [1.0; 3], 4);
+    let b = unbalanced_log((0.006, 1.5), [1.0; 3], 5);
+    let motor = MotorParams::from_nameplate(&plate()).expect("a valid plate");
+    let p = calibrate(
+        &motor,
+        &[
+            log(1000.0, &a.ia, &a.ib, &a.ic),
+            log(1000.0, &b.ia, &b.ib, &b.ic),
+        ],
+        &CalibrationConfig::default(),
+    )
+    .expect("calibrates");
+    let text = p.to_toml_string().expect("toml");
+    let back = motordiag_calibrate::MotorProfile::from_toml_str(&text).expect("parses");
+    assert_eq!(back, p, "the profile round-trips through TOML");
+    let refused = |edit: &dyn Fn(&mut motordiag_calibrate::MotorProfile), field: &str| {
+        let mut q = p.clone();
+        edit(&mut q);
+        let text = q.to_toml_string().expect("toml");
+        let e = motordiag_calibrate::MotorProfile::from_toml_str(&text).unwrap_err();
+        assert!(e.to_string().contains(field), "{field}: {e}");
+    };
+    refused(&|q| q.interference.lsb = 0.0, "interference.lsb");
+    refused(
+        &|q| q.interference.logs[0].ib.pop().map(drop).unwrap_or(()),
+        "ia/ib/ic",
+    );
+    refused(&|q| q.interference.logs[1].window_len = 0, "window_len");
+    refused(
+        &|q| q.load_torque_nm.push(1.0),
+        "holds 2 entries for the 3 logs",
+    );
+    refused(&|q| q.load_torque_nm[0] = -100.0, "load_torque_nm[0]");
+    refused(&|q| q.fit.logs[1].gains[2] = 0.0, "gains[2]");
+    refused(&|q| q.supply_hz_per_log[0] = -60.0, "supply_hz_per_log[0]");
+    refused(&|q| q.fault_probability = Some(1.5), "fault_probability");
+    refused(&|q| q.sensor.noise_std_a = f64::NAN, "refused by the twin");
+}

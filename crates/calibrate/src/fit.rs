@@ -703,6 +703,16 @@ pub fn calibrate(
         (s / n.max(1) as f64).sqrt() * std::f64::consts::SQRT_2 / amp
     };
     let baseline = baseline_of(&meas);
+    if let Some(b) = baseline
+        .features
+        .iter()
+        .find(|b| !(b.mean.is_finite() && b.std.is_finite()))
+    {
+        return Err(CalibrateError::NotEnoughData(format!(
+            "the healthy windows' {} is not a finite number: these logs are not three phases of a running motor (three identical or dead phases?)",
+            b.name
+        )));
+    }
     let max_window_residual_rel = logs_fit
         .iter()
         .map(|l| l.max_window_residual_rel)

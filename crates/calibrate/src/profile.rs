@@ -102,11 +102,11 @@ pub struct HeldOut {
     pub log: usize,
     /// Windows with a verdict.
     pub decided: usize,
-    /// Windows read as fault by the most probable class.
+    /// Windows read as fault (fault probability 0.5 or more).
     pub fault_windows: usize,
     /// Largest fault probability (1 − P(healthy)) over its windows.
     pub max_fault_probability: f64,
-    /// Whether the log was flagged faulty (by the most probable class and the log rule).
+    /// Whether the log was flagged faulty (at that threshold, by the log rule).
     pub flagged: bool,
 }
 
@@ -205,23 +205,21 @@ impl Interference {
         self.logs.iter().map(|l| l.ia.len()).sum()
     }
 
-    /// Whether nothing was recorded.
+    /// Whether nothing usable was recorded.
     pub fn is_empty(&self) -> bool {
-        self.len() == 0
+        (0..self.logs.len()).all(|k| self.usable(k).is_none())
     }
 
-    /// The usable logs (with samples and a fundamental track).
-    fn usable(&self) -> Vec<&InterferenceLog> {
-        self.logs
-            .iter()
-            .filter(|l| {
-                !l.ia.is_empty()
-                    && l.ia.len() == l.ib.len()
-                    && l.ia.len() == l.ic.len()
-                    && !l.fundamental.is_empty()
-                    && l.window_len > 0
-            })
-            .collect()
+    /// Log `log` (wrapping over the logs), when it holds samples and a fundamental track.
+    /// Logs are not skipped, so that log k stays paired with operating point k.
+    fn usable(&self, log: usize) -> Option<&InterferenceLog> {
+        let l = self.logs.get(log % self.logs.len().max(1))?;
+        (!l.ia.is_empty()
+            && l.ia.len() == l.ib.len()
+            && l.ia.len() == l.ic.len()
+            && l.fundamental.len() >= l.ia.len().div_ceil(l.window_len.max(1))
+            && l.window_len > 0)
+            .then_some(l)
     }
 
     /// `n` samples per phase of log `log`'s interference (wrapping over the logs) for run
@@ -238,8 +236,7 @@ impl Interference {
         phase_rad: f64,
         supply_hz: f64,
     ) -> Option<[Vec<f64>; 3]> {
-        let logs = self.usable();
-        let l = logs.get(log % logs.len().max(1))?;
+        let l = self.usable(log)?;
         let len = l.ia.len();
         let fs = self.sample_rate_hz;
         let tau = std::f64::consts::TAU;
@@ -249,7 +246,8 @@ impl Interference {
         while out[0].len() < n {
             let j = out[0].len();
             let want = phase_rad + tau * supply_hz * j as f64 / fs;
-            let last = len.saturating_sub(n - j).max(1).min(len);
+            // Starts that leave room for the rest of the run (all, in a log shorter than it).
+            let last = if len >= n - j { len - (n - j) + 1 } else { len };
             let error = |i: usize| {
                 let e = (l.phase_at(i, fs) - want).rem_euclid(tau);
                 e.min(tau - e)
@@ -333,8 +331,8 @@ pub struct MotorProfile {
     /// largest, with a margin).
     #[serde(default)]
     pub max_residual_rel: Option<f64>,
-    /// A window reads fault when its fault probability reaches this (set above what the
-    /// healthy logs left out of calibration reached); `None`: the most probable class.
+    /// A window reads fault when its fault probability (1 − P(healthy)) reaches this (set
+    /// above what the healthy logs left out of calibration reached); `None`: 0.5.
     #[serde(default)]
     pub fault_probability: Option<f64>,
     /// What the recordings hold beyond the twin.
@@ -535,6 +533,9 @@ impl MotorProfile {
             for (k, &g) in l.gains.iter().enumerate() {
                 positive(&format!("fit.logs[{i}].gains[{k}]"), g)?;
             }
+        }
+        for (k, &g) in self.sensor.gain.iter().enumerate() {
+            positive(&format!("sensor.gain[{k}]"), g)?;
         }
         if !self.fit.logs.is_empty() {
             positive("fit.current_scale", self.fit.current_scale)?;

@@ -260,8 +260,7 @@ pub fn train_for_motor(
     let window_len = (t.window_s * profile.sample_rate_hz).round() as usize;
     let reference_phase: Vec<f64> = points
         .iter()
-        .enumerate()
-        .map(|(i, point)| -> Result<f64, CalibrateError> {
+        .map(|point| -> Result<f64, CalibrateError> {
             let mut cfg = profile.sim_config(t.window_s, 0);
             cfg.supply.frequency_hz = point.supply_hz;
             cfg.load = motordiag_twin::Load::Constant {
@@ -273,7 +272,7 @@ pub fn train_for_motor(
             let n = out.ia.len().min(window_len);
             Ok(
                 fit_tone(&out.ia[..n], profile.sample_rate_hz, point.supply_hz)
-                    .map_err(|source| CalibrateError::Features { log: i, source })?
+                    .map_err(CalibrateError::TwinResponse)?
                     .phase_rad,
             )
         })
@@ -338,7 +337,7 @@ pub fn train_for_motor(
                 }
                 let w = ex
                     .windows_for([&out.ia, &out.ib, &out.ic], FeatureSet::Physics)
-                    .map_err(|source| CalibrateError::Features { log: i, source })?;
+                    .map_err(CalibrateError::TwinResponse)?;
                 Ok(w.iter()
                     .map(|w| (w.vector(FeatureSet::Physics), w.supply.frequency_hz))
                     .collect())

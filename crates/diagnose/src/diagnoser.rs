@@ -400,8 +400,10 @@ impl<'m> Diagnoser<'m> {
                     .enumerate()
                     .filter(|&(i, _)| i != h)
                     .max_by(|a, b| a.1.total_cmp(b.1));
+                // The verdict's probability is the one the threshold is on: that of a fault
+                // (all fault classes together), or of healthy.
                 match top_fault {
-                    Some((c, &pc)) if 1.0 - healthy >= d.fault_probability => (c, pc),
+                    Some((c, _)) if 1.0 - healthy >= d.fault_probability => (c, 1.0 - healthy),
                     _ => (h, healthy),
                 }
             }

@@ -108,8 +108,9 @@ pub struct ModelMeta {
     /// this motor's healthy state (a model trained for one motor, `train --motor`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub baseline: Option<Vec<f64>>,
-    /// The largest fit residual (RMS·√2 after the fundamental and its harmonics, relative to
-    /// the fundamental, worst phase) a window may show and still be classified: for a model
+    /// The largest fit residual (RMS·√2 after the fundamental and its harmonics, worst phase,
+    /// relative to the mean fundamental of the three: [`crate::window_residual_rel`]) a
+    /// window may show and still be classified: for a model
     /// of one motor, what its own healthy logs showed with a margin (`docs/design.md`
     /// §10.4); absent, the generic [`crate::MAX_RESIDUAL_REL`].
     #[serde(default, skip_serializing_if = "Option::is_none")]

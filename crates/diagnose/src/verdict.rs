@@ -190,7 +190,8 @@ pub enum Verdict {
         /// The class's severity in % of one phase's turns, where it states one.
         severity_pct: Option<f64>,
         /// Probability of the class (window), or its mean over the windows of that class
-        /// (log).
+        /// (log); for a model of one motor ([`crate::MotorDecision`]) the fault
+        /// probability, all fault classes together, which its threshold is on.
         probability: f64,
     },
     /// No verdict.
@@ -527,7 +528,9 @@ pub fn aggregate_with_hop(
                 // large short, about half of a small one. With θ taken as 1/4 the onset is
                 // three quarters into the run's first window and the end a quarter into its
                 // last (a quarter window off at θ = 1/2 or θ → 0).
-                let onset_s = if timed {
+                // A run from the log's first decided window: the fault was there from the
+                // start.
+                let onset_s = if timed && first > 0 {
                     from[0].start_s + 0.75 * from[0].duration_s
                 } else {
                     from[0].start_s

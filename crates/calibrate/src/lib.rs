@@ -8,40 +8,38 @@
 //! healthy currents can tell and returns a [`MotorProfile`]: the fitted twin and its healthy
 //! baseline (the distribution of the physics features on its own healthy windows).
 //!
-//! ## Method
+//! ## Method (`docs/design.md` §10)
 //!
-//! Each log is cut into windows; per window the supply frequency f̂ and each phase's
-//! fundamental phasor are estimated (`motordiag-features`), and each phase's harmonics at
-//! h·f̂ (h = 5, 7, 11, 13) fitted coherently. Phasors are referred to phase a's angle, so that
-//! the time origin drops out, and averaged over the windows of a log.
+//! Each log is cut into 1 s windows; per window the supply frequency f̂, each phase's
+//! fundamental phasor, offsets, the harmonics at h·f̂ and the physics features are measured
+//! (`motordiag-features`); phasors are referred to phase a's angle and averaged over a log.
 //!
-//! 1. **Load point and magnetising current.** On the equivalent circuit at f̂ and the V/f
-//!    voltage, the slip whose stator current equals the measured positive-sequence current
-//!    gives the load torque. A current below the circuit's no-load current means the
-//!    nameplate's magnetising inductance is too small: it is refitted so that the no-load
-//!    current matches, the motor then taken as unloaded.
-//! 2. **Sensors and asymmetry.** The per-phase phasors y (5 numbers per log: |P_a| and the
-//!    real and imaginary parts of P_b, P_c after rotating P_a onto the real axis) are fitted
-//!    by a regularised Gauss–Newton least squares on θ = (load torque per log; sensor gains
-//!    of b and c with the mean gain 1; stator resistance and leakage mismatch of b and c with
-//!    zero mean), the model being the twin itself (a short steady-state simulation per
-//!    evaluation; finite-difference Jacobian), each step the QR least-squares solution
-//!    (`faer`) of `[J; √λ D] δ = [y − f(θ); −√λ D (θ − θ₀)]`. From one load point, sensor
-//!    gains and winding asymmetry are not separable (both move the per-phase phasors; only
-//!    the asymmetry's effect changes with the slip): the small ridge λ picks the smallest
-//!    mismatch that reproduces the currents, and logs at several loads separate them.
-//! 3. **Harmonics.** The twin's harmonics are supply-voltage harmonics; the machine is linear
-//!    at constant speed, so a simulation with a known 1 % harmonic of each order gives the
-//!    harmonic admittance, and the measured harmonic current (its phase taken relative to h
-//!    times the fundamental's, which is free of the time origin) divided by it the voltage
-//!    harmonic's fraction and phase.
-//! 4. **Noise and offsets.** The residual RMS left after the fundamental and the harmonics
-//!    is the sensor noise; the fitted offsets are the sensor offsets.
+//! 1. **Sensor gains from the zero sequence.** The line currents of a three-wire motor sum
+//!    to zero, so the zero sequence of the measured phasors is the sensors' gain mismatch.
+//!    Levenberg–Marquardt (each step a QR least-squares solve on `faer`) on a parametrisation
+//!    that cannot leave its bounds fits the gains once over all logs and once per log, under
+//!    a prior.
+//! 2. **Scale and load.** The current level is the scale times the circuit's current at the
+//!    load: one is stated ([`CalibrationConfig::load_torque_nm`],
+//!    [`CalibrationConfig::current_scale`]) or, with neither, the recording is taken in
+//!    amperes unless that would load the motor beyond 1.25 times its rating; then the scale
+//!    is fitted with the motor held unloaded, and a warning says so. A current below the
+//!    nameplate's no-load current refits the magnetising inductance.
+//! 3. **Equivalent unbalance per log.** At one load point winding asymmetry and supply
+//!    unbalance draw the same I−: each log's I−/I+ becomes an equivalent terminal unbalance
+//!    V−/V+ on the circuit at its slip (bounded), its mean the motor's own.
+//! 4. **Harmonics** through one twin run with a known 1 % of each order; **offsets**.
+//! 5. **What the twin cannot make.** Each log's residual after its fundamental (harmonics,
+//!    slot and eccentricity lines, aliasing, noise) is kept with the fundamental's track, for
+//!    [`train_for_motor`] to add to the twin's runs in its recorded phase.
+//! 6. **Baseline and report**: the physics features of the healthy windows (spread between
+//!    windows and between logs) and the fit report ([`FitSummary`], [`MotorProfile::report`]);
+//!    with two or more logs, [`calibrate_with_holdout`] leaves each out in turn and sets the
+//!    fault threshold above what those healthy logs reached.
 //!
-//! What currents alone cannot tell is said so: without voltages the supply voltage is taken
-//! as the nameplate's V/f; the load and the magnetising inductance are not both identifiable
-//! from one loaded point (the inductance is kept from the nameplate unless the motor runs
-//! unloaded).
+//! What currents alone cannot tell is held and said so: without voltages the supply voltage
+//! is the nameplate's V/f; the load and the scale are not both identifiable; winding
+//! asymmetry and supply unbalance are one term.
 
 mod fit;
 mod holdout;

@@ -79,8 +79,9 @@ impl TimeUnit {
 pub struct CsvConfig {
     /// Columns of `ia, ib, ic` and optionally `va, vb, vc`, in that order (3 or 6 entries).
     /// With a header, a name is looked up in it; without one, entry `k` names the file's
-    /// column `k` (so `ia,ib,ic` reads the first three). An index is a 1-based position
-    /// either way.
+    /// column `k` (so `ia,ib,ic` reads the first three), and when the entries are the phase
+    /// names themselves in another order they say which column holds which phase (`ib,ic,ia`:
+    /// the first column is ib). An index is a 1-based position either way.
     pub columns: Vec<Column>,
     /// The column of sample times, if any (without a header: by index only).
     pub time_column: Option<Column>,
@@ -123,6 +124,15 @@ pub fn parse_columns(s: &str) -> Result<Vec<Column>, CsvError> {
         });
     }
     for (i, c) in cols.iter().enumerate() {
+        if matches!(c, Column::Name(n) if n.trim().parse::<f64>().is_ok()) {
+            return Err(CsvError::BadColumn {
+                given: s.to_owned(),
+                reason: format!(
+                    "entry {} is a number but not a 1-based index (1, 2, 3, ...)",
+                    i + 1
+                ),
+            });
+        }
         if matches!(c, Column::Name(n) if n.is_empty()) || *c == Column::Index(0) {
             return Err(CsvError::BadColumn {
                 given: s.to_owned(),
@@ -520,9 +530,32 @@ impl<R: Read> CsvReader<R> {
                 }
             }
         };
+        // Without a header, the phase names themselves in another order say where each phase
+        // is: `ib,ic,ia` is a file whose first column is ib.
+        const ROLES: [&str; 6] = ["ia", "ib", "ic", "va", "vb", "vc"];
+        let roles = &ROLES[..config.columns.len().min(ROLES.len())];
+        let names_roles = header.is_none()
+            && config.columns.len() == roles.len()
+            && roles.iter().all(|r| {
+                config
+                    .columns
+                    .iter()
+                    .filter(|c| matches!(c, Column::Name(n) if n.eq_ignore_ascii_case(r)))
+                    .count()
+                    == 1
+            });
         let mut seen: BTreeMap<usize, String> = BTreeMap::new();
         for (k, c) in config.columns.iter().enumerate() {
-            let (idx, name) = resolve(c, k)?;
+            let (idx, name) = if names_roles {
+                let pos = config
+                    .columns
+                    .iter()
+                    .position(|c| matches!(c, Column::Name(n) if n.eq_ignore_ascii_case(roles[k])))
+                    .unwrap_or(k);
+                resolve(&config.columns[pos], pos)?
+            } else {
+                resolve(c, k)?
+            };
             if let Some(prev) = seen.get(&idx) {
                 return Err(CsvError::DuplicateColumn {
                     column: if *prev == c.to_string() {

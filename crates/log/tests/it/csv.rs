@@ -97,6 +97,26 @@ fn without_a_header_the_columns_are_named_in_order_or_by_index() {
     assert_eq!(d.ia.len(), 20);
     assert_eq!(d.ia[5], rows[5][0]);
     assert_eq!(d.ic[5], rows[5][2]);
+    // The phase names in another order say which column holds which phase: the file's
+    // first three columns are t, ia, ib, so `ic,ia,ib` reads ia from the second.
+    let d = read(
+        &text,
+        &CsvConfig {
+            has_header: false,
+            columns: cols("ic,ia,ib"),
+            ..Default::default()
+        },
+    )
+    .expect("phase names in the file's order");
+    assert_eq!(d.ia[5], rows[5][1]);
+    assert_eq!(d.ib[5], rows[5][2]);
+    assert_eq!(d.ic[5], rows[5][0]);
+    assert_eq!(d.columns, ["ia", "ib", "ic"]);
+    // A negative number is neither a name nor an index.
+    assert!(matches!(
+        parse_columns("-1,2,3"),
+        Err(CsvError::BadColumn { .. })
+    ));
     let d = read(
         &text,
         &CsvConfig {

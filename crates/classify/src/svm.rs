@@ -800,6 +800,23 @@ impl SvmModel {
             return bad("SVM has no binary machines".into());
         }
         let n_sv = self.n_support_vectors();
+        // One-vs-one: one machine for each pair of classes, k(k − 1)/2 in all.
+        let pairs = n_classes * n_classes.saturating_sub(1) / 2;
+        if self.machines.len() != pairs {
+            return bad(format!(
+                "SVM has {} binary machines; one-vs-one over {n_classes} classes needs {pairs}",
+                self.machines.len()
+            ));
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        for m in &self.machines {
+            if !seen.insert((m.positive.min(m.negative), m.positive.max(m.negative))) {
+                return bad(format!(
+                    "SVM has two machines for classes {} and {}",
+                    m.positive, m.negative
+                ));
+            }
+        }
         for m in &self.machines {
             if m.positive >= n_classes || m.negative >= n_classes || m.positive == m.negative {
                 return bad(format!(

@@ -222,6 +222,20 @@ impl DiagnosisModel {
             reason,
         };
         let names = file.model.class_names();
+        if let Some((i, n)) = names
+            .iter()
+            .enumerate()
+            .find(|(i, n)| names[..*i].contains(n))
+        {
+            return Err(bad(
+                "model.class_names",
+                format!(
+                    "names {n:?} twice (entries {} and {})",
+                    names.iter().position(|x| x == n).unwrap_or(0),
+                    i
+                ),
+            ));
+        }
         let classes = names
             .iter()
             .map(|c| c.parse::<ClassLabel>())

@@ -89,3 +89,30 @@ fn unknown_labels_and_garbage_are_refused_with_the_source_named() {
         "{e}"
     );
 }
+
+#[test]
+fn duplicate_classes_and_missing_machines_are_refused() {
+    // Every class named healthy: the votes of the fault classes would read healthy.
+    let text = edited(|v| {
+        for c in v["model"]["class_names"].as_array_mut().expect("names") {
+            *c = "healthy".into();
+        }
+    });
+    let e = load_error(&text);
+    assert!(
+        e.contains("model.class_names") && e.contains("twice"),
+        "{e}"
+    );
+    // One machine of the six one-vs-one pairs dropped.
+    let text = edited(|v| {
+        v["model"]["classifier"]["machines"]
+            .as_array_mut()
+            .expect("machines")
+            .pop();
+    });
+    let e = load_error(&text);
+    assert!(
+        e.contains("5 binary machines") && e.contains("needs 6"),
+        "{e}"
+    );
+}

@@ -42,7 +42,7 @@ pub enum Command {
     Report(crate::commands::report::Args),
     /// A motor's equivalent-circuit parameters from its nameplate (a TOML for --motor).
     Motor(crate::commands::motor::Args),
-    /// A twin of this motor from its healthy logs: load, sensors, asymmetry, harmonics, noise
-    /// and its healthy baseline (a profile for `train --motor`).
+    /// A twin of this motor from its healthy logs: sensors, scale or load, unbalance, its
+    /// interference, healthy baseline and false-alarm margin (a profile for `train --motor`).
     Calibrate(crate::commands::calibrate::Args),
 }

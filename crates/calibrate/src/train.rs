@@ -1,6 +1,8 @@
-//! A model for this motor: a twin dataset at the calibrated motor's supply, sample rate,
-//! load, sensors, asymmetry, harmonics and noise, with faults on every phase, and a
-//! classifier trained on it that sees each window relative to the motor's healthy baseline.
+//! A model for this motor: a twin dataset at each healthy log's operating point (supply,
+//! load, unbalance, sensors), moved by the drift between recordings, with the motor's
+//! recorded interference added in its phase to the fundamental, faults on every phase that
+//! rise above that drift, and a classifier trained on it that sees each window relative to
+//! the motor's healthy baseline (`docs/design.md` §10.3–10.6).
 
 use motordiag_classify::{ClassifierConfig, Dataset};
 use motordiag_diagnose::{

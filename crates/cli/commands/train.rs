@@ -21,10 +21,13 @@ Examples:
 The manifest needs columns path,label and optionally group (windows of one group never
 straddle the inner cross-validation folds of the SVM's (C, gamma) search).
 With --motor (a profile from `motordiag calibrate`) no manifest is needed: the model is
-trained on that motor's own twin (its supply, sample rate, load, sensors, asymmetry,
-harmonics and noise) with faults of 5-40 % of the turns on every phase (classes
-healthy and <phase>:mu<percent>), and sees each window relative to the motor's healthy
-baseline; --features and --classifier do not apply (physics features, SVM)."
+trained on that motor's own twin (each healthy log's supply, load, unbalance and sensors,
+the drift between recordings, and the motor's recorded interference added in its phase to
+the fundamental) with faults of 5-40 % of the turns on every phase, those that rise above
+the healthy drift (classes healthy and <phase>:mu<percent>); it sees each 1 s window (0.25 s
+apart) relative to the motor's healthy baseline and carries the motor's own residual gate,
+fault threshold and log rule; --features and --classifier do not apply (physics features,
+SVM), and --window-s must stay 1 (the baseline's windows)."
 )]
 pub struct Args {
     /// The dataset's manifest.csv (path,label[,group,...]).

@@ -341,6 +341,23 @@ fn circuit_at(
     Ok((pt.slip, y_pos, y_neg))
 }
 
+/// The current scale (recording units per ampere) at which the logs' positive-sequence
+/// levels `level` are what the circuit draws at load `torque`: the mean over the logs.
+fn fitted_scale(
+    m: &Motor,
+    motor: &MotorParams,
+    meas: &[LogMeasurement],
+    level: &[f64],
+    torque: f64,
+) -> Result<f64, CalibrateError> {
+    let mut sum = 0.0;
+    for (x, l) in meas.iter().zip(level) {
+        let (_, y_pos, _) = circuit_at(m, motor, x.supply_hz, torque)?;
+        sum += l / (y_pos.abs() * vf_voltage(motor, x.supply_hz));
+    }
+    Ok(sum / meas.len() as f64)
+}
+
 /// Calibrates `motor` (e.g. from its nameplate) to its healthy logs, all at one sample rate.
 /// See the crate docs for the method. What the logs cannot tell is held (and said so in
 /// [`FitSummary`]); the fit itself cannot leave the physical bounds of its parameters.
@@ -433,14 +450,10 @@ pub fn calibrate(
         (Some(t), stated) => {
             let (scale, source) = match stated {
                 Some(s) => (s, ScaleSource::Stated),
-                None => {
-                    let mut sum = 0.0;
-                    for (m, l) in meas.iter().zip(&level) {
-                        let (_, y_pos, _) = circuit_at(&m0, &motor, m.supply_hz, t)?;
-                        sum += l / (y_pos.abs() * vf_voltage(&motor, m.supply_hz));
-                    }
-                    (sum / n_logs as f64, ScaleSource::Fitted)
-                }
+                None => (
+                    fitted_scale(&m0, &motor, &meas, &level, t)?,
+                    ScaleSource::Fitted,
+                ),
             };
             (scale, source, vec![t; n_logs], LoadSource::Stated)
         }
@@ -458,22 +471,12 @@ pub fn calibrate(
             let mut found = attempt(&motor)?;
             // A log below the nameplate twin's no-load current: the magnetising inductance
             // is too small; refit it on the least-loaded such log, taken as unloaded.
-            let below = found
-                .iter()
-                .zip(&level)
-                .filter(|(r, _)| matches!(r, Ok(None)))
-                .map(|(_, l)| *l)
-                .enumerate()
-                .min_by(|a, b| a.1.total_cmp(&b.1));
-            if let Some((i, l)) = below {
-                let f = meas
-                    .iter()
-                    .zip(&found)
-                    .filter(|(_, r)| matches!(r, Ok(None)))
-                    .nth(i)
-                    .map(|(m, _)| m.supply_hz)
-                    .unwrap_or(meas[0].supply_hz);
-                motor.magnetizing_h = magnetizing_for_current(&motor, f, l / scale)?;
+            let below = (0..n_logs)
+                .filter(|&i| matches!(found[i], Ok(None)))
+                .min_by(|&a, &b| level[a].total_cmp(&level[b]));
+            if let Some(i) = below {
+                motor.magnetizing_h =
+                    magnetizing_for_current(&motor, meas[i].supply_hz, level[i] / scale)?;
                 refitted = true;
                 found = attempt(&motor)?;
             }
@@ -529,14 +532,8 @@ pub fn calibrate(
                     ));
                     refitted = false;
                     motor.magnetizing_h = m0.params().magnetizing_h;
-                    let m = motor.check().map_err(CalibrateError::Twin)?;
-                    let mut sum = 0.0;
-                    for (x, l) in meas.iter().zip(&level) {
-                        let (_, y_pos, _) = circuit_at(&m, &motor, x.supply_hz, 0.0)?;
-                        sum += l / (y_pos.abs() * vf_voltage(&motor, x.supply_hz));
-                    }
                     (
-                        sum / n_logs as f64,
+                        fitted_scale(&m0, &motor, &meas, &level, 0.0)?,
                         ScaleSource::Fitted,
                         vec![0.0; n_logs],
                         LoadSource::HeldUnloaded,

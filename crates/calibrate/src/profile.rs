@@ -200,11 +200,6 @@ pub struct InterferenceLog {
 }
 
 impl Interference {
-    /// Samples held per phase over all logs.
-    pub fn len(&self) -> usize {
-        self.logs.iter().map(|l| l.ia.len()).sum()
-    }
-
     /// Whether nothing usable was recorded.
     pub fn is_empty(&self) -> bool {
         (0..self.logs.len()).all(|k| self.usable(k).is_none())

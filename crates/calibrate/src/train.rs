@@ -90,40 +90,64 @@ fn twin_phase(p: Phase) -> motordiag_twin::Phase {
     }
 }
 
-/// The motor's mean operating point: supply (Hz), load (N·m), the circuit's positive- and
-/// negative-sequence admittances there, and the V/f voltage (peak).
-fn mean_point(
-    profile: &MotorProfile,
-) -> Result<(motordiag_twin::Motor, f64, f64, f64, f64, f64), CalibrateError> {
-    let m = profile.motor.check().map_err(CalibrateError::Twin)?;
-    let f = profile.supply_hz;
-    let torque = profile.load().torque_nm(0.0).max(0.0);
-    let v = profile.motor.rated_voltage_peak_v * f / profile.motor.rated_frequency_hz;
-    let pt = motordiag_twin::operating_point(
-        &m,
-        v,
-        f,
-        &motordiag_twin::Load::Constant { torque_nm: torque },
-    )
-    .map_err(CalibrateError::Twin)?;
-    let y_pos = pt.stator_current.abs() / v;
-    let y_neg = motordiag_twin::negative_sequence_admittance(&m, f, pt.slip).abs();
-    Ok((m, f, torque, v, y_pos, y_neg))
+/// The motor's mean operating point: the checked motor, supply (Hz), V/f voltage (peak),
+/// and the circuit's positive- and negative-sequence admittances there (1/Ω).
+struct MeanPoint {
+    motor: motordiag_twin::Motor,
+    supply_hz: f64,
+    voltage: f64,
+    y_pos: f64,
+    y_neg: f64,
+}
+
+impl MeanPoint {
+    fn of(profile: &MotorProfile) -> Result<Self, CalibrateError> {
+        let motor = profile.motor.check().map_err(CalibrateError::Twin)?;
+        let f = profile.supply_hz;
+        let torque = profile.load().torque_nm(0.0).max(0.0);
+        let v = profile.motor.rated_voltage_peak_v * f / profile.motor.rated_frequency_hz;
+        let pt = motordiag_twin::operating_point(
+            &motor,
+            v,
+            f,
+            &motordiag_twin::Load::Constant { torque_nm: torque },
+        )
+        .map_err(CalibrateError::Twin)?;
+        let y_neg = motordiag_twin::negative_sequence_admittance(&motor, f, pt.slip).abs();
+        Ok(MeanPoint {
+            y_pos: pt.stator_current.abs() / v,
+            y_neg,
+            motor,
+            supply_hz: f,
+            voltage: v,
+        })
+    }
+
+    /// See [`fault_signature`].
+    fn signature(&self, fault: &Fault) -> Result<f64, CalibrateError> {
+        let [_, di_neg] = motordiag_twin::fault_sequence_currents(
+            &self.motor,
+            fault,
+            motordiag_twin::Phasor::from(self.voltage),
+            motordiag_twin::Phasor::from(0.0),
+            self.supply_hz,
+        )
+        .map_err(CalibrateError::Twin)?;
+        Ok(di_neg.abs() / (self.y_pos * self.voltage))
+    }
+
+    /// See [`healthy_drift_floor`].
+    fn drift_floor(&self, profile: &MotorProfile, t: &MotorTraining) -> f64 {
+        let n = profile.fit.logs.len();
+        coverage_radius(profile.fit.negative_sequence_spread, n)
+            .max(t.unbalance_drift * self.y_neg / self.y_pos)
+    }
 }
 
 /// The negative sequence a fault adds, relative to the positive-sequence current, at the
 /// motor's mean operating point in steady state: |ΔI−| / |I+| (`fault_sequence_currents`).
 pub fn fault_signature(profile: &MotorProfile, fault: &Fault) -> Result<f64, CalibrateError> {
-    let (m, f, _, v, y_pos, _) = mean_point(profile)?;
-    let [_, di_neg] = motordiag_twin::fault_sequence_currents(
-        &m,
-        fault,
-        motordiag_twin::Phasor::from(v),
-        motordiag_twin::Phasor::from(0.0),
-        f,
-    )
-    .map_err(CalibrateError::Twin)?;
-    Ok(di_neg.abs() / (y_pos * v))
+    MeanPoint::of(profile)?.signature(fault)
 }
 
 /// How far a healthy recording's I−/I+ may sit from the motor's baseline: the radius that
@@ -134,10 +158,7 @@ pub fn healthy_drift_floor(
     profile: &MotorProfile,
     t: &MotorTraining,
 ) -> Result<f64, CalibrateError> {
-    let (_, _, _, _, y_pos, y_neg) = mean_point(profile)?;
-    let n = profile.fit.logs.len();
-    Ok(coverage_radius(profile.fit.negative_sequence_spread, n)
-        .max(t.unbalance_drift * y_neg / y_pos))
+    Ok(MeanPoint::of(profile)?.drift_floor(profile, t))
 }
 
 /// The radius of the disc that holds 95 % of a new recording's deviation, from the RMS
@@ -225,10 +246,11 @@ pub fn train_for_motor(
     // Faults whose negative sequence stays inside what this motor's healthy recordings drift
     // over are indistinguishable from healthy (docs/design.md §10.6): not trained, so that the
     // healthy class is not taught to look like a fault.
-    let floor = healthy_drift_floor(profile, t)?;
+    let mean = MeanPoint::of(profile)?;
+    let floor = mean.drift_floor(profile, t);
     let mut kept = Vec::with_capacity(runs.len());
     for run in runs {
-        if run.0.is_healthy() || fault_signature(profile, &run.1)? >= 2.0 * floor {
+        if run.0.is_healthy() || mean.signature(&run.1)? >= 2.0 * floor {
             kept.push(run);
         }
     }
@@ -251,10 +273,9 @@ pub fn train_for_motor(
     // The unbalance moves between recordings by what calibration saw (the radius that holds
     // 95 % of new recordings), and at least by the prior drift of the mains.
     let n_logs = profile.fit.logs.len();
-    let (_, _, _, _, y_pos, y_neg) = mean_point(profile)?;
     let spread = coverage_radius(profile.fit.unbalance_spread, n_logs)
         .max(t.unbalance_drift)
-        .max(t.negative_sequence_drift * y_pos / y_neg);
+        .max(t.negative_sequence_drift * mean.y_pos / mean.y_neg);
     let gain_drift = coverage_radius(gain_spread(profile), n_logs).max(t.gain_drift);
     let golden = 0.618_033_988_749_894_9;
     // Phase a's fundamental phase at the first sample of a healthy run at each operating

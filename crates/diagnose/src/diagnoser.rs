@@ -440,22 +440,26 @@ impl<'m> Diagnoser<'m> {
                 trained_max_hz: hi,
             });
         }
-        let residual_rel = residual_rel(f);
         match self.model.meta().max_residual_rel {
             // A motor's own limit: what its healthy logs showed, with a margin.
-            Some(limit) if window_residual_rel(f) > limit => {
-                return Some(CannotTell::UnlikeHealthy {
-                    residual_rel: window_residual_rel(f),
-                    limit,
-                })
+            Some(limit) => {
+                let residual_rel = window_residual_rel(f);
+                if residual_rel > limit {
+                    return Some(CannotTell::UnlikeHealthy {
+                        residual_rel,
+                        limit,
+                    });
+                }
             }
-            None if residual_rel > MAX_RESIDUAL_REL => {
-                return Some(CannotTell::Distorted {
-                    residual_rel,
-                    limit: MAX_RESIDUAL_REL,
-                })
+            None => {
+                let residual_rel = residual_rel(f);
+                if residual_rel > MAX_RESIDUAL_REL {
+                    return Some(CannotTell::Distorted {
+                        residual_rel,
+                        limit: MAX_RESIDUAL_REL,
+                    });
+                }
             }
-            _ => {}
         }
         None
     }

@@ -346,7 +346,8 @@ pub struct AggregateRule {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Run {
     first: usize,
-    /// Last window of the run, when the run is the flagging rule's (not the majority's).
+    /// Last window of the run when [`AggregateRule::min_fault_s`] found it (a timed run);
+    /// `None` for the count rule and the majority.
     last: Option<usize>,
 }
 
@@ -508,7 +509,7 @@ pub fn aggregate_with_hop(
         match rule.flagging_run(&faults, hop_s) {
             Some(run) => {
                 let first = run.first;
-                let timed = rule.min_fault_s.is_some() && run.last.is_some();
+                let timed = run.last.is_some();
                 // A timed run's class and agreement are those of the run itself (the fault
                 // may have gone away after it).
                 let from = match run.last {

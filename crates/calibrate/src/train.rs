@@ -141,6 +141,7 @@ impl MeanPoint {
         let n = profile.fit.logs.len();
         coverage_radius(profile.fit.negative_sequence_spread, n)
             .max(t.unbalance_drift * self.y_neg / self.y_pos)
+            .max(t.negative_sequence_drift)
     }
 }
 

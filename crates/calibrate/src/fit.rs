@@ -18,6 +18,11 @@ use crate::profile::{
 };
 use crate::CalibrateError;
 
+/// The voltage unbalance |V₋|/|V₊| a public supply keeps to (EN 50160: 2 % for 95 % of a
+/// week's 10-minute means): a healthy log that needs more as its equivalent unbalance gets a
+/// warning that the motor may not be healthy (`docs/design.md` §10.2).
+pub const MAINS_UNBALANCE_LIMIT: f64 = 0.02;
+
 /// Settings of [`calibrate`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CalibrationConfig {
@@ -388,14 +393,26 @@ pub fn calibrate(
         .enumerate()
         .map(|(i, l)| measure_log(l.phases, fs, cfg.supply_range_hz, i))
         .collect::<Result<_, _>>()?;
+    if let Some((log, m)) = meas
+        .iter()
+        .enumerate()
+        .find(|(_, m)| m.windows < crate::MIN_WINDOWS_PER_LOG)
+    {
+        return Err(CalibrateError::LogTooShort {
+            log,
+            windows: m.windows,
+            window_s: m.window_s,
+        });
+    }
     let n_logs = meas.len();
     let mut warnings = Vec::new();
     for i in 0..n_logs {
         for j in i + 1..n_logs {
             if meas[i].phasors == meas[j].phasors && meas[i].supply_hz == meas[j].supply_hz {
-                warnings.push(format!(
-                    "logs {i} and {j} are the same recording: it counts twice in the baseline"
-                ));
+                return Err(CalibrateError::DuplicateLogs {
+                    first: i,
+                    second: j,
+                });
             }
         }
     }
@@ -573,6 +590,13 @@ pub fn calibrate(
                 100.0 * raw.abs(),
                 100.0 * mag
             ));
+        } else if raw.abs() > MAINS_UNBALANCE_LIMIT {
+            warnings.push(format!(
+                "log {i}: its negative sequence ({:.1} % of I+) would need {:.1} % supply unbalance, more than the {:.0} % a public supply keeps to (EN 50160): unless the supply is that unbalanced, the motor may not be healthy (an inter-turn fault draws the same negative sequence; logging the voltages tells them apart)",
+                100.0 * ratio.abs(),
+                100.0 * raw.abs(),
+                100.0 * MAINS_UNBALANCE_LIMIT
+            ));
         }
         let u = Phasor::from_polar(mag, raw.arg());
         unbalance.push([mag, raw.arg()]);
@@ -714,6 +738,10 @@ pub fn calibrate(
         .iter()
         .map(|l| l.max_window_residual_rel)
         .fold(0.0, f64::max);
+    let max_window_zero_rel = meas
+        .iter()
+        .flat_map(|x| x.window_zero_sequence_rel.iter().copied())
+        .fold(0.0, f64::max);
     let measured_neg = logs_fit.iter().map(|l| l.negative_sequence).sum::<f64>() / n_logs as f64;
     let fitted_neg = predicted_neg.iter().sum::<f64>() / n_logs as f64;
     Ok(MotorProfile {
@@ -753,6 +781,9 @@ pub fn calibrate(
         // "Well beyond" the healthy windows: half again as much and five points of the mean
         // fundamental more (docs/design.md §10.4).
         max_residual_rel: Some(1.5 * max_window_residual_rel + 0.05),
+        // The same margin on the sensors' zero sequence: beyond it a sensor was moved,
+        // reversed or lost (docs/design.md §11).
+        max_zero_sequence_rel: Some(1.5 * max_window_zero_rel + 0.05),
         fault_probability: None,
         interference,
     })

@@ -48,7 +48,7 @@ mod profile;
 mod report;
 mod train;
 
-pub use fit::{calibrate, CalibrationConfig, HealthyLog};
+pub use fit::{calibrate, CalibrationConfig, HealthyLog, MAINS_UNBALANCE_LIMIT};
 pub use holdout::{calibrate_with_holdout, HOLDOUT_MARGIN};
 pub use measure::{measure_log, LogMeasurement, HARMONIC_ORDERS};
 pub use profile::{
@@ -57,6 +57,9 @@ pub use profile::{
 };
 pub use train::{fault_signature, healthy_drift_floor, train_for_motor, MotorTraining};
 
+/// Whole analysis windows a healthy log must hold for calibration.
+pub const MIN_WINDOWS_PER_LOG: usize = 2;
+
 /// Everything that can go wrong in a calibration.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -64,6 +67,24 @@ pub enum CalibrateError {
     /// No log was given, or a log holds no whole window.
     #[error("{0}")]
     NotEnoughData(String),
+    /// Two logs hold the same recording: it would count twice.
+    #[error("logs {first} and {second} are the same recording: give each healthy recording once")]
+    DuplicateLogs {
+        /// Index of the first.
+        first: usize,
+        /// Index of the second.
+        second: usize,
+    },
+    /// A log holds fewer than two whole windows: no spread between windows to measure.
+    #[error("log {log} holds {windows} whole {window_s} s window(s); a healthy log needs at least {MIN_WINDOWS_PER_LOG} (record at least {} s) to measure how its windows spread", MIN_WINDOWS_PER_LOG as f64 * window_s)]
+    LogTooShort {
+        /// Index of the log.
+        log: usize,
+        /// Whole windows it holds.
+        windows: usize,
+        /// The window (s).
+        window_s: f64,
+    },
     /// A setting is out of its range.
     #[error("calibration setting {field} {reason}")]
     Config {

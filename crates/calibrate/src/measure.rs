@@ -20,6 +20,9 @@ pub struct LogMeasurement {
     pub sample_rate_hz: f64,
     /// Windows measured.
     pub windows: usize,
+    /// The window (s).
+    #[serde(default)]
+    pub window_s: f64,
     /// Mean estimated supply frequency (Hz).
     pub supply_hz: f64,
     /// Per phase the fundamental phasor (re, im; A, peak), phase a's angle rotated to 0.
@@ -40,6 +43,10 @@ pub struct LogMeasurement {
     /// Per window the fit residual a motor's model gates on
     /// ([`motordiag_diagnose::window_residual_rel`]).
     pub window_residual_rel: Vec<f64>,
+    /// Per window the zero sequence |I₀|/|I₊| (the sensors' gain mismatch,
+    /// [`motordiag_diagnose::channels::zero_sequence_rel`]).
+    #[serde(default)]
+    pub window_zero_sequence_rel: Vec<f64>,
     /// Per window the supply frequency (Hz) and phase a's fundamental phase at the
     /// window's first sample (rad).
     pub window_fundamental: Vec<[f64; 2]>,
@@ -95,16 +102,17 @@ pub fn measure_log(
     let ex = FeatureExtractor::new(&cfg, sample_rate_hz).map_err(feat)?;
     let windows = ex.windows_for(phases, FeatureSet::Physics).map_err(feat)?;
     if windows.is_empty() {
-        return Err(CalibrateError::NotEnoughData(format!(
-            "log {log} holds {} samples, fewer than one {} s window",
-            phases[0].len(),
-            ex.window_len() as f64 / sample_rate_hz
-        )));
+        return Err(CalibrateError::LogTooShort {
+            log,
+            windows: 0,
+            window_s: ex.window_len() as f64 / sample_rate_hz,
+        });
     }
     let n = windows.len() as f64;
     let mut m = LogMeasurement {
         sample_rate_hz,
         windows: windows.len(),
+        window_s: ex.window_len() as f64 / sample_rate_hz,
         supply_hz: 0.0,
         phasors: [[0.0; 2]; 3],
         offsets_a: [0.0; 3],
@@ -112,6 +120,7 @@ pub fn measure_log(
         noise_rms_a: 0.0,
         physics: Vec::new(),
         window_residual_rel: Vec::new(),
+        window_zero_sequence_rel: Vec::new(),
         window_negative_sequence: Vec::new(),
         window_fundamental: Vec::new(),
         residual: Default::default(),
@@ -160,6 +169,8 @@ pub fn measure_log(
         m.physics.push(w.vector(FeatureSet::Physics));
         m.window_residual_rel
             .push(motordiag_diagnose::window_residual_rel(w));
+        m.window_zero_sequence_rel
+            .push(motordiag_diagnose::channels::zero_sequence_rel(&w.phasors));
         let seq = &w.sequence;
         m.window_negative_sequence.push([
             seq.ratio * seq.angle_rad.cos(),

@@ -326,6 +326,10 @@ pub struct MotorProfile {
     /// largest, with a margin).
     #[serde(default)]
     pub max_residual_rel: Option<f64>,
+    /// A window is "cannot tell, check the wiring" when its currents' zero sequence
+    /// |I₀|/|I₊| exceeds this (the healthy logs' largest, with a margin).
+    #[serde(default)]
+    pub max_zero_sequence_rel: Option<f64>,
     /// A window reads fault when its fault probability (1 − P(healthy)) reaches this (set
     /// above what the healthy logs left out of calibration reached); `None`: 0.5.
     #[serde(default)]
@@ -552,6 +556,9 @@ impl MotorProfile {
         if let Some(r) = self.max_residual_rel {
             positive("max_residual_rel", r)?;
         }
+        if let Some(r) = self.max_zero_sequence_rel {
+            positive("max_zero_sequence_rel", r)?;
+        }
         if let Some(p) = self.fault_probability {
             if !(p > 0.0 && p < 1.0) {
                 return Err(bad(
@@ -609,6 +616,22 @@ impl MotorProfile {
                         ));
                     }
                 }
+            }
+        }
+        // The motor and the harmonics alone first, so that the error names their field rather
+        // than what a wrong value makes of the twin at a log's point.
+        self.motor
+            .check()
+            .map_err(|e| bad("motor", format!("is refused by the twin: {e}")))?;
+        for (k, h) in self.harmonics.iter().enumerate() {
+            if !(h.fraction.is_finite() && (0.0..=1.0).contains(&h.fraction)) {
+                return Err(bad(
+                    &format!("harmonics[{k}].fraction"),
+                    format!(
+                        "must lie in [0, 1], a fraction of the fundamental (found {})",
+                        h.fraction
+                    ),
+                ));
             }
         }
         // The twin's own checks: motor, sensors, supply and its harmonics, at each log's point.

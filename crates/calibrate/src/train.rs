@@ -434,6 +434,8 @@ pub fn train_for_motor(
         sample_rate_hz: Some([profile.sample_rate_hz; 2]),
         baseline: Some(baseline),
         max_residual_rel: profile.max_residual_rel,
+        max_zero_sequence_rel: profile.max_zero_sequence_rel,
+        voltage_range: None,
         decision: Some(MotorDecision {
             fault_probability: profile.fault_probability.unwrap_or(0.5),
             min_fault_s: t.min_fault_s,

@@ -4,6 +4,7 @@ use std::collections::VecDeque;
 
 use motordiag_features::{StreamWindow, WindowFeatures, WindowIssue, WindowStream};
 
+use crate::channels::{check_channels, noise_rel, ChannelLimits, MIN_NOISE_REL};
 use crate::model::DiagnosisModel;
 use crate::verdict::{
     aggregate_with_hop, AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict,
@@ -91,6 +92,8 @@ pub struct Diagnoser<'m> {
     fs: f64,
     /// Why no window of this log gets a verdict, decided at construction (its sample rate).
     outside: Option<CannotTell>,
+    /// What the channels are checked against (the model's own limits where it has them).
+    limits: ChannelLimits,
     window_s: f64,
     hop_s: f64,
     /// Seconds of record missing before the samples now pushed (the sum of the gaps).
@@ -162,6 +165,10 @@ impl<'m> Diagnoser<'m> {
             cfg,
             fs: sample_rate_hz,
             outside,
+            limits: ChannelLimits::new(
+                model.meta().max_zero_sequence_rel,
+                model.meta().voltage_range.as_ref(),
+            ),
             window_s,
             hop_s,
             gap_s: 0.0,
@@ -420,6 +427,17 @@ impl<'m> Diagnoser<'m> {
 
     /// Why the window's features are not to be classified, if they are not.
     fn gate(&self, f: &WindowFeatures) -> Option<CannotTell> {
+        // The wiring first: a reversed or swapped channel makes every other reading wrong.
+        if let Some(issue) = check_channels(f, &self.limits) {
+            return Some(CannotTell::Wiring { issue });
+        }
+        let noise = noise_rel(f);
+        if noise < MIN_NOISE_REL {
+            return Some(CannotTell::Noiseless {
+                noise_rel: noise,
+                floor: MIN_NOISE_REL,
+            });
+        }
         let supply_hz = f.supply.frequency_hz;
         let search = &self.model.features().config.freq;
         // The search clips its estimate to the range: an estimate on an edge is the edge of

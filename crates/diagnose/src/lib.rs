@@ -29,14 +29,20 @@
 //! ```
 //! use motordiag_diagnose::{DiagnosisModel, Diagnoser, Verdict};
 //!
-//! // 3 s of a balanced 47 Hz supply's currents at 10 kHz, 1 % negative sequence.
+//! // 3 s of a balanced 47 Hz supply's currents at 10 kHz, 1 % negative sequence, and the
+//! // sensor's noise (uniform, 0.3 % RMS, from a seeded generator: a sensor always leaves some).
 //! let fs = 10_000.0;
 //! let w = 2.0 * std::f64::consts::PI * 47.0 / fs;
-//! let phase = |k: f64| -> Vec<f64> {
+//! let mut state = 7u64;
+//! let mut noise = move || {
+//!     state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+//!     ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.03
+//! };
+//! let mut phase = |k: f64| -> Vec<f64> {
 //!     let third = 2.0 * std::f64::consts::PI / 3.0;
 //!     (0..30_000).map(|i| {
 //!         let t = w * i as f64;
-//!         3.0 * (t - k * third).sin() + 0.03 * (t + k * third + 0.3).sin()
+//!         3.0 * (t - k * third).sin() + 0.03 * (t + k * third + 0.3).sin() + noise()
 //!     }).collect()
 //! };
 //! let (ia, ib, ic) = (phase(0.0), phase(1.0), phase(2.0));
@@ -57,6 +63,7 @@
 //! # Ok::<(), motordiag_diagnose::DiagnoseError>(())
 //! ```
 
+pub mod channels;
 mod diagnoser;
 mod error;
 mod label;

@@ -115,6 +115,15 @@ pub struct ModelMeta {
     /// §10.4); absent, the generic [`crate::MAX_RESIDUAL_REL`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_residual_rel: Option<f64>,
+    /// The largest zero sequence |I₀|/|I₊| a window may show (its sensors' gain mismatch):
+    /// for a model of one motor, what its healthy logs showed with a margin; absent, the
+    /// generic [`crate::channels::MAX_ZERO_SEQUENCE_REL`] (`docs/design.md` §11).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_zero_sequence_rel: Option<f64>,
+    /// The voltages of the training windows against their currents (a model trained with
+    /// voltages): windows beyond them are not classified (`docs/design.md` §11).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub voltage_range: Option<crate::channels::VoltageRange>,
     /// How this model's window probabilities become verdicts, where it was set from the
     /// motor's own healthy logs (a model trained for one motor); absent, the most probable
     /// class and [`DiagnoserConfig::rule`](crate::DiagnoserConfig).
@@ -314,6 +323,29 @@ impl DiagnosisModel {
                 return Err(bad(
                     "feature_config.max_residual_rel",
                     format!("must be finite and above 0 (found {r})"),
+                ));
+            }
+        }
+        if let Some(r) = meta.max_zero_sequence_rel {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(bad(
+                    "feature_config.max_zero_sequence_rel",
+                    format!("must be finite and above 0 (found {r})"),
+                ));
+            }
+        }
+        if let Some(v) = &meta.voltage_range {
+            let ok = v.max_unbalance.is_finite()
+                && v.max_unbalance >= 0.0
+                && v.lag_deg.iter().all(|x| x.is_finite() && x.abs() <= 180.0)
+                && v.lag_deg[0] <= v.lag_deg[1];
+            if !ok {
+                return Err(bad(
+                    "feature_config.voltage_range",
+                    format!(
+                        "must hold a finite max_unbalance >= 0 and lag_deg [lo, hi] within -180..180 (found {} and [{}, {}])",
+                        v.max_unbalance, v.lag_deg[0], v.lag_deg[1]
+                    ),
                 ));
             }
         }

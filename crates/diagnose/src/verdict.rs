@@ -6,6 +6,7 @@ use std::fmt;
 use motordiag_features::{mean_se, MeanSe};
 use serde::Serialize;
 
+use crate::channels::ChannelIssue;
 use crate::label::{ClassLabel, Phase};
 use crate::model::DiagnosisModel;
 
@@ -79,6 +80,22 @@ pub enum CannotTell {
     Unreadable {
         /// What the feature extraction found.
         cause: String,
+    },
+    /// The channels break a law of the three-wire motor (a reversed, dead or swapped sensor,
+    /// currents with no noise, voltages that do not belong to the currents): the wiring or
+    /// the sensors, not the winding ([`crate::channels`]).
+    Wiring {
+        /// What the channels show.
+        issue: ChannelIssue,
+    },
+    /// The currents carry no noise: a synthetic signal, whose noise-scaled features (the
+    /// z-scores) divide by almost zero.
+    Noiseless {
+        /// The largest per-phase residual standard deviation relative to its fundamental
+        /// ([`crate::channels::noise_rel`]).
+        noise_rel: f64,
+        /// The smallest accepted ([`crate::channels::MIN_NOISE_REL`]).
+        floor: f64,
     },
     /// The log is shorter than one analysis window.
     TooShort {
@@ -155,6 +172,12 @@ impl fmt::Display for CannotTell {
                 "the record has a gap; the window before it holds {samples} of the {needed} samples it needs"
             ),
             CannotTell::Unreadable { cause } => write!(f, "no features: {cause}"),
+            CannotTell::Wiring { issue } => write!(f, "check the wiring: {issue}"),
+            CannotTell::Noiseless { noise_rel, floor } => write!(
+                f,
+                "the currents carry no sensor noise ({} of the fundamental left after the fit, below the {floor:.0e} any sensor leaves): the features scaled by the noise divide by almost zero; a synthetic signal? add sensor noise (`simulate --noise-pct`)",
+                if *noise_rel > 0.0 { format!("{noise_rel:.1e}") } else { "nothing".to_string() }
+            ),
             CannotTell::TooShort {
                 duration_s,
                 window_s,

@@ -335,6 +335,8 @@ pub fn model_meta(
         sample_rate_hz: (flo <= fhi).then_some([flo, fhi]),
         baseline: None,
         max_residual_rel: None,
+        max_zero_sequence_rel: None,
+        voltage_range: motordiag_diagnose::channels::VoltageRange::of(logs.iter().flatten()),
         decision: None,
     }
 }

@@ -3,6 +3,7 @@
 
 mod common;
 
+mod channels;
 mod diagnoser;
 mod model;
 mod voltage;

@@ -2,8 +2,9 @@
 //! phase voltages in the log, and says so; current-only models ignore voltages.
 
 use motordiag_classify::{ClassifierConfig, ClassifierKind, Dataset};
+use motordiag_diagnose::channels::{ChannelIssue, Quantity, VoltageRange};
 use motordiag_diagnose::{
-    DiagnoseError, Diagnoser, DiagnosisModel, FeatureSpec, ModelMeta, Verdict,
+    CannotTell, DiagnoseError, Diagnoser, DiagnosisModel, FeatureSpec, ModelMeta, Verdict,
 };
 use motordiag_features::{FeatureSet, NegativeSequenceCircuit};
 use rand::SeedableRng;
@@ -63,6 +64,7 @@ fn voltage_model() -> DiagnosisModel {
     let spec = FeatureSpec::new(FeatureSet::Voltage, 1.0).with_circuit(circuit());
     let ex = spec.extractor(10_000.0).expect("extractor");
     let (mut x, mut y, mut g) = (Vec::new(), Vec::new(), Vec::new());
+    let mut all = Vec::new();
     for (k, (u, extra)) in [(0.01, 0.0), (0.02, 0.0), (0.01, 0.01), (0.02, 0.01)]
         .into_iter()
         .enumerate()
@@ -80,6 +82,7 @@ fn voltage_model() -> DiagnosisModel {
             x.push(w.vector(FeatureSet::Voltage));
             y.push(usize::from(extra > 0.0));
             g.push(format!("log{k}"));
+            all.push(w);
         }
     }
     let data = Dataset::new(
@@ -103,6 +106,8 @@ fn voltage_model() -> DiagnosisModel {
             sample_rate_hz: Some([10_000.0, 10_000.0]),
             baseline: None,
             max_residual_rel: None,
+            max_zero_sequence_rel: None,
+            voltage_range: VoltageRange::of(&all),
             decision: None,
         },
     )
@@ -179,4 +184,97 @@ fn a_voltage_model_without_its_circuit_is_refused_naming_the_field() {
         .expect_err("refused")
         .to_string();
     assert!(msg.contains("circuit.magnetizing_h"), "{msg}");
+}
+
+/// The window verdicts of the voltage model on a healthy log (1.5 % unbalance) whose voltage
+/// channels went through `edit`.
+fn edited(edit: impl Fn(&mut [Vec<f64>; 3])) -> Vec<Verdict> {
+    let model = voltage_model();
+    let (i, mut v) = log(0.015, 0.0, 30_000, 9);
+    edit(&mut v);
+    let mut d = Diagnoser::new(&model, 10_000.0).expect("diagnoser");
+    d.push_with_voltages([&i[0], &i[1], &i[2]], [&v[0], &v[1], &v[2]])
+        .expect("push")
+        .into_iter()
+        .map(|w| w.verdict)
+        .collect()
+}
+
+fn issue(v: &[Verdict]) -> ChannelIssue {
+    assert_eq!(v.len(), 3);
+    match &v[0] {
+        Verdict::CannotTell {
+            reason: CannotTell::Wiring { issue },
+            ..
+        } => {
+            assert!(v.iter().all(|x| x.reason().is_some()), "{v:?}");
+            issue.clone()
+        }
+        other => panic!("not a wiring verdict: {other:?}"),
+    }
+}
+
+#[test]
+fn voltage_channels_that_do_not_belong_to_the_currents_are_named() {
+    let model = voltage_model();
+    let range = model.meta().voltage_range.expect("recorded at training");
+    // The training logs' lags: the circuit at 5 % slip, whatever the unbalance.
+    assert!(
+        range.lag_deg[0] > 0.0 && range.lag_deg[1] < 90.0,
+        "{range:?}"
+    );
+    assert!(
+        range.max_unbalance > 0.015 && range.max_unbalance < 0.03,
+        "{range:?}"
+    );
+    // Unedited: read (healthy).
+    for v in edited(|_| {}) {
+        assert!(matches!(v, Verdict::Healthy { .. }), "{v:?}");
+    }
+    // A dead phase c.
+    match issue(&edited(|v| v[2].iter_mut().for_each(|x| *x = 0.0))) {
+        ChannelIssue::DeadChannel {
+            quantity: Quantity::Voltage,
+            phase: motordiag_diagnose::Phase::C,
+            ..
+        } => {}
+        other => panic!("{other:?}"),
+    }
+    // Phase c's probe at 0.8 of its voltage: 6.7 % of unbalance that the currents do not show.
+    match issue(&edited(|v| v[2].iter_mut().for_each(|x| *x *= 0.8))) {
+        ChannelIssue::VoltageUnbalance { unbalance, limit } => {
+            assert!(unbalance > limit, "{unbalance} {limit}");
+            assert!((limit - (1.5 * range.max_unbalance + 0.005)).abs() < 1e-12);
+        }
+        other => panic!("{other:?}"),
+    }
+    // Rotated (vb, vc, va) and all reversed: the current's lag is off by 120° and 180°.
+    for rotate in [true, false] {
+        let got = issue(&edited(|v| {
+            if rotate {
+                v.rotate_left(1);
+            } else {
+                v.iter_mut().flatten().for_each(|x| *x = -*x);
+            }
+        }));
+        match got {
+            ChannelIssue::VoltageLag {
+                lag_deg,
+                accepted_deg,
+            } => assert!(
+                lag_deg < accepted_deg[0] || lag_deg > accepted_deg[1],
+                "{lag_deg} {accepted_deg:?}"
+            ),
+            other => panic!("{other:?}"),
+        }
+    }
+    // One probe reversed.
+    match issue(&edited(|v| v[1].iter_mut().for_each(|x| *x = -*x))) {
+        ChannelIssue::Reversed {
+            quantity: Quantity::Voltage,
+            phase: motordiag_diagnose::Phase::B,
+            ..
+        } => {}
+        other => panic!("{other:?}"),
+    }
 }

@@ -86,11 +86,13 @@ impl StatorAsymmetry {
             ("asymmetry.leakage_rel", self.leakage_rel),
         ] {
             for x in v {
-                if !(x.is_finite() && x > -1.0) {
+                // Beyond +1 a phase's resistance or leakage is more than twice the mean: not an
+                // asymmetry but another winding (or an edit gone wrong).
+                if !(x.is_finite() && x > -1.0 && x <= 1.0) {
                     return Err(TwinError::InvalidParameter {
                         name,
                         value: x,
-                        requirement: "each entry must be finite and > -1",
+                        requirement: "each entry must lie in (-1, 1] (a deviation from the phases' mean, -100 % to +100 %)",
                     });
                 }
             }

@@ -161,7 +161,13 @@ impl Supply {
                     requirement: "must be at least 2",
                 });
             }
-            non_negative("supply.harmonics.fraction", h.fraction)?;
+            if !(h.fraction.is_finite() && (0.0..=1.0).contains(&h.fraction)) {
+                return Err(TwinError::InvalidParameter {
+                    name: "supply.harmonics.fraction",
+                    value: h.fraction,
+                    requirement: "must lie in [0, 1] (a harmonic as a fraction of the fundamental)",
+                });
+            }
             if !h.phase_rad.is_finite() {
                 return Err(TwinError::InvalidParameter {
                     name: "supply.harmonics.phase_rad",

@@ -266,3 +266,46 @@ fn a_faulty_log_given_as_healthy_is_flagged_and_a_hand_edit_names_its_field() {
     }
     assert!(!d.join("m.json").exists());
 }
+
+#[test]
+fn logs_at_50_and_60_hz_are_reported_at_their_own_frequencies_with_a_warning() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let d = dir.path();
+    for (name, hz) in [("f50.mcap", "50"), ("f60.mcap", "60")] {
+        ok(
+            d,
+            &[
+                "simulate",
+                "-o",
+                name,
+                "--supply-hz",
+                hz,
+                "--duration-s",
+                "3",
+                "--noise-pct",
+                "0.5",
+            ],
+        );
+    }
+    let out = motordiag(
+        d,
+        &[
+            "calibrate",
+            "f50.mcap",
+            "f60.mcap",
+            "--motor",
+            "paper-500w",
+            "-o",
+            "p.toml",
+        ],
+    );
+    let text =
+        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("at 50.00 to 60.00 Hz"), "{text}");
+    assert!(!text.contains("55.00 Hz"), "{text}");
+    assert!(
+        text.contains("supply frequencies from 50.00 to 60.00 Hz"),
+        "{text}"
+    );
+}

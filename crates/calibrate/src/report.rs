@@ -12,12 +12,24 @@ impl MotorProfile {
         let mut s = String::new();
         let pct = |x: f64| 100.0 * x;
         let deg = |x: f64| x.to_degrees();
+        // The logs' own supply frequencies: their mean alone would put 50 and 60 Hz logs at
+        // a 55 Hz no log ran at.
+        let (lo, hi) = self
+            .supply_hz_per_log
+            .iter()
+            .fold((self.supply_hz, self.supply_hz), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        let at = if hi - lo > 0.5 {
+            format!("at {lo:.2} to {hi:.2} Hz")
+        } else {
+            format!("at {:.2} Hz", self.supply_hz)
+        };
         let _ = writeln!(
             s,
-            "calibrated on {} healthy windows of {} logs at {:.2} Hz, {} Hz sampling",
+            "calibrated on {} healthy windows of {} logs {at}, {} Hz sampling",
             self.baseline.windows,
             f.logs.len(),
-            self.supply_hz,
             self.sample_rate_hz
         );
         let scale = match f.scale_source {

@@ -111,11 +111,11 @@ pub enum CalibrateError {
         #[source]
         source: motordiag_features::FeatureError,
     },
-    /// The twin's own response could not be measured during the fit.
-    #[error("measuring the twin's response during the fit")]
+    /// The twin's own response could not be measured (during the fit or a training run).
+    #[error("measuring the motor twin's response")]
     TwinResponse(#[source] motordiag_features::FeatureError),
-    /// The twin refused a parameter set (a fit step left the physical range).
-    #[error("running the twin during the fit")]
+    /// The twin refused a parameter set or failed a run (in the fit or in training).
+    #[error("running the motor's twin")]
     Twin(#[source] motordiag_twin::TwinError),
     /// The measured current cannot be reached by this motor on this supply.
     #[error("{0}")]

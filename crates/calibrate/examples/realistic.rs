@@ -452,6 +452,24 @@ fn main() {
                 below_tp += usize::from(flagged);
             }
             if !flagged {
+                if std::env::var_os("REALISTIC_REPORT").is_some() {
+                    let marks: String = v
+                        .per_window
+                        .iter()
+                        .map(|w| match w.verdict.is_fault() {
+                            Some(true) => 'F',
+                            Some(false) => '.',
+                            None => '?',
+                        })
+                        .collect();
+                    let why = v
+                        .per_window
+                        .iter()
+                        .find_map(|w| w.verdict.reason())
+                        .map(|r| r.to_string())
+                        .unwrap_or_default();
+                    println!("  missed fault on motor {m}: {marks} {why}");
+                }
                 continue;
             }
             tp += 1;

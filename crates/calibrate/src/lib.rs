@@ -55,7 +55,7 @@ pub use profile::{
     Baseline, FeatureStats, FitSummary, HeldOut, Interference, InterferenceLog, LoadSource, LogFit,
     MotorProfile, OperatingPoint, ScaleSource,
 };
-pub use train::{fault_signature, healthy_drift_floor, train_for_motor, MotorTraining};
+pub use train::{fault_signature, healthy_drift_floor, train_for_motor, MotorTraining, DRIFT_TAIL};
 
 /// Whole analysis windows a healthy log must hold for calibration.
 pub const MIN_WINDOWS_PER_LOG: usize = 2;

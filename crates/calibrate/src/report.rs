@@ -104,7 +104,7 @@ impl MotorProfile {
         );
         let _ = writeln!(
             s,
-            "  residual gate     windows whose fit residual exceeds {:.1} % of the mean fundamental are cannot tell (healthy logs up to {:.1} %)",
+            "  residual gate     windows whose fit residual exceeds {:.1} % of the fundamental (the phase's own or the mean, the larger) are cannot tell (healthy logs up to {:.1} %)",
             pct(self.max_residual_rel.unwrap_or(f64::NAN)),
             pct(f.max_window_residual_rel)
         );

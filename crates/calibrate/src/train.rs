@@ -162,6 +162,11 @@ pub fn healthy_drift_floor(
     Ok(MeanPoint::of(profile)?.drift_floor(profile, t))
 }
 
+/// How far past the 95 % radius of the drift the training runs reach: √(−2 ln 0.001)/√(−2 ln
+/// 0.05) = 1.53, the 99.9 % radius of a 2-D Gaussian. The faults trained start at twice the
+/// 95 % radius ([`healthy_drift_floor`]), beyond it.
+pub const DRIFT_TAIL: f64 = 1.5;
+
 /// The radius of the disc that holds 95 % of a new recording's deviation, from the RMS
 /// distance `spread` of `n` logs from their mean: per axis σ̂ = spread·√(n / (2(n − 1)))
 /// (the mean of n logs takes one degree of freedom), radius √(−2 ln 0.05)·σ̂·√(1 + 1/n):
@@ -274,9 +279,13 @@ pub fn train_for_motor(
     // The unbalance moves between recordings by what calibration saw (the radius that holds
     // 95 % of new recordings), and at least by the prior drift of the mains.
     let n_logs = profile.fit.logs.len();
-    let spread = coverage_radius(profile.fit.unbalance_spread, n_logs)
-        .max(t.unbalance_drift)
-        .max(t.negative_sequence_drift * mean.y_pos / mean.y_neg);
+    // The runs reach past that radius by DRIFT_TAIL: 1.5 times the 95 % radius of a 2-D
+    // Gaussian is its 99.9 % radius, so that the healthy class's edge is not where 1 in 20 new
+    // recordings lies (docs/design.md §10.4).
+    let spread = DRIFT_TAIL
+        * coverage_radius(profile.fit.unbalance_spread, n_logs)
+            .max(t.unbalance_drift)
+            .max(t.negative_sequence_drift * mean.y_pos / mean.y_neg);
     let gain_drift = coverage_radius(gain_spread(profile), n_logs).max(t.gain_drift);
     let golden = 0.618_033_988_749_894_9;
     // Phase a's fundamental phase at the first sample of a healthy run at each operating

@@ -11,8 +11,10 @@
 //!   off by g leaves g/3);
 //! - a motor's currents turn in the supply's sequence: I₋ > I₊ is a swapped pair of channels
 //!   (or a motor turning the other way, which the model has not seen labelled so);
-//! - a phase's current or voltage far below the others' is a dead or open channel (a winding
-//!   fault moves the phases' amplitudes by per cent, not by half);
+//! - a phase's current far below the others' while the currents do not sum to zero, or a
+//!   voltage far below the others', is a dead or open channel (a severe winding fault on a
+//!   light-loaded motor can leave a phase's current at a third of the others', summing to
+//!   zero still);
 //! - a sensor leaves noise: a window with none has z-scores that divide by zero
 //!   ([`noise_rel`], a reason of its own: [`crate::CannotTell::Noiseless`]);
 //! - with voltages: a motor draws current lagging its voltage by 0–90°, and the voltages'
@@ -32,8 +34,14 @@ use crate::label::Phase;
 pub const MAX_ZERO_SEQUENCE_REL: f64 = 0.10;
 
 /// A phase whose fundamental is below this fraction of the largest phase's is a dead or open
-/// channel.
-pub const MIN_PHASE_AMPLITUDE_REL: f64 = 0.5;
+/// channel whatever the zero sequence says; below [`WEAK_PHASE_AMPLITUDE_REL`] it is one
+/// when the currents also do not sum to zero (a severe fault on a light-loaded motor can
+/// leave a phase at a third of the others, but its currents still sum to zero).
+pub const MIN_PHASE_AMPLITUDE_REL: f64 = 0.1;
+
+/// See [`MIN_PHASE_AMPLITUDE_REL`]; the voltages' only limit (a supply's phases stay within
+/// a few per cent of each other).
+pub const WEAK_PHASE_AMPLITUDE_REL: f64 = 0.5;
 
 /// Smallest per-phase noise (the residual standard deviation after the fundamental and its
 /// harmonics, relative to the fundamental's amplitude) a window may show: a 24-bit converter
@@ -198,7 +206,7 @@ impl fmt::Display for ChannelIssue {
                 amplitude_rel,
             } => write!(
                 f,
-                "phase {phase}'s {} is {:.0} % of the largest phase's: a dead, open or unplugged channel (a winding fault moves the phases by per cent, not by half)",
+                "phase {phase}'s {} is {:.0} % of the largest phase's: a dead, open or unplugged channel",
                 quantity.name(),
                 100.0 * amplitude_rel
             ),
@@ -298,9 +306,20 @@ fn check_set(
     if !(largest.is_finite() && largest > 0.0) {
         return None;
     }
+    let [zero, pos, neg] = sequences(p);
+    let zero_rel = zero.norm() / pos.norm().max(f64::MIN_POSITIVE);
     if let Some(k) = (0..3).min_by(|&i, &j| p[i].norm().total_cmp(&p[j].norm())) {
         let rel = p[k].norm() / largest;
-        if rel < MIN_PHASE_AMPLITUDE_REL {
+        // Currents: a weak phase is a dead channel when Kirchhoff says so too; voltages have
+        // no such law here, and a supply's phases do not sag by half.
+        let dead = match max_zero {
+            Some(limit) => {
+                rel < MIN_PHASE_AMPLITUDE_REL
+                    || (rel < WEAK_PHASE_AMPLITUDE_REL && zero_rel > limit)
+            }
+            None => rel < WEAK_PHASE_AMPLITUDE_REL,
+        };
+        if dead {
             return Some(ChannelIssue::DeadChannel {
                 quantity,
                 phase: Phase::ALL[k],
@@ -308,8 +327,6 @@ fn check_set(
             });
         }
     }
-    let [zero, pos, neg] = sequences(p);
-    let zero_rel = zero.norm() / pos.norm().max(f64::MIN_POSITIVE);
     // A reversed channel: flipping it leaves a balanced positive-sequence set.
     let reversal_limit = max_zero.unwrap_or(0.2);
     if zero_rel > reversal_limit {

@@ -35,17 +35,22 @@ fn residual_rel(f: &WindowFeatures) -> f64 {
 }
 
 /// The largest per-phase fit residual (RMS·√2 after the fundamental and its harmonics)
-/// relative to the mean fundamental of the three phases: the measure of a motor's own gate
-/// ([`crate::ModelMeta::max_residual_rel`]). Relative to the mean, not to each phase's own,
-/// because a fault moves the phases' amplitudes apart while the interference stays.
+/// relative to the larger of that phase's fundamental and the mean fundamental of the three:
+/// the measure of a motor's own gate ([`crate::ModelMeta::max_residual_rel`]). A fault moves
+/// the phases' amplitudes apart; interference that stays (supply-side lines) is not raised
+/// by it in the phase whose current fell, and interference that follows each phase's current
+/// (eccentricity and slot lines modulate it) not in the phase whose current rose
+/// (`docs/design.md` §10.4).
 pub fn window_residual_rel(f: &WindowFeatures) -> f64 {
     let mean = f.supply.phases.iter().map(|p| p.amplitude).sum::<f64>() / 3.0;
     f.supply
         .phases
         .iter()
-        .map(|p| p.harmonic_residual_rms * std::f64::consts::SQRT_2)
+        .map(|p| {
+            p.harmonic_residual_rms * std::f64::consts::SQRT_2
+                / p.amplitude.max(mean).max(f64::MIN_POSITIVE)
+        })
         .fold(0.0, f64::max)
-        / mean.max(f64::MIN_POSITIVE)
 }
 
 /// Settings of a [`Diagnoser`].

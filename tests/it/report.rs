@@ -569,3 +569,54 @@ fn twin_reference_follows_the_logs_motor_metadata_and_falls_back_without_it() {
         "{bare_log} vs {bare_twin}"
     );
 }
+
+#[test]
+fn report_svg_keeps_a_users_own_file_and_replaces_only_its_own_figures() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let d = dir.path();
+    ok(d, &["simulate", "-o", "h.mcap", "--duration-s", "2"]);
+    std::fs::create_dir(d.join("figs")).expect("a folder");
+    // The page of a log without voltages draws no phasor diagram, and removes an earlier
+    // one of ours; this one is the user's.
+    std::fs::write(d.join("figs/phasors.svg"), "<svg>my own drawing</svg>").expect("write");
+    std::fs::write(d.join("figs/notes.txt"), "mine too").expect("write");
+    ok(d, &["report", "h.mcap", "-o", "r.html", "--svg", "figs"]);
+    assert_eq!(
+        std::fs::read_to_string(d.join("figs/phasors.svg")).expect("still there"),
+        "<svg>my own drawing</svg>"
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("figs/notes.txt")).expect("still there"),
+        "mine too"
+    );
+    let locus = std::fs::read_to_string(d.join("figs/locus.svg")).expect("a figure");
+    assert!(locus.starts_with(motordiag_report::FIGURE_MARK), "marked");
+    // A second run replaces the figures it wrote.
+    ok(d, &["report", "h.mcap", "-o", "r.html", "--svg", "figs"]);
+    assert_eq!(
+        std::fs::read_to_string(d.join("figs/locus.svg")).expect("a figure"),
+        locus
+    );
+    let mut names: Vec<String> = std::fs::read_dir(d.join("figs"))
+        .expect("the folder")
+        .map(|e| {
+            e.expect("an entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "ami.svg",
+            "currents-twin.svg",
+            "currents.svg",
+            "locus.svg",
+            "modulus.svg",
+            "notes.txt",
+            "phasors.svg"
+        ]
+    );
+}

@@ -108,11 +108,18 @@ impl Args {
 pub fn run(cmd: CommandArgs) -> Result<()> {
     let args = cmd.eval;
     let config = args.config();
+    let inputs: Vec<&std::path::Path> = std::iter::once(config.manifest.as_path())
+        .chain(config.test.as_deref())
+        .collect();
+    if let Some(html) = &cmd.report {
+        // Early, before the long evaluation; the figures are checked when written.
+        crate::files::check_distinct(&inputs, &[html.as_path()])?;
+    }
     let ev = motordiag_experiment::evaluate(&config, &Bar::new(args.quiet))?;
     if let Some(html) = &cmd.report {
         let built = motordiag_report::evaluation_report(&ev, &config)?;
         built
-            .write(html, cmd.svg.as_deref())
+            .write(&inputs, html, cmd.svg.as_deref())
             .with_context(|| format!("writing the evaluation report {}", html.display()))?;
     }
     if args.json {

@@ -33,7 +33,9 @@ pub struct Args {
     /// Model file from `motordiag train` (default: the built-in model).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// Also write each figure as its own SVG file into this folder.
+    /// Also write each figure as its own SVG file into this folder (DIR/locus.svg, ...). A
+    /// file there is replaced only if motordiag wrote it; any other file under a figure's
+    /// name is an error, and a figure this log does not draw is removed only if ours.
     #[arg(long, value_name = "DIR")]
     pub svg: Option<PathBuf>,
     /// Length of the phase-current excerpt (s).
@@ -63,7 +65,8 @@ pub fn run(args: Args) -> Result<()> {
     };
     let (built, numbers) =
         motordiag_report::diagnosis_report(&model, &model_name, &args.file, args.excerpt_s)?;
-    built.write(&args.output, args.svg.as_deref())?;
+    // Every figure path too: a figure or an earlier one removed may be an input.
+    built.write(&inputs, &args.output, args.svg.as_deref())?;
     crate::out::outln!(
         "report: {} (locus axis ratio {:.4}, healthy twin {:.4})",
         args.output.display(),

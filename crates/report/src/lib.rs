@@ -80,7 +80,7 @@ pub use data::{
 pub use figures::{
     ami_svg, confusion_svg, heat_map_svg, locus_svg, modulus_svg, phase_currents_titled_svg, Svg,
 };
-pub use files::{stage_svg_files, write_svg_files, StagedSvgFiles};
+pub use files::{stage_svg_files, write_svg_files, StagedSvgFiles, FIGURE_MARK};
 pub use html::{render_html, Block, Report, Section};
 pub use pages::{
     diagnosis_report, evaluation_report, BuiltReport, DiagnosisFigures, REFERENCE_SEED,
@@ -162,6 +162,14 @@ pub enum ReportError {
     DuplicateFileName {
         /// The name given twice.
         name: String,
+    },
+    /// A figure would replace a file in the figure folder that motordiag did not write (one
+    /// without [`FIGURE_MARK`]), or something that is not a file.
+    NotOurFigure {
+        /// The file in the way.
+        path: std::path::PathBuf,
+        /// What it is ("a file motordiag did not write", "a folder", ...).
+        found: &'static str,
     },
     /// The log's phase voltages give no supply to drive the twin with (dead or swapped
     /// channels); the report then leaves them out.
@@ -252,6 +260,12 @@ impl std::fmt::Display for ReportError {
             Self::DuplicateFileName { name } => write!(
                 f,
                 "two figures are named {name:?}; give each figure its own name"
+            ),
+            Self::NotOurFigure { path, found } => write!(
+                f,
+                "{} is {found}: a figure folder's files are replaced only when motordiag \
+                 wrote them; move it away or give --svg another folder",
+                path.display()
             ),
             Self::UnusableVoltages { reason } => f.write_str(reason),
             Self::Experiment(e) => e.fmt(f),

@@ -40,8 +40,8 @@ pub struct BuiltReport {
     /// Every figure with its file stem for `--svg DIR`, in page order.
     pub figures: Vec<(String, Svg)>,
     /// Stems of figures this kind of page draws for some logs but not for this one (the
-    /// phasor diagram of a log without voltages): `write` removes an old `DIR/<stem>.svg`,
-    /// so that the folder never holds figures of two logs.
+    /// phasor diagram of a log without voltages): `write` removes an old `DIR/<stem>.svg`
+    /// that motordiag wrote, so that the folder never holds figures of two logs.
     pub not_drawn: Vec<String>,
 }
 
@@ -63,9 +63,17 @@ impl BuiltReport {
     /// Writes the figures into `svg_dir` (when given) and then the page to `html`, each
     /// through a temporary file renamed into place.
     ///
+    /// Nothing it writes or removes may be one of `inputs` (the log, the model, the
+    /// manifest), nor two of its outputs one file (the page and a figure). In the figure
+    /// folder it replaces only figures motordiag wrote, and of the figures this page does
+    /// not draw ([`BuiltReport::not_drawn`]) it removes only those (see
+    /// [`crate::FIGURE_MARK`]).
+    ///
     /// # Errors
-    /// A figure name that is not a plain file stem, or an I/O failure (with the path).
-    pub fn write(&self, html: &Path, svg_dir: Option<&Path>) -> Result<()> {
+    /// A figure name that is not a plain file stem, an output that is an input or another
+    /// output, a file in the figure folder that motordiag did not write
+    /// ([`ReportError::NotOurFigure`]), or an I/O failure (with the path).
+    pub fn write(&self, inputs: &[&Path], html: &Path, svg_dir: Option<&Path>) -> Result<()> {
         // Every file is written whole before any is renamed into place: a failure while
         // writing (a full disk) leaves none of them, and no folder made for them. The renames
         // come last, one by one; a rename that fails (rare: the folder vanished) can leave
@@ -74,9 +82,20 @@ impl BuiltReport {
             Some(dir) => {
                 let named: Vec<(&str, &Svg)> =
                     self.figures.iter().map(|(n, s)| (n.as_str(), s)).collect();
-                Some(crate::stage_svg_files(dir, &named)?)
+                let stale: Vec<&str> = self.not_drawn.iter().map(String::as_str).collect();
+                Some(crate::files::stage_beside(
+                    dir,
+                    &named,
+                    &stale,
+                    inputs,
+                    &[html],
+                )?)
             }
-            None => None,
+            None => {
+                motordiag_log::check_distinct(inputs, &[html])
+                    .map_err(|e| ReportError::Experiment(e.into()))?;
+                None
+            }
         };
         let io = |what: &str, source| ReportError::Io {
             context: format!("{what} {}", html.display()),
@@ -89,16 +108,6 @@ impl BuiltReport {
             .map_err(|e| io("writing", e))?;
         if let Some(staged) = staged {
             staged.commit()?;
-        }
-        for stem in svg_dir.map_or(&[][..], |_| &self.not_drawn[..]) {
-            let old = svg_dir.unwrap_or(Path::new("")).join(format!("{stem}.svg"));
-            let regular = std::fs::symlink_metadata(&old).is_ok_and(|m| m.file_type().is_file());
-            if regular {
-                std::fs::remove_file(&old).map_err(|source| ReportError::Io {
-                    context: format!("removing the earlier figure {}", old.display()),
-                    source,
-                })?;
-            }
         }
         file.commit()
             .context_with(|| format!("writing {}", html.display()))?;

@@ -475,7 +475,16 @@ impl MotorProfile {
                 ))
             }
         };
-        positive("sample_rate_hz", self.sample_rate_hz)?;
+        // The rates motordiag analyses: train --motor's runs and windows are sized by it.
+        if !motordiag_diagnose::ANALYSIS_RATE_HZ.contains(&self.sample_rate_hz) {
+            return Err(bad(
+                "sample_rate_hz",
+                format!(
+                    "must be 100 Hz to 1 MHz, the rates motordiag analyses (found {} Hz)",
+                    motordiag_diagnose::readable(self.sample_rate_hz)
+                ),
+            ));
+        }
         positive("supply_hz", self.supply_hz)?;
         let n = self.load_torque_nm.len();
         if n == 0 {

@@ -16,6 +16,12 @@ pub const FREQ_MARGIN_HZ: f64 = 2.0;
 /// Sample rates this far (relative) outside the model's training rates are still accepted.
 pub const SAMPLE_RATE_TOLERANCE: f64 = 0.01;
 
+/// Sample rates a [`Diagnoser`] takes, Hz: those motordiag imports and analyses
+/// (`motordiag_log::ANALYSIS_RATE_HZ`, the same range): 100 Hz (a few samples per period of
+/// the slowest supply) to 1 MHz (a one-second window holds a million samples per phase).
+/// Beyond it the windows cannot resolve a supply frequency, or grow without bound.
+pub const ANALYSIS_RATE_HZ: std::ops::RangeInclusive<f64> = 100.0..=1_000_000.0;
+
 /// Largest per-phase fit residual (RMS·√2, after the fundamental and its harmonics up to the
 /// 15th are removed) relative to the fundamental for a verdict: a real motor's harmonic
 /// content passes, broadband noise or an unrelated signal does not.
@@ -104,8 +110,10 @@ pub struct Diagnoser<'m> {
 impl<'m> Diagnoser<'m> {
     /// A diagnoser for samples at `sample_rate_hz`, with the default settings.
     ///
-    /// Errors when the model's features cannot be computed at this rate (a window too short
-    /// for the frequency search or the AMI lags). A rate outside those of the model's
+    /// Errors when the rate lies outside [`ANALYSIS_RATE_HZ`]
+    /// ([`DiagnoseError::RateOutOfRange`]), or the model's features cannot be computed at
+    /// this rate (a window too short for the frequency search or the AMI lags). A rate
+    /// outside those of the model's
     /// training logs ([`SAMPLE_RATE_TOLERANCE`]) is no error: every window then says
     /// "cannot tell" ([`CannotTell::OutsideSampleRate`]).
     pub fn new(model: &'m DiagnosisModel, sample_rate_hz: f64) -> Result<Self, DiagnoseError> {
@@ -118,6 +126,10 @@ impl<'m> Diagnoser<'m> {
         sample_rate_hz: f64,
         cfg: DiagnoserConfig,
     ) -> Result<Self, DiagnoseError> {
+        // First: every buffer below is sized by the rate.
+        if !ANALYSIS_RATE_HZ.contains(&sample_rate_hz) {
+            return Err(DiagnoseError::RateOutOfRange { sample_rate_hz });
+        }
         let spec = model.features();
         // Every feature changes with the rate: the AMI lags are counted in samples, the
         // ripple and noise statistics with the noise bandwidth, aliasing with the harmonics.

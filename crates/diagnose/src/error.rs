@@ -69,6 +69,12 @@ pub enum DiagnoseError {
     /// The log's sample rate does not suit the model.
     #[error("{0}")]
     SampleRate(String),
+    /// The sample rate lies outside [`crate::ANALYSIS_RATE_HZ`].
+    #[error("sample rate {} Hz: motordiag analyses 100 Hz to 1 MHz (resample the samples)", shown(.sample_rate_hz))]
+    RateOutOfRange {
+        /// The rate given (Hz).
+        sample_rate_hz: f64,
+    },
     /// The model uses the voltage features and the samples came without phase voltages.
     #[error("the model {source_name} uses the voltage features; this log has no phase voltages (va, vb, vc): record them beside the currents, or use a current-only model")]
     NoVoltages {
@@ -81,4 +87,9 @@ pub enum DiagnoseError {
     /// The classifier failed on a feature vector (a bug or a corrupt model).
     #[error("classifying a window")]
     Classify(#[source] ClassifyError),
+}
+
+/// [`motordiag_features::readable`] of a field, in the messages above.
+fn shown(x: &f64) -> String {
+    motordiag_features::readable(*x)
 }

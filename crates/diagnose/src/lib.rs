@@ -64,8 +64,8 @@ mod model;
 mod verdict;
 
 pub use diagnoser::{
-    window_residual_rel, Diagnoser, DiagnoserConfig, FREQ_MARGIN_HZ, MAX_RESIDUAL_REL,
-    SAMPLE_RATE_TOLERANCE,
+    window_residual_rel, Diagnoser, DiagnoserConfig, ANALYSIS_RATE_HZ, FREQ_MARGIN_HZ,
+    MAX_RESIDUAL_REL, SAMPLE_RATE_TOLERANCE,
 };
 pub use error::DiagnoseError;
 pub use label::{trim_float, ClassLabel, Phase};
@@ -73,6 +73,7 @@ pub use model::{
     DiagnosisModel, FeatureSpec, ModelMeta, MotorDecision, BUILTIN_MODEL_JSON,
     DEFAULT_SUPPLY_RANGE_HZ, MAX_WINDOW_S, MAX_WINDOW_SAMPLES,
 };
+pub use motordiag_features::readable;
 pub use verdict::{
     aggregate, aggregate_with_hop, AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict,
 };

@@ -40,15 +40,16 @@ pub enum FeatureError {
         value: f64,
     },
     /// The sample rate is not a positive finite number.
-    #[error("sample rate {sample_rate_hz} Hz is not a positive finite number")]
+    #[error("sample rate {} Hz is not a positive finite number", shown(.sample_rate_hz))]
     BadSampleRate {
         /// The rejected sample rate.
         sample_rate_hz: f64,
     },
     /// The window holds too few samples to resolve the lowest searched frequency.
     #[error(
-        "window of {samples} samples at {sample_rate_hz} Hz spans {periods:.2} periods of the lowest searched \
-         frequency {min_hz} Hz; at least {min_periods} are needed: use a longer window or raise the lower frequency bound"
+        "window of {samples} samples at {} Hz spans {periods:.2} periods of the lowest searched \
+         frequency {} Hz; at least {min_periods} are needed: use a longer window or raise the lower frequency bound",
+        shown(.sample_rate_hz), shown(.min_hz)
     )]
     WindowTooShort {
         /// Samples in the window.
@@ -64,8 +65,9 @@ pub enum FeatureError {
     },
     /// The frequency search range is empty, not finite, or reaches DC or Nyquist.
     #[error(
-        "frequency range {min_hz}..{max_hz} Hz is invalid at {sample_rate_hz} Hz sampling: need \
-         0 < min < max <= {limit_hz:.3} Hz (Nyquist less two frequency bins)"
+        "frequency range {}..{} Hz is invalid at {} Hz sampling: need \
+         0 < min < max <= {limit_hz:.3} Hz (Nyquist less two frequency bins)",
+        shown(.min_hz), shown(.max_hz), shown(.sample_rate_hz)
     )]
     BadFrequencyRange {
         /// Lower bound, Hz.
@@ -179,4 +181,21 @@ pub(crate) fn check_sample_rate(sample_rate_hz: f64) -> Result<()> {
     } else {
         Err(FeatureError::BadSampleRate { sample_rate_hz })
     }
+}
+
+/// A number for a message, short whatever its size: as Rust writes it when it is 0 or its
+/// magnitude lies in [1e-4, 1e9) (`0.5`, `60`, `1000000`), else in scientific notation
+/// (`1e-300`, `1e12`, `-4e9`): never hundreds of digits.
+pub fn readable(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// [`readable`] of a field, in the messages above.
+fn shown(x: &f64) -> String {
+    readable(*x)
 }

@@ -217,6 +217,40 @@ fn a_supply_outside_the_training_range_cannot_tell() {
 }
 
 #[test]
+fn a_sample_rate_motordiag_does_not_analyse_is_a_typed_error_before_any_buffer() {
+    // 1e12 Hz sized the buffers of a window to terabytes (the monitor example grew to
+    // 4.4 GB in 10 s).
+    let model = DiagnosisModel::builtin();
+    for fs in [
+        1e12,
+        1e7,
+        1_000_000.5,
+        99.0,
+        0.0,
+        -1e4,
+        f64::NAN,
+        f64::INFINITY,
+    ] {
+        match Diagnoser::new(&model, fs) {
+            Err(e @ motordiag_diagnose::DiagnoseError::RateOutOfRange { .. }) => {
+                let text = e.to_string();
+                assert!(text.contains("100 Hz to 1 MHz"), "{fs}: {text}");
+                assert!(text.len() < 120, "a short number: {text}");
+            }
+            other => panic!("{fs} Hz: {other:?}"),
+        }
+    }
+    let e = Diagnoser::new(&model, 1e12).unwrap_err().to_string();
+    assert!(e.starts_with("sample rate 1e12 Hz"), "{e}");
+    for fs in [100.0, 1e6] {
+        assert!(
+            motordiag_diagnose::ANALYSIS_RATE_HZ.contains(&fs),
+            "{fs} Hz is analysed"
+        );
+    }
+}
+
+#[test]
 fn a_sample_rate_outside_the_training_rates_cannot_tell_with_what_to_do() {
     // The built-in model with its training rates narrowed to 5-10 kHz.
     let mut v: serde_json::Value =

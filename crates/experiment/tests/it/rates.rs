@@ -91,3 +91,12 @@ fn currents_too_large_to_analyse_are_named_not_called_infinite() {
     assert!(err.contains("too large to analyse"), "{err}");
     assert!(err.contains("big.mcap") && !err.contains("inf"), "{err}");
 }
+
+#[test]
+fn the_reader_and_the_diagnoser_bound_the_same_rates() {
+    // Two crates that do not depend on each other each hold the range; they must agree.
+    assert_eq!(
+        motordiag_log::ANALYSIS_RATE_HZ,
+        motordiag_diagnose::ANALYSIS_RATE_HZ
+    );
+}

@@ -125,3 +125,84 @@ fn report_and_evaluate_svg_leave_no_folder_when_the_page_cannot_be_written() {
     assert!(err.contains("nodir"), "{err}");
     assert!(!d.join("efigs").exists());
 }
+
+#[test]
+fn every_writer_past_ulimit_f_fails_with_one_error_and_leaves_no_temporary_file() {
+    // Under `ulimit -f` the kernel sends SIGXFSZ on a write past the limit; left at its
+    // default it killed each writer with its `.NAME.PID.XXXX.tmp` in place. motordiag
+    // catches it, so the write fails with EFBIG and the temporary file goes, as on a full
+    // disk. No `trap` here: the shell leaves SIGXFSZ at its default.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(d, &["simulate", "-o", "log.mcap", "--duration-s", "2"]);
+    ok(
+        d,
+        &[
+            "calibrate",
+            "log.mcap",
+            "--motor",
+            "paper-500w",
+            "-o",
+            "p.toml",
+        ],
+    );
+    std::fs::write(d.join("s.csv"), "ia,ib,ic\n1,-0.5,-0.5\n0,1,-1\n").unwrap();
+    let cases: &[&[&str]] = &[
+        &["simulate", "-o", "x.mcap", "--duration-s", "1"],
+        &["simulate", "--csv", "x.csv", "--duration-s", "1"],
+        &["export", "log.mcap", "-o", "x.csv"],
+        &[
+            "import",
+            "s.csv",
+            "--sample-rate-hz",
+            "1000",
+            "-o",
+            "x.mcap",
+        ],
+        &["report", "log.mcap", "-o", "x.html"],
+        &["train", "--motor", "p.toml", "-o", "x.json", "-q"],
+        &[
+            "motor",
+            "--power-kw",
+            "0.5",
+            "--voltage-v",
+            "400",
+            "--current-a",
+            "1.2",
+            "--speed-rpm",
+            "1400",
+            "--supply-hz",
+            "50",
+            "-o",
+            "x.toml",
+        ],
+        &[
+            "calibrate",
+            "log.mcap",
+            "--motor",
+            "paper-500w",
+            "-o",
+            "x.toml",
+        ],
+    ];
+    let before = names(d);
+    for args in cases {
+        let quoted: Vec<String> = args.iter().map(|a| format!("'{a}'")).collect();
+        let out = Command::new("bash")
+            .arg("-c")
+            .arg(format!(
+                "ulimit -f 0 && exec '{}' {}",
+                env!("CARGO_BIN_EXE_motordiag"),
+                quoted.join(" ")
+            ))
+            .current_dir(d)
+            .output()
+            .expect("bash runs");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
+        assert_eq!(errors.len(), 1, "{args:?}: {err}");
+        assert!(errors[0].contains("too large"), "{args:?}: {err}");
+        assert_eq!(names(d), before, "{args:?} left a file");
+    }
+}

@@ -350,6 +350,10 @@ pub fn live_temp_files() -> Vec<PathBuf> {
 
 /// Removes, on SIGINT or SIGTERM, every temporary file of an uncommitted [`AtomicFile`],
 /// then exits with status 128 + the signal (130, 143), as a shell reports a killed command.
+/// It also catches SIGXFSZ (a write past `ulimit -f`), which would otherwise kill the
+/// process with its temporary files in place: the write fails with `EFBIG` instead ("File
+/// too large"), and the output is dropped and its temporary file removed, as on a full
+/// disk.
 ///
 /// A thread waits for the signals, so that the removal runs outside a signal handler. Call
 /// it once at the start of a program (later calls do nothing); without it, a signal kills
@@ -365,7 +369,14 @@ pub fn install_cleanup_on_signal() -> Result<(), LogError> {
         if *done {
             return Ok(());
         }
-        use signal_hook::consts::{SIGINT, SIGTERM};
+        use signal_hook::consts::{SIGINT, SIGTERM, SIGXFSZ};
+        // A handler that only sets a flag no one reads: with SIGXFSZ caught, not left at
+        // its default (terminate), the kernel fails the write with EFBIG.
+        signal_hook::flag::register(
+            SIGXFSZ,
+            std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)),
+        )
+        .map_err(|e| LogError::io("installing the signal handler", e))?;
         let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])
             .map_err(|e| LogError::io("installing the signal handler", e))?;
         std::thread::Builder::new()

@@ -19,7 +19,7 @@ fuzz_target!(|data: &[u8]| {
         assert!(verdict.decided <= verdict.windows);
         for w in &verdict.per_window {
             let p = w.verdict.probability();
-            assert!((0.0..=1.0).contains(&p) || p.is_nan(), "{w:?}");
+            assert!((0.0..=1.0).contains(&p), "{w:?}");
             assert!(w.supply_hz.is_none_or(f64::is_finite), "{w:?}");
         }
     }

@@ -63,7 +63,7 @@ fn a_full_device_is_an_error_line() {
         .map(|s| s.success())
         .unwrap_or(false);
     if !made {
-        eprintln!("skipped: mknod needs root");
+        crate::common::missing_environment("mknod failed (it needs root)");
         return;
     }
     let out = Command::new(env!("CARGO_BIN_EXE_motordiag"))

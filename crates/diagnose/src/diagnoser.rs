@@ -395,10 +395,24 @@ impl<'m> Diagnoser<'m> {
         if let Some(reason) = self.gate(f) {
             return Ok(judged(Verdict::cannot_tell(reason), Vec::new(), None));
         }
+        // A feature that is not finite (the voltage features of a window whose voltages gave
+        // none) would come out of the classifier as a NaN probability: no verdict.
+        let x = self.model.classifier_input(f);
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            let names = self.model.features().set.names(f.ami.values.len());
+            let name = names.get(i).map_or("?", String::as_str);
+            return Ok(judged(
+                Verdict::cannot_tell(CannotTell::Unreadable {
+                    cause: format!("feature {name} is {}", x[i]),
+                }),
+                Vec::new(),
+                None,
+            ));
+        }
         let p = self
             .model
             .classifier()
-            .predict(&self.model.classifier_input(f))
+            .predict(&x)
             .map_err(DiagnoseError::Classify)?;
         let (class, probability) = match self.model.meta().decision {
             // A motor's own decision: fault when the fault classes together pass its
@@ -421,6 +435,15 @@ impl<'m> Diagnoser<'m> {
             }
             _ => (p.class, p.confidence()),
         };
+        if !(0.0..=1.0).contains(&probability) {
+            return Ok(judged(
+                Verdict::cannot_tell(CannotTell::Unreadable {
+                    cause: format!("the classifier gave a probability of {probability}"),
+                }),
+                Vec::new(),
+                None,
+            ));
+        }
         let verdict = Verdict::of_class(self.model, class, probability);
         let probabilities = if p.probabilities.is_empty() {
             p.scores
@@ -474,5 +497,52 @@ impl<'m> Diagnoser<'m> {
             }
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    #[test]
+    fn a_feature_that_is_not_finite_is_no_verdict_and_never_a_nan_probability() {
+        let model = DiagnosisModel::builtin();
+        let fs = 10_000.0;
+        let diag = Diagnoser::new(&model, fs).unwrap();
+        let ex = model.features().extractor(fs).unwrap();
+        let n = ex.window_len();
+        let phase = |k: f64| -> Vec<f64> {
+            (0..n)
+                .map(|i| {
+                    let t = i as f64 / fs;
+                    3.0 * (std::f64::consts::TAU * (40.0 * t - k / 3.0)).sin()
+                })
+                .collect()
+        };
+        let (a, b, c) = (phase(0.0), phase(1.0), phase(2.0));
+        let good = ex.window([&a, &b, &c]).unwrap();
+        let window = |f: WindowFeatures| StreamWindow {
+            start_sample: 0,
+            len_samples: n,
+            outcome: Ok(f),
+        };
+        let read = diag.judge(&window(good.clone())).unwrap();
+        assert!(read.class_index.is_some(), "{read:?}");
+        let mut bad = good;
+        bad.rms_imbalance = f64::NAN;
+        bad.ami.values.iter_mut().for_each(|v| *v = f64::NAN);
+        let v = diag.judge(&window(bad)).unwrap();
+        match v.verdict.reason() {
+            Some(CannotTell::Unreadable { cause }) => {
+                assert!(
+                    cause.starts_with("feature ") && cause.ends_with("NaN"),
+                    "{cause}"
+                )
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(v.verdict.probability(), 0.0);
     }
 }

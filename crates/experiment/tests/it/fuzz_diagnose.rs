@@ -18,7 +18,7 @@ fn diagnose_is_total(model: &DiagnosisModel, bytes: &[u8]) -> bool {
             assert!(verdict.decided <= verdict.windows);
             for w in &verdict.per_window {
                 let p = w.verdict.probability();
-                assert!((0.0..=1.0).contains(&p) || p.is_nan(), "{w:?}");
+                assert!((0.0..=1.0).contains(&p), "{w:?}");
                 assert!(w.supply_hz.is_none_or(f64::is_finite), "{w:?}");
             }
             true
@@ -45,7 +45,7 @@ fn conformance_dir() -> Option<PathBuf> {
 #[test]
 fn diagnose_bytes_is_total_on_the_conformance_files() {
     let Some(dir) = conformance_dir() else {
-        eprintln!("skipping: no MCAP conformance folder (set MCAP_CONFORMANCE_DIR)");
+        crate::missing_environment("no MCAP conformance folder (set MCAP_CONFORMANCE_DIR)");
         return;
     };
     let model = DiagnosisModel::builtin();

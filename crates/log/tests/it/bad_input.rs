@@ -67,7 +67,7 @@ fn lz4_chunks_give_an_unsupported_compression_error() {
 #[test]
 fn conformance_files_never_panic() {
     let Some(dir) = conformance::conformance_dir() else {
-        eprintln!("skipping: no MCAP conformance folder (see conformance::conformance_dir)");
+        crate::missing_environment("no MCAP conformance folder (see conformance::conformance_dir)");
         return;
     };
     let entries = std::fs::read_dir(&dir).expect("ls");

@@ -186,10 +186,10 @@ fn actual(i: &Inspection) -> Expected {
 #[test]
 fn inspect_agrees_with_the_expected_records_of_every_conformance_file() {
     let Some(dir) = conformance_dir() else {
-        eprintln!(
-            "skipping: no MCAP conformance folder (../../../shared/mcap-conformance from {}, or $MCAP_CONFORMANCE_DIR)",
+        crate::missing_environment(&format!(
+            "no MCAP conformance folder (../../../shared/mcap-conformance from {}, or $MCAP_CONFORMANCE_DIR)",
             env!("CARGO_MANIFEST_DIR")
-        );
+        ));
         return;
     };
     let config = ReadConfig::default().check().expect("config");

@@ -2,6 +2,10 @@
 
 use super::*;
 
+/// What a test of the official Python reader skips without it (`.ci/run` creates the venv).
+const NO_PYTHON: &str =
+    "MOTORDIAG_PYTHON is not set (a python with tests/python/requirements.txt; .ci/run makes one)";
+
 #[test]
 fn inspect_reports_our_file() {
     let log = noisy_log(2000, 10_000.0, 5);
@@ -41,10 +45,7 @@ fn inspect_reports_our_file() {
 #[test]
 fn python_mcap_reader_decodes_our_files() {
     let Some(python) = std::env::var_os("MOTORDIAG_PYTHON") else {
-        if std::env::var_os("CI").is_some() {
-            panic!("MOTORDIAG_PYTHON is not set but CI is: run .ci/run, which creates the venv");
-        }
-        eprintln!("skipping: set MOTORDIAG_PYTHON to a python with tests/python/requirements.txt");
+        crate::missing_environment(NO_PYTHON);
         return;
     };
     let script = workspace_root().join("tests/python/read_currents.py");
@@ -310,7 +311,11 @@ fn records_with_trailing_fields_are_read_like_plain_ones() {
         assert_eq!(info.attachments[0].name, "notes.txt");
         assert!(info.problems.is_empty(), "{chunk:?}: {:?}", info.problems);
         // The official reader agrees that the file is valid, when it is at hand.
-        if let Some(python) = std::env::var_os("MOTORDIAG_PYTHON") {
+        let python = std::env::var_os("MOTORDIAG_PYTHON");
+        if python.is_none() {
+            crate::missing_environment(NO_PYTHON);
+        }
+        if let Some(python) = python {
             let dir = tempfile::tempdir().expect("tempdir");
             let path = dir.path().join("padded.mcap");
             std::fs::write(&path, &bytes).expect("write");
@@ -339,10 +344,7 @@ fn records_with_trailing_fields_are_read_like_plain_ones() {
 #[test]
 fn python_mcap_reader_validates_crcs_and_indexes_of_many_chunks() {
     let Some(python) = std::env::var_os("MOTORDIAG_PYTHON") else {
-        if std::env::var_os("CI").is_some() {
-            panic!("MOTORDIAG_PYTHON is not set but CI is: run .ci/run, which creates the venv");
-        }
-        eprintln!("skipping: set MOTORDIAG_PYTHON to a python with tests/python/requirements.txt");
+        crate::missing_environment(NO_PYTHON);
         return;
     };
     let script = r#"
@@ -409,10 +411,7 @@ print("ok")
 #[test]
 fn python_mcap_reader_decodes_a_log_with_voltages() {
     let Some(python) = std::env::var_os("MOTORDIAG_PYTHON") else {
-        if std::env::var_os("CI").is_some() {
-            panic!("MOTORDIAG_PYTHON is not set but CI is: run .ci/run, which creates the venv");
-        }
-        eprintln!("skipping: set MOTORDIAG_PYTHON to a python with tests/python/requirements.txt");
+        crate::missing_environment(NO_PYTHON);
         return;
     };
     let log = noisy_log(300, 2000.0, 23);

@@ -111,7 +111,7 @@ fn character_device_output_is_written_directly_and_stays_a_device() {
         .status()
         .expect("mknod");
     if !made.success() {
-        eprintln!("skipping: mknod needs root here");
+        crate::missing_environment("mknod failed (it needs root)");
         return;
     }
     let direct = write_through(&dev, b"time_ns,ia,ib,ic\n").expect("write to device");

@@ -62,12 +62,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             w.write(&batch).map_err(LogError::sink)
         })
         .and_then(|outcome| w.finish().map(|_| outcome).map_err(LogError::sink))
-        .with_context(|| {
-            format!(
-                "exporting currents from {} to {}",
+        .map_err(|e| {
+            // The one command that can keep gaps says how.
+            let hint = if matches!(e, LogError::Gap { .. }) && !args.allow_gaps {
+                " (--allow-gaps keeps them as gaps in the CSV)"
+            } else {
+                ""
+            };
+            anyhow::Error::new(e).context(format!(
+                "exporting currents from {} to {}{hint}",
                 args.file.display(),
                 args.output.display()
-            )
+            ))
         })?
     };
     file.commit()

@@ -268,6 +268,18 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
         .currents
         .context("the written file has no current channel (a bug)")?;
     if let Some(err) = currents.error {
+        // Most spacings "gaps": the rate given is not the one the times have.
+        let t = &currents.timing;
+        let span_ns = t.last_time_ns.saturating_sub(t.first_time_ns);
+        if args.time_column.is_some() && span_ns > 0 && 2 * t.gaps.count > t.sample_count {
+            let measured_hz = (t.sample_count - 1) as f64 * 1e9 / span_ns as f64;
+            bail!(
+                "--sample-rate-hz {} disagrees with the time column, whose times give {} Hz \
+                 over the file: give the rate the times have ({err})",
+                motordiag_diagnose::readable(args.sample_rate_hz),
+                motordiag_diagnose::readable((measured_hz * 1e3).round() / 1e3)
+            );
+        }
         bail!("the samples do not form a usable log: {err}");
     }
     if let Some(w) = currents

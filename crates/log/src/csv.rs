@@ -439,8 +439,19 @@ impl<R: Read> CsvReader<R> {
         let delimiter = config
             .delimiter
             .unwrap_or_else(|| detect_delimiter(&String::from_utf8_lossy(&first)));
+        // Rows end at `\n` (a `\r` before it is trimmed with the last cell): with the
+        // parser's CRLF default, a row ended at its `\r` and the `\n` was counted with the
+        // next, so every line number of a CRLF file came one too low. A file of `\r` alone
+        // (classic Mac) keeps the default, which reads it.
+        let cr_only = first.windows(2).any(|w| w[0] == b'\r' && w[1] != b'\n');
+        let terminator = if cr_only {
+            ::csv::Terminator::CRLF
+        } else {
+            ::csv::Terminator::Any(b'\n')
+        };
         let inner = ::csv::ReaderBuilder::new()
             .delimiter(delimiter)
+            .terminator(terminator)
             .has_headers(false)
             .trim(::csv::Trim::All)
             .flexible(true)
@@ -622,10 +633,18 @@ impl<R: Read> CsvReader<R> {
 
     /// Reads one record; a blank line before it (or before the end) is an error.
     fn read(&mut self, record: &mut ::csv::StringRecord) -> Result<bool, CsvError> {
-        let more = self
-            .inner
-            .read_record(record)
-            .map_err(|e| self.csv_error(e))?;
+        let more = loop {
+            let more = self
+                .inner
+                .read_record(record)
+                .map_err(|e| self.csv_error(e))?;
+            // A line of only `\r` (or blanks) at the end of a CRLF file: one empty cell,
+            // skipped as the parser skips an empty line (one between rows is an error below).
+            let blank = more && record.len() == 1 && record.get(0) == Some("");
+            if !blank || self.inner.get_ref().found.is_some() {
+                break more;
+            }
+        };
         // The parser reports the line of a record after blank lines as that of the first
         // blank line; records before the first blank line have their true lines.
         let reported = record.position().map_or(0, |p| p.line());

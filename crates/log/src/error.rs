@@ -138,7 +138,7 @@ pub enum LogError {
         count: u64,
     },
     /// Samples are missing: the spacing jumps.
-    #[error("{count} gap(s) in the samples; the first after sample {index}: {gap_ns} ns between samples where {expected_ns:.1} ns is expected; allow gaps explicitly if that is intended")]
+    #[error("{count} gap(s) in the samples; the first after sample {index}: {gap_ns} ns between samples where {expected_ns:.1} ns is expected: samples are missing there, or the sample rate is not the one the times have")]
     Gap {
         /// Zero-based index of the sample before the first gap.
         index: u64,
@@ -209,7 +209,7 @@ pub enum LogError {
         index: u64,
     },
     /// A sample rate outside [`ANALYSIS_RATE_HZ`](crate::ANALYSIS_RATE_HZ).
-    #[error("{what}: sample rate {sample_rate_hz} Hz; motordiag takes 100 Hz to 1 MHz (resample the log)")]
+    #[error("{what}: sample rate {} Hz; motordiag takes 100 Hz to 1 MHz (resample the log)", shown(.sample_rate_hz))]
     RateOutOfRange {
         /// Where the rate came from (a flag, a file).
         what: String,
@@ -300,5 +300,17 @@ fn list(items: &[String]) -> String {
         "(none)".to_owned()
     } else {
         items.join(", ")
+    }
+}
+
+/// A number for a message, short whatever its size: as Rust writes it when it is 0 or its
+/// magnitude lies in [1e-4, 1e9), else in scientific notation (`1e-300`, not 300 digits).
+/// (`motordiag_features::readable`, which this crate does not depend on.)
+fn shown(x: &f64) -> String {
+    let a = x.abs();
+    if *x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
     }
 }

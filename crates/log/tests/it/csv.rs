@@ -393,3 +393,42 @@ fn time_units_convert_to_integer_nanoseconds() {
         "exact integers"
     );
 }
+
+#[test]
+fn a_crlf_file_has_the_line_numbers_and_samples_of_its_lf_copy() {
+    // The parser's CRLF default ended a row at its `\r` and counted the `\n` with the next:
+    // every line number of a CRLF file came one too low.
+    let (text, rows) = table(10, ",", true);
+    let crlf = |t: &str| t.replace('\n', "\r\n");
+    // Whole files read the same, a trailing blank CRLF line included; a quoted cell too.
+    let d = read(&crlf(&text), &CsvConfig::default()).expect("CRLF reads");
+    assert_currents(&d, &rows, 1.0);
+    let d = read(&(crlf(&text) + "\r\n"), &CsvConfig::default()).expect("a last blank line");
+    assert_currents(&d, &rows, 1.0);
+    let quoted = text
+        .replacen("t,ia", "\"t\",ia", 1)
+        .replacen("vc\n", "\"vc\"\n", 1);
+    let d = read(&crlf(&quoted), &CsvConfig::default()).expect("quoted header cells");
+    assert_currents(&d, &rows, 1.0);
+    let lines: Vec<&str> = text.lines().collect();
+    let mut bad_cell = lines.clone();
+    bad_cell[4] = "0.1,2,x,3,4,5,6";
+    let mut short = lines.clone();
+    short[6] = "0.1,2.0";
+    let mut blank = lines.clone();
+    blank.insert(5, "");
+    for (edited, line) in [(bad_cell, "line 5"), (short, "line 7"), (blank, "line 6")] {
+        let lf = edited.join("\n") + "\n";
+        let lf_err = read(&lf, &CsvConfig::default())
+            .expect_err("an error")
+            .to_string();
+        let crlf_err = read(&crlf(&lf), &CsvConfig::default())
+            .expect_err("an error")
+            .to_string();
+        assert!(lf_err.starts_with(line), "{lf_err}");
+        assert_eq!(crlf_err, lf_err);
+    }
+    // A file of `\r` alone (classic Mac) still reads.
+    let d = read(&text.replace('\n', "\r"), &CsvConfig::default()).expect("CR reads");
+    assert_currents(&d, &rows, 1.0);
+}

@@ -85,6 +85,17 @@ pub enum ClassifyError {
         /// `"train"` or `"test"`.
         side: &'static str,
     },
+    /// A fold of the SVM's inner grid-search cross-validation (whole groups held out) leaves
+    /// fewer than two classes to train on: some class has all its rows in one group.
+    #[error("the SVM's (C, γ) search holds out whole groups of logs in turn, and its fold {fold} leaves {found} class(es) to train on ({groups} groups in all): give every class logs in at least two groups (more seeds or conditions)")]
+    InnerFoldTooFewClasses {
+        /// Fold index (from 0).
+        fold: usize,
+        /// Classes on its training side.
+        found: usize,
+        /// Groups in the training data.
+        groups: usize,
+    },
     /// Training data of a fold hold fewer than two classes.
     #[error("the training data hold {found} class(es); at least 2 are needed")]
     TooFewTrainingClasses {

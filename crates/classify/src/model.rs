@@ -465,17 +465,22 @@ impl ModelFile {
     /// Parses a model file, checking the version first and the model's consistency after.
     pub fn from_json(text: &str) -> Result<Self> {
         let value: serde_json::Value = serde_json::from_str(text)?;
-        let found = value
-            .get("format_version")
-            .and_then(serde_json::Value::as_u64);
-        match found {
+        let Some(version) = value.get("format_version") else {
+            return Err(ClassifyError::CorruptModel {
+                reason: "no format_version field".into(),
+            });
+        };
+        match version.as_u64() {
             Some(MODEL_FORMAT_VERSION) => Ok(serde_json::from_value(value)?),
             Some(found) => Err(ClassifyError::UnsupportedModelVersion {
                 found,
                 supported: MODEL_FORMAT_VERSION,
             }),
             None => Err(ClassifyError::CorruptModel {
-                reason: "no integer format_version field".into(),
+                reason: format!(
+                    "format_version is {version}, not a version number (this motordiag reads \
+                     version {MODEL_FORMAT_VERSION})"
+                ),
             }),
         }
     }

@@ -492,6 +492,18 @@ impl SvmModel {
             cfg.cv_folds.min(n_groups),
             cfg.seed,
         )?;
+        // The grid search holds out whole groups: a class all in one group is then missing
+        // from a fold's training side (two logs of two classes: each fold holds one class).
+        for (fold, f) in folds.iter().enumerate() {
+            let found = data.present(&f.train).len();
+            if found < 2 {
+                return Err(ClassifyError::InnerFoldTooFewClasses {
+                    fold,
+                    found,
+                    groups: n_groups,
+                });
+            }
+        }
         let class_names: Vec<String> = (0..data.n_classes).map(|c| c.to_string()).collect();
         // Grid order: C outer, γ inner.
         let mut search: Vec<Option<GridPoint>> = vec![None; cfg.c_grid.len() * gammas.len()];

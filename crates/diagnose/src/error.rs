@@ -40,6 +40,14 @@ pub enum DiagnoseError {
         /// What is wrong with it.
         reason: String,
     },
+    /// The model file holds a key that nothing reads (a misspelt field name).
+    #[error("the model {source_name}: unknown key `{key}`; correct or remove it")]
+    UnknownKey {
+        /// Where the model came from.
+        source_name: String,
+        /// The key, as a dotted path (`model.classifier.foo`; array positions as numbers).
+        key: String,
+    },
     /// Reading a model file failed.
     #[error("reading the model {path}")]
     ReadModel {

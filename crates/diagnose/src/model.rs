@@ -173,6 +173,19 @@ impl DiagnosisModel {
                 source: e,
             }
         })?;
+        // As the TOML files: a key nothing reads is refused (a misspelt field would be
+        // ignored, and its default used without a word).
+        let input: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| DiagnoseError::ModelMeta {
+                source_name: source.to_string(),
+                source: e,
+            })?;
+        if let Some(key) = unknown_key(&input, &reread) {
+            return Err(DiagnoseError::UnknownKey {
+                source_name: source.to_string(),
+                key,
+            });
+        }
         Self::check(file, meta, source)
     }
 
@@ -461,4 +474,68 @@ impl DiagnosisModel {
         }
         x
     }
+}
+
+/// A model file's JSON as the model types read and write it back (`None`: it does not parse).
+fn reread(value: &serde_json::Value) -> Option<serde_json::Value> {
+    let file: ModelFile = serde_json::from_value(value.clone()).ok()?;
+    let meta: ModelMeta = serde_json::from_value(file.feature_config.clone()).ok()?;
+    let mut out = serde_json::to_value(&file).ok()?;
+    out["feature_config"] = serde_json::to_value(&meta).ok()?;
+    Some(out)
+}
+
+/// The first key of `input` (as `model.classifier.foo`) that the types behind `reread` do
+/// not read. A key missing from what they write back is either unknown or a field left out
+/// at its default; a value no field could hold tells them apart: a known field refuses it,
+/// an unknown key is ignored whatever it holds.
+fn unknown_key(
+    input: &serde_json::Value,
+    reread: &dyn Fn(&serde_json::Value) -> Option<serde_json::Value>,
+) -> Option<String> {
+    fn walk(
+        input: &serde_json::Value,
+        out: &serde_json::Value,
+        pointer: &str,
+        found: &mut dyn FnMut(&str) -> bool,
+    ) -> Option<String> {
+        match (input, out) {
+            (serde_json::Value::Object(i), serde_json::Value::Object(o)) => {
+                for (k, v) in i {
+                    let p = format!("{pointer}/{}", k.replace('~', "~0").replace('/', "~1"));
+                    match o.get(k) {
+                        Some(w) => {
+                            if let Some(key) = walk(v, w, &p, found) {
+                                return Some(key);
+                            }
+                        }
+                        None if !v.is_null() && found(&p) => return Some(p),
+                        None => {}
+                    }
+                }
+                None
+            }
+            (serde_json::Value::Array(i), serde_json::Value::Array(o)) => i
+                .iter()
+                .zip(o)
+                .enumerate()
+                .find_map(|(n, (v, w))| walk(v, w, &format!("{pointer}/{n}"), found)),
+            _ => None,
+        }
+    }
+    let out = reread(input)?;
+    let mut ignored = |pointer: &str| {
+        let mut probe = input.clone();
+        if let Some(v) = probe.pointer_mut(pointer) {
+            *v = serde_json::Value::String("\u{1}no field holds this".into());
+        }
+        reread(&probe).is_some()
+    };
+    walk(input, &out, "", &mut ignored).map(|p| {
+        p.trim_start_matches('/')
+            .split('/')
+            .map(|k| k.replace("~1", "/").replace("~0", "~"))
+            .collect::<Vec<_>>()
+            .join(".")
+    })
 }

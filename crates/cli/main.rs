@@ -28,7 +28,9 @@ fn main() -> ExitCode {
         // The reader of standard output went away (`| head`): stop quietly, as `rg` does.
         Err(err) if err.chain().any(closed_pipe) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {err:#}");
+            // Not eprintln!: standard error may be the closed pipe too (`2>&1 | head`).
+            use std::io::Write as _;
+            let _ = writeln!(std::io::stderr(), "error: {err:#}");
             ExitCode::FAILURE
         }
     }
@@ -36,6 +38,16 @@ fn main() -> ExitCode {
 
 /// Whether an error in a chain is a closed pipe (standard output, or an output `-`).
 fn closed_pipe(e: &(dyn std::error::Error + 'static)) -> bool {
-    e.downcast_ref::<std::io::Error>()
-        .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    let broken = |io: &std::io::Error| io.kind() == std::io::ErrorKind::BrokenPipe;
+    if let Some(io) = e.downcast_ref::<std::io::Error>() {
+        return broken(io);
+    }
+    // A transparent I/O error (`simulate --csv -`'s rows) hides the io::Error from the
+    // chain: it is the variant's own field, not its source; and a context's cause is a
+    // boxed error, which is its own type.
+    use motordiag_experiment::ExperimentError;
+    let experiment = e
+        .downcast_ref::<ExperimentError>()
+        .or_else(|| e.downcast_ref::<Box<ExperimentError>>().map(|b| &**b));
+    matches!(experiment, Some(ExperimentError::Io(io)) if broken(io))
 }

@@ -32,6 +32,9 @@ fn a_closed_pipe_ends_the_program_quietly() {
             "diagnose", "--json", "m.mcap", "m.mcap", "m.mcap", "m.mcap", "m.mcap", "m.mcap",
             "m.mcap", "m.mcap",
         ][..],
+        // The outputs `-`: simulate's CSV exited 1 with "Broken pipe".
+        &["simulate", "--csv", "-", "--duration-s", "30"][..],
+        &["export", "m.mcap", "-o", "-"][..],
     ] {
         let mut child = Command::new(env!("CARGO_BIN_EXE_motordiag"))
             .args(args)
@@ -80,4 +83,46 @@ fn a_full_device_is_an_error_line() {
         "{err}"
     );
     assert!(!err.contains("panicked"));
+}
+
+#[test]
+fn simulate_csv_into_a_closed_pipe_that_is_also_standard_error_exits_0_quietly() {
+    // `simulate --csv - 2>&1 | head -1` exited 101: the error line about the closed pipe
+    // panicked on the closed standard error.
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "'{}' simulate --csv - --duration-s 30 2>&1 | head -1; echo \"exit ${{PIPESTATUS[0]}}\"",
+            env!("CARGO_BIN_EXE_motordiag")
+        ))
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    assert!(lines[0].starts_with("t_s,ia,ib,ic"), "{text}");
+    assert_eq!(lines[1], "exit 0", "{text}");
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn an_output_through_procs_magic_link_to_our_pipe_is_written_directly() {
+    // `--csv /dev/stdout` failed creating a temporary file in /proc/self/fd/: the link's
+    // text (`pipe:[…]`) names no file. Here the link is to the test's own pipe.
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_motordiag"))
+        .args(["simulate", "--csv", "/proc/self/fd/1", "--duration-s", "1"])
+        .current_dir(dir.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.starts_with("t_s,ia,ib,ic"), "{text:.200}");
+    assert_eq!(text.lines().count(), 10_001, "a header and 1 s at 10 kHz");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }

@@ -157,22 +157,26 @@ impl AtomicFile {
                 target: target.to_path_buf(),
             });
         }
+        // A FIFO, a device or a socket, asked of the kernel first: it follows /proc's magic
+        // links (`/dev/stdout` → `/proc/self/fd/1` → `pipe:[…]`), whose text names no path.
+        if let Ok(m) = std::fs::metadata(target) {
+            if is_special(&m) {
+                let file = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(target)
+                    .map_err(|e| LogError::io("opening the output for writing", e))?;
+                return Ok(Self {
+                    kind: Kind::Direct { file },
+                    target: target.to_path_buf(),
+                });
+            }
+        }
         let dest = resolve_links(target)?;
         let existing = std::fs::metadata(&dest).ok();
         if let Some(m) = &existing {
             if m.is_dir() {
                 return Err(LogError::OutputIsFolder {
                     path: target.to_path_buf(),
-                });
-            }
-            if is_special(m) {
-                let file = std::fs::OpenOptions::new()
-                    .write(true)
-                    .open(&dest)
-                    .map_err(|e| LogError::io("opening the output for writing", e))?;
-                return Ok(Self {
-                    kind: Kind::Direct { file },
-                    target: target.to_path_buf(),
                 });
             }
         }

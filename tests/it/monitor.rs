@@ -142,3 +142,82 @@ fn monitor_gives_the_classes_of_diagnose_in_any_chunking() {
         assert_eq!(last["verdict"], diagnosed[0]["verdict"], "{args:?}");
     }
 }
+
+/// Runs the monitor on `input` at once; (exit code, standard output, standard error).
+fn monitor_once(input: &[u8], args: &[&str]) -> (Option<i32>, String, String) {
+    let mut child = Command::new(monitor_binary())
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the monitor runs");
+    let mut stdin = child.stdin.take().expect("stdin");
+    let input = input.to_vec();
+    // A monitor that refuses its arguments closes its input early: ignore the write's error.
+    let writer = std::thread::spawn(move || {
+        let _ = stdin.write_all(&input);
+    });
+    let out = child.wait_with_output().expect("the monitor ends");
+    writer.join().expect("the writer");
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// `secs` s of balanced 40 Hz currents at 10 kHz: (text rows "ia ib ic", f64 triples).
+fn sines(secs: usize) -> (Vec<[f64; 3]>, Vec<u8>) {
+    let rows: Vec<[f64; 3]> = (0..secs * 10_000)
+        .map(|i| {
+            let w = std::f64::consts::TAU * 40.0 * i as f64 / 10_000.0;
+            [
+                3.0 * w.sin(),
+                3.0 * (w - 2.0944).sin(),
+                3.0 * (w + 2.0944).sin(),
+            ]
+        })
+        .collect();
+    let binary = rows
+        .iter()
+        .flat_map(|r| r.iter().flat_map(|x| x.to_le_bytes()))
+        .collect();
+    (rows, binary)
+}
+
+#[test]
+fn monitor_refuses_a_rate_it_cannot_analyse_before_growing() {
+    // --rate 1e12 grew to 4.4 GB in 10 s.
+    let (code, out, err) = monitor_once(b"1,2,3\n", &["--rate", "1e12"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(out.is_empty(), "{out}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("error: sample rate 1e12 Hz") && err.contains("100 Hz to 1 MHz"),
+        "{err}"
+    );
+}
+
+#[test]
+fn monitor_reads_a_space_separated_header_and_says_when_a_record_is_cut() {
+    let (rows, mut binary) = sines(3);
+    let mut text = String::from("time ia  ib ic\n");
+    for (i, r) in rows.iter().enumerate() {
+        text.push_str(&format!("{i} {} {}  {}\n", r[0], r[1], r[2]));
+    }
+    let (code, out, err) = monitor_once(text.as_bytes(), &["--rate", "10000"]);
+    assert_eq!(code, Some(0), "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 4, "three windows and the final verdict: {out}");
+    // Binary: a record cut short at the end is said, not dropped silently.
+    binary.extend_from_slice(&[0u8; 13]);
+    let (code, out, err) = monitor_once(&binary, &["--rate", "10000", "--binary"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(out.lines().count(), 4, "{out}");
+    assert!(
+        err.contains("warning: standard input ends inside a record: its last 13 of 24 bytes")
+            && err.contains("after 30000 whole samples"),
+        "{err}"
+    );
+}

@@ -3,7 +3,7 @@
 //! rolling verdict over the last windows), then the verdict over everything read.
 //!
 //! ```sh
-//! # text: one line per sample, `,` `;` or tab between the fields; a header line names the
+//! # text: one line per sample, `,` `;` tab or spaces between the fields; a header line names the
 //! # columns ia, ib, ic (others, such as export's time_ns, are ignored); without one the
 //! # first three fields are ia, ib, ic
 //! motordiag export motor.mcap -o - | cargo run --release -p motordiag-diagnose --example monitor -- --rate 10000
@@ -147,12 +147,28 @@ fn run() -> Result<(), String> {
     let mut input = std::io::BufReader::new(stdin.lock());
     if o.binary {
         let mut rec = [0u8; 24];
+        let mut records = 0u64;
         loop {
-            match input.read_exact(&mut rec) {
-                Ok(()) => {}
-                Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => break,
-                Err(e) => return Err(format!("reading standard input: {e}")),
+            // Filled by hand: read_exact's end of input would lose a partial record's count.
+            let mut got = 0;
+            while got < rec.len() {
+                match input.read(&mut rec[got..]) {
+                    Ok(0) => break,
+                    Ok(n) => got += n,
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                    Err(e) => return Err(format!("reading standard input: {e}")),
+                }
             }
+            if got < rec.len() {
+                if got > 0 {
+                    eprintln!(
+                        "warning: standard input ends inside a record: its last {got} of 24 \
+                         bytes were dropped (after {records} whole samples)"
+                    );
+                }
+                break;
+            }
+            records += 1;
             for (k, b) in buf.iter_mut().enumerate() {
                 let mut x = [0u8; 8];
                 x.copy_from_slice(&rec[8 * k..8 * k + 8]);
@@ -183,11 +199,11 @@ fn run() -> Result<(), String> {
             let (delim, cols) = match layout {
                 Some(l) => l,
                 None => {
-                    let delim = [';', '\t']
+                    let delim = [';', '\t', ',']
                         .into_iter()
                         .find(|d| text.contains(*d))
-                        .unwrap_or(',');
-                    let fields: Vec<&str> = text.split(delim).map(str::trim).collect();
+                        .unwrap_or(' ');
+                    let fields = split(text, delim);
                     let header = fields.iter().any(|f| f.parse::<f64>().is_err());
                     let find =
                         |name: &str| fields.iter().position(|f| f.eq_ignore_ascii_case(name));
@@ -208,11 +224,11 @@ fn run() -> Result<(), String> {
                 }
             };
             let mut vals = [0.0; 3];
+            let fields = split(text, delim);
             for (v, &col) in vals.iter_mut().zip(&cols) {
-                *v = text
-                    .split(delim)
-                    .nth(col)
-                    .and_then(|f| f.trim().parse::<f64>().ok())
+                *v = fields
+                    .get(col)
+                    .and_then(|f| f.parse::<f64>().ok())
                     .ok_or_else(|| {
                         format!(
                             "line {row} of standard input has no number in column {}: {text:?}",
@@ -241,6 +257,15 @@ fn run() -> Result<(), String> {
     .map_err(|e| e.to_string())?;
     writeln!(out, "{text}").map_err(|e| e.to_string())?;
     out.flush().map_err(|e| e.to_string())
+}
+
+/// The fields of a line, trimmed: `delim` between them, or (`' '`) runs of blanks.
+fn split(text: &str, delim: char) -> Vec<&str> {
+    if delim == ' ' {
+        text.split_whitespace().collect()
+    } else {
+        text.split(delim).map(str::trim).collect()
+    }
 }
 
 /// An error with its causes, one after another.

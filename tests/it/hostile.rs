@@ -109,6 +109,63 @@ fn hostile_arguments_fail_cleanly_and_leave_everything_as_it_was() {
     std::fs::write(d.join("motor.toml"), "not = [a motor").unwrap();
     std::fs::write(d.join("notes.txt"), "hello").unwrap();
     let fifo = hostile_files(d);
+    // Figure folders: the log itself under a figure's name (one the page draws, one it
+    // removes when it does not draw it), a user's own file under a figure's name.
+    let log = std::fs::read(d.join("log.mcap")).unwrap();
+    std::fs::create_dir(d.join("logfigs")).unwrap();
+    std::fs::write(d.join("logfigs/phasors.svg"), &log).unwrap();
+    std::fs::write(d.join("logfigs/currents.svg"), &log).unwrap();
+    std::fs::create_dir(d.join("mine")).unwrap();
+    std::fs::write(d.join("mine/locus.svg"), "<svg>my own drawing</svg>").unwrap();
+    std::fs::write(d.join("m.csv"), "path,label\nlog.mcap,healthy\n").unwrap();
+    // Messages: a CSV timed at 1 kHz; a manifest of two logs, one per class; model files
+    // with a version that is no number and with a misspelt key.
+    let timed: String = std::iter::once("t,ia,ib,ic\n".to_string())
+        .chain((0..200).map(|i| {
+            let w = std::f64::consts::TAU * 40.0 * f64::from(i) / 1000.0;
+            format!(
+                "{},{},{},{}\n",
+                f64::from(i) / 1000.0,
+                w.sin(),
+                (w - 2.1).sin(),
+                (w + 2.1).sin()
+            )
+        }))
+        .collect();
+    std::fs::write(d.join("t.csv"), timed).unwrap();
+    ok(
+        d,
+        &[
+            "simulate",
+            "-o",
+            "f.mcap",
+            "--duration-s",
+            "2",
+            "--supply-hz",
+            "40",
+            "--fault-fraction",
+            "0.1",
+        ],
+    );
+    std::fs::write(
+        d.join("two.csv"),
+        "path,label,group\nlog.mcap,healthy,a\nf.mcap,mu10,b\n",
+    )
+    .unwrap();
+    let mut model: serde_json::Value =
+        serde_json::from_str(motordiag_diagnose::BUILTIN_MODEL_JSON).unwrap();
+    model["format_version"] = serde_json::json!(-1);
+    std::fs::write(d.join("v.json"), model.to_string()).unwrap();
+    model["format_version"] = serde_json::json!(1);
+    // The feature configuration refused unknown keys already; the rest of the file did not.
+    model["model"]["scaler"]["meann"] = serde_json::json!([1.0]);
+    std::fs::write(d.join("typo.json"), model.to_string()).unwrap();
+    model["model"]["scaler"]
+        .as_object_mut()
+        .unwrap()
+        .remove("meann");
+    model["formt_version"] = serde_json::json!(1);
+    std::fs::write(d.join("typo2.json"), model.to_string()).unwrap();
     // (arguments, a word the error line must contain)
     let mut cases: Vec<(&[&str], &str)> = vec![
         (
@@ -123,10 +180,7 @@ fn hostile_arguments_fail_cleanly_and_leave_everything_as_it_was() {
             &["simulate", "--sample-rate-hz", "1e9", "-o", "x.mcap"],
             "--sample-rate-hz",
         ),
-        (
-            &["diagnose", "ghz.mcap"],
-            "ghz.mcap: sample rate 1000000000 Hz",
-        ),
+        (&["diagnose", "ghz.mcap"], "ghz.mcap: sample rate 1e9 Hz"),
         (&["diagnose", "onehz.mcap"], "onehz.mcap: sample rate 1 Hz"),
         (&["features", "onehz.mcap"], "sample rate 1 Hz"),
         (&["diagnose", "big.mcap"], "too large to analyse"),
@@ -170,6 +224,86 @@ fn hostile_arguments_fail_cleanly_and_leave_everything_as_it_was() {
             &["report", "log.mcap", "-o", "nodir/r.html", "--svg", "figs"],
             "nodir",
         ),
+        // report --svg: no figure written or removed is the input, the page or a file
+        // motordiag did not write.
+        (
+            &[
+                "report",
+                "logfigs/phasors.svg",
+                "-o",
+                "r.html",
+                "--svg",
+                "logfigs",
+            ],
+            "logfigs/phasors.svg is the same file as the input logfigs/phasors.svg",
+        ),
+        (
+            &[
+                "report",
+                "logfigs/currents.svg",
+                "-o",
+                "r.html",
+                "--svg",
+                "logfigs",
+            ],
+            "logfigs/currents.svg is the same file as the input logfigs/currents.svg",
+        ),
+        (
+            &["report", "log.mcap", "-o", "new/locus.svg", "--svg", "new"],
+            "new/locus.svg and new/locus.svg are the same file",
+        ),
+        (
+            &[
+                "report",
+                "log.mcap",
+                "-o",
+                "mine/locus.svg",
+                "--svg",
+                "mine",
+            ],
+            "mine/locus.svg",
+        ),
+        (
+            &["report", "log.mcap", "-o", "r.html", "--svg", "mine"],
+            "mine/locus.svg is a file motordiag did not write",
+        ),
+        (
+            &["evaluate", "m.csv", "--report", "m.csv"],
+            "the output m.csv is the same file as the input m.csv",
+        ),
+        // Messages that say what is wrong.
+        (
+            &[
+                "import",
+                "t.csv",
+                "--time-column",
+                "t",
+                "--time-unit",
+                "s",
+                "--sample-rate-hz",
+                "2000",
+                "-o",
+                "t.mcap",
+            ],
+            "--sample-rate-hz 2000 disagrees with the time column, whose times give 1000 Hz",
+        ),
+        (&["train", "two.csv", "-o", "m.json", "-q"], "fold"),
+        (
+            &["diagnose", "--model", "v.json", "log.mcap"],
+            "format_version is -1, not a version number",
+        ),
+        (
+            &["diagnose", "--model", "typo.json", "log.mcap"],
+            "unknown key `model.scaler.meann`",
+        ),
+        (
+            &["diagnose", "--model", "typo2.json", "log.mcap"],
+            "unknown key `formt_version`",
+        ),
+        (
+            &["features", "log.mcap", "--supply-range-hz", "1e-300:50"],
+            "frequency 1e-300 Hz",
+        ),
     ];
     if fifo {
         cases.extend([
@@ -188,7 +322,7 @@ fn hostile_arguments_fail_cleanly_and_leave_everything_as_it_was() {
             (&["simulate", "--motor", "fifo", "-o", "x.mcap"], "fifo"),
         ]);
     } else {
-        eprintln!("no mkfifo here: the FIFO inputs are not tried");
+        crate::common::missing_environment("no mkfifo here: the FIFO inputs are not tried");
     }
     cases.extend::<[(&[&str], &str); _]>([
         (&["simulate", "--supply-hz", "-50", "-o", "x.mcap"], "-50"),
@@ -321,6 +455,11 @@ fn hostile_arguments_fail_cleanly_and_leave_everything_as_it_was() {
             errors[0]
         );
         assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(
+            errors[0].len() < 600,
+            "{args:?}: a long line: {}",
+            errors[0]
+        );
         assert_eq!(snapshot(d), before, "{args:?} left or changed a file");
     }
 }
@@ -367,4 +506,48 @@ fn diagnose_gives_every_readable_file_its_verdict_and_names_the_others() {
     assert!((v[0]["supply_hz"].as_f64().unwrap() - 40.0).abs() < 0.01);
     let out = motordiag(d, &["diagnose", "--supply-range-hz", "55:30", "good.mcap"]);
     assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn train_refuses_a_profile_sampled_faster_than_motordiag_analyses() {
+    // sample_rate_hz = 1e7 in a profile ran `train --motor` past 120 s without a word.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(d, &["simulate", "-o", "h.mcap", "--duration-s", "3"]);
+    ok(
+        d,
+        &[
+            "calibrate",
+            "h.mcap",
+            "--motor",
+            "paper-500w",
+            "-o",
+            "p.toml",
+        ],
+    );
+    let text = std::fs::read_to_string(d.join("p.toml")).unwrap();
+    let edited: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("sample_rate_hz = ") {
+                "sample_rate_hz = 1e7".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert_ne!(edited.join("\n"), text.trim_end(), "the rate was edited");
+    std::fs::write(d.join("fast.toml"), edited.join("\n")).unwrap();
+    let out = motordiag(d, &["train", "--motor", "fast.toml", "-o", "m.json"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
+    assert_eq!(errors.len(), 1, "{err}");
+    assert!(
+        errors[0].contains("fast.toml")
+            && errors[0].contains("sample_rate_hz")
+            && errors[0].contains("10000000 Hz"),
+        "{err}"
+    );
+    assert!(!d.join("m.json").exists());
 }

@@ -17,6 +17,12 @@ pub const FREQ_MARGIN_HZ: f64 = 2.0;
 /// Sample rates this far (relative) outside the model's training rates are still accepted.
 pub const SAMPLE_RATE_TOLERANCE: f64 = 0.01;
 
+/// Sample rates a [`Diagnoser`] takes, Hz: those motordiag imports and analyses
+/// (`motordiag_log::ANALYSIS_RATE_HZ`, the same range): 100 Hz (a few samples per period of
+/// the slowest supply) to 1 MHz (a one-second window holds a million samples per phase).
+/// Beyond it the windows cannot resolve a supply frequency, or grow without bound.
+pub const ANALYSIS_RATE_HZ: std::ops::RangeInclusive<f64> = 100.0..=1_000_000.0;
+
 /// Largest per-phase fit residual (RMS·√2, after the fundamental and its harmonics up to the
 /// 15th are removed) relative to the fundamental for a verdict: a real motor's harmonic
 /// content passes, broadband noise or an unrelated signal does not.
@@ -112,8 +118,10 @@ pub struct Diagnoser<'m> {
 impl<'m> Diagnoser<'m> {
     /// A diagnoser for samples at `sample_rate_hz`, with the default settings.
     ///
-    /// Errors when the model's features cannot be computed at this rate (a window too short
-    /// for the frequency search or the AMI lags). A rate outside those of the model's
+    /// Errors when the rate lies outside [`ANALYSIS_RATE_HZ`]
+    /// ([`DiagnoseError::RateOutOfRange`]), or the model's features cannot be computed at
+    /// this rate (a window too short for the frequency search or the AMI lags). A rate
+    /// outside those of the model's
     /// training logs ([`SAMPLE_RATE_TOLERANCE`]) is no error: every window then says
     /// "cannot tell" ([`CannotTell::OutsideSampleRate`]).
     pub fn new(model: &'m DiagnosisModel, sample_rate_hz: f64) -> Result<Self, DiagnoseError> {
@@ -126,6 +134,10 @@ impl<'m> Diagnoser<'m> {
         sample_rate_hz: f64,
         cfg: DiagnoserConfig,
     ) -> Result<Self, DiagnoseError> {
+        // First: every buffer below is sized by the rate.
+        if !ANALYSIS_RATE_HZ.contains(&sample_rate_hz) {
+            return Err(DiagnoseError::RateOutOfRange { sample_rate_hz });
+        }
         let spec = model.features();
         // Every feature changes with the rate: the AMI lags are counted in samples, the
         // ripple and noise statistics with the noise bandwidth, aliasing with the harmonics.
@@ -395,10 +407,24 @@ impl<'m> Diagnoser<'m> {
         if let Some(reason) = self.gate(f) {
             return Ok(judged(Verdict::cannot_tell(reason), Vec::new(), None));
         }
+        // A feature that is not finite (the voltage features of a window whose voltages gave
+        // none) would come out of the classifier as a NaN probability: no verdict.
+        let x = self.model.classifier_input(f);
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            let names = self.model.features().set.names(f.ami.values.len());
+            let name = names.get(i).map_or("?", String::as_str);
+            return Ok(judged(
+                Verdict::cannot_tell(CannotTell::Unreadable {
+                    cause: format!("feature {name} is {}", x[i]),
+                }),
+                Vec::new(),
+                None,
+            ));
+        }
         let p = self
             .model
             .classifier()
-            .predict(&self.model.classifier_input(f))
+            .predict(&x)
             .map_err(DiagnoseError::Classify)?;
         let (class, probability) = match self.model.meta().decision {
             // A motor's own decision: fault when the fault classes together pass its
@@ -421,6 +447,15 @@ impl<'m> Diagnoser<'m> {
             }
             _ => (p.class, p.confidence()),
         };
+        if !(0.0..=1.0).contains(&probability) {
+            return Ok(judged(
+                Verdict::cannot_tell(CannotTell::Unreadable {
+                    cause: format!("the classifier gave a probability of {probability}"),
+                }),
+                Vec::new(),
+                None,
+            ));
+        }
         let verdict = Verdict::of_class(self.model, class, probability);
         let probabilities = if p.probabilities.is_empty() {
             p.scores
@@ -485,5 +520,52 @@ impl<'m> Diagnoser<'m> {
             }
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    #[test]
+    fn a_feature_that_is_not_finite_is_no_verdict_and_never_a_nan_probability() {
+        let model = DiagnosisModel::builtin();
+        let fs = 10_000.0;
+        let diag = Diagnoser::new(&model, fs).unwrap();
+        let ex = model.features().extractor(fs).unwrap();
+        let n = ex.window_len();
+        let phase = |k: f64| -> Vec<f64> {
+            (0..n)
+                .map(|i| {
+                    let t = i as f64 / fs;
+                    3.0 * (std::f64::consts::TAU * (40.0 * t - k / 3.0)).sin()
+                })
+                .collect()
+        };
+        let (a, b, c) = (phase(0.0), phase(1.0), phase(2.0));
+        let good = ex.window([&a, &b, &c]).unwrap();
+        let window = |f: WindowFeatures| StreamWindow {
+            start_sample: 0,
+            len_samples: n,
+            outcome: Ok(f),
+        };
+        let read = diag.judge(&window(good.clone())).unwrap();
+        assert!(read.class_index.is_some(), "{read:?}");
+        let mut bad = good;
+        bad.rms_imbalance = f64::NAN;
+        bad.ami.values.iter_mut().for_each(|v| *v = f64::NAN);
+        let v = diag.judge(&window(bad)).unwrap();
+        match v.verdict.reason() {
+            Some(CannotTell::Unreadable { cause }) => {
+                assert!(
+                    cause.starts_with("feature ") && cause.ends_with("NaN"),
+                    "{cause}"
+                )
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(v.verdict.probability(), 0.0);
     }
 }

@@ -40,6 +40,14 @@ pub enum DiagnoseError {
         /// What is wrong with it.
         reason: String,
     },
+    /// The model file holds a key that nothing reads (a misspelt field name).
+    #[error("the model {source_name}: unknown key `{key}`; correct or remove it")]
+    UnknownKey {
+        /// Where the model came from.
+        source_name: String,
+        /// The key, as a dotted path (`model.classifier.foo`; array positions as numbers).
+        key: String,
+    },
     /// Reading a model file failed.
     #[error("reading the model {path}")]
     ReadModel {
@@ -69,6 +77,12 @@ pub enum DiagnoseError {
     /// The log's sample rate does not suit the model.
     #[error("{0}")]
     SampleRate(String),
+    /// The sample rate lies outside [`crate::ANALYSIS_RATE_HZ`].
+    #[error("sample rate {} Hz: motordiag analyses 100 Hz to 1 MHz (resample the samples)", shown(.sample_rate_hz))]
+    RateOutOfRange {
+        /// The rate given (Hz).
+        sample_rate_hz: f64,
+    },
     /// The model uses the voltage features and the samples came without phase voltages.
     #[error("the model {source_name} uses the voltage features; this log has no phase voltages (va, vb, vc): record them beside the currents, or use a current-only model")]
     NoVoltages {
@@ -81,4 +95,9 @@ pub enum DiagnoseError {
     /// The classifier failed on a feature vector (a bug or a corrupt model).
     #[error("classifying a window")]
     Classify(#[source] ClassifyError),
+}
+
+/// [`motordiag_features::readable`] of a field, in the messages above.
+fn shown(x: &f64) -> String {
+    motordiag_features::readable(*x)
 }

@@ -157,22 +157,26 @@ impl AtomicFile {
                 target: target.to_path_buf(),
             });
         }
+        // A FIFO, a device or a socket, asked of the kernel first: it follows /proc's magic
+        // links (`/dev/stdout` → `/proc/self/fd/1` → `pipe:[…]`), whose text names no path.
+        if let Ok(m) = std::fs::metadata(target) {
+            if is_special(&m) {
+                let file = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(target)
+                    .map_err(|e| LogError::io("opening the output for writing", e))?;
+                return Ok(Self {
+                    kind: Kind::Direct { file },
+                    target: target.to_path_buf(),
+                });
+            }
+        }
         let dest = resolve_links(target)?;
         let existing = std::fs::metadata(&dest).ok();
         if let Some(m) = &existing {
             if m.is_dir() {
                 return Err(LogError::OutputIsFolder {
                     path: target.to_path_buf(),
-                });
-            }
-            if is_special(m) {
-                let file = std::fs::OpenOptions::new()
-                    .write(true)
-                    .open(&dest)
-                    .map_err(|e| LogError::io("opening the output for writing", e))?;
-                return Ok(Self {
-                    kind: Kind::Direct { file },
-                    target: target.to_path_buf(),
                 });
             }
         }
@@ -350,6 +354,10 @@ pub fn live_temp_files() -> Vec<PathBuf> {
 
 /// Removes, on SIGINT or SIGTERM, every temporary file of an uncommitted [`AtomicFile`],
 /// then exits with status 128 + the signal (130, 143), as a shell reports a killed command.
+/// It also catches SIGXFSZ (a write past `ulimit -f`), which would otherwise kill the
+/// process with its temporary files in place: the write fails with `EFBIG` instead ("File
+/// too large"), and the output is dropped and its temporary file removed, as on a full
+/// disk.
 ///
 /// A thread waits for the signals, so that the removal runs outside a signal handler. Call
 /// it once at the start of a program (later calls do nothing); without it, a signal kills
@@ -365,7 +373,14 @@ pub fn install_cleanup_on_signal() -> Result<(), LogError> {
         if *done {
             return Ok(());
         }
-        use signal_hook::consts::{SIGINT, SIGTERM};
+        use signal_hook::consts::{SIGINT, SIGTERM, SIGXFSZ};
+        // A handler that only sets a flag no one reads: with SIGXFSZ caught, not left at
+        // its default (terminate), the kernel fails the write with EFBIG.
+        signal_hook::flag::register(
+            SIGXFSZ,
+            std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)),
+        )
+        .map_err(|e| LogError::io("installing the signal handler", e))?;
         let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])
             .map_err(|e| LogError::io("installing the signal handler", e))?;
         std::thread::Builder::new()

@@ -536,11 +536,19 @@ mod tests {
         let diag = Diagnoser::new(&model, fs).unwrap();
         let ex = model.features().extractor(fs).unwrap();
         let n = ex.window_len();
-        let phase = |k: f64| -> Vec<f64> {
+        // A sensor's noise (uniform, 0.3 % RMS, seeded): noiseless currents are no verdict.
+        let mut state = 11u64;
+        let mut noise = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.03
+        };
+        let mut phase = |k: f64| -> Vec<f64> {
             (0..n)
                 .map(|i| {
                     let t = i as f64 / fs;
-                    3.0 * (std::f64::consts::TAU * (40.0 * t - k / 3.0)).sin()
+                    3.0 * (std::f64::consts::TAU * (40.0 * t - k / 3.0)).sin() + noise()
                 })
                 .collect()
         };

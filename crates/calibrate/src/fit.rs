@@ -226,9 +226,7 @@ fn fit_gains(
             let delta = am.qr().solve_lstsq(&b);
             let step = [delta[(0, 0)], delta[(1, 0)]];
             if step.iter().any(|d| !d.is_finite()) {
-                return Err(CalibrateError::Solve(
-                    "the sensor-gain step is not finite".into(),
-                ));
+                return Err(CalibrateError::GainStep);
             }
             let trial: Vec<f64> = theta.iter().zip(step).map(|(t, d)| t + d).collect();
             let ct = cost(&trial);
@@ -315,9 +313,7 @@ fn magnetizing_for_current(
     // The no-load current falls as Lm grows.
     let (mut lo, mut hi) = (motor.magnetizing_h, motor.magnetizing_h * 20.0);
     if draw(hi)? > current {
-        return Err(CalibrateError::Unreachable(format!(
-            "the measured current {current:.3} A (peak) is below what this motor draws unloaded even with 20 times its magnetising inductance; check the sensor scale (--current-scale) or state the load"
-        )));
+        return Err(CalibrateError::BelowNoLoad { current_a: current });
     }
     for _ in 0..100 {
         let mid = (lo * hi).sqrt();
@@ -373,9 +369,7 @@ pub fn calibrate(
 ) -> Result<MotorProfile, CalibrateError> {
     cfg.check()?;
     let Some(first) = logs.first() else {
-        return Err(CalibrateError::NotEnoughData(
-            "calibration needs at least one healthy log".into(),
-        ));
+        return Err(CalibrateError::NoLogs);
     };
     let fs = first.sample_rate_hz;
     if let Some((i, other)) = logs
@@ -383,10 +377,11 @@ pub fn calibrate(
         .enumerate()
         .find(|(_, l)| l.sample_rate_hz != fs)
     {
-        return Err(CalibrateError::NotEnoughData(format!(
-            "log {i} is sampled at {} Hz, log 0 at {fs} Hz: calibrate logs of one sample rate together",
-            other.sample_rate_hz
-        )));
+        return Err(CalibrateError::MixedSampleRates {
+            log: i,
+            rate_hz: other.sample_rate_hz,
+            first_hz: fs,
+        });
     }
     let meas: Vec<LogMeasurement> = logs
         .iter()
@@ -518,18 +513,20 @@ pub fn calibrate(
                     LoadSource::FromCurrent,
                 ),
                 (Some((i, r)), Some(_)) => {
-                    return Err(CalibrateError::Unreachable(match r {
-                        Err(max) => format!(
-                            "log {i} draws {:.3} A (peak) at the stated scale, more than this motor draws at pull-out ({max:.3} A) on a {:.2} Hz V/f supply; check the scale, the nameplate and the connection",
-                            level[i] / scale, meas[i].supply_hz
-                        ),
-                        Ok(t) => format!(
-                            "log {i} draws {:.3} A (peak) at the stated scale: a load of {:.2} N·m, more than 1.25 times the rated {:.2} N·m; check the scale, the nameplate and the connection",
-                            level[i] / scale,
-                            t.unwrap_or(0.0),
-                            rated_torque.unwrap_or(0.0)
-                        ),
-                    }));
+                    return Err(match r {
+                        Err(max) => CalibrateError::AbovePullOut {
+                            log: i,
+                            current_a: level[i] / scale,
+                            pull_out_a: *max,
+                            supply_hz: meas[i].supply_hz,
+                        },
+                        Ok(t) => CalibrateError::AboveRating {
+                            log: i,
+                            current_a: level[i] / scale,
+                            load_nm: t.unwrap_or(0.0),
+                            rated_nm: rated_torque.unwrap_or(0.0),
+                        },
+                    });
                 }
                 (Some((i, r)), None) => {
                     // The level cannot be amperes of this motor within its rating: an unknown
@@ -729,10 +726,9 @@ pub fn calibrate(
         .iter()
         .find(|b| !(b.mean.is_finite() && b.std.is_finite()))
     {
-        return Err(CalibrateError::NotEnoughData(format!(
-            "the healthy windows' {} is not a finite number: these logs are not three phases of a running motor (three identical or dead phases?)",
-            b.name
-        )));
+        return Err(CalibrateError::NotAMotor {
+            feature: b.name.clone(),
+        });
     }
     let max_window_residual_rel = logs_fit
         .iter()

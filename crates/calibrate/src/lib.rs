@@ -57,6 +57,41 @@ pub use profile::{
 };
 pub use train::{fault_signature, healthy_drift_floor, train_for_motor, MotorTraining, DRIFT_TAIL};
 
+/// Why a motor's model cannot be trained from its profile with these settings.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TrainProblem {
+    /// The baseline was measured on 1 s windows; the training must use them too.
+    #[error("the motor's healthy baseline was measured on 1 s windows; train with --window-s 1 (not {window_s})")]
+    WindowNotBaseline {
+        /// The window asked for (s).
+        window_s: f64,
+    },
+    /// The profile holds no operating point.
+    #[error("the profile holds no operating point")]
+    NoOperatingPoint,
+    /// No fault of the grid rises above the healthy drift.
+    #[error("no fault of the training grid draws a negative sequence above twice this motor's healthy drift ({:.2} % of I+): from its currents no such fault can be told from healthy; calibrate on logs of steadier supply or train larger faults", 100.0 * floor)]
+    NoDetectableFault {
+        /// The healthy drift floor (fraction of I+).
+        floor: f64,
+    },
+    /// The hop is outside (0, window].
+    #[error("the hop between windows must lie in (0, {window_s}] s (not {hop_s})")]
+    BadHop {
+        /// The hop asked for (s).
+        hop_s: f64,
+        /// The window (s).
+        window_s: f64,
+    },
+    /// The profile's baseline lacks a feature the model needs.
+    #[error("the profile's healthy baseline has no feature {feature:?}; calibrate again")]
+    BaselineMissing {
+        /// The feature.
+        feature: String,
+    },
+}
+
 /// Whole analysis windows a healthy log must hold for calibration.
 pub const MIN_WINDOWS_PER_LOG: usize = 2;
 
@@ -64,9 +99,25 @@ pub const MIN_WINDOWS_PER_LOG: usize = 2;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum CalibrateError {
-    /// No log was given, or a log holds no whole window.
-    #[error("{0}")]
-    NotEnoughData(String),
+    /// No log was given.
+    #[error("calibration needs at least one healthy log")]
+    NoLogs,
+    /// The logs are sampled at different rates.
+    #[error("log {log} is sampled at {rate_hz} Hz, log 0 at {first_hz} Hz: calibrate logs of one sample rate together")]
+    MixedSampleRates {
+        /// Index of the log.
+        log: usize,
+        /// Its rate (Hz).
+        rate_hz: f64,
+        /// Log 0's rate (Hz).
+        first_hz: f64,
+    },
+    /// A feature of the healthy windows is not a finite number: not a running motor's phases.
+    #[error("the healthy windows' {feature} is not a finite number: these logs are not three phases of a running motor (three identical or dead phases?)")]
+    NotAMotor {
+        /// The feature.
+        feature: String,
+    },
     /// Two logs hold the same recording: it would count twice.
     #[error("logs {first} and {second} are the same recording: give each healthy recording once")]
     DuplicateLogs {
@@ -117,18 +168,54 @@ pub enum CalibrateError {
     /// The twin refused a parameter set or failed a run (in the fit or in training).
     #[error("running the motor's twin")]
     Twin(#[source] motordiag_twin::TwinError),
-    /// The measured current cannot be reached by this motor on this supply.
-    #[error("{0}")]
-    Unreachable(String),
-    /// The least-squares step failed (a singular or non-finite system).
-    #[error("the least-squares step failed: {0}")]
-    Solve(String),
+    /// The measured current is below what this motor draws unloaded.
+    #[error("the measured current {current_a:.3} A (peak) is below what this motor draws unloaded even with 20 times its magnetising inductance; check the sensor scale (--current-scale) or state the load")]
+    BelowNoLoad {
+        /// The measured current (A, peak).
+        current_a: f64,
+    },
+    /// At the stated scale a log draws more than the motor does at pull-out.
+    #[error("log {log} draws {current_a:.3} A (peak) at the stated scale, more than this motor draws at pull-out ({pull_out_a:.3} A) on a {supply_hz:.2} Hz V/f supply; check the scale, the nameplate and the connection")]
+    AbovePullOut {
+        /// Index of the log.
+        log: usize,
+        /// Its current (A, peak).
+        current_a: f64,
+        /// The motor's current at pull-out (A, peak).
+        pull_out_a: f64,
+        /// The log's supply (Hz).
+        supply_hz: f64,
+    },
+    /// At the stated scale a log's current means a load beyond the motor's rating.
+    #[error("log {log} draws {current_a:.3} A (peak) at the stated scale: a load of {load_nm:.2} N·m, more than 1.25 times the rated {rated_nm:.2} N·m; check the scale, the nameplate and the connection")]
+    AboveRating {
+        /// Index of the log.
+        log: usize,
+        /// Its current (A, peak).
+        current_a: f64,
+        /// The load it means (N·m).
+        load_nm: f64,
+        /// The rated torque (N·m).
+        rated_nm: f64,
+    },
+    /// The sensor gains' least-squares step is not finite (a singular system).
+    #[error("the least-squares step of the sensor gains is not finite (a singular system)")]
+    GainStep,
     /// A profile file does not parse.
     #[error("not a motor profile (the TOML that `motordiag calibrate` writes)")]
     Parse(#[source] toml::de::Error),
-    /// Training the motor's model failed.
+    /// The training settings or the profile cannot train a model.
     #[error("training the motor's model: {0}")]
-    Train(String),
+    Train(TrainProblem),
+    /// The training windows do not form a dataset.
+    #[error("training the motor's model: the training windows")]
+    Dataset(#[source] motordiag_classify::ClassifyError),
+    /// The classifier could not be fitted.
+    #[error("training the motor's model: fitting the classifier")]
+    Fit(#[source] motordiag_classify::ClassifyError),
+    /// The trained classifier and its metadata do not make a model.
+    #[error("training the motor's model: assembling the model")]
+    Model(#[source] motordiag_diagnose::DiagnoseError),
     /// A profile's field is out of its range (a hand edit).
     #[error("the motor profile's {field} {reason}")]
     BadProfile {

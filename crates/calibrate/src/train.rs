@@ -13,7 +13,7 @@ use motordiag_twin::{simulate, Fault};
 use rayon::prelude::*;
 
 use crate::profile::MotorProfile;
-use crate::CalibrateError;
+use crate::{CalibrateError, TrainProblem};
 
 /// The grid of twin runs a motor's model is trained on.
 #[derive(Debug, Clone, PartialEq)]
@@ -213,18 +213,15 @@ pub fn train_for_motor(
     profile.check()?;
     // The baseline was measured on the calibration's 1 s windows.
     if t.window_s != 1.0 {
-        return Err(CalibrateError::Train(format!(
-            "the motor's healthy baseline was measured on 1 s windows; train with --window-s 1 (not {})",
-            t.window_s
-        )));
+        return Err(CalibrateError::Train(TrainProblem::WindowNotBaseline {
+            window_s: t.window_s,
+        }));
     }
     let rs = profile.motor.stator_resistance_ohm;
     // Every run at one of the healthy logs' operating points, in turn.
     let points = profile.operating_points();
     if points.is_empty() {
-        return Err(CalibrateError::Train(
-            "the profile holds no operating point".into(),
-        ));
+        return Err(CalibrateError::Train(TrainProblem::NoOperatingPoint));
     }
     // (label, fault, group) per run.
     let mut runs: Vec<(ClassLabel, Fault, String)> = Vec::new();
@@ -262,16 +259,15 @@ pub fn train_for_motor(
     }
     let runs = kept;
     if runs.iter().all(|r| r.0.is_healthy()) {
-        return Err(CalibrateError::Train(format!(
-            "no fault of the training grid draws a negative sequence above twice this motor's healthy drift ({:.2} % of I+): from its currents no such fault can be told from healthy; calibrate on logs of steadier supply or train larger faults",
-            100.0 * floor
-        )));
+        return Err(CalibrateError::Train(TrainProblem::NoDetectableFault {
+            floor,
+        }));
     }
     if !(t.hop_s.is_finite() && t.hop_s > 0.0 && t.hop_s <= t.window_s) {
-        return Err(CalibrateError::Train(format!(
-            "the hop between windows must lie in (0, {}] s (not {})",
-            t.window_s, t.hop_s
-        )));
+        return Err(CalibrateError::Train(TrainProblem::BadHop {
+            hop_s: t.hop_s,
+            window_s: t.window_s,
+        }));
     }
     let mut spec =
         FeatureSpec::new(FeatureSet::Physics, t.window_s).with_supply_range(t.supply_range_hz);
@@ -414,11 +410,8 @@ pub fn train_for_motor(
         }
     }
     let data = Dataset::new(rows, labels, class_names, groups, names.clone())
-        .map_err(|e| CalibrateError::Train(e.to_string()))?;
-    let model = t
-        .classifier
-        .fit(&data)
-        .map_err(|e| CalibrateError::Train(e.to_string()))?;
+        .map_err(CalibrateError::Dataset)?;
+    let model = t.classifier.fit(&data).map_err(CalibrateError::Fit)?;
     let baseline: Vec<f64> = names
         .iter()
         .map(|n| {
@@ -429,9 +422,7 @@ pub fn train_for_motor(
                 .find(|f| &f.name == n)
                 .map(|f| f.mean)
                 .ok_or_else(|| {
-                    CalibrateError::Train(format!(
-                        "the profile's healthy baseline has no feature {n:?}; calibrate again"
-                    ))
+                    CalibrateError::Train(TrainProblem::BaselineMissing { feature: n.clone() })
                 })
         })
         .collect::<Result<_, _>>()?;
@@ -450,5 +441,5 @@ pub fn train_for_motor(
             min_fault_s: t.min_fault_s,
         }),
     };
-    DiagnosisModel::new(model, meta).map_err(|e| CalibrateError::Train(e.to_string()))
+    DiagnosisModel::new(model, meta).map_err(CalibrateError::Model)
 }

@@ -125,7 +125,10 @@ mod supply;
 
 pub use complex::Phasor;
 pub use error::TwinError;
-pub use nameplate::{ie3_efficiency, Connection, Nameplate, LEAKAGE_PU, STATOR_LEAKAGE_SHARE};
+pub use nameplate::{
+    ie3_efficiency, Connection, Nameplate, KW_PER_HP, LEAKAGE_PU, MAX_POWER_RATIO,
+    MIN_RATED_PF_ETA, RATED_SLIP_RANGE, STATOR_LEAKAGE_SHARE,
+};
 pub use params::{Fault, Load, Motor, MotorParams, Phase, RatedPoint, StatorAsymmetry};
 pub use sensor::SensorModel;
 pub use sim::{

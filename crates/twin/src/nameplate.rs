@@ -63,6 +63,23 @@ pub const LEAKAGE_PU: f64 = 0.15;
 /// split of the locked-rotor reactance: 0.4 stator, 0.6 rotor).
 pub const STATOR_LEAKAGE_SHARE: f64 = 0.4;
 
+/// Kilowatts per (mechanical) horsepower, as US nameplates rate power: 745.699872 W.
+pub const KW_PER_HP: f64 = 0.745_699_872;
+
+/// The rated slips a nameplate may state, (0.1 %, 15 %): squirrel-cage motors run at 0.5-4 %
+/// above a few kW and up to about 10-13 % at a hundred watts; a plate outside this range
+/// holds a wrong speed, frequency or pole count.
+pub const RATED_SLIP_RANGE: (f64, f64) = (0.001, 0.15);
+
+/// The lowest rated power factor or efficiency a plate may imply (0.3): below it the power,
+/// voltage and current cannot belong to one motor (small motors reach 0.5-0.7).
+pub const MIN_RATED_PF_ETA: f64 = 0.3;
+
+/// How far the rated power may lie from `√3 V I cos φ η` when the plate states both the
+/// power factor and the efficiency: within a factor 1.5 either way (real plates agree to a
+/// few percent up to about 20 %).
+pub const MAX_POWER_RATIO: f64 = 1.5;
+
 /// IE3 minimum efficiencies of IEC 60034-30-1:2014, 4-pole, 50 Hz: (kW, %).
 const IE3_4POLE: [(f64, f64); 29] = [
     (0.12, 64.8),
@@ -111,6 +128,26 @@ pub fn ie3_efficiency(power_kw: f64) -> f64 {
         }
     }
     t[t.len() - 1].1 / 100.0
+}
+
+/// `x` in percent, to 3 significant digits.
+fn pct(x: f64) -> String {
+    trim3(100.0 * x)
+}
+
+/// `x` to 3 significant digits, without trailing zeros (error messages).
+fn trim3(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let digits = (2 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    trim(format!("{x:.digits$}").parse().unwrap_or(x))
+}
+
+/// `x` as printed, without a trailing `.0`.
+fn trim(x: f64) -> String {
+    let t = format!("{x}");
+    t.strip_suffix(".0").map(str::to_string).unwrap_or(t)
 }
 
 fn inconsistent(reason: String) -> TwinError {
@@ -183,18 +220,98 @@ impl Nameplate {
         Ok(60.0 * self.supply_hz / f64::from(self.pole_pairs()?))
     }
 
-    /// Rated slip `(n_s − n) / n_s`, in (0, 0.5).
+    /// Rated slip `(n_s − n) / n_s`, inside [`RATED_SLIP_RANGE`] (a speed at or above the
+    /// synchronous one, or too far below it, is an error naming the speed, frequency and
+    /// poles).
     pub fn rated_slip(&self) -> Result<f64, TwinError> {
+        let p = self.pole_pairs()?;
         let ns = self.synchronous_speed_rpm()?;
         let s = (ns - self.speed_rpm) / ns;
-        if !(s > 0.0 && s < 0.5) {
+        let (lo, hi) = RATED_SLIP_RANGE;
+        if !(s > lo && s < hi) {
+            let what = if s <= 0.0 {
+                format!("at or above it (slip {} %)", pct(s))
+            } else {
+                format!(
+                    "{} % below it (slip), outside {}-{} %",
+                    pct(s),
+                    pct(lo),
+                    pct(hi)
+                )
+            };
             return Err(inconsistent(format!(
-                "rated speed {} rpm against the synchronous {ns} rpm gives slip {s:.4}, outside \
-                 (0, 0.5); check the speed, frequency and poles",
-                self.speed_rpm
+                "rated speed {} rpm, supply {} Hz and {} poles disagree: the synchronous speed is \
+                 {} rpm, so the rated speed is {what}; check the speed, frequency and poles",
+                self.speed_rpm,
+                self.supply_hz,
+                2 * p,
+                trim(ns)
             )));
         }
         Ok(s)
+    }
+
+    /// The rated efficiency the circuit is fitted to: `P / P_in` ([`Nameplate::input_power_w`]:
+    /// the plate's, else implied by its power factor, else the IE3 minimum).
+    pub fn rated_efficiency(&self) -> Result<f64, TwinError> {
+        Ok(1000.0 * self.power_kw / self.input_power_w()?)
+    }
+
+    /// The rated power factor the circuit is fitted to: `P_in / (√3 V I)` (the plate's when it
+    /// gives no efficiency, else implied by the efficiency).
+    pub fn rated_power_factor(&self) -> Result<f64, TwinError> {
+        Ok(self.input_power_w()? / (3f64.sqrt() * self.voltage_v * self.current_a))
+    }
+
+    /// Whether the power, voltage, current, power factor and efficiency can belong to one
+    /// motor: the power factor and efficiency the circuit would take (given or implied) are
+    /// at least [`MIN_RATED_PF_ETA`], and when the plate gives both, its power lies within
+    /// [`MAX_POWER_RATIO`] of `√3 V I cos φ η`. The error names the numbers that disagree.
+    pub fn check_power(&self) -> Result<(), TwinError> {
+        let s_kva = 3f64.sqrt() * self.voltage_v * self.current_a / 1000.0;
+        let given = format!(
+            "rated power {} kW, {} V and {} A (apparent power {} kVA)",
+            trim(self.power_kw),
+            trim(self.voltage_v),
+            trim(self.current_a),
+            trim3(s_kva)
+        );
+        if let (Some(pf), Some(eta)) = (self.power_factor, self.efficiency) {
+            let implied = s_kva * pf * eta;
+            let ratio = self.power_kw / implied;
+            if !(ratio <= MAX_POWER_RATIO && ratio >= 1.0 / MAX_POWER_RATIO) {
+                return Err(inconsistent(format!(
+                    "{given} disagree with power factor {pf} and efficiency {eta}: \
+                     √3·V·I·pf·η = {} kW, {} times the rated power; check the power (kW or hp), \
+                     voltage and current",
+                    trim3(implied),
+                    trim3(1.0 / ratio)
+                )));
+            }
+        }
+        let eta = self.rated_efficiency()?;
+        let pf = self.rated_power_factor()?;
+        let low = |x: f64| x < MIN_RATED_PF_ETA;
+        if low(pf) || low(eta) {
+            let (what, value, from) = if low(pf) {
+                let from = if self.power_factor.is_some() {
+                    "as given"
+                } else if self.efficiency.is_some() {
+                    "implied by the given efficiency"
+                } else {
+                    "implied by the IE3 efficiency for the power"
+                };
+                ("power factor", pf, from)
+            } else {
+                ("efficiency", eta, "implied by the given power factor")
+            };
+            return Err(inconsistent(format!(
+                "{given} cannot belong to one motor: they leave {what} {} ({from}), below \
+                 {MIN_RATED_PF_ETA}; check the power (kW or hp), voltage and current",
+                trim3(value)
+            )));
+        }
+        Ok(())
     }
 
     /// Rated torque `P / ω_m` (N·m).
@@ -255,6 +372,7 @@ impl MotorParams {
         plate.check()?;
         let p = plate.pole_pairs()?;
         let s = plate.rated_slip()?;
+        plate.check_power()?;
         let f = plate.supply_hz;
         let w = TAU * f;
         let v_ph = plate.voltage_v / 3f64.sqrt();

@@ -16,7 +16,7 @@ use motordiag_twin::{
     equivalent_circuit, fault_current_steady_state, fault_sequence_currents, ie3_efficiency,
     negative_sequence_admittance, negative_sequence_admittance_with_speed_ripple, operating_point,
     simulate, Connection, Fault, Harmonic, Load, MotorParams, Nameplate, Phase, Phasor, Ramp,
-    SensorModel, SimConfig, SimOutput, Start, StatorAsymmetry, Supply, TwinError,
+    SensorModel, SimConfig, SimOutput, Start, StatorAsymmetry, Supply, TwinError, KW_PER_HP,
 };
 
 fn rms(x: &[f64]) -> f64 {

@@ -155,6 +155,111 @@ fn nameplate_defaults_and_bad_plates() {
 }
 
 #[test]
+fn a_nameplate_whose_numbers_cannot_belong_to_one_motor_says_which_disagree() {
+    let base = plates()[4];
+    let bare = Nameplate {
+        efficiency: None,
+        power_factor: None,
+        ..base
+    };
+    // 1 W from 10 kV and 1000 A (issue 20 item 10): a power factor of 1e-7.
+    let e = MotorParams::from_nameplate(&Nameplate {
+        power_kw: 0.001,
+        voltage_v: 10_000.0,
+        current_a: 1000.0,
+        ..bare
+    })
+    .expect_err("no motor");
+    assert!(matches!(e, TwinError::InconsistentNameplate { .. }), "{e}");
+    let t = e.to_string();
+    for word in ["0.001 kW", "10000 V", "1000 A", "power factor", "IE3"] {
+        assert!(t.contains(word), "{word}: {t}");
+    }
+    // A power factor that leaves an efficiency of 0.1.
+    let e = MotorParams::from_nameplate(&Nameplate {
+        power_factor: Some(0.82),
+        power_kw: 0.45,
+        ..bare
+    })
+    .expect_err("efficiency 0.1");
+    assert!(
+        e.to_string()
+            .contains("efficiency 0.099 (implied by the given power factor)"),
+        "{e}"
+    );
+    // Both given, the power 3 times sqrt(3) V I pf eta.
+    let e = MotorParams::from_nameplate(&Nameplate {
+        power_kw: 12.0,
+        efficiency: Some(0.9),
+        ..base
+    })
+    .expect_err("power three times too high");
+    let t = e.to_string();
+    assert!(
+        t.contains("rated power 12 kW")
+            && t.contains("power factor 0.82")
+            && t.contains("√3·V·I·pf·η"),
+        "{t}"
+    );
+    // Slip: just under synchronous (5.6e-7), 10 rpm at 60 Hz (720 poles), 30 %.
+    for (rpm, poles, hz, word) in [
+        (1799.999, Some(4), 60.0, "0.0000556 % below it (slip)"),
+        (10.0, None, 60.0, "at or above it (slip 0 %)"),
+        (
+            1050.0,
+            Some(4),
+            50.0,
+            "30 % below it (slip), outside 0.1-15 %",
+        ),
+        (1500.0, Some(4), 50.0, "at or above"),
+    ] {
+        let e = MotorParams::from_nameplate(&Nameplate {
+            speed_rpm: rpm,
+            poles,
+            supply_hz: hz,
+            ..bare
+        })
+        .expect_err("slip out of range");
+        let t = e.to_string();
+        assert!(
+            t.contains(word) && t.contains(&format!("rated speed {rpm} rpm")),
+            "{t}"
+        );
+    }
+    // The real motor of tests/data/real (as the README gives it, and as its plate's pf and
+    // efficiency give it) and every catalogue plate stay accepted.
+    let real = Nameplate {
+        power_kw: 0.56,
+        voltage_v: 230.0,
+        current_a: 3.0,
+        speed_rpm: 1725.0,
+        supply_hz: 60.0,
+        poles: Some(4),
+        connection: Connection::Star,
+        power_factor: None,
+        efficiency: None,
+        inertia_kg_m2: None,
+    };
+    MotorParams::from_nameplate(&real).expect("the real motor");
+    let pf = real.rated_power_factor().expect("pf");
+    let eta = real.rated_efficiency().expect("eta");
+    assert!(
+        (eta - ie3_efficiency(0.56)).abs() < 1e-12 && pf > 0.5 && pf < 0.7,
+        "{pf} {eta}"
+    );
+    MotorParams::from_nameplate(&Nameplate {
+        power_factor: Some(0.72),
+        efficiency: Some(0.82),
+        ..real
+    })
+    .expect("the real motor, pf and efficiency given");
+    for plate in plates() {
+        plate.check_power().expect("a catalogue plate");
+    }
+    assert!((KW_PER_HP * 0.75 - 0.559).abs() < 1e-3);
+}
+
+#[test]
 fn nameplate_motors_have_plausible_starting_and_breakdown() {
     // Nothing of this is fitted: the breakdown torque comes out above the 1.6 x rated that
     // IEC 60034-12 requires of design N motors, and the locked-rotor current in the 3-9 x

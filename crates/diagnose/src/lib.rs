@@ -77,6 +77,12 @@ pub use verdict::{
     aggregate, aggregate_with_hop, AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict,
 };
 
+/// The README's Rust snippets, compiled and run as doctests so that they stay true (its
+/// command lines are fenced `sh`, its other blocks `text`: rustdoc skips those).
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
+
 #[cfg(test)]
 mod tests {
     use super::*;

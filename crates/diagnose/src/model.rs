@@ -176,8 +176,9 @@ impl DiagnosisModel {
         Self::check(file, meta, source)
     }
 
-    /// Reads and checks a model file.
-    pub fn from_path(path: &Path) -> Result<Self, DiagnoseError> {
+    /// Reads and checks a model file (any path: `&str`, `String`, `&Path`, `PathBuf`).
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Self, DiagnoseError> {
+        let path = path.as_ref();
         let name = path.display().to_string();
         // A model file is a few MB at most; refuse a device, an endless stream or a huge file.
         const MAX_MODEL_BYTES: u64 = 256 << 20;

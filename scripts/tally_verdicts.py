@@ -34,7 +34,8 @@ def main():
         if args.model:
             cmd += ["--model", args.model]
         out = subprocess.run(cmd + files[i : i + 200], capture_output=True, text=True)
-        if out.returncode != 0:
+        # 0 healthy, 3 some fault, 4 some cannot tell: all verdicts (README "Exit codes").
+        if out.returncode not in (0, 3, 4):
             sys.exit(out.stderr)
         for v in json.loads(out.stdout):
             verdicts[v["path"]] = v

@@ -4,7 +4,8 @@
 //! `motordiag-report`, `motordiag-diagnose`, `motordiag-log`, `motordiag-twin`) and prints;
 //! it is the single place that maps an outcome to an exit code: 0 success (also when the
 //! reader of standard output went away, as `motordiag features x | head -1`), 1 failure, 2
-//! bad usage (clap's own). An interrupt (SIGINT, SIGTERM) removes the temporary files of
+//! bad usage (clap's own); `diagnose` exits 0 when every file reads healthy, 3 when some file
+//! reads a fault, 4 when none does and some cannot tell (as `grep` tells match from no match). An interrupt (SIGINT, SIGTERM) removes the temporary files of
 //! outputs not yet complete and exits 130 or 143.
 
 mod cli;
@@ -24,7 +25,7 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     match commands::run(args) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(outcome) => ExitCode::from(outcome.code()),
         // The reader of standard output went away (`| head`): stop quietly, as `rg` does.
         Err(err) if err.chain().any(closed_pipe) => ExitCode::SUCCESS,
         Err(err) => {

@@ -13,14 +13,44 @@ pub fn motordiag(dir: &Path, args: &[&str]) -> Output {
 }
 
 /// Runs `motordiag ARGS` in `dir`, asserts success, returns standard output.
+///
+/// `diagnose` succeeds with its verdict's exit code (README "Exit codes": 0 healthy, 3 fault,
+/// 4 cannot tell); with `--json` the code must be the one its verdicts call for, so every
+/// test that diagnoses also checks the exit code.
 pub fn ok(dir: &Path, args: &[&str]) -> String {
     let out = motordiag(dir, args);
+    let code = out.status.code();
+    let diagnose = args.first() == Some(&"diagnose");
     assert!(
-        out.status.success(),
-        "motordiag {args:?} failed: {}",
+        out.status.success() || (diagnose && matches!(code, Some(3 | 4))),
+        "motordiag {args:?} failed ({code:?}): {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    String::from_utf8(out.stdout).expect("UTF-8 output")
+    let text = String::from_utf8(out.stdout).expect("UTF-8 output");
+    if diagnose && args.contains(&"--json") {
+        let v: serde_json::Value = serde_json::from_str(&text).expect("valid JSON output");
+        assert_eq!(code, Some(verdict_exit_code(&v)), "motordiag {args:?}: {v}");
+    }
+    text
+}
+
+/// The exit code `diagnose --json`'s output `v` (an array of file verdicts) calls for: 3 if
+/// any file reads a fault, else 4 if any cannot tell, else 0.
+pub fn verdict_exit_code(v: &serde_json::Value) -> i32 {
+    let kinds: Vec<&str> = v
+        .as_array()
+        .expect("an array of file verdicts")
+        .iter()
+        .map(|f| f["verdict"].as_str().expect("a verdict"))
+        .collect();
+    if kinds.contains(&"fault") {
+        3
+    } else if kinds.contains(&"cannot_tell") {
+        4
+    } else {
+        assert!(kinds.iter().all(|k| *k == "healthy"), "{kinds:?}");
+        0
+    }
 }
 
 /// Runs `motordiag ARGS` in `dir`, asserts success, parses standard output as JSON.

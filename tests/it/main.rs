@@ -14,6 +14,7 @@ mod outputs;
 mod pipeline;
 mod real_motor;
 mod report;
+mod scripting;
 #[cfg(unix)]
 mod stdout;
 mod voltages;

@@ -83,6 +83,10 @@ pub struct Args {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Machine-readable output: the summary (logs written, kept, redone) and the manifest,
+    /// as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 impl Args {
@@ -112,7 +116,18 @@ impl Args {
 pub fn run(args: Args) -> Result<()> {
     let (manifest, summary) =
         motordiag_experiment::generate(&args.config(), &Bar::new(args.quiet))?;
-    crate::out::outln!("dataset: {summary}; manifest {}", manifest.display())?;
+    if args.json {
+        let report = serde_json::json!({
+            "logs": summary.written + summary.kept,
+            "new": summary.written - summary.redone,
+            "kept": summary.kept,
+            "redone": summary.redone,
+            "manifest": manifest.display().to_string(),
+        });
+        crate::out::outln!("{}", serde_json::to_string_pretty(&report)?)?;
+    } else {
+        crate::out::outln!("dataset: {summary}; manifest {}", manifest.display())?;
+    }
     Ok(())
 }
 

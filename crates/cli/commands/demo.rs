@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use crate::pipeline::Bar;
-use anyhow::Result;
+use anyhow::{Context, Result};
 
 /// Arguments of `demo`.
 #[derive(Debug, Clone, clap::Args)]
@@ -17,12 +17,14 @@ Runs, on the paper's 500 W twin at 0.5 % sensor noise (of the healthy peak curre
   3. train     an SVM on the physics features
   4. diagnose  two new logs (other seeds, 45 Hz: a frequency not in the training grid):
                healthy, and mu = 5 % through 0.5 ohm
-Everything goes to --dir (default: a fresh folder under the system's temp folder)."
+The logs and the model go to a fresh folder under the system's temporary folder, removed at
+the end (about 50 MB); with --keep DIR they go to DIR and stay there."
 )]
 pub struct Args {
-    /// Working folder for the logs and the model.
-    #[arg(long)]
-    pub dir: Option<PathBuf>,
+    /// Keep the logs and the model in this folder (created if missing) instead of a
+    /// temporary folder removed at the end.
+    #[arg(long, visible_alias = "dir", value_name = "DIR")]
+    pub keep: Option<PathBuf>,
     /// Noise seeds per condition in the dataset.
     #[arg(long, default_value_t = 2)]
     pub seeds: u64,
@@ -33,12 +35,35 @@ pub struct Args {
 
 /// Runs `demo`.
 pub fn run(args: Args) -> Result<()> {
-    let dir = match &args.dir {
-        Some(d) => d.clone(),
-        None => std::env::temp_dir().join(format!("motordiag-demo-{}", std::process::id())),
+    let (dir, temporary) = match &args.keep {
+        Some(d) => (d.clone(), false),
+        None => {
+            let d = std::env::temp_dir().join(format!("motordiag-demo-{}", std::process::id()));
+            anyhow::ensure!(
+                !d.exists(),
+                "the demo's temporary folder {} exists already; remove it, or give --keep DIR",
+                d.display()
+            );
+            (d, true)
+        }
     };
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
-    motordiag_experiment::run_demo(&dir, args.seeds, &Bar::new(args.quiet), &mut out)?;
+    let result = {
+        let stdout = std::io::stdout();
+        let mut out = stdout.lock();
+        motordiag_experiment::run_demo(&dir, args.seeds, &Bar::new(args.quiet), &mut out)
+    };
+    if temporary {
+        // Ours alone (it did not exist): removed whether the demo succeeded or not.
+        let removed = std::fs::remove_dir_all(&dir);
+        result?;
+        removed.with_context(|| format!("removing the demo's folder {}", dir.display()))?;
+        crate::out::outln!(
+            "\nremoved the demo's folder {} (--keep DIR keeps the logs and the model)",
+            dir.display()
+        )?;
+    } else {
+        result?;
+        crate::out::outln!("\nthe logs and the model are in {}", dir.display())?;
+    }
     Ok(())
 }

@@ -6,6 +6,7 @@ use anyhow::Result;
 
 use motordiag_experiment::render_verdicts;
 
+use crate::commands::Outcome;
 use crate::pipeline;
 
 /// Arguments of `diagnose`.
@@ -30,7 +31,11 @@ tell when a window's fit residual is well beyond what the motor's healthy logs s
 window is a fault above the fault probability its healthy logs set, and a log is flagged
 when consecutive fault windows stand for 0.75 s of fault, with the onset and (when the fault
 goes away) the end. Probabilities are calibrated; the class is the training fault that
-looks alike (the 2f ripple is the severity the currents tell)."
+looks alike (the 2f ripple is the severity the currents tell).
+
+Exit status (for scripts, as grep's): 0 every file reads healthy, 3 some file reads a fault,
+4 no file reads a fault and some cannot tell, 1 an error (a file or the model could not be
+read; the verdicts of the others are still printed), 2 bad usage."
 )]
 pub struct Args {
     /// MCAP logs of three-phase currents.
@@ -47,8 +52,8 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Runs `diagnose`.
-pub fn run(args: Args) -> Result<()> {
+/// Runs `diagnose`; the outcome is the worst file verdict (fault, then cannot tell).
+pub fn run(args: Args) -> Result<Outcome> {
     let model = pipeline::load_model(args.model.as_deref(), args.supply_range_hz)?;
     // Every file gets its verdict; those that cannot be read are named together at the end.
     let (verdicts, failed) = motordiag_experiment::diagnose_files(&model, &args.files);
@@ -62,5 +67,20 @@ pub fn run(args: Args) -> Result<()> {
         (_, 1) => anyhow::bail!("{}", failed[0]),
         (n, m) => anyhow::bail!("{n} of {m} files not diagnosed: {}", failed.join("; ")),
     }
-    Ok(())
+    Ok(outcome(&verdicts))
+}
+
+/// Fault if any file reads a fault, else cannot tell if any file cannot tell, else success.
+fn outcome(verdicts: &[motordiag_experiment::FileVerdict]) -> Outcome {
+    let kinds: Vec<Option<bool>> = verdicts
+        .iter()
+        .map(|v| v.verdict.verdict.is_fault())
+        .collect();
+    if kinds.contains(&Some(true)) {
+        Outcome::Fault
+    } else if kinds.contains(&None) {
+        Outcome::CannotTell
+    } else {
+        Outcome::Success
+    }
 }

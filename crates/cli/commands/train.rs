@@ -57,6 +57,10 @@ pub struct Args {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Machine-readable output: the classifier, its classes and features and the file, as
+    /// JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Runs `train`.
@@ -85,7 +89,7 @@ pub fn run(args: Args) -> Result<()> {
         (None, Some(manifest)) => train_manifest(manifest, &args)?,
         (None, None) => anyhow::bail!("give a manifest or --motor"),
     };
-    write_model(&file, &args.output)
+    write_model(&file, &args.output, args.json)
 }
 
 fn train_manifest(manifest: PathBuf, args: &Args) -> Result<motordiag_diagnose::DiagnosisModel> {
@@ -100,9 +104,24 @@ fn train_manifest(manifest: PathBuf, args: &Args) -> Result<motordiag_diagnose::
     Ok(motordiag_experiment::train(&config, &Bar::new(args.quiet))?)
 }
 
-fn write_model(file: &motordiag_diagnose::DiagnosisModel, output: &std::path::Path) -> Result<()> {
+fn write_model(
+    file: &motordiag_diagnose::DiagnosisModel,
+    output: &std::path::Path,
+    json: bool,
+) -> Result<()> {
     crate::files::write_atomic(output, file.to_json()?.as_bytes())?;
     let c = file.classifier();
+    if json {
+        let report = serde_json::json!({
+            "classifier": c.kind().to_string(),
+            "classes": c.class_names(),
+            "n_features": c.n_features(),
+            "features": file.feature_names(),
+            "output": output.display().to_string(),
+        });
+        crate::out::outln!("{}", serde_json::to_string_pretty(&report)?)?;
+        return Ok(());
+    }
     crate::out::outln!(
         "trained {} on {} classes ({}), {} features; model {}",
         c.kind(),

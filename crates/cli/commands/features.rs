@@ -71,7 +71,7 @@ pub fn render(out: &Output) -> String {
         for (name, ph) in ["a", "b", "c"].iter().zip(p) {
             let _ = writeln!(
                 s,
-                "  phase {name}: amplitude {:.5} A, phase {:+.4} rad, offset {:+.5} A, residual rms {:.5} A",
+                "  phase {name}: peak {:.5} A, phase {:+.4} rad, offset {:+.5} A, residual rms {:.5} A",
                 ph.amplitude, ph.phase_rad, ph.offset, ph.residual_rms
             );
         }

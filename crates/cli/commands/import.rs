@@ -59,9 +59,10 @@ impl From<TimeUnit> for logcsv::TimeUnit {
     after_help = "The CSV has a header row naming its columns, unless --no-header: then
 --columns names the file's columns in order (ia,ib,ic: the first three). Columns may also be
 given by 1-based index (--columns 2,3,4), and six columns add the voltages va,vb,vc (stored
-in the cdr layout, without --time-column). The delimiter (, ; or tab) is detected from the first row
-unless given; --skip-rows skips an instrument's preamble; `-` reads standard input. Without --time-column,
-sample i is placed at i / FS seconds (plus --start-time-ns). With --time-column, each row keeps
+in the cdr layout, without --time-column). The delimiter (, ; or tab) is detected from the
+first row unless given; --skip-rows skips an instrument's preamble; `-` reads standard input.
+Without --time-column, sample i is placed at i / FS seconds (plus --start-time-ns). With
+--time-column, each row keeps
 its own time (converted to ns; relative to the first row unless the first time is a
 non-negative integer number of ns, which is kept as is), and the times must be strictly
 increasing, without gaps, and agree with --sample-rate-hz within 1 %. NaN, empty cells and

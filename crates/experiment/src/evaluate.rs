@@ -559,6 +559,13 @@ pub fn evaluate(args: &EvaluateConfig, progress: &dyn Progress) -> Result<Evalua
     Ok(out)
 }
 
+/// Whether a detection rate at the false-alarm rate exists: the threshold on the fault
+/// scores `1 − P(healthy)` lies below their top, 1 (else no window can be above it and the
+/// rate is not the classifier's but the ties').
+pub fn detection_defined(d: &motordiag_classify::Detection) -> bool {
+    d.threshold < 1.0
+}
+
 /// Renders the evaluation as text: conditions, Table 1 per feature set and split, confusion
 /// matrices, detectability maps.
 pub fn render_evaluation(ev: &Evaluation) -> String {
@@ -578,6 +585,7 @@ pub fn render_evaluation(ev: &Evaluation) -> String {
         let _ = writeln!(s, "note: {n}");
     }
     let mut last = (String::new(), String::new());
+    let mut undefined_detection = false;
     for r in &ev.rows {
         if (r.features.clone(), r.split.clone()) != last {
             last = (r.features.clone(), r.split.clone());
@@ -604,7 +612,13 @@ pub fn render_evaluation(ev: &Evaluation) -> String {
             .report
             .detection
             .as_ref()
-            .map(|d| format!("{:.2}", d.detection_rate * 100.0))
+            .map(|d| match detection_defined(d) {
+                true => format!("{:.2}", d.detection_rate * 100.0),
+                false => {
+                    undefined_detection = true;
+                    "n/a".into()
+                }
+            })
             .unwrap_or_else(|| "-".into());
         let per_log = r
             .per_log
@@ -628,6 +642,13 @@ pub fn render_evaluation(ev: &Evaluation) -> String {
             m.balanced_accuracy * 100.0,
             det,
             per_log
+        );
+    }
+    if undefined_detection {
+        let _ = writeln!(
+            s,
+            "  Det@FA n/a: more healthy windows than the false-alarm rate allows have the top fault \
+             score, 1 (a tree's pure leaves), so no threshold flags any window at that rate"
         );
     }
     for r in &ev.rows {
@@ -698,4 +719,22 @@ pub fn render_evaluation(ev: &Evaluation) -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_detection_rate_at_a_threshold_of_the_top_score_is_not_a_rate() {
+        // A tree's pure leaves: 3 of 100 healthy windows score 1, so at 1 % false alarms the
+        // threshold is 1 and nothing can lie above it (the demo's "Det@FA 0.00").
+        let mut healthy = vec![0.0; 97];
+        healthy.extend([1.0; 3]);
+        let d = detection_at_false_alarm(&healthy, &[1.0, 1.0, 0.0], 0.01).expect("detection");
+        assert_eq!(d.detection_rate, 0.0);
+        assert!(!detection_defined(&d));
+        let d = detection_at_false_alarm(&healthy, &[1.0, 1.0, 0.0], 0.05).expect("detection");
+        assert!(detection_defined(&d) && d.detection_rate > 0.6, "{d:?}");
+    }
 }

@@ -26,7 +26,11 @@ pub enum LogError {
     )]
     EmptyFile,
     /// The input does not start with the MCAP magic bytes.
-    #[error("not an MCAP file (the first 8 bytes are not the MCAP magic \\x89MCAP0\\r\\n)")]
+    #[error(
+        "not an MCAP file (the first 8 bytes are not the MCAP magic \\x89MCAP0\\r\\n); a CSV \
+         of currents converts to one with `motordiag import FILE.csv --sample-rate-hz FS -o \
+         FILE.mcap`"
+    )]
     NotMcap,
     /// The input ends in the middle of a record.
     #[error("the MCAP file ends in the middle of a record (truncated or still being written); re-copy it, or recover what is readable with `mcap recover`")]

@@ -279,7 +279,7 @@ impl Nameplate {
         if let (Some(pf), Some(eta)) = (self.power_factor, self.efficiency) {
             let implied = s_kva * pf * eta;
             let ratio = self.power_kw / implied;
-            if !(ratio <= MAX_POWER_RATIO && ratio >= 1.0 / MAX_POWER_RATIO) {
+            if !(1.0 / MAX_POWER_RATIO..=MAX_POWER_RATIO).contains(&ratio) {
                 return Err(inconsistent(format!(
                     "{given} disagree with power factor {pf} and efficiency {eta}: \
                      √3·V·I·pf·η = {} kW, {} times the rated power; check the power (kW or hp), \

@@ -1,5 +1,6 @@
-//! What a script or cron job relies on (issue 23): `diagnose`'s exit codes for its verdicts,
-//! `--json` on every reporting command, a nameplate checked as printed, the demo's folder.
+//! What a newcomer and a script rely on (issue 23): `diagnose`'s exit codes for its verdicts,
+//! `--json` on every reporting command, a nameplate checked as printed, the demo's folder, a
+//! report that says "—" where there is no verdict.
 
 use std::path::Path;
 
@@ -331,4 +332,18 @@ fn demo_removes_its_temporary_folder_and_keeps_one_asked_for() {
     );
     assert!(d.join("kept/model.json").is_file());
     assert_eq!(std::fs::read_dir(&tmp).unwrap().count(), 0);
+}
+
+#[test]
+fn a_cannot_tell_report_shows_dashes_not_a_probability_of_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // Outside the built-in model's training rates: cannot tell.
+    log(d, "at500.mcap", "500", &[]);
+    ok(d, &["report", "at500.mcap", "-o", "r.html"]);
+    let html = std::fs::read_to_string(d.join("r.html")).unwrap();
+    assert!(html.contains("Cannot tell"));
+    assert!(html.contains("<dt>probability</dt><dd>—</dd>"));
+    assert!(html.contains("with a verdict; agreement —"));
+    assert!(!html.contains("0 % of those agree") && !html.contains("<dd>0.00</dd>"));
 }

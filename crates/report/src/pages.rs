@@ -299,16 +299,26 @@ fn verdict_block(v: &FileVerdict, model_name: &str) -> Result<Verdict> {
         ),
         (
             "probability".to_string(),
-            format!("{:.2}", lv.verdict.probability()),
+            match &lv.verdict {
+                // No class, so no probability of one: a dash, not 0.00.
+                V::CannotTell { .. } => "—".to_string(),
+                v => format!("{:.2}", v.probability()),
+            },
         ),
         (
             "windows".to_string(),
-            format!(
-                "{} analysed, {} with a verdict, {:.0} % of those agree",
-                lv.windows,
-                lv.decided,
-                100.0 * lv.agreement
-            ),
+            match &lv.verdict {
+                V::CannotTell { .. } => format!(
+                    "{} analysed, {} with a verdict; agreement —",
+                    lv.windows, lv.decided
+                ),
+                _ => format!(
+                    "{} analysed, {} with a verdict, {:.0} % of those agree",
+                    lv.windows,
+                    lv.decided,
+                    100.0 * lv.agreement
+                ),
+            },
         ),
     ];
     if let Some(t) = lv.onset_s {

@@ -347,3 +347,91 @@ fn a_cannot_tell_report_shows_dashes_not_a_probability_of_zero() {
     assert!(html.contains("with a verdict; agreement —"));
     assert!(!html.contains("0 % of those agree") && !html.contains("<dd>0.00</dd>"));
 }
+
+#[test]
+fn simulate_runs_the_motor_of_a_calibrated_profile() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let csv = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/real/healthy_001.csv");
+    ok(
+        d,
+        &[
+            "import",
+            csv.to_str().unwrap(),
+            "--no-header",
+            "--columns",
+            "ia,ib,ic",
+            "--sample-rate-hz",
+            "1000",
+            "-o",
+            "h.mcap",
+        ],
+    );
+    ok(
+        d,
+        &[
+            "motor",
+            "--power-hp",
+            "0.75",
+            "--voltage-v",
+            "230",
+            "--current-a",
+            "3",
+            "--speed-rpm",
+            "1725",
+            "--supply-hz",
+            "60",
+            "--poles",
+            "4",
+            "-o",
+            "motor.toml",
+        ],
+    );
+    ok(
+        d,
+        &[
+            "calibrate",
+            "h.mcap",
+            "--motor",
+            "motor.toml",
+            "-o",
+            "my-motor.toml",
+        ],
+    );
+    ok(
+        d,
+        &[
+            "simulate",
+            "--motor",
+            "my-motor.toml",
+            "--supply-hz",
+            "60",
+            "--sample-rate-hz",
+            "1000",
+            "-o",
+            "twin.mcap",
+        ],
+    );
+    // The log carries the profile's motor as its motor record.
+    let profile: toml::Value =
+        toml::from_str(&std::fs::read_to_string(d.join("my-motor.toml")).unwrap()).unwrap();
+    let info = json(d, &["inspect", "--json", "twin.mcap"]);
+    let text = info.to_string();
+    let rs = profile["motor"]["stator_resistance_ohm"]
+        .as_float()
+        .unwrap();
+    assert!(text.contains(&format!("{rs}")), "{rs}: {text}");
+    // A profile broken by hand: the profile's own error, naming the file.
+    let t = std::fs::read_to_string(d.join("my-motor.toml")).unwrap();
+    let broken = t.replacen("sample_rate_hz = 1000.0", "sample_rate_hz = -1.0", 1);
+    assert_ne!(broken, t, "the profile's sample rate line");
+    std::fs::write(d.join("broken.toml"), broken).unwrap();
+    let out = motordiag(d, &["simulate", "--motor", "broken.toml", "-o", "x.mcap"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.starts_with("error: reading the motor profile broken.toml")
+            && err.contains("sample_rate_hz"),
+        "{err}"
+    );
+}

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::bail;
+use anyhow::{bail, Context as _};
 use motordiag_log::{Compression, Layout};
 
 use motordiag_experiment::{voltage_noise_pct, Condition, McapTarget, MotorSpec, Noise};
@@ -37,7 +37,9 @@ pub struct Args {
     /// MCAP chunk compression: zstd, or none (1.5× larger, ~2× faster to write and read).
     #[arg(long, default_value = "zstd", value_name = "zstd|none")]
     pub compression: Compression,
-    /// Motor: a preset (`paper-500w`, `abb-2k2`) or a .toml/.json file of motor parameters.
+    /// Motor: a preset (`paper-500w`, `abb-2k2`), a .toml/.json file of motor parameters, or
+    /// a motor profile from `motordiag calibrate` (its motor's circuit; the supply, load and
+    /// noise are still these flags').
     #[arg(long, default_value = "paper-500w", value_name = "PRESET|FILE")]
     pub motor: String,
     /// Supply frequency (Hz); the voltage follows the motor's rated V/f ratio.
@@ -103,10 +105,36 @@ pub struct Args {
     pub voltage_noise_pct: Option<f64>,
 }
 
+/// The motor of `--motor`: a preset or a parameter file, or the calibrated motor of a profile
+/// from `motordiag calibrate` (its circuit; supply, load and noise stay the flags').
+fn motor(spec: &str) -> anyhow::Result<MotorSpec> {
+    let err = match MotorSpec::resolve(spec) {
+        Ok(m) => return Ok(m),
+        Err(e) => e,
+    };
+    // Only a regular file of a profile's size is read again (never a FIFO or a device).
+    let path = std::path::Path::new(spec);
+    let small_file = std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.len() <= 16 << 20);
+    let text = small_file
+        .then(|| std::fs::read_to_string(path).ok())
+        .flatten();
+    match text {
+        Some(t) if t.lines().any(|l| l.trim_start().starts_with("[baseline")) => {
+            let profile = motordiag_calibrate::MotorProfile::from_toml_str(&t)
+                .with_context(|| format!("reading the motor profile {spec}"))?;
+            Ok(MotorSpec {
+                name: spec.to_string(),
+                params: profile.motor,
+            })
+        }
+        _ => Err(err.into()),
+    }
+}
+
 /// The twin run described by the command line.
 pub fn condition(args: &Args) -> anyhow::Result<Condition> {
     Ok(Condition {
-        motor: MotorSpec::resolve(&args.motor)?,
+        motor: motor(&args.motor)?,
         supply_hz: args.supply_hz,
         load: args.load.parse()?,
         fault_fraction: args.fault_fraction,

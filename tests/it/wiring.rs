@@ -309,3 +309,127 @@ fn logs_at_50_and_60_hz_are_reported_at_their_own_frequencies_with_a_warning() {
         "{text}"
     );
 }
+
+/// The CSV `src` written by `simulate --with-voltages --csv` (header `t_s,ia,ib,ic,…,va,vb,vc`)
+/// with its voltages through `edit`, imported as `dst.mcap` with all six channels.
+fn edited_voltages(d: &Path, src: &str, dst: &str, edit: impl Fn([f64; 3]) -> [f64; 3]) {
+    let text = std::fs::read_to_string(d.join(src)).expect("the CSV");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    let col = |name: &str| header.iter().position(|&c| c == name).expect("a column");
+    let cols = ["ia", "ib", "ic", "va", "vb", "vc"].map(col);
+    let mut out = String::from("ia,ib,ic,va,vb,vc\n");
+    for line in lines {
+        let cells: Vec<f64> = line
+            .split(',')
+            .map(|x| x.parse().expect("a number"))
+            .collect();
+        let v = edit([cells[cols[3]], cells[cols[4]], cells[cols[5]]]);
+        out.push_str(&format!(
+            "{:?},{:?},{:?},{:?},{:?},{:?}\n",
+            cells[cols[0]], cells[cols[1]], cells[cols[2]], v[0], v[1], v[2]
+        ));
+    }
+    let csv = format!("{dst}.csv");
+    std::fs::write(d.join(&csv), out).expect("written");
+    ok(
+        d,
+        &[
+            "import",
+            &csv,
+            "--columns",
+            "ia,ib,ic,va,vb,vc",
+            "--sample-rate-hz",
+            "10000",
+            "-o",
+            &format!("{dst}.mcap"),
+        ],
+    );
+}
+
+#[test]
+fn voltage_channels_that_do_not_belong_to_the_currents_are_named_by_diagnose() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let d = dir.path();
+    ok(
+        d,
+        &[
+            "dataset",
+            "-o",
+            "ds",
+            "--with-voltages",
+            "--duration-s",
+            "2",
+            "--seeds",
+            "2",
+            "--supply-hz",
+            "40,50",
+            "--fault-resistances-ohm",
+            "0.2",
+            "--fault-fractions",
+            "0,0.05",
+            "--fault-phases",
+            "a,b",
+            "--unbalance-pct",
+            "0,1",
+            "-q",
+        ],
+    );
+    ok(
+        d,
+        &[
+            "train",
+            "ds/manifest.csv",
+            "--features",
+            "voltage",
+            "-o",
+            "v.json",
+        ],
+    );
+    ok(
+        d,
+        &[
+            "simulate",
+            "--with-voltages",
+            "--supply-hz",
+            "45",
+            "--noise-pct",
+            "0.5",
+            "--duration-s",
+            "3",
+            "--fault-fraction",
+            "0.05",
+            "--csv",
+            "f.csv",
+        ],
+    );
+    edited_voltages(d, "f.csv", "same", |v| v);
+    let v = json(d, &["diagnose", "--json", "--model", "v.json", "same.mcap"]);
+    assert_eq!(v[0]["verdict"], "fault", "{v}");
+    let cases: [(&str, fn([f64; 3]) -> [f64; 3], &str); 4] = [
+        ("dead_vc", |[a, b, _]| [a, b, 0.0], "dead_channel"),
+        (
+            "scaled_vc",
+            |[a, b, c]| [a, b, 0.8 * c],
+            "voltage_unbalance",
+        ),
+        ("rotated", |[a, b, c]| [b, c, a], "voltage_lag"),
+        ("negated", |[a, b, c]| [-a, -b, -c], "voltage_lag"),
+    ];
+    for (name, edit, kind) in cases {
+        edited_voltages(d, "f.csv", name, edit);
+        let v = json(
+            d,
+            &[
+                "diagnose",
+                "--json",
+                "--model",
+                "v.json",
+                &format!("{name}.mcap"),
+            ],
+        );
+        assert_eq!(v[0]["verdict"], "cannot_tell", "{name}: {v}");
+        assert_eq!(v[0]["reason"]["kind"], "wiring", "{name}: {v}");
+        assert_eq!(v[0]["reason"]["issue"]["kind"], kind, "{name}: {v}");
+    }
+}

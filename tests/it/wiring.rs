@@ -406,7 +406,8 @@ fn voltage_channels_that_do_not_belong_to_the_currents_are_named_by_diagnose() {
     edited_voltages(d, "f.csv", "same", |v| v);
     let v = json(d, &["diagnose", "--json", "--model", "v.json", "same.mcap"]);
     assert_eq!(v[0]["verdict"], "fault", "{v}");
-    let cases: [(&str, fn([f64; 3]) -> [f64; 3], &str); 4] = [
+    type Edit = fn([f64; 3]) -> [f64; 3];
+    let cases: [(&str, Edit, &str); 4] = [
         ("dead_vc", |[a, b, _]| [a, b, 0.0], "dead_channel"),
         (
             "scaled_vc",

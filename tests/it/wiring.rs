@@ -92,9 +92,15 @@ fn wiring_mistakes_on_a_healthy_log_are_named_not_read_as_a_fault() {
     assert_eq!(r["issue"]["kind"], "dead_channel", "{r}");
     assert_eq!(r["issue"]["phase"], "c", "{r}");
 
-    edited(d, "h.csv", "half_c", |[a, b, c]| [a, b, 0.6 * c]);
-    let r = reason(d, "half_c.mcap");
+    edited(d, "h.csv", "gains_off", |[a, b, c]| [1.6 * a, 0.5 * b, c]);
+    let r = reason(d, "gains_off.mcap");
     assert_eq!(r["issue"]["kind"], "zero_sequence", "{r}");
+    // The real motor's sensor gains are a tolerance, not a wiring mistake.
+    edited(d, "h.csv", "real_gains", |[a, b, c]| {
+        [1.16 * a, 0.84 * b, c]
+    });
+    let v = json(d, &["diagnose", "--json", "real_gains.mcap"]);
+    assert_ne!(v[0]["verdict"], "cannot_tell", "{v}");
 
     // The text a user reads names the wiring and the phase.
     let out = ok(d, &["diagnose", "reversed_b.mcap"]);
@@ -407,8 +413,13 @@ fn voltage_channels_that_do_not_belong_to_the_currents_are_named_by_diagnose() {
     let v = json(d, &["diagnose", "--json", "--model", "v.json", "same.mcap"]);
     assert_eq!(v[0]["verdict"], "fault", "{v}");
     type Edit = fn([f64; 3]) -> [f64; 3];
-    let cases: [(&str, Edit, &str); 4] = [
+    let cases: [(&str, Edit, &str); 5] = [
         ("dead_vc", |[a, b, _]| [a, b, 0.0], "dead_channel"),
+        (
+            "kilovolts",
+            |[a, b, c]| [a * 1e-3, b * 1e-3, c * 1e-3],
+            "scale",
+        ),
         (
             "scaled_vc",
             |[a, b, c]| [a, b, 0.8 * c],
@@ -433,4 +444,35 @@ fn voltage_channels_that_do_not_belong_to_the_currents_are_named_by_diagnose() {
         assert_eq!(v[0]["reason"]["kind"], "wiring", "{name}: {v}");
         assert_eq!(v[0]["reason"]["issue"]["kind"], kind, "{name}: {v}");
     }
+}
+
+#[test]
+fn a_severe_fault_on_real_tolerance_sensors_is_a_fault_not_a_dead_channel() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let d = dir.path();
+    // μ = 40 % through 0.01 Ω on an unloaded motor: one phase's current falls to about a
+    // third of the others'; the sensors carry the real motor's gains.
+    ok(
+        d,
+        &[
+            "simulate",
+            "--csv",
+            "f.csv",
+            "--supply-hz",
+            "50",
+            "--duration-s",
+            "3",
+            "--load",
+            "const:0",
+            "--fault-fraction",
+            "0.4",
+            "--fault-resistance-ohm",
+            "0.01",
+            "--noise-pct",
+            "0.5",
+        ],
+    );
+    edited(d, "f.csv", "f", |[a, b, c]| [1.15 * a, 0.86 * b, 0.99 * c]);
+    let v = json(d, &["diagnose", "--json", "f.mcap"]);
+    assert_eq!(v[0]["verdict"], "fault", "{v}");
 }

@@ -118,6 +118,15 @@ pub enum CalibrateError {
         /// The feature.
         feature: String,
     },
+    /// A log's channels are not a motor's currents as wired (a reversed, dead or swapped
+    /// sensor).
+    #[error("log {log}: check the wiring: {issue}")]
+    Wiring {
+        /// Index of the log.
+        log: usize,
+        /// What its channels show.
+        issue: motordiag_diagnose::channels::ChannelIssue,
+    },
     /// Two logs hold the same recording: it would count twice.
     #[error("logs {first} and {second} are the same recording: give each healthy recording once")]
     DuplicateLogs {

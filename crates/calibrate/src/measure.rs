@@ -131,6 +131,15 @@ pub fn measure_log(
     let orders: Vec<u32> = HARMONIC_ORDERS.to_vec();
     let mut harm = vec![(0.0f64, 0.0f64); orders.len()];
     let mut harm_n = vec![0usize; orders.len()];
+    // A healthy log must be wired as a motor's currents are: a reversed, dead or swapped
+    // sensor would become the motor's "own" and switch its checks off (docs/design.md §11).
+    let limits = motordiag_diagnose::channels::ChannelLimits::new(None, None);
+    if let Some(issue) = windows
+        .iter()
+        .find_map(|w| motordiag_diagnose::channels::check_channels(w, &limits))
+    {
+        return Err(CalibrateError::Wiring { log, issue });
+    }
     for w in &windows {
         let f = w.supply.frequency_hz;
         m.supply_hz += f / n;

@@ -29,9 +29,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::label::Phase;
 
-/// Largest zero sequence |I₀|/|I₊| a model that does not state its own accepts: a sensor 30 %
-/// off. A reversed sensor leaves 67 %, a dead one 33 %.
-pub const MAX_ZERO_SEQUENCE_REL: f64 = 0.10;
+/// Largest zero sequence |I₀|/|I₊| a model that does not state its own accepts. A gain off
+/// by g on one phase leaves about g/3: split-core sensors as the real motor's (gains
+/// 1.16 / 0.84 / 1.00) leave 9–11 %, a dead channel 50 %, a reversed one 200 %.
+pub const MAX_ZERO_SEQUENCE_REL: f64 = 0.25;
 
 /// A phase whose fundamental is below this fraction of the largest phase's is a dead or open
 /// channel whatever the zero sequence says; below [`WEAK_PHASE_AMPLITUDE_REL`] it is one
@@ -49,13 +50,26 @@ pub const WEAK_PHASE_AMPLITUDE_REL: f64 = 0.5;
 /// synthetic and the noise-scaled features divide by (almost) zero.
 pub const MIN_NOISE_REL: f64 = 1e-6;
 
-/// The current's lag behind the voltage (arg V₊ − arg I₊) a model that does not state its own
-/// range accepts (degrees): a motoring induction machine's power factor angle, 0–90°, with
-/// 10° for the sensors' own phase shifts.
+/// The current's lag behind the voltage (arg V₊ − arg I₊) accepted (degrees): a motoring
+/// induction machine's power factor angle, 0–90° at any load, with 10° for the sensors' own
+/// phase shifts. Voltage channels in another order move it by ±120°, all reversed by 180°.
 pub const PHYSICAL_LAG_DEG: [f64; 2] = [-10.0, 100.0];
 
-/// The largest voltage unbalance |V₋|/|V₊| a model that does not state its own accepts.
+/// The largest voltage unbalance |V₋|/|V₊| accepted: beyond what any supply holds (EN 50160
+/// allows 2 %, industrial networks 3 %).
 pub const MAX_VOLTAGE_UNBALANCE: f64 = 0.05;
+
+/// The negative-sequence current the voltages' unbalance should drive (`|Y₋V₋|/|I₊|`) is a
+/// probe's mistake when it is above this and more than [`UNBALANCE_MISMATCH`] times what the
+/// currents carry: a real unbalance draws its current.
+pub const MIN_EXPECTED_NEGATIVE_REL: f64 = 0.05;
+
+/// See [`MIN_EXPECTED_NEGATIVE_REL`].
+pub const UNBALANCE_MISMATCH: f64 = 3.0;
+
+/// The positive-sequence current must stand this many standard errors above zero for the
+/// channels to be judged at all (a stopped motor's noise is for the other gates).
+pub const MIN_POSITIVE_SNR: f64 = 10.0;
 
 /// Which signals a check is about.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -85,6 +99,10 @@ pub struct VoltageRange {
     pub max_unbalance: f64,
     /// The smallest and largest lag of I₊ behind V₊ of a training window (degrees).
     pub lag_deg: [f64; 2],
+    /// The smallest and largest |I₊|/|V₊| of a training window (S): the channels' scales
+    /// and the loads it was trained on.
+    #[serde(default)]
+    pub admittance_s: Option<[f64; 2]>,
 }
 
 impl VoltageRange {
@@ -95,15 +113,18 @@ impl VoltageRange {
             let Some(v) = &w.voltage else { continue };
             let u = unbalance(&v.voltage);
             let lag = lag_deg(&w.phasors, &v.voltage);
-            if !(u.is_finite() && lag.is_finite()) {
+            let y = admittance(&w.phasors, &v.voltage);
+            if !(u.is_finite() && lag.is_finite() && y.is_finite()) {
                 continue;
             }
             let r = out.get_or_insert(VoltageRange {
                 max_unbalance: u,
                 lag_deg: [lag, lag],
+                admittance_s: Some([y, y]),
             });
             r.max_unbalance = r.max_unbalance.max(u);
             r.lag_deg = [r.lag_deg[0].min(lag), r.lag_deg[1].max(lag)];
+            r.admittance_s = r.admittance_s.map(|[lo, hi]| [lo.min(y), hi.max(y)]);
         }
         out
     }
@@ -118,25 +139,23 @@ pub struct ChannelLimits {
     pub max_voltage_unbalance: f64,
     /// Accepted lag of I₊ behind V₊ (degrees).
     pub lag_deg: [f64; 2],
+    /// Accepted |I₊|/|V₊| (S), where the model recorded its training's.
+    pub admittance_s: Option<[f64; 2]>,
 }
 
 impl ChannelLimits {
-    /// The limits of a model: its own where it states them (a calibrated motor's zero
-    /// sequence, the voltages of its training windows), else the physical ones.
+    /// The limits of a model: its own zero sequence where it states one (a calibrated
+    /// motor's sensors), the physical lag and unbalance bounds, and |I₊|/|V₊| within a
+    /// factor of 3 of its training windows' (a channel's scale, not a load: the load moves
+    /// it by less).
     pub fn new(max_zero_sequence_rel: Option<f64>, voltage: Option<&VoltageRange>) -> Self {
-        let (max_voltage_unbalance, lag_deg) = match voltage {
-            // Half again the training's largest unbalance and half a point; its lags with
-            // 10° either side (the sensors' phase shifts, a load beyond the training's).
-            Some(r) => (
-                1.5 * r.max_unbalance + 0.005,
-                [r.lag_deg[0] - 10.0, r.lag_deg[1] + 10.0],
-            ),
-            None => (MAX_VOLTAGE_UNBALANCE, PHYSICAL_LAG_DEG),
-        };
         ChannelLimits {
             max_zero_sequence_rel: max_zero_sequence_rel.unwrap_or(MAX_ZERO_SEQUENCE_REL),
-            max_voltage_unbalance,
-            lag_deg,
+            max_voltage_unbalance: MAX_VOLTAGE_UNBALANCE,
+            lag_deg: PHYSICAL_LAG_DEG,
+            admittance_s: voltage
+                .and_then(|r| r.admittance_s)
+                .map(|[lo, hi]| [lo / 3.0, hi * 3.0]),
         }
     }
 }
@@ -188,12 +207,27 @@ pub enum ChannelIssue {
         /// The accepted range (degrees).
         accepted_deg: [f64; 2],
     },
-    /// The voltages are more unbalanced than the model was trained on.
+    /// The voltages are more unbalanced than any supply.
     VoltageUnbalance {
         /// |V₋|/|V₊|.
         unbalance: f64,
         /// The accepted limit.
         limit: f64,
+    },
+    /// The voltages' unbalance should drive a negative-sequence current the currents do not
+    /// carry: a voltage probe's scale or contact, not the supply.
+    UnbalanceWithoutCurrent {
+        /// |Y₋V₋|/|I₊|: what the voltages' unbalance should drive.
+        expected_rel: f64,
+        /// |I₋|/|I₊|: what the currents carry.
+        measured_rel: f64,
+    },
+    /// |I₊|/|V₊| is far from the training windows': a channel's scale.
+    Scale {
+        /// |I₊|/|V₊| (S).
+        admittance_s: f64,
+        /// The accepted range (S).
+        accepted_s: [f64; 2],
     },
 }
 
@@ -206,7 +240,7 @@ impl fmt::Display for ChannelIssue {
                 amplitude_rel,
             } => write!(
                 f,
-                "phase {phase}'s {} is {:.0} % of the largest phase's: a dead, open or unplugged channel",
+                "phase {phase}'s {} is {:.0} % of the largest phase's: a dead, open, unplugged or mis-scaled channel",
                 quantity.name(),
                 100.0 * amplitude_rel
             ),
@@ -234,7 +268,7 @@ impl fmt::Display for ChannelIssue {
             ),
             ChannelIssue::ZeroSequence { zero_rel, limit } => write!(
                 f,
-                "the three currents do not sum to zero: their zero sequence is {:.0} % of the positive sequence (limit {:.0} %; a motor without a neutral draws none): a sensor's gain or placement is off, or a channel holds another signal (a model calibrated for this motor knows its sensors: `motordiag calibrate`)",
+                "the three currents do not sum to zero: their zero sequence is {:.0} % of the positive sequence (limit {:.0} %; a motor without a neutral draws none): a sensor's gain or placement is far off, or a channel holds another signal (a model calibrated for this motor knows its sensors: `motordiag calibrate`)",
                 100.0 * zero_rel,
                 100.0 * limit
             ),
@@ -243,7 +277,7 @@ impl fmt::Display for ChannelIssue {
                 negative_rel,
             } => write!(
                 f,
-                "the {}s turn in negative sequence (the negative sequence is {negative_rel:.0} times the positive): two phase channels are swapped, or the motor turns the other way; map the channels so that b lags a by 120° (`import --columns`)",
+                "the {}s turn in negative sequence (the negative sequence is {negative_rel:.1} times the positive): two phase channels are swapped, or the motor turns the other way; map the channels so that b lags a by 120° (`import --columns`)",
                 quantity.name()
             ),
             ChannelIssue::VoltageLag {
@@ -251,14 +285,31 @@ impl fmt::Display for ChannelIssue {
                 accepted_deg,
             } => write!(
                 f,
-                "the current lags the voltage by {lag_deg:.0}°, outside {:.0}° to {:.0}° (a motor draws current lagging its voltage by 0–90°): the voltage channels are rotated (va, vb, vc in another order) or all reversed",
+                "the current lags the voltage by {lag_deg:.0}°, outside {:.0}° to {:.0}° (a motor draws current lagging its voltage by 0–90°): the voltage channels are rotated (va, vb, vc in another order), or all three voltages or all three current sensors are reversed",
                 accepted_deg[0], accepted_deg[1]
             ),
             ChannelIssue::VoltageUnbalance { unbalance, limit } => write!(
                 f,
-                "the voltages are {:.1} % unbalanced (V-/V+), beyond the {:.1} % the model was trained on: a voltage channel's scale is off or a probe is loose (a real unbalance this large is outside what the model knows)",
+                "the voltages are {:.1} % unbalanced (V-/V+), beyond the {:.0} % of any supply: a voltage channel's scale is off or a probe is loose",
                 100.0 * unbalance,
                 100.0 * limit
+            ),
+            ChannelIssue::UnbalanceWithoutCurrent {
+                expected_rel,
+                measured_rel,
+            } => write!(
+                f,
+                "the voltages' unbalance would drive a negative-sequence current of {:.1} % of I+, but the currents carry {:.1} %: a real unbalance draws its current, so a voltage channel's scale is off or a probe is loose",
+                100.0 * expected_rel,
+                100.0 * measured_rel
+            ),
+            ChannelIssue::Scale {
+                admittance_s,
+                accepted_s,
+            } => write!(
+                f,
+                "the current over the voltage (|I+|/|V+| = {admittance_s:.3e} S) is outside {:.3e} to {:.3e} S, a factor of 3 around the model's training logs: a channel's scale (V against kV, a divider or clamp factor)",
+                accepted_s[0], accepted_s[1]
             ),
         }
     }
@@ -289,9 +340,24 @@ fn unbalance(v: &SequencePhasors) -> f64 {
     v.negative.magnitude / v.positive.magnitude
 }
 
+/// |I₊|/|V₊| (S).
+fn admittance(i: &SequencePhasors, v: &SequencePhasors) -> f64 {
+    i.positive.magnitude / v.positive.magnitude
+}
+
 /// arg V₊ − arg I₊ (degrees, in (−180, 180]).
 fn lag_deg(i: &SequencePhasors, v: &SequencePhasors) -> f64 {
     (c(&v.positive) / c(&i.positive)).arg().to_degrees()
+}
+
+/// |I₀|/|I₊| with phase `k` brought to the mean amplitude of the other two (its angle kept):
+/// small when phase `k`'s own scale is what breaks Kirchhoff.
+fn restored_zero_rel(p: [Complex64; 3], k: usize) -> f64 {
+    let others = (0..3).filter(|&j| j != k).map(|j| p[j].norm()).sum::<f64>() / 2.0;
+    let mut q = p;
+    q[k] = Complex64::from_polar(others, p[k].arg());
+    let [z, pos, _] = sequences(q);
+    z.norm() / pos.norm().max(f64::MIN_POSITIVE)
 }
 
 /// The first of a dead channel, a reversed one, a zero sequence beyond `max_zero` (when
@@ -315,7 +381,9 @@ fn check_set(
         let dead = match max_zero {
             Some(limit) => {
                 rel < MIN_PHASE_AMPLITUDE_REL
-                    || (rel < WEAK_PHASE_AMPLITUDE_REL && zero_rel > limit)
+                    || (rel < WEAK_PHASE_AMPLITUDE_REL
+                        && zero_rel > limit
+                        && restored_zero_rel(p, k) < (limit / 2.0).min(zero_rel / 3.0))
             }
             None => rel < WEAK_PHASE_AMPLITUDE_REL,
         };
@@ -380,7 +448,13 @@ pub fn noise_rel(f: &WindowFeatures) -> f64 {
 /// the voltages (where the window has them).
 pub fn check_channels(f: &WindowFeatures, limits: &ChannelLimits) -> Option<ChannelIssue> {
     let i = &f.phasors;
-    if !(i.positive.magnitude.is_finite() && i.positive.magnitude > 0.0) {
+    // The stronger of the two sequences (a swapped pair turns the set into a negative one).
+    let (strong, se) = if i.positive.magnitude >= i.negative.magnitude {
+        (i.positive.magnitude, i.positive.magnitude_se)
+    } else {
+        (i.negative.magnitude, i.negative.magnitude_se)
+    };
+    if !(strong.is_finite() && strong > MIN_POSITIVE_SNR * se) {
         return None;
     }
     if let Some(issue) = check_set(i, Quantity::Current, Some(limits.max_zero_sequence_rel)) {
@@ -399,12 +473,34 @@ pub fn check_channels(f: &WindowFeatures, limits: &ChannelLimits) -> Option<Chan
             accepted_deg: limits.lag_deg,
         });
     }
+    if let Some(accepted) = limits.admittance_s {
+        let y = admittance(i, v);
+        if !(accepted[0]..=accepted[1]).contains(&y) {
+            return Some(ChannelIssue::Scale {
+                admittance_s: y,
+                accepted_s: accepted,
+            });
+        }
+    }
     let u = unbalance(v);
     if u > limits.max_voltage_unbalance {
         return Some(ChannelIssue::VoltageUnbalance {
             unbalance: u,
             limit: limits.max_voltage_unbalance,
         });
+    }
+    if let Some(vf) = &f.voltage {
+        let pos = i.positive.magnitude;
+        let expected_rel = vf.expected_negative.magnitude / pos;
+        let measured_rel = i.negative.magnitude / pos;
+        if expected_rel > MIN_EXPECTED_NEGATIVE_REL
+            && expected_rel > UNBALANCE_MISMATCH * measured_rel
+        {
+            return Some(ChannelIssue::UnbalanceWithoutCurrent {
+                expected_rel,
+                measured_rel,
+            });
+        }
     }
     None
 }

@@ -352,13 +352,16 @@ impl DiagnosisModel {
             let ok = v.max_unbalance.is_finite()
                 && v.max_unbalance >= 0.0
                 && v.lag_deg.iter().all(|x| x.is_finite() && x.abs() <= 180.0)
-                && v.lag_deg[0] <= v.lag_deg[1];
+                && v.lag_deg[0] <= v.lag_deg[1]
+                && v.admittance_s.is_none_or(|[lo, hi]| {
+                    lo.is_finite() && lo > 0.0 && hi.is_finite() && lo <= hi
+                });
             if !ok {
                 return Err(bad(
                     "feature_config.voltage_range",
                     format!(
-                        "must hold a finite max_unbalance >= 0 and lag_deg [lo, hi] within -180..180 (found {} and [{}, {}])",
-                        v.max_unbalance, v.lag_deg[0], v.lag_deg[1]
+                        "must hold a finite max_unbalance >= 0, lag_deg [lo, hi] within -180..180 and admittance_s [lo, hi] above 0 (found {}, [{}, {}] and {:?})",
+                        v.max_unbalance, v.lag_deg[0], v.lag_deg[1], v.admittance_s
                     ),
                 ));
             }

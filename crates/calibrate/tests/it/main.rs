@@ -395,13 +395,26 @@ fn per_log_unbalance_gains_and_an_unknown_scale_are_recovered() {
 
 #[test]
 fn the_fit_stays_inside_its_bounds_on_logs_no_motor_draws() {
-    // A reversed sensor on phase b and a phase c reading three times too much: no physical
-    // gains or unbalance reproduce it, and the fit must neither fail nor leave its bounds.
+    // A reversed sensor on phase b and a phase c reading three times too much: refused as
+    // wiring (design §11), never taken as this motor's own.
     let mut x = unbalanced_log((0.0, 0.0), [1.0; 3], 3);
     x.ib.iter_mut().for_each(|v| *v = -*v);
     x.ic.iter_mut().for_each(|v| *v *= 3.0);
     let motor = MotorParams::from_nameplate(&plate()).expect("a valid plate");
     let cfg = CalibrationConfig::default();
+    let e = calibrate(&motor, &[log(1000.0, &x.ia, &x.ib, &x.ic)], &cfg).expect_err("refused");
+    assert!(
+        matches!(
+            e,
+            motordiag_calibrate::CalibrateError::Wiring { log: 0, .. }
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("check the wiring"), "{e}");
+    // Phase c reading 1.7 times its current: wired right, but beyond the gains' bound (1.6):
+    // the fit must neither fail nor leave its bounds.
+    let mut x = unbalanced_log((0.0, 0.0), [1.0; 3], 3);
+    x.ic.iter_mut().for_each(|v| *v *= 1.7);
     let p = calibrate(&motor, &[log(1000.0, &x.ia, &x.ib, &x.ic)], &cfg).expect("calibrates");
     let g: Vec<f64> = p
         .sensor
@@ -420,10 +433,6 @@ fn the_fit_stays_inside_its_bounds_on_logs_no_motor_draws() {
         assert!(u[0] <= cfg.max_unbalance, "{u:?}");
     }
     assert!(p.load_torque_nm.iter().all(|&t| t >= 0.0));
-    assert!(
-        !p.fit.warnings.is_empty(),
-        "a log like this is worth a word"
-    );
 }
 
 /// The real motor's recordings (`tests/data/real/`, see its README).

@@ -95,20 +95,53 @@ fn a_dead_current_channel_is_named() {
 }
 
 #[test]
-fn a_sensor_gain_far_off_leaves_a_zero_sequence() {
-    // Phase c reads 0.6 of its current: I₀ = 0.4/3 of a phase, 13 %, past the generic 10 %.
-    let v = diagnosed(0.005, |i| i[2].iter_mut().for_each(|x| *x *= 0.6));
+fn sensor_gains_far_off_leave_a_zero_sequence_and_a_real_tolerance_does_not() {
+    // Gains 1.6 / 0.5 / 1: I₀ = |0.6 − 0.5 e^{−j120°}|/3 of a phase, 32 % of I₊ (1.03), past
+    // the generic 25 %; no single phase's scale explains it, so no phase is named dead.
+    let v = diagnosed(0.005, |i| {
+        i[0].iter_mut().for_each(|x| *x *= 1.6);
+        i[1].iter_mut().for_each(|x| *x *= 0.5);
+    });
     match wiring(&v) {
         ChannelIssue::ZeroSequence { zero_rel, limit } => {
-            assert!((zero_rel - 0.4 / 3.0 / 0.933).abs() < 0.01, "{zero_rel}");
+            let want = (0.6f64 + 0.25).hypot(0.5 * 0.75f64.sqrt()) / 3.0 / (3.1 / 3.0);
+            assert!((zero_rel - want).abs() < 0.01, "{zero_rel} {want}");
             assert_eq!(*limit, motordiag_diagnose::channels::MAX_ZERO_SEQUENCE_REL);
         }
         other => panic!("{other:?}"),
     }
-    // 0.9 (I₀ 3 %) is a sensor tolerance, not a wiring mistake: the log is read.
-    let v = diagnosed(0.005, |i| i[2].iter_mut().for_each(|x| *x *= 0.9));
+    // Phase c read at 0.3 of its current: a weak phase that alone explains the zero sequence.
+    let v = diagnosed(0.005, |i| i[2].iter_mut().for_each(|x| *x *= 0.3));
+    match wiring(&v) {
+        ChannelIssue::DeadChannel {
+            phase: Phase::C, ..
+        } => {}
+        other => panic!("{other:?}"),
+    }
+    // The real motor's split-core sensors (1.16 / 0.84 / 1.00, I₀ about 11 %) are read.
+    let v = diagnosed(0.005, |i| {
+        i[0].iter_mut().for_each(|x| *x *= 1.16);
+        i[1].iter_mut().for_each(|x| *x *= 0.84);
+    });
     assert!(
         !matches!(v.verdict, Verdict::CannotTell { .. }),
+        "{:?}",
+        v.verdict
+    );
+}
+
+#[test]
+fn a_stopped_motor_is_not_a_wiring_verdict() {
+    // Noise alone: no fundamental stands above it, so the channels are not judged.
+    let v = diagnosed(0.005, |i| i.iter_mut().flatten().for_each(|x| *x *= 1e-4));
+    assert!(
+        !matches!(
+            v.verdict,
+            Verdict::CannotTell {
+                reason: CannotTell::Wiring { .. },
+                ..
+            }
+        ),
         "{:?}",
         v.verdict
     );

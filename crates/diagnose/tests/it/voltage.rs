@@ -189,8 +189,13 @@ fn a_voltage_model_without_its_circuit_is_refused_naming_the_field() {
 /// The window verdicts of the voltage model on a healthy log (1.5 % unbalance) whose voltage
 /// channels went through `edit`.
 fn edited(edit: impl Fn(&mut [Vec<f64>; 3])) -> Vec<Verdict> {
+    edited_at(0.015, edit)
+}
+
+/// [`edited`] on a supply of unbalance `u`.
+fn edited_at(u: f64, edit: impl Fn(&mut [Vec<f64>; 3])) -> Vec<Verdict> {
     let model = voltage_model();
-    let (i, mut v) = log(0.015, 0.0, 30_000, 9);
+    let (i, mut v) = log(u, 0.0, 30_000, 9);
     edit(&mut v);
     let mut d = Diagnoser::new(&model, 10_000.0).expect("diagnoser");
     d.push_with_voltages([&i[0], &i[1], &i[2]], [&v[0], &v[1], &v[2]])
@@ -240,12 +245,35 @@ fn voltage_channels_that_do_not_belong_to_the_currents_are_named() {
         } => {}
         other => panic!("{other:?}"),
     }
-    // Phase c's probe at 0.8 of its voltage: 6.7 % of unbalance that the currents do not show.
+    // Phase c's probe at 0.8 of its voltage: 7 % of unbalance, beyond any supply.
     match issue(&edited(|v| v[2].iter_mut().for_each(|x| *x *= 0.8))) {
         ChannelIssue::VoltageUnbalance { unbalance, limit } => {
             assert!(unbalance > limit, "{unbalance} {limit}");
-            assert!((limit - (1.5 * range.max_unbalance + 0.005)).abs() < 1e-12);
+            assert_eq!(limit, motordiag_diagnose::channels::MAX_VOLTAGE_UNBALANCE);
         }
+        other => panic!("{other:?}"),
+    }
+    // A balanced supply with phase c's probe at 0.9: an unbalance (3.4 %) a supply could
+    // have, but the current it would drive is missing.
+    match issue(&edited_at(0.0, |v| v[2].iter_mut().for_each(|x| *x *= 0.9))) {
+        ChannelIssue::UnbalanceWithoutCurrent {
+            expected_rel,
+            measured_rel,
+        } => assert!(
+            expected_rel > 3.0 * measured_rel,
+            "{expected_rel} {measured_rel}"
+        ),
+        other => panic!("{other:?}"),
+    }
+    // Volts read as kilovolts: |I₊|/|V₊| a thousand times the training's.
+    match issue(&edited(|v| v.iter_mut().flatten().for_each(|x| *x *= 1e-3))) {
+        ChannelIssue::Scale {
+            admittance_s,
+            accepted_s,
+        } => assert!(
+            admittance_s > accepted_s[1],
+            "{admittance_s} {accepted_s:?}"
+        ),
         other => panic!("{other:?}"),
     }
     // Rotated (vb, vc, va) and all reversed: the current's lag is off by 120° and 180°.

@@ -30,16 +30,14 @@ fn diagnose_is_total(model: &DiagnosisModel, bytes: &[u8]) -> bool {
     }
 }
 
-/// The shared conformance folder: `MCAP_CONFORMANCE_DIR`, else `shared/mcap-conformance`
-/// beside one of the folders above this crate.
+/// The conformance folder: `MCAP_CONFORMANCE_DIR`, else the repository's copy
+/// (`tests/data/mcap-conformance`).
 fn conformance_dir() -> Option<PathBuf> {
     if let Some(dir) = std::env::var_os("MCAP_CONFORMANCE_DIR") {
         return Some(PathBuf::from(dir));
     }
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .ancestors()
-        .map(|a| a.join("shared").join("mcap-conformance"))
-        .find(|d| d.is_dir())
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/mcap-conformance");
+    dir.is_dir().then_some(dir)
 }
 
 #[test]

@@ -9,13 +9,13 @@ use std::path::{Path, PathBuf};
 use motordiag_log::{inspect_file, Inspection, ReadConfig};
 use serde_json::Value;
 
-/// The suite's folder: `$MCAP_CONFORMANCE_DIR`, or `shared/mcap-conformance` beside the
-/// repository (`../../../shared` from this crate, as CI lays it out).
+/// The suite's folder: `$MCAP_CONFORMANCE_DIR`, or the copy in the repository
+/// (`tests/data/mcap-conformance`, with its licence).
 pub fn conformance_dir() -> Option<PathBuf> {
     if let Some(dir) = std::env::var_os("MCAP_CONFORMANCE_DIR") {
         return Some(PathBuf::from(dir));
     }
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/mcap-conformance");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/mcap-conformance");
     dir.is_dir().then_some(dir)
 }
 
@@ -187,7 +187,7 @@ fn actual(i: &Inspection) -> Expected {
 fn inspect_agrees_with_the_expected_records_of_every_conformance_file() {
     let Some(dir) = conformance_dir() else {
         crate::missing_environment(&format!(
-            "no MCAP conformance folder (../../../shared/mcap-conformance from {}, or $MCAP_CONFORMANCE_DIR)",
+            "no MCAP conformance folder (../../tests/data/mcap-conformance from {}, or $MCAP_CONFORMANCE_DIR)",
             env!("CARGO_MANIFEST_DIR")
         ));
         return;

@@ -293,6 +293,13 @@ impl<'m> Diagnoser<'m> {
         Ok(v)
     }
 
+    /// Drops the window verdicts kept for [`finish`](Self::finish) (those of the rolling
+    /// verdict stay), so that a service that runs for months and never finishes keeps its
+    /// memory flat; [`finish`](Self::finish) then aggregates the windows since.
+    pub fn forget_history(&mut self) {
+        self.windows.clear();
+    }
+
     /// The verdict over the last [`DiagnoserConfig::rolling_windows`] windows.
     pub fn rolling(&self) -> LogVerdict {
         let windows: Vec<WindowVerdict> = self.recent.iter().cloned().collect();

@@ -45,4 +45,9 @@ pub enum Command {
     /// A twin of this motor from its healthy logs: sensors, scale or load, unbalance, its
     /// interference, healthy baseline and false-alarm margin (a profile for `train --motor`).
     Calibrate(crate::commands::calibrate::Args),
+    /// Monitor many motors live over MQTT: a Diagnoser per motor, verdicts published as
+    /// they form, a status topic with a last will.
+    Watch(crate::commands::watch::Args),
+    /// Replay a current log on an MQTT broker as a gateway would (frames for `watch`).
+    Publish(crate::commands::publish::Args),
 }

@@ -17,3 +17,4 @@ mod report;
 #[cfg(unix)]
 mod stdout;
 mod voltages;
+mod watch;

@@ -10,9 +10,11 @@ pub mod features;
 pub mod import;
 pub mod inspect;
 pub mod motor;
+pub mod publish;
 pub mod report;
 pub mod simulate;
 pub mod train;
+pub mod watch;
 
 use crate::cli::{Cli, Command};
 
@@ -32,5 +34,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Report(args) => report::run(args),
         Command::Motor(args) => motor::run(args),
         Command::Calibrate(args) => calibrate::run(args),
+        Command::Watch(args) => watch::run(args),
+        Command::Publish(args) => publish::run(args),
     }
 }

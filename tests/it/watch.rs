@@ -311,6 +311,8 @@ fn watch_diagnoses_three_motors_through_mosquitto_and_survives_a_restart() {
         // Every window as `diagnose --json` gives it for the file.
         assert_eq!(windows(m), expected[i], "{m}: {}", watch_stderr());
         let v = dash.last(&format!("plant/{m}/verdict")).unwrap();
+        // What the dashboard got (`--nocapture` shows it).
+        eprintln!("plant/{m}/verdict: {v}");
         assert_eq!(v["state"], "live", "{v}");
         let rolling = &v["rolling"];
         match phase {

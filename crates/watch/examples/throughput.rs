@@ -7,8 +7,8 @@
 //! ```
 //!
 //! Each motor is a balanced 47 Hz set with 1 % negative sequence, in 100 ms frames (f64).
-//! Part A times the [`Monitor`] alone on one thread (decode, then decode + diagnose: the
-//! windows). Part B runs [`watch`] in this process on the broker, publishes every frame (QoS 1,
+//! Part A times the [`Monitor`] alone on one thread (its CPU time: decode, then decode +
+//! diagnose: the windows). Part B runs [`watch`] in this process on the broker, publishes every frame (QoS 1,
 //! round-robin over the motors, as fast as the broker acknowledges) and waits until every
 //! window verdict has come back; it reports the wall time and the CPU time of this process
 //! (watch, publisher and counting subscriber) and, with `--broker-pid`, of the broker.
@@ -22,7 +22,7 @@ use motordiag_watch::{
 };
 use rumqttc::{Client, Event, MqttOptions, Packet, QoS};
 
-/// utime + stime of a process (s), from /proc (Linux); 0 elsewhere.
+/// utime + stime of a process or `thread-self` (s), from /proc (Linux); 0 elsewhere.
 fn cpu_s(pid: &str) -> f64 {
     let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else {
         return 0.0;
@@ -89,24 +89,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
 
     // Part A: the monitor alone, this thread.
-    let t = Instant::now();
+    // CPU time of this thread: the machine may be shared, the wall time is not the cost.
+    let c = cpu_s("thread-self");
     for (_, p) in &payloads {
         std::hint::black_box(Frame::decode(p)?);
     }
-    let decode_s = t.elapsed().as_secs_f64();
+    let decode_s = cpu_s("thread-self") - c;
     let arena = ModelArena::new();
     let pattern = TopicPattern::parse("plant/+/currents")?;
     let mut mon = Monitor::new(MonitorConfig::new(pattern.clone()), &arena, Instant::now())?;
     let mut out = Vec::new();
-    let t = Instant::now();
+    let c = cpu_s("thread-self");
     for (topic, p) in &payloads {
         mon.handle(topic, p, Instant::now(), &mut out)?;
         out.clear();
     }
-    let monitor_s = t.elapsed().as_secs_f64();
+    let monitor_s = cpu_s("thread-self") - c;
     let windows = mon.status(Instant::now()).windows;
     println!(
-        "A. no broker, one thread: decode {:.3} s ({:.0} motors per core), decode + diagnose {:.3} s for {windows} windows ({:.0} motors per core, {:.2} ms per window)",
+        "A. no broker, one thread, CPU time: decode {:.3} s ({:.0} motors per core), decode + diagnose {:.3} s for {windows} windows ({:.0} motors per core, {:.2} ms per window)",
         decode_s,
         motor_s / decode_s,
         monitor_s,
@@ -125,71 +126,92 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let received = AtomicU64::new(0);
     let expected = windows;
     let me = std::process::id().to_string();
-    let result: Result<(f64, f64, f64), Box<dyn std::error::Error + Send + Sync>> =
-        std::thread::scope(|s| {
-            let stop = &stop;
-            let received = &received;
-            let watcher = s.spawn(|| watch(&mut mon, &opts, stop, |_| {}));
+    // The monitor borrows this thread's arena: the watch runs here, the gateway and the
+    // dashboard in threads.
+    let result = std::thread::scope(|s| {
+        let stop = &stop;
+        let received = &received;
+        let (me, broker_pid, broker, payloads) = (&me, &broker_pid, &broker, &payloads);
+        let driver = s.spawn(move || -> Result<(f64, f64, f64), String> {
             // The counting subscriber (a dashboard).
             let mut so = MqttOptions::new("throughput-dash", broker.host.clone(), broker.port);
             so.set_max_packet_size(1 << 24, 1 << 24);
             let (sub, mut sconn) = Client::new(so, 100);
+            let sub_end = sub.clone();
             let subscribed = AtomicBool::new(false);
-            let subscribed = &subscribed;
-            s.spawn(move || {
-                for ev in sconn.iter() {
-                    match ev {
-                        Ok(Event::Incoming(Packet::ConnAck(_))) => {
-                            let _ = sub.try_subscribe("plant/+/verdict/window", QoS::AtLeastOnce);
+            std::thread::scope(|s2| {
+                let subscribed = &subscribed;
+                s2.spawn(move || {
+                    for ev in sconn.iter() {
+                        match ev {
+                            Ok(Event::Incoming(Packet::ConnAck(_))) => {
+                                let _ =
+                                    sub.try_subscribe("plant/+/verdict/window", QoS::AtLeastOnce);
+                            }
+                            Ok(Event::Incoming(Packet::SubAck(_))) => {
+                                subscribed.store(true, Ordering::SeqCst)
+                            }
+                            Ok(Event::Incoming(Packet::Publish(_))) => {
+                                received.fetch_add(1, Ordering::SeqCst);
+                            }
+                            Ok(_) => {}
+                            Err(_) => break,
                         }
-                        Ok(Event::Incoming(Packet::SubAck(_))) => {
-                            subscribed.store(true, Ordering::SeqCst)
+                        if stop.load(Ordering::SeqCst) {
+                            break;
                         }
-                        Ok(Event::Incoming(Packet::Publish(_))) => {
-                            received.fetch_add(1, Ordering::SeqCst);
-                        }
-                        Ok(_) => {}
-                        Err(_) => break,
                     }
-                    if stop.load(Ordering::SeqCst) {
-                        break;
+                });
+                let ready = Instant::now() + Duration::from_secs(30);
+                while !subscribed.load(Ordering::SeqCst) {
+                    if Instant::now() > ready {
+                        stop.store(true, Ordering::SeqCst);
+                        return Err("the dashboard did not subscribe".to_string());
+                    }
+                    std::thread::sleep(Duration::from_millis(10));
+                }
+                // Let the watch subscribe too.
+                std::thread::sleep(Duration::from_millis(500));
+                let mut po =
+                    MqttOptions::new("throughput-gateway", broker.host.clone(), broker.port);
+                po.set_max_packet_size(1 << 24, 1 << 24);
+                let (publ, mut pconn) = Client::new(po, 256);
+                s2.spawn(move || {
+                    for ev in pconn.iter() {
+                        if ev.is_err() || stop.load(Ordering::SeqCst) {
+                            break;
+                        }
+                    }
+                });
+                let cpu0 = cpu_s(me);
+                let bcpu0 = cpu_s(broker_pid);
+                let t = Instant::now();
+                for (topic, p) in payloads {
+                    if let Err(e) = publ.publish(topic.clone(), QoS::AtLeastOnce, false, p.clone())
+                    {
+                        stop.store(true, Ordering::SeqCst);
+                        return Err(e.to_string());
                     }
                 }
-            });
-            while !subscribed.load(Ordering::SeqCst) {
-                std::thread::sleep(Duration::from_millis(10));
-            }
-            // Let the watch subscribe too.
-            std::thread::sleep(Duration::from_millis(500));
-            let mut po = MqttOptions::new("throughput-gateway", broker.host.clone(), broker.port);
-            po.set_max_packet_size(1 << 24, 1 << 24);
-            let (publ, mut pconn) = Client::new(po, 256);
-            s.spawn(move || {
-                for ev in pconn.iter() {
-                    if ev.is_err() || stop.load(Ordering::SeqCst) {
-                        break;
-                    }
+                let deadline = Instant::now() + Duration::from_secs(600);
+                while received.load(Ordering::SeqCst) < expected && Instant::now() < deadline {
+                    std::thread::sleep(Duration::from_millis(2));
                 }
-            });
-            let cpu0 = cpu_s(&me);
-            let bcpu0 = cpu_s(&broker_pid);
-            let t = Instant::now();
-            for (topic, p) in &payloads {
-                publ.publish(topic.clone(), QoS::AtLeastOnce, false, p.clone())?;
-            }
-            let deadline = Instant::now() + Duration::from_secs(600);
-            while received.load(Ordering::SeqCst) < expected && Instant::now() < deadline {
-                std::thread::sleep(Duration::from_millis(2));
-            }
-            let wall = t.elapsed().as_secs_f64();
-            let cpu = cpu_s(&me) - cpu0;
-            let bcpu = cpu_s(&broker_pid) - bcpu0;
-            stop.store(true, Ordering::SeqCst);
-            let _ = publ.try_disconnect();
-            watcher.join().map_err(|_| "the watch thread panicked")??;
-            Ok((wall, cpu, bcpu))
+                let wall = t.elapsed().as_secs_f64();
+                let cpu = cpu_s(me) - cpu0;
+                let bcpu = cpu_s(broker_pid) - bcpu0;
+                stop.store(true, Ordering::SeqCst);
+                let _ = publ.try_disconnect();
+                let _ = sub_end.try_disconnect();
+                Ok((wall, cpu, bcpu))
+            })
         });
-    let (wall, cpu, bcpu) = result.map_err(|e| e.to_string())?;
+        let watched = watch(&mut mon, &opts, stop, |_| {});
+        let timed = driver.join().map_err(|_| "the driver panicked".to_string());
+        watched.map_err(|e| e.to_string())?;
+        timed?
+    });
+    let (wall, cpu, bcpu) = result?;
     println!(
         "B. through the broker: {} of {expected} windows back in {wall:.2} s wall ({:.0} motors in real time); this process {cpu:.2} s CPU ({:.0} motors per core){}",
         received.load(Ordering::SeqCst),

@@ -382,9 +382,13 @@ fn serve(
             next_status = now + opts.status_every;
         }
         for m in out.drain(..) {
-            client
-                .publish(m.topic, QoS::AtLeastOnce, m.retain, m.payload)
-                .map_err(WatchError::Client)?;
+            if let Err(e) = client.publish(m.topic, QoS::AtLeastOnce, m.retain, m.payload) {
+                // Stopping: the network thread may have gone first.
+                if stop.load(Ordering::SeqCst) {
+                    return Ok(());
+                }
+                return Err(WatchError::Client(e));
+            }
         }
     }
     Ok(())

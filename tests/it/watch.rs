@@ -3,6 +3,9 @@
 //! receives them, a malformed payload, a broker restart in the middle, a stale motor and the
 //! last will. Without `mosquitto` the test fails under CI=true and is skipped otherwise.
 
+// Helpers of tests: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used)]
+
 use std::io::Read;
 use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
@@ -139,10 +142,13 @@ impl Drop for Guard {
     }
 }
 
+/// Messages received, (topic, payload), in order.
+type Seen = Arc<Mutex<Vec<(String, Vec<u8>)>>>;
+
 /// What a dashboard sees: every message on `plant/#` and `motordiag/#`, in order; it
 /// reconnects and subscribes again when the broker restarts.
 struct Dashboard {
-    seen: Arc<Mutex<Vec<(String, Vec<u8>)>>>,
+    seen: Seen,
     stop: Arc<AtomicBool>,
     client: Client,
     thread: Option<std::thread::JoinHandle<()>>,

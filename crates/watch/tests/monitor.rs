@@ -1,5 +1,8 @@
 //! The monitor without a broker: frames in, messages out.
 
+// Helpers of tests: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used)]
+
 use std::time::{Duration, Instant};
 
 use motordiag_diagnose::{Diagnoser, DiagnosisModel};

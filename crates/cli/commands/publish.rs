@@ -32,7 +32,7 @@ time, 2x twice as fast, max as fast as the broker acknowledges.")]
 pub struct Args {
     /// The MCAP current log.
     pub log: PathBuf,
-    /// The broker, mqtt://host[:port].
+    /// The broker, `mqtt://host[:port]`.
     #[arg(long, default_value = "mqtt://127.0.0.1:1883", value_name = "URL")]
     pub broker: String,
     /// The motor's currents topic.

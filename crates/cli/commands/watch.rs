@@ -28,7 +28,7 @@ A lost broker is retried with a back-off (100 ms doubling to --reconnect-max-s);
 motors' state is kept, frames missed meanwhile are a gap. User and password: a file of two
 lines (--credentials) or MOTORDIAG_MQTT_USER and MOTORDIAG_MQTT_PASSWORD, never arguments.")]
 pub struct Args {
-    /// The broker, mqtt://host[:port].
+    /// The broker, `mqtt://host[:port]`.
     #[arg(long, default_value = "mqtt://127.0.0.1:1883", value_name = "URL")]
     pub broker: String,
     /// The currents' topic pattern; its one `+` level is the motor id.
@@ -38,7 +38,7 @@ pub struct Args {
     /// without their own file).
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
-    /// A folder of models, <id>.json per motor (from `motordiag train --motor`).
+    /// A folder of models, `<id>.json` per motor (from `motordiag train --motor`).
     #[arg(long, value_name = "DIR")]
     pub models: Option<PathBuf>,
     /// Follow only the motors of this share, i/n, by a stable hash of the id (run n processes).

@@ -14,7 +14,9 @@ mod outputs;
 mod pipeline;
 mod real_motor;
 mod report;
+mod scripting;
 #[cfg(unix)]
 mod stdout;
 mod voltages;
 mod watch;
+mod wiring;

@@ -18,6 +18,11 @@ use crate::profile::{
 };
 use crate::CalibrateError;
 
+/// The voltage unbalance |V₋|/|V₊| a public supply keeps to (EN 50160: 2 % for 95 % of a
+/// week's 10-minute means): a healthy log that needs more as its equivalent unbalance gets a
+/// warning that the motor may not be healthy (`docs/design.md` §10.2).
+pub const MAINS_UNBALANCE_LIMIT: f64 = 0.02;
+
 /// Settings of [`calibrate`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CalibrationConfig {
@@ -221,9 +226,7 @@ fn fit_gains(
             let delta = am.qr().solve_lstsq(&b);
             let step = [delta[(0, 0)], delta[(1, 0)]];
             if step.iter().any(|d| !d.is_finite()) {
-                return Err(CalibrateError::Solve(
-                    "the sensor-gain step is not finite".into(),
-                ));
+                return Err(CalibrateError::GainStep);
             }
             let trial: Vec<f64> = theta.iter().zip(step).map(|(t, d)| t + d).collect();
             let ct = cost(&trial);
@@ -310,9 +313,7 @@ fn magnetizing_for_current(
     // The no-load current falls as Lm grows.
     let (mut lo, mut hi) = (motor.magnetizing_h, motor.magnetizing_h * 20.0);
     if draw(hi)? > current {
-        return Err(CalibrateError::Unreachable(format!(
-            "the measured current {current:.3} A (peak) is below what this motor draws unloaded even with 20 times its magnetising inductance; check the sensor scale (--current-scale) or state the load"
-        )));
+        return Err(CalibrateError::BelowNoLoad { current_a: current });
     }
     for _ in 0..100 {
         let mid = (lo * hi).sqrt();
@@ -368,9 +369,7 @@ pub fn calibrate(
 ) -> Result<MotorProfile, CalibrateError> {
     cfg.check()?;
     let Some(first) = logs.first() else {
-        return Err(CalibrateError::NotEnoughData(
-            "calibration needs at least one healthy log".into(),
-        ));
+        return Err(CalibrateError::NoLogs);
     };
     let fs = first.sample_rate_hz;
     if let Some((i, other)) = logs
@@ -378,24 +377,37 @@ pub fn calibrate(
         .enumerate()
         .find(|(_, l)| l.sample_rate_hz != fs)
     {
-        return Err(CalibrateError::NotEnoughData(format!(
-            "log {i} is sampled at {} Hz, log 0 at {fs} Hz: calibrate logs of one sample rate together",
-            other.sample_rate_hz
-        )));
+        return Err(CalibrateError::MixedSampleRates {
+            log: i,
+            rate_hz: other.sample_rate_hz,
+            first_hz: fs,
+        });
     }
     let meas: Vec<LogMeasurement> = logs
         .iter()
         .enumerate()
         .map(|(i, l)| measure_log(l.phases, fs, cfg.supply_range_hz, i))
         .collect::<Result<_, _>>()?;
+    if let Some((log, m)) = meas
+        .iter()
+        .enumerate()
+        .find(|(_, m)| m.windows < crate::MIN_WINDOWS_PER_LOG)
+    {
+        return Err(CalibrateError::LogTooShort {
+            log,
+            windows: m.windows,
+            window_s: m.window_s,
+        });
+    }
     let n_logs = meas.len();
     let mut warnings = Vec::new();
     for i in 0..n_logs {
         for j in i + 1..n_logs {
             if meas[i].phasors == meas[j].phasors && meas[i].supply_hz == meas[j].supply_hz {
-                warnings.push(format!(
-                    "logs {i} and {j} are the same recording: it counts twice in the baseline"
-                ));
+                return Err(CalibrateError::DuplicateLogs {
+                    first: i,
+                    second: j,
+                });
             }
         }
     }
@@ -501,18 +513,20 @@ pub fn calibrate(
                     LoadSource::FromCurrent,
                 ),
                 (Some((i, r)), Some(_)) => {
-                    return Err(CalibrateError::Unreachable(match r {
-                        Err(max) => format!(
-                            "log {i} draws {:.3} A (peak) at the stated scale, more than this motor draws at pull-out ({max:.3} A) on a {:.2} Hz V/f supply; check the scale, the nameplate and the connection",
-                            level[i] / scale, meas[i].supply_hz
-                        ),
-                        Ok(t) => format!(
-                            "log {i} draws {:.3} A (peak) at the stated scale: a load of {:.2} N·m, more than 1.25 times the rated {:.2} N·m; check the scale, the nameplate and the connection",
-                            level[i] / scale,
-                            t.unwrap_or(0.0),
-                            rated_torque.unwrap_or(0.0)
-                        ),
-                    }));
+                    return Err(match r {
+                        Err(max) => CalibrateError::AbovePullOut {
+                            log: i,
+                            current_a: level[i] / scale,
+                            pull_out_a: *max,
+                            supply_hz: meas[i].supply_hz,
+                        },
+                        Ok(t) => CalibrateError::AboveRating {
+                            log: i,
+                            current_a: level[i] / scale,
+                            load_nm: t.unwrap_or(0.0),
+                            rated_nm: rated_torque.unwrap_or(0.0),
+                        },
+                    });
                 }
                 (Some((i, r)), None) => {
                     // The level cannot be amperes of this motor within its rating: an unknown
@@ -572,6 +586,13 @@ pub fn calibrate(
                 100.0 * ratio.abs(),
                 100.0 * raw.abs(),
                 100.0 * mag
+            ));
+        } else if raw.abs() > MAINS_UNBALANCE_LIMIT {
+            warnings.push(format!(
+                "log {i}: its negative sequence ({:.1} % of I+) would need {:.1} % supply unbalance, more than the {:.0} % a public supply keeps to (EN 50160): unless the supply is that unbalanced, the motor may not be healthy (an inter-turn fault draws the same negative sequence; logging the voltages tells them apart)",
+                100.0 * ratio.abs(),
+                100.0 * raw.abs(),
+                100.0 * MAINS_UNBALANCE_LIMIT
             ));
         }
         let u = Phasor::from_polar(mag, raw.arg());
@@ -705,14 +726,17 @@ pub fn calibrate(
         .iter()
         .find(|b| !(b.mean.is_finite() && b.std.is_finite()))
     {
-        return Err(CalibrateError::NotEnoughData(format!(
-            "the healthy windows' {} is not a finite number: these logs are not three phases of a running motor (three identical or dead phases?)",
-            b.name
-        )));
+        return Err(CalibrateError::NotAMotor {
+            feature: b.name.clone(),
+        });
     }
     let max_window_residual_rel = logs_fit
         .iter()
         .map(|l| l.max_window_residual_rel)
+        .fold(0.0, f64::max);
+    let max_window_zero_rel = meas
+        .iter()
+        .flat_map(|x| x.window_zero_sequence_rel.iter().copied())
         .fold(0.0, f64::max);
     let measured_neg = logs_fit.iter().map(|l| l.negative_sequence).sum::<f64>() / n_logs as f64;
     let fitted_neg = predicted_neg.iter().sum::<f64>() / n_logs as f64;
@@ -753,6 +777,9 @@ pub fn calibrate(
         // "Well beyond" the healthy windows: half again as much and five points of the mean
         // fundamental more (docs/design.md §10.4).
         max_residual_rel: Some(1.5 * max_window_residual_rel + 0.05),
+        // The same margin on the sensors' zero sequence: beyond it a sensor was moved,
+        // reversed or lost (docs/design.md §11).
+        max_zero_sequence_rel: Some(1.5 * max_window_zero_rel + 0.05),
         fault_probability: None,
         interference,
     })

@@ -13,7 +13,7 @@ use motordiag_twin::{simulate, Fault};
 use rayon::prelude::*;
 
 use crate::profile::MotorProfile;
-use crate::CalibrateError;
+use crate::{CalibrateError, TrainProblem};
 
 /// The grid of twin runs a motor's model is trained on.
 #[derive(Debug, Clone, PartialEq)]
@@ -162,6 +162,11 @@ pub fn healthy_drift_floor(
     Ok(MeanPoint::of(profile)?.drift_floor(profile, t))
 }
 
+/// How far past the 95 % radius of the drift the training runs reach: √(−2 ln 0.001)/√(−2 ln
+/// 0.05) = 1.53, the 99.9 % radius of a 2-D Gaussian. The faults trained start at twice the
+/// 95 % radius ([`healthy_drift_floor`]), beyond it.
+pub const DRIFT_TAIL: f64 = 1.5;
+
 /// The radius of the disc that holds 95 % of a new recording's deviation, from the RMS
 /// distance `spread` of `n` logs from their mean: per axis σ̂ = spread·√(n / (2(n − 1)))
 /// (the mean of n logs takes one degree of freedom), radius √(−2 ln 0.05)·σ̂·√(1 + 1/n):
@@ -208,18 +213,15 @@ pub fn train_for_motor(
     profile.check()?;
     // The baseline was measured on the calibration's 1 s windows.
     if t.window_s != 1.0 {
-        return Err(CalibrateError::Train(format!(
-            "the motor's healthy baseline was measured on 1 s windows; train with --window-s 1 (not {})",
-            t.window_s
-        )));
+        return Err(CalibrateError::Train(TrainProblem::WindowNotBaseline {
+            window_s: t.window_s,
+        }));
     }
     let rs = profile.motor.stator_resistance_ohm;
     // Every run at one of the healthy logs' operating points, in turn.
     let points = profile.operating_points();
     if points.is_empty() {
-        return Err(CalibrateError::Train(
-            "the profile holds no operating point".into(),
-        ));
+        return Err(CalibrateError::Train(TrainProblem::NoOperatingPoint));
     }
     // (label, fault, group) per run.
     let mut runs: Vec<(ClassLabel, Fault, String)> = Vec::new();
@@ -257,16 +259,15 @@ pub fn train_for_motor(
     }
     let runs = kept;
     if runs.iter().all(|r| r.0.is_healthy()) {
-        return Err(CalibrateError::Train(format!(
-            "no fault of the training grid draws a negative sequence above twice this motor's healthy drift ({:.2} % of I+): from its currents no such fault can be told from healthy; calibrate on logs of steadier supply or train larger faults",
-            100.0 * floor
-        )));
+        return Err(CalibrateError::Train(TrainProblem::NoDetectableFault {
+            floor,
+        }));
     }
     if !(t.hop_s.is_finite() && t.hop_s > 0.0 && t.hop_s <= t.window_s) {
-        return Err(CalibrateError::Train(format!(
-            "the hop between windows must lie in (0, {}] s (not {})",
-            t.window_s, t.hop_s
-        )));
+        return Err(CalibrateError::Train(TrainProblem::BadHop {
+            hop_s: t.hop_s,
+            window_s: t.window_s,
+        }));
     }
     let mut spec =
         FeatureSpec::new(FeatureSet::Physics, t.window_s).with_supply_range(t.supply_range_hz);
@@ -274,9 +275,13 @@ pub fn train_for_motor(
     // The unbalance moves between recordings by what calibration saw (the radius that holds
     // 95 % of new recordings), and at least by the prior drift of the mains.
     let n_logs = profile.fit.logs.len();
-    let spread = coverage_radius(profile.fit.unbalance_spread, n_logs)
-        .max(t.unbalance_drift)
-        .max(t.negative_sequence_drift * mean.y_pos / mean.y_neg);
+    // The runs reach past that radius by DRIFT_TAIL: 1.5 times the 95 % radius of a 2-D
+    // Gaussian is its 99.9 % radius, so that the healthy class's edge is not where 1 in 20 new
+    // recordings lies (docs/design.md §10.4).
+    let spread = DRIFT_TAIL
+        * coverage_radius(profile.fit.unbalance_spread, n_logs)
+            .max(t.unbalance_drift)
+            .max(t.negative_sequence_drift * mean.y_pos / mean.y_neg);
     let gain_drift = coverage_radius(gain_spread(profile), n_logs).max(t.gain_drift);
     let golden = 0.618_033_988_749_894_9;
     // Phase a's fundamental phase at the first sample of a healthy run at each operating
@@ -405,11 +410,8 @@ pub fn train_for_motor(
         }
     }
     let data = Dataset::new(rows, labels, class_names, groups, names.clone())
-        .map_err(|e| CalibrateError::Train(e.to_string()))?;
-    let model = t
-        .classifier
-        .fit(&data)
-        .map_err(|e| CalibrateError::Train(e.to_string()))?;
+        .map_err(CalibrateError::Dataset)?;
+    let model = t.classifier.fit(&data).map_err(CalibrateError::Fit)?;
     let baseline: Vec<f64> = names
         .iter()
         .map(|n| {
@@ -420,9 +422,7 @@ pub fn train_for_motor(
                 .find(|f| &f.name == n)
                 .map(|f| f.mean)
                 .ok_or_else(|| {
-                    CalibrateError::Train(format!(
-                        "the profile's healthy baseline has no feature {n:?}; calibrate again"
-                    ))
+                    CalibrateError::Train(TrainProblem::BaselineMissing { feature: n.clone() })
                 })
         })
         .collect::<Result<_, _>>()?;
@@ -434,10 +434,12 @@ pub fn train_for_motor(
         sample_rate_hz: Some([profile.sample_rate_hz; 2]),
         baseline: Some(baseline),
         max_residual_rel: profile.max_residual_rel,
+        max_zero_sequence_rel: profile.max_zero_sequence_rel,
+        voltage_range: None,
         decision: Some(MotorDecision {
             fault_probability: profile.fault_probability.unwrap_or(0.5),
             min_fault_s: t.min_fault_s,
         }),
     };
-    DiagnosisModel::new(model, meta).map_err(|e| CalibrateError::Train(e.to_string()))
+    DiagnosisModel::new(model, meta).map_err(CalibrateError::Model)
 }

@@ -59,9 +59,10 @@ impl From<TimeUnit> for logcsv::TimeUnit {
     after_help = "The CSV has a header row naming its columns, unless --no-header: then
 --columns names the file's columns in order (ia,ib,ic: the first three). Columns may also be
 given by 1-based index (--columns 2,3,4), and six columns add the voltages va,vb,vc (stored
-in the cdr layout, without --time-column). The delimiter (, ; or tab) is detected from the first row
-unless given; --skip-rows skips an instrument's preamble; `-` reads standard input. Without --time-column,
-sample i is placed at i / FS seconds (plus --start-time-ns). With --time-column, each row keeps
+in the cdr layout, without --time-column). The delimiter (, ; or tab) is detected from the
+first row unless given; --skip-rows skips an instrument's preamble; `-` reads standard input.
+Without --time-column, sample i is placed at i / FS seconds (plus --start-time-ns). With
+--time-column, each row keeps
 its own time (converted to ns; relative to the first row unless the first time is a
 non-negative integer number of ns, which is kept as is), and the times must be strictly
 increasing, without gaps, and agree with --sample-rate-hz within 1 %. NaN, empty cells and
@@ -268,6 +269,18 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
         .currents
         .context("the written file has no current channel (a bug)")?;
     if let Some(err) = currents.error {
+        // Most spacings "gaps": the rate given is not the one the times have.
+        let t = &currents.timing;
+        let span_ns = t.last_time_ns.saturating_sub(t.first_time_ns);
+        if args.time_column.is_some() && span_ns > 0 && 2 * t.gaps.count > t.sample_count {
+            let measured_hz = (t.sample_count - 1) as f64 * 1e9 / span_ns as f64;
+            bail!(
+                "--sample-rate-hz {} disagrees with the time column, whose times give {} Hz \
+                 over the file: give the rate the times have ({err})",
+                motordiag_diagnose::readable(args.sample_rate_hz),
+                motordiag_diagnose::readable((measured_hz * 1e3).round() / 1e3)
+            );
+        }
         bail!("the samples do not form a usable log: {err}");
     }
     if let Some(w) = currents

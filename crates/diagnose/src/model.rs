@@ -115,6 +115,15 @@ pub struct ModelMeta {
     /// §10.4); absent, the generic [`crate::MAX_RESIDUAL_REL`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_residual_rel: Option<f64>,
+    /// The largest zero sequence |I₀|/|I₊| a window may show (its sensors' gain mismatch):
+    /// for a model of one motor, what its healthy logs showed with a margin; absent, the
+    /// generic [`crate::channels::MAX_ZERO_SEQUENCE_REL`] (`docs/design.md` §11).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_zero_sequence_rel: Option<f64>,
+    /// The voltages of the training windows against their currents (a model trained with
+    /// voltages): windows beyond them are not classified (`docs/design.md` §11).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub voltage_range: Option<crate::channels::VoltageRange>,
     /// How this model's window probabilities become verdicts, where it was set from the
     /// motor's own healthy logs (a model trained for one motor); absent, the most probable
     /// class and [`DiagnoserConfig::rule`](crate::DiagnoserConfig).
@@ -173,11 +182,25 @@ impl DiagnosisModel {
                 source: e,
             }
         })?;
+        // As the TOML files: a key nothing reads is refused (a misspelt field would be
+        // ignored, and its default used without a word).
+        let input: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| DiagnoseError::ModelMeta {
+                source_name: source.to_string(),
+                source: e,
+            })?;
+        if let Some(key) = unknown_key(&input, &reread) {
+            return Err(DiagnoseError::UnknownKey {
+                source_name: source.to_string(),
+                key,
+            });
+        }
         Self::check(file, meta, source)
     }
 
-    /// Reads and checks a model file.
-    pub fn from_path(path: &Path) -> Result<Self, DiagnoseError> {
+    /// Reads and checks a model file (any path: `&str`, `String`, `&Path`, `PathBuf`).
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Self, DiagnoseError> {
+        let path = path.as_ref();
         let name = path.display().to_string();
         // A model file is a few MB at most; refuse a device, an endless stream or a huge file.
         const MAX_MODEL_BYTES: u64 = 256 << 20;
@@ -314,6 +337,29 @@ impl DiagnosisModel {
                 return Err(bad(
                     "feature_config.max_residual_rel",
                     format!("must be finite and above 0 (found {r})"),
+                ));
+            }
+        }
+        if let Some(r) = meta.max_zero_sequence_rel {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(bad(
+                    "feature_config.max_zero_sequence_rel",
+                    format!("must be finite and above 0 (found {r})"),
+                ));
+            }
+        }
+        if let Some(v) = &meta.voltage_range {
+            let ok = v.max_unbalance.is_finite()
+                && v.max_unbalance >= 0.0
+                && v.lag_deg.iter().all(|x| x.is_finite() && x.abs() <= 180.0)
+                && v.lag_deg[0] <= v.lag_deg[1];
+            if !ok {
+                return Err(bad(
+                    "feature_config.voltage_range",
+                    format!(
+                        "must hold a finite max_unbalance >= 0 and lag_deg [lo, hi] within -180..180 (found {} and [{}, {}])",
+                        v.max_unbalance, v.lag_deg[0], v.lag_deg[1]
+                    ),
                 ));
             }
         }
@@ -461,4 +507,68 @@ impl DiagnosisModel {
         }
         x
     }
+}
+
+/// A model file's JSON as the model types read and write it back (`None`: it does not parse).
+fn reread(value: &serde_json::Value) -> Option<serde_json::Value> {
+    let file: ModelFile = serde_json::from_value(value.clone()).ok()?;
+    let meta: ModelMeta = serde_json::from_value(file.feature_config.clone()).ok()?;
+    let mut out = serde_json::to_value(&file).ok()?;
+    out["feature_config"] = serde_json::to_value(&meta).ok()?;
+    Some(out)
+}
+
+/// The first key of `input` (as `model.classifier.foo`) that the types behind `reread` do
+/// not read. A key missing from what they write back is either unknown or a field left out
+/// at its default; a value no field could hold tells them apart: a known field refuses it,
+/// an unknown key is ignored whatever it holds.
+fn unknown_key(
+    input: &serde_json::Value,
+    reread: &dyn Fn(&serde_json::Value) -> Option<serde_json::Value>,
+) -> Option<String> {
+    fn walk(
+        input: &serde_json::Value,
+        out: &serde_json::Value,
+        pointer: &str,
+        found: &mut dyn FnMut(&str) -> bool,
+    ) -> Option<String> {
+        match (input, out) {
+            (serde_json::Value::Object(i), serde_json::Value::Object(o)) => {
+                for (k, v) in i {
+                    let p = format!("{pointer}/{}", k.replace('~', "~0").replace('/', "~1"));
+                    match o.get(k) {
+                        Some(w) => {
+                            if let Some(key) = walk(v, w, &p, found) {
+                                return Some(key);
+                            }
+                        }
+                        None if !v.is_null() && found(&p) => return Some(p),
+                        None => {}
+                    }
+                }
+                None
+            }
+            (serde_json::Value::Array(i), serde_json::Value::Array(o)) => i
+                .iter()
+                .zip(o)
+                .enumerate()
+                .find_map(|(n, (v, w))| walk(v, w, &format!("{pointer}/{n}"), found)),
+            _ => None,
+        }
+    }
+    let out = reread(input)?;
+    let mut ignored = |pointer: &str| {
+        let mut probe = input.clone();
+        if let Some(v) = probe.pointer_mut(pointer) {
+            *v = serde_json::Value::String("\u{1}no field holds this".into());
+        }
+        reread(&probe).is_some()
+    };
+    walk(input, &out, "", &mut ignored).map(|p| {
+        p.trim_start_matches('/')
+            .split('/')
+            .map(|k| k.replace("~1", "/").replace("~0", "~"))
+            .collect::<Vec<_>>()
+            .join(".")
+    })
 }

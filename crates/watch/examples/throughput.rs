@@ -6,7 +6,8 @@
 //!     --broker mqtt://127.0.0.1:18830 --motors 20 --seconds 10 --rate 10000 [--broker-pid PID]
 //! ```
 //!
-//! Each motor is a balanced 47 Hz set with 1 % negative sequence, in 100 ms frames (f64).
+//! Each motor is a balanced 47 Hz set with 1 % negative sequence and ±0.01 A of sensor noise,
+//! in 100 ms frames (f64).
 //! Part A times the [`Monitor`] alone on one thread (its CPU time: decode, then decode +
 //! diagnose: the windows). Part B runs [`watch`] in this process on the broker, publishes every frame (QoS 1,
 //! round-robin over the motors, as fast as the broker acknowledges) and waits until every
@@ -62,7 +63,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             (k * per..(k + 1) * per)
                 .map(|i| {
                     let t = w * i as f64;
-                    3.0 * (t - p * third).sin() + 0.03 * (t + p * third + 0.3).sin()
+                    // Deterministic sensor noise, ±0.01 A: a noiseless signal is refused.
+                    let mut x = (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ (p as u64 + 1);
+                    x ^= x >> 31;
+                    x = x.wrapping_mul(0xbf58_476d_1ce4_e5b9);
+                    x ^= x >> 29;
+                    let n = (x as f64 / u64::MAX as f64 - 0.5) * 0.02;
+                    3.0 * (t - p * third).sin() + 0.03 * (t + p * third + 0.3).sin() + n
                 })
                 .collect()
         };

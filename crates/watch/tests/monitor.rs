@@ -14,7 +14,16 @@ use serde_json::Value;
 
 const FS: f64 = 10_000.0;
 
-/// Samples `a..b` of a balanced 47 Hz motor with 1 % negative sequence.
+/// Deterministic sensor noise, uniform in ±0.01 A (a hash of the sample and phase).
+fn noise(i: usize, k: f64) -> f64 {
+    let mut x = (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ (k as u64 + 1);
+    x ^= x >> 31;
+    x = x.wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    x ^= x >> 29;
+    (x as f64 / u64::MAX as f64 - 0.5) * 0.02
+}
+
+/// Samples `a..b` of a balanced 47 Hz motor with 1 % negative sequence and sensor noise.
 fn phases(a: usize, b: usize) -> [Vec<f64>; 3] {
     let w = 2.0 * std::f64::consts::PI * 47.0 / FS;
     let third = 2.0 * std::f64::consts::PI / 3.0;
@@ -22,7 +31,7 @@ fn phases(a: usize, b: usize) -> [Vec<f64>; 3] {
         (a..b)
             .map(|i| {
                 let t = w * i as f64;
-                3.0 * (t - k * third).sin() + 0.03 * (t + k * third + 0.3).sin()
+                3.0 * (t - k * third).sin() + 0.03 * (t + k * third + 0.3).sin() + noise(i, k)
             })
             .collect()
     };

@@ -18,4 +18,5 @@ mod scripting;
 #[cfg(unix)]
 mod stdout;
 mod voltages;
+mod watch;
 mod wiring;

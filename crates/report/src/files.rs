@@ -212,7 +212,7 @@ fn check_replaceable(target: &Path) -> Result<(), ReportError> {
         Ok(m) if !m.is_file() => "a special file (a FIFO, a device or a socket)",
         Ok(_) => match has_mark(target) {
             Ok(true) => return Ok(()),
-            Ok(false) => "a file motordiag did not write",
+            Ok(false) => "a file motordiag did not write (or wrote before its figures carried their mark, 2026-12-22)",
             Err(source) => {
                 return Err(ReportError::Io {
                     context: format!("reading {}", target.display()),

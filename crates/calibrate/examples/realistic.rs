@@ -32,7 +32,7 @@ use motordiag_calibrate::{
     calibrate_with_holdout, fault_signature, healthy_drift_floor, train_for_motor,
     CalibrationConfig, HealthyLog, MotorTraining,
 };
-use motordiag_diagnose::{Diagnoser, Verdict};
+use motordiag_diagnose::{Diagnoser, LogVerdict, Verdict};
 use motordiag_twin::{
     negative_sequence_admittance, operating_point, simulate, Connection, Fault, Harmonic, Load,
     MotorParams, Nameplate, Phase, SensorModel, SimConfig, Supply,
@@ -297,6 +297,18 @@ fn lines(rng: &mut Rng, total: f64) -> Vec<Line> {
     out
 }
 
+/// One character per window: `F` fault, `.` healthy, `?` cannot tell.
+fn window_marks(v: &LogVerdict) -> String {
+    v.per_window
+        .iter()
+        .map(|w| match w.verdict.is_fault() {
+            Some(true) => 'F',
+            Some(false) => '.',
+            None => '?',
+        })
+        .collect()
+}
+
 fn main() {
     let per_class: usize = std::env::args()
         .nth(1)
@@ -423,15 +435,7 @@ fn main() {
                 healthy += 1;
                 fp += usize::from(flagged);
                 if flagged && std::env::var_os("REALISTIC_REPORT").is_some() {
-                    let marks: String = v
-                        .per_window
-                        .iter()
-                        .map(|w| match w.verdict.is_fault() {
-                            Some(true) => 'F',
-                            Some(false) => '.',
-                            None => '?',
-                        })
-                        .collect();
+                    let marks = window_marks(&v);
                     println!(
                         "  false alarm on motor {m}: {marks} (unbalance {:.2} % at {:.0} deg)",
                         100.0 * rec.unbalance.0,
@@ -453,15 +457,7 @@ fn main() {
             }
             if !flagged {
                 if std::env::var_os("REALISTIC_REPORT").is_some() {
-                    let marks: String = v
-                        .per_window
-                        .iter()
-                        .map(|w| match w.verdict.is_fault() {
-                            Some(true) => 'F',
-                            Some(false) => '.',
-                            None => '?',
-                        })
-                        .collect();
+                    let marks = window_marks(&v);
                     let why = v
                         .per_window
                         .iter()

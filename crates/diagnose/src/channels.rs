@@ -372,8 +372,8 @@ fn check_set(
     if !(largest.is_finite() && largest > 0.0) {
         return None;
     }
-    let [zero, pos, neg] = sequences(p);
-    let zero_rel = zero.norm() / pos.norm().max(f64::MIN_POSITIVE);
+    // The window's own sequences (the fit's); `sequences` only for the sets edited below.
+    let zero_rel = zero_sequence_rel(s);
     if let Some(k) = (0..3).min_by(|&i, &j| p[i].norm().total_cmp(&p[j].norm())) {
         let rel = p[k].norm() / largest;
         // Currents: a weak phase is a dead channel when Kirchhoff says so too; voltages have
@@ -422,10 +422,10 @@ fn check_set(
             }
         }
     }
-    if neg.norm() > pos.norm() {
+    if s.negative.magnitude > s.positive.magnitude {
         return Some(ChannelIssue::NegativeSequence {
             quantity,
-            negative_rel: neg.norm() / pos.norm().max(f64::MIN_POSITIVE),
+            negative_rel: s.negative.magnitude / s.positive.magnitude.max(f64::MIN_POSITIVE),
         });
     }
     match max_zero {
@@ -460,7 +460,8 @@ pub fn check_channels(f: &WindowFeatures, limits: &ChannelLimits) -> Option<Chan
     if let Some(issue) = check_set(i, Quantity::Current, Some(limits.max_zero_sequence_rel)) {
         return Some(issue);
     }
-    let v = &f.voltage.as_ref()?.voltage;
+    let vf = f.voltage.as_ref()?;
+    let v = &vf.voltage;
     // Phase voltages measured to a neutral may carry a zero sequence the motor ignores: only
     // a reversal is named from it.
     if let Some(issue) = check_set(v, Quantity::Voltage, None) {
@@ -489,18 +490,15 @@ pub fn check_channels(f: &WindowFeatures, limits: &ChannelLimits) -> Option<Chan
             limit: limits.max_voltage_unbalance,
         });
     }
-    if let Some(vf) = &f.voltage {
-        let pos = i.positive.magnitude;
-        let expected_rel = vf.expected_negative.magnitude / pos;
-        let measured_rel = i.negative.magnitude / pos;
-        if expected_rel > MIN_EXPECTED_NEGATIVE_REL
-            && expected_rel > UNBALANCE_MISMATCH * measured_rel
-        {
-            return Some(ChannelIssue::UnbalanceWithoutCurrent {
-                expected_rel,
-                measured_rel,
-            });
-        }
+    let pos = i.positive.magnitude;
+    let expected_rel = vf.expected_negative.magnitude / pos;
+    let measured_rel = i.negative.magnitude / pos;
+    if expected_rel > MIN_EXPECTED_NEGATIVE_REL && expected_rel > UNBALANCE_MISMATCH * measured_rel
+    {
+        return Some(ChannelIssue::UnbalanceWithoutCurrent {
+            expected_rel,
+            measured_rel,
+        });
     }
     None
 }

@@ -357,11 +357,16 @@ pub fn train_for_motor(
                     phase0,
                     f,
                 ) {
+                    // At a level moved by up to the interference's drift between recordings
+                    // (another low-discrepancy draw): the lines' amplitudes change from one
+                    // recording to the next, and the ripple of the Park modulus with them.
+                    let x = ((i as f64 + 1.0) * golden * 0.438_156_445_2).fract();
+                    let level = 1.0 + t.interference_drift * (2.0 * x - 1.0);
                     for (x, r) in [&mut out.ia, &mut out.ib, &mut out.ic]
                         .into_iter()
                         .zip(&seg)
                     {
-                        x.iter_mut().zip(r).for_each(|(v, e)| *v += e);
+                        x.iter_mut().zip(r).for_each(|(v, e)| *v += level * e);
                     }
                 }
                 let w = ex

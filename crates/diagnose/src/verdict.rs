@@ -539,8 +539,7 @@ pub fn aggregate_with_hop(
                     Some(last) if timed => &decided[first..=last],
                     _ => &decided[first..],
                 };
-                let class = most_frequent_class(model, from.iter().copied(), true)
-                    .unwrap_or(model.healthy_class());
+                let class = run_class(model, from);
                 let voters: Vec<&&WindowVerdict> = from
                     .iter()
                     .filter(|w| w.class_index == Some(class))
@@ -608,6 +607,41 @@ fn mean(x: impl Iterator<Item = f64>) -> f64 {
     } else {
         s / n as f64
     }
+}
+
+/// The fault class of a flagged run of windows. Its phase comes first: the phase whose fault
+/// classes hold the most probability summed over the run's fault windows (a window that straddles
+/// the fault's switching is unlike any trained window and splits its probability over the
+/// classes, while the windows inside the fault name their phase clearly; counting each
+/// window's most probable class alone let the straddling ones outvote them,
+/// `docs/design.md` §10.7). Its class is then the most frequent window class of that phase.
+/// A model whose classes name no phase has one group, and its class is the most frequent.
+fn run_class(model: &DiagnosisModel, run: &[&WindowVerdict]) -> usize {
+    let classes = model.classes();
+    let mut mass: Vec<(Option<Phase>, f64)> = Vec::new();
+    for w in run.iter().filter(|w| w.verdict.is_fault() == Some(true)) {
+        for (c, p) in w.probabilities.iter().enumerate() {
+            let Some(label) = classes.get(c).filter(|l| !l.is_healthy()) else {
+                continue;
+            };
+            match mass.iter_mut().find(|(ph, _)| *ph == label.phase()) {
+                Some(entry) => entry.1 += p,
+                None => mass.push((label.phase(), *p)),
+            }
+        }
+    }
+    let phase = mass
+        .iter()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(ph, _)| *ph);
+    let of_phase = run.iter().copied().filter(|w| {
+        w.class_index
+            .and_then(|c| classes.get(c))
+            .is_some_and(|l| phase.is_none_or(|ph| l.phase() == ph))
+    });
+    most_frequent_class(model, of_phase, true)
+        .or_else(|| most_frequent_class(model, run.iter().copied(), true))
+        .unwrap_or(model.healthy_class())
 }
 
 /// The most frequent class among `windows` (fault classes only when `faults`); ties go to

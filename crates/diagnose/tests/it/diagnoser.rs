@@ -416,3 +416,62 @@ fn a_motor_models_rule_flags_a_fault_that_comes_and_goes_with_its_onset_and_end(
     // Scattered single fault windows: neither a run nor a majority.
     assert_eq!(timed("F.F.F.F........").verdict.is_fault(), Some(false));
 }
+
+#[test]
+fn a_flagged_runs_phase_is_the_one_its_windows_give_the_most_probability() {
+    use motordiag_diagnose::{
+        aggregate_with_hop, AggregateRule, Verdict, WindowVerdict, BUILTIN_MODEL_JSON,
+    };
+    // The built-in model with its fault classes renamed to name phases: healthy, a:mu5,
+    // b:mu5, c:mu5 (the classifier is unchanged; only the labels matter here).
+    let mut v: serde_json::Value = serde_json::from_str(BUILTIN_MODEL_JSON).expect("json");
+    v["model"]["class_names"] = serde_json::json!(["healthy", "a:mu5", "b:mu5", "c:mu5"]);
+    let model = motordiag_diagnose::DiagnosisModel::from_json(&v.to_string(), "phases.json")
+        .expect("a model whose classes name phases");
+    // A fault on phase a for part of the log: the windows that straddle its switching are
+    // unlike any trained window and spread their probability (b barely first), the windows
+    // inside it name a clearly. Seven straddling windows outnumber four clear ones.
+    let window = |i: usize, p: [f64; 4]| {
+        let class = (1..4)
+            .max_by(|&x, &y| p[x].total_cmp(&p[y]))
+            .expect("a class");
+        WindowVerdict {
+            start_s: 0.25 * i as f64,
+            duration_s: 1.0,
+            supply_hz: Some(60.0),
+            ripple_2f_rel: Some(0.05),
+            verdict: Verdict::of_class(&model, class, 1.0 - p[0]),
+            probabilities: p.to_vec(),
+            class_index: Some(class),
+        }
+    };
+    let straddling = [0.06, 0.28, 0.34, 0.32];
+    let inside = [0.04, 0.62, 0.18, 0.16];
+    let pattern = [
+        straddling, straddling, straddling, straddling, inside, inside, inside, inside, straddling,
+        straddling, straddling,
+    ];
+    let windows: Vec<WindowVerdict> = pattern
+        .iter()
+        .enumerate()
+        .map(|(i, p)| window(i, *p))
+        .collect();
+    // Most frequent window class: b (7 of 11); summed probability: a 4.44, b 3.10, c 2.88.
+    let rule = AggregateRule {
+        min_fault_s: Some(0.75),
+        ..AggregateRule::default()
+    };
+    let verdict = aggregate_with_hop(&model, windows, 3.5, 1.0, 0.25, &rule);
+    match &verdict.verdict {
+        Verdict::Fault { phase, class, .. } => {
+            assert_eq!(phase.map(|p| p.name()), Some("a"), "{verdict:?}");
+            assert_eq!(class, "a:mu5");
+        }
+        other => panic!("a flagged log, not {other:?}"),
+    }
+    assert_eq!(
+        verdict.agreement,
+        4.0 / 11.0,
+        "the windows of its class vote"
+    );
+}

@@ -135,7 +135,15 @@ fn main() {
                         tp += 1;
                         by_mu[mi].0 += 1;
                         if let Verdict::Fault { phase: Some(p), .. } = &v.verdict {
-                            phase_ok += usize::from(p.name() == ["a", "b", "c"][pi]);
+                            let right = p.name() == ["a", "b", "c"][pi];
+                            phase_ok += usize::from(right);
+                            if !right && std::env::var_os("REAL_INJECTED_MISSES").is_some() {
+                                println!(
+                                    "  phase {phase:?} mu {mu} on {start:.2}-{:.2} s read as {}",
+                                    start + on_for,
+                                    p.name()
+                                );
+                            }
                         }
                     }
                 }

@@ -25,7 +25,7 @@
 //! cycle).
 //!
 //! ```sh
-//! cargo run --release -p motordiag-calibrate --example realistic [LOGS_PER_CLASS]
+//! cargo run --release -p motordiag-calibrate --example realistic [LOGS_PER_CLASS [SEED]]
 //! ```
 
 use motordiag_calibrate::{
@@ -314,8 +314,13 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(20);
+    // The draw of motors and recordings: 7 unless given (`realistic 30 8`).
+    let seed: u64 = std::env::args()
+        .nth(2)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(7);
     let fs = 1000.0;
-    let mut rng = Rng(7);
+    let mut rng = Rng(seed);
     let (mut tp, mut faults, mut fp, mut healthy, mut phase_ok) = (0, 0, 0, 0, 0);
     let (mut onset_err, mut end_err) = (Vec::new(), Vec::new());
     // Faults above twice the motor's healthy drift (detectable by the physics) and below.
@@ -464,7 +469,14 @@ fn main() {
                         .find_map(|w| w.verdict.reason())
                         .map(|r| r.to_string())
                         .unwrap_or_default();
-                    println!("  missed fault on motor {m}: {marks} {why}");
+                    let (f, on, off) = fault.expect("a faulty log has its fault");
+                    println!(
+                        "  missed fault on motor {m}: {marks} {why}(mu {:.0} % through {:.2} R_s, on {on:.1}-{off:.1} s, signature {:.1} % of I+, twice the drift floor {:.1} %)",
+                        100.0 * f.fraction,
+                        f.resistance_ohm / rs,
+                        100.0 * sig,
+                        200.0 * floor
+                    );
                 }
                 continue;
             }

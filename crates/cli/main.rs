@@ -20,7 +20,7 @@ use clap::Parser;
 
 fn main() -> ExitCode {
     let args = cli::Cli::parse();
-    if let Err(err) = files::install_cleanup_on_signal() {
+    if let Err(err) = motordiag_output::install_cleanup_on_signal() {
         eprintln!("error: {err:#}");
         return ExitCode::FAILURE;
     }

@@ -51,10 +51,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ..Default::default()
     }
     .check()?;
-    crate::files::install_cleanup_on_signal()?;
     crate::files::check_distinct(&[&args.file], &[&args.output])?;
     // Streams: memory stays at one chunk plus a batch, whatever the length of the log.
-    let mut file = crate::files::create(&args.output)?;
+    let mut file = crate::files::AtomicFile::create(&args.output)?;
     let to_stdout = file.is_direct() && args.output.as_os_str() == "-";
     let outcome = {
         let mut w = BatchCsvWriter::new(BufWriter::with_capacity(1 << 20, file.file()));

@@ -143,7 +143,6 @@ pub struct ImportSummary {
 
 /// Runs `import`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    crate::files::install_cleanup_on_signal()?;
     crate::files::check_distinct(&[&args.file], &[&args.output])?;
     let summary = import(&args).with_context(|| {
         format!(
@@ -226,7 +225,7 @@ fn import(args: &Args) -> anyhow::Result<ImportSummary> {
         voltages: store_voltages,
         ..Default::default()
     };
-    let mut out = crate::files::create(&args.output)?;
+    let mut out = crate::files::AtomicFile::create(&args.output)?;
     // A pipe or stdout cannot be read back: the file is built and checked in memory first.
     let mut staged: Option<Cursor<Vec<u8>>> = out.is_direct().then(|| Cursor::new(Vec::new()));
     let first = rows.next_row()?.context("the CSV has no data rows")?;

@@ -418,7 +418,7 @@ fn write_all(
             .collect(),
     };
     let manifest_path = args.output.join("manifest.csv");
-    crate::write_atomic(&manifest_path, manifest.to_csv()?.as_bytes())?;
+    motordiag_output::write_atomic(&manifest_path, manifest.to_csv()?.as_bytes())?;
     let count = |o: Outcome| outcomes.iter().filter(|&&x| x == o).count();
     let redone = count(Outcome::Redone);
     Ok((

@@ -8,9 +8,9 @@ use motordiag_diagnose::{DiagnosisModel, DEFAULT_SUPPLY_RANGE_HZ};
 use motordiag_features::FeatureSet;
 
 use crate::{
-    diagnose_file, evaluate, generate, render_evaluation, render_verdicts, train, write_atomic,
-    write_run, Condition, DatasetConfig, EvaluateConfig, LoadSpec, MotorSpec, Noise, Progress,
-    Result, Split, TrainConfig,
+    diagnose_file, evaluate, generate, render_evaluation, render_verdicts, train, write_run,
+    Condition, DatasetConfig, EvaluateConfig, LoadSpec, MotorSpec, Noise, Progress, Result, Split,
+    TrainConfig,
 };
 
 /// Runs the demo in `dir` with `seeds` noise seeds per condition, writing its account to
@@ -85,7 +85,7 @@ pub fn run_demo(
         seed: 0,
     };
     let file = train(&tr, progress)?;
-    write_atomic(&model_path, file.to_json()?.as_bytes())?;
+    motordiag_output::write_atomic(&model_path, file.to_json()?.as_bytes())?;
     writeln!(out, "   model {}\n", model_path.display())?;
 
     writeln!(

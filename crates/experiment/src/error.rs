@@ -17,6 +17,9 @@ pub enum ExperimentError {
     /// From the log reader or writer.
     #[error(transparent)]
     Log(#[from] LogError),
+    /// Creating or writing an output file (the message names it).
+    #[error(transparent)]
+    Output(#[from] motordiag_output::OutputError),
     /// From the motor twin.
     #[error(transparent)]
     Twin(#[from] TwinError),

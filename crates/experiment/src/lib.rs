@@ -30,9 +30,6 @@ mod pipeline;
 mod simwrite;
 mod stream;
 
-use std::io::Write as _;
-use std::path::Path;
-
 pub use checks::{MAX_CURRENT_A, MAX_VOLTAGE_V};
 pub use condition::{
     software_record, voltage_noise_pct, write_sim_csv, Condition, LoadSpec, MotorSpec, Noise,
@@ -79,14 +76,3 @@ pub trait Progress: Sync {
 pub struct NoProgress;
 
 impl Progress for NoProgress {}
-
-/// Writes `bytes` to `path` through a temporary file in the same folder, renamed into place
-/// only when complete (see [`motordiag_log::AtomicFile`]); on error no output is left.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let what = || format!("writing {}", path.display());
-    let mut file = motordiag_log::AtomicFile::create(path)
-        .context_with(|| format!("creating {}", path.display()))?;
-    file.file().write_all(bytes).context_with(what)?;
-    file.commit().context_with(what)?;
-    Ok(())
-}

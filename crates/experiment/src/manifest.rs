@@ -63,7 +63,7 @@ pub const CONDITION_COLUMNS: [&str; 9] = [
 impl Manifest {
     /// Reads a manifest file.
     pub fn read(path: &Path) -> Result<Self> {
-        motordiag_log::check_input_file(path)?;
+        motordiag_output::check_input_file(path)?;
         let text = std::fs::read_to_string(path)
             .context_with(|| format!("reading the manifest {}", path.display()))?;
         let base = path

@@ -4,7 +4,8 @@
 use std::io::Write;
 use std::path::Path;
 
-use motordiag_log::{AtomicFile, Compression, CurrentWriter, Layout, WriterConfig};
+use motordiag_log::{Compression, CurrentWriter, Layout, WriterConfig};
+use motordiag_output::AtomicFile;
 use motordiag_twin::SimOutput;
 
 use crate::condition::{write_sim_csv_header, write_sim_csv_rows, Condition};

@@ -6,8 +6,8 @@ use crate::model::Phase;
 ///
 /// Messages say what happened and, where there is one, what to try. Reading and writing
 /// errors carry no file path (the library is handed readers and writers; callers add the
-/// path as context); the output errors ([`AtomicFile`](crate::AtomicFile),
-/// [`check_distinct`](crate::check_distinct)) name the paths as they were given.
+/// path as context); the errors of [`motordiag_output`] (an output file, an input that is
+/// not a regular file) name the paths as they were given.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum LogError {
@@ -220,57 +220,16 @@ pub enum LogError {
         /// The rate, Hz.
         sample_rate_hz: f64,
     },
-    /// An input that is not a regular file (a FIFO, a device, a folder, a socket): the
-    /// readers need a file they can read from its start more than once, or seek in.
-    #[error("{} is {kind}, not a regular file; give the file itself", path.display())]
-    InputNotFile {
-        /// The input, as given.
-        path: std::path::PathBuf,
-        /// What it is instead ("a FIFO", "a folder", ...).
-        kind: &'static str,
-    },
     /// The sink of a streaming read failed (see [`LogError::sink`]).
     #[error("the sample sink failed")]
     Sink {
         /// What the sink reported.
         source: Box<dyn std::error::Error + Send + Sync>,
     },
-    /// An output is the same file as an input: writing it would destroy the input.
-    #[error("the output {} is the same file as the input {}; write to another path", output.display(), input.display())]
-    OutputIsInput {
-        /// The input, as given.
-        input: std::path::PathBuf,
-        /// The output, as given.
-        output: std::path::PathBuf,
-    },
-    /// Two outputs are the same file: one would overwrite the other.
-    #[error("the outputs {} and {} are the same file; give each output its own path", first.display(), second.display())]
-    SameOutputTwice {
-        /// The first output, as given.
-        first: std::path::PathBuf,
-        /// The second output, as given.
-        second: std::path::PathBuf,
-    },
-    /// The folder an output goes into is missing (or is not a folder).
-    #[error("the folder {} {reason}; create it or write elsewhere", folder.display())]
-    OutputFolderMissing {
-        /// The folder, as given in the output path.
-        folder: std::path::PathBuf,
-        /// `does not exist` or `is not a folder`.
-        reason: &'static str,
-    },
-    /// The output path is a folder.
-    #[error("the output {} is a folder; give a file name", path.display())]
-    OutputIsFolder {
-        /// The output, as given.
-        path: std::path::PathBuf,
-    },
-    /// Symbolic links loop (or nest deeper than 40).
-    #[error("the output {} is a loop of symbolic links", path.display())]
-    LinkLoop {
-        /// The output, as given.
-        path: std::path::PathBuf,
-    },
+    /// An output could not be made or written, or an input is not a regular file (see
+    /// [`motordiag_output`]; its message names the path).
+    #[error(transparent)]
+    Output(#[from] motordiag_output::OutputError),
 }
 
 impl LogError {

@@ -201,7 +201,7 @@ pub fn inspect<R: Read>(input: R, config: &ValidReadConfig) -> Result<Inspection
 
 /// Opens `path` and describes it with [`inspect`].
 pub fn inspect_file(path: &Path, config: &ValidReadConfig) -> Result<Inspection, LogError> {
-    crate::check_input_file(path)?;
+    motordiag_output::check_input_file(path)?;
     let file = File::open(path).map_err(|e| LogError::io("opening the MCAP file", e))?;
     inspect(BufReader::with_capacity(1 << 20, file), config)
 }

@@ -97,11 +97,11 @@
 //!
 //! ## Outputs and CSV
 //!
-//! [`AtomicFile`] writes an output whole or not at all (a temporary file renamed into place;
-//! devices, FIFOs and `-` directly; symbolic links followed), [`check_distinct`] refuses an
-//! output that is one of the inputs, and [`install_cleanup_on_signal`] removes temporary
-//! files on SIGINT/SIGTERM. The [`csv`] module reads phase currents (and voltages) from the
-//! CSV files of oscilloscopes and DAQs.
+//! [`write_log_file`] writes through [`motordiag_output::AtomicFile`] (a log appears whole or
+//! not at all; `-`, FIFOs and devices are written directly), and the file readers refuse an
+//! input that is not a regular file with [`motordiag_output::check_input_file`]: file safety
+//! is that crate's job, not MCAP's. The [`csv`] module reads phase currents (and voltages)
+//! from the CSV files of oscilloscopes and DAQs.
 //!
 //! ## Example
 //!
@@ -144,7 +144,6 @@ mod error;
 mod inspect;
 mod mcap_out;
 mod model;
-mod output;
 mod read;
 mod records;
 mod scan;
@@ -158,9 +157,6 @@ pub use model::{
     sample_time_ns, CurrentLog, FieldNames, Layout, MetadataRecord, Phase, BLOCK_RATE_FIELD,
     BLOCK_SCHEMA_NAME, DEFAULT_TOPIC, JSON_SCHEMA_NAME, RATE_KEY, SAMPLE_SCHEMA_NAME,
     VOLTAGE_FIELDS, VOLTAGE_SCHEMA_NAME,
-};
-pub use output::{
-    check_distinct, check_input_file, install_cleanup_on_signal, live_temp_files, AtomicFile,
 };
 pub use read::{
     read_currents, read_currents_file, read_currents_seekable, stream_currents,

@@ -387,7 +387,7 @@ pub struct StreamOutcome {
 /// middle or at the end of the file (a gap, NaN, a second channel of currents) is known only
 /// when the pass gets there: batches already handed out belong to a log that is then
 /// refused, so on `Err` discard what the sink made of them (write to an
-/// [`AtomicFile`](crate::AtomicFile), for instance). The streamed channel is the first one
+/// [`AtomicFile`](motordiag_output::AtomicFile), for instance). The streamed channel is the first one
 /// that can hold currents (on [`ReadConfig::topic`] when set); if the file turns out to
 /// hold another that [`read_currents`] would pick instead, the read fails with
 /// [`LogError::AmbiguousChannel`]. An error returned by `sink` stops the pass and is
@@ -453,14 +453,14 @@ pub fn stream_currents_file(
     config: &ValidReadConfig,
     sink: impl FnMut(SampleBatch<'_>) -> Result<(), LogError>,
 ) -> Result<StreamOutcome, LogError> {
-    crate::check_input_file(path)?;
+    motordiag_output::check_input_file(path)?;
     let file = File::open(path).map_err(|e| LogError::io("opening the MCAP file", e))?;
     stream_from(Seekable(file), config, sink)
 }
 
 /// Opens `path` and reads it with [`read_currents_seekable`] (the reader buffers it).
 pub fn read_currents_file(path: &Path, config: &ValidReadConfig) -> Result<ReadOutcome, LogError> {
-    crate::check_input_file(path)?;
+    motordiag_output::check_input_file(path)?;
     let file = File::open(path).map_err(|e| LogError::io("opening the MCAP file", e))?;
     read_currents_seekable(file, config)
 }

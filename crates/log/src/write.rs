@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 use crate::codec::{self, JsonKeys};
 use crate::mcap_out::McapOut;
 use crate::model::{self, CurrentLog, FieldNames, Layout, MetadataRecord, Phase, SampleClock};
-use crate::{AtomicFile, LogError};
+use crate::LogError;
+use motordiag_output::AtomicFile;
 
 /// Largest block the writer accepts, samples per phase (keeps one message under ~200 MB).
 pub const MAX_BLOCK_LEN: usize = 1 << 23;

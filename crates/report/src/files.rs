@@ -7,7 +7,7 @@
 use std::io::{Read as _, Write};
 use std::path::{Path, PathBuf};
 
-use motordiag_log::AtomicFile;
+use motordiag_output::AtomicFile;
 
 use super::figures::Svg;
 use super::ReportError;
@@ -168,7 +168,7 @@ pub(crate) fn stage_beside(
         .chain(targets.iter().map(PathBuf::as_path))
         .chain(staged.stale.iter().map(PathBuf::as_path))
         .collect();
-    motordiag_log::check_distinct(inputs, &outputs)
+    motordiag_output::check_distinct(inputs, &outputs)
         .map_err(|e| ReportError::Experiment(e.into()))?;
     for target in &targets {
         check_replaceable(target)?;

@@ -92,7 +92,7 @@ impl BuiltReport {
                 )?)
             }
             None => {
-                motordiag_log::check_distinct(inputs, &[html])
+                motordiag_output::check_distinct(inputs, &[html])
                     .map_err(|e| ReportError::Experiment(e.into()))?;
                 None
             }
@@ -101,7 +101,7 @@ impl BuiltReport {
             context: format!("{what} {}", html.display()),
             source,
         };
-        let mut file = motordiag_log::AtomicFile::create(html)
+        let mut file = motordiag_output::AtomicFile::create(html)
             .context_with(|| format!("creating {}", html.display()))?;
         file.file()
             .write_all(crate::render_html(&self.page).as_bytes())

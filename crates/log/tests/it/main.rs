@@ -19,8 +19,6 @@ mod conformance;
 mod csv;
 mod footer;
 mod interop;
-#[cfg(unix)]
-mod output;
 mod roundtrip;
 mod streaming;
 mod voltages;

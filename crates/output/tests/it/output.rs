@@ -5,7 +5,7 @@ use std::io::{Read, Write};
 use std::path::Path;
 use std::process::Command;
 
-use motordiag_log::{check_distinct, AtomicFile, LogError};
+use motordiag_output::{check_distinct, AtomicFile, OutputError};
 
 /// Names in `dir`, sorted.
 fn names(dir: &Path) -> Vec<String> {
@@ -17,7 +17,7 @@ fn names(dir: &Path) -> Vec<String> {
     v
 }
 
-fn write_through(target: &Path, bytes: &[u8]) -> Result<bool, LogError> {
+fn write_through(target: &Path, bytes: &[u8]) -> Result<bool, OutputError> {
     let mut f = AtomicFile::create(target)?;
     f.file().write_all(bytes).expect("write");
     let direct = f.is_direct();
@@ -36,7 +36,7 @@ fn output_that_is_an_input_is_refused_naming_both_paths_as_given() {
     std::os::unix::fs::symlink(&input, &link).expect("symlink");
     for out in [&input, &spelled, &link] {
         let err = check_distinct(&[&input], &[out]).expect_err("same file");
-        assert!(matches!(err, LogError::OutputIsInput { .. }), "{err:?}");
+        assert!(matches!(err, OutputError::OutputIsInput { .. }), "{err:?}");
         let msg = err.to_string();
         assert!(msg.contains(&out.display().to_string()), "{msg}");
         assert!(msg.contains(&input.display().to_string()), "{msg}");
@@ -61,7 +61,10 @@ fn two_outputs_naming_one_file_are_refused_even_when_new() {
     let b = dir.path().join("sub/../out.csv");
     std::fs::create_dir(dir.path().join("sub")).expect("mkdir");
     let err = check_distinct(&[], &[&a, &b]).expect_err("same new file");
-    assert!(matches!(err, LogError::SameOutputTwice { .. }), "{err:?}");
+    assert!(
+        matches!(err, OutputError::SameOutputTwice { .. }),
+        "{err:?}"
+    );
     let msg = err.to_string();
     assert!(
         msg.contains("sub/../out.csv") && msg.contains(&a.display().to_string()),
@@ -198,7 +201,7 @@ fn missing_output_folder_is_one_error_naming_the_folder() {
     assert!(err.to_string().contains("is not a folder"), "{err}");
     // The output is a folder.
     let err = AtomicFile::create(dir.path()).expect_err("a folder");
-    assert!(matches!(err, LogError::OutputIsFolder { .. }), "{err:?}");
+    assert!(matches!(err, OutputError::OutputIsFolder { .. }), "{err:?}");
 }
 
 #[test]
@@ -221,14 +224,14 @@ fn stale_temp_files_of_dead_processes_are_removed_and_live_ones_kept() {
 }
 
 /// Set in the child process of [`sigint_and_sigterm_remove_the_temp_file_and_exit_128_plus_signal`].
-const CHILD_ENV: &str = "MOTORDIAG_LOG_SIGNAL_CHILD";
+const CHILD_ENV: &str = "MOTORDIAG_OUTPUT_SIGNAL_CHILD";
 
 #[test]
 fn sigint_and_sigterm_remove_the_temp_file_and_exit_128_plus_signal() {
     if let Ok(target) = std::env::var(CHILD_ENV) {
         // The child: a long write interrupted by the parent's signal.
-        motordiag_log::install_cleanup_on_signal().expect("install");
-        motordiag_log::install_cleanup_on_signal().expect("a second call is harmless");
+        motordiag_output::install_cleanup_on_signal().expect("install");
+        motordiag_output::install_cleanup_on_signal().expect("a second call is harmless");
         let mut f = AtomicFile::create(Path::new(&target)).expect("create");
         for _ in 0..600 {
             f.file().write_all(&[0u8; 4096]).expect("write");
@@ -279,4 +282,33 @@ fn sigint_and_sigterm_remove_the_temp_file_and_exit_128_plus_signal() {
         assert!(!temp.exists(), "SIG{signal} left {}", temp.display());
         assert!(names(dir.path()).is_empty(), "{:?}", names(dir.path()));
     }
+}
+
+#[test]
+fn write_atomic_replaces_whole_and_its_errors_name_the_path() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("model.json");
+    std::fs::write(&out, b"old, longer than the new").expect("write");
+    motordiag_output::write_atomic(&out, b"new").expect("write_atomic");
+    assert_eq!(std::fs::read(&out).expect("read"), b"new");
+    assert_eq!(names(dir.path()), ["model.json"], "no temporary file");
+    // A missing folder: one error naming it, nothing made.
+    let err = motordiag_output::write_atomic(&dir.path().join("no/model.json"), b"x")
+        .expect_err("no folder");
+    assert!(
+        matches!(err, OutputError::OutputFolderMissing { .. }),
+        "{err:?}"
+    );
+    assert_eq!(names(dir.path()), ["model.json"]);
+    // A device that refuses every write (ENOSPC): written directly, the error names it
+    // once, with the system's reason as its source.
+    let full = Path::new("/dev/full");
+    if !full.exists() {
+        crate::missing_environment("no /dev/full");
+        return;
+    }
+    let err = motordiag_output::write_atomic(full, b"x").expect_err("a full device");
+    assert_eq!(err.to_string(), "writing /dev/full");
+    let source = std::error::Error::source(&err).expect("the system's reason");
+    assert!(source.to_string().contains("No space left"), "{source}");
 }

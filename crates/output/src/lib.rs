@@ -1,12 +1,43 @@
-//! Outputs that never destroy anything: atomic replacement of regular files, direct writes to
-//! devices, pipes and stdout, refusal of an output that is one of the inputs, and removal of
-//! temporary files on SIGINT/SIGTERM and after a killed run.
+//! # motordiag-output: outputs that never destroy anything
+//!
+//! Every file motordiag writes goes through here, whatever it holds (an MCAP log, a CSV, a
+//! model, a report page, a figure):
+//!
+//! - [`AtomicFile`]: a regular file appears whole or not at all (a temporary file beside the
+//!   target, synced and renamed onto it); `-`, FIFOs and devices are written directly;
+//!   symbolic links are followed to the file they name.
+//! - [`write_atomic`]: a whole output from bytes in memory, through an [`AtomicFile`].
+//! - [`check_distinct`]: refuses an output that is one of the inputs, or two outputs that are
+//!   one file, by identity (device and inode), not by spelling.
+//! - [`check_input_file`]: refuses an input that is not a regular file (a FIFO, a device, a
+//!   folder), which a reader that reads twice or seeks cannot take.
+//! - [`install_cleanup_on_signal`]: SIGINT and SIGTERM remove the temporary files of outputs
+//!   not yet complete and exit 130 or 143; the next run removes those a `kill -9` left.
+//!
+//! None of this is about MCAP: `motordiag-log` writes its logs through it, as report,
+//! experiment and the binary write theirs. Every error names the path as it was given
+//! (see [`OutputError`]). The design and its reasons: `docs/design.md` §8, "Outputs".
+//!
+//! ```
+//! let dir = tempfile::tempdir()?;
+//! let model = dir.path().join("model.json");
+//! motordiag_output::write_atomic(&model, b"{}")?;
+//! assert_eq!(std::fs::read(&model)?, b"{}");
+//! // Nothing but the output is left in the folder: the temporary file was renamed onto it.
+//! assert_eq!(std::fs::read_dir(dir.path())?.count(), 1);
+//! // An output that is the input is refused before anything is written.
+//! let err = motordiag_output::check_distinct(&[&model], &[&model]).unwrap_err();
+//! assert!(matches!(err, motordiag_output::OutputError::OutputIsInput { .. }));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod error;
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use crate::LogError;
+pub use error::OutputError;
 
 /// The path that means standard output (or standard input, for an input).
 const STDIO: &str = "-";
@@ -23,7 +54,7 @@ const MAX_LINK_HOPS: usize = 40;
 /// exist are skipped: opening them reports that. The error names both paths as given.
 ///
 /// Call it before creating any output (every command that reads and writes files should).
-pub fn check_distinct(inputs: &[&Path], outputs: &[&Path]) -> Result<(), LogError> {
+pub fn check_distinct(inputs: &[&Path], outputs: &[&Path]) -> Result<(), OutputError> {
     let ins: Vec<(&Path, Identity)> = inputs
         .iter()
         .filter_map(|p| identity(p).map(|id| (*p, id)))
@@ -32,13 +63,13 @@ pub fn check_distinct(inputs: &[&Path], outputs: &[&Path]) -> Result<(), LogErro
     for out in outputs {
         let Some(id) = identity(out) else { continue };
         if let Some((input, _)) = ins.iter().find(|(_, i)| *i == id) {
-            return Err(LogError::OutputIsInput {
+            return Err(OutputError::OutputIsInput {
                 input: input.to_path_buf(),
                 output: out.to_path_buf(),
             });
         }
         if let Some((first, _)) = outs.iter().find(|(_, o)| *o == id) {
-            return Err(LogError::SameOutputTwice {
+            return Err(OutputError::SameOutputTwice {
                 first: first.to_path_buf(),
                 second: out.to_path_buf(),
             });
@@ -93,13 +124,13 @@ fn folder_of(path: &Path) -> &Path {
 }
 
 /// Follows symbolic links from `path` to the file they end at (which may not exist).
-fn resolve_links(path: &Path) -> Result<PathBuf, LogError> {
+fn resolve_links(path: &Path) -> Result<PathBuf, OutputError> {
     let mut p = path.to_path_buf();
     for _ in 0..MAX_LINK_HOPS {
         match std::fs::symlink_metadata(&p) {
             Ok(m) if m.file_type().is_symlink() => {
                 let link = std::fs::read_link(&p)
-                    .map_err(|e| LogError::io("reading the output's symbolic link", e))?;
+                    .map_err(|e| OutputError::io("reading the symbolic link", &p, e))?;
                 p = if link.is_absolute() {
                     link
                 } else {
@@ -109,7 +140,7 @@ fn resolve_links(path: &Path) -> Result<PathBuf, LogError> {
             _ => return Ok(p),
         }
     }
-    Err(LogError::LinkLoop {
+    Err(OutputError::LinkLoop {
         path: path.to_path_buf(),
     })
 }
@@ -150,7 +181,7 @@ enum Kind {
 
 impl AtomicFile {
     /// Opens `target` for writing, as the type's documentation describes.
-    pub fn create(target: &Path) -> Result<Self, LogError> {
+    pub fn create(target: &Path) -> Result<Self, OutputError> {
         if target.as_os_str() == STDIO {
             return Ok(Self {
                 kind: Kind::Direct { file: stdout()? },
@@ -164,7 +195,7 @@ impl AtomicFile {
                 let file = std::fs::OpenOptions::new()
                     .write(true)
                     .open(target)
-                    .map_err(|e| LogError::io("opening the output for writing", e))?;
+                    .map_err(|e| OutputError::io("opening for writing", target, e))?;
                 return Ok(Self {
                     kind: Kind::Direct { file },
                     target: target.to_path_buf(),
@@ -175,7 +206,7 @@ impl AtomicFile {
         let existing = std::fs::metadata(&dest).ok();
         if let Some(m) = &existing {
             if m.is_dir() {
-                return Err(LogError::OutputIsFolder {
+                return Err(OutputError::OutputIsFolder {
                     path: target.to_path_buf(),
                 });
             }
@@ -184,13 +215,13 @@ impl AtomicFile {
         match std::fs::metadata(dir) {
             Ok(m) if m.is_dir() => {}
             Ok(_) => {
-                return Err(LogError::OutputFolderMissing {
+                return Err(OutputError::OutputFolderMissing {
                     folder: dir.to_path_buf(),
                     reason: "is not a folder",
                 })
             }
             Err(_) => {
-                return Err(LogError::OutputFolderMissing {
+                return Err(OutputError::OutputFolderMissing {
                     folder: dir.to_path_buf(),
                     reason: "does not exist",
                 })
@@ -214,7 +245,7 @@ impl AtomicFile {
         }
         let temp = builder
             .tempfile_in(dir)
-            .map_err(|e| LogError::io("creating a temporary file in the output folder", e))?;
+            .map_err(|e| OutputError::io("creating a temporary file beside", &dest, e))?;
         let live = LiveTemp::register(temp.path());
         if let Some(m) = existing {
             // Best effort: a file owned by another user may refuse it.
@@ -256,19 +287,20 @@ impl AtomicFile {
 
     /// Syncs the data to disk and renames the file onto the target (replacing it); for a
     /// direct output, only flushes.
-    pub fn commit(self) -> Result<(), LogError> {
+    pub fn commit(self) -> Result<(), OutputError> {
+        let target = self.target;
         match self.kind {
             Kind::Direct { mut file } => {
                 use std::io::Write;
                 file.flush()
-                    .map_err(|e| LogError::io("writing the output", e))?;
+                    .map_err(|e| OutputError::io("writing", &target, e))?;
             }
             Kind::Temp { temp, dest, live } => {
                 temp.as_file()
                     .sync_all()
-                    .map_err(|e| LogError::io("syncing the output file to disk", e))?;
+                    .map_err(|e| OutputError::io("syncing to disk", &target, e))?;
                 temp.persist(&dest).map_err(|e| {
-                    LogError::io("renaming the temporary file onto the output", e.error)
+                    OutputError::io("renaming the temporary file onto", &target, e.error)
                 })?;
                 drop(live);
                 // The rename itself is durable once the folder is synced (best effort:
@@ -281,6 +313,21 @@ impl AtomicFile {
         }
         Ok(())
     }
+}
+
+/// Writes `bytes` to `path` through an [`AtomicFile`]: a regular file appears only when
+/// complete, and on error no output is left (`-`, a FIFO or a device is written directly).
+///
+/// # Errors
+/// Those of [`AtomicFile::create`] and [`AtomicFile::commit`], and a failed write; each names
+/// `path` as given.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    use std::io::Write;
+    let mut file = AtomicFile::create(path)?;
+    file.file()
+        .write_all(bytes)
+        .map_err(|e| OutputError::io("writing", path, e))?;
+    file.commit()
 }
 
 /// A FIFO, a device or a socket: something that cannot be replaced by a rename.
@@ -298,7 +345,7 @@ fn is_special(m: &std::fs::Metadata) -> bool {
 }
 
 /// A handle on standard output that writes unbuffered, like a file.
-fn stdout() -> Result<File, LogError> {
+fn stdout() -> Result<File, OutputError> {
     #[cfg(unix)]
     let owned = {
         use std::os::fd::AsFd;
@@ -311,7 +358,7 @@ fn stdout() -> Result<File, LogError> {
     };
     owned
         .map(File::from)
-        .map_err(|e| LogError::io("opening standard output", e))
+        .map_err(|source| OutputError::Stdout { source })
 }
 
 /// Temporary files of this process that a signal must remove.
@@ -363,7 +410,7 @@ pub fn live_temp_files() -> Vec<PathBuf> {
 /// it once at the start of a program (later calls do nothing); without it, a signal kills
 /// the process with its temporary files in place, and the next run writing the same
 /// output removes them. On platforms without Unix signals it does nothing.
-pub fn install_cleanup_on_signal() -> Result<(), LogError> {
+pub fn install_cleanup_on_signal() -> Result<(), OutputError> {
     #[cfg(unix)]
     {
         static INSTALLED: Mutex<bool> = Mutex::new(false);
@@ -380,11 +427,11 @@ pub fn install_cleanup_on_signal() -> Result<(), LogError> {
             SIGXFSZ,
             std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)),
         )
-        .map_err(|e| LogError::io("installing the signal handler", e))?;
+        .map_err(|source| OutputError::Signals { source })?;
         let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])
-            .map_err(|e| LogError::io("installing the signal handler", e))?;
+            .map_err(|source| OutputError::Signals { source })?;
         std::thread::Builder::new()
-            .name("motordiag-log-signals".into())
+            .name("motordiag-output-signals".into())
             .spawn(move || {
                 if let Some(signal) = signals.forever().next() {
                     // Held until exit, so that no new temporary file appears meanwhile.
@@ -395,7 +442,7 @@ pub fn install_cleanup_on_signal() -> Result<(), LogError> {
                     std::process::exit(128 + signal);
                 }
             })
-            .map_err(|e| LogError::io("starting the signal thread", e))?;
+            .map_err(|source| OutputError::Signals { source })?;
         *done = true;
     }
     Ok(())
@@ -443,9 +490,9 @@ fn process_alive(pid: u32) -> bool {
 
 /// Refuses an input that is not a regular file (after following links): a FIFO (opening it
 /// waits for a writer, and it can be read only once), a device (`/dev/zero` never ends), a
-/// folder or a socket, with [`LogError::InputNotFile`]. A path that does not exist passes:
+/// folder or a socket, with [`OutputError::InputNotFile`]. A path that does not exist passes:
 /// opening it reports that.
-pub fn check_input_file(path: &Path) -> Result<(), LogError> {
+pub fn check_input_file(path: &Path) -> Result<(), OutputError> {
     let Ok(m) = std::fs::metadata(path) else {
         return Ok(());
     };
@@ -457,7 +504,7 @@ pub fn check_input_file(path: &Path) -> Result<(), LogError> {
     } else {
         special_kind(&m)
     };
-    Err(LogError::InputNotFile {
+    Err(OutputError::InputNotFile {
         path: path.to_path_buf(),
         kind,
     })

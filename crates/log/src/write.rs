@@ -77,6 +77,12 @@ pub struct WriterConfig {
     /// [`CurrentWriter::push_with_voltages`]. [`Layout::Cdr`] only (default `false`).
     #[serde(default)]
     pub voltages: bool,
+    /// Whether zstd chunks are compressed on a thread of their own, so that the caller
+    /// fills (and, say, simulates) the next chunk meanwhile: the same bytes, at about the
+    /// cost of the slower of the two on two cores instead of their sum (default `false`;
+    /// nothing changes for uncompressed chunks). docs/design.md §8, "Writing".
+    #[serde(default)]
+    pub background_compression: bool,
 }
 
 impl Default for WriterConfig {
@@ -90,6 +96,7 @@ impl Default for WriterConfig {
             compression: Compression::Zstd,
             zstd_level: None,
             voltages: false,
+            background_compression: false,
         }
     }
 }
@@ -209,6 +216,7 @@ impl<W: Write> CurrentWriter<W> {
             concat!("motordiag-log/", env!("CARGO_PKG_VERSION")),
             config.effective_zstd_level(),
             chunk_size,
+            config.background_compression,
         )?;
         let (schema_name, schema_encoding, schema, message_encoding) = match config.layout {
             Layout::Cdr if config.voltages => (
@@ -274,13 +282,47 @@ impl<W: Write> CurrentWriter<W> {
         model::check_lengths(ia, ib, ic)?;
         check_finite(self.samples, ia, ib, ic)?;
         let clock = SampleClock::new(self.start_time_ns, self.sample_rate_hz);
+        if self.layout == Layout::Cdr {
+            return self.uniform_cdr(&clock, ia.len(), |i| {
+                codec::encode_cdr_sample([ia[i], ib[i], ic[i]])
+            });
+        }
         for i in 0..ia.len() {
             let index = self.samples;
             let t = clock
                 .time_ns(index)
-                .ok_or(LogError::TimeOverflow { index })?;
+                .ok_or_else(|| LogError::TimeOverflow { index })?;
             self.put(t, [ia[i], ib[i], ic[i]])?;
         }
+        Ok(())
+    }
+
+    /// Appends `n` per-sample CDR messages at the clock's times in one pass
+    /// ([`McapOut::fixed_messages`]), the bytes of `n` single messages.
+    fn uniform_cdr<const L: usize>(
+        &mut self,
+        clock: &SampleClock,
+        n: usize,
+        encode: impl Fn(usize) -> [u8; L],
+    ) -> Result<(), LogError> {
+        if n == 0 {
+            return Ok(());
+        }
+        // Sample times grow with the index: when the last one fits in u64, all do.
+        let last = self.samples + n as u64 - 1;
+        let last_t = clock
+            .time_ns(last)
+            .ok_or_else(|| first_overflow(clock, self.samples, last))?;
+        let base = self.samples;
+        self.inner
+            .fixed_messages(self.channel_id, self.messages as u32, n, |i| {
+                // Checked above for the last index, hence for every earlier one.
+                let t = clock.time_ns(base + i as u64).unwrap_or(u64::MAX);
+                (t, encode(i))
+            })?;
+        self.last_time_ns = Some(last_t);
+        self.messages += n as u64;
+        self.samples += n as u64;
         Ok(())
     }
 
@@ -377,19 +419,9 @@ impl<W: Write> CurrentWriter<W> {
             }
         }
         let clock = SampleClock::new(self.start_time_ns, self.sample_rate_hz);
-        for i in 0..ia.len() {
-            let index = self.samples;
-            let t = clock
-                .time_ns(index)
-                .ok_or(LogError::TimeOverflow { index })?;
-            let data = codec::encode_cdr_sample6([ia[i], ib[i], ic[i], va[i], vb[i], vc[i]]);
-            self.inner
-                .message(self.channel_id, self.messages as u32, t, t, &data)?;
-            self.last_time_ns = Some(t);
-            self.messages += 1;
-            self.samples += 1;
-        }
-        Ok(())
+        self.uniform_cdr(&clock, ia.len(), |i| {
+            codec::encode_cdr_sample6([ia[i], ib[i], ic[i], va[i], vb[i], vc[i]])
+        })
     }
 
     fn no_voltages(&self) -> Result<(), LogError> {
@@ -464,6 +496,21 @@ impl<W: Write> CurrentWriter<W> {
         };
         Ok((self.inner.finish()?, stats))
     }
+}
+
+/// The overflow error of the first sample in `from..=to` whose time does not fit in u64 ns.
+fn first_overflow(clock: &SampleClock, from: u64, to: u64) -> LogError {
+    // Times grow with the index: bisect for the first that overflows.
+    let (mut lo, mut hi) = (from, to);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if clock.time_ns(mid).is_some() {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    LogError::TimeOverflow { index: lo }
 }
 
 fn check_finite(offset: u64, ia: &[f64], ib: &[f64], ic: &[f64]) -> Result<(), LogError> {

@@ -22,6 +22,7 @@ mod interop;
 mod roundtrip;
 mod streaming;
 mod voltages;
+mod writer;
 
 fn noisy_log(n: usize, fs: f64, seed: u64) -> CurrentLog {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);

@@ -281,12 +281,16 @@ pub fn unbalance_angle_deg(seed: u64, unbalance_pct: f64) -> f64 {
     ((seed as f64 * golden).fract() * 360.0 * 1e6).round() / 1e6
 }
 
-/// Simulates one condition and writes its log atomically to `path`.
+/// Simulates one condition and writes its log atomically to `path`, piece by piece as the
+/// twin makes them (see [`simulate_to_files`](crate::simulate_to_files): the bytes of
+/// [`Condition::write_mcap`] for the whole run).
 pub fn write_run(condition: &Condition, path: &Path, layout: Layout) -> Result<()> {
-    let cfg = condition.sim_config()?;
-    let out =
-        motordiag_twin::simulate(&cfg).context_with(|| format!("simulating {}", path.display()))?;
-    condition.write_mcap(out, path, layout, motordiag_log::Compression::Zstd)
+    let target = crate::McapTarget {
+        path,
+        layout,
+        compression: motordiag_log::Compression::Zstd,
+    };
+    crate::simulate_to_files(condition, Some(target), None).map(|_| ())
 }
 
 /// What a dataset run did.

@@ -33,6 +33,12 @@ pub struct McapTarget<'a> {
 /// [`write_sim_csv`](crate::write_sim_csv)); each output appears only when complete.
 /// Returns the number of samples.
 ///
+/// The twin runs on a thread of its own, a piece or two ahead of the writing, and the MCAP
+/// writer compresses its chunks on a third
+/// ([`WriterConfig::background_compression`]): on two cores the run costs about the slower
+/// of simulating and writing instead of their sum, with the same bytes (docs/design.md §8,
+/// "Writing").
+///
 /// # Errors
 /// The twin's (an invalid condition, a run that diverges), a layout that cannot hold the
 /// voltages, or a failed write (naming the file).
@@ -44,8 +50,10 @@ pub fn simulate_to_files(
     if let Some(t) = &mcap {
         condition.check_layout(t.layout)?;
     }
+    let named = mcap.map(|t| t.path).or(csv).unwrap_or(Path::new("-"));
+    let twin_context = || format!("running the motor twin for {}", named.display());
     let cfg = condition.sim_config()?;
-    let sim = motordiag_twin::Simulation::new(&cfg).context("running the motor twin")?;
+    let sim = motordiag_twin::Simulation::new(&cfg).context_with(twin_context)?;
     let voltages = cfg.record_voltages;
     let mut log = match mcap {
         Some(t) => Some(open_mcap(condition, t, voltages)?),
@@ -53,33 +61,47 @@ pub fn simulate_to_files(
     };
     let mut table = match csv {
         Some(path) => {
-            let mut file =
-                AtomicFile::create(path).context_with(|| format!("creating {}", path.display()))?;
+            let mut file = AtomicFile::create(path)?;
             let mut w = std::io::BufWriter::with_capacity(1 << 20, file.file().try_clone()?);
             write_sim_csv_header(voltages, &mut w)?;
             Some((path, file, w))
         }
         None => None,
     };
-    let mut start_s = None;
-    let mut samples = 0u64;
-    for piece in sim.chunks(SIM_CHUNK_SAMPLES) {
-        let piece = piece.context("running the motor twin")?;
-        let out = &piece.output;
-        let t0 = *start_s.get_or_insert(out.start_time_s);
-        if let Some(((path, _), writer)) = &mut log {
-            push_samples(writer, out, 0..out.len())
-                .context_with(|| format!("writing currents to {}", path.display()))?;
+    let samples = std::thread::scope(|scope| -> Result<u64> {
+        // Two pieces in the queue: the twin runs ahead while the writer catches up, and
+        // memory stays at a few pieces.
+        let (pieces, arrived) = std::sync::mpsc::sync_channel(2);
+        scope.spawn(move || {
+            for piece in sim.chunks(SIM_CHUNK_SAMPLES) {
+                let failed = piece.is_err();
+                // A writer that failed has hung up: stop simulating.
+                if pieces.send(piece).is_err() || failed {
+                    break;
+                }
+            }
+        });
+        let mut start_s = None;
+        let mut samples = 0u64;
+        for piece in arrived {
+            let piece = piece.context_with(twin_context)?;
+            let out = &piece.output;
+            let t0 = *start_s.get_or_insert(out.start_time_s);
+            if let Some(((path, _), writer)) = &mut log {
+                push_samples(writer, out, 0..out.len())
+                    .context_with(|| format!("writing currents to {}", path.display()))?;
+            }
+            if let Some((path, _, w)) = &mut table {
+                // Sample times as the whole run's SimOutput::time_s gives them.
+                let time_s = |k: usize| t0 + (piece.first_index + k) as f64 / out.sample_rate_hz;
+                write_sim_csv_rows(out, time_s, w)
+                    .map_err(ExperimentError::from)
+                    .context_with(|| format!("writing {}", path.display()))?;
+            }
+            samples += out.len() as u64;
         }
-        if let Some((path, _, w)) = &mut table {
-            // Sample times as the whole run's SimOutput::time_s gives them.
-            let time_s = |k: usize| t0 + (piece.first_index + k) as f64 / out.sample_rate_hz;
-            write_sim_csv_rows(out, time_s, w)
-                .map_err(ExperimentError::from)
-                .context_with(|| format!("writing {}", path.display()))?;
-        }
-        samples += out.len() as u64;
-    }
+        Ok(samples)
+    })?;
     if let Some((path, mut file, w)) = table {
         let what = || format!("writing {}", path.display());
         w.into_inner()
@@ -89,7 +111,7 @@ pub fn simulate_to_files(
             .flush()
             .map_err(ExperimentError::from)
             .context_with(what)?;
-        file.commit().context_with(what)?;
+        file.commit()?;
     }
     if let Some((target, writer)) = log {
         finish_mcap(target, writer)?;
@@ -150,6 +172,8 @@ fn open_mcap<'a>(
         layout: t.layout,
         compression: t.compression,
         voltages,
+        // The chunks compress while the twin (or the caller) makes the next samples.
+        background_compression: true,
         ..WriterConfig::default()
     };
     let mut file = AtomicFile::create(t.path).context_with(context)?;
@@ -168,6 +192,6 @@ fn finish_mcap((path, file): (&Path, AtomicFile), writer: McapWriter) -> Result<
     sink.into_inner()
         .map_err(|e| ExperimentError::from(e.into_error()))
         .context_with(context)?;
-    file.commit().context_with(context)?;
+    file.commit()?;
     Ok(())
 }

@@ -1,5 +1,8 @@
 //! The log shared by `benches/log.rs` and the `log_profile` example (included by `#[path]`),
-//! so that both measure the same data.
+//! so that both measure the same data; `benches/writer.rs` takes 60 s of it.
+
+// Each includer uses a part of it.
+#![allow(dead_code)]
 
 use motordiag_log::CurrentLog;
 
@@ -11,6 +14,11 @@ pub const N: usize = 1_000_000;
 /// Three sines plus a deterministic pseudo-noise (an LCG), like a measured current: the low
 /// mantissa bits are not compressible.
 pub fn log() -> CurrentLog {
+    log_of(N)
+}
+
+/// The first `n` samples of [`log`]'s signal.
+pub fn log_of(n: usize) -> CurrentLog {
     let mut state = 0x2545_f491_4f6c_dd1du64;
     let mut noise = move || {
         state = state
@@ -21,7 +29,7 @@ pub fn log() -> CurrentLog {
     let w = 2.0 * std::f64::consts::PI * 50.0 / FS;
     let third = 2.0 * std::f64::consts::PI / 3.0;
     let mut phase = |k: f64| -> Vec<f64> {
-        (0..N)
+        (0..n)
             .map(|i| 5.0 * (w * i as f64 - k).sin() + 0.01 * noise())
             .collect()
     };

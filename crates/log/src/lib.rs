@@ -71,7 +71,12 @@
 //! summary (schema, channel, statistics, metadata and chunk indexes, summary offsets) and
 //! the footer, with data-section and summary CRCs. A per-sample message is a 59-byte record
 //! (9 record header, 22 message header, 28 CDR) plus a 16-byte message index entry, which
-//! MCAP keeps uncompressed outside the chunk.
+//! MCAP keeps uncompressed outside the chunk. A run of per-sample CDR messages is encoded in
+//! one pass, and [`WriterConfig::background_compression`] moves each chunk's CRC and zstd
+//! call to a thread of their own while the next chunk fills (the same bytes). The writer is
+//! ours rather than the `mcap` crate's because it is faster on these records:
+//! `cargo bench --bench writer` times both and checks that their files read back identically
+//! (docs/results.md, "Writing logs").
 //!
 //! [`WriterConfig::compression`] and [`WriterConfig::zstd_level`] trade size for speed.
 //! Measured with `cargo bench --bench log` on the bench log (sines plus noise in the low

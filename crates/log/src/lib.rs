@@ -71,7 +71,12 @@
 //! summary (schema, channel, statistics, metadata and chunk indexes, summary offsets) and
 //! the footer, with data-section and summary CRCs. A per-sample message is a 59-byte record
 //! (9 record header, 22 message header, 28 CDR) plus a 16-byte message index entry, which
-//! MCAP keeps uncompressed outside the chunk.
+//! MCAP keeps uncompressed outside the chunk. A run of per-sample CDR messages is encoded in
+//! one pass, and [`WriterConfig::background_compression`] moves each chunk's CRC and zstd
+//! call to a thread of their own while the next chunk fills (the same bytes). The writer is
+//! ours rather than the `mcap` crate's because it is faster on these records:
+//! `cargo bench --bench writer` times both and checks that their files read back identically
+//! (docs/results.md, "Writing logs").
 //!
 //! [`WriterConfig::compression`] and [`WriterConfig::zstd_level`] trade size for speed.
 //! Measured with `cargo bench --bench log` on the bench log (sines plus noise in the low
@@ -97,11 +102,11 @@
 //!
 //! ## Outputs and CSV
 //!
-//! [`AtomicFile`] writes an output whole or not at all (a temporary file renamed into place;
-//! devices, FIFOs and `-` directly; symbolic links followed), [`check_distinct`] refuses an
-//! output that is one of the inputs, and [`install_cleanup_on_signal`] removes temporary
-//! files on SIGINT/SIGTERM. The [`csv`] module reads phase currents (and voltages) from the
-//! CSV files of oscilloscopes and DAQs.
+//! [`write_log_file`] writes through [`motordiag_output::AtomicFile`] (a log appears whole or
+//! not at all; `-`, FIFOs and devices are written directly), and the file readers refuse an
+//! input that is not a regular file with [`motordiag_output::check_input_file`]: file safety
+//! is that crate's job, not MCAP's. The [`csv`] module reads phase currents (and voltages)
+//! from the CSV files of oscilloscopes and DAQs.
 //!
 //! ## Example
 //!
@@ -144,7 +149,6 @@ mod error;
 mod inspect;
 mod mcap_out;
 mod model;
-mod output;
 mod read;
 mod records;
 mod scan;
@@ -158,9 +162,6 @@ pub use model::{
     sample_time_ns, CurrentLog, FieldNames, Layout, MetadataRecord, Phase, BLOCK_RATE_FIELD,
     BLOCK_SCHEMA_NAME, DEFAULT_TOPIC, JSON_SCHEMA_NAME, RATE_KEY, SAMPLE_SCHEMA_NAME,
     VOLTAGE_FIELDS, VOLTAGE_SCHEMA_NAME,
-};
-pub use output::{
-    check_distinct, check_input_file, install_cleanup_on_signal, live_temp_files, AtomicFile,
 };
 pub use read::{
     read_currents, read_currents_file, read_currents_seekable, stream_currents,

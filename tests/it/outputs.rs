@@ -195,3 +195,44 @@ fn interrupted_import_leaves_no_temporary_file() {
         assert!(left.is_empty(), "SIG{signal} left {left:?}");
     }
 }
+
+/// `demo` without `--keep` works in a folder of its own under `$TMPDIR`; Ctrl-C (SIGINT)
+/// mid-run removes it with everything in it and exits 130, as an error or success does.
+#[test]
+fn interrupted_demo_leaves_no_temporary_folder() {
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().expect("tempdir");
+    let tmp = dir.path().join("tmp");
+    std::fs::create_dir(&tmp).expect("mkdir");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_motordiag"))
+        .args(["demo", "--seeds", "1", "-q"])
+        .current_dir(dir.path())
+        .env("TMPDIR", &tmp)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("spawn");
+    let folder = tmp.join(format!("motordiag-demo-{}", child.id()));
+    // Interrupted once the dataset is being written into the folder (the demo's first step
+    // takes seconds).
+    let started = (0..600).any(|_| {
+        let busy = std::fs::read_dir(folder.join("dataset")).is_ok_and(|mut d| d.next().is_some());
+        if !busy {
+            std::thread::sleep(std::time::Duration::from_millis(25));
+        }
+        busy
+    });
+    if !started {
+        let _ = child.kill();
+        panic!("the demo wrote nothing into {} in 15 s", folder.display());
+    }
+    let sent = Command::new("kill")
+        .args(["-INT".to_string(), child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(sent.success());
+    let status = child.wait().expect("wait");
+    assert_eq!(status.code(), Some(130), "the demo ended before the signal");
+    let left: Vec<_> = std::fs::read_dir(&tmp).expect("ls").collect();
+    assert!(left.is_empty(), "SIGINT left {left:?}");
+}

@@ -17,12 +17,13 @@ Runs, on the paper's 500 W twin at 0.5 % sensor noise (of the healthy peak curre
   3. train     an SVM on the physics features
   4. diagnose  two new logs (other seeds, 45 Hz: a frequency not in the training grid):
                healthy, and mu = 5 % through 0.5 ohm
-The logs and the model go to a fresh folder under the system's temporary folder, removed at
-the end (about 50 MB); with --keep DIR they go to DIR and stay there."
+The logs and the model go to a fresh folder under the system's temporary folder ($TMPDIR),
+removed at the end, after an error and after Ctrl-C (about 50 MB); with --keep DIR they go to
+DIR and stay there."
 )]
 pub struct Args {
     /// Keep the logs and the model in this folder (created if missing) instead of a
-    /// temporary folder removed at the end.
+    /// temporary folder removed at the end (also after an error or Ctrl-C).
     #[arg(long, visible_alias = "dir", value_name = "DIR")]
     pub keep: Option<PathBuf>,
     /// Noise seeds per condition in the dataset.
@@ -35,35 +36,36 @@ pub struct Args {
 
 /// Runs `demo`.
 pub fn run(args: Args) -> Result<()> {
-    let (dir, temporary) = match &args.keep {
-        Some(d) => (d.clone(), false),
-        None => {
-            let d = std::env::temp_dir().join(format!("motordiag-demo-{}", std::process::id()));
-            anyhow::ensure!(
-                !d.exists(),
+    let Some(dir) = &args.keep else {
+        // A folder of our own under the temporary folder: removed at the end whether the demo
+        // succeeded or not, and on Ctrl-C (SIGINT, SIGTERM) by main's signal cleanup.
+        let path = std::env::temp_dir().join(format!("motordiag-demo-{}", std::process::id()));
+        let folder = motordiag_log::TempFolder::create(&path).map_err(|e| match e {
+            motordiag_log::LogError::TempFolderExists { .. } => anyhow::anyhow!(
                 "the demo's temporary folder {} exists already; remove it, or give --keep DIR",
-                d.display()
-            );
-            (d, true)
-        }
-    };
-    let result = {
-        let stdout = std::io::stdout();
-        let mut out = stdout.lock();
-        motordiag_experiment::run_demo(&dir, args.seeds, &Bar::new(args.quiet), &mut out)
-    };
-    if temporary {
-        // Ours alone (it did not exist): removed whether the demo succeeded or not.
-        let removed = std::fs::remove_dir_all(&dir);
+                path.display()
+            ),
+            other => anyhow::Error::new(other)
+                .context(format!("creating the demo's folder {}", path.display())),
+        })?;
+        let result = demo(folder.path(), &args);
+        let removed = folder.remove();
         result?;
-        removed.with_context(|| format!("removing the demo's folder {}", dir.display()))?;
+        removed.with_context(|| format!("removing the demo's folder {}", path.display()))?;
         crate::out::outln!(
             "\nremoved the demo's folder {} (--keep DIR keeps the logs and the model)",
-            dir.display()
+            path.display()
         )?;
-    } else {
-        result?;
-        crate::out::outln!("\nthe logs and the model are in {}", dir.display())?;
-    }
+        return Ok(());
+    };
+    demo(dir, &args)?;
+    crate::out::outln!("\nthe logs and the model are in {}", dir.display())?;
+    Ok(())
+}
+
+fn demo(dir: &std::path::Path, args: &Args) -> Result<()> {
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    motordiag_experiment::run_demo(dir, args.seeds, &Bar::new(args.quiet), &mut out)?;
     Ok(())
 }

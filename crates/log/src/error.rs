@@ -271,6 +271,13 @@ pub enum LogError {
         /// The output, as given.
         path: std::path::PathBuf,
     },
+    /// A temporary folder to create exists already (only a folder this process made is ever
+    /// removed, so another is not taken over).
+    #[error("the temporary folder {} exists already; remove it", path.display())]
+    TempFolderExists {
+        /// The folder, as given.
+        path: std::path::PathBuf,
+    },
 }
 
 impl LogError {

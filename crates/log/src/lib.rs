@@ -100,8 +100,8 @@
 //! [`AtomicFile`] writes an output whole or not at all (a temporary file renamed into place;
 //! devices, FIFOs and `-` directly; symbolic links followed), [`check_distinct`] refuses an
 //! output that is one of the inputs, and [`install_cleanup_on_signal`] removes temporary
-//! files on SIGINT/SIGTERM. The [`csv`] module reads phase currents (and voltages) from the
-//! CSV files of oscilloscopes and DAQs.
+//! files and [`TempFolder`]s on SIGINT/SIGTERM. The [`csv`] module reads phase currents
+//! (and voltages) from the CSV files of oscilloscopes and DAQs.
 //!
 //! ## Example
 //!
@@ -160,7 +160,8 @@ pub use model::{
     VOLTAGE_FIELDS, VOLTAGE_SCHEMA_NAME,
 };
 pub use output::{
-    check_distinct, check_input_file, install_cleanup_on_signal, live_temp_files, AtomicFile,
+    check_distinct, check_input_file, install_cleanup_on_signal, live_temp_files,
+    live_temp_folders, AtomicFile, TempFolder,
 };
 pub use read::{
     read_currents, read_currents_file, read_currents_seekable, stream_currents,

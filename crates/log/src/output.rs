@@ -1,6 +1,7 @@
 //! Outputs that never destroy anything: atomic replacement of regular files, direct writes to
 //! devices, pipes and stdout, refusal of an output that is one of the inputs, and removal of
-//! temporary files on SIGINT/SIGTERM and after a killed run.
+//! temporary files (and a run's temporary folder, [`TempFolder`]) on SIGINT/SIGTERM and after
+//! a killed run.
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -352,8 +353,103 @@ pub fn live_temp_files() -> Vec<PathBuf> {
     live().clone()
 }
 
-/// Removes, on SIGINT or SIGTERM, every temporary file of an uncommitted [`AtomicFile`],
-/// then exits with status 128 + the signal (130, 143), as a shell reports a killed command.
+/// Temporary folders of this process that a signal must remove, with everything in them.
+static LIVE_FOLDERS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn live_folders() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    LIVE_FOLDERS
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// A working folder of this process's own (a demo's logs and model): created new, removed
+/// with everything in it by [`TempFolder::remove`], when dropped, and on SIGINT/SIGTERM once
+/// [`install_cleanup_on_signal`] ran, so that an interrupted run leaves nothing behind.
+///
+/// Only a folder this process created is ever removed: [`TempFolder::create`] refuses a path
+/// that exists.
+#[derive(Debug)]
+pub struct TempFolder {
+    path: PathBuf,
+    registered: PathBuf,
+}
+
+impl TempFolder {
+    /// Creates the folder `path` (its parent must exist) and registers it for removal.
+    ///
+    /// # Errors
+    /// [`LogError::TempFolderExists`] when something is at `path` already, or the I/O error
+    /// of creating it.
+    pub fn create(path: &Path) -> Result<Self, LogError> {
+        // Created and registered under the lock: a signal waits until both are done, so it
+        // cannot miss the folder.
+        let registered = absolute(path);
+        let mut folders = live_folders();
+        match std::fs::create_dir(path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                return Err(LogError::TempFolderExists {
+                    path: path.to_path_buf(),
+                })
+            }
+            Err(e) => return Err(LogError::io("creating a temporary folder", e)),
+        }
+        folders.push(registered.clone());
+        Ok(Self {
+            path: path.to_path_buf(),
+            registered,
+        })
+    }
+
+    /// The folder, as given to [`create`](Self::create).
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Removes the folder and everything in it.
+    ///
+    /// # Errors
+    /// The I/O error of the removal (the folder then stays registered until dropped).
+    pub fn remove(self) -> Result<(), LogError> {
+        let result = remove_folder(&self.path);
+        // Drop runs next: it deregisters, and finds nothing left to remove.
+        result.map_err(|e| LogError::io("removing a temporary folder", e))
+    }
+}
+
+impl Drop for TempFolder {
+    fn drop(&mut self) {
+        let _ = remove_folder(&self.path);
+        let mut l = live_folders();
+        if let Some(i) = l.iter().position(|p| *p == self.registered) {
+            l.swap_remove(i);
+        }
+    }
+}
+
+/// Removes `path` and everything in it; a folder already gone is removed. Other threads may
+/// still be writing into it (a signal arrives mid-run): a file created during the walk makes
+/// the last step fail with "not empty", so the walk is repeated a few times.
+fn remove_folder(path: &Path) -> std::io::Result<()> {
+    let mut last = Ok(());
+    for _ in 0..5 {
+        match std::fs::remove_dir_all(path) {
+            Ok(()) => return Ok(()),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+            Err(e) => last = Err(e),
+        }
+    }
+    last
+}
+
+/// The temporary folders of this process that are still registered (not removed, not
+/// dropped).
+pub fn live_temp_folders() -> Vec<PathBuf> {
+    live_folders().clone()
+}
+
+/// Removes, on SIGINT or SIGTERM, every temporary file of an uncommitted [`AtomicFile`] and
+/// every [`TempFolder`] still registered (with what is in it), then exits with status 128 + the signal (130, 143), as a shell reports a killed command.
 /// It also catches SIGXFSZ (a write past `ulimit -f`), which would otherwise kill the
 /// process with its temporary files in place: the write fails with `EFBIG` instead ("File
 /// too large"), and the output is dropped and its temporary file removed, as on a full
@@ -391,6 +487,11 @@ pub fn install_cleanup_on_signal() -> Result<(), LogError> {
                     let files = live();
                     for f in files.iter() {
                         let _ = std::fs::remove_file(f);
+                    }
+                    // The folders too: no new one is registered meanwhile (the lock is held).
+                    let folders = live_folders();
+                    for d in folders.iter() {
+                        let _ = remove_folder(d);
                     }
                     std::process::exit(128 + signal);
                 }

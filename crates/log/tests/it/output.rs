@@ -280,3 +280,32 @@ fn sigint_and_sigterm_remove_the_temp_file_and_exit_128_plus_signal() {
         assert!(names(dir.path()).is_empty(), "{:?}", names(dir.path()));
     }
 }
+
+#[test]
+fn a_temp_folder_is_new_registered_and_removed_with_its_contents() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("work");
+    let folder = motordiag_log::TempFolder::create(&path).expect("create");
+    assert!(path.is_dir());
+    let abs = std::path::absolute(&path).expect("absolute");
+    assert!(motordiag_log::live_temp_folders().contains(&abs));
+    std::fs::create_dir(path.join("sub")).expect("mkdir");
+    std::fs::write(path.join("sub").join("log.mcap"), b"data").expect("write");
+    // A second folder at the same path is refused: only our own folder is ever removed.
+    let err = motordiag_log::TempFolder::create(&path).expect_err("exists");
+    assert!(matches!(err, LogError::TempFolderExists { .. }), "{err:?}");
+    assert!(err.to_string().contains("exists already"), "{err}");
+    folder.remove().expect("remove");
+    assert!(!path.exists());
+    assert!(!motordiag_log::live_temp_folders().contains(&abs));
+    // Dropped without remove(): removed too (an error path of the caller).
+    let folder = motordiag_log::TempFolder::create(&path).expect("create again");
+    std::fs::write(path.join("x"), b"x").expect("write");
+    drop(folder);
+    assert!(!path.exists());
+    assert!(!motordiag_log::live_temp_folders().contains(&abs));
+    // A path that is a file is refused and left alone.
+    std::fs::write(&path, b"mine").expect("write");
+    assert!(motordiag_log::TempFolder::create(&path).is_err());
+    assert_eq!(std::fs::read(&path).expect("read"), b"mine");
+}

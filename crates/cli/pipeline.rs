@@ -55,6 +55,50 @@ pub fn load_model(path: Option<&Path>, search: Option<(f64, f64)>) -> Result<Dia
     })
 }
 
+/// Largest motor profile read (a profile with three logs' recorded interference is a few MB).
+const MAX_PROFILE_BYTES: u64 = 64 << 20;
+
+/// Reads and checks a motor profile from `motordiag calibrate` (`--motor PROFILE` of
+/// `train`, `simulate` and `report`); every error is one line naming the file.
+pub fn read_profile(path: &Path) -> Result<motordiag_calibrate::MotorProfile> {
+    use anyhow::Context as _;
+    let what = || format!("reading the motor profile {}", path.display());
+    let meta = std::fs::metadata(path).with_context(what)?;
+    if !meta.is_file() {
+        anyhow::bail!(
+            "{}: not a file; give the TOML file that `motordiag calibrate -o` wrote",
+            what()
+        );
+    }
+    if meta.len() > MAX_PROFILE_BYTES {
+        anyhow::bail!(
+            "{}: {} bytes, more than a motor profile holds ({MAX_PROFILE_BYTES})",
+            what(),
+            meta.len()
+        );
+    }
+    let text = std::fs::read_to_string(path).with_context(what)?;
+    motordiag_calibrate::MotorProfile::from_toml_str(&text).map_err(|e| match e {
+        // The TOML parser's message spans lines (a source excerpt with a caret): its first
+        // line and its message, on one.
+        motordiag_calibrate::CalibrateError::Parse(toml) => {
+            let at = toml
+                .span()
+                .map(|s| {
+                    let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
+                    format!(" (line {line})")
+                })
+                .unwrap_or_default();
+            anyhow::anyhow!(
+                "{}: not a motor profile (the TOML that `motordiag calibrate` writes): {}{at}",
+                what(),
+                toml.message().trim().replace('\n', " ")
+            )
+        }
+        other => anyhow::Error::new(other).context(what()),
+    })
+}
+
 /// A progress bar on standard error; hidden when `quiet` or when stderr is not a terminal.
 pub struct Bar(ProgressBar);
 

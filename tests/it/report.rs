@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use crate::common::{motordiag, ok};
 
 /// Parses XML (the page starts with `<!DOCTYPE html>`, so a DTD is allowed).
-fn parse(xml: &str) -> roxmltree::Document<'_> {
+pub(crate) fn parse(xml: &str) -> roxmltree::Document<'_> {
     let options = roxmltree::ParsingOptions {
         allow_dtd: true,
         ..roxmltree::ParsingOptions::default()
@@ -15,7 +15,7 @@ fn parse(xml: &str) -> roxmltree::Document<'_> {
 }
 
 /// All text inside a node, concatenated.
-fn text_of(node: roxmltree::Node<'_, '_>) -> String {
+pub(crate) fn text_of(node: roxmltree::Node<'_, '_>) -> String {
     node.descendants()
         .filter(|n| n.is_text())
         .filter_map(|n| n.text())
@@ -31,7 +31,7 @@ fn svg_texts(node: roxmltree::Node<'_, '_>) -> Vec<String> {
 }
 
 /// The value (`<dd>`) of the fact labelled `label` (`<dt>`).
-fn fact(doc: &roxmltree::Document<'_>, label: &str) -> String {
+pub(crate) fn fact(doc: &roxmltree::Document<'_>, label: &str) -> String {
     let dt = doc
         .descendants()
         .find(|n| n.has_tag_name("dt") && text_of(*n) == label)
@@ -619,4 +619,59 @@ fn report_svg_keeps_a_users_own_file_and_replaces_only_its_own_figures() {
             "phasors.svg"
         ]
     );
+}
+
+/// `report --motor` refuses what is not a motor profile with one `error:` line naming it,
+/// before writing anything.
+#[test]
+fn report_with_a_bad_motor_profile_says_so_in_one_line() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let d = dir.path();
+    ok(d, &["simulate", "-o", "log.mcap", "--duration-s", "2"]);
+    std::fs::create_dir(d.join("folder")).unwrap();
+    std::fs::write(d.join("garbage.toml"), "this is = = not toml\n").unwrap();
+    // Motor parameters are not a profile (no calibration, no baseline).
+    std::fs::write(
+        d.join("params.toml"),
+        "stator_resistance_ohm = 2.3\nrotor_resistance_ohm = 3.1\n",
+    )
+    .unwrap();
+    // A profile whose field a hand edit broke.
+    ok(
+        d,
+        &[
+            "motor",
+            "--power-kw",
+            "0.56",
+            "--voltage-v",
+            "230",
+            "--current-a",
+            "3",
+            "--speed-rpm",
+            "1725",
+            "--supply-hz",
+            "60",
+            "--poles",
+            "4",
+            "-o",
+            "motor.toml",
+        ],
+    );
+    for (motor, says) in [
+        ("missing.toml", "reading the motor profile missing.toml"),
+        ("folder", "not a file"),
+        ("garbage.toml", "not a motor profile"),
+        ("params.toml", "not a motor profile"),
+        ("motor.toml", "not a motor profile"),
+    ] {
+        let out = motordiag(d, &["report", "log.mcap", "-o", "r.html", "--motor", motor]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{motor}: {err}");
+        assert_eq!(err.lines().count(), 1, "{motor}: {err}");
+        assert!(
+            err.starts_with("error: ") && err.contains(says) && err.contains(motor),
+            "{motor}: {err}"
+        );
+        assert!(!d.join("r.html").exists(), "{motor}: a page was written");
+    }
 }

@@ -52,8 +52,8 @@ pub use fit::{calibrate, CalibrationConfig, HealthyLog, MAINS_UNBALANCE_LIMIT};
 pub use holdout::{calibrate_with_holdout, HOLDOUT_MARGIN};
 pub use measure::{measure_log, LogMeasurement, HARMONIC_ORDERS};
 pub use profile::{
-    Baseline, FeatureStats, FitSummary, HeldOut, Interference, InterferenceLog, LoadSource, LogFit,
-    MotorProfile, OperatingPoint, ScaleSource,
+    Baseline, FeatureStats, FitSummary, HeldOut, Interference, InterferenceLog, InterferenceReplay,
+    LoadSource, LogFit, MotorProfile, OperatingPoint, ScaleSource,
 };
 pub use train::{fault_signature, healthy_drift_floor, train_for_motor, MotorTraining, DRIFT_TAIL};
 

@@ -6,32 +6,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::CalibrateError;
 
-/// Mean and standard deviation of one feature over the healthy windows.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FeatureStats {
-    /// Feature name ([`motordiag_features::FeatureSet::Physics`] names).
-    pub name: String,
-    /// Mean.
-    pub mean: f64,
-    /// Standard deviation over all healthy windows (n − 1).
-    pub std: f64,
-    /// Standard deviation of the per-log means (n − 1; 0 with one log): how far one
-    /// recording's healthy state sits from another's.
-    #[serde(default)]
-    pub std_between_logs: f64,
-}
-
-/// The distribution of the physics features on the motor's own healthy windows: what
-/// "healthy" looks like for this motor, asymmetry, sensors and supply included.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct Baseline {
-    /// Healthy windows measured.
-    pub windows: usize,
-    /// Per feature.
-    pub features: Vec<FeatureStats>,
-}
+// The baseline's types live beside the model that carries them (a model trained for this
+// motor records its baseline for its reports): one definition, one TOML and JSON form.
+pub use motordiag_diagnose::{Baseline, FeatureStats};
 
 /// Where the current scale came from (recording units per ampere).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -271,6 +248,36 @@ impl Interference {
     }
 }
 
+/// A motor's recorded interference replayed onto a twin run piece by piece, in the phase
+/// relation to the fundamental it was recorded in (`docs/design.md` §10.3): what
+/// `simulate --motor PROFILE` adds to the twin, as `train --motor` adds it to its runs.
+#[derive(Debug, Clone, Copy)]
+pub struct InterferenceReplay<'a> {
+    interference: &'a Interference,
+    supply_hz: f64,
+    phase_rad: f64,
+}
+
+impl InterferenceReplay<'_> {
+    /// Adds the interference to samples `first..first + n` of a run (`n` the phases'
+    /// length), each piece starting where the recorded fundamental had the twin's phase.
+    pub fn add_to(&self, first: usize, phases: [&mut [f64]; 3]) {
+        let n = phases[0].len();
+        let phase = self.phase_rad
+            + std::f64::consts::TAU * self.supply_hz * first as f64
+                / self.interference.sample_rate_hz;
+        // Log 0's, the piece's first sample choosing among its aligned starts.
+        if let Some(seg) = self
+            .interference
+            .segment(0, first, n, phase, self.supply_hz)
+        {
+            for (x, r) in phases.into_iter().zip(&seg) {
+                x.iter_mut().zip(r).for_each(|(v, e)| *v += e);
+            }
+        }
+    }
+}
+
 impl InterferenceLog {
     /// The recorded fundamental's phase (phase a, rad) at sample `i`: its window's phase at
     /// the window's start, advanced at the window's frequency.
@@ -371,6 +378,50 @@ impl MotorProfile {
             sample_rate_hz: self.sample_rate_hz,
             ..SimConfig::default()
         }
+    }
+
+    /// What a model trained for this motor records of it, and what `report --motor` draws:
+    /// the healthy twin at the mean operating point ([`MotorProfile::sim_config`], seed 0)
+    /// and the healthy baseline; `profile` names the file it was read from.
+    pub fn record(&self, profile: Option<&str>) -> motordiag_diagnose::MotorRecord {
+        motordiag_diagnose::MotorRecord {
+            profile: profile.map(str::to_string),
+            twin: self.sim_config(1.0, 0),
+            baseline: self.baseline.clone(),
+        }
+    }
+
+    /// The recorded interference replayed onto runs of `cfg` (this motor's twin at a constant
+    /// supply frequency; its fault aside), the twin's phase measured on a healthy run of it
+    /// without the supply harmonics, which the recording holds already; `None` when nothing
+    /// was recorded or `cfg` is not at the recordings' sample rate.
+    ///
+    /// # Errors
+    /// The twin's, or a run too short to measure the fundamental's phase on.
+    pub fn interference_replay(
+        &self,
+        cfg: &SimConfig,
+    ) -> Result<Option<InterferenceReplay<'_>>, CalibrateError> {
+        if self.interference.is_empty() || cfg.sample_rate_hz != self.interference.sample_rate_hz {
+            return Ok(None);
+        }
+        let f = cfg.supply.frequency_hz;
+        let mut probe = cfg.clone();
+        probe.fault = motordiag_twin::Fault::healthy();
+        probe.supply.harmonics.clear();
+        probe.duration_s = cfg.duration_s.min(1.0);
+        probe.sensor.noise_std_a = 0.0;
+        probe.sensor.adc_lsb_a = 0.0;
+        probe.record_voltages = false;
+        let out = motordiag_twin::simulate(&probe).map_err(CalibrateError::Twin)?;
+        let phase_rad = motordiag_features::fit_tone(&out.ia, cfg.sample_rate_hz, f)
+            .map_err(CalibrateError::TwinResponse)?
+            .phase_rad;
+        Ok(Some(InterferenceReplay {
+            interference: &self.interference,
+            supply_hz: f,
+            phase_rad,
+        }))
     }
 
     /// The operating points of the healthy logs, one per log.

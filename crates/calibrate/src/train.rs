@@ -58,6 +58,9 @@ pub struct MotorTraining {
     pub supply_range_hz: (f64, f64),
     /// The classifier.
     pub classifier: ClassifierConfig,
+    /// The profile's file, for the model's record of its motor
+    /// ([`motordiag_diagnose::MotorRecord::profile`]), when known.
+    pub profile_name: Option<String>,
 }
 
 impl Default for MotorTraining {
@@ -78,6 +81,7 @@ impl Default for MotorTraining {
             min_fault_s: 0.75,
             supply_range_hz: motordiag_diagnose::DEFAULT_SUPPLY_RANGE_HZ,
             classifier: ClassifierConfig::default_for(motordiag_classify::ClassifierKind::Svm),
+            profile_name: None,
         }
     }
 }
@@ -440,6 +444,8 @@ pub fn train_for_motor(
             fault_probability: profile.fault_probability.unwrap_or(0.5),
             min_fault_s: t.min_fault_s,
         }),
+        // The motor's twin and baseline, for the reports of its logs.
+        motor: Some(profile.record(t.profile_name.as_deref())),
     };
     DiagnosisModel::new(model, meta).map_err(CalibrateError::Model)
 }

@@ -15,14 +15,20 @@ use crate::pipeline::load_model;
 Examples:
   motordiag report motor.mcap -o motor.html
   motordiag report motor.mcap -o motor.html --model model.json --svg figures/
+  motordiag report today.mcap -o today.html --model model.json --motor my-motor.toml
 
 The verdict at the top is exactly `diagnose`'s for the same file and model (its JSON is in
 the page). The figures show the first feature window of the log (1 s with the built-in
-model) beside a healthy twin run at the log's estimated supply frequency: the motor, load
-and sensor noise come from the log's `condition` metadata when it has them, else the default
-motor with its fan load and no noise; the twin's noise seed is fixed. A log with phase
-voltages also gets the sequence phasors (V+, V-, I+, I-, the twin's expected I- on the log's
-measured unbalance, the residual)."
+model) beside a healthy twin run at the log's estimated supply frequency. That twin is,
+first found: the calibrated motor of --motor PROFILE; the motor a model from
+`train --motor` was trained for (the model records it); the motor, load and sensor noise of
+the log's `condition` metadata; else the default motor (paper-500w) with its fan load and no
+noise. A calibrated motor runs at its calibrated operating point (circuit, load, sensor
+gains and current scale, common supply unbalance, harmonics), and the page sets each
+feature beside the motor's healthy baseline (mean and spread of its healthy windows). The
+twin's noise seed is fixed; the sources table at the bottom says what the twin ran and
+why. A log with phase voltages also gets the sequence phasors (V+, V-, I+, I-, the twin's
+expected I- on the log's measured unbalance, the residual)."
 )]
 pub struct Args {
     /// MCAP log of three-phase currents.
@@ -33,6 +39,10 @@ pub struct Args {
     /// Model file from `motordiag train` (default: the built-in model).
     #[arg(long)]
     pub model: Option<PathBuf>,
+    /// Draw this calibrated motor as the healthy twin: a profile from `motordiag calibrate`
+    /// (default: the motor the model was trained for, else the log's, else paper-500w).
+    #[arg(long, value_name = "PROFILE.toml")]
+    pub motor: Option<PathBuf>,
     /// Also write each figure as its own SVG file into this folder (DIR/locus.svg, ...). A
     /// file there is replaced only if motordiag wrote it; any other file under a figure's
     /// name is an error, and a figure this log does not draw is removed only if ours.
@@ -56,6 +66,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let inputs: Vec<_> = std::iter::once(args.file.as_path())
         .chain(args.model.as_deref())
+        .chain(args.motor.as_deref())
         .collect();
     crate::files::check_distinct(&inputs, &[args.output.as_path()])?;
     let model = load_model(args.model.as_deref(), args.supply_range_hz)?;
@@ -63,8 +74,17 @@ pub fn run(args: Args) -> Result<()> {
         Some(p) => p.display().to_string(),
         None => "built-in".to_string(),
     };
-    let (built, numbers) =
-        motordiag_report::diagnosis_report(&model, &model_name, &args.file, args.excerpt_s)?;
+    let motor = match &args.motor {
+        Some(p) => Some(crate::pipeline::read_profile(p)?.record(Some(&p.display().to_string()))),
+        None => None,
+    };
+    let (built, numbers) = motordiag_report::diagnosis_report(
+        &model,
+        &model_name,
+        motor.as_ref(),
+        &args.file,
+        args.excerpt_s,
+    )?;
     // Every figure path too: a figure or an earlier one removed may be an input.
     built.write(&inputs, &args.output, args.svg.as_deref())?;
     crate::out::outln!(

@@ -74,13 +74,11 @@ pub fn run(args: Args) -> Result<()> {
     crate::files::check_distinct(&inputs, &[args.output.as_path()])?;
     let file = match (&args.motor, args.manifest.clone()) {
         (Some(profile), _) => {
-            let text = std::fs::read_to_string(profile)
-                .with_context(|| format!("reading the motor profile {}", profile.display()))?;
-            let profile_data = motordiag_calibrate::MotorProfile::from_toml_str(&text)
-                .with_context(|| format!("reading the motor profile {}", profile.display()))?;
+            let profile_data = pipeline::read_profile(profile)?;
             let t = motordiag_calibrate::MotorTraining {
                 window_s: args.window_s,
                 supply_range_hz: args.supply_range_hz,
+                profile_name: Some(profile.display().to_string()),
                 ..motordiag_calibrate::MotorTraining::default()
             };
             motordiag_calibrate::train_for_motor(&profile_data, &t)

@@ -68,6 +68,7 @@ mod diagnoser;
 mod error;
 mod label;
 mod model;
+mod motor;
 mod verdict;
 
 pub use diagnoser::{
@@ -80,6 +81,7 @@ pub use model::{
     DiagnosisModel, FeatureSpec, ModelMeta, MotorDecision, BUILTIN_MODEL_JSON,
     DEFAULT_SUPPLY_RANGE_HZ, MAX_WINDOW_S, MAX_WINDOW_SAMPLES,
 };
+pub use motor::{Baseline, FeatureStats, MotorRecord};
 pub use motordiag_features::readable;
 pub use verdict::{
     aggregate, aggregate_with_hop, AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict,

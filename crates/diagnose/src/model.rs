@@ -129,6 +129,11 @@ pub struct ModelMeta {
     /// class and [`DiagnoserConfig::rule`](crate::DiagnoserConfig).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub decision: Option<MotorDecision>,
+    /// The motor this model was trained for (`train --motor`): its calibrated healthy twin
+    /// and healthy baseline, which `report` draws beside a log; absent for a model of twin
+    /// data, whose report takes the motor from the log (`docs/design.md` §10.8).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor: Option<crate::MotorRecord>,
 }
 
 /// The decision rule of a model trained for one motor, measured on its healthy logs
@@ -383,6 +388,9 @@ impl DiagnosisModel {
                     ),
                 ));
             }
+        }
+        if let Some(m) = &meta.motor {
+            m.check(source)?;
         }
         let expected = meta.features.feature_names();
         if let Some(b) = &meta.baseline {

@@ -10,7 +10,9 @@ use crate::error::{invalid, Context, Result};
 use crate::ExperimentError;
 use motordiag_diagnose::{ClassLabel, Phase};
 use motordiag_log::{Compression, Layout, MetadataRecord};
-use motordiag_twin::{Fault, Load, MotorParams, SensorModel, SimConfig, SimOutput, Supply};
+use motordiag_twin::{
+    Fault, Harmonic, Load, MotorParams, SensorModel, SimConfig, SimOutput, Supply,
+};
 
 /// Voltage sensor noise (% of the phase voltage peak) of `--with-voltages` when
 /// `--voltage-noise-pct` is not given: that of the current sensors' usual 0.5 %.
@@ -30,13 +32,39 @@ pub const MOTOR_RECORD: &str = "motor";
 /// Name of the Metadata record naming the software that wrote the file.
 pub const SOFTWARE_RECORD: &str = "software";
 
-/// A motor: a preset name or a parameter file.
+/// A motor: a preset name or a parameter file, or a calibrated motor as installed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MotorSpec {
     /// What the user wrote (`paper-500w`, `abb-2k2`, or a path).
     pub name: String,
     /// The parameters.
     pub params: MotorParams,
+    /// A calibrated motor's sensors and supply (a profile from `motordiag calibrate`);
+    /// `None`: ideal sensors and a sinusoidal supply.
+    pub installation: Option<Installation>,
+}
+
+/// What a calibrated motor's recordings show beyond its circuit, as the twin reproduces it:
+/// its current sensors and the harmonics of its supply (`docs/design.md` §10).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Installation {
+    /// Gains of the current sensors of phases a, b, c, the current scale included: the
+    /// twin's currents come out in the recordings' units.
+    pub sensor_gain: [f64; 3],
+    /// Offsets of the current sensors (recording units).
+    pub sensor_offset: [f64; 3],
+    /// Supply voltage harmonics.
+    pub harmonics: Vec<Harmonic>,
+    /// What is added to the twin's currents beyond the twin (the motor's recorded
+    /// interference, replayed), in words for the log's metadata; `None`: nothing.
+    pub added: Option<String>,
+}
+
+impl Installation {
+    /// The mean sensor gain: recording units per ampere.
+    pub fn scale(&self) -> f64 {
+        self.sensor_gain.iter().sum::<f64>() / 3.0
+    }
 }
 
 impl MotorSpec {
@@ -76,6 +104,7 @@ impl MotorSpec {
         Ok(Self {
             name: spec.to_string(),
             params,
+            installation: None,
         })
     }
 
@@ -216,15 +245,22 @@ impl Condition {
         Ok(op.stator_current.abs())
     }
 
-    /// The noise standard deviation in amperes.
+    /// The noise standard deviation in amperes (in the recordings' units for a calibrated
+    /// motor: a percentage is of the peak its sensors record, the circuit's times their mean
+    /// gain).
     pub fn noise_std_a(&self) -> Result<f64> {
+        let scale = self
+            .motor
+            .installation
+            .as_ref()
+            .map_or(1.0, Installation::scale);
         match self.noise {
             Noise::PercentOfPeak(pct) if !(0.0..=100.0).contains(&pct) => {
                 Err(crate::ExperimentError::Invalid(format!(
                     "noise {pct:e} % of the peak current: give 0 to 100 (--noise-pct)"
                 )))
             }
-            Noise::PercentOfPeak(pct) => Ok(pct / 100.0 * self.healthy_peak_current_a()?),
+            Noise::PercentOfPeak(pct) => Ok(pct / 100.0 * scale * self.healthy_peak_current_a()?),
             Noise::Amperes(a) if !(a.is_finite() && a >= 0.0) => {
                 Err(crate::ExperimentError::Invalid(format!(
                     "noise {a:e} A: give a finite, non-negative standard deviation (--noise-std-a)"
@@ -262,9 +298,20 @@ impl Condition {
         Ok(())
     }
 
-    /// The twin's configuration for this run.
+    /// The twin's configuration for this run (a calibrated motor's sensors and supply
+    /// harmonics included).
     pub fn sim_config(&self) -> Result<SimConfig> {
         motordiag_log::check_analysis_rate("--sample-rate-hz", self.sample_rate_hz)?;
+        let mut cfg = self.plain_sim_config()?;
+        if let Some(inst) = &self.motor.installation {
+            cfg.sensor.gain = inst.sensor_gain;
+            cfg.sensor.offset_a = inst.sensor_offset;
+            cfg.supply.harmonics = inst.harmonics.clone();
+        }
+        Ok(cfg)
+    }
+
+    fn plain_sim_config(&self) -> Result<SimConfig> {
         Ok(SimConfig {
             motor: self.motor.params.clone(),
             supply: Supply {
@@ -366,6 +413,14 @@ impl Condition {
         put("duration_s", self.duration_s.to_string());
         put("sample_rate_hz", self.sample_rate_hz.to_string());
         put("seed", self.seed.to_string());
+        if let Some(inst) = &self.motor.installation {
+            put("sensor_gain", serde_json::to_string(&inst.sensor_gain)?);
+            put("sensor_offset", serde_json::to_string(&inst.sensor_offset)?);
+            put("supply_harmonics", serde_json::to_string(&inst.harmonics)?);
+            if let Some(added) = &inst.added {
+                put("added", added.clone());
+            }
+        }
         let motor_json = serde_json::to_value(&self.motor.params)?;
         let motor = motor_json
             .as_object()

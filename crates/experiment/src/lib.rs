@@ -35,8 +35,8 @@ use std::path::Path;
 
 pub use checks::{MAX_CURRENT_A, MAX_VOLTAGE_V};
 pub use condition::{
-    software_record, voltage_noise_pct, write_sim_csv, Condition, LoadSpec, MotorSpec, Noise,
-    CONDITION_RECORD, DEFAULT_VOLTAGE_NOISE_PCT, MOTOR_RECORD, SOFTWARE_RECORD,
+    software_record, voltage_noise_pct, write_sim_csv, Condition, Installation, LoadSpec,
+    MotorSpec, Noise, CONDITION_RECORD, DEFAULT_VOLTAGE_NOISE_PCT, MOTOR_RECORD, SOFTWARE_RECORD,
 };
 pub use dataset::{
     check_kept_log, generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned,
@@ -56,7 +56,9 @@ pub use pipeline::{
     manifest_windows_voltages, model_meta, motor_circuit, too_short, train, LogFeatures, RowOrigin,
     TrainConfig, FEATURE_SETS,
 };
-pub use simwrite::{simulate_to_files, McapTarget, SIM_CHUNK_SAMPLES};
+pub use simwrite::{
+    simulate_to_files, simulate_to_files_with, AddToPiece, McapTarget, SIM_CHUNK_SAMPLES,
+};
 pub use stream::{
     diagnose_file, diagnose_files, diagnose_log, file_windows, read_log, render_verdicts,
     stream_batches, stream_batches_with_voltages, FileVerdict, Streamed,

@@ -89,6 +89,7 @@ pub fn log_circuit(log: &CurrentLog, path: &Path) -> Result<NegativeSequenceCirc
     let spec = MotorSpec {
         name: "(log)".into(),
         params,
+        installation: None,
     };
     let load = match record(CONDITION_RECORD).and_then(|r| r.entries.get("load")) {
         Some(l) => l
@@ -338,6 +339,7 @@ pub fn model_meta(
         max_zero_sequence_rel: None,
         voltage_range: motordiag_diagnose::channels::VoltageRange::of(logs.iter().flatten()),
         decision: None,
+        motor: None,
     }
 }
 

@@ -40,6 +40,24 @@ pub fn simulate_to_files(
     mcap: Option<McapTarget<'_>>,
     csv: Option<&Path>,
 ) -> Result<u64> {
+    simulate_to_files_with(condition, mcap, csv, None)
+}
+
+/// What [`simulate_to_files_with`] adds to each piece of a run before writing it: called with
+/// the index of the piece's first sample in the run and the piece (a calibrated motor's
+/// recorded interference, replayed in its phase to the fundamental).
+pub type AddToPiece<'a> = &'a mut dyn FnMut(usize, &mut SimOutput) -> Result<()>;
+
+/// [`simulate_to_files`] with `add` applied to each piece of the run as it is made.
+///
+/// # Errors
+/// Those of [`simulate_to_files`], and those of `add`.
+pub fn simulate_to_files_with(
+    condition: &Condition,
+    mcap: Option<McapTarget<'_>>,
+    csv: Option<&Path>,
+    mut add: Option<AddToPiece<'_>>,
+) -> Result<u64> {
     if let Some(t) = &mcap {
         condition.check_layout(t.layout)?;
     }
@@ -63,7 +81,10 @@ pub fn simulate_to_files(
     let mut start_s = None;
     let mut samples = 0u64;
     for piece in sim.chunks(SIM_CHUNK_SAMPLES) {
-        let piece = piece.context("running the motor twin")?;
+        let mut piece = piece.context("running the motor twin")?;
+        if let Some(add) = add.as_mut() {
+            add(piece.first_index, &mut piece.output)?;
+        }
         let out = &piece.output;
         let t0 = *start_s.get_or_insert(out.start_time_s);
         if let Some(((path, _), writer)) = &mut log {

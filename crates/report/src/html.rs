@@ -55,6 +55,17 @@ pub enum Block {
         /// One row per classifier.
         rows: Vec<MetricsRow>,
     },
+    /// A table of text: a header row and rows of cells (the first column a label, the others
+    /// numbers, right-aligned).
+    Table {
+        /// The table caption.
+        caption: String,
+        /// The column titles.
+        header: Vec<String>,
+        /// The rows, each as many cells as the header (a short row leaves its last cells
+        /// empty).
+        rows: Vec<Vec<String>>,
+    },
 }
 
 /// Escapes text for HTML and XML element content and attribute values: `& < > " '`.
@@ -210,7 +221,32 @@ fn render_block(out: &mut String, block: &Block) {
         }
         Block::Facts(facts) => render_facts(out, facts),
         Block::Metrics { caption, rows } => render_metrics(out, caption, rows),
+        Block::Table {
+            caption,
+            header,
+            rows,
+        } => render_table(out, caption, header, rows),
     }
+}
+
+fn render_table(out: &mut String, caption: &str, header: &[String], rows: &[Vec<String>]) {
+    out.push_str("<table class=\"metrics\">\n");
+    let _ = writeln!(out, "<caption>{}</caption>", escape(caption));
+    out.push_str("<thead><tr>");
+    for h in header {
+        let _ = write!(out, "<th>{}</th>", escape(h));
+    }
+    out.push_str("</tr></thead>\n<tbody>\n");
+    for row in rows {
+        out.push_str("<tr>");
+        for k in 0..header.len().max(row.len()) {
+            let cell = row.get(k).map_or("", String::as_str);
+            let class = if k == 0 { "" } else { " class=\"num\"" };
+            let _ = write!(out, "<td{class}>{}</td>", escape(cell));
+        }
+        out.push_str("</tr>\n");
+    }
+    out.push_str("</tbody>\n</table>\n");
 }
 
 /// Reads one metric of a row.

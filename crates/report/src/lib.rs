@@ -36,7 +36,8 @@
 //!
 //! Every figure has a title, axis titles with units, and a legend where two curves are
 //! overlaid (the log in blue, the healthy twin reference at the same supply frequency and
-//! load in orange). Long series are thinned for drawing by min/max decimation (see
+//! load in orange: a calibrated motor's own twin when [`diagnosis_report`] is given one or
+//! the model records one, `docs/design.md` §10.8). Long series are thinned for drawing by min/max decimation (see
 //! [`decimate_min_max`]), which keeps each bucket's extremes, so ripples and spikes stay
 //! visible.
 //!

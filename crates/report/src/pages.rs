@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use std::io::Write as _;
 use std::path::Path;
 
-use motordiag_diagnose::DiagnosisModel;
+use motordiag_diagnose::{Baseline, DiagnosisModel, MotorRecord};
 use motordiag_experiment::{
     diagnose_file, feature_set_name, read_head, Cell, Condition, Context as _, Detectability,
     EvaluateConfig, Evaluation, FileVerdict, LoadSpec, MotorSpec, Noise, Row, CONDITION_RECORD,
@@ -19,7 +19,7 @@ use motordiag_experiment::{
 };
 use motordiag_features::{ami, extract_window, park, park_modulus};
 use motordiag_log::{CurrentLog, MetadataRecord};
-use motordiag_twin::{Fault, MotorParams};
+use motordiag_twin::{Fault, Load, MotorParams, SimConfig};
 
 use crate::phasors::Measured;
 use crate::{
@@ -54,6 +54,10 @@ pub struct DiagnosisFigures {
     pub reference_axis_ratio: f64,
     /// Estimated supply frequency of the analysed window (Hz).
     pub supply_hz: f64,
+    /// The log's positive-sequence fundamental over the analysed window (peak, its units).
+    pub current_peak: f64,
+    /// The same for the healthy twin reference.
+    pub reference_current_peak: f64,
     /// The sequence components of the analysed window and the healthy twin's expectation,
     /// when the log has phase voltages (then the page has the phasor diagram).
     pub sequences: Option<crate::SequenceComponents>,
@@ -117,8 +121,118 @@ impl BuiltReport {
 
 /// What the healthy twin reference ran, and where each choice came from.
 struct Reference {
-    condition: Condition,
+    config: SimConfig,
     sources: Vec<(String, String)>,
+    /// The motor's own healthy baseline, when the reference is a calibrated motor.
+    baseline: Option<Baseline>,
+}
+
+/// The motor of the healthy twin reference, in the order [`diagnosis_report`] documents.
+enum ReferenceMotor<'a> {
+    /// A calibrated motor (`report --motor PROFILE`, or the model's record), and why.
+    Calibrated(&'a MotorRecord, String),
+    /// From the log's metadata, or the default motor.
+    FromLog,
+}
+
+/// The healthy twin of a calibrated motor at the log's estimated supply frequency, sample
+/// rate and analysed duration (`docs/design.md` §10.8): everything else is the motor's
+/// calibrated operating point as its record holds it.
+fn calibrated_reference(
+    m: &MotorRecord,
+    why: &str,
+    supply_hz: f64,
+    fs: f64,
+    samples: usize,
+) -> Reference {
+    let mut config = m.twin.clone();
+    config.supply.frequency_hz = supply_hz;
+    config.supply.ramp = None;
+    config.fault = Fault::healthy();
+    config.sample_rate_hz = fs;
+    config.duration_s = samples as f64 / fs;
+    config.sensor.seed = REFERENCE_SEED;
+    config.record_voltages = false;
+    let p = &config.motor;
+    let name = m.profile.as_deref().unwrap_or("(unnamed profile)");
+    let load = match config.load {
+        Load::Constant { torque_nm } => format!("const:{torque_nm:.4} N·m"),
+        Load::Fan {
+            coefficient_nm_s_per_rad,
+        } => format!("fan:{coefficient_nm_s_per_rad}"),
+    };
+    let s = &config.sensor;
+    let harmonics = if config.supply.harmonics.is_empty() {
+        "none".to_string()
+    } else {
+        config
+            .supply
+            .harmonics
+            .iter()
+            .map(|h| format!("order {} {:.3} %", h.order, 100.0 * h.fraction))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let sources = vec![
+        ("motor profile".into(), format!("{name} ({why})")),
+        (
+            "motor".into(),
+            format!(
+                "the profile's calibrated circuit: Rs {:.4} Ω, Rr {:.4} Ω, Lls {:.2} mH, \
+                 Llr {:.2} mH, Lm {:.1} mH, {} pole pairs, {:.1} V peak at {} Hz",
+                p.stator_resistance_ohm,
+                p.rotor_resistance_ohm,
+                1e3 * p.stator_leakage_h,
+                1e3 * p.rotor_leakage_h,
+                1e3 * p.magnetizing_h,
+                p.pole_pairs,
+                p.rated_voltage_peak_v,
+                p.rated_frequency_hz
+            ),
+        ),
+        (
+            "load".into(),
+            format!("{load} (the profile's mean fitted load)"),
+        ),
+        (
+            "current sensors".into(),
+            format!(
+                "gains {:.4}, {:.4}, {:.4} (the current scale included: the twin's currents \
+                 are in the log's units), offsets {:.4}, {:.4}, {:.4} (the profile's)",
+                s.gain[0], s.gain[1], s.gain[2], s.offset_a[0], s.offset_a[1], s.offset_a[2]
+            ),
+        ),
+        (
+            "sensor noise".into(),
+            format!(
+                "{:.4} rms (the profile's; its recorded interference is not replayed)",
+                s.noise_std_a
+            ),
+        ),
+        (
+            "supply".into(),
+            format!(
+                "{supply_hz:.3} Hz (estimated from the log), V/f, equivalent unbalance \
+                 |V−|/|V+| = {:.3} % at {:.1}° (the profile's common unbalance: winding \
+                 asymmetry and supply unbalance as one term), harmonics: {harmonics}",
+                100.0 * config.supply.negative_sequence_fraction,
+                config.supply.negative_sequence_angle_rad.to_degrees()
+            ),
+        ),
+        (
+            "sampling".into(),
+            format!(
+                "{fs} Hz, {samples} samples ({:.3} s, the analysed window)",
+                samples as f64 / fs
+            ),
+        ),
+        ("noise seed".into(), REFERENCE_SEED.to_string()),
+    ];
+    Reference {
+        config,
+        sources,
+        baseline: Some(m.baseline.clone()),
+    }
 }
 
 fn record<'a>(log: &'a CurrentLog, name: &str) -> Option<&'a MetadataRecord> {
@@ -136,8 +250,9 @@ fn motor_from_record(rec: &MetadataRecord) -> Option<MotorParams> {
     serde_json::from_value(serde_json::Value::Object(object)).ok()
 }
 
-/// The healthy twin run to draw beside a log: the log's estimated supply frequency, sample
-/// rate and analysed duration; motor, load and noise from its metadata when present.
+/// The healthy twin run to draw beside a log without a calibrated motor: the log's estimated
+/// supply frequency, sample rate and analysed duration; motor, load and noise from its
+/// metadata when present, else the default motor (and the sources say why).
 fn reference_condition(log: &CurrentLog, supply_hz: f64, samples: usize) -> Result<Reference> {
     let cond = record(log, CONDITION_RECORD).map(|r| &r.entries);
     let get = |k: &str| cond.and_then(|c| c.get(k)).map(|s| s.trim().to_string());
@@ -153,7 +268,11 @@ fn reference_condition(log: &CurrentLog, supply_hz: f64, samples: usize) -> Resu
                 "motor".into(),
                 format!("{name}: parameters from the log's motor metadata"),
             ));
-            MotorSpec { name, params }
+            MotorSpec {
+                name,
+                params,
+                installation: None,
+            }
         }
         (None, Some(name)) if MotorSpec::PRESETS.contains(&name.as_str()) => {
             sources.push(("motor".into(), format!("{name} (log metadata)")));
@@ -162,7 +281,10 @@ fn reference_condition(log: &CurrentLog, supply_hz: f64, samples: usize) -> Resu
         _ => {
             sources.push((
                 "motor".into(),
-                "paper-500w (default: the log's metadata names no motor)".into(),
+                "paper-500w (default: the log's metadata names no motor and the model \
+                 records none; give --motor PROFILE, or a model from train --motor, to \
+                 draw your own motor)"
+                    .into(),
             ));
             MotorSpec::resolve("paper-500w")?
         }
@@ -225,25 +347,27 @@ fn reference_condition(log: &CurrentLog, supply_hz: f64, samples: usize) -> Resu
     ));
     sources.push(("noise seed".into(), REFERENCE_SEED.to_string()));
     let healthy = Fault::healthy();
+    let condition = Condition {
+        motor,
+        supply_hz,
+        load,
+        fault_fraction: 0.0,
+        fault_resistance_ohm: healthy.resistance_ohm,
+        fault_phase: None,
+        fault_onset_s: None,
+        noise: Noise::Amperes(noise_a),
+        unbalance_pct: 0.0,
+        unbalance_angle_deg: 0.0,
+        adc_lsb_a,
+        voltage_noise_pct: None,
+        duration_s: samples as f64 / fs,
+        sample_rate_hz: fs,
+        seed: REFERENCE_SEED,
+    };
     Ok(Reference {
-        condition: Condition {
-            motor,
-            supply_hz,
-            load,
-            fault_fraction: 0.0,
-            fault_resistance_ohm: healthy.resistance_ohm,
-            fault_phase: None,
-            fault_onset_s: None,
-            noise: Noise::Amperes(noise_a),
-            unbalance_pct: 0.0,
-            unbalance_angle_deg: 0.0,
-            adc_lsb_a,
-            voltage_noise_pct: None,
-            duration_s: samples as f64 / fs,
-            sample_rate_hz: fs,
-            seed: REFERENCE_SEED,
-        },
+        config: condition.sim_config()?,
         sources,
+        baseline: None,
     })
 }
 
@@ -286,7 +410,11 @@ fn curves(phases: [&[f64]; 3], fs: f64, max_lag: usize, model: &DiagnosisModel) 
 }
 
 /// The verdict block: `diagnose`'s verdict, with its JSON verbatim.
-fn verdict_block(v: &FileVerdict, model_name: &str) -> Result<Verdict> {
+fn verdict_block(
+    v: &FileVerdict,
+    model_name: &str,
+    baseline: Option<&Baseline>,
+) -> Result<Verdict> {
     use motordiag_diagnose::Verdict as V;
     let lv = &v.verdict;
     let (level, headline) = match &lv.verdict {
@@ -352,6 +480,7 @@ fn verdict_block(v: &FileVerdict, model_name: &str) -> Result<Verdict> {
                 format!("{:.3} % (one window: no standard error)", 100.0 * r.mean)
             },
         ));
+        facts.extend(baseline_fact(baseline, "relative 2f ripple"));
     }
     facts.push(("model".to_string(), model_name.to_string()));
     Ok(Verdict {
@@ -374,14 +503,29 @@ fn figure(svg: &Svg, caption: impl Into<String>) -> Block {
 /// ([`read_head`]), analyses it and simulates the healthy twin reference; memory is a
 /// window, whatever the length of the log.
 ///
+/// The reference is, first found: `motor` (a calibrated motor, `report --motor PROFILE`);
+/// the motor the model was trained for ([`motordiag_diagnose::ModelMeta::motor`], a model
+/// from `train --motor`); the motor of the log's metadata; the paper's 500 W motor. A
+/// calibrated motor runs at its calibrated operating point, and the page sets each feature
+/// beside its healthy baseline (`docs/design.md` §10.8). The sources table says which.
+///
 /// # Errors
 /// An unreadable or corrupt log, a log too short for one analysis, or a twin failure.
 pub fn diagnosis_report(
     model: &DiagnosisModel,
     model_name: &str,
+    motor: Option<&MotorRecord>,
     path: &Path,
     excerpt_s: f64,
 ) -> Result<(BuiltReport, DiagnosisFigures)> {
+    let motor = match (motor, &model.meta().motor) {
+        (Some(m), _) => ReferenceMotor::Calibrated(m, "given with --motor".into()),
+        (None, Some(m)) => ReferenceMotor::Calibrated(
+            m,
+            format!("recorded in the model {model_name} by train --motor"),
+        ),
+        (None, None) => ReferenceMotor::FromLog,
+    };
     // Two streamed passes: the verdict over the whole log, then its first window for the
     // figures; memory is a window, whatever the length of the log.
     let verdict = diagnose_file(model, path)?;
@@ -413,7 +557,10 @@ pub fn diagnosis_report(
         .max(window_lags.1 + 10)
         .min(n.saturating_sub(1));
 
-    let mut reference = reference_condition(log, supply_hz, n)?;
+    let mut reference = match &motor {
+        ReferenceMotor::Calibrated(m, why) => calibrated_reference(m, why, supply_hz, fs, n),
+        ReferenceMotor::FromLog => reference_condition(log, supply_hz, n)?,
+    };
     // With voltages: the sequence fits of the analysed window, and the twin on the log's
     // measured unbalance (its I₋ is what a healthy motor draws there), voltages recorded.
     // Voltages that give no usable sequence components (a dead or swapped channel, a unit
@@ -443,9 +590,11 @@ pub fn diagnosis_report(
     };
     if let Some(m) = &measured {
         let (pct, deg) = m.unbalance();
-        let c = &mut reference.condition;
-        (c.unbalance_pct, c.unbalance_angle_deg) = (pct, deg);
-        c.voltage_noise_pct = Some(0.0);
+        let c = &mut reference.config;
+        c.supply.negative_sequence_fraction = pct / 100.0;
+        c.supply.negative_sequence_angle_rad = deg.to_radians();
+        c.record_voltages = true;
+        c.sensor.voltage_noise_std_v = 0.0;
         if let Some(src) = reference.sources.iter_mut().find(|(k, _)| k == "supply") {
             src.1 = format!(
                 "{supply_hz:.3} Hz (estimated from the log), V/f, unbalance |V−|/|V+| = \
@@ -453,19 +602,17 @@ pub fn diagnosis_report(
             );
         }
     }
-    let sim = motordiag_twin::simulate(&reference.condition.sim_config()?)
+    let sim = motordiag_twin::simulate(&reference.config)
         .context("simulating the healthy twin reference")?;
     let twin_phases = [sim.ia.as_slice(), sim.ib.as_slice(), sim.ic.as_slice()];
     let sequences = match &measured {
         Some(m) => {
             // Y₋ = I₋/V₋ from the same twin without sensor noise and quantisation: exact
             // however small the measured unbalance.
-            let clean = Condition {
-                noise: Noise::Amperes(0.0),
-                adc_lsb_a: 0.0,
-                ..reference.condition.clone()
-            };
-            let sim = motordiag_twin::simulate(&clean.sim_config()?)
+            let mut clean = reference.config.clone();
+            clean.sensor.noise_std_a = 0.0;
+            clean.sensor.adc_lsb_a = 0.0;
+            let sim = motordiag_twin::simulate(&clean)
                 .context("simulating the healthy twin on the measured unbalance")?;
             let amps = [sim.ia.as_slice(), &sim.ib, &sim.ic];
             let volts = [sim.va.as_slice(), &sim.vb, &sim.vc];
@@ -520,8 +667,12 @@ pub fn diagnosis_report(
         axis_ratio: locus.axis_ratio,
         reference_axis_ratio: locus.reference_axis_ratio.unwrap_or(f64::NAN),
         supply_hz,
+        current_peak: features.phasors.positive.magnitude,
+        reference_current_peak: twin_features.phasors.positive.magnitude,
         sequences,
     };
+    let baseline = reference.baseline.as_ref();
+    let calibrated = baseline.is_some();
     let window_s = n as f64 / fs;
     let file = path.display().to_string();
     let mut log_facts = vec![
@@ -584,9 +735,27 @@ pub fn diagnosis_report(
                 ),
                 figure(
                     &currents_twin,
-                    "The healthy twin at the same supply frequency and load, on the same \
-                     current scale.",
+                    if calibrated {
+                        "This motor's calibrated healthy twin at the log's supply frequency, \
+                         on the same current scale."
+                    } else {
+                        "The healthy twin at the same supply frequency and load, on the same \
+                         current scale."
+                    },
                 ),
+                Block::Facts(vec![(
+                    "fundamental I+ (peak): log, twin".to_string(),
+                    format!(
+                        "{:.4}, {:.4} ({})",
+                        numbers.current_peak,
+                        numbers.reference_current_peak,
+                        if calibrated {
+                            "the log's units: the twin's sensors carry the calibrated scale"
+                        } else {
+                            "A"
+                        }
+                    ),
+                )]),
             ],
         },
         Section {
@@ -624,23 +793,28 @@ pub fn diagnosis_report(
                         1e3 * excerpt_s.min(window_s)
                     ),
                 ),
-                Block::Facts(vec![
-                    (
-                        "mean modulus: log, twin".to_string(),
-                        format!(
-                            "{:.4} A, {:.4} A",
-                            features.modulus.mean, twin_features.modulus.mean
+                Block::Facts(
+                    vec![
+                        (
+                            "mean modulus: log, twin".to_string(),
+                            format!(
+                                "{:.4} A, {:.4} A",
+                                features.modulus.mean, twin_features.modulus.mean
+                            ),
                         ),
-                    ),
-                    (
-                        "relative 2f ripple: log, twin".to_string(),
-                        format!(
-                            "{:.4} %, {:.4} %",
-                            100.0 * features.ripple_2f_rel(),
-                            100.0 * twin_features.ripple_2f_rel()
+                        (
+                            "relative 2f ripple: log, twin".to_string(),
+                            format!(
+                                "{:.4} %, {:.4} %",
+                                100.0 * features.ripple_2f_rel(),
+                                100.0 * twin_features.ripple_2f_rel()
+                            ),
                         ),
-                    ),
-                ]),
+                    ]
+                    .into_iter()
+                    .chain(baseline_fact(baseline, "relative 2f ripple"))
+                    .collect(),
+                ),
             ],
         },
         Section {
@@ -671,14 +845,21 @@ pub fn diagnosis_report(
                 ]),
             ],
         },
+        features_section(&features, &twin_features, baseline),
         Section {
             heading: "Healthy twin reference".into(),
             blocks: vec![
-                Block::Paragraph(
+                Block::Paragraph(if calibrated {
+                    "The orange curves are a simulation of this motor's calibrated healthy twin \
+                     (its circuit, load, sensors, supply unbalance and harmonics from its \
+                     profile) at the log's supply frequency: what it draws without a fault, \
+                     less the interference its recordings hold beyond the twin."
+                        .into()
+                } else {
                     "The orange curves are a simulation of a healthy motor (the digital twin) \
                      at the log's operating point: what this motor would draw without a fault."
-                        .into(),
-                ),
+                        .into()
+                }),
                 Block::Facts(twin_facts),
             ],
         },
@@ -693,7 +874,7 @@ pub fn diagnosis_report(
              f̂ = {supply_hz:.3} Hz",
             head.total_duration_s()
         )),
-        verdict: Some(verdict_block(&verdict, model_name)?),
+        verdict: Some(verdict_block(&verdict, model_name, baseline)?),
         sections,
     };
     let figures = vec![
@@ -780,6 +961,136 @@ fn sequence_section(svg: &Svg, c: &crate::SequenceComponents, window_s: f64) -> 
                 ),
             ]),
         ],
+    }
+}
+
+/// The physics features as the page names them: name, meaning, and whether it is a
+/// fraction (shown in %).
+const PHYSICS_ROWS: [(&str, &str, bool); 8] = [
+    (
+        "ripple_pp_rel",
+        "peak-to-peak ripple of the Park modulus / its mean",
+        true,
+    ),
+    (
+        "ripple_rms_rel",
+        "RMS ripple of the Park modulus / its mean",
+        true,
+    ),
+    (
+        "twice_f_rel",
+        "relative 2f ripple (2f amplitude / mean modulus)",
+        true,
+    ),
+    ("twice_f_z", "2f amplitude / its standard error", false),
+    ("neg_seq_ratio", "|I−|/|I+|", true),
+    ("neg_seq_re", "Re(I−/I+)", true),
+    ("neg_seq_im", "Im(I−/I+)", true),
+    ("rms_imbalance", "RMS imbalance of the phases", true),
+];
+
+fn feature_value(v: f64, percent: bool) -> String {
+    if percent {
+        format!("{:.3} %", 100.0 * v)
+    } else {
+        format!("{v:.3}")
+    }
+}
+
+/// The fact "this motor healthy: <what>", the baseline's mean ± spread of feature
+/// `twice_f_rel`, when the reference is a calibrated motor.
+fn baseline_fact(baseline: Option<&Baseline>, what: &str) -> Option<(String, String)> {
+    let b = baseline?;
+    let f = b.feature("twice_f_rel")?;
+    Some((
+        format!("this motor healthy: {what}"),
+        format!(
+            "{:.3} % ± {:.3} % (mean ± spread over its {} healthy windows)",
+            100.0 * f.mean,
+            100.0 * f.std,
+            b.windows
+        ),
+    ))
+}
+
+/// The physics features of the analysed window beside the healthy twin's and, for a
+/// calibrated motor, beside its healthy baseline: mean ± spread over its healthy windows,
+/// the spread between its healthy logs, and how far the log sits from the mean in spreads.
+fn features_section(
+    log: &motordiag_features::WindowFeatures,
+    twin: &motordiag_features::WindowFeatures,
+    baseline: Option<&Baseline>,
+) -> Section {
+    let (x, t) = (log.physics(), twin.physics());
+    let mut header = vec![
+        "feature".to_string(),
+        "log (analysed window)".to_string(),
+        "healthy twin".to_string(),
+    ];
+    if baseline.is_some() {
+        header.extend([
+            "this motor healthy: mean ± spread".to_string(),
+            "spread between its logs".to_string(),
+            "log − mean [spreads]".to_string(),
+        ]);
+    }
+    let rows = PHYSICS_ROWS
+        .iter()
+        .enumerate()
+        .map(|(k, &(name, meaning, percent))| {
+            let mut row = vec![
+                format!("{meaning} ({name})"),
+                feature_value(x[k], percent),
+                feature_value(t[k], percent),
+            ];
+            if let Some(b) = baseline {
+                match b.feature(name) {
+                    Some(f) => row.extend([
+                        format!(
+                            "{} ± {}",
+                            feature_value(f.mean, percent),
+                            feature_value(f.std, percent)
+                        ),
+                        feature_value(f.std_between_logs, percent),
+                        if f.std > 0.0 {
+                            format!("{:+.2}", (x[k] - f.mean) / f.std)
+                        } else {
+                            "—".to_string()
+                        },
+                    ]),
+                    None => row.extend(["not measured".to_string(), "—".into(), "—".into()]),
+                }
+            }
+            row
+        })
+        .collect();
+    let mut blocks = Vec::new();
+    match baseline {
+        Some(b) => blocks.push(Block::Paragraph(format!(
+            "The physics features the diagnosis reads, on the analysed window, beside this \
+             motor's healthy baseline: the mean and spread (standard deviation) over its {} \
+             healthy windows in calibration, and the spread of its healthy logs' means. A \
+             healthy real motor differs from its twin (its recordings hold interference the \
+             twin does not make); a value within a few spreads of its own mean is normal for \
+             this motor.",
+            b.windows
+        ))),
+        None => blocks.push(Block::Paragraph(
+            "The physics features the diagnosis reads, on the analysed window, beside the \
+             healthy twin's. No calibrated motor was given, so there is no healthy baseline of \
+             this motor to compare with: give --motor PROFILE (from motordiag calibrate), or \
+             diagnose with a model from train --motor."
+                .into(),
+        )),
+    }
+    blocks.push(Block::Table {
+        caption: "Physics features of the analysed window".into(),
+        header,
+        rows,
+    });
+    Section {
+        heading: "Features".into(),
+        blocks,
     }
 }
 
@@ -1132,6 +1443,16 @@ mod tests {
             "confusion-ami-ripple-cv-svm"
         );
         assert_eq!(stem("noise0.5 u/1"), "noise0p5-u-1");
+    }
+
+    #[test]
+    fn the_feature_table_names_the_physics_features_in_vector_order() {
+        let names: Vec<String> = PHYSICS_ROWS.iter().map(|r| r.0.to_string()).collect();
+        assert_eq!(
+            names,
+            motordiag_features::FeatureSet::Physics.names(0),
+            "WindowFeatures::physics() order"
+        );
     }
 
     #[test]

@@ -109,6 +109,7 @@ fn voltage_model() -> DiagnosisModel {
             max_zero_sequence_rel: None,
             voltage_range: VoltageRange::of(&all),
             decision: None,
+            motor: None,
         },
     )
     .expect("a valid model")

@@ -886,3 +886,53 @@ fn tick_labels_have_the_decimals_of_the_step() {
 }
 
 mod phasors;
+
+#[test]
+fn a_text_table_has_its_header_escaped_cells_and_a_short_row_padded() {
+    let report = Report {
+        title: "t".into(),
+        sections: vec![Section {
+            heading: "Features".into(),
+            blocks: vec![Block::Table {
+                caption: "Physics <features>".into(),
+                header: vec!["feature".into(), "log".into(), "this motor healthy".into()],
+                rows: vec![
+                    vec!["a & b".into(), "1.000 %".into(), "0.900 % ± 0.100 %".into()],
+                    vec!["short".into()],
+                ],
+            }],
+        }],
+        ..Default::default()
+    };
+    let html = render_html(&report);
+    let doc = parse(&html);
+    let table = doc
+        .descendants()
+        .find(|n| n.has_tag_name("table"))
+        .expect("a table");
+    let th: Vec<String> = table
+        .descendants()
+        .filter(|n| n.has_tag_name("th"))
+        .map(|n| n.text().unwrap_or_default().to_string())
+        .collect();
+    assert_eq!(th, ["feature", "log", "this motor healthy"]);
+    let rows: Vec<Vec<String>> = table
+        .descendants()
+        .filter(|n| n.has_tag_name("tr"))
+        .skip(1)
+        .map(|tr| {
+            tr.children()
+                .filter(|n| n.has_tag_name("td"))
+                .map(|n| n.text().unwrap_or_default().to_string())
+                .collect()
+        })
+        .collect();
+    assert_eq!(
+        rows,
+        [
+            vec!["a & b", "1.000 %", "0.900 % ± 0.100 %"],
+            vec!["short", "", ""]
+        ]
+    );
+    assert!(html.contains("Physics &lt;features&gt;"), "{html}");
+}

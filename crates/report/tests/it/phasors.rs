@@ -34,7 +34,7 @@ fn report(c: &Condition, dir: &std::path::Path) -> (BuiltReport, DiagnosisFigure
     let out = motordiag_twin::simulate(&c.sim_config().unwrap()).unwrap();
     c.write_mcap(out, &path, Layout::Cdr, Compression::Zstd)
         .unwrap();
-    diagnosis_report(&DiagnosisModel::builtin(), "built-in", &path, 0.1).unwrap()
+    diagnosis_report(&DiagnosisModel::builtin(), "built-in", None, &path, 0.1).unwrap()
 }
 
 /// The healthy motor's negative-sequence admittance at slip 2 − s, from the T-circuit.

@@ -70,6 +70,13 @@ pub enum OutputError {
         /// The output, as given.
         path: PathBuf,
     },
+    /// A temporary folder to create exists already (only a folder this process made is ever
+    /// removed, so another is not taken over).
+    #[error("the temporary folder {} exists already; remove it", path.display())]
+    TempFolderExists {
+        /// The folder, as given.
+        path: PathBuf,
+    },
     /// An input that is not a regular file (a FIFO, a device, a folder, a socket): the
     /// readers need a file they can read from its start more than once, or seek in.
     #[error("{} is {kind}, not a regular file; give the file itself", path.display())]

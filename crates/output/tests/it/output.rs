@@ -312,3 +312,35 @@ fn write_atomic_replaces_whole_and_its_errors_name_the_path() {
     let source = std::error::Error::source(&err).expect("the system's reason");
     assert!(source.to_string().contains("No space left"), "{source}");
 }
+
+#[test]
+fn a_temp_folder_is_new_registered_and_removed_with_its_contents() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("work");
+    let folder = motordiag_output::TempFolder::create(&path).expect("create");
+    assert!(path.is_dir());
+    let abs = std::path::absolute(&path).expect("absolute");
+    assert!(motordiag_output::live_temp_folders().contains(&abs));
+    std::fs::create_dir(path.join("sub")).expect("mkdir");
+    std::fs::write(path.join("sub").join("log.mcap"), b"data").expect("write");
+    // A second folder at the same path is refused: only our own folder is ever removed.
+    let err = motordiag_output::TempFolder::create(&path).expect_err("exists");
+    assert!(
+        matches!(err, OutputError::TempFolderExists { .. }),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("exists already"), "{err}");
+    folder.remove().expect("remove");
+    assert!(!path.exists());
+    assert!(!motordiag_output::live_temp_folders().contains(&abs));
+    // Dropped without remove(): removed too (an error path of the caller).
+    let folder = motordiag_output::TempFolder::create(&path).expect("create again");
+    std::fs::write(path.join("x"), b"x").expect("write");
+    drop(folder);
+    assert!(!path.exists());
+    assert!(!motordiag_output::live_temp_folders().contains(&abs));
+    // A path that is a file is refused and left alone.
+    std::fs::write(&path, b"mine").expect("write");
+    assert!(motordiag_output::TempFolder::create(&path).is_err());
+    assert_eq!(std::fs::read(&path).expect("read"), b"mine");
+}

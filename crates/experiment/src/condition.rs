@@ -6,7 +6,7 @@ use std::fmt;
 use std::path::Path;
 use std::str::FromStr;
 
-use crate::error::{invalid, Context, Result};
+use crate::error::Result;
 use crate::ExperimentError;
 use motordiag_diagnose::{ClassLabel, Phase};
 use motordiag_log::{Compression, Layout, MetadataRecord};
@@ -53,24 +53,23 @@ impl MotorSpec {
                 // A parameter file is a few kB: refuse a device, a FIFO or a huge file.
                 match std::fs::metadata(p) {
                     Ok(m) if !m.is_file() || m.len() > 1 << 20 => {
-                        return Err(crate::ExperimentError::Invalid(format!(
-                            "the motor {path} is not a motor parameter file (a preset: {}, or a .toml/.json file of at most 1 MiB)",
-                            Self::PRESETS.join(", ")
-                        )))
+                        return Err(ExperimentError::NotMotorFile { path: path.into() })
                     }
                     _ => {}
                 }
-                let text = std::fs::read_to_string(p).context_with(|| {
-                    format!(
-                        "reading motor parameters (give a preset: {} or a .toml/.json file) from {path}",
-                        Self::PRESETS.join(", ")
-                    )
-                })?;
+                let text =
+                    std::fs::read_to_string(p).map_err(|source| ExperimentError::ReadMotor {
+                        path: path.into(),
+                        source,
+                    })?;
                 let parsed = match p.extension().and_then(|e| e.to_str()) {
                     Some("json") => MotorParams::from_json_str(&text),
                     _ => MotorParams::from_toml_str(&text),
                 };
-                parsed.context_with(|| format!("parsing motor parameters from {path}"))?
+                parsed.map_err(|source| ExperimentError::ParseMotor {
+                    path: path.into(),
+                    source,
+                })?
             }
         };
         Ok(Self {
@@ -107,22 +106,30 @@ impl FromStr for LoadSpec {
         if s == "fan" || s == "preset" || s.is_empty() {
             return Ok(Self::DefaultFan);
         }
-        let (kind, value) = s.split_once(':').context_with(|| {
-            format!("load {s:?}: write fan, fan:K (N·m·s/rad) or const:T (N·m)")
-        })?;
+        let given = || s.to_string();
+        let (kind, value) = s
+            .split_once(':')
+            .ok_or_else(|| ExperimentError::LoadSyntax { given: given() })?;
         let v: f64 = value
             .trim()
             .parse()
-            .context_with(|| format!("load {s:?}: {value:?} is not a number"))?;
+            .map_err(|source| ExperimentError::LoadNumber {
+                given: given(),
+                value: value.to_string(),
+                source,
+            })?;
         if !(v.is_finite() && v >= 0.0) {
-            invalid!("load {s:?}: the value must be finite and >= 0");
+            return Err(ExperimentError::LoadValue { given: given() });
         }
         match kind.trim() {
             "fan" => Ok(Self::Given(Load::Fan {
                 coefficient_nm_s_per_rad: v,
             })),
             "const" | "constant" => Ok(Self::Given(Load::Constant { torque_nm: v })),
-            other => invalid!("load {s:?}: unknown kind {other:?}; use fan, fan:K or const:T"),
+            other => Err(ExperimentError::LoadKind {
+                given: given(),
+                kind: other.to_string(),
+            }),
         }
     }
 }
@@ -203,7 +210,7 @@ impl Condition {
             .motor
             .params
             .check()
-            .context("checking the motor parameters")?;
+            .map_err(ExperimentError::MotorCheck)?;
         let p = &self.motor.params;
         let v = p.rated_voltage_peak_v * self.supply_hz / p.rated_frequency_hz;
         let op = motordiag_twin::operating_point(
@@ -212,7 +219,10 @@ impl Condition {
             self.supply_hz,
             &self.load.resolve(&self.motor),
         )
-        .context_with(|| format!("solving the operating point at {} Hz", self.supply_hz))?;
+        .map_err(|source| ExperimentError::OperatingPoint {
+            supply_hz: self.supply_hz,
+            source,
+        })?;
         Ok(op.stator_current.abs())
     }
 
@@ -220,15 +230,11 @@ impl Condition {
     pub fn noise_std_a(&self) -> Result<f64> {
         match self.noise {
             Noise::PercentOfPeak(pct) if !(0.0..=100.0).contains(&pct) => {
-                Err(crate::ExperimentError::Invalid(format!(
-                    "noise {pct:e} % of the peak current: give 0 to 100 (--noise-pct)"
-                )))
+                Err(ExperimentError::NoisePct { pct })
             }
             Noise::PercentOfPeak(pct) => Ok(pct / 100.0 * self.healthy_peak_current_a()?),
             Noise::Amperes(a) if !(a.is_finite() && a >= 0.0) => {
-                Err(crate::ExperimentError::Invalid(format!(
-                    "noise {a:e} A: give a finite, non-negative standard deviation (--noise-std-a)"
-                )))
+                Err(ExperimentError::NoiseStd { std_a: a })
             }
             Noise::Amperes(a) => Ok(a),
         }
@@ -244,9 +250,9 @@ impl Condition {
     pub fn voltage_noise_std_v(&self) -> Result<f64> {
         match self.voltage_noise_pct {
             None => Ok(0.0),
-            Some(pct) if !(0.0..=100.0).contains(&pct) => Err(crate::ExperimentError::Invalid(
-                format!("voltage noise {pct:e} % of the peak voltage: give 0 to 100 (--voltage-noise-pct)"),
-            )),
+            Some(pct) if !(0.0..=100.0).contains(&pct) => {
+                Err(ExperimentError::VoltageNoisePct { pct })
+            }
             Some(pct) => Ok(pct / 100.0 * self.voltage_peak_v()),
         }
     }
@@ -255,9 +261,7 @@ impl Condition {
     /// (only [`Layout::Cdr`] carries them), before anything is simulated.
     pub fn check_layout(&self, layout: Layout) -> Result<()> {
         if self.voltage_noise_pct.is_some() && layout != Layout::Cdr {
-            invalid!(
-                "the {layout} layout holds currents only: the voltages (--with-voltages) need --encoding cdr"
-            );
+            return Err(ExperimentError::VoltagesNeedCdr { layout });
         }
         Ok(())
     }
@@ -310,9 +314,7 @@ impl Condition {
     ) -> Result<()> {
         let voltages = !out.va.is_empty();
         if voltages && layout != Layout::Cdr {
-            return Err(crate::ExperimentError::Invalid(format!(
-                "the {layout} layout holds currents only; voltages need the cdr layout"
-            )));
+            return Err(ExperimentError::VoltagesNeedCdr { layout });
         }
         let target = crate::McapTarget {
             path,

@@ -8,9 +8,9 @@ use motordiag_log::Layout;
 use rayon::prelude::*;
 
 use crate::condition::{Condition, LoadSpec, MotorSpec, Noise};
-use crate::error::{invalid, Context, Result};
+use crate::error::Result;
 use crate::manifest::{Entry, Manifest, CONDITION_COLUMNS};
-use crate::Progress;
+use crate::{ExperimentError, Progress};
 use motordiag_diagnose::Phase;
 
 /// The grid of a dataset. [`Default`] is the paper's grid at 0.5 % noise.
@@ -111,36 +111,33 @@ pub struct Planned {
 pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
     let motor = MotorSpec::resolve(&args.motor)?;
     if args.seeds == 0 || args.seeds > MAX_SEEDS {
-        invalid!(
-            "--seeds {} : give 1 to {MAX_SEEDS} seeds per condition",
-            args.seeds
-        );
+        return Err(ExperimentError::Seeds { seeds: args.seeds });
     }
     if let Some(f) = args
         .supply_hz
         .iter()
         .find(|f| !(f.is_finite() && **f > 0.0 && **f <= 1000.0))
     {
-        invalid!("--supply-hz {f}: supply frequencies must be above 0 and at most 1000 Hz");
+        return Err(ExperimentError::SupplyHz { hz: *f });
     }
     if args.supply_hz.is_empty() || args.fault_fractions.is_empty() {
-        invalid!("give at least one supply frequency and one fault fraction");
+        return Err(ExperimentError::EmptyGrid);
     }
     if args.sample_rate_hz.is_empty() {
-        invalid!("--sample-rate-hz: give at least one sample rate");
+        return Err(ExperimentError::NoSampleRate);
     }
     for &fs in &args.sample_rate_hz {
         motordiag_log::check_analysis_rate("--sample-rate-hz", fs)?;
     }
     if args.loads.is_empty() {
-        invalid!("--loads: give at least one load (fan, fan:K or const:T)");
+        return Err(ExperimentError::NoLoads);
     }
     let loads: Vec<LoadSpec> = args
         .loads
         .iter()
         .map(|l| {
             if l.trim().is_empty() {
-                invalid!("--loads {l:?}: an empty load; write fan, fan:K or const:T");
+                return Err(ExperimentError::EmptyLoad { given: l.clone() });
             }
             l.parse()
         })
@@ -156,11 +153,9 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
         .and_then(|n| args.seed_offset.checked_add(n.saturating_sub(1)))
         .is_none()
     {
-        invalid!(
-            "--seed-offset {}: the last seed of the grid would pass {} (give a smaller offset)",
-            args.seed_offset,
-            u64::MAX
-        );
+        return Err(ExperimentError::SeedOffset {
+            offset: args.seed_offset,
+        });
     }
     let mut runs = Vec::new();
     // The sample rate is the outermost axis: a grid of one rate plans the runs and seeds it
@@ -284,8 +279,10 @@ pub fn unbalance_angle_deg(seed: u64, unbalance_pct: f64) -> f64 {
 /// Simulates one condition and writes its log atomically to `path`.
 pub fn write_run(condition: &Condition, path: &Path, layout: Layout) -> Result<()> {
     let cfg = condition.sim_config()?;
-    let out =
-        motordiag_twin::simulate(&cfg).context_with(|| format!("simulating {}", path.display()))?;
+    let out = motordiag_twin::simulate(&cfg).map_err(|source| ExperimentError::Simulate {
+        path: path.to_path_buf(),
+        source,
+    })?;
     condition.write_mcap(out, path, layout, motordiag_log::Compression::Zstd)
 }
 
@@ -324,17 +321,17 @@ pub fn check_kept_log(condition: &Condition, path: &Path) -> Result<()> {
     for name in [crate::CONDITION_RECORD, crate::MOTOR_RECORD] {
         let expected = want.iter().find(|r| r.name == name);
         if read.log.metadata_record(name) != expected {
-            invalid!("its `{name}` metadata is not the requested one");
+            return Err(ExperimentError::KeptRecord { record: name });
         }
     }
     let samples = (condition.duration_s * condition.sample_rate_hz).round();
     if read.log.sample_rate_hz != condition.sample_rate_hz || read.log.len() as f64 != samples {
-        invalid!(
-            "it holds {} samples at {} Hz, not {samples} at {} Hz",
-            read.log.len(),
-            read.log.sample_rate_hz,
-            condition.sample_rate_hz
-        );
+        return Err(ExperimentError::KeptLength {
+            samples: read.log.len(),
+            rate_hz: read.log.sample_rate_hz,
+            want_samples: samples,
+            want_rate_hz: condition.sample_rate_hz,
+        });
     }
     Ok(())
 }
@@ -361,8 +358,10 @@ pub fn generate(args: &DatasetConfig, progress: &dyn Progress) -> Result<(PathBu
         .ancestors()
         .take_while(|p| !p.as_os_str().is_empty() && !p.exists())
         .collect();
-    std::fs::create_dir_all(&args.output)
-        .context_with(|| format!("creating the output folder {}", args.output.display()))?;
+    std::fs::create_dir_all(&args.output).map_err(|source| ExperimentError::CreateFolder {
+        path: args.output.clone(),
+        source,
+    })?;
     let result = write_all(args, &runs, progress);
     if result.is_err() {
         // Only empty folders go: remove_dir refuses one that holds anything.

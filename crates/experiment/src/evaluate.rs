@@ -12,12 +12,12 @@ use motordiag_classify::{
 use motordiag_features::FeatureSet;
 use serde::Serialize;
 
-use crate::error::{invalid, Context, Result};
+use crate::error::Result;
 use crate::manifest::{Entry, Manifest};
 use crate::pipeline::{
     self, classifier_config, feature_set_name, feature_spec, LogFeatures, RowOrigin,
 };
-use crate::Progress;
+use crate::{ExperimentError, Progress};
 
 /// A way to split the logs into training and test folds. Windows of one log never straddle
 /// train and test in any of them.
@@ -314,7 +314,7 @@ fn folds_for(
             let (train, test): (Vec<usize>, Vec<usize>) =
                 (0..origins.len()).partition(|&i| origins[i].entry < n_train);
             if train.is_empty() || test.is_empty() {
-                invalid!("the training or the test manifest yields no windows");
+                return Err(ExperimentError::EmptySplit);
             }
             Ok(Ok(vec![Fold {
                 name: "test".into(),
@@ -379,7 +379,7 @@ fn detectability(
         .class_names()
         .iter()
         .position(|c| c == "healthy")
-        .context("no healthy class: the detectability map needs healthy logs")?;
+        .ok_or(ExperimentError::NoHealthyClass)?;
     let col = |row: usize, c: &str| -> String {
         manifest.entries[origins[row].entry]
             .get(c)
@@ -477,7 +477,7 @@ pub fn evaluate(args: &EvaluateConfig, progress: &dyn Progress) -> Result<Evalua
         pipeline::manifest_windows(&manifest, &base_spec.config, progress)?
     };
     if kinds.is_empty() || sets.is_empty() {
-        invalid!("give at least one classifier and one feature set");
+        return Err(ExperimentError::NothingToEvaluate);
     }
     let mut conditions: BTreeMap<String, Vec<String>> = BTreeMap::new();
     for c in &manifest.columns {
@@ -522,11 +522,13 @@ pub fn evaluate(args: &EvaluateConfig, progress: &dyn Progress) -> Result<Evalua
             };
             for (ci, &kind) in kinds.iter().enumerate() {
                 let cfg = classifier_config(kind, args.seed).check()?;
-                let cv = evaluate_folds(&cfg, &data, &folds, &options).context_with(|| {
-                    format!(
-                        "evaluating {kind} on split {split} with {} features",
-                        feature_set_name(set)
-                    )
+                let cv = evaluate_folds(&cfg, &data, &folds, &options).map_err(|source| {
+                    ExperimentError::Evaluate {
+                        classifier: kind,
+                        split,
+                        features: feature_set_name(set),
+                        source,
+                    }
                 })?;
                 if ci == 0 && options.healthy_class.is_some() {
                     out.detectability.push(Detectability {

@@ -5,7 +5,8 @@ use std::path::Path;
 
 use motordiag_log::{CurrentLog, ReadConfig, ReadOutcome};
 
-use crate::error::{Context, Result};
+use crate::error::Result;
+use crate::ExperimentError;
 
 /// The first samples of a log (see [`read_head`]) and the length of the whole log.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,7 +38,7 @@ pub fn read_head(path: &Path, head: impl Fn(f64) -> Result<usize>) -> Result<Log
     let mut log = CurrentLog::default();
     let mut time_ns = Vec::new();
     let mut volts: Option<[Vec<f64>; 3]> = None;
-    let mut failed: Option<crate::ExperimentError> = None;
+    let mut failed: Option<ExperimentError> = None;
     let mut undeclared = false;
     let outcome = motordiag_log::stream_currents_file(path, &cfg, |batch| {
         let Some(fs) = batch.declared_rate_hz else {
@@ -94,7 +95,10 @@ pub fn read_head(path: &Path, head: impl Fn(f64) -> Result<usize>) -> Result<Log
             total_samples,
         });
     }
-    let outcome = outcome.context_with(|| format!("reading currents from {}", path.display()))?;
+    let outcome = outcome.map_err(|source| ExperimentError::ReadCurrents {
+        path: path.to_path_buf(),
+        source,
+    })?;
     crate::checks::steady_rate(path, &outcome.warnings)?;
     crate::checks::analysis_rate(path, outcome.sample_rate_hz)?;
     crate::checks::magnitudes(
@@ -102,7 +106,10 @@ pub fn read_head(path: &Path, head: impl Fn(f64) -> Result<usize>) -> Result<Log
         [&log.ia, &log.ib, &log.ic],
         volts.as_ref().map(|[a, b, c]| [a.as_slice(), b, c]),
     )
-    .context_with(|| format!("analysing {}", path.display()))?;
+    .map_err(|e| ExperimentError::Analyse {
+        path: path.to_path_buf(),
+        source: Box::new(e),
+    })?;
     log.sample_rate_hz = outcome.sample_rate_hz;
     log.start_time_ns = outcome.start_time_ns;
     log.metadata = outcome.metadata;

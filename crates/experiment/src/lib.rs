@@ -43,7 +43,7 @@ pub use dataset::{
     Summary, DEFAULT_SAMPLE_RATE_HZ, VOLTAGE_COLUMN,
 };
 pub use demo::run_demo;
-pub use error::{Context, ExperimentError, Result};
+pub use error::{Context, ExperimentError, ManifestError, Result};
 pub use evaluate::{
     evaluate, render_evaluation, Cell, Detectability, EvaluateConfig, Evaluation, Row, Split,
 };
@@ -83,10 +83,20 @@ impl Progress for NoProgress {}
 /// Writes `bytes` to `path` through a temporary file in the same folder, renamed into place
 /// only when complete (see [`motordiag_log::AtomicFile`]); on error no output is left.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let what = || format!("writing {}", path.display());
-    let mut file = motordiag_log::AtomicFile::create(path)
-        .context_with(|| format!("creating {}", path.display()))?;
-    file.file().write_all(bytes).context_with(what)?;
-    file.commit().context_with(what)?;
-    Ok(())
+    let path_buf = || path.to_path_buf();
+    let mut file =
+        motordiag_log::AtomicFile::create(path).map_err(|source| ExperimentError::Create {
+            path: path_buf(),
+            source,
+        })?;
+    file.file()
+        .write_all(bytes)
+        .map_err(|source| ExperimentError::Write {
+            path: path_buf(),
+            source,
+        })?;
+    file.commit().map_err(|source| ExperimentError::Commit {
+        path: path_buf(),
+        source,
+    })
 }

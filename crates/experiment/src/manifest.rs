@@ -11,7 +11,8 @@ use std::path::{Path, PathBuf};
 
 use motordiag_diagnose::ClassLabel;
 
-use crate::error::{invalid, Context, Result};
+use crate::error::{ManifestError, Result};
+use crate::ExperimentError;
 
 /// One log of a dataset.
 #[derive(Debug, Clone, PartialEq)]
@@ -64,25 +65,36 @@ impl Manifest {
     /// Reads a manifest file.
     pub fn read(path: &Path) -> Result<Self> {
         motordiag_log::check_input_file(path)?;
-        let text = std::fs::read_to_string(path)
-            .context_with(|| format!("reading the manifest {}", path.display()))?;
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ExperimentError::ReadManifest {
+                path: path.to_path_buf(),
+                source,
+            })?;
         let base = path
             .parent()
             .map(Path::to_path_buf)
             .unwrap_or_else(|| PathBuf::from("."));
-        Self::parse(&text, base).context_with(|| format!("parsing the manifest {}", path.display()))
+        Self::parse(&text, base).map_err(|source| ExperimentError::ParseManifest {
+            path: path.to_path_buf(),
+            source,
+        })
     }
 
     /// Parses manifest text; `base` is the folder of relative paths.
-    pub fn parse(text: &str, base: PathBuf) -> Result<Self> {
+    pub fn parse(text: &str, base: PathBuf) -> Result<Self, ManifestError> {
         let mut reader = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
             .from_reader(text.as_bytes());
-        let headers = reader.headers().context("reading the header row")?.clone();
-        let col = |name: &str| headers.iter().position(|h| h == name);
-        let path_col = col("path").context("no `path` column (need path,label[,group,...])")?;
-        let label_col = col("label").context("no `label` column (need path,label[,group,...])")?;
-        let group_col = col("group");
+        let headers = reader.headers().map_err(ManifestError::Header)?.clone();
+        let col = |column: &'static str| {
+            headers
+                .iter()
+                .position(|h| h == column)
+                .ok_or(ManifestError::MissingColumn { column })
+        };
+        let path_col = col("path")?;
+        let label_col = col("label")?;
+        let group_col = col("group").ok();
         let columns: Vec<String> = headers
             .iter()
             .enumerate()
@@ -91,12 +103,13 @@ impl Manifest {
             .collect();
         let mut entries = Vec::new();
         for (line, record) in reader.records().enumerate() {
-            let record = record.context_with(|| format!("row {}", line + 2))?;
+            let row = line + 2;
+            let record = record.map_err(|source| ManifestError::Row { row, source })?;
             let field = |i: usize| record.get(i).unwrap_or("").to_string();
             let path = field(path_col);
             let label = field(label_col);
             if path.is_empty() || label.is_empty() {
-                invalid!("row {}: empty path or label", line + 2);
+                return Err(ManifestError::EmptyCell { row });
             }
             let group = group_col
                 .map(field)
@@ -116,7 +129,7 @@ impl Manifest {
             });
         }
         if entries.is_empty() {
-            invalid!("the manifest lists no logs");
+            return Err(ManifestError::NoLogs);
         }
         Ok(Self {
             base,
@@ -136,11 +149,11 @@ impl Manifest {
     }
 
     /// The manifest as CSV text: `path,label,group`, then the extra columns.
-    pub fn to_csv(&self) -> Result<String> {
+    pub fn to_csv(&self) -> Result<String, ManifestError> {
         let mut w = csv::Writer::from_writer(Vec::new());
         let mut header = vec!["path", "label", "group"];
         header.extend(self.columns.iter().map(String::as_str));
-        w.write_record(&header)?;
+        w.write_record(&header).map_err(ManifestError::Write)?;
         for e in &self.entries {
             let mut row = vec![e.path.as_str(), e.label.as_str(), e.group.as_str()];
             row.extend(
@@ -148,14 +161,16 @@ impl Manifest {
                     .iter()
                     .map(|c| e.extra.get(c).map(String::as_str).unwrap_or("")),
             );
-            w.write_record(&row)?;
+            w.write_record(&row).map_err(ManifestError::Write)?;
         }
         let bytes = w
             .into_inner()
-            .map_err(|e| crate::ExperimentError::Io(e.into_error()))
-            .context("finishing the manifest")?;
-        String::from_utf8(bytes)
-            .map_err(|_| crate::ExperimentError::Invalid("the manifest is not UTF-8".into()))
+            .map_err(|e| ManifestError::Write(e.into_error().into()))?;
+        // Written from `String` fields only, the CSV is UTF-8; an error here is the CSV
+        // writer's own.
+        String::from_utf8(bytes).map_err(|e| {
+            ManifestError::Write(std::io::Error::new(std::io::ErrorKind::InvalidData, e).into())
+        })
     }
 
     /// The class names in a stable order: `healthy` first, then `mu<p>` by increasing p, then

@@ -8,7 +8,7 @@ use motordiag_log::{AtomicFile, Compression, CurrentWriter, Layout, WriterConfig
 use motordiag_twin::SimOutput;
 
 use crate::condition::{write_sim_csv_header, write_sim_csv_rows, Condition};
-use crate::error::{Context, Result};
+use crate::error::Result;
 use crate::ExperimentError;
 
 /// Output samples per piece of a run written with [`simulate_to_files`] (≈ 5 MB of samples
@@ -44,7 +44,7 @@ pub fn simulate_to_files(
         condition.check_layout(t.layout)?;
     }
     let cfg = condition.sim_config()?;
-    let sim = motordiag_twin::Simulation::new(&cfg).context("running the motor twin")?;
+    let sim = motordiag_twin::Simulation::new(&cfg).map_err(ExperimentError::RunTwin)?;
     let voltages = cfg.record_voltages;
     let mut log = match mcap {
         Some(t) => Some(open_mcap(condition, t, voltages)?),
@@ -52,8 +52,10 @@ pub fn simulate_to_files(
     };
     let mut table = match csv {
         Some(path) => {
-            let mut file =
-                AtomicFile::create(path).context_with(|| format!("creating {}", path.display()))?;
+            let mut file = AtomicFile::create(path).map_err(|source| ExperimentError::Create {
+                path: path.to_path_buf(),
+                source,
+            })?;
             let mut w = std::io::BufWriter::with_capacity(1 << 20, file.file().try_clone()?);
             write_sim_csv_header(voltages, &mut w)?;
             Some((path, file, w))
@@ -63,32 +65,27 @@ pub fn simulate_to_files(
     let mut start_s = None;
     let mut samples = 0u64;
     for piece in sim.chunks(SIM_CHUNK_SAMPLES) {
-        let piece = piece.context("running the motor twin")?;
+        let piece = piece.map_err(ExperimentError::RunTwin)?;
         let out = &piece.output;
         let t0 = *start_s.get_or_insert(out.start_time_s);
         if let Some(((path, _), writer)) = &mut log {
-            push_samples(writer, out, 0..out.len())
-                .context_with(|| format!("writing currents to {}", path.display()))?;
+            push_samples(writer, out, 0..out.len()).map_err(write_currents(path))?;
         }
         if let Some((path, _, w)) = &mut table {
             // Sample times as the whole run's SimOutput::time_s gives them.
             let time_s = |k: usize| t0 + (piece.first_index + k) as f64 / out.sample_rate_hz;
-            write_sim_csv_rows(out, time_s, w)
-                .map_err(ExperimentError::from)
-                .context_with(|| format!("writing {}", path.display()))?;
+            write_sim_csv_rows(out, time_s, w).map_err(write_csv(path))?;
         }
         samples += out.len() as u64;
     }
     if let Some((path, mut file, w)) = table {
-        let what = || format!("writing {}", path.display());
         w.into_inner()
-            .map_err(|e| ExperimentError::from(e.into_error()))
-            .context_with(what)?;
-        file.file()
-            .flush()
-            .map_err(ExperimentError::from)
-            .context_with(what)?;
-        file.commit().context_with(what)?;
+            .map_err(|e| write_csv(path)(e.into_error()))?;
+        file.file().flush().map_err(write_csv(path))?;
+        file.commit().map_err(|source| ExperimentError::Commit {
+            path: path.to_path_buf(),
+            source,
+        })?;
     }
     if let Some((target, writer)) = log {
         finish_mcap(target, writer)?;
@@ -114,9 +111,25 @@ pub(crate) fn write_run_mcap(
             out,
             start..(start + SIM_CHUNK_SAMPLES).min(out.len()),
         )
-        .context_with(|| format!("writing currents to {}", path.display()))?;
+        .map_err(write_currents(path))?;
     }
     finish_mcap((path, file), writer)
+}
+
+/// [`ExperimentError::WriteCurrents`] of the MCAP log at `path`.
+fn write_currents(path: &Path) -> impl Fn(motordiag_log::LogError) -> ExperimentError + '_ {
+    move |source| ExperimentError::WriteCurrents {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// [`ExperimentError::Write`] of the CSV at `path`.
+fn write_csv(path: &Path) -> impl Fn(std::io::Error) -> ExperimentError + '_ {
+    move |source| ExperimentError::Write {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 /// Appends samples `r` of `out`, with their voltages when the run recorded them.
@@ -144,29 +157,32 @@ fn open_mcap<'a>(
     t: McapTarget<'a>,
     voltages: bool,
 ) -> Result<((&'a Path, AtomicFile), McapWriter)> {
-    let context = || format!("writing currents to {}", t.path.display());
+    let context = write_currents(t.path);
     let cfg = WriterConfig {
         layout: t.layout,
         compression: t.compression,
         voltages,
         ..WriterConfig::default()
     };
-    let mut file = AtomicFile::create(t.path).context_with(context)?;
+    let mut file = AtomicFile::create(t.path).map_err(&context)?;
     let sink = std::io::BufWriter::new(file.file().try_clone()?);
-    let mut w =
-        CurrentWriter::new(sink, &cfg, condition.sample_rate_hz, 0).context_with(context)?;
+    let mut w = CurrentWriter::new(sink, &cfg, condition.sample_rate_hz, 0).map_err(&context)?;
     for record in &condition.metadata()? {
-        w.write_metadata(record).context_with(context)?;
+        w.write_metadata(record).map_err(&context)?;
     }
     Ok(((t.path, file), w))
 }
 
 fn finish_mcap((path, file): (&Path, AtomicFile), writer: McapWriter) -> Result<()> {
-    let context = || format!("writing currents to {}", path.display());
-    let (sink, _) = writer.finish().context_with(context)?;
-    sink.into_inner()
-        .map_err(|e| ExperimentError::from(e.into_error()))
-        .context_with(context)?;
-    file.commit().context_with(context)?;
+    let context = write_currents(path);
+    let (sink, _) = writer.finish().map_err(&context)?;
+    // The last buffered bytes: the system's error, as the writer's own are.
+    sink.into_inner().map_err(|e| {
+        context(motordiag_log::LogError::Io {
+            action: "writing the MCAP file",
+            source: e.into_error(),
+        })
+    })?;
+    file.commit().map_err(&context)?;
     Ok(())
 }

@@ -162,7 +162,8 @@ fn a_run_with_voltages_writes_and_reads_back_its_terminal_voltages() {
         )
         .unwrap_err();
     assert!(
-        err.to_string().contains("voltages need the cdr layout"),
+        err.to_string()
+            .contains("the block layout holds currents only: the voltages (--with-voltages) need --encoding cdr"),
         "{err}"
     );
     assert!(!blk.exists());

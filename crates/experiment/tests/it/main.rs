@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used)]
 
 mod condition;
+mod errors;
 mod fuzz_diagnose;
 mod manifest;
 mod rates;

@@ -1,6 +1,10 @@
 //! The error type of the crate.
 
+use std::path::PathBuf;
+
 use motordiag_diagnose::DiagnoseError;
+
+use crate::payload::{FRAME_VERSION, HEADER_LEN, MAX_FRAME_SAMPLES};
 
 /// Everything that can go wrong in `motordiag watch` and `publish`.
 ///
@@ -10,9 +14,10 @@ use motordiag_diagnose::DiagnoseError;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum WatchError {
-    /// A payload is not a current frame (the reason says what is wrong).
+    /// A payload is not a current frame (the reason says what is wrong, in full: the status
+    /// topic shows this message's text).
     #[error("malformed payload: {0}")]
-    Payload(String),
+    Payload(PayloadError),
     /// A topic pattern is not `prefix/+/suffix` with one `+` level.
     #[error("topic pattern {pattern:?}: {reason}")]
     TopicPattern {
@@ -30,8 +35,11 @@ pub enum WatchError {
         reason: &'static str,
     },
     /// A `--shard` value is not `i/n` with `i < n`.
-    #[error("shard {0:?} is not i/n with 0 <= i < n")]
-    Shard(String),
+    #[error("shard {given:?} is not i/n with 0 <= i < n")]
+    Shard {
+        /// The value as given.
+        given: String,
+    },
     /// A broker address is not `mqtt://host[:port]`.
     #[error("broker {url:?}: {reason}")]
     BrokerUrl {
@@ -67,8 +75,11 @@ pub enum WatchError {
         reason: String,
     },
     /// A model folder given is not a folder.
-    #[error("--models {0}: not a folder")]
-    ModelsDir(String),
+    #[error("--models {}: not a folder", path.display())]
+    ModelsDir {
+        /// The folder as given.
+        path: PathBuf,
+    },
     /// A motor's frame is at a sample rate other than that of its earlier frames.
     #[error("motor {motor:?}: sample rate changed from {was_hz} Hz to {now_hz} Hz; its frames are refused until they return to {was_hz} Hz (or the service restarts)")]
     RateChange {
@@ -113,4 +124,79 @@ pub enum WatchError {
     /// Encoding a message failed.
     #[error("encoding JSON")]
     Json(#[source] serde_json::Error),
+}
+
+/// Why a payload is not a current frame (see [`crate::Frame::decode`] and
+/// [`crate::Frame::check`]).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PayloadError {
+    /// A sample rate that is not finite in (0, 1 GHz].
+    #[error("sample rate {rate_hz} Hz is not finite in (0, 1e9]")]
+    Rate {
+        /// The rate (Hz).
+        rate_hz: f64,
+    },
+    /// No samples, or more than [`MAX_FRAME_SAMPLES`].
+    #[error("{samples} samples; a frame holds 1 to {MAX_FRAME_SAMPLES}")]
+    Samples {
+        /// Samples per phase.
+        samples: usize,
+    },
+    /// Phases of different lengths.
+    #[error("phases of {ia}, {ib} and {ic} samples")]
+    PhaseLengths {
+        /// Samples of phase a.
+        ia: usize,
+        /// Samples of phase b.
+        ib: usize,
+        /// Samples of phase c.
+        ic: usize,
+    },
+    /// Voltages of another length than the currents.
+    #[error("voltages not of the currents' {samples} samples")]
+    VoltageLengths {
+        /// Samples per phase of the currents.
+        samples: usize,
+    },
+    /// A JSON payload that does not parse as a frame (the parser's reason in the message,
+    /// which the status topic shows as text).
+    #[error("JSON frame: {0}")]
+    Json(serde_json::Error),
+    /// A frame of another version.
+    #[error("{}frame of version {version}; this motordiag reads version {FRAME_VERSION}", if *json { "JSON " } else { "" })]
+    Version {
+        /// The version it declares.
+        version: u8,
+        /// Whether the frame is JSON (else binary).
+        json: bool,
+    },
+    /// A JSON frame with one or two of the voltages.
+    #[error("JSON frame with some of va, vb, vc: give all three or none")]
+    SomeVoltages,
+    /// A binary payload shorter than the frame header.
+    #[error("{bytes} bytes, shorter than the {HEADER_LEN}-byte frame header")]
+    Short {
+        /// Its length.
+        bytes: usize,
+    },
+    /// Neither JSON nor the binary frame's magic.
+    #[error("not a current frame (no MDCF magic, not JSON)")]
+    NoMagic,
+    /// Flags this version does not define.
+    #[error("unknown flags {flags:#04x}")]
+    Flags {
+        /// The flags byte.
+        flags: u8,
+    },
+    /// A binary frame whose length is not that of its sample count.
+    #[error("{bytes} bytes; a frame of {samples} samples is {want}")]
+    Length {
+        /// Its length.
+        bytes: usize,
+        /// The samples its header declares.
+        samples: usize,
+        /// The length of such a frame.
+        want: usize,
+    },
 }

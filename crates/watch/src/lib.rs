@@ -65,7 +65,7 @@ mod mqtt;
 mod payload;
 mod route;
 
-pub use error::WatchError;
+pub use error::{PayloadError, WatchError};
 pub use monitor::{
     ModelArena, ModelChoice, Monitor, MonitorConfig, MotorState, Outgoing, Problem, Status,
 };

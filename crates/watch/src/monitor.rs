@@ -200,7 +200,7 @@ impl<'a> Monitor<'a> {
     ) -> Result<Self, WatchError> {
         if let Some(dir) = &cfg.models.dir {
             if !dir.is_dir() {
-                return Err(WatchError::ModelsDir(dir.display().to_string()));
+                return Err(WatchError::ModelsDir { path: dir.clone() });
             }
         }
         let shard = cfg.shard.to_string();

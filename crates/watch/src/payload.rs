@@ -26,7 +26,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::WatchError;
+use crate::{PayloadError, WatchError};
 
 /// The magic bytes that open a binary frame.
 pub const FRAME_MAGIC: [u8; 4] = *b"MDCF";
@@ -125,7 +125,7 @@ impl Frame {
                     vb,
                     vc,
                 };
-                serde_json::to_vec(&j).map_err(|e| WatchError::Payload(e.to_string()))
+                serde_json::to_vec(&j).map_err(WatchError::Json)
             }
             Encoding::BinaryF64 | Encoding::BinaryF32 => {
                 let f32s = encoding == Encoding::BinaryF32;
@@ -175,32 +175,29 @@ impl Frame {
     /// Checks the limits of the format: a finite rate in (0, 1 GHz], 1 ..=
     /// [`MAX_FRAME_SAMPLES`] samples, the phases (and voltages) of equal length.
     pub fn check(&self) -> Result<(), WatchError> {
-        let bad = |s: String| Err(WatchError::Payload(s));
+        let bad = |p: PayloadError| Err(WatchError::Payload(p));
         if !(self.sample_rate_hz.is_finite()
             && self.sample_rate_hz > 0.0
             && self.sample_rate_hz <= 1e9)
         {
-            return bad(format!(
-                "sample rate {} Hz is not finite in (0, 1e9]",
-                self.sample_rate_hz
-            ));
+            return bad(PayloadError::Rate {
+                rate_hz: self.sample_rate_hz,
+            });
         }
         let n = self.ia.len();
         if n == 0 || n > MAX_FRAME_SAMPLES {
-            return bad(format!(
-                "{n} samples; a frame holds 1 to {MAX_FRAME_SAMPLES}"
-            ));
+            return bad(PayloadError::Samples { samples: n });
         }
         if self.ib.len() != n || self.ic.len() != n {
-            return bad(format!(
-                "phases of {n}, {} and {} samples",
-                self.ib.len(),
-                self.ic.len()
-            ));
+            return bad(PayloadError::PhaseLengths {
+                ia: n,
+                ib: self.ib.len(),
+                ic: self.ic.len(),
+            });
         }
         if let Some(v) = &self.voltages {
             if v.iter().any(|x| x.len() != n) {
-                return bad(format!("voltages not of the currents' {n} samples"));
+                return bad(PayloadError::VoltageLengths { samples: n });
             }
         }
         Ok(())
@@ -221,21 +218,17 @@ impl Frame {
 
     fn decode_json(payload: &[u8]) -> Result<Frame, WatchError> {
         let j: JsonFrame = serde_json::from_slice(payload)
-            .map_err(|e| WatchError::Payload(format!("JSON frame: {e}")))?;
+            .map_err(|e| WatchError::Payload(PayloadError::Json(e)))?;
         if j.v != FRAME_VERSION {
-            return Err(WatchError::Payload(format!(
-                "JSON frame of version {}; this motordiag reads version {FRAME_VERSION}",
-                j.v
-            )));
+            return Err(WatchError::Payload(PayloadError::Version {
+                version: j.v,
+                json: true,
+            }));
         }
         let voltages = match (j.va, j.vb, j.vc) {
             (Some(a), Some(b), Some(c)) => Some([a, b, c]),
             (None, None, None) => None,
-            _ => {
-                return Err(WatchError::Payload(
-                    "JSON frame with some of va, vb, vc: give all three or none".into(),
-                ))
-            }
+            _ => return Err(WatchError::Payload(PayloadError::SomeVoltages)),
         };
         Ok(Frame {
             sample_rate_hz: j.sample_rate_hz,
@@ -249,25 +242,22 @@ impl Frame {
     }
 
     fn decode_binary(p: &[u8]) -> Result<Frame, WatchError> {
-        let bad = |s: String| Err(WatchError::Payload(s));
+        let bad = |p: PayloadError| Err(WatchError::Payload(p));
         if p.len() < HEADER_LEN {
-            return bad(format!(
-                "{} bytes, shorter than the {HEADER_LEN}-byte frame header",
-                p.len()
-            ));
+            return bad(PayloadError::Short { bytes: p.len() });
         }
         if p[0..4] != FRAME_MAGIC {
-            return bad("not a current frame (no MDCF magic, not JSON)".into());
+            return bad(PayloadError::NoMagic);
         }
         if p[4] != FRAME_VERSION {
-            return bad(format!(
-                "frame of version {}; this motordiag reads version {FRAME_VERSION}",
-                p[4]
-            ));
+            return bad(PayloadError::Version {
+                version: p[4],
+                json: false,
+            });
         }
         let flags = p[5];
         if flags & !(FLAG_F32 | FLAG_VOLTAGES) != 0 {
-            return bad(format!("unknown flags {flags:#04x}"));
+            return bad(PayloadError::Flags { flags });
         }
         let u64_at = |at: usize| {
             let mut b = [0u8; 8];
@@ -281,9 +271,7 @@ impl Frame {
         b4.copy_from_slice(&p[32..36]);
         let n = u32::from_le_bytes(b4) as usize;
         if n == 0 || n > MAX_FRAME_SAMPLES {
-            return bad(format!(
-                "{n} samples; a frame holds 1 to {MAX_FRAME_SAMPLES}"
-            ));
+            return bad(PayloadError::Samples { samples: n });
         }
         let f32s = flags & FLAG_F32 != 0;
         let volts = flags & FLAG_VOLTAGES != 0;
@@ -291,10 +279,11 @@ impl Frame {
         let w = if f32s { 4 } else { 8 };
         let want = HEADER_LEN + n * k * w;
         if p.len() != want {
-            return bad(format!(
-                "{} bytes; a frame of {n} samples is {want}",
-                p.len()
-            ));
+            return bad(PayloadError::Length {
+                bytes: p.len(),
+                samples: n,
+                want,
+            });
         }
         let mut cols: Vec<Vec<f64>> = (0..k).map(|_| Vec::with_capacity(n)).collect();
         for (i, chunk) in p[HEADER_LEN..].chunks_exact(w).enumerate() {
@@ -370,6 +359,50 @@ mod tests {
             g.voltages.unwrap()[2][9],
             f64::from(f.voltages.unwrap()[2][9] as f32)
         );
+    }
+
+    #[test]
+    fn refusals_name_their_cause() {
+        let msg = |p: &[u8]| Frame::decode(p).expect_err("refused").to_string();
+        assert_eq!(
+            msg(b"MDC"),
+            "malformed payload: 3 bytes, shorter than the 40-byte frame header"
+        );
+        let mut p = frame(5, false).encode(Encoding::BinaryF64).unwrap();
+        p[4] = 9;
+        assert_eq!(
+            msg(&p),
+            "malformed payload: frame of version 9; this motordiag reads version 1"
+        );
+        p[4] = FRAME_VERSION;
+        p[5] = 0x10;
+        assert_eq!(msg(&p), "malformed payload: unknown flags 0x10");
+        p[5] = 0;
+        assert_eq!(
+            msg(&p[..p.len() - 8]),
+            "malformed payload: 152 bytes; a frame of 5 samples is 160"
+        );
+        let json = br#"{"v":2,"sample_rate_hz":1e4,"t0_ns":0,"seq":0,"ia":[1],"ib":[1],"ic":[1]}"#;
+        assert_eq!(
+            msg(json),
+            "malformed payload: JSON frame of version 2; this motordiag reads version 1"
+        );
+        let json = br#"{"v":1,"sample_rate_hz":1e4,"t0_ns":0,"seq":0,"ia":[1],"ib":[1],"ic":[1],"va":[1]}"#;
+        assert_eq!(
+            msg(json),
+            "malformed payload: JSON frame with some of va, vb, vc: give all three or none"
+        );
+        assert!(msg(b"{ not json").starts_with("malformed payload: JSON frame: "));
+        let mut f = frame(4, false);
+        f.ic.pop();
+        assert!(matches!(
+            f.check(),
+            Err(WatchError::Payload(PayloadError::PhaseLengths {
+                ia: 4,
+                ib: 4,
+                ic: 3
+            }))
+        ));
     }
 
     #[test]

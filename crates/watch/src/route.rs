@@ -132,7 +132,9 @@ impl Default for Shard {
 impl Shard {
     /// Parses `i/n` (`0 <= i < n`).
     pub fn parse(text: &str) -> Result<Self, WatchError> {
-        let err = || WatchError::Shard(text.to_string());
+        let err = || WatchError::Shard {
+            given: text.to_string(),
+        };
         let (i, n) = text.split_once('/').ok_or_else(err)?;
         let index: u32 = i.trim().parse().map_err(|_| err())?;
         let count: u32 = n.trim().parse().map_err(|_| err())?;

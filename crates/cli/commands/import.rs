@@ -1,11 +1,11 @@
 //! `motordiag import`: CSV (DAQ, oscilloscope) to an MCAP current log.
 
-use std::io::{Cursor, Read, Write};
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context as _};
-use motordiag_log::csv::{self as logcsv, CsvConfig, CsvReader};
-use motordiag_log::{Compression, Layout, MetadataRecord, ReadConfig, WriterConfig};
+use anyhow::Context as _;
+use motordiag_log::csv::{self as logcsv, CsvConfig, ImportConfig, ImportSummary};
+use motordiag_log::{Compression, Layout, WriterConfig};
 
 /// Message layout on the command line (`--encoding`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -124,9 +124,10 @@ pub struct Args {
     pub json: bool,
 }
 
-/// What an import wrote.
+/// The summary `--json` prints: the import's, the output's name and the warnings as
+/// sentences.
 #[derive(Debug, Clone, serde::Serialize)]
-pub struct ImportSummary {
+pub struct Shown<'a> {
     /// Samples per phase.
     pub samples: u64,
     /// Sample rate, Hz.
@@ -134,7 +135,7 @@ pub struct ImportSummary {
     /// Layout written.
     pub layout: Layout,
     /// Topic written.
-    pub topic: String,
+    pub topic: &'a str,
     /// The output file.
     pub output: String,
     /// Warnings of the read-back check.
@@ -155,10 +156,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for w in &summary.warnings {
         eprintln!("warning: {w}");
     }
+    let shown = Shown {
+        samples: summary.samples,
+        sample_rate_hz: summary.sample_rate_hz,
+        layout: summary.layout,
+        topic: &summary.topic,
+        output: args.output.display().to_string(),
+        warnings: summary.warnings.iter().map(ToString::to_string).collect(),
+    };
     let text = if args.json {
-        format!("{}\n", serde_json::to_string_pretty(&summary)?)
+        format!("{}\n", serde_json::to_string_pretty(&shown)?)
     } else {
-        render(&summary)
+        render(&shown)
     };
     // The MCAP file owns standard output when it goes there.
     if args.output.as_os_str() == "-" {
@@ -170,7 +179,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 /// One-line human summary.
-pub fn render(s: &ImportSummary) -> String {
+pub fn render(s: &Shown<'_>) -> String {
     format!(
         "imported {} samples ({} s at {} Hz) into {} ({} layout, topic {})\n",
         s.samples,
@@ -203,143 +212,38 @@ fn csv_config(args: &Args) -> anyhow::Result<CsvConfig> {
 }
 
 fn import(args: &Args) -> anyhow::Result<ImportSummary> {
-    let csv_config = csv_config(args)?;
+    let config = ImportConfig {
+        csv: csv_config(args)?,
+        sample_rate_hz: args.sample_rate_hz,
+        start_time_ns: args.start_time_ns,
+        writer: WriterConfig {
+            topic: args.topic.clone(),
+            layout: args.encoding.into(),
+            compression: args.compression,
+            ..Default::default()
+        },
+        source_name: source_name(&args.file),
+    };
     let input: Box<dyn Read> = if args.file.as_os_str() == "-" {
         Box::new(std::io::stdin().lock())
     } else {
         Box::new(std::fs::File::open(&args.file).context("opening the CSV file")?)
     };
-    let layout: Layout = args.encoding.into();
-    if csv_config.time_column.is_some() && layout == Layout::Block {
-        bail!("--time-column keeps per-sample times, which the block layout cannot store; use --encoding cdr or json, or drop --time-column");
-    }
-    let mut rows = CsvReader::new(input, &csv_config)?;
-    // Voltages go into the log when the layout can hold them (one CDR message per sample).
-    let store_voltages = rows.has_voltages() && layout == Layout::Cdr;
-    if store_voltages && csv_config.time_column.is_some() {
-        bail!("--time-column with voltage columns is not supported: a log with voltages is uniformly sampled; drop --time-column, or list three columns");
-    }
-    let config = WriterConfig {
-        topic: args.topic.clone(),
-        layout,
-        compression: args.compression,
-        voltages: store_voltages,
-        ..Default::default()
-    };
+    // The options and the CSV's header are checked before the output is created.
+    let import = logcsv::Import::new(input, &config)?;
     let mut out = crate::files::create(&args.output)?;
-    // A pipe or stdout cannot be read back: the file is built and checked in memory first.
-    let mut staged: Option<Cursor<Vec<u8>>> = out.is_direct().then(|| Cursor::new(Vec::new()));
-    let first = rows.next_row()?.context("the CSV has no data rows")?;
-    // Integer ns times that are non-negative are kept as they are; others become relative.
-    let t0 = first.time_ns.unwrap_or(0);
-    let start_ns = match args.start_time_ns {
-        Some(s) => s,
-        None if args.time_unit == TimeUnit::Ns && t0 >= 0 => t0 as u64,
-        None => 0,
-    };
-    let samples = {
-        let sink: &mut dyn Write = match staged.as_mut() {
-            Some(mem) => mem,
-            None => out.file(),
-        };
-        let meta = provenance(args, rows.columns());
-        logcsv::write_rows(
-            &mut rows,
-            first,
-            sink,
-            &config,
-            args.sample_rate_hz,
-            start_ns,
-            t0,
-            &meta,
-        )?
-    };
-    // Read the result back with the same checks users get: gaps, jitter, declared rate.
-    let check = ReadConfig {
-        topic: Some(args.topic.clone()),
-        ..Default::default()
-    }
-    .check()?;
-    let info = match &staged {
-        Some(mem) => motordiag_log::inspect(Cursor::new(mem.get_ref()), &check),
-        None => motordiag_log::inspect_file(out.temp_path(), &check),
-    }
-    .context("reading the written file back")?;
-    let currents = info
-        .currents
-        .context("the written file has no current channel (a bug)")?;
-    if let Some(err) = currents.error {
-        // Most spacings "gaps": the rate given is not the one the times have.
-        let t = &currents.timing;
-        let span_ns = t.last_time_ns.saturating_sub(t.first_time_ns);
-        if args.time_column.is_some() && span_ns > 0 && 2 * t.gaps.count > t.sample_count {
-            let measured_hz = (t.sample_count - 1) as f64 * 1e9 / span_ns as f64;
-            bail!(
-                "--sample-rate-hz {} disagrees with the time column, whose times give {} Hz \
-                 over the file: give the rate the times have ({err})",
-                motordiag_diagnose::readable(args.sample_rate_hz),
-                motordiag_diagnose::readable((measured_hz * 1e3).round() / 1e3)
-            );
-        }
-        bail!("the samples do not form a usable log: {err}");
-    }
-    if let Some(w) = currents
-        .warnings
-        .iter()
-        .find(|w| w.starts_with("declared sample rate"))
-    {
-        bail!("--sample-rate-hz disagrees with the time column: {w}");
-    }
-    if let Some(mem) = staged {
-        out.file()
-            .write_all(mem.get_ref())
-            .context("writing the output")?;
-    }
+    let summary = import.write(&mut out)?;
     out.commit()?;
-    let mut warnings = currents.warnings;
-    if rows.has_voltages() && !store_voltages {
-        let names = &rows.columns()[3..];
-        warnings.push(format!(
-            "the voltage columns {} were read and checked ({samples} samples) but not written: the {layout} layout holds currents only (use --encoding cdr)",
-            names.join(", ")
-        ));
-    }
-    Ok(ImportSummary {
-        samples,
-        sample_rate_hz: args.sample_rate_hz,
-        layout,
-        topic: args.topic.clone(),
-        output: args.output.display().to_string(),
-        warnings,
-    })
+    Ok(summary)
 }
 
-/// Where the data came from, as a Metadata record.
-fn provenance(args: &Args, columns: &[String]) -> MetadataRecord {
-    let mut r = MetadataRecord {
-        name: "import".to_owned(),
-        ..Default::default()
-    };
-    let file = if args.file.as_os_str() == "-" {
+/// The input's name for the log's provenance record.
+fn source_name(file: &Path) -> String {
+    if file.as_os_str() == "-" {
         "(standard input)".to_owned()
     } else {
-        Path::new(&args.file)
-            .file_name()
+        file.file_name()
             .map(|f| f.to_string_lossy().into_owned())
             .unwrap_or_default()
-    };
-    r.entries.insert("source_file".into(), file);
-    r.entries.insert("columns".into(), columns.join(","));
-    if args.scale != 1.0 {
-        r.entries
-            .insert("scale_a_per_unit".into(), format!("{}", args.scale));
     }
-    if let Some(t) = &args.time_column {
-        r.entries.insert("time_column".into(), t.clone());
-    }
-    r.entries.insert(
-        "software".into(),
-        concat!("motordiag ", env!("CARGO_PKG_VERSION")).to_owned(),
-    );
-    r
 }

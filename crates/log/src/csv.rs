@@ -17,9 +17,17 @@
 //! length or a blank line between rows is an error with its line number (counted in the
 //! file, skipped rows included). A first row of numbers where a header is expected is an
 //! error that suggests reading without a header.
+//!
+//! [`write_rows`] streams the rows into a log; [`import`] does that into an output file and
+//! reads the log back with the reader's checks, refusing what a later read would refuse
+//! (`motordiag import`).
 
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader, Cursor, Read};
+
+mod import;
+
+pub use import::{import, Import, ImportConfig, ImportError, ImportSummary, ImportWarning};
 
 /// Where a column is: its header name, or its 1-based position.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -310,7 +310,7 @@ fn list(items: &[String]) -> String {
 /// A number for a message, short whatever its size: as Rust writes it when it is 0 or its
 /// magnitude lies in [1e-4, 1e9), else in scientific notation (`1e-300`, not 300 digits).
 /// (`motordiag_features::readable`, which this crate does not depend on.)
-fn shown(x: &f64) -> String {
+pub(crate) fn shown(x: &f64) -> String {
     let a = x.abs();
     if *x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&a) {
         format!("{x}")

@@ -8,7 +8,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::model::{Layout, MetadataRecord};
-use crate::read::{self, ValidReadConfig};
+use crate::read::{self, ValidReadConfig, Warning};
 use crate::scan::{self, AttachmentInfo, SchemaInfo};
 use crate::source::Plain;
 use crate::timing::TimingStats;
@@ -42,7 +42,10 @@ pub struct ChannelInfo {
 }
 
 /// The currents channel chosen by the reader and what its checks found.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// It serialises with its warnings as sentences (the JSON of `motordiag inspect --json`),
+/// which do not deserialise back into [`Warning`]s: hence `Serialize` only.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CurrentsInfo {
     /// Topic.
     pub topic: String,
@@ -58,17 +61,17 @@ pub struct CurrentsInfo {
     pub duration_s: Option<f64>,
     /// Time checks.
     pub timing: TimingStats,
-    /// Warnings, as sentences.
-    pub warnings: Vec<String>,
+    /// Warnings (serialised as their `Display`, a sentence).
+    #[serde(serialize_with = "sentences")]
+    pub warnings: Vec<Warning>,
     /// The error a read of this channel would give, if any.
     pub error: Option<String>,
     /// Whether the messages also carry the phase voltages `va, vb, vc`.
-    #[serde(default)]
     pub has_voltages: bool,
 }
 
-/// What [`inspect`] reports about a file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// What [`inspect`] reports about a file (`Serialize` only, as [`CurrentsInfo`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Inspection {
     /// Bytes read.
     pub file_size_bytes: u64,
@@ -97,6 +100,11 @@ pub struct Inspection {
     /// Problems found, as sentences (also "no current channel", which is not an error for
     /// inspection).
     pub problems: Vec<String>,
+}
+
+/// Serialises warnings as their sentences.
+fn sentences<S: serde::Serializer>(warnings: &[Warning], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_seq(warnings.iter().map(ToString::to_string))
 }
 
 /// Describes any readable MCAP stream in one pass (samples are checked, not kept).
@@ -141,7 +149,7 @@ pub fn inspect<R: Read>(input: R, config: &ValidReadConfig) -> Result<Inspection
                         sample_rate_hz: Some(done.rate_hz),
                         duration_s: Some(sample_count as f64 / done.rate_hz),
                         timing: done.timing,
-                        warnings: done.warnings.iter().map(ToString::to_string).collect(),
+                        warnings: done.warnings,
                         error: None,
                         has_voltages,
                     },

@@ -101,7 +101,8 @@
 //! devices, FIFOs and `-` directly; symbolic links followed), [`check_distinct`] refuses an
 //! output that is one of the inputs, and [`install_cleanup_on_signal`] removes temporary
 //! files on SIGINT/SIGTERM. The [`csv`] module reads phase currents (and voltages) from the
-//! CSV files of oscilloscopes and DAQs.
+//! CSV files of oscilloscopes and DAQs, and imports them into checked logs
+//! ([`csv::import`]).
 //!
 //! ## Example
 //!

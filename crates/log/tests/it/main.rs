@@ -18,6 +18,7 @@ mod checks;
 mod conformance;
 mod csv;
 mod footer;
+mod import;
 mod interop;
 #[cfg(unix)]
 mod output;

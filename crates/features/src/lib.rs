@@ -3,7 +3,11 @@
 //! Features of three-phase motor currents for stator inter-turn fault diagnosis, after
 //! *A New Digital Twin-Based Fault Diagnosis Approach Using Parameter Estimation and
 //! Information Entropy* (equation numbers below are the paper's). The crate works on plain
-//! slices of samples and a sample rate; it knows nothing of motors, twins or files.
+//! slices of samples and a sample rate; it knows nothing of the twin, of logs or of files.
+//! The one model of a motor it holds is the equivalent circuit that the voltage features need
+//! ([`NegativeSequenceCircuit`]: plain numbers the caller hands in, from a twin's parameters
+//! or a model file), because the residual `ΔI₋ = I₋ − Y₋ V₋` (`docs/design.md` §9) is a feature
+//! only with the circuit's `Y₋`.
 //!
 //! ## Park's vector (eq. 1–3)
 //!
@@ -23,8 +27,8 @@
 //! span{cos ωn, sin ωn} (the paper's G(ω) = [g, g*]) or, by default, onto
 //! span{1, cos ωn, sin ωn}, which also fits a sensor offset. Each evaluation is closed form:
 //! the sums Σx cos ωn, Σx sin ωn in one pass, and the basis' Gram matrix from geometric
-//! series (see `sinefit`); without the offset it equals DESIGN.md's
-//! [2N|X|² − 2 Re(D* X²)] / (N² − |D|²). Maximising J is least squares, hence the maximum
+//! series (see `sinefit`); without the offset it equals
+//! [2N|X|² − 2 Re(D* X²)] / (N² − |D|²) (`docs/design.md` §3.2). Maximising J is least squares, hence the maximum
 //! likelihood estimate in white noise, which attains the Cramér–Rao bound
 //! var(f̂) ≥ 12 Fs² / ((2π)² η N (N² − 1)), η = Σ_k A_k² / (2σ²), at moderate SNR.
 //!

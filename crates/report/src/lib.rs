@@ -1,8 +1,13 @@
-//! Pictures and the diagnosis report: the rendering half of issue 6.
+//! Pictures and pages: the SVG figures and the HTML of `motordiag report` and
+//! `motordiag evaluate --report`.
 //!
-//! Everything here is a pure function from plain data to a `String` (SVG or HTML), except
-//! [`write_svg_files`], which writes figures into a directory for `--svg DIR`. The same input
-//! gives the same bytes: no clocks, no random numbers, no hash-map order.
+//! The figures ([`locus_svg`], [`ami_svg`], ...) and [`render_html`] turn plain data into a
+//! `String` (SVG or HTML). [`diagnosis_report`] also reads the log it is given (the streamed
+//! diagnosis and the first window) and simulates the healthy twin reference;
+//! [`evaluation_report`] lays out an [`Evaluation`](motordiag_experiment::Evaluation);
+//! [`write_svg_files`] and [`stage_svg_files`] write figures into a folder for `--svg DIR`.
+//! The same input gives the same bytes: no clocks, no unseeded random numbers (the twin
+//! reference runs at [`REFERENCE_SEED`]), no hash-map order.
 //!
 //! # The figures (after the paper's Figures 4, 6, 7 and 8)
 //!

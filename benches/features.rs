@@ -22,8 +22,9 @@ const FS: f64 = 10_000.0;
 const N: usize = 10_000;
 const F: f64 = 43.21;
 
-/// Seeded Gaussian noise: splitmix64 uniforms through Box–Muller. (The root package, which
-/// owns the benches, has no `rand` dev-dependency; the timing does not depend on the noise.)
+/// Seeded Gaussian noise: splitmix64 uniforms through Box–Muller. Not `rand_chacha`, the
+/// generator of the libraries: `benches/python/features_peer.py` rebuilds this window sample
+/// for sample, and splitmix64 is a few lines of numpy where ChaCha is not.
 struct Noise(u64);
 
 impl Noise {

@@ -630,10 +630,7 @@ pub fn calibrate(
                 / w.len().max(1) as f64)
                 .sqrt()
         };
-        let measured_ratio = {
-            let (re, im) = x.negative_sequence_ratio();
-            re.hypot(im)
-        };
+        let measured_ratio = x.negative_sequence_ratio().abs();
         logs_fit.push(LogFit {
             windows: x.windows,
             supply_hz: x.supply_hz,

@@ -6,6 +6,7 @@ use std::f64::consts::{PI, TAU};
 use motordiag_features::{
     fit_harmonics, fit_tone, FeatureConfig, FeatureExtractor, FeatureSet, HarmonicOrders,
 };
+use motordiag_twin::Phasor;
 use serde::{Deserialize, Serialize};
 
 use crate::CalibrateError;
@@ -62,29 +63,21 @@ pub struct LogMeasurement {
 impl LogMeasurement {
     /// Positive-sequence amplitude (A, peak) of the mean phasors.
     pub fn positive_sequence_a(&self) -> f64 {
-        let (re, im) = self.sequence(1.0);
-        re.hypot(im)
+        self.sequence(1.0).abs()
     }
 
-    /// Negative-to-positive sequence ratio of the mean phasors, complex (re, im).
-    pub fn negative_sequence_ratio(&self) -> (f64, f64) {
-        let (p, n) = (self.sequence(1.0), self.sequence(-1.0));
-        let d = p.0 * p.0 + p.1 * p.1;
-        ((n.0 * p.0 + n.1 * p.1) / d, (n.1 * p.0 - n.0 * p.1) / d)
+    /// Negative-to-positive sequence ratio I₋/I₊ of the mean phasors.
+    pub fn negative_sequence_ratio(&self) -> Phasor {
+        self.sequence(-1.0) / self.sequence(1.0)
     }
 
     /// The positive (`s` = 1) or negative (`s` = −1) sequence phasor of the mean phasors:
     /// (a + α^s b + α^−s c)/3, α = e^{j2π/3}.
-    fn sequence(&self, s: f64) -> (f64, f64) {
-        let [a, b, c] = self.phasors;
-        let rot = |p: [f64; 2], ang: f64| {
-            (
-                p[0] * ang.cos() - p[1] * ang.sin(),
-                p[0] * ang.sin() + p[1] * ang.cos(),
-            )
-        };
-        let (b1, c1) = (rot(b, s * TAU / 3.0), rot(c, -s * TAU / 3.0));
-        ((a[0] + b1.0 + c1.0) / 3.0, (a[1] + b1.1 + c1.1) / 3.0)
+    fn sequence(&self, s: f64) -> Phasor {
+        let [a, b, c] = self.phasors.map(|[re, im]| Phasor::new(re, im));
+        let rot = |ang: f64| Phasor::new(ang.cos(), ang.sin());
+        let sum = a + b * rot(s * TAU / 3.0) + c * rot(-s * TAU / 3.0);
+        Phasor::new(sum.re / 3.0, sum.im / 3.0)
     }
 }
 

@@ -18,7 +18,6 @@
 //! solved slip enters only through ratios of order `|ΔI₋|/|I₊|` and is neglected.
 
 use std::f64::consts::PI;
-use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use serde::{Deserialize, Serialize};
 
@@ -26,81 +25,17 @@ use crate::error::{FeatureError, Result};
 use crate::harmonics::{Phasor, SequencePhasors};
 use crate::summary::ToneFit;
 
-/// A complex number for the circuit algebra.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct C {
-    re: f64,
-    im: f64,
+/// The complex numbers of the circuit algebra.
+type C = num_complex::Complex64;
+
+/// A fitted phasor as a complex number.
+fn of(p: &Phasor) -> C {
+    C::new(p.re, p.im)
 }
 
-impl C {
-    const fn new(re: f64, im: f64) -> Self {
-        C { re, im }
-    }
-    fn conj(self) -> Self {
-        C::new(self.re, -self.im)
-    }
-    fn scale(self, k: f64) -> Self {
-        C::new(k * self.re, k * self.im)
-    }
-    fn norm_sqr(self) -> f64 {
-        self.re * self.re + self.im * self.im
-    }
-    fn abs(self) -> f64 {
-        self.re.hypot(self.im)
-    }
-    fn arg(self) -> f64 {
-        self.im.atan2(self.re)
-    }
-    fn polar(r: f64, theta: f64) -> Self {
-        let (s, c) = theta.sin_cos();
-        C::new(r * c, r * s)
-    }
-    fn of(p: &Phasor) -> Self {
-        C::new(p.re, p.im)
-    }
-    /// The 2×2 real matrix of multiplication by `self`.
-    fn matrix(self) -> [[f64; 2]; 2] {
-        [[self.re, -self.im], [self.im, self.re]]
-    }
-}
-
-impl Add for C {
-    type Output = C;
-    fn add(self, o: C) -> C {
-        C::new(self.re + o.re, self.im + o.im)
-    }
-}
-impl Sub for C {
-    type Output = C;
-    fn sub(self, o: C) -> C {
-        C::new(self.re - o.re, self.im - o.im)
-    }
-}
-impl Neg for C {
-    type Output = C;
-    fn neg(self) -> C {
-        C::new(-self.re, -self.im)
-    }
-}
-impl Mul for C {
-    type Output = C;
-    fn mul(self, o: C) -> C {
-        C::new(
-            self.re * o.re - self.im * o.im,
-            self.re * o.im + self.im * o.re,
-        )
-    }
-}
-impl Div for C {
-    type Output = C;
-    fn div(self, o: C) -> C {
-        let d = o.norm_sqr();
-        C::new(
-            (self.re * o.re + self.im * o.im) / d,
-            (self.im * o.re - self.re * o.im) / d,
-        )
-    }
+/// The 2×2 real matrix of multiplication by `c`.
+fn matrix(c: C) -> [[f64; 2]; 2] {
+    [[c.re, -c.im], [c.im, c.re]]
 }
 
 /// The rotor's 2f speed ripple on an unbalanced supply: the cross torque of the positive
@@ -541,7 +476,7 @@ impl UnbalanceTracker {
         }
         let (mut r, mut c, mut f) = (C::new(0.0, 0.0), [[0.0; 2]; 2], 0.0);
         for h in &self.held {
-            r = r + h.ratio;
+            r += h.ratio;
             c = add(c, h.cov);
             f += h.frequency_hz;
         }
@@ -630,9 +565,9 @@ fn phasor_with(c: C, cov: [[f64; 2]; 2]) -> Phasor {
 /// A window's `V₋/V₊` and its covariance (the error of `V₊`, relative `≲ 1e-4`, times
 /// `|V₋/V₊| ≤ a few %` is neglected).
 fn window_unbalance(voltages: &SequencePhasors) -> (C, [[f64; 2]; 2]) {
-    let (vp, vn) = (C::of(&voltages.positive), C::of(&voltages.negative));
+    let (vp, vn) = (of(&voltages.positive), of(&voltages.negative));
     let inv = C::new(1.0, 0.0) / vp;
-    (vn * inv, congruence(inv.matrix(), cov(&voltages.negative)))
+    (vn * inv, congruence(matrix(inv), cov(&voltages.negative)))
 }
 
 /// The voltage features of one window from the current and voltage sequence phasors (fitted
@@ -646,10 +581,10 @@ pub fn voltage_features(
     circuit: &NegativeSequenceCircuit,
 ) -> VoltageFeatures {
     let f = currents.frequency_hz;
-    let (ip, vp) = (C::of(&currents.positive), C::of(&voltages.positive));
+    let (ip, vp) = (of(&currents.positive), of(&voltages.positive));
     let yp = ip / vp;
     let slip = circuit.slip_from_admittance(f, [yp.re, yp.im]);
-    let own = (C::of(&voltages.negative), cov(&voltages.negative));
+    let own = (of(&voltages.negative), cov(&voltages.negative));
     let mut v = features_at(
         currents,
         voltages,
@@ -678,8 +613,8 @@ fn features_with_unbalance(
     (r, c_r): (C, [[f64; 2]; 2]),
     windows: usize,
 ) -> VoltageFeatures {
-    let vp = C::of(&voltages.positive);
-    let vn = (r * vp, congruence(vp.matrix(), c_r));
+    let vp = of(&voltages.positive);
+    let vn = (r * vp, congruence(matrix(vp), c_r));
     let mut v = features_at(
         currents,
         voltages,
@@ -705,30 +640,30 @@ fn features_at(
     (vn, c_vn): (C, [[f64; 2]; 2]),
 ) -> VoltageFeatures {
     let f = currents.frequency_hz;
-    let (ip, im) = (C::of(&currents.positive), C::of(&currents.negative));
-    let vp = C::of(&voltages.positive);
-    let y = circuit.negative_at(vp.abs(), f, slip);
+    let (ip, im) = (of(&currents.positive), of(&currents.negative));
+    let vp = of(&voltages.positive);
+    let y = circuit.negative_at(vp.norm(), f, slip);
     let k = C::new(circuit.asymmetry[0], circuit.asymmetry[1]);
     let expected = y * vn + k * ip;
-    let c_expected = congruence(y.matrix(), c_vn);
+    let c_expected = congruence(matrix(y), c_vn);
     let d = im - expected;
     let c_d = add(cov(&currents.negative), c_expected);
     // ΔI₋ |V₊| / (V₊ |I₊|).
-    let turn = C::polar(1.0 / ip.abs(), -vp.arg());
+    let turn = C::from_polar(1.0 / ip.norm(), -vp.arg());
     let ratio = d * turn;
-    let c_ratio = congruence(turn.matrix(), c_d);
+    let c_ratio = congruence(matrix(turn), c_d);
     let se = (0.5 * (c_ratio[0][0] + c_ratio[1][1])).max(0.0).sqrt();
-    let residual_z = if se > 0.0 { ratio.abs() / se } else { 0.0 };
+    let residual_z = if se > 0.0 { ratio.norm() / se } else { 0.0 };
     // The 2f component of the modulus √1.5 |I₊ e^{jωn} + conj(I₋) e^{−jωn}| is
     // Re(√1.5 I₊ I₋ / |I₊| e^{j2ωn}) to first order (docs/design.md §1.5).
-    let ripple = |i2: C| (ip * i2).scale(1.5f64.sqrt() / ip.abs());
+    let ripple = |i2: C| (ip * i2).scale(1.5f64.sqrt() / ip.norm());
     let expected_ripple = ripple(expected);
     let coherent = (twice_supply.frequency_hz - 2.0 * f).abs() <= 1e-9 * f;
-    let measured = C::polar(twice_supply.amplitude, twice_supply.phase_rad);
+    let measured = C::from_polar(twice_supply.amplitude, twice_supply.phase_rad);
     let ripple_residual = if coherent {
-        (measured - expected_ripple).abs()
+        (measured - expected_ripple).norm()
     } else {
-        (twice_supply.amplitude - expected_ripple.abs()).abs()
+        (twice_supply.amplitude - expected_ripple.norm()).abs()
     };
     let mean = if modulus_mean > 0.0 {
         modulus_mean
@@ -743,7 +678,7 @@ fn features_at(
         residual: Phasor::new(d.re, d.im, c_d),
         residual_ratio: Phasor::new(ratio.re, ratio.im, c_ratio),
         residual_z,
-        ripple_expected_rel: expected_ripple.abs() / mean,
+        ripple_expected_rel: expected_ripple.norm() / mean,
         ripple_residual_rel: ripple_residual / mean,
         unbalance: Phasor::default(),
         unbalance_windows: 1,

@@ -106,7 +106,8 @@
 //! not at all; `-`, FIFOs and devices are written directly), and the file readers refuse an
 //! input that is not a regular file with [`motordiag_output::check_input_file`]: file safety
 //! is that crate's job, not MCAP's. The [`csv`] module reads phase currents (and voltages)
-//! from the CSV files of oscilloscopes and DAQs.
+//! from the CSV files of oscilloscopes and DAQs, and imports them into checked logs
+//! ([`csv::import`]).
 //!
 //! ## Example
 //!

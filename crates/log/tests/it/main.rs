@@ -18,6 +18,7 @@ mod checks;
 mod conformance;
 mod csv;
 mod footer;
+mod import;
 mod interop;
 mod roundtrip;
 mod streaming;

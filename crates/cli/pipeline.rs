@@ -1,7 +1,7 @@
 //! The CLI's glue: progress bars, argument types and the model a command runs with.
 
 use std::path::Path;
-use std::sync::LazyLock;
+use std::sync::{Arc, LazyLock};
 
 use anyhow::Result;
 use clap::builder::PossibleValue;
@@ -44,13 +44,13 @@ pub fn parse_fields(s: &str) -> anyhow::Result<motordiag_log::FieldNames> {
 }
 
 /// A model file given, or the built-in model; searching the supply over `search` if given.
-pub fn load_model(path: Option<&Path>, search: Option<(f64, f64)>) -> Result<DiagnosisModel> {
+pub fn load_model(path: Option<&Path>, search: Option<(f64, f64)>) -> Result<Arc<DiagnosisModel>> {
     let model = match path {
-        Some(p) => DiagnosisModel::from_path(p)?,
+        Some(p) => Arc::new(DiagnosisModel::from_path(p)?),
         None => DiagnosisModel::builtin(),
     };
     Ok(match search {
-        Some(range) => model.with_supply_search(range)?,
+        Some(range) => Arc::new(Arc::unwrap_or_clone(model).with_supply_search(range)?),
         None => model,
     })
 }

@@ -1,19 +1,19 @@
 //! Arbitrary bytes through the whole diagnosis (`motordiag diagnose` without the file): the
 //! reader, its checks, the feature extraction and the built-in model. It writes nothing; it
 //! must return a verdict or an error, never panic, hang or allocate without bound, and every
-//! verdict must be well formed. `crates/experiment/tests/it/fuzz_diagnose.rs` runs the same
+//! verdict must be well formed. `crates/diagnose/tests/it/fuzz_diagnose.rs` runs the same
 //! function over the conformance files and corrupted logs without cargo-fuzz.
 #![no_main]
 
-use std::sync::LazyLock;
+use std::sync::{Arc, LazyLock};
 
 use libfuzzer_sys::fuzz_target;
 use motordiag_diagnose::DiagnosisModel;
 
-static MODEL: LazyLock<DiagnosisModel> = LazyLock::new(DiagnosisModel::builtin);
+static MODEL: LazyLock<Arc<DiagnosisModel>> = LazyLock::new(DiagnosisModel::builtin);
 
 fuzz_target!(|data: &[u8]| {
-    if let Ok(v) = motordiag_experiment::diagnose_bytes(&MODEL, data, "input.mcap") {
+    if let Ok(v) = motordiag_diagnose::diagnose_bytes(data, "input.mcap", &MODEL) {
         let verdict = &v.verdict;
         assert_eq!(verdict.per_window.len(), verdict.windows);
         assert!(verdict.decided <= verdict.windows);

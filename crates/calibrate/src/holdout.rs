@@ -55,7 +55,7 @@ pub fn calibrate_with_holdout(
         let decided: Vec<_> = v
             .per_window
             .iter()
-            .filter(|w| w.class_index.is_some())
+            .filter(|w| w.verdict.class().is_some())
             .collect();
         let max_fault_probability = decided
             .iter()

@@ -71,7 +71,7 @@ pub fn run(args: Args) -> Result<()> {
     let logs: Vec<_> = args
         .files
         .iter()
-        .map(|p| motordiag_experiment::read_log(p))
+        .map(|p| motordiag_diagnose::read_log(p))
         .collect::<Result<_, _>>()?;
     let slices: Vec<HealthyLog<'_>> = logs
         .iter()

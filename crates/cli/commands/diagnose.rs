@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 
+use motordiag_diagnose::FileVerdict;
 use motordiag_experiment::render_verdicts;
 
 use crate::commands::Outcome;
@@ -55,8 +56,16 @@ pub struct Args {
 /// Runs `diagnose`; the outcome is the worst file verdict (fault, then cannot tell).
 pub fn run(args: Args) -> Result<Outcome> {
     let model = pipeline::load_model(args.model.as_deref(), args.supply_range_hz)?;
-    // Every file gets its verdict; those that cannot be read are named together at the end.
-    let (verdicts, failed) = motordiag_experiment::diagnose_files(&model, &args.files);
+    // Every file gets its verdict; those that cannot be read are named together at the end,
+    // each with its causes.
+    let mut verdicts = Vec::new();
+    let mut failed = Vec::new();
+    for f in &args.files {
+        match motordiag_diagnose::diagnose_file(f, &model) {
+            Ok(v) => verdicts.push(v),
+            Err(e) => failed.push(format!("{:#}", anyhow::Error::from(e))),
+        }
+    }
     if args.json {
         crate::out::outln!("{}", serde_json::to_string_pretty(&verdicts)?)?;
     } else {
@@ -71,7 +80,7 @@ pub fn run(args: Args) -> Result<Outcome> {
 }
 
 /// Fault if any file reads a fault, else cannot tell if any file cannot tell, else success.
-fn outcome(verdicts: &[motordiag_experiment::FileVerdict]) -> Outcome {
+fn outcome(verdicts: &[FileVerdict]) -> Outcome {
     let kinds: Vec<Option<bool>> = verdicts
         .iter()
         .map(|v| v.verdict.verdict.is_fault())

@@ -203,6 +203,8 @@ fn csv_config(args: &Args) -> anyhow::Result<CsvConfig> {
 }
 
 fn import(args: &Args) -> anyhow::Result<ImportSummary> {
+    // A log motordiag cannot analyse is not written.
+    motordiag_diagnose::check_analysis_rate("--sample-rate-hz", args.sample_rate_hz)?;
     let csv_config = csv_config(args)?;
     let input: Box<dyn Read> = if args.file.as_os_str() == "-" {
         Box::new(std::io::stdin().lock())

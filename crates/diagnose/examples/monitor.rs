@@ -131,7 +131,7 @@ fn flush(
 fn run() -> Result<(), String> {
     let o = parse_args()?;
     let model = match &o.model {
-        Some(p) => DiagnosisModel::from_path(p).map_err(|e| chain(&e))?,
+        Some(p) => std::sync::Arc::new(DiagnosisModel::from_path(p).map_err(|e| chain(&e))?),
         None => DiagnosisModel::builtin(),
     };
     let cfg = DiagnoserConfig {

@@ -11,25 +11,20 @@ use crate::verdict::{
 };
 use crate::DiagnoseError;
 
-/// Estimated supply frequencies this far outside the training range are still accepted (Hz).
-pub const FREQ_MARGIN_HZ: f64 = 2.0;
+/// The default of [`DiagnoserConfig::freq_margin_hz`] (Hz).
+const FREQ_MARGIN_HZ: f64 = 2.0;
 
-/// Sample rates this far (relative) outside the model's training rates are still accepted.
-pub const SAMPLE_RATE_TOLERANCE: f64 = 0.01;
+/// The default of [`DiagnoserConfig::sample_rate_tolerance`].
+const SAMPLE_RATE_TOLERANCE: f64 = 0.01;
 
-/// Sample rates a [`Diagnoser`] takes, Hz: those motordiag imports and analyses
-/// (`motordiag_log::ANALYSIS_RATE_HZ`, the same range): 100 Hz (a few samples per period of
-/// the slowest supply) to 1 MHz (a one-second window holds a million samples per phase).
-/// Beyond it the windows cannot resolve a supply frequency, or grow without bound.
-pub const ANALYSIS_RATE_HZ: std::ops::RangeInclusive<f64> = 100.0..=1_000_000.0;
-
-/// Largest per-phase fit residual (RMS·√2, after the fundamental and its harmonics up to the
-/// 15th are removed) relative to the fundamental for a verdict: a real motor's harmonic
-/// content passes, broadband noise or an unrelated signal does not.
-pub const MAX_RESIDUAL_REL: f64 = 0.10;
+/// The default of [`DiagnoserConfig::max_residual_rel`] for a model that carries no limit of
+/// its own: a real motor's harmonic content passes, broadband noise or an unrelated signal
+/// does not.
+const MAX_RESIDUAL_REL: f64 = 0.10;
 
 /// The largest per-phase fit residual (RMS·√2 after the fundamental and its harmonics)
-/// relative to that phase's fundamental: the generic gate's measure ([`MAX_RESIDUAL_REL`]).
+/// relative to that phase's fundamental: the measure of the generic gate
+/// ([`DiagnoserConfig::max_residual_rel`] on a model without a limit of its own).
 fn residual_rel(f: &WindowFeatures) -> f64 {
     f.supply
         .phases
@@ -59,18 +54,53 @@ pub fn window_residual_rel(f: &WindowFeatures) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Settings of a [`Diagnoser`].
+/// Settings of a [`Diagnoser`]: every threshold of the diagnosis that a user may want to
+/// move, with the defaults `motordiag diagnose` uses. Checked ([`check`](Self::check)) before
+/// any diagnoser runs on it, as linfa's `ParamGuard`: [`Diagnoser::with_config`] refuses a
+/// config out of range with [`DiagnoseError::BadConfig`].
+///
+/// ```
+/// use motordiag_diagnose::{DiagnoserConfig, DiagnoseError};
+///
+/// // A stricter service: a window reads fault only when the fault classes together are at
+/// // least 90 % probable; 5 consecutive fault windows flag the log.
+/// let mut cfg = DiagnoserConfig {
+///     fault_probability: Some(0.9),
+///     ..DiagnoserConfig::default()
+/// };
+/// cfg.rule.min_fault_run = 5;
+/// assert!(cfg.check().is_ok());
+/// cfg.fault_probability = Some(1.5);
+/// assert!(matches!(cfg.check(), Err(DiagnoseError::BadConfig { field: "fault_probability", .. })));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DiagnoserConfig {
-    /// How window verdicts become a log verdict. A model that carries its own decision (one
-    /// trained for one motor, [`crate::MotorDecision`]) sets [`AggregateRule::min_fault_s`]
-    /// from it.
+    /// How window verdicts become a log verdict (`docs/design.md` §5: 3 consecutive fault
+    /// windows, or most windows). A model that carries its own decision (one trained for one
+    /// motor, [`crate::MotorDecision`]) sets [`AggregateRule::min_fault_s`] from it.
     pub rule: AggregateRule,
     /// Windows in the rolling verdict ([`Diagnoser::rolling`]).
     pub rolling_windows: usize,
     /// Extract the windows one push completes in parallel on rayon's pool (default: on the
     /// calling thread; an embedder owns its threads).
     pub parallel: bool,
+    /// Estimated supply frequencies this far outside the model's training range are still
+    /// classified (Hz, ≥ 0; default 2).
+    pub freq_margin_hz: f64,
+    /// Sample rates this far (relative, in [0, 1)) outside the model's training rates are
+    /// still classified (default 0.01): the AMI lags, the noise bandwidth and aliasing change
+    /// with the rate.
+    pub sample_rate_tolerance: f64,
+    /// The largest fit residual (RMS·√2 after the fundamental and its harmonics, worst phase,
+    /// relative to the fundamental) a window may show and still be classified, above 0. `None`
+    /// (the default): the model's own limit where it has one
+    /// ([`crate::ModelMeta::max_residual_rel`]), else 0.10.
+    pub max_residual_rel: Option<f64>,
+    /// A window reads fault when the fault classes together have at least this probability
+    /// (1 − P(healthy)), in (0, 1); the class is then the most probable fault class. `None`
+    /// (the default): the model's own threshold where it has one
+    /// ([`crate::MotorDecision::fault_probability`]), else the most probable class.
+    pub fault_probability: Option<f64>,
 }
 
 impl Default for DiagnoserConfig {
@@ -79,7 +109,58 @@ impl Default for DiagnoserConfig {
             rule: AggregateRule::default(),
             rolling_windows: 10,
             parallel: false,
+            freq_margin_hz: FREQ_MARGIN_HZ,
+            sample_rate_tolerance: SAMPLE_RATE_TOLERANCE,
+            max_residual_rel: None,
+            fault_probability: None,
         }
+    }
+}
+
+impl DiagnoserConfig {
+    /// Checks every field's range; the first one out of it is the error
+    /// ([`DiagnoseError::BadConfig`]).
+    pub fn check(&self) -> Result<&Self, DiagnoseError> {
+        let bad = |field, value: f64, expected| {
+            Err(DiagnoseError::BadConfig {
+                field,
+                value,
+                expected,
+            })
+        };
+        if self.rule.min_fault_run == 0 {
+            return bad("rule.min_fault_run", 0.0, "at least 1 window");
+        }
+        if let Some(s) = self.rule.min_fault_s {
+            if !(s.is_finite() && (0.0..=crate::MAX_WINDOW_S).contains(&s)) {
+                return bad("rule.min_fault_s", s, "0 to 600 s");
+            }
+        }
+        if !(self.freq_margin_hz.is_finite() && self.freq_margin_hz >= 0.0) {
+            return bad(
+                "freq_margin_hz",
+                self.freq_margin_hz,
+                "finite and at least 0 Hz",
+            );
+        }
+        if !(0.0..1.0).contains(&self.sample_rate_tolerance) {
+            return bad(
+                "sample_rate_tolerance",
+                self.sample_rate_tolerance,
+                "in [0, 1)",
+            );
+        }
+        if let Some(r) = self.max_residual_rel {
+            if !(r.is_finite() && r > 0.0) {
+                return bad("max_residual_rel", r, "finite and above 0");
+            }
+        }
+        if let Some(p) = self.fault_probability {
+            if !(p > 0.0 && p < 1.0) {
+                return bad("fault_probability", p, "in (0, 1)");
+            }
+        }
+        Ok(self)
     }
 }
 
@@ -118,31 +199,37 @@ pub struct Diagnoser<'m> {
 impl<'m> Diagnoser<'m> {
     /// A diagnoser for samples at `sample_rate_hz`, with the default settings.
     ///
-    /// Errors when the rate lies outside [`ANALYSIS_RATE_HZ`]
+    /// Errors when the rate lies outside [`crate::ANALYSIS_RATE_HZ`]
     /// ([`DiagnoseError::RateOutOfRange`]), or the model's features cannot be computed at
     /// this rate (a window too short for the frequency search or the AMI lags). A rate
     /// outside those of the model's
-    /// training logs ([`SAMPLE_RATE_TOLERANCE`]) is no error: every window then says
+    /// training logs ([`DiagnoserConfig::sample_rate_tolerance`]) is no error: every window then says
     /// "cannot tell" ([`CannotTell::OutsideSampleRate`]).
     pub fn new(model: &'m DiagnosisModel, sample_rate_hz: f64) -> Result<Self, DiagnoseError> {
         Self::with_config(model, sample_rate_hz, DiagnoserConfig::default())
     }
 
-    /// A diagnoser with explicit settings.
+    /// A diagnoser with explicit settings; errors as [`new`](Self::new), and with
+    /// [`DiagnoseError::BadConfig`] when a setting is out of range
+    /// ([`DiagnoserConfig::check`]).
     pub fn with_config(
         model: &'m DiagnosisModel,
         sample_rate_hz: f64,
         cfg: DiagnoserConfig,
     ) -> Result<Self, DiagnoseError> {
+        cfg.check()?;
         // First: every buffer below is sized by the rate.
-        if !ANALYSIS_RATE_HZ.contains(&sample_rate_hz) {
-            return Err(DiagnoseError::RateOutOfRange { sample_rate_hz });
+        if !crate::ANALYSIS_RATE_HZ.contains(&sample_rate_hz) {
+            return Err(DiagnoseError::RateOutOfRange {
+                what: None,
+                sample_rate_hz,
+            });
         }
         let spec = model.features();
         // Every feature changes with the rate: the AMI lags are counted in samples, the
         // ripple and noise statistics with the noise bandwidth, aliasing with the harmonics.
         let outside = model.sample_rate_range_hz().and_then(|(lo, hi)| {
-            let tol = SAMPLE_RATE_TOLERANCE;
+            let tol = cfg.sample_rate_tolerance;
             (sample_rate_hz < lo * (1.0 - tol) || sample_rate_hz > hi * (1.0 + tol)).then_some(
                 CannotTell::OutsideSampleRate {
                     sample_rate_hz,
@@ -153,12 +240,12 @@ impl<'m> Diagnoser<'m> {
         });
         let ex = spec.extractor(sample_rate_hz)?;
         if ex.window_len() > crate::model::MAX_WINDOW_SAMPLES {
-            return Err(DiagnoseError::SampleRate(format!(
-                "a window of the model {} holds {} samples at {sample_rate_hz} Hz, more than the {} a window may hold; is the sample rate right?",
-                model.source(),
-                ex.window_len(),
-                crate::model::MAX_WINDOW_SAMPLES
-            )));
+            return Err(DiagnoseError::WindowTooLong {
+                source_name: model.source().to_string(),
+                samples: ex.window_len(),
+                sample_rate_hz,
+                max: crate::model::MAX_WINDOW_SAMPLES,
+            });
         }
         let window_s = ex.window_len() as f64 / sample_rate_hz;
         let hop_s = ex.hop() as f64 / sample_rate_hz;
@@ -222,8 +309,10 @@ impl<'m> Diagnoser<'m> {
     }
 
     /// Appends samples of the three phases (equal lengths, any length) and returns the
-    /// verdicts of the windows they complete, in order. Errors only when the lengths differ
-    /// (then nothing is appended), and when the model uses the voltage features
+    /// verdicts of the windows they complete, in order. Errors (and then nothing is
+    /// appended) when the lengths differ, when a sample is too large to analyse
+    /// ([`DiagnoseError::TooLarge`], [`crate::check_magnitudes`]: the refusal `motordiag
+    /// diagnose` gives a file), and when the model uses the voltage features
     /// ([`DiagnoseError::NoVoltages`]; use [`push_with_voltages`](Self::push_with_voltages)).
     pub fn push(
         &mut self,
@@ -249,6 +338,7 @@ impl<'m> Diagnoser<'m> {
                 source_name: self.model.source().to_string(),
             });
         }
+        crate::check_magnitudes(self.samples, [ia, ib, ic], None)?;
         self.scratch.clear();
         self.stream
             .push_into([ia, ib, ic], &mut self.scratch)
@@ -257,7 +347,8 @@ impl<'m> Diagnoser<'m> {
     }
 
     /// [`push`](Self::push) with the phase voltages of the same samples. A current-only
-    /// model ignores them.
+    /// model ignores them, but not their magnitudes: voltages too large to analyse are
+    /// refused as currents are.
     pub fn push_with_voltages(
         &mut self,
         currents: [&[f64]; 3],
@@ -275,6 +366,7 @@ impl<'m> Diagnoser<'m> {
         voltages: [&[f64]; 3],
         out: &mut Vec<WindowVerdict>,
     ) -> Result<(), DiagnoseError> {
+        crate::check_magnitudes(self.samples, currents, Some(voltages))?;
         self.scratch.clear();
         self.stream
             .push_into_with_voltages(currents, voltages, &mut self.scratch)
@@ -371,7 +463,6 @@ impl<'m> Diagnoser<'m> {
             ripple_2f_rel: None,
             verdict: Verdict::cannot_tell(reason),
             probabilities: Vec::new(),
-            class_index: None,
         };
         let f = match &w.outcome {
             Ok(f) => f,
@@ -395,24 +486,19 @@ impl<'m> Diagnoser<'m> {
         };
         let supply_hz = f.supply.frequency_hz;
         let ripple = f.ripple_2f_rel();
-        let judged = |verdict, probabilities, class_index| WindowVerdict {
+        let judged = |verdict, probabilities| WindowVerdict {
             start_s,
             duration_s,
             supply_hz: Some(supply_hz),
             ripple_2f_rel: Some(ripple),
             verdict,
             probabilities,
-            class_index,
         };
         if let Some(reason) = &self.outside {
-            return Ok(judged(
-                Verdict::cannot_tell(reason.clone()),
-                Vec::new(),
-                None,
-            ));
+            return Ok(judged(Verdict::cannot_tell(reason.clone()), Vec::new()));
         }
         if let Some(reason) = self.gate(f) {
-            return Ok(judged(Verdict::cannot_tell(reason), Vec::new(), None));
+            return Ok(judged(Verdict::cannot_tell(reason), Vec::new()));
         }
         // A feature that is not finite (the voltage features of a window whose voltages gave
         // none) would come out of the classifier as a NaN probability: no verdict.
@@ -425,7 +511,6 @@ impl<'m> Diagnoser<'m> {
                     cause: format!("feature {name} is {}", x[i]),
                 }),
                 Vec::new(),
-                None,
             ));
         }
         let p = self
@@ -433,10 +518,15 @@ impl<'m> Diagnoser<'m> {
             .classifier()
             .predict(&x)
             .map_err(DiagnoseError::Classify)?;
-        let (class, probability) = match self.model.meta().decision {
-            // A motor's own decision: fault when the fault classes together pass its
-            // threshold, the class then the most probable fault class.
-            Some(d) if p.probabilities.len() == self.model.class_names().len() => {
+        // The threshold on the fault classes together: the config's, else the model's own.
+        let threshold =
+            self.cfg
+                .fault_probability
+                .or(self.model.meta().decision.map(|d| d.fault_probability));
+        let (class, probability) = match threshold {
+            // Fault when the fault classes together pass the threshold, the class then the
+            // most probable fault class.
+            Some(threshold) if p.probabilities.len() == self.model.class_names().len() => {
                 let h = self.model.healthy_class();
                 let healthy = p.probabilities[h];
                 let top_fault = p
@@ -448,28 +538,35 @@ impl<'m> Diagnoser<'m> {
                 // The verdict's probability is the one the threshold is on: that of a fault
                 // (all fault classes together), or of healthy.
                 match top_fault {
-                    Some((c, _)) if 1.0 - healthy >= d.fault_probability => (c, 1.0 - healthy),
+                    Some((c, _)) if 1.0 - healthy >= threshold => (c, 1.0 - healthy),
                     _ => (h, healthy),
                 }
             }
             _ => (p.class, p.confidence()),
         };
-        if !(0.0..=1.0).contains(&probability) {
-            return Ok(judged(
-                Verdict::cannot_tell(CannotTell::Unreadable {
-                    cause: format!("the classifier gave a probability of {probability}"),
-                }),
+        let unreadable = |cause| {
+            Ok(judged(
+                Verdict::cannot_tell(CannotTell::Unreadable { cause }),
                 Vec::new(),
-                None,
+            ))
+        };
+        if !(0.0..=1.0).contains(&probability) {
+            return unreadable(format!(
+                "the classifier gave a probability of {probability}"
             ));
         }
-        let verdict = Verdict::of_class(self.model, class, probability);
+        let Some(verdict) = Verdict::of_class(self.model, class, probability) else {
+            return unreadable(format!(
+                "the classifier gave class {class} of a model with {}",
+                self.model.class_names().len()
+            ));
+        };
         let probabilities = if p.probabilities.is_empty() {
             p.scores
         } else {
             p.probabilities
         };
-        Ok(judged(verdict, probabilities, Some(class)))
+        Ok(judged(verdict, probabilities))
     }
 
     /// Why the window's features are not to be classified, if they are not.
@@ -498,16 +595,20 @@ impl<'m> Diagnoser<'m> {
             });
         }
         let (lo, hi) = self.model.supply_range_hz();
-        if supply_hz < lo - FREQ_MARGIN_HZ || supply_hz > hi + FREQ_MARGIN_HZ {
+        let margin = self.cfg.freq_margin_hz;
+        if supply_hz < lo - margin || supply_hz > hi + margin {
             return Some(CannotTell::OutsideSupplyRange {
                 supply_hz,
                 trained_min_hz: lo,
                 trained_max_hz: hi,
             });
         }
+        // The model's own measure where it has a limit of its own (a motor's: against the
+        // mean fundamental too), the generic one otherwise; the config's limit first.
         match self.model.meta().max_residual_rel {
             // A motor's own limit: what its healthy logs showed, with a margin.
-            Some(limit) => {
+            Some(own) => {
+                let limit = self.cfg.max_residual_rel.unwrap_or(own);
                 let residual_rel = window_residual_rel(f);
                 if residual_rel > limit {
                     return Some(CannotTell::UnlikeHealthy {
@@ -517,11 +618,12 @@ impl<'m> Diagnoser<'m> {
                 }
             }
             None => {
+                let limit = self.cfg.max_residual_rel.unwrap_or(MAX_RESIDUAL_REL);
                 let residual_rel = residual_rel(f);
-                if residual_rel > MAX_RESIDUAL_REL {
+                if residual_rel > limit {
                     return Some(CannotTell::Distorted {
                         residual_rel,
-                        limit: MAX_RESIDUAL_REL,
+                        limit,
                     });
                 }
             }
@@ -567,7 +669,7 @@ mod tests {
             outcome: Ok(f),
         };
         let read = diag.judge(&window(good.clone())).unwrap();
-        assert!(read.class_index.is_some(), "{read:?}");
+        assert!(read.verdict.class().is_some(), "{read:?}");
         let mut bad = good;
         bad.rms_imbalance = f64::NAN;
         bad.ami.values.iter_mut().for_each(|v| *v = f64::NAN);

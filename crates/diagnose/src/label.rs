@@ -108,17 +108,6 @@ impl ClassLabel {
     }
 }
 
-/// Formats a float compactly: at most 6 decimals, trailing zeros removed (`0.5`, `5`).
-pub fn trim_float(x: f64) -> String {
-    let s = format!("{x:.6}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" {
-        "0".into()
-    } else {
-        s.to_string()
-    }
-}
-
 impl fmt::Display for ClassLabel {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -131,7 +120,7 @@ impl fmt::Display for ClassLabel {
                     write!(f, "{p}:")?;
                 }
                 match severity_pct {
-                    Some(s) => write!(f, "mu{}", trim_float(*s)),
+                    Some(s) => write!(f, "mu{}", motordiag_features::trim_float(*s)),
                     None => f.write_str("fault"),
                 }
             }

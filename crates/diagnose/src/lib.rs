@@ -17,9 +17,16 @@
 //!   lies outside the model's training range or on the edge of the searched range, when the
 //!   log's sample rate lies outside the training logs' rates, or when the currents are too
 //!   distorted for the fit.
-//! - [`aggregate`]: a log is flagged faulty when a sustained run of fault windows appears
-//!   (so a fault switched in partway through a recording is found, with its onset), or when
-//!   fault windows are the majority.
+//! - [`DiagnoserConfig`]: every threshold (the supply margin, the sample-rate tolerance, the
+//!   distortion gate, a fault-probability threshold, the log rule [`AggregateRule`]: a log is
+//!   flagged faulty when a sustained run of fault windows appears, so a fault switched in
+//!   partway through a recording is found with its onset, or when fault windows are the
+//!   majority), checked before a diagnoser runs on it.
+//! - [`file`] (cargo feature `mcap`, on by default): a file in, a verdict out.
+//!   [`diagnose_file`] reads an MCAP log streamed, with the refusals `motordiag diagnose`
+//!   gives (a rate out of range, one that changes or contradicts its declaration, samples too
+//!   large to analyse); the [`Diagnoser`] itself refuses the last two kinds whatever the
+//!   samples come from. Without the feature the crate builds no log reader (and no C code).
 //!
 //! The JSON of [`WindowVerdict`] and [`LogVerdict`] (serde) is what `motordiag diagnose
 //! --json` prints.
@@ -64,26 +71,42 @@
 //! ```
 
 pub mod channels;
+mod checks;
 mod diagnoser;
 mod error;
+#[cfg(feature = "mcap")]
+pub mod file;
 mod label;
 mod model;
 mod verdict;
 
-pub use diagnoser::{
-    window_residual_rel, Diagnoser, DiagnoserConfig, ANALYSIS_RATE_HZ, FREQ_MARGIN_HZ,
-    MAX_RESIDUAL_REL, SAMPLE_RATE_TOLERANCE,
+pub use checks::{
+    check_analysis_rate, check_magnitudes, ANALYSIS_RATE_HZ, MAX_CURRENT_A, MAX_VOLTAGE_V,
 };
+pub use diagnoser::{window_residual_rel, Diagnoser, DiagnoserConfig};
 pub use error::DiagnoseError;
-pub use label::{trim_float, ClassLabel, Phase};
+#[cfg(feature = "mcap")]
+pub use file::{diagnose_bytes, diagnose_file, diagnose_file_with, read_log, FileVerdict};
+pub use label::{ClassLabel, Phase};
 pub use model::{
     DiagnosisModel, FeatureSpec, ModelMeta, MotorDecision, BUILTIN_MODEL_JSON,
     DEFAULT_SUPPLY_RANGE_HZ, MAX_WINDOW_S, MAX_WINDOW_SAMPLES,
 };
-pub use motordiag_features::readable;
-pub use verdict::{
-    aggregate, aggregate_with_hop, AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict,
+pub use verdict::{AggregateRule, CannotTell, LogVerdict, Verdict, WindowVerdict};
+
+/// The types of the crates below that this crate's API names, so that one dependency is
+/// enough: the classifier inside a model ([`Model`]), the feature configuration and the
+/// features of a window, the motor circuit of the voltage features, a mean with its standard
+/// error (in a [`LogVerdict`]), and the number formatting of the messages.
+pub use motordiag_classify::{ClassifyError, Model};
+pub use motordiag_features::{
+    readable, FeatureConfig, FeatureError, FeatureSet, MeanSe, NegativeSequenceCircuit,
+    WindowFeatures,
 };
+/// The log reader's types that [`file`] names: what a log read whole holds, the reader's
+/// error and its warnings.
+#[cfg(feature = "mcap")]
+pub use motordiag_log::{CurrentLog, LogError, ReadOutcome, Warning};
 
 /// The README's Rust snippets, compiled and run as doctests so that they stay true (its
 /// command lines are fenced `sh`, its other blocks `text`: rustdoc skips those).

@@ -2,7 +2,7 @@
 //! features and to know where it may speak.
 
 use std::path::Path;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 use motordiag_classify::{Model, ModelFile};
 use motordiag_features::{
@@ -112,7 +112,7 @@ pub struct ModelMeta {
     /// relative to the mean fundamental of the three: [`crate::window_residual_rel`]) a
     /// window may show and still be classified: for a model
     /// of one motor, what its own healthy logs showed with a margin (`docs/design.md`
-    /// §10.4); absent, the generic [`crate::MAX_RESIDUAL_REL`].
+    /// §10.4); absent, the generic limit of [`crate::DiagnoserConfig::max_residual_rel`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_residual_rel: Option<f64>,
     /// The largest zero sequence |I₀|/|I₊| a window may show (its sensors' gain mismatch):
@@ -159,13 +159,16 @@ pub struct DiagnosisModel {
 
 impl DiagnosisModel {
     /// The built-in model: the paper's 500 W twin, 20–60 Hz, sampled at 1–10 kHz, 0.1–1 %
-    /// noise, an RBF SVM on the physics features (see `models/README.md`).
-    pub fn builtin() -> DiagnosisModel {
-        static BUILTIN: OnceLock<DiagnosisModel> = OnceLock::new();
+    /// noise, an RBF SVM on the physics features (see `models/README.md`). Parsed once per
+    /// process and shared: every call returns the same model.
+    pub fn builtin() -> Arc<DiagnosisModel> {
+        static BUILTIN: OnceLock<Arc<DiagnosisModel>> = OnceLock::new();
         BUILTIN
             .get_or_init(|| {
-                DiagnosisModel::from_json(BUILTIN_MODEL_JSON, "(built-in)")
-                    .expect("the built-in model is checked by the crate's tests")
+                Arc::new(
+                    DiagnosisModel::from_json(BUILTIN_MODEL_JSON, "(built-in)")
+                        .expect("the built-in model is checked by the crate's tests"),
+                )
             })
             .clone()
     }

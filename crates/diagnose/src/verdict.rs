@@ -4,14 +4,14 @@
 use std::fmt;
 
 use motordiag_features::{mean_se, MeanSe};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::channels::ChannelIssue;
 use crate::label::{ClassLabel, Phase};
 use crate::model::DiagnosisModel;
 
 /// Why a window (or a log) gets no verdict.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum CannotTell {
@@ -127,14 +127,14 @@ impl fmt::Display for CannotTell {
             } => write!(
                 f,
                 "the log is sampled at {} Hz, outside the model's training rates ({}); {CALIBRATE_HINT}",
-                crate::label::trim_float(*sample_rate_hz),
+                motordiag_features::trim_float(*sample_rate_hz),
                 if trained_min_hz == trained_max_hz {
-                    format!("{} Hz", crate::label::trim_float(*trained_min_hz))
+                    format!("{} Hz", motordiag_features::trim_float(*trained_min_hz))
                 } else {
                     format!(
                         "{}-{} Hz",
-                        crate::label::trim_float(*trained_min_hz),
-                        crate::label::trim_float(*trained_max_hz)
+                        motordiag_features::trim_float(*trained_min_hz),
+                        motordiag_features::trim_float(*trained_max_hz)
                     )
                 }
             ),
@@ -193,7 +193,7 @@ impl fmt::Display for CannotTell {
 ///
 /// In JSON the kind is the `verdict` field (`"healthy"`, `"fault"`, `"cannot_tell"`) beside
 /// the variant's fields.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "verdict", rename_all = "snake_case")]
 pub enum Verdict {
     /// No stator inter-turn fault seen.
@@ -235,10 +235,11 @@ impl Verdict {
         }
     }
 
-    /// The verdict of class `class` of `model` with probability `probability`.
-    pub fn of_class(model: &DiagnosisModel, class: usize, probability: f64) -> Self {
-        let name = model.class_names()[class].clone();
-        match model.classes()[class] {
+    /// The verdict of class `class` of `model` with probability `probability` (`None`: the
+    /// model has no such class).
+    pub(crate) fn of_class(model: &DiagnosisModel, class: usize, probability: f64) -> Option<Self> {
+        let name = model.class_names().get(class)?.clone();
+        Some(match model.classes().get(class)? {
             ClassLabel::Healthy => Verdict::Healthy {
                 class: name,
                 probability,
@@ -248,11 +249,11 @@ impl Verdict {
                 severity_pct,
             } => Verdict::Fault {
                 class: name,
-                phase,
-                severity_pct,
+                phase: *phase,
+                severity_pct: *severity_pct,
                 probability,
             },
-        }
+        })
     }
 
     /// The class name, when there is a verdict.
@@ -292,7 +293,7 @@ impl Verdict {
 }
 
 /// The verdict of one analysis window.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WindowVerdict {
     /// Window start (s from the first sample, gaps included).
     pub start_s: f64,
@@ -308,15 +309,12 @@ pub struct WindowVerdict {
     pub verdict: Verdict,
     /// The classifier's probability of every class, in the model's class order (empty when
     /// there is no verdict).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub probabilities: Vec<f64>,
-    /// Class index of the verdict (not serialised).
-    #[serde(skip)]
-    pub class_index: Option<usize>,
 }
 
 /// The verdict over a log, or over the last windows of a stream.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LogVerdict {
     /// The verdict.
     #[serde(flatten)]
@@ -337,7 +335,7 @@ pub struct LogVerdict {
     pub onset_s: Option<f64>,
     /// When the flagging run of fault windows ends before the last window with a verdict
     /// (the fault went away again, or was switched off): its end (s).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_s: Option<f64>,
     /// Mean estimated supply frequency over the readable windows (Hz).
     pub supply_hz: Option<f64>,
@@ -458,21 +456,12 @@ impl AggregateRule {
 /// ones; its onset is the start of the first such run, its class the most frequent fault
 /// class from the onset on. Otherwise it is healthy when any window was decided, and cannot
 /// tell (with the most frequent reason) when none was.
-pub fn aggregate(
-    model: &DiagnosisModel,
-    windows: Vec<WindowVerdict>,
-    duration_s: f64,
-    window_s: f64,
-    rule: &AggregateRule,
-) -> LogVerdict {
-    aggregate_with_hop(model, windows, duration_s, window_s, window_s, rule)
-}
-
-/// [`aggregate`] for windows `hop_s` apart (overlapping when `hop_s < window_s`). With
+///
+/// Windows are `hop_s` apart (overlapping when `hop_s < window_s`). With
 /// [`AggregateRule::min_fault_s`] the onset and end are those of the fault the run stands
 /// for: three quarters into the run's first window, a quarter into its last (a window reads
 /// fault once part of it is faulty, `docs/design.md` §10.7).
-pub fn aggregate_with_hop(
+pub(crate) fn aggregate_with_hop(
     model: &DiagnosisModel,
     windows: Vec<WindowVerdict>,
     duration_s: f64,
@@ -486,7 +475,10 @@ pub fn aggregate_with_hop(
         .then(|| readable.iter().filter_map(|w| w.supply_hz).sum::<f64>() / readable.len() as f64);
     let ripples: Vec<f64> = windows.iter().filter_map(|w| w.ripple_2f_rel).collect();
     let ripple = (!ripples.is_empty()).then(|| mean_se(&ripples));
-    let decided: Vec<&WindowVerdict> = windows.iter().filter(|w| w.class_index.is_some()).collect();
+    let decided: Vec<&WindowVerdict> = windows
+        .iter()
+        .filter(|w| w.verdict.class().is_some())
+        .collect();
     let fault_windows = decided
         .iter()
         .filter(|w| w.verdict.is_fault() == Some(true))
@@ -543,10 +535,10 @@ pub fn aggregate_with_hop(
                     .unwrap_or(model.healthy_class());
                 let voters: Vec<&&WindowVerdict> = from
                     .iter()
-                    .filter(|w| w.class_index == Some(class))
+                    .filter(|w| class_of(model, w) == Some(class))
                     .collect();
                 let probability = mean(voters.iter().map(|w| w.verdict.probability()));
-                let verdict = Verdict::of_class(model, class, probability);
+                let verdict = of_class(model, class, probability);
                 let agreement = voters.len() as f64 / from.len() as f64;
                 // A window reads fault once a share θ of it is faulty: a few per cent of a
                 // large short, about half of a small one. With θ taken as 1/4 the onset is
@@ -581,10 +573,10 @@ pub fn aggregate_with_hop(
                 let h = model.healthy_class();
                 let voters: Vec<&&WindowVerdict> = decided
                     .iter()
-                    .filter(|w| w.class_index == Some(h))
+                    .filter(|w| class_of(model, w) == Some(h))
                     .collect();
                 let probability = mean(voters.iter().map(|w| w.verdict.probability()));
-                let verdict = Verdict::of_class(model, h, probability);
+                let verdict = of_class(model, h, probability);
                 let agreement = voters.len() as f64 / decided.len() as f64;
                 let sentence = format!(
                     "Healthy: no stator inter-turn fault seen in {} of {} windows ({}probability {probability:.2}{}).",
@@ -599,6 +591,23 @@ pub fn aggregate_with_hop(
     };
     out.per_window = windows;
     out
+}
+
+/// The model's index of a window's class (`None`: no verdict). Class names are unique in a
+/// model ([`DiagnosisModel`] checks it on loading), so the name gives the index.
+fn class_of(model: &DiagnosisModel, w: &WindowVerdict) -> Option<usize> {
+    let class = w.verdict.class()?;
+    model.class_names().iter().position(|c| c == class)
+}
+
+/// [`Verdict::of_class`] of a class the aggregation found among the model's own: the most
+/// frequent class of the windows, or the healthy class, always one of the model's.
+fn of_class(model: &DiagnosisModel, class: usize, probability: f64) -> Verdict {
+    Verdict::of_class(model, class, probability).unwrap_or_else(|| {
+        Verdict::cannot_tell(CannotTell::Unreadable {
+            cause: format!("no class {class} in the model"),
+        })
+    })
 }
 
 fn mean(x: impl Iterator<Item = f64>) -> f64 {
@@ -619,7 +628,7 @@ fn most_frequent_class<'a>(
 ) -> Option<usize> {
     let mut votes = vec![0usize; model.class_names().len()];
     for w in windows {
-        if let Some(c) = w.class_index {
+        if let Some(c) = class_of(model, w) {
             if !faults || !model.classes()[c].is_healthy() {
                 votes[c] += 1;
             }
@@ -686,11 +695,11 @@ fn fault_sentence(
     let like = match (severity, phase) {
         (Some(p), Some(ph)) => format!(
             " (like {} % of phase {ph}'s turns shorted through the training fault resistances)",
-            crate::label::trim_float(p)
+            motordiag_features::trim_float(p)
         ),
         (Some(p), None) => format!(
             " (like {} % of one phase's turns shorted through the training fault resistances)",
-            crate::label::trim_float(p)
+            motordiag_features::trim_float(p)
         ),
         (None, Some(ph)) => format!(" on phase {ph}"),
         (None, None) => String::new(),
@@ -704,4 +713,105 @@ fn fault_sentence(
         supply_hz.map(|f| format!("supply {f:.2} Hz, ")).unwrap_or_default(),
         ripple_text(ripple)
     )
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    /// Windows of 1 s, 0.25 s apart, healthy ('.') or fault ('F') of the built-in model's first
+    /// fault class, aggregated by the rule of a motor's model (0.75 s of fault).
+    fn timed(pattern: &str) -> LogVerdict {
+        let model = DiagnosisModel::builtin();
+        let h = model.healthy_class();
+        let fault = (0..model.class_names().len())
+            .find(|&c| c != h)
+            .expect("a fault class");
+        let windows: Vec<WindowVerdict> = pattern
+            .chars()
+            .enumerate()
+            .map(|(i, c)| {
+                let class = if c == 'F' { fault } else { h };
+                WindowVerdict {
+                    start_s: 0.25 * i as f64,
+                    duration_s: 1.0,
+                    supply_hz: Some(50.0),
+                    ripple_2f_rel: Some(0.01),
+                    verdict: Verdict::of_class(&model, class, 0.9).unwrap(),
+                    probabilities: Vec::new(),
+                }
+            })
+            .collect();
+        let rule = AggregateRule {
+            min_fault_s: Some(0.75),
+            ..AggregateRule::default()
+        };
+        let n = windows.len();
+        aggregate_with_hop(&model, windows, 0.25 * n as f64 + 0.75, 1.0, 0.25, &rule)
+    }
+
+    #[test]
+    fn a_motor_models_rule_flags_a_fault_that_comes_and_goes_with_its_onset_and_end() {
+        // Two fault windows stand for 0.5 s: not enough.
+        assert_eq!(timed("....FF.........").verdict.is_fault(), Some(false));
+        // Six windows from the fifth (1.0 s) on, healthy after: onset three quarters into the
+        // first (1.75 s), end a quarter into the last (2.25 + 0.25 = 2.5 s).
+        let v = timed("....FFFFFF.....");
+        assert_eq!(v.verdict.is_fault(), Some(true));
+        assert_eq!(v.onset_s, Some(1.75));
+        assert_eq!(v.end_s, Some(2.5));
+        assert_eq!(
+            v.agreement, 1.0,
+            "the run's own windows vote, not those after it"
+        );
+        // A run reaching the log's end has no end.
+        let v = timed("..........FFFFF");
+        assert_eq!((v.verdict.is_fault(), v.end_s), (Some(true), None));
+        // Scattered single fault windows: neither a run nor a majority.
+        assert_eq!(timed("F.F.F.F........").verdict.is_fault(), Some(false));
+    }
+
+    #[test]
+    fn a_class_the_model_lacks_is_no_verdict_not_a_panic() {
+        let model = DiagnosisModel::builtin();
+        let n = model.class_names().len();
+        assert!(Verdict::of_class(&model, n, 0.9).is_none());
+        assert!(Verdict::of_class(&model, usize::MAX, 0.9).is_none());
+        let v = Verdict::of_class(&model, model.healthy_class(), 0.9).unwrap();
+        assert_eq!(v.is_fault(), Some(false));
+    }
+
+    #[test]
+    fn verdicts_read_back_from_their_json_as_they_were() {
+        let v = timed("....FFFFFF.....");
+        let text = serde_json::to_string(&v).unwrap();
+        let back: LogVerdict = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, v);
+        // Every kind: healthy, fault with its phase and end, cannot tell with its reason.
+        let healthy = timed("...............");
+        let cannot = aggregate_with_hop(
+            &DiagnosisModel::builtin(),
+            Vec::new(),
+            0.5,
+            1.0,
+            1.0,
+            &AggregateRule::default(),
+        );
+        assert!(cannot.verdict.reason().is_some());
+        for v in [healthy, cannot] {
+            let text = serde_json::to_string_pretty(&v).unwrap();
+            let back: LogVerdict = serde_json::from_str(&text).unwrap();
+            assert_eq!(back, v);
+            assert_eq!(serde_json::to_string_pretty(&back).unwrap(), text);
+        }
+        // One window: the ripple's standard error is NaN, `null` in JSON, NaN again.
+        let one = timed("F");
+        let text = serde_json::to_string(&one).unwrap();
+        assert!(text.contains(r#""se":null"#), "{text}");
+        let back: LogVerdict = serde_json::from_str(&text).unwrap();
+        assert!(back.ripple_2f_rel.unwrap().se.is_nan());
+        assert_eq!(serde_json::to_string(&back).unwrap(), text);
+    }
 }

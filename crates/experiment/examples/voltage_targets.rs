@@ -24,11 +24,12 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use motordiag_classify::ClassifierKind;
-use motordiag_diagnose::{trim_float, FeatureSpec, Phase};
+use motordiag_diagnose::{FeatureSpec, Phase};
 use motordiag_experiment::{
     evaluate, motor_circuit, render_evaluation, unbalance_angle_deg, Condition, EvaluateConfig,
     LoadSpec, MotorSpec, NoProgress, Noise, Split,
 };
+use motordiag_features::trim_float;
 use motordiag_features::FeatureSet;
 use motordiag_log::{Compression, Layout};
 

@@ -264,7 +264,7 @@ impl Condition {
 
     /// The twin's configuration for this run.
     pub fn sim_config(&self) -> Result<SimConfig> {
-        motordiag_log::check_analysis_rate("--sample-rate-hz", self.sample_rate_hz)?;
+        motordiag_diagnose::check_analysis_rate("--sample-rate-hz", self.sample_rate_hz)?;
         Ok(SimConfig {
             motor: self.motor.params.clone(),
             supply: Supply {

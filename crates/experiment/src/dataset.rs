@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use motordiag_diagnose::trim_float;
+use motordiag_features::trim_float;
 use motordiag_log::Layout;
 use rayon::prelude::*;
 
@@ -130,7 +130,7 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
         invalid!("--sample-rate-hz: give at least one sample rate");
     }
     for &fs in &args.sample_rate_hz {
-        motordiag_log::check_analysis_rate("--sample-rate-hz", fs)?;
+        motordiag_diagnose::check_analysis_rate("--sample-rate-hz", fs)?;
     }
     if args.loads.is_empty() {
         invalid!("--loads: give at least one load (fan, fan:K or const:T)");

@@ -4,13 +4,13 @@
 use std::io::Write;
 
 use motordiag_classify::ClassifierKind;
-use motordiag_diagnose::{DiagnosisModel, DEFAULT_SUPPLY_RANGE_HZ};
+use motordiag_diagnose::{diagnose_file, DiagnosisModel, DEFAULT_SUPPLY_RANGE_HZ};
 use motordiag_features::FeatureSet;
 
 use crate::{
-    diagnose_file, evaluate, generate, render_evaluation, render_verdicts, train, write_atomic,
-    write_run, Condition, DatasetConfig, EvaluateConfig, LoadSpec, MotorSpec, Noise, Progress,
-    Result, Split, TrainConfig,
+    evaluate, generate, render_evaluation, render_verdicts, train, write_atomic, write_run,
+    Condition, DatasetConfig, EvaluateConfig, LoadSpec, MotorSpec, Noise, Progress, Result, Split,
+    TrainConfig,
 };
 
 /// Runs the demo in `dir` with `seeds` noise seeds per condition, writing its account to
@@ -42,7 +42,7 @@ pub fn run_demo(
         ds.duration_s,
         ds.sample_rate_hz
             .iter()
-            .map(|&fs| motordiag_diagnose::trim_float(fs))
+            .map(|&fs| motordiag_features::trim_float(fs))
             .collect::<Vec<_>>()
             .join(", "),
         data.display()
@@ -119,7 +119,7 @@ pub fn run_demo(
     let model = DiagnosisModel::from_path(&model_path)?;
     let verdicts: Vec<_> = files
         .iter()
-        .map(|f| diagnose_file(&model, f))
+        .map(|f| diagnose_file(f, &model))
         .collect::<Result<_, _>>()?;
     write!(out, "{}", render_verdicts(&verdicts))?;
     Ok(())

@@ -27,7 +27,7 @@ impl LogHead {
 
 /// Reads the first `head(sample_rate_hz)` samples of the log at `path` (currents, their
 /// times and the voltages when it has them), passing over the rest with the reader's checks
-/// (NaN, gaps, a second channel, rate changes) as [`crate::read_log`] does, but keeping
+/// (NaN, gaps, a second channel, rate changes) as [`motordiag_diagnose::read_log`] does, but keeping
 /// only the head: memory is the head plus one chunk, whatever the length of the log. A log
 /// that does not declare its rate is read whole and then cut (its rate is known only from
 /// all its timestamps).
@@ -48,7 +48,10 @@ pub fn read_head(path: &Path, head: impl Fn(f64) -> Result<usize>) -> Result<Log
         };
         let want = match keep {
             Some(k) => k,
-            None => match crate::checks::analysis_rate(path, fs).and_then(|()| head(fs)) {
+            None => match motordiag_diagnose::check_analysis_rate(&path.display().to_string(), fs)
+                .map_err(crate::ExperimentError::from)
+                .and_then(|()| head(fs))
+            {
                 Ok(k) => *keep.insert(k),
                 Err(e) => {
                     failed = Some(e);
@@ -76,7 +79,7 @@ pub fn read_head(path: &Path, head: impl Fn(f64) -> Result<usize>) -> Result<Log
         return Err(e);
     }
     if undeclared {
-        let mut read = crate::read_log(path)?;
+        let mut read = motordiag_diagnose::read_log(path)?;
         let total_samples = read.log.len() as u64;
         let n = head(read.log.sample_rate_hz)?.min(read.log.len());
         let l = &mut read.log;
@@ -95,9 +98,9 @@ pub fn read_head(path: &Path, head: impl Fn(f64) -> Result<usize>) -> Result<Log
         });
     }
     let outcome = outcome.context_with(|| format!("reading currents from {}", path.display()))?;
-    crate::checks::steady_rate(path, &outcome.warnings)?;
-    crate::checks::analysis_rate(path, outcome.sample_rate_hz)?;
-    crate::checks::magnitudes(
+    motordiag_diagnose::file::check_steady_rate(path, &outcome.warnings)?;
+    motordiag_diagnose::check_analysis_rate(&path.display().to_string(), outcome.sample_rate_hz)?;
+    motordiag_diagnose::check_magnitudes(
         0,
         [&log.ia, &log.ib, &log.ic],
         volts.as_ref().map(|[a, b, c]| [a.as_slice(), b, c]),

@@ -11,13 +11,13 @@
 //!   [`motordiag_diagnose::DiagnosisModel`].
 //! - [`evaluate`]: Table 1 of a run ([`EvaluateConfig`]), confusion matrices and the
 //!   detectability map, on grouped splits.
-//! - [`diagnose_file`], [`file_windows`]: one log streamed through the diagnosis or the
-//!   feature extraction, so that memory does not grow with its length.
+//! - [`file_windows`]: one log streamed through the feature extraction, so that memory does
+//!   not grow with its length (the diagnosis of a file is
+//!   [`motordiag_diagnose::diagnose_file`], with the same refusals).
 //!
 //! Long loops report through a [`Progress`] (a progress bar lives in the caller);
 //! [`NoProgress`] ignores it.
 
-mod checks;
 mod condition;
 mod dataset;
 mod demo;
@@ -25,15 +25,13 @@ mod error;
 mod evaluate;
 mod head;
 mod manifest;
-mod memory;
 mod pipeline;
 mod simwrite;
-mod stream;
+mod verdicts;
 
 use std::io::Write as _;
 use std::path::Path;
 
-pub use checks::{MAX_CURRENT_A, MAX_VOLTAGE_V};
 pub use condition::{
     software_record, voltage_noise_pct, write_sim_csv, Condition, LoadSpec, MotorSpec, Noise,
     CONDITION_RECORD, DEFAULT_VOLTAGE_NOISE_PCT, MOTOR_RECORD, SOFTWARE_RECORD,
@@ -49,18 +47,14 @@ pub use evaluate::{
 };
 pub use head::{read_head, LogHead};
 pub use manifest::{Entry, Manifest, CONDITION_COLUMNS};
-pub use memory::diagnose_bytes;
 pub use pipeline::{
-    build_dataset, classifier_config, diagnose_with_voltages, feature_set_name, feature_spec,
-    log_circuit, log_windows, log_windows_with_voltages, manifest_windows, manifest_windows_rates,
+    build_dataset, classifier_config, feature_set_name, feature_spec, file_windows, log_circuit,
+    log_windows, log_windows_with_voltages, manifest_windows, manifest_windows_rates,
     manifest_windows_voltages, model_meta, motor_circuit, too_short, train, LogFeatures, RowOrigin,
     TrainConfig, FEATURE_SETS,
 };
 pub use simwrite::{simulate_to_files, McapTarget, SIM_CHUNK_SAMPLES};
-pub use stream::{
-    diagnose_file, diagnose_files, diagnose_log, file_windows, read_log, render_verdicts,
-    stream_batches, stream_batches_with_voltages, FileVerdict, Streamed,
-};
+pub use verdicts::render_verdicts;
 
 /// Hears of the progress of a long loop (over runs or logs); called from worker threads.
 pub trait Progress: Sync {

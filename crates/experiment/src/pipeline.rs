@@ -4,10 +4,10 @@
 use std::path::{Path, PathBuf};
 
 use motordiag_classify::{ClassifierConfig, ClassifierKind, Dataset};
-use motordiag_diagnose::{DiagnosisModel, FeatureSpec, ModelMeta};
+use motordiag_diagnose::{read_log, DiagnosisModel, FeatureSpec, ModelMeta};
 use motordiag_features::{
     FeatureConfig, FeatureExtractor, FeatureSet, NegativeSequenceCircuit, SpeedRipple,
-    WindowFeatures,
+    WindowFeatures, WindowStream,
 };
 use motordiag_log::{CurrentLog, ReadOutcome};
 use motordiag_twin::{Load, MotorParams};
@@ -16,7 +16,6 @@ use rayon::prelude::*;
 use crate::condition::{LoadSpec, MotorSpec, CONDITION_RECORD, MOTOR_RECORD};
 use crate::error::{invalid, Context, Result};
 use crate::manifest::Manifest;
-use crate::stream::read_log;
 use crate::{ExperimentError, Progress};
 
 /// The feature extractor for logs at `sample_rate_hz`.
@@ -128,34 +127,6 @@ pub fn log_windows_with_voltages(
     Ok(windows)
 }
 
-/// Diagnoses a log read whole with a model on the voltage features; `name` names it. Refuses
-/// a log without voltages (the diagnoser's [`motordiag_diagnose::DiagnoseError::NoVoltages`]).
-pub fn diagnose_with_voltages(
-    model: &DiagnosisModel,
-    read: &ReadOutcome,
-    name: &str,
-) -> Result<crate::FileVerdict> {
-    let log = &read.log;
-    let mut d = motordiag_diagnose::Diagnoser::with_config(
-        model,
-        log.sample_rate_hz,
-        motordiag_diagnose::DiagnoserConfig {
-            parallel: true,
-            ..Default::default()
-        },
-    )
-    .context_with(|| format!("diagnosing {name}"))?;
-    let currents = [&log.ia[..], &log.ib[..], &log.ic[..]];
-    match &read.voltages {
-        Some([va, vb, vc]) => d.push_with_voltages(currents, [va, vb, vc])?,
-        None => d.push(&log.ia, &log.ib, &log.ic)?,
-    };
-    Ok(crate::FileVerdict {
-        path: name.to_string(),
-        verdict: d.finish(),
-    })
-}
-
 /// [`manifest_windows_rates`] with the voltage features: every log must have voltages and a
 /// motor record; each log's windows are extracted against its own motor's circuit
 /// ([`log_circuit`]), returned per log. `set` decides whether the AMI is computed too.
@@ -221,6 +192,44 @@ pub fn too_short(samples: u64, fs: f64, window_len: usize) -> ExperimentError {
         samples as f64 / fs,
         window_len as f64 / fs
     ))
+}
+
+/// The feature windows of the log at `path` with `spec`, and its sample rate: streamed when
+/// the log declares its rate, read whole otherwise.
+///
+/// # Errors
+/// An unreadable log, a failed window (with its start sample), a log shorter than a window.
+pub fn file_windows(path: &Path, spec: &FeatureSpec) -> Result<(Vec<WindowFeatures>, f64)> {
+    let mut windows = Vec::new();
+    let mut stream: Option<WindowStream> = None;
+    let mut batch = |fs: f64, phases: [&[f64]; 3]| -> Result<()> {
+        let s = match &mut stream {
+            Some(s) => s,
+            None => stream.insert(spec.extractor(fs)?.stream(spec.set).parallel(true)),
+        };
+        for w in s.push(phases)? {
+            windows.push(w.outcome.context_with(|| {
+                format!("window at sample {} of {}", w.start_sample, path.display())
+            })?);
+        }
+        Ok(())
+    };
+    // The file's refusals come as they are; the windows' errors say which file.
+    let streamed = motordiag_diagnose::file::stream_batches(path, |fs, phases| {
+        batch(fs, phases).context_with(|| format!("analysing {}", path.display()))
+    })?;
+    match streamed {
+        Some(s) if windows.is_empty() => {
+            let window_len = spec.extractor(s.sample_rate_hz)?.window_len();
+            Err(too_short(s.samples, s.sample_rate_hz, window_len))
+        }
+        Some(s) => Ok((windows, s.sample_rate_hz)),
+        None => {
+            let read = read_log(path)?;
+            let windows = log_windows(&read.log, &spec.config)?;
+            Ok((windows, read.log.sample_rate_hz))
+        }
+    }
 }
 
 /// The per-window features of one log.

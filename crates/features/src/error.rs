@@ -195,6 +195,24 @@ pub fn readable(x: f64) -> String {
     }
 }
 
+/// Formats a float compactly, as labels, file names and metadata spell it: at most 6
+/// decimals, trailing zeros removed (`0.5`, `5`, never `-0`).
+///
+/// ```
+/// assert_eq!(motordiag_features::trim_float(0.5), "0.5");
+/// assert_eq!(motordiag_features::trim_float(5.0), "5");
+/// assert_eq!(motordiag_features::trim_float(-0.0000001), "0");
+/// ```
+pub fn trim_float(x: f64) -> String {
+    let s = format!("{x:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
+}
+
 /// [`readable`] of a field, in the messages above.
 fn shown(x: &f64) -> String {
     readable(*x)

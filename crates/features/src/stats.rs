@@ -4,14 +4,22 @@ use serde::{Deserialize, Serialize};
 
 use crate::extract::WindowFeatures;
 
-/// A mean over samples (windows) with its standard error.
+/// A mean over samples (windows) with its standard error. In JSON a NaN is `null` (as
+/// serde_json writes it), and reads back as NaN.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MeanSe {
     /// Arithmetic mean (NaN for no samples).
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean: f64,
     /// Standard error of the mean, s/√n with the sample standard deviation s (n − 1 in the
     /// denominator); NaN for fewer than two samples.
+    #[serde(deserialize_with = "nan_if_null")]
     pub se: f64,
+}
+
+/// A number, or NaN for `null` (what serde_json writes for a NaN).
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// The mean of `x` and its standard error (see [`MeanSe`]).

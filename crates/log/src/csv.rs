@@ -818,7 +818,6 @@ pub fn write_rows<R: Read, W: std::io::Write>(
     t0: i128,
     metadata: &crate::MetadataRecord,
 ) -> Result<u64, CsvLogError> {
-    crate::check_analysis_rate("--sample-rate-hz", sample_rate_hz)?;
     let buffered = std::io::BufWriter::with_capacity(1 << 20, sink);
     let mut writer = crate::CurrentWriter::new(buffered, config, sample_rate_hz, start_ns)?;
     writer.write_metadata(metadata)?;

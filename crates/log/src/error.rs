@@ -212,14 +212,6 @@ pub enum LogError {
         /// Zero-based sample index.
         index: u64,
     },
-    /// A sample rate outside [`ANALYSIS_RATE_HZ`](crate::ANALYSIS_RATE_HZ).
-    #[error("{what}: sample rate {} Hz; motordiag takes 100 Hz to 1 MHz (resample the log)", shown(.sample_rate_hz))]
-    RateOutOfRange {
-        /// Where the rate came from (a flag, a file).
-        what: String,
-        /// The rate, Hz.
-        sample_rate_hz: f64,
-    },
     /// An input that is not a regular file (a FIFO, a device, a folder, a socket): the
     /// readers need a file they can read from its start more than once, or seek in.
     #[error("{} is {kind}, not a regular file; give the file itself", path.display())]
@@ -304,17 +296,5 @@ fn list(items: &[String]) -> String {
         "(none)".to_owned()
     } else {
         items.join(", ")
-    }
-}
-
-/// A number for a message, short whatever its size: as Rust writes it when it is 0 or its
-/// magnitude lies in [1e-4, 1e9), else in scientific notation (`1e-300`, not 300 digits).
-/// (`motordiag_features::readable`, which this crate does not depend on.)
-fn shown(x: &f64) -> String {
-    let a = x.abs();
-    if *x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
     }
 }

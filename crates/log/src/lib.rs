@@ -168,10 +168,7 @@ pub use read::{
     Warning,
 };
 pub use scan::{AttachmentInfo, SchemaInfo};
-pub use timing::{
-    check_analysis_rate, PeriodSource, SegmentRates, TimeEvents, TimingStats, ANALYSIS_RATE_HZ,
-    RATE_SEGMENT,
-};
+pub use timing::{PeriodSource, SegmentRates, TimeEvents, TimingStats, RATE_SEGMENT};
 pub use write::{
     write_log, write_log_file, Compression, CurrentWriter, WriteStats, WriterConfig, MAX_BLOCK_LEN,
 };

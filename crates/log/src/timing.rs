@@ -5,24 +5,6 @@ use serde::{Deserialize, Serialize};
 /// Samples buffered to find the median spacing when no nominal rate is declared.
 const WARMUP: usize = 1024;
 
-/// Sample rates of current logs that motordiag imports and analyses, Hz: 100 Hz (a few
-/// samples per period of the slowest supply a drive runs at) to 1 MHz (a one-second
-/// analysis window then holds a million samples per phase). Outside it the windows either
-/// cannot resolve a supply frequency or grow without bound.
-pub const ANALYSIS_RATE_HZ: std::ops::RangeInclusive<f64> = 100.0..=1_000_000.0;
-
-/// Refuses a sample rate outside [`ANALYSIS_RATE_HZ`]; `what` names where it came from (a
-/// flag, a file) in the message.
-pub fn check_analysis_rate(what: &str, sample_rate_hz: f64) -> Result<(), crate::LogError> {
-    if ANALYSIS_RATE_HZ.contains(&sample_rate_hz) {
-        return Ok(());
-    }
-    Err(crate::LogError::RateOutOfRange {
-        what: what.to_owned(),
-        sample_rate_hz,
-    })
-}
-
 /// Spacings per stretch over which the sample rate is measured (see [`SegmentRates`]).
 pub const RATE_SEGMENT: u64 = 4096;
 

@@ -11,11 +11,10 @@ use std::collections::BTreeMap;
 use std::io::Write as _;
 use std::path::Path;
 
-use motordiag_diagnose::DiagnosisModel;
+use motordiag_diagnose::{diagnose_file, DiagnosisModel, FileVerdict};
 use motordiag_experiment::{
-    diagnose_file, feature_set_name, read_head, Cell, Condition, Context as _, Detectability,
-    EvaluateConfig, Evaluation, FileVerdict, LoadSpec, MotorSpec, Noise, Row, CONDITION_RECORD,
-    MOTOR_RECORD,
+    feature_set_name, read_head, Cell, Condition, Context as _, Detectability, EvaluateConfig,
+    Evaluation, LoadSpec, MotorSpec, Noise, Row, CONDITION_RECORD, MOTOR_RECORD,
 };
 use motordiag_features::{ami, extract_window, park, park_modulus};
 use motordiag_log::{CurrentLog, MetadataRecord};
@@ -384,7 +383,7 @@ pub fn diagnosis_report(
 ) -> Result<(BuiltReport, DiagnosisFigures)> {
     // Two streamed passes: the verdict over the whole log, then its first window for the
     // figures; memory is a window, whatever the length of the log.
-    let verdict = diagnose_file(model, path)?;
+    let verdict = diagnose_file(path, model)?;
     let head = read_head(path, |fs| Ok(model.features().extractor(fs)?.window_len()))?;
     let read = &head.read;
     let log = &read.log;

@@ -390,9 +390,10 @@ impl<'a> Monitor<'a> {
     fn model_for(&mut self, path: &Option<PathBuf>) -> Result<&'a DiagnosisModel, String> {
         match path {
             Some(p) => self.load(p).map_err(|e| error_chain(&e)),
-            None => Ok(*self
-                .builtin
-                .get_or_insert_with(|| self.arena.alloc(DiagnosisModel::builtin()))),
+            None => Ok(*self.builtin.get_or_insert_with(|| {
+                self.arena
+                    .alloc(std::sync::Arc::unwrap_or_clone(DiagnosisModel::builtin()))
+            })),
         }
     }
 

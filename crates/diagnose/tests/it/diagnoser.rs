@@ -296,7 +296,10 @@ fn a_sample_rate_outside_the_training_rates_cannot_tell_with_what_to_do() {
     // Inside the range, and within the tolerance of its ends: verdicts.
     for fs in [5000.0, 7000.0, 10_050.0, 4960.0] {
         let (windows, log) = verdicts(fs);
-        assert!(windows.iter().all(|w| w.class_index.is_some()), "{fs} Hz");
+        assert!(
+            windows.iter().all(|w| w.verdict.class().is_some()),
+            "{fs} Hz"
+        );
         assert_eq!(log.verdict.is_fault(), Some(false), "{}", log.sentence);
     }
 }
@@ -361,58 +364,4 @@ fn the_onset_rule_on_hand_made_sequences() {
     assert_eq!(rule.onset(&f("FF")), Some(0)); // fewer decided windows than a run: all of them
     assert_eq!(rule.onset(&f("FH")), None);
     assert_eq!(rule.onset(&[]), None);
-}
-
-/// Windows of 1 s, 0.25 s apart, healthy ('.') or fault ('F') of the built-in model's first
-/// fault class, aggregated by the rule of a motor's model (0.75 s of fault).
-fn timed(pattern: &str) -> motordiag_diagnose::LogVerdict {
-    use motordiag_diagnose::{aggregate_with_hop, AggregateRule, Verdict, WindowVerdict};
-    let model = motordiag_diagnose::DiagnosisModel::builtin();
-    let h = model.healthy_class();
-    let fault = (0..model.class_names().len())
-        .find(|&c| c != h)
-        .expect("a fault class");
-    let windows: Vec<WindowVerdict> = pattern
-        .chars()
-        .enumerate()
-        .map(|(i, c)| {
-            let class = if c == 'F' { fault } else { h };
-            WindowVerdict {
-                start_s: 0.25 * i as f64,
-                duration_s: 1.0,
-                supply_hz: Some(50.0),
-                ripple_2f_rel: Some(0.01),
-                verdict: Verdict::of_class(&model, class, 0.9),
-                probabilities: Vec::new(),
-                class_index: Some(class),
-            }
-        })
-        .collect();
-    let rule = AggregateRule {
-        min_fault_s: Some(0.75),
-        ..AggregateRule::default()
-    };
-    let n = windows.len();
-    aggregate_with_hop(&model, windows, 0.25 * n as f64 + 0.75, 1.0, 0.25, &rule)
-}
-
-#[test]
-fn a_motor_models_rule_flags_a_fault_that_comes_and_goes_with_its_onset_and_end() {
-    // Two fault windows stand for 0.5 s: not enough.
-    assert_eq!(timed("....FF.........").verdict.is_fault(), Some(false));
-    // Six windows from the fifth (1.0 s) on, healthy after: onset three quarters into the
-    // first (1.75 s), end a quarter into the last (2.25 + 0.25 = 2.5 s).
-    let v = timed("....FFFFFF.....");
-    assert_eq!(v.verdict.is_fault(), Some(true));
-    assert_eq!(v.onset_s, Some(1.75));
-    assert_eq!(v.end_s, Some(2.5));
-    assert_eq!(
-        v.agreement, 1.0,
-        "the run's own windows vote, not those after it"
-    );
-    // A run reaching the log's end has no end.
-    let v = timed("..........FFFFF");
-    assert_eq!((v.verdict.is_fault(), v.end_s), (Some(true), None));
-    // Scattered single fault windows: neither a run nor a majority.
-    assert_eq!(timed("F.F.F.F........").verdict.is_fault(), Some(false));
 }

@@ -146,7 +146,7 @@ fn a_run_with_voltages_writes_and_reads_back_its_terminal_voltages() {
         motordiag_log::Compression::Zstd,
     )
     .unwrap();
-    let read = motordiag_experiment::read_log(&path).unwrap();
+    let read = motordiag_diagnose::read_log(&path).unwrap();
     let v = read.voltages.expect("the log carries voltages");
     assert_eq!(v[0], va);
     assert_eq!(read.log.len(), n);

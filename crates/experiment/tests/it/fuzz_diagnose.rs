@@ -5,13 +5,13 @@
 
 use std::path::{Path, PathBuf};
 
+use motordiag_diagnose::diagnose_bytes;
 use motordiag_diagnose::DiagnosisModel;
-use motordiag_experiment::diagnose_bytes;
 use motordiag_log::{CurrentLog, Layout, WriterConfig};
 
 /// What the fuzz target asserts on each input.
 fn diagnose_is_total(model: &DiagnosisModel, bytes: &[u8]) -> bool {
-    match diagnose_bytes(model, bytes, "input.mcap") {
+    match diagnose_bytes(bytes, "input.mcap", model) {
         Ok(v) => {
             let verdict = &v.verdict;
             assert_eq!(verdict.per_window.len(), verdict.windows);
@@ -93,7 +93,7 @@ fn diagnose_bytes_is_total_on_corrupted_logs() {
     for layout in [Layout::Cdr, Layout::Block] {
         let good = real_log(layout);
         // The whole log reaches the model: a verdict at 30 Hz.
-        let v = diagnose_bytes(&model, &good, "good.mcap").unwrap();
+        let v = diagnose_bytes(&good, "good.mcap", &model).unwrap();
         assert!((v.verdict.supply_hz.unwrap() - 30.0).abs() < 0.05, "{v:?}");
         let n = good.len();
         let mut verdicts = 0;

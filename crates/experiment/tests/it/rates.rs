@@ -4,8 +4,9 @@
 
 use std::path::Path;
 
+use motordiag_diagnose::diagnose_file;
 use motordiag_diagnose::DiagnosisModel;
-use motordiag_experiment::{diagnose_file, feature_spec, file_windows};
+use motordiag_experiment::{feature_spec, file_windows};
 use motordiag_log::{CurrentWriter, WriterConfig};
 
 /// A healthy, balanced 30 Hz motor current sampled at the given times (ns), in a log that
@@ -47,7 +48,7 @@ fn a_log_whose_rate_changes_midway_is_not_diagnosed() {
     // The baseline: 4 s at a steady 10 kHz is diagnosed at 30 Hz.
     let steady = dir.path().join("steady.mcap");
     write_log(&steady, 10_000.0, &uniform(0, 10_000.0, 40_000), 2.0);
-    let v = diagnose_file(&model, &steady).unwrap();
+    let v = diagnose_file(&steady, &model).unwrap();
     assert!((v.verdict.supply_hz.unwrap() - 30.0).abs() < 0.05, "{v:?}");
     // 2 s at 10 kHz, then 2 s at 12.5 kHz: correct timestamps, the channel declares 10 kHz.
     let mut times = uniform(0, 10_000.0, 20_000);
@@ -55,7 +56,7 @@ fn a_log_whose_rate_changes_midway_is_not_diagnosed() {
     times.extend(uniform(last + 80_000, 12_500.0, 25_000));
     let changing = dir.path().join("changing.mcap");
     write_log(&changing, 10_000.0, &times, 2.0);
-    let err = crate::chain(&diagnose_file(&model, &changing).unwrap_err());
+    let err = crate::chain(&diagnose_file(&changing, &model).unwrap_err());
     assert!(
         err.contains("changing.mcap") && err.contains("the sample rate changes within the file"),
         "{err}"
@@ -72,7 +73,7 @@ fn a_log_that_declares_the_wrong_rate_is_not_diagnosed() {
     let wrong = dir.path().join("wrong.mcap");
     // Timestamps of 10 kHz, channel metadata sample_rate_hz = 5000.
     write_log(&wrong, 5_000.0, &uniform(0, 10_000.0, 40_000), 2.0);
-    let err = crate::chain(&diagnose_file(&model, &wrong).unwrap_err());
+    let err = crate::chain(&diagnose_file(&wrong, &model).unwrap_err());
     assert!(
         err.contains("wrong.mcap")
             && err
@@ -87,16 +88,7 @@ fn currents_too_large_to_analyse_are_named_not_called_infinite() {
     let model = DiagnosisModel::builtin();
     let big = dir.path().join("big.mcap");
     write_log(&big, 10_000.0, &uniform(0, 10_000.0, 40_000), 1e308);
-    let err = crate::chain(&diagnose_file(&model, &big).unwrap_err());
+    let err = crate::chain(&diagnose_file(&big, &model).unwrap_err());
     assert!(err.contains("too large to analyse"), "{err}");
     assert!(err.contains("big.mcap") && !err.contains("inf"), "{err}");
-}
-
-#[test]
-fn the_reader_and_the_diagnoser_bound_the_same_rates() {
-    // Two crates that do not depend on each other each hold the range; they must agree.
-    assert_eq!(
-        motordiag_log::ANALYSIS_RATE_HZ,
-        motordiag_diagnose::ANALYSIS_RATE_HZ
-    );
 }

@@ -1,8 +1,7 @@
 //! One log streamed through the diagnosis: the same verdict as the whole log, the reader's
 //! finding first.
 
-use motordiag_diagnose::{DiagnosisModel, Verdict};
-use motordiag_experiment::{diagnose_file, diagnose_log, FileVerdict};
+use motordiag_diagnose::{diagnose_file, DiagnosisModel, FileVerdict, Verdict};
 use motordiag_log::CurrentLog;
 
 /// 3.5 s of 10 kHz currents at 47 Hz with a 2 % negative sequence.
@@ -79,16 +78,16 @@ fn streamed_diagnosis_is_the_whole_log_diagnosis() {
     // Declares its rate: streamed.
     let path = dir.path().join("declared.mcap");
     motordiag_log::write_log_file(&path, &log, &Default::default()).expect("write");
-    let streamed = diagnose_file(&model, &path).expect("streamed");
-    let whole = diagnose_log(&model, &log, &name(&path)).expect("whole");
+    let streamed = diagnose_file(&path, &model).expect("streamed");
+    let whole = crate::whole(&model, &log, &name(&path));
     assert_eq!(streamed.verdict.windows, 3);
     assert_eq!(json(&streamed), json(&whole));
 
     // Rate only measurable from the timestamps: read whole, same verdict.
     let path = dir.path().join("undeclared.mcap");
     raw_mcap(&path, &log, false);
-    let fallback = diagnose_file(&model, &path).expect("read whole");
-    let whole = diagnose_log(&model, &log, &name(&path)).expect("whole");
+    let fallback = diagnose_file(&path, &model).expect("read whole");
+    let whole = crate::whole(&model, &log, &name(&path));
     assert_eq!(json(&fallback), json(&whole));
 
     // NaN deep in a log that declares its rate: the reader's finding (with the sample
@@ -97,7 +96,7 @@ fn streamed_diagnosis_is_the_whole_log_diagnosis() {
     nan.ib[20_000] = f64::NAN;
     let path = dir.path().join("nan.mcap");
     raw_mcap(&path, &nan, true);
-    let err = crate::chain(&diagnose_file(&model, &path).unwrap_err());
+    let err = crate::chain(&diagnose_file(&path, &model).unwrap_err());
     assert!(err.contains("sample 20000 of phase b"), "{err}");
 
     // Shorter than a window: cannot tell, with its length.
@@ -109,7 +108,7 @@ fn streamed_diagnosis_is_the_whole_log_diagnosis() {
     };
     let path = dir.path().join("short.mcap");
     motordiag_log::write_log_file(&path, &short, &Default::default()).expect("write");
-    let v = diagnose_file(&model, &path).expect("short");
+    let v = diagnose_file(&path, &model).expect("short");
     assert!(matches!(v.verdict.verdict, Verdict::CannotTell { .. }));
     assert!(
         v.verdict.sentence.contains("0.50 s long"),
@@ -141,7 +140,7 @@ fn the_head_of_a_log_is_its_first_samples_with_the_whole_files_findings() {
         } else {
             raw_mcap(&path, &log, false);
         }
-        let whole = motordiag_experiment::read_log(&path).expect("whole");
+        let whole = motordiag_diagnose::read_log(&path).expect("whole");
         // The head length is asked for at the log's rate.
         let head = motordiag_experiment::read_head(&path, |fs| {
             assert_eq!(fs, 10_000.0);

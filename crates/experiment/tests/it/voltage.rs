@@ -2,10 +2,10 @@
 //! a trained model carrying it → a diagnosis that needs the voltages.
 
 use motordiag_classify::ClassifierKind;
-use motordiag_diagnose::{Diagnoser, Verdict};
+use motordiag_diagnose::{diagnose_file, read_log, Diagnoser, Verdict};
 use motordiag_experiment::{
-    diagnose_file, feature_set_name, log_circuit, motor_circuit, read_log, train, Condition,
-    LoadSpec, MotorSpec, NoProgress, Noise, TrainConfig,
+    feature_set_name, log_circuit, motor_circuit, train, Condition, LoadSpec, MotorSpec,
+    NoProgress, Noise, TrainConfig,
 };
 use motordiag_features::FeatureSet;
 use motordiag_log::{Compression, Layout};
@@ -98,7 +98,7 @@ fn a_voltage_model_trains_from_logs_with_voltages_and_needs_them() {
     let e = d.push(&l.ia, &l.ib, &l.ic).unwrap_err();
     assert!(e.to_string().contains("no phase voltages"), "{e}");
     // The file diagnosis reads the voltages for a voltage model.
-    let v = diagnose_file(&model, &path).unwrap();
+    let v = diagnose_file(&path, &model).unwrap();
     assert_eq!(v.verdict.per_window, w);
 
     // A log without voltages in the manifest is refused, naming it.
@@ -107,7 +107,7 @@ fn a_voltage_model_trains_from_logs_with_voltages_and_needs_them() {
         ..cond(0.0, 1.0, 0.0, 7)
     };
     write(&plain, &dir.path().join("plain.mcap"));
-    let e = chain(&diagnose_file(&model, &dir.path().join("plain.mcap")).unwrap_err());
+    let e = chain(&diagnose_file(dir.path().join("plain.mcap"), &model).unwrap_err());
     assert!(e.contains("no phase voltages"), "{e}");
     rows.push("plain.mcap,healthy,gp".into());
     std::fs::write(&manifest, rows.join("\n")).unwrap();
@@ -126,7 +126,7 @@ fn a_voltage_model_trains_from_logs_with_voltages_and_needs_them() {
     let huge = dir.path().join("huge.mcap");
     c.write_mcap(out, &huge, Layout::Cdr, Compression::Zstd)
         .unwrap();
-    let e = chain(&diagnose_file(&model, &huge).unwrap_err());
+    let e = chain(&diagnose_file(&huge, &model).unwrap_err());
     assert!(
         e.contains("huge.mcap") && e.contains("va sample 5000 is 1e300 V: too large"),
         "{e}"

@@ -1,10 +1,10 @@
 //! Runs with the twin's terminal voltages: CSV columns, the streamed batches, the dataset
 //! grid, and the layouts that cannot hold them.
 
-use motordiag_diagnose::DiagnosisModel;
+use motordiag_diagnose::file::{stream_batches, stream_batches_with_voltages};
+use motordiag_diagnose::{diagnose_file, DiagnoseError, DiagnosisModel};
 use motordiag_experiment::{
-    diagnose_file, diagnose_log, plan, stream_batches, stream_batches_with_voltages, Condition,
-    DatasetConfig, LoadSpec, MotorSpec, Noise, VOLTAGE_COLUMN,
+    plan, Condition, DatasetConfig, LoadSpec, MotorSpec, Noise, VOLTAGE_COLUMN,
 };
 use motordiag_log::{Compression, Layout};
 
@@ -75,7 +75,7 @@ fn streamed_batches_carry_the_voltages_and_the_diagnosis_ignores_them() {
         got_ia.extend_from_slice(a);
         got_va.extend_from_slice(x);
         got_vc.extend_from_slice(z);
-        Ok(())
+        Ok::<(), DiagnoseError>(())
     })
     .unwrap()
     .expect("declared rate");
@@ -88,14 +88,14 @@ fn streamed_batches_carry_the_voltages_and_the_diagnosis_ignores_them() {
     let mut plain = Vec::new();
     stream_batches(&path, |_, [a, _, _]| {
         plain.extend_from_slice(a);
-        Ok(())
+        Ok::<(), DiagnoseError>(())
     })
     .unwrap();
     assert_eq!(plain, ia);
     // The built-in (current-only) model diagnoses the log as its currents alone.
     let model = DiagnosisModel::builtin();
-    let file = diagnose_file(&model, &path).unwrap();
-    let whole = diagnose_log(&model, &log, &path.display().to_string()).unwrap();
+    let file = diagnose_file(&path, &model).unwrap();
+    let whole = crate::whole(&model, &log, &path.display().to_string());
     assert_eq!(file.verdict.windows, 2);
     assert_eq!(
         serde_json::to_string(&file).unwrap(),

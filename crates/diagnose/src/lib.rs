@@ -22,7 +22,7 @@
 //!   flagged faulty when a sustained run of fault windows appears, so a fault switched in
 //!   partway through a recording is found with its onset, or when fault windows are the
 //!   majority), checked before a diagnoser runs on it.
-//! - [`file`] (cargo feature `mcap`, on by default): a file in, a verdict out.
+//! - [`file`](mod@file) (cargo feature `mcap`, on by default): a file in, a verdict out.
 //!   [`diagnose_file`] reads an MCAP log streamed, with the refusals `motordiag diagnose`
 //!   gives (a rate out of range, one that changes or contradicts its declaration, samples too
 //!   large to analyse); the [`Diagnoser`] itself refuses the last two kinds whatever the
@@ -103,7 +103,7 @@ pub use motordiag_features::{
     readable, FeatureConfig, FeatureError, FeatureSet, MeanSe, NegativeSequenceCircuit,
     WindowFeatures,
 };
-/// The log reader's types that [`file`] names: what a log read whole holds, the reader's
+/// The log reader's types that [`file`](mod@file) names: what a log read whole holds, the reader's
 /// error and its warnings.
 #[cfg(feature = "mcap")]
 pub use motordiag_log::{CurrentLog, LogError, ReadOutcome, Warning};

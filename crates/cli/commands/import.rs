@@ -211,6 +211,8 @@ fn csv_config(args: &Args) -> anyhow::Result<CsvConfig> {
 }
 
 fn import(args: &Args) -> anyhow::Result<ImportSummary> {
+    // A log motordiag cannot analyse is not written.
+    motordiag_diagnose::check_analysis_rate("--sample-rate-hz", args.sample_rate_hz)?;
     let config = ImportConfig {
         csv: csv_config(args)?,
         sample_rate_hz: args.sample_rate_hz,

@@ -305,7 +305,7 @@ impl Condition {
     /// The twin's configuration for this run (a calibrated motor's sensors and supply
     /// harmonics included).
     pub fn sim_config(&self) -> Result<SimConfig> {
-        motordiag_log::check_analysis_rate("--sample-rate-hz", self.sample_rate_hz)?;
+        motordiag_diagnose::check_analysis_rate("--sample-rate-hz", self.sample_rate_hz)?;
         let mut cfg = self.plain_sim_config()?;
         if let Some(inst) = &self.motor.installation {
             cfg.sensor.gain = inst.sensor_gain;

@@ -212,14 +212,6 @@ pub enum LogError {
         /// Zero-based sample index.
         index: u64,
     },
-    /// A sample rate outside [`ANALYSIS_RATE_HZ`](crate::ANALYSIS_RATE_HZ).
-    #[error("{what}: sample rate {} Hz; motordiag takes 100 Hz to 1 MHz (resample the log)", shown(.sample_rate_hz))]
-    RateOutOfRange {
-        /// Where the rate came from (a flag, a file).
-        what: String,
-        /// The rate, Hz.
-        sample_rate_hz: f64,
-    },
     /// The sink of a streaming read failed (see [`LogError::sink`]).
     #[error("the sample sink failed")]
     Sink {

@@ -331,15 +331,62 @@ pub enum ExperimentError {
     #[error(transparent)]
     Json(#[from] serde_json::Error),
 
-    // --- Kept for the files that move to the diagnosis crate (issue 21 item 1) ---
-    /// A refusal of the streamed diagnosis (`checks.rs`, `pipeline.rs`, `stream.rs`), as a
-    /// sentence. Kept only until those files move to the diagnosis crate with typed errors
-    /// of their own; nothing else in the crate returns it.
-    #[error("{0}")]
-    Invalid(String),
-    /// What was being done when `source` happened, as a sentence: the [`Context`] of the
-    /// files that move to the diagnosis crate and of `motordiag-report`; the rest of the
-    /// crate names its causes by variant.
+    // --- Refusals of the feature pipeline ---
+    /// A log without the `motor` Metadata record the voltage features need.
+    #[error("{} has no `{record}` Metadata record: the voltage features need the motor's equivalent circuit (logs written by simulate or dataset carry it)", path.display())]
+    NoMotorRecord {
+        /// The log.
+        path: PathBuf,
+        /// The record's name.
+        record: &'static str,
+    },
+    /// A log without phase voltages given to the voltage features.
+    #[error("{} has no phase voltages: the voltage features need va, vb, vc beside the currents (dataset --with-voltages)", path.display())]
+    NoVoltages {
+        /// The log.
+        path: PathBuf,
+    },
+    /// A feature window that is not a positive length up to the longest analysed.
+    #[error("--window-s must be a positive number of seconds, at most {max_s}, not {window_s}")]
+    WindowLength {
+        /// The length given (s).
+        window_s: f64,
+        /// The longest window analysed (s).
+        max_s: f64,
+    },
+    /// A log shorter than one feature window.
+    #[error("the log holds {samples} samples ({:.3} s), shorter than one feature window of {window_len} samples ({:.3} s); give a shorter --window-s", *samples as f64 / sample_rate_hz, *window_len as f64 / sample_rate_hz)]
+    TooShort {
+        /// Samples per phase in the log.
+        samples: u64,
+        /// Its sample rate (Hz).
+        sample_rate_hz: f64,
+        /// Samples of one window.
+        window_len: usize,
+    },
+    /// A manifest that lists no logs where a model needs at least one.
+    #[error("the manifest {} lists no logs", path.display())]
+    NoLogsListed {
+        /// The manifest.
+        path: PathBuf,
+    },
+    /// Voltage logs of two motors (or loads) given to one voltage model.
+    #[error("{} and {} were recorded on different motors (or loads): a voltage model carries one motor's circuit; train one model per motor", first.display(), other.display())]
+    DifferentMotors {
+        /// The first log.
+        first: PathBuf,
+        /// A log of another motor.
+        other: PathBuf,
+    },
+    /// A manifest entry whose label is not among the dataset's classes (an internal
+    /// inconsistency, reported rather than panicking).
+    #[error("the label `{label}` is missing from the class list")]
+    LabelMissing {
+        /// The label.
+        label: String,
+    },
+    /// What was being done when `source` happened, as a sentence (see [`Context`]), with the
+    /// cause as its `source()`.
     #[error("{context}")]
     Context {
         /// What was being done.
@@ -391,11 +438,10 @@ pub enum ManifestError {
 /// Results of this crate.
 pub type Result<T, E = ExperimentError> = std::result::Result<T, E>;
 
-/// `with_context` for results whose error converts into [`ExperimentError`] (and for
-/// options: `None` becomes [`ExperimentError::Invalid`]), giving
-/// [`ExperimentError::Context`]. Used by the streamed-diagnosis files that move to the
-/// diagnosis crate and by `motordiag-report`; the rest of this crate names its causes by
-/// variant instead.
+/// `with_context` for results whose error converts into [`ExperimentError`], giving
+/// [`ExperimentError::Context`]: what was being done (which file, which step) over the
+/// cause, used by the feature pipeline and by `motordiag-report`; the rest of this crate
+/// names its causes by variant.
 pub trait Context<T> {
     /// Wraps the error with what was being done.
     fn context_with<C: Into<String>>(self, f: impl FnOnce() -> C) -> Result<T>;
@@ -409,24 +455,6 @@ impl<T, E: Into<ExperimentError>> Context<T> for std::result::Result<T, E> {
             context: f().into(),
             source: Box::new(e.into()),
         })
-    }
-    fn context(self, context: &str) -> Result<T> {
-        self.context_with(|| context)
-    }
-}
-
-/// An [`ExperimentError::Invalid`] from format arguments, returned early (the files that
-/// move to the diagnosis crate only).
-macro_rules! invalid {
-    ($($arg:tt)*) => {
-        return Err($crate::ExperimentError::Invalid(format!($($arg)*)))
-    };
-}
-pub(crate) use invalid;
-
-impl<T> Context<T> for Option<T> {
-    fn context_with<C: Into<String>>(self, f: impl FnOnce() -> C) -> Result<T> {
-        self.ok_or_else(|| ExperimentError::Invalid(f().into()))
     }
     fn context(self, context: &str) -> Result<T> {
         self.context_with(|| context)

@@ -14,7 +14,7 @@ use motordiag_twin::{Load, MotorParams};
 use rayon::prelude::*;
 
 use crate::condition::{LoadSpec, MotorSpec, CONDITION_RECORD, MOTOR_RECORD};
-use crate::error::{invalid, Context, Result};
+use crate::error::{Context, Result};
 use crate::manifest::Manifest;
 use crate::{ExperimentError, Progress};
 
@@ -70,10 +70,10 @@ pub fn motor_circuit(params: &MotorParams, load: &Load) -> Result<NegativeSequen
 pub fn log_circuit(log: &CurrentLog, path: &Path) -> Result<NegativeSequenceCircuit> {
     let record = |name: &str| log.metadata.iter().find(|r| r.name == name);
     let Some(motor) = record(MOTOR_RECORD) else {
-        invalid!(
-            "{} has no `{MOTOR_RECORD}` Metadata record: the voltage features need the motor's equivalent circuit (logs written by simulate or dataset carry it)",
-            path.display()
-        );
+        return Err(ExperimentError::NoMotorRecord {
+            path: path.to_path_buf(),
+            record: MOTOR_RECORD,
+        });
     };
     let object: serde_json::Map<String, serde_json::Value> = motor
         .entries
@@ -111,10 +111,9 @@ pub fn log_windows_with_voltages(
     path: &Path,
 ) -> Result<Vec<WindowFeatures>> {
     let Some([va, vb, vc]) = &log.voltages else {
-        invalid!(
-            "{} has no phase voltages: the voltage features need va, vb, vc beside the currents (dataset --with-voltages)",
-            path.display()
-        );
+        return Err(ExperimentError::NoVoltages {
+            path: path.to_path_buf(),
+        });
     };
     let l = &log.log;
     let ex = extractor(config, l.sample_rate_hz)?;
@@ -188,11 +187,11 @@ pub fn log_windows(log: &CurrentLog, config: &FeatureConfig) -> Result<Vec<Windo
 
 /// The error of a log of `samples` at `fs` shorter than one window of `window_len` samples.
 pub fn too_short(samples: u64, fs: f64, window_len: usize) -> ExperimentError {
-    ExperimentError::Invalid(format!(
-        "the log holds {samples} samples ({:.3} s), shorter than one feature window of {window_len} samples ({:.3} s); give a shorter --window-s",
-        samples as f64 / fs,
-        window_len as f64 / fs
-    ))
+    ExperimentError::TooShort {
+        samples,
+        sample_rate_hz: fs,
+        window_len,
+    }
 }
 
 /// The feature windows of the log at `path` with `spec`, and its sample rate: streamed when
@@ -296,7 +295,9 @@ pub fn build_dataset(
         let label = class_names
             .iter()
             .position(|c| *c == e.label)
-            .context("label missing from class list")?;
+            .ok_or_else(|| ExperimentError::LabelMissing {
+                label: e.label.clone(),
+            })?;
         for (window, win) in windows.iter().enumerate() {
             if names.is_none() {
                 names = Some(set.names(win.ami.values.len()));
@@ -355,10 +356,10 @@ pub fn model_meta(
 /// The feature specification for a set and window length, checked.
 pub fn feature_spec(set: FeatureSet, window_s: f64) -> Result<FeatureSpec> {
     if !(window_s.is_finite() && window_s > 0.0 && window_s <= motordiag_diagnose::MAX_WINDOW_S) {
-        invalid!(
-            "--window-s must be a positive number of seconds, at most {}, not {window_s}",
-            motordiag_diagnose::MAX_WINDOW_S
-        );
+        return Err(ExperimentError::WindowLength {
+            window_s,
+            max_s: motordiag_diagnose::MAX_WINDOW_S,
+        });
     }
     Ok(FeatureSpec::new(set, window_s))
 }
@@ -400,14 +401,15 @@ pub fn train(args: &TrainConfig, progress: &dyn Progress) -> Result<DiagnosisMod
         let (logs, rates, circuits) =
             manifest_windows_voltages(&manifest, &spec.config, spec.set, progress)?;
         let Some(&first) = circuits.first() else {
-            invalid!("the manifest {} lists no logs", args.manifest.display());
+            return Err(ExperimentError::NoLogsListed {
+                path: args.manifest.clone(),
+            });
         };
         if let Some(i) = circuits.iter().position(|c| *c != first) {
-            invalid!(
-                "{} and {} were recorded on different motors (or loads): a voltage model carries one motor's circuit; train one model per motor",
-                manifest.resolve(&manifest.entries[0]).display(),
-                manifest.resolve(&manifest.entries[i]).display()
-            );
+            return Err(ExperimentError::DifferentMotors {
+                first: manifest.resolve(&manifest.entries[0]),
+                other: manifest.resolve(&manifest.entries[i]),
+            });
         }
         (logs, rates, spec.with_circuit(first))
     } else {

@@ -9,7 +9,7 @@ use std::str::FromStr;
 use crate::error::Result;
 use crate::ExperimentError;
 use motordiag_diagnose::{ClassLabel, Phase};
-use motordiag_log::{Compression, Layout, MetadataRecord};
+use motordiag_log::{Layout, MetadataRecord};
 use motordiag_twin::{
     Fault, Harmonic, Load, MotorParams, SensorModel, SimConfig, SimOutput, Supply,
 };
@@ -347,28 +347,6 @@ impl Condition {
             record_voltages: self.voltage_noise_pct.is_some(),
             ..SimConfig::default()
         })
-    }
-
-    /// Writes the currents (and the voltages, when the run recorded them) of a run of this
-    /// condition to an MCAP log at `path` (atomically), with the condition, motor and software
-    /// Metadata records.
-    pub fn write_mcap(
-        &self,
-        out: SimOutput,
-        path: &Path,
-        layout: Layout,
-        compression: Compression,
-    ) -> Result<()> {
-        let voltages = !out.va.is_empty();
-        if voltages && layout != Layout::Cdr {
-            return Err(ExperimentError::VoltagesNeedCdr { layout });
-        }
-        let target = crate::McapTarget {
-            path,
-            layout,
-            compression,
-        };
-        crate::simwrite::write_run_mcap(self, &out, target)
     }
 
     /// The class label of this condition: `healthy`, or `mu<percent>` (e.g. `mu5`).

@@ -143,6 +143,32 @@ pub fn simulate_to_files_with(
 
 type McapWriter = CurrentWriter<std::io::BufWriter<std::fs::File>>;
 
+// The MCAP writing of a condition's run lives here, beside the streamed writing it shares,
+// so that `condition` does not reach into this module (which builds on `condition`).
+impl Condition {
+    /// Writes the currents (and the voltages, when the run recorded them) of a run of this
+    /// condition to an MCAP log at `path` (atomically), with the condition, motor and software
+    /// Metadata records.
+    pub fn write_mcap(
+        &self,
+        out: SimOutput,
+        path: &Path,
+        layout: Layout,
+        compression: Compression,
+    ) -> Result<()> {
+        let voltages = !out.va.is_empty();
+        if voltages && layout != Layout::Cdr {
+            return Err(ExperimentError::VoltagesNeedCdr { layout });
+        }
+        let target = McapTarget {
+            path,
+            layout,
+            compression,
+        };
+        write_run_mcap(self, &out, target)
+    }
+}
+
 /// Writes a whole run already in memory to the MCAP log `t` in pieces of
 /// [`SIM_CHUNK_SAMPLES`], the bytes [`simulate_to_files`] writes for it
 /// ([`Condition::write_mcap`]).

@@ -322,6 +322,39 @@ fn simulate_with_the_profile_makes_a_log_its_own_model_reads_healthy() {
     let v = if v.is_array() { v[0].clone() } else { v };
     assert_eq!(v["verdict"], "healthy", "{v}");
     assert!(v["decided"].as_u64().unwrap() >= 10, "{v}");
+    // The interference is replayed in its recorded relation to the fundamental even where
+    // the run is as long as the recording: the 2f ripple of the Park modulus stays the
+    // recording's (a start off the recorded phase gave 10 % against 3.5 %).
+    let median_ripple = |v: &serde_json::Value| {
+        let mut r: Vec<f64> = v["per_window"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|w| w["ripple_2f_rel"].as_f64())
+            .collect();
+        r.sort_by(f64::total_cmp);
+        r[r.len() / 2]
+    };
+    let recorded = json(
+        d,
+        &[
+            "diagnose",
+            "--model",
+            "m.json",
+            "healthy_001.mcap",
+            "--json",
+        ],
+    );
+    let recorded = if recorded.is_array() {
+        recorded[0].clone()
+    } else {
+        recorded
+    };
+    let (sim_ripple, real_ripple) = (median_ripple(&v), median_ripple(&recorded));
+    assert!(
+        sim_ripple < 1.5 * real_ripple && sim_ripple > real_ripple / 1.5,
+        "2f ripple: simulated {sim_ripple}, recorded {real_ripple}"
+    );
     // The profile's rate and supply, its logs' level.
     let info = json(d, &["inspect", "sim.mcap", "--json"]);
     assert_eq!(info["currents"]["sample_rate_hz"], 1000.0, "{info}");

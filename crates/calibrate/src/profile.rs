@@ -218,21 +218,39 @@ impl Interference {
         while out[0].len() < n {
             let j = out[0].len();
             let want = phase_rad + tau * supply_hz * j as f64 / fs;
-            // Starts that leave room for the rest of the run (all, in a log shorter than it).
-            let last = if len >= n - j { len - (n - j) + 1 } else { len };
             let error = |i: usize| {
                 let e = (l.phase_at(i, fs) - want).rem_euclid(tau);
                 e.min(tau - e)
             };
             let tol = 1f64.to_radians();
-            let close: Vec<usize> = (0..last).filter(|&i| error(i) <= tol).collect();
-            let from = if close.is_empty() {
-                (0..last)
-                    .min_by(|&a, &b| error(a).total_cmp(&error(b)))
+            // A start within a degree of the twin's phase that leaves room for the rest of the
+            // run; else the closest start with room, if within 5° (a log sampled at 1 kHz
+            // holds a 60 Hz phase only every 7.2°); else, when no start with room is close
+            // (the run is about as long as the log), an aligned start anywhere, the rest
+            // coming from another aligned piece. Never a start far off the recorded phase:
+            // replayed there, the interference's relation to the fundamental breaks and the
+            // Park modulus ripples unlike the recording (a 5 s run of a 5 s log read a 2f
+            // ripple of 10 % against the recording's 3.5 %).
+            let room = if len >= n - j { len - (n - j) + 1 } else { len };
+            let pick = |c: &[usize]| {
+                c[(((run + piece) as f64 * golden).fract() * c.len() as f64) as usize % c.len()]
+            };
+            let closest = |r: std::ops::Range<usize>| {
+                r.min_by(|&a, &b| error(a).total_cmp(&error(b)))
                     .unwrap_or(0)
+            };
+            let with_room: Vec<usize> = (0..room).filter(|&i| error(i) <= tol).collect();
+            let from = if !with_room.is_empty() {
+                pick(&with_room)
+            } else if error(closest(0..room)) <= 5f64.to_radians() {
+                closest(0..room)
             } else {
-                close[(((run + piece) as f64 * golden).fract() * close.len() as f64) as usize
-                    % close.len()]
+                let anywhere: Vec<usize> = (0..len).filter(|&i| error(i) <= tol).collect();
+                if anywhere.is_empty() {
+                    closest(0..len)
+                } else {
+                    pick(&anywhere)
+                }
             };
             let take = (len - from).min(n - j);
             for (o, src) in out.iter_mut().zip([&l.ia, &l.ib, &l.ic]) {

@@ -365,6 +365,45 @@ fn simulate_with_the_profile_makes_a_log_its_own_model_reads_healthy() {
         (sim / real - 1.0).abs() < 0.05,
         "simulated {sim}, recorded {real}"
     );
+    // A run too short to measure the twin's phase on is the twin alone, and says so; a run
+    // the twin refuses is the flag's error, as without a profile.
+    let short = crate::common::motordiag(
+        d,
+        &[
+            "simulate",
+            "--motor",
+            "p.toml",
+            "--duration-s",
+            "0.003",
+            "-o",
+            "short.mcap",
+        ],
+    );
+    assert!(short.status.success(), "{short:?}");
+    let stderr = String::from_utf8_lossy(&short.stderr);
+    assert!(
+        stderr.starts_with("warning: p.toml: a run of 0.003 s is too short to align"),
+        "{stderr}"
+    );
+    let zero = crate::common::motordiag(
+        d,
+        &[
+            "simulate",
+            "--motor",
+            "p.toml",
+            "--duration-s",
+            "0",
+            "-o",
+            "zero.mcap",
+        ],
+    );
+    assert_eq!(zero.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&zero.stderr);
+    assert!(
+        stderr.starts_with("error: simulating zero.mcap: ") && stderr.lines().count() == 1,
+        "{stderr}"
+    );
+    assert!(!d.join("zero.mcap").exists());
     // Explicit flags win over the profile's.
     ok(
         d,

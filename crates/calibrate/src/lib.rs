@@ -76,6 +76,14 @@ pub enum TrainProblem {
         /// The healthy drift floor (fraction of I+).
         floor: f64,
     },
+    /// A drift of the training runs outside what it can mean (a relative change in [0, 1)).
+    #[error("MotorTraining::{field} must lie in [0, 1) (not {value}): it is a relative change between recordings")]
+    BadDrift {
+        /// The field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// The hop is outside (0, window].
     #[error("the hop between windows must lie in (0, {window_s}] s (not {hop_s})")]
     BadHop {

@@ -420,7 +420,12 @@ impl MotorProfile {
         &self,
         cfg: &SimConfig,
     ) -> Result<Option<InterferenceReplay<'_>>, CalibrateError> {
-        if self.interference.is_empty() || cfg.sample_rate_hz != self.interference.sample_rate_hz {
+        // Nothing recorded at this rate, or a run too short to measure the twin's phase on
+        // (the tone fit needs 4 samples): no replay.
+        if self.interference.is_empty()
+            || cfg.sample_rate_hz != self.interference.sample_rate_hz
+            || cfg.duration_s.min(1.0) * cfg.sample_rate_hz < 4.0
+        {
             return Ok(None);
         }
         let f = cfg.supply.frequency_hz;

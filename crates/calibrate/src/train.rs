@@ -215,6 +215,17 @@ pub fn train_for_motor(
     t: &MotorTraining,
 ) -> Result<DiagnosisModel, CalibrateError> {
     profile.check()?;
+    for (field, value) in [
+        ("interference_drift", t.interference_drift),
+        ("gain_drift", t.gain_drift),
+    ] {
+        if !(0.0..1.0).contains(&value) {
+            return Err(CalibrateError::Train(TrainProblem::BadDrift {
+                field,
+                value,
+            }));
+        }
+    }
     // The baseline was measured on the calibration's 1 s windows.
     if t.window_s != 1.0 {
         return Err(CalibrateError::Train(TrainProblem::WindowNotBaseline {

@@ -213,9 +213,40 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         compression: args.compression,
     });
     let replay = match &profile {
-        Some(p) if !args.no_interference => p
-            .interference_replay(&condition.sim_config()?)
-            .with_context(|| format!("replaying the recorded interference of {}", args.motor))?,
+        Some(p) if !args.no_interference => {
+            // The run's own errors (a zero duration, say) are the flags', reported as
+            // without a profile, before the replay measures the twin.
+            let cfg = condition.sim_config()?;
+            let named = outputs
+                .first()
+                .copied()
+                .unwrap_or(std::path::Path::new("-"));
+            motordiag_twin::Simulation::new(&cfg)
+                .with_context(|| format!("simulating {}", named.display()))?;
+            let replay = p.interference_replay(&cfg).with_context(|| {
+                format!("replaying the recorded interference of {}", args.motor)
+            })?;
+            if replay.is_none() {
+                let why = if p.interference.is_empty() {
+                    "the profile records no interference".to_string()
+                } else if cfg.sample_rate_hz != p.interference.sample_rate_hz {
+                    format!(
+                        "its interference was recorded at {} Hz, not {} Hz",
+                        p.interference.sample_rate_hz, cfg.sample_rate_hz
+                    )
+                } else {
+                    format!(
+                        "a run of {} s is too short to align its interference on",
+                        cfg.duration_s
+                    )
+                };
+                eprintln!(
+                    "warning: {}: {why}; the run is the twin alone, which a model trained for this motor may read as a fault",
+                    args.motor
+                );
+            }
+            replay
+        }
         _ => None,
     };
     let Some(replay) = replay else {

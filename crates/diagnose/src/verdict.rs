@@ -639,8 +639,10 @@ fn run_class(model: &DiagnosisModel, run: &[&WindowVerdict]) -> usize {
             }
         }
     }
+    // Ties go to the phase seen first (the lower class index), as everywhere else.
     let phase = mass
         .iter()
+        .rev()
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(ph, _)| *ph);
     let of_phase = run.iter().copied().filter(|w| {

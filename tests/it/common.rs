@@ -61,3 +61,23 @@ pub fn json(dir: &Path, args: &[&str]) -> serde_json::Value {
 #[path = "../support/environment.rs"]
 mod environment;
 pub use environment::missing_environment;
+
+/// `motor` of the real motor of `tests/data/real/` (Baldor CM3542: 0.75 hp (0.56 kW), 230 V,
+/// 3 A, 1725 rpm, 60 Hz, 4 poles), written to `motor.toml`.
+pub const REAL_MOTOR_NAMEPLATE: [&str; 15] = [
+    "motor",
+    "--power-kw",
+    "0.56",
+    "--voltage-v",
+    "230",
+    "--current-a",
+    "3",
+    "--speed-rpm",
+    "1725",
+    "--supply-hz",
+    "60",
+    "--poles",
+    "4",
+    "-o",
+    "motor.toml",
+];

@@ -30,26 +30,7 @@ fn setup(d: &Path) {
         );
     }
     // Baldor CM3542: 0.75 hp (0.56 kW), 230 V, 3 A, 1725 rpm, 60 Hz, 4 poles.
-    ok(
-        d,
-        &[
-            "motor",
-            "--power-kw",
-            "0.56",
-            "--voltage-v",
-            "230",
-            "--current-a",
-            "3",
-            "--speed-rpm",
-            "1725",
-            "--supply-hz",
-            "60",
-            "--poles",
-            "4",
-            "-o",
-            "motor.toml",
-        ],
-    );
+    ok(d, &crate::common::REAL_MOTOR_NAMEPLATE);
 }
 
 /// `calibrate --json` on the logs `subset` (indices into [`LOGS`]), profile `out`.

@@ -637,26 +637,7 @@ fn report_with_a_bad_motor_profile_says_so_in_one_line() {
     )
     .unwrap();
     // A profile whose field a hand edit broke.
-    ok(
-        d,
-        &[
-            "motor",
-            "--power-kw",
-            "0.56",
-            "--voltage-v",
-            "230",
-            "--current-a",
-            "3",
-            "--speed-rpm",
-            "1725",
-            "--supply-hz",
-            "60",
-            "--poles",
-            "4",
-            "-o",
-            "motor.toml",
-        ],
-    );
+    ok(d, &crate::common::REAL_MOTOR_NAMEPLATE);
     for (motor, says) in [
         ("missing.toml", "reading the motor profile missing.toml"),
         ("folder", "not a file"),

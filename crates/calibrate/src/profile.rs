@@ -242,14 +242,17 @@ impl Interference {
             let with_room: Vec<usize> = (0..room).filter(|&i| error(i) <= tol).collect();
             let from = if !with_room.is_empty() {
                 pick(&with_room)
-            } else if error(closest(0..room)) <= 5f64.to_radians() {
-                closest(0..room)
             } else {
-                let anywhere: Vec<usize> = (0..len).filter(|&i| error(i) <= tol).collect();
-                if anywhere.is_empty() {
-                    closest(0..len)
+                let nearest_with_room = closest(0..room);
+                if error(nearest_with_room) <= 5f64.to_radians() {
+                    nearest_with_room
                 } else {
-                    pick(&anywhere)
+                    let anywhere: Vec<usize> = (0..len).filter(|&i| error(i) <= tol).collect();
+                    if anywhere.is_empty() {
+                        closest(0..len)
+                    } else {
+                        pick(&anywhere)
+                    }
                 }
             };
             let take = (len - from).min(n - j);

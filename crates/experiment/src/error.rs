@@ -385,16 +385,73 @@ pub enum ExperimentError {
         /// The label.
         label: String,
     },
-    /// What was being done when `source` happened, as a sentence (see [`Context`]), with the
-    /// cause as its `source()`.
-    #[error("{context}")]
-    Context {
-        /// What was being done.
-        context: String,
-        /// Why it failed.
+    // --- Steps of the feature pipeline, each naming its log where it has one ---
+    /// The feature extractor refuses a sample rate (a window too short for it, a supply
+    /// range it cannot resolve).
+    #[error("setting up feature extraction at {sample_rate_hz} Hz sample rate")]
+    Extractor {
+        /// The log's sample rate (Hz).
+        sample_rate_hz: f64,
+        /// What the feature crate found.
+        #[source]
+        source: FeatureError,
+    },
+    /// A log's `motor` Metadata record does not hold the twin's motor parameters.
+    #[error("reading the motor parameters of {}", path.display())]
+    LogMotorParams {
+        /// The log.
+        path: PathBuf,
+        /// Why the record does not parse as parameters.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// The `load` of a log's `condition` Metadata record is not a load.
+    #[error("reading the load of {}", path.display())]
+    LogLoad {
+        /// The log.
+        path: PathBuf,
+        /// Why it is not a load (a [`LoadSpec`](crate::LoadSpec) refusal).
         #[source]
         source: Box<ExperimentError>,
     },
+    /// The motor of a log's Metadata records is out of the twin's range.
+    #[error("the motor of {}", path.display())]
+    LogMotor {
+        /// The log.
+        path: PathBuf,
+        /// What the twin's check found.
+        #[source]
+        source: TwinError,
+    },
+    /// The feature windows of a log could not be extracted (an extractor refusal, a failed
+    /// window, a log shorter than one window).
+    #[error("extracting features of {}", path.display())]
+    ExtractFeatures {
+        /// The log.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: Box<ExperimentError>,
+    },
+    /// A window of a streamed log could not be analysed (the log is named by the
+    /// [`Analyse`](ExperimentError::Analyse) around it).
+    #[error("window at sample {start_sample}")]
+    WindowAt {
+        /// Its first sample, counted from the log's first.
+        start_sample: u64,
+        /// What the window's analysis found.
+        #[source]
+        source: WindowIssue,
+    },
+    /// The classifier's dataset could not be assembled from the windows.
+    #[error("assembling the feature dataset")]
+    Dataset(#[source] ClassifyError),
+    /// The classifier could not be trained.
+    #[error("training the classifier")]
+    Train(#[source] ClassifyError),
+    /// The trained classifier and its metadata do not make a model.
+    #[error("checking the trained model")]
+    CheckModel(#[source] DiagnoseError),
 }
 
 /// Why a manifest is not a valid one ([`Manifest::parse`](crate::Manifest::parse),
@@ -437,26 +494,3 @@ pub enum ManifestError {
 
 /// Results of this crate.
 pub type Result<T, E = ExperimentError> = std::result::Result<T, E>;
-
-/// `with_context` for results whose error converts into [`ExperimentError`], giving
-/// [`ExperimentError::Context`]: what was being done (which file, which step) over the
-/// cause, used by the feature pipeline and by `motordiag-report`; the rest of this crate
-/// names its causes by variant.
-pub trait Context<T> {
-    /// Wraps the error with what was being done.
-    fn context_with<C: Into<String>>(self, f: impl FnOnce() -> C) -> Result<T>;
-    /// Wraps the error with a fixed description.
-    fn context(self, context: &str) -> Result<T>;
-}
-
-impl<T, E: Into<ExperimentError>> Context<T> for std::result::Result<T, E> {
-    fn context_with<C: Into<String>>(self, f: impl FnOnce() -> C) -> Result<T> {
-        self.map_err(|e| ExperimentError::Context {
-            context: f().into(),
-            source: Box::new(e.into()),
-        })
-    }
-    fn context(self, context: &str) -> Result<T> {
-        self.context_with(|| context)
-    }
-}

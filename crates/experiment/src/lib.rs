@@ -38,7 +38,7 @@ pub use dataset::{
     Summary, DEFAULT_SAMPLE_RATE_HZ, VOLTAGE_COLUMN,
 };
 pub use demo::run_demo;
-pub use error::{Context, ExperimentError, ManifestError, Result};
+pub use error::{ExperimentError, ManifestError, Result};
 pub use evaluate::{
     evaluate, render_evaluation, Cell, Detectability, EvaluateConfig, Evaluation, Row, Split,
 };

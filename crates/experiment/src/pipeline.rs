@@ -14,14 +14,15 @@ use motordiag_twin::{Load, MotorParams};
 use rayon::prelude::*;
 
 use crate::condition::{LoadSpec, MotorSpec, CONDITION_RECORD, MOTOR_RECORD};
-use crate::error::{Context, Result};
+use crate::error::Result;
 use crate::manifest::Manifest;
 use crate::{ExperimentError, Progress};
 
 /// The feature extractor for logs at `sample_rate_hz`.
 fn extractor(config: &FeatureConfig, sample_rate_hz: f64) -> Result<FeatureExtractor> {
-    FeatureExtractor::new(config, sample_rate_hz).context_with(|| {
-        format!("setting up feature extraction at {sample_rate_hz} Hz sample rate")
+    FeatureExtractor::new(config, sample_rate_hz).map_err(|source| ExperimentError::Extractor {
+        sample_rate_hz,
+        source,
     })
 }
 
@@ -38,7 +39,13 @@ pub const FEATURE_SETS: [(FeatureSet, &str); 5] = [
 /// the stator resistance and leakage (as the twin's positive- and negative-sequence
 /// circuits), and the 2f speed ripple of its inertia, its friction and the slope of `load`
 /// (`docs/design.md` §9.3).
-pub fn motor_circuit(params: &MotorParams, load: &Load) -> Result<NegativeSequenceCircuit> {
+///
+/// # Errors
+/// Motor parameters out of the twin's range.
+pub fn motor_circuit(
+    params: &MotorParams,
+    load: &Load,
+) -> Result<NegativeSequenceCircuit, motordiag_twin::TwinError> {
     let motor = params.check()?;
     let mean = |v: [f64; 3]| (v[0] + v[1] + v[2]) / 3.0;
     let lm = params.magnetizing_h;
@@ -83,8 +90,13 @@ pub fn log_circuit(log: &CurrentLog, path: &Path) -> Result<NegativeSequenceCirc
             (k.clone(), value)
         })
         .collect();
-    let params: MotorParams = serde_json::from_value(serde_json::Value::Object(object))
-        .context_with(|| format!("reading the motor parameters of {}", path.display()))?;
+    let params: MotorParams =
+        serde_json::from_value(serde_json::Value::Object(object)).map_err(|source| {
+            ExperimentError::LogMotorParams {
+                path: path.to_path_buf(),
+                source,
+            }
+        })?;
     let spec = MotorSpec {
         name: "(log)".into(),
         params,
@@ -93,11 +105,17 @@ pub fn log_circuit(log: &CurrentLog, path: &Path) -> Result<NegativeSequenceCirc
     let load = match record(CONDITION_RECORD).and_then(|r| r.entries.get("load")) {
         Some(l) => l
             .parse::<LoadSpec>()
-            .context_with(|| format!("reading the load of {}", path.display()))?
+            .map_err(|source| ExperimentError::LogLoad {
+                path: path.to_path_buf(),
+                source: Box::new(source),
+            })?
             .resolve(&spec),
         None => spec.default_load(),
     };
-    motor_circuit(&spec.params, &load).context_with(|| format!("the motor of {}", path.display()))
+    motor_circuit(&spec.params, &load).map_err(|source| ExperimentError::LogMotor {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Features of every window of a log read with its voltages, each with the voltage features
@@ -119,10 +137,10 @@ pub fn log_windows_with_voltages(
     let ex = extractor(config, l.sample_rate_hz)?;
     let windows = ex
         .windows_with_voltages([&l.ia, &l.ib, &l.ic], [va, vb, vc], circuit, set)
-        .context_with(|| format!("extracting features of {}", path.display()))?;
+        .map_err(|e| extracting(path, e.into()))?;
     if windows.is_empty() {
-        return Err(too_short(l.len() as u64, l.sample_rate_hz, ex.window_len()))
-            .context_with(|| format!("extracting features of {}", path.display()));
+        let short = too_short(l.len() as u64, l.sample_rate_hz, ex.window_len());
+        return Err(extracting(path, short));
     }
     Ok(windows)
 }
@@ -161,6 +179,14 @@ pub fn manifest_windows_voltages(
     Ok((logs, rates, circuits))
 }
 
+/// The error of a log at `path` whose features could not be extracted, for `cause`.
+fn extracting(path: &Path, cause: ExperimentError) -> ExperimentError {
+    ExperimentError::ExtractFeatures {
+        path: path.to_path_buf(),
+        source: Box::new(cause),
+    }
+}
+
 /// The name of a feature set, as in [`FEATURE_SETS`].
 pub fn feature_set_name(set: FeatureSet) -> &'static str {
     FEATURE_SETS
@@ -169,12 +195,11 @@ pub fn feature_set_name(set: FeatureSet) -> &'static str {
         .map_or("ami", |(_, n)| n)
 }
 
-/// Features of every window of a log.
+/// Features of every window of a log. The errors do not name the log: a caller that knows
+/// its path says so ([`ExperimentError::ExtractFeatures`]).
 pub fn log_windows(log: &CurrentLog, config: &FeatureConfig) -> Result<Vec<WindowFeatures>> {
     let ex = extractor(config, log.sample_rate_hz)?;
-    let windows = ex
-        .windows([&log.ia, &log.ib, &log.ic])
-        .context("extracting features")?;
+    let windows = ex.windows([&log.ia, &log.ib, &log.ic])?;
     if windows.is_empty() {
         return Err(too_short(
             log.len() as u64,
@@ -208,15 +233,19 @@ pub fn file_windows(path: &Path, spec: &FeatureSpec) -> Result<(Vec<WindowFeatur
             None => stream.insert(spec.extractor(fs)?.stream(spec.set).parallel(true)),
         };
         for w in s.push(phases)? {
-            windows.push(w.outcome.context_with(|| {
-                format!("window at sample {} of {}", w.start_sample, path.display())
+            windows.push(w.outcome.map_err(|source| ExperimentError::WindowAt {
+                start_sample: w.start_sample as u64,
+                source,
             })?);
         }
         Ok(())
     };
     // The file's refusals come as they are; the windows' errors say which file.
     let streamed = motordiag_diagnose::file::stream_batches(path, |fs, phases| {
-        batch(fs, phases).context_with(|| format!("analysing {}", path.display()))
+        batch(fs, phases).map_err(|e| ExperimentError::Analyse {
+            path: path.to_path_buf(),
+            source: Box::new(e),
+        })
     })?;
     match streamed {
         Some(s) if windows.is_empty() => {
@@ -226,7 +255,7 @@ pub fn file_windows(path: &Path, spec: &FeatureSpec) -> Result<(Vec<WindowFeatur
         Some(s) => Ok((windows, s.sample_rate_hz)),
         None => {
             let read = read_log(path)?;
-            let windows = log_windows(&read.log, &spec.config)?;
+            let windows = log_windows(&read.log, &spec.config).map_err(|e| extracting(path, e))?;
             Ok((windows, read.log.sample_rate_hz))
         }
     }
@@ -258,8 +287,7 @@ pub fn manifest_windows_rates(
         .map(|e| -> Result<(LogFeatures, f64)> {
             let path = manifest.resolve(e);
             let log = read_log(&path)?;
-            let windows = log_windows(&log.log, config)
-                .context_with(|| format!("extracting features of {}", path.display()))?;
+            let windows = log_windows(&log.log, config).map_err(|e| extracting(&path, e))?;
             progress.inc();
             Ok((windows, log.log.sample_rate_hz))
         })
@@ -315,7 +343,7 @@ pub fn build_dataset(
         groups,
         names.unwrap_or_default(),
     )
-    .context("assembling the feature dataset")?;
+    .map_err(ExperimentError::Dataset)?;
     Ok((data, origins))
 }
 
@@ -419,7 +447,7 @@ pub fn train(args: &TrainConfig, progress: &dyn Progress) -> Result<DiagnosisMod
     let (data, _) = build_dataset(&manifest, &logs, spec.set)?;
     let model = classifier_config(args.classifier, args.seed)
         .fit(&data)
-        .context("training the classifier")?;
+        .map_err(ExperimentError::Train)?;
     let meta = model_meta(spec, &logs, &rates, data.class_names());
-    DiagnosisModel::new(model, meta).context("checking the trained model")
+    DiagnosisModel::new(model, meta).map_err(ExperimentError::CheckModel)
 }

@@ -58,18 +58,15 @@ impl StagedSvgFiles {
     pub fn commit(mut self) -> Result<Vec<PathBuf>, ReportError> {
         let paths = self.paths();
         for file in std::mem::take(&mut self.files) {
-            let target = file.target().to_path_buf();
-            file.commit().map_err(|e| ReportError::Io {
-                context: format!("writing figure {}", target.display()),
-                source: std::io::Error::other(e),
-            })?;
+            // The output error names the figure and the step (syncing, renaming).
+            file.commit()?;
         }
         self.created.clear();
         for old in std::mem::take(&mut self.stale) {
             // Checked again: only a regular file (not a link) that motordiag wrote goes.
             if is_removable_figure(&old) {
-                std::fs::remove_file(&old).map_err(|source| ReportError::Io {
-                    context: format!("removing the earlier figure {}", old.display()),
+                std::fs::remove_file(&old).map_err(|source| ReportError::RemoveFigure {
+                    path: old.clone(),
                     source,
                 })?;
             }
@@ -152,8 +149,8 @@ pub(crate) fn stage_beside(
             .collect(),
         created,
     };
-    std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
-        context: format!("creating the figure directory {}", dir.display()),
+    std::fs::create_dir_all(dir).map_err(|source| ReportError::CreateFigureFolder {
+        path: dir.to_path_buf(),
         source,
     })?;
     let targets: Vec<PathBuf> = figures
@@ -168,17 +165,17 @@ pub(crate) fn stage_beside(
         .chain(targets.iter().map(PathBuf::as_path))
         .chain(staged.stale.iter().map(PathBuf::as_path))
         .collect();
-    motordiag_output::check_distinct(inputs, &outputs)
-        .map_err(|e| ReportError::Experiment(e.into()))?;
+    motordiag_output::check_distinct(inputs, &outputs)?;
     for target in &targets {
         check_replaceable(target)?;
     }
     for ((_, svg), target) in figures.iter().zip(&targets) {
-        let io = |source| ReportError::Io {
-            context: format!("writing figure {}", target.display()),
+        let io = |source| ReportError::WriteFigure {
+            path: target.clone(),
             source,
         };
-        let mut file = AtomicFile::create(target).map_err(|e| io(std::io::Error::other(e)))?;
+        // The output error names the figure and the step.
+        let mut file = AtomicFile::create(target)?;
         file.file().write_all(FIGURE_MARK.as_bytes()).map_err(io)?;
         file.file().write_all(svg.as_str().as_bytes()).map_err(io)?;
         file.file().flush().map_err(io)?;
@@ -203,8 +200,8 @@ fn check_replaceable(target: &Path) -> Result<(), ReportError> {
     let found = match std::fs::metadata(target) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
         Err(source) => {
-            return Err(ReportError::Io {
-                context: format!("looking at {}", target.display()),
+            return Err(ReportError::LookAtFigure {
+                path: target.to_path_buf(),
                 source,
             })
         }
@@ -214,8 +211,8 @@ fn check_replaceable(target: &Path) -> Result<(), ReportError> {
             Ok(true) => return Ok(()),
             Ok(false) => "a file motordiag did not write (or wrote before its figures carried their mark, 2026-12-22)",
             Err(source) => {
-                return Err(ReportError::Io {
-                    context: format!("reading {}", target.display()),
+                return Err(ReportError::ReadFigure {
+                    path: target.to_path_buf(),
                     source,
                 })
             }

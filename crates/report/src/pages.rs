@@ -13,8 +13,8 @@ use std::path::Path;
 
 use motordiag_diagnose::{diagnose_file, Baseline, DiagnosisModel, FileVerdict, MotorRecord};
 use motordiag_experiment::{
-    feature_set_name, read_head, Cell, Condition, Context as _, Detectability, EvaluateConfig,
-    Evaluation, LoadSpec, MotorSpec, Noise, Row, CONDITION_RECORD, MOTOR_RECORD,
+    feature_set_name, read_head, Cell, Condition, Detectability, EvaluateConfig, Evaluation,
+    LoadSpec, MotorSpec, Noise, Row, CONDITION_RECORD, MOTOR_RECORD,
 };
 use motordiag_features::{ami, extract_window, park, park_modulus};
 use motordiag_log::{CurrentLog, MetadataRecord};
@@ -95,25 +95,27 @@ impl BuiltReport {
                 )?)
             }
             None => {
-                motordiag_output::check_distinct(inputs, &[html])
-                    .map_err(|e| ReportError::Experiment(e.into()))?;
+                motordiag_output::check_distinct(inputs, &[html])?;
                 None
             }
         };
-        let io = |what: &str, source| ReportError::Io {
-            context: format!("{what} {}", html.display()),
-            source,
-        };
-        let mut file = motordiag_output::AtomicFile::create(html)
-            .context_with(|| format!("creating {}", html.display()))?;
+        let mut file = motordiag_output::AtomicFile::create(html).map_err(|source| {
+            ReportError::CreatePage {
+                path: html.to_path_buf(),
+                source,
+            }
+        })?;
         file.file()
             .write_all(crate::render_html(&self.page).as_bytes())
-            .map_err(|e| io("writing", e))?;
+            .map_err(|source| ReportError::WritePage {
+                path: html.to_path_buf(),
+                source,
+            })?;
         if let Some(staged) = staged {
             staged.commit()?;
         }
-        file.commit()
-            .context_with(|| format!("writing {}", html.display()))?;
+        // The output error names the page and the step (syncing, renaming).
+        file.commit()?;
         Ok(())
     }
 }
@@ -381,11 +383,11 @@ struct Curves {
 fn curves(phases: [&[f64]; 3], fs: f64, max_lag: usize, model: &DiagnosisModel) -> Result<Curves> {
     let n = phases[0].len();
     let t_s: Vec<f64> = (0..n).map(|i| i as f64 / fs).collect();
-    let p = park(phases[0], phases[1], phases[2]).context("computing the Park's vector")?;
+    let p = park(phases[0], phases[1], phases[2]).map_err(ReportError::Park)?;
     let modulus =
-        park_modulus(phases[0], phases[1], phases[2]).context("computing the Park modulus")?;
-    let ami_nats = ami(&modulus, max_lag, &model.features().config.ami)
-        .context("computing the auto mutual information of the Park modulus")?;
+        park_modulus(phases[0], phases[1], phases[2]).map_err(ReportError::ParkModulus)?;
+    let ami_nats =
+        ami(&modulus, max_lag, &model.features().config.ami).map_err(ReportError::Ami)?;
     Ok(Curves {
         series: Series {
             t_s: t_s.clone(),
@@ -535,14 +537,13 @@ pub fn diagnosis_report(
     let config = &model.features().config;
     let n = log.len();
     let phases = [&log.ia[..n], &log.ib[..n], &log.ic[..n]];
-    let features = extract_window(phases, fs, config).context_with(|| {
-        format!(
-            "analysing the first {n} samples ({:.3} s) of {} for the figures; the log must \
-             hold at least one period of the slowest supply frequency searched",
-            n as f64 / fs,
-            path.display()
-        )
-    })?;
+    let features =
+        extract_window(phases, fs, config).map_err(|source| ReportError::AnalyseLog {
+            path: path.to_path_buf(),
+            samples: n,
+            duration_s: n as f64 / fs,
+            source,
+        })?;
     let supply_hz = features.supply.frequency_hz;
     let location = features.ami.location_lags;
     let win_lo = features
@@ -601,8 +602,8 @@ pub fn diagnosis_report(
             );
         }
     }
-    let sim = motordiag_twin::simulate(&reference.config)
-        .context("simulating the healthy twin reference")?;
+    let sim =
+        motordiag_twin::simulate(&reference.config).map_err(ReportError::SimulateReference)?;
     let twin_phases = [sim.ia.as_slice(), sim.ib.as_slice(), sim.ic.as_slice()];
     let sequences = match &measured {
         Some(m) => {
@@ -611,8 +612,7 @@ pub fn diagnosis_report(
             let mut clean = reference.config.clone();
             clean.sensor.noise_std_a = 0.0;
             clean.sensor.adc_lsb_a = 0.0;
-            let sim = motordiag_twin::simulate(&clean)
-                .context("simulating the healthy twin on the measured unbalance")?;
+            let sim = motordiag_twin::simulate(&clean).map_err(ReportError::SimulateUnbalance)?;
             let amps = [sim.ia.as_slice(), &sim.ib, &sim.ic];
             let volts = [sim.va.as_slice(), &sim.vb, &sim.vc];
             let twin = Measured::fit(amps, volts, fs, supply_hz, "healthy twin's")?;
@@ -622,7 +622,7 @@ pub fn diagnosis_report(
     };
     let phasor_fig = sequences.as_ref().map(crate::phasor_svg).transpose()?;
     let twin_features =
-        extract_window(twin_phases, fs, config).context("analysing the healthy twin reference")?;
+        extract_window(twin_phases, fs, config).map_err(ReportError::AnalyseReference)?;
 
     let log_curves = curves(phases, fs, max_lag, model)?;
     let twin_curves = curves(twin_phases, fs, max_lag, model)?;

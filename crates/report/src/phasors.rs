@@ -85,14 +85,20 @@ impl Measured {
         voltages: [&[f64]; 3],
         sample_rate_hz: f64,
         frequency_hz: f64,
-        whose: &str,
+        whose: &'static str,
     ) -> Result<Self, ReportError> {
-        use motordiag_experiment::Context as _;
         let orders = HarmonicOrders::default();
-        let volts = sequence_phasors(voltages, sample_rate_hz, frequency_hz, &orders)
-            .context_with(|| format!("fitting the sequence phasors of the {whose} voltages"))?;
-        let amps = sequence_phasors(currents, sample_rate_hz, frequency_hz, &orders)
-            .context_with(|| format!("fitting the sequence phasors of the {whose} currents"))?;
+        let fit = |phases, signals| {
+            sequence_phasors(phases, sample_rate_hz, frequency_hz, &orders).map_err(|source| {
+                ReportError::SequenceFit {
+                    whose,
+                    signals,
+                    source,
+                }
+            })
+        };
+        let volts = fit(voltages, "voltages")?;
+        let amps = fit(currents, "currents")?;
         Ok(Self { volts, amps })
     }
 
@@ -102,16 +108,17 @@ impl Measured {
     pub(crate) fn check_unbalance(&self) -> Result<(), ReportError> {
         let p = &self.volts.positive;
         if !(p.magnitude.is_finite() && p.magnitude > 3.0 * p.magnitude_se) {
-            return Err(ReportError::UnusableVoltages { reason: format!(
-                "the voltages have no positive-sequence fundamental at the supply frequency above their noise (|V+| = {:.3e} V ± {:.1e}); check the channels",
-                p.magnitude, p.magnitude_se
-            )});
+            return Err(ReportError::NoPositiveSequence {
+                magnitude_v: p.magnitude,
+                se_v: p.magnitude_se,
+            });
         }
         let (pct, _) = self.unbalance();
         if pct.is_nan() || pct >= MAX_UNBALANCE_PCT {
-            return Err(ReportError::UnusableVoltages { reason: format!(
-                "the voltages' unbalance |V-|/|V+| is {pct:.1} %, above the {MAX_UNBALANCE_PCT} % of any supply a motor runs on; check the order of the channels (a b c)"
-            )});
+            return Err(ReportError::Unbalanced {
+                pct,
+                max_pct: MAX_UNBALANCE_PCT,
+            });
         }
         Ok(())
     }

@@ -13,6 +13,7 @@ mod commands;
 mod files;
 mod out;
 mod pipeline;
+mod text;
 
 use std::process::ExitCode;
 

@@ -126,7 +126,11 @@ pub fn run(args: Args) -> Result<()> {
         });
         crate::out::outln!("{}", serde_json::to_string_pretty(&report)?)?;
     } else {
-        crate::out::outln!("dataset: {summary}; manifest {}", manifest.display())?;
+        crate::out::outln!(
+            "dataset: {}; manifest {}",
+            crate::text::dataset_summary(&summary),
+            manifest.display()
+        )?;
     }
     Ok(())
 }

@@ -1,9 +1,11 @@
 //! `motordiag demo`: the whole paper in one command on built-in defaults.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use crate::pipeline::Bar;
 use anyhow::Result;
+use motordiag_experiment::{DemoStage, DemoStep};
 
 /// Arguments of `demo`.
 #[derive(Debug, Clone, clap::Args)]
@@ -66,6 +68,55 @@ pub fn run(args: Args) -> Result<()> {
 fn demo(dir: &std::path::Path, args: &Args) -> Result<()> {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
-    motordiag_experiment::run_demo(dir, args.seeds, &Bar::new(args.quiet), &mut out)?;
+    let mut account = |step: DemoStep<'_>| tell(&mut out, step);
+    motordiag_experiment::run_demo(dir, args.seeds, &Bar::new(args.quiet), &mut account)?;
     Ok(())
+}
+
+/// The demo's account of one step.
+fn tell(out: &mut impl Write, step: DemoStep<'_>) -> std::io::Result<()> {
+    match step {
+        DemoStep::Start { dir } => writeln!(out, "motordiag demo: working in {}\n", dir.display()),
+        DemoStep::Begin(stage) => writeln!(out, "{}", heading(stage)),
+        DemoStep::Dataset { config, summary } => writeln!(
+            out,
+            "   {} logs of {} s at {} Hz in {}\n",
+            summary.written + summary.kept,
+            config.duration_s,
+            config
+                .sample_rate_hz
+                .iter()
+                .map(|&fs| motordiag_features::trim_float(fs))
+                .collect::<Vec<_>>()
+                .join(", "),
+            config.output.display()
+        ),
+        DemoStep::Evaluation(ev) => {
+            let text = crate::text::render_evaluation(ev);
+            // The tables and the detectability maps; the confusion matrices stay in `evaluate`.
+            for block in text.split("\n\n") {
+                if !block.starts_with("Confusion") {
+                    writeln!(out, "{block}\n")?;
+                }
+            }
+            Ok(())
+        }
+        DemoStep::Model { path } => writeln!(out, "   model {}\n", path.display()),
+        DemoStep::Verdicts(verdicts) => write!(out, "{}", crate::text::render_verdicts(verdicts)),
+        // A step this binary does not know of yet says nothing.
+        _ => Ok(()),
+    }
+}
+
+/// The line that opens a stage.
+fn heading(stage: DemoStage) -> &'static str {
+    match stage {
+        DemoStage::Dataset => "1. Dataset from the twin (0.5 % noise, balanced supply) ...",
+        DemoStage::Evaluation => "2. Evaluation (Table 1 of this run) ...",
+        DemoStage::Training => "3. Training an SVM on the physics features ...",
+        DemoStage::Diagnosis => {
+            "4. Diagnosis of two new logs at 45 Hz (not in the training grid) ..."
+        }
+        _ => "",
+    }
 }

@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use anyhow::Result;
 
 use motordiag_diagnose::FileVerdict;
-use motordiag_experiment::render_verdicts;
 
 use crate::commands::Outcome;
 use crate::pipeline;
@@ -69,7 +68,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     if args.json {
         crate::out::outln!("{}", serde_json::to_string_pretty(&verdicts)?)?;
     } else {
-        crate::out::out!("{}", render_verdicts(&verdicts))?;
+        crate::out::out!("{}", crate::text::render_verdicts(&verdicts))?;
     }
     match (failed.len(), args.files.len()) {
         (0, _) => {}

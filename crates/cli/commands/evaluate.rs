@@ -125,7 +125,7 @@ pub fn run(cmd: CommandArgs) -> Result<()> {
     if args.json {
         crate::out::outln!("{}", serde_json::to_string_pretty(&ev)?)?;
     } else {
-        crate::out::out!("{}", motordiag_experiment::render_evaluation(&ev))?;
+        crate::out::out!("{}", crate::text::render_evaluation(&ev))?;
     }
     Ok(())
 }

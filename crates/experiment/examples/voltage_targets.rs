@@ -26,8 +26,8 @@ use std::path::PathBuf;
 use motordiag_classify::ClassifierKind;
 use motordiag_diagnose::{FeatureSpec, Phase};
 use motordiag_experiment::{
-    evaluate, motor_circuit, render_evaluation, unbalance_angle_deg, Condition, EvaluateConfig,
-    LoadSpec, MotorSpec, NoProgress, Noise, Split,
+    evaluate, motor_circuit, unbalance_angle_deg, Condition, EvaluateConfig, LoadSpec, MotorSpec,
+    NoProgress, Noise, Split,
 };
 use motordiag_features::trim_float;
 use motordiag_features::FeatureSet;
@@ -308,6 +308,17 @@ fn main() {
             &NoProgress,
         )
         .expect("evaluates");
-        print!("{}", render_evaluation(&ev));
+        // Table 1 of the run (the binary's `evaluate` prints it in full).
+        for r in &ev.rows {
+            let m = &r.report.metrics;
+            println!(
+                "{} on {} features, split {}: accuracy {:.2} %, balanced accuracy {:.2} %",
+                r.report.classifier.name(),
+                r.features,
+                r.split,
+                100.0 * m.accuracy,
+                100.0 * m.balanced_accuracy
+            );
+        }
     }
 }

@@ -300,19 +300,6 @@ pub struct Summary {
     pub redone: usize,
 }
 
-impl std::fmt::Display for Summary {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "{} logs ({} new, {} kept from an earlier run, {} redone: unreadable or of another condition)",
-            self.written + self.kept,
-            self.written - self.redone,
-            self.kept,
-            self.redone
-        )
-    }
-}
-
 /// Whether the log at `path` is a whole, readable log of `condition`: the reader accepts
 /// it, it holds the condition's number of samples at its rate, and its `condition` and
 /// `motor` Metadata records are those `condition` writes. `Err` says why not.

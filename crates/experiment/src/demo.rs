@@ -1,54 +1,90 @@
 //! The whole paper in one go on built-in defaults: dataset, Table 1, training, diagnosis
-//! (what `motordiag demo` runs).
+//! (what `motordiag demo` runs). The demo tells what it does as [`DemoStep`]s, data that
+//! its caller prints.
 
-use std::io::Write;
+use std::path::Path;
 
 use motordiag_classify::ClassifierKind;
-use motordiag_diagnose::{diagnose_file, DiagnosisModel, DEFAULT_SUPPLY_RANGE_HZ};
+use motordiag_diagnose::{diagnose_file, DiagnosisModel, FileVerdict, DEFAULT_SUPPLY_RANGE_HZ};
 use motordiag_features::FeatureSet;
 
 use crate::{
-    evaluate, generate, render_evaluation, render_verdicts, train, write_run, Condition,
-    DatasetConfig, EvaluateConfig, LoadSpec, MotorSpec, Noise, Progress, Result, Split,
-    TrainConfig,
+    evaluate, generate, train, write_run, Condition, DatasetConfig, EvaluateConfig, Evaluation,
+    LoadSpec, MotorSpec, Noise, Progress, Result, Split, Summary, TrainConfig,
 };
 
-/// Runs the demo in `dir` with `seeds` noise seeds per condition, writing its account to
-/// `out`; `progress` reports the dataset, evaluation and training steps.
+/// The four stages of the demo, in order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum DemoStage {
+    /// 1. The dataset from the twin: the paper's grid at 0.5 % noise, balanced supply.
+    Dataset,
+    /// 2. Table 1 of this run: SVM, kNN, LDA and a tree on the AMI and physics features,
+    ///    grouped cross-validation and leave-one-supply-frequency-out.
+    Evaluation,
+    /// 3. An SVM trained on the physics features.
+    Training,
+    /// 4. Two new logs at 45 Hz (not in the training grid) diagnosed: healthy, and
+    ///    μ = 5 % through 0.5 Ω.
+    Diagnosis,
+}
+
+/// What the demo has done, told as it goes ([`run_demo`]).
+#[derive(Debug, Clone, Copy)]
+#[non_exhaustive]
+pub enum DemoStep<'a> {
+    /// The demo starts, working in this folder.
+    Start {
+        /// The folder of its logs and model.
+        dir: &'a Path,
+    },
+    /// A stage begins.
+    Begin(DemoStage),
+    /// The dataset is in place.
+    Dataset {
+        /// The run's grid (its folder, duration and sample rates).
+        config: &'a DatasetConfig,
+        /// The logs written and kept.
+        summary: &'a Summary,
+    },
+    /// The evaluation is done.
+    Evaluation(&'a Evaluation),
+    /// The model is written.
+    Model {
+        /// Its file.
+        path: &'a Path,
+    },
+    /// The two new logs are diagnosed.
+    Verdicts(&'a [FileVerdict]),
+}
+
+/// Runs the demo in `dir` with `seeds` noise seeds per condition, telling `tell` each step
+/// as it happens; `progress` reports the dataset, evaluation and training loops.
+///
+/// # Errors
+/// A step that fails, or `tell`'s own error (as [`ExperimentError::Io`](crate::ExperimentError::Io)).
 pub fn run_demo(
-    dir: &std::path::Path,
+    dir: &Path,
     seeds: u64,
     progress: &dyn Progress,
-    out: &mut dyn Write,
+    tell: &mut dyn FnMut(DemoStep<'_>) -> std::io::Result<()>,
 ) -> Result<()> {
-    let data = dir.join("dataset");
-    writeln!(out, "motordiag demo: working in {}\n", dir.display())?;
+    tell(DemoStep::Start { dir })?;
 
-    writeln!(
-        out,
-        "1. Dataset from the twin (0.5 % noise, balanced supply) ..."
-    )?;
+    tell(DemoStep::Begin(DemoStage::Dataset))?;
     // The paper's grid (the dataset command's defaults).
     let ds = DatasetConfig {
-        output: data.clone(),
+        output: dir.join("dataset"),
         seeds,
         ..DatasetConfig::default()
     };
     let (manifest, summary) = generate(&ds, progress)?;
-    writeln!(
-        out,
-        "   {} logs of {} s at {} Hz in {}\n",
-        summary.written + summary.kept,
-        ds.duration_s,
-        ds.sample_rate_hz
-            .iter()
-            .map(|&fs| motordiag_features::trim_float(fs))
-            .collect::<Vec<_>>()
-            .join(", "),
-        data.display()
-    )?;
+    tell(DemoStep::Dataset {
+        config: &ds,
+        summary: &summary,
+    })?;
 
-    writeln!(out, "2. Evaluation (Table 1 of this run) ...")?;
+    tell(DemoStep::Begin(DemoStage::Evaluation))?;
     let ev = EvaluateConfig {
         manifest: manifest.clone(),
         test: None,
@@ -66,15 +102,9 @@ pub fn run_demo(
         false_alarm: 0.01,
         seed: 0,
     };
-    let text = render_evaluation(&evaluate(&ev, progress)?);
-    // The tables and the detectability maps; the confusion matrices stay in `evaluate`.
-    for block in text.split("\n\n") {
-        if !block.starts_with("Confusion") {
-            writeln!(out, "{block}\n")?;
-        }
-    }
+    tell(DemoStep::Evaluation(&evaluate(&ev, progress)?))?;
 
-    writeln!(out, "3. Training an SVM on the physics features ...")?;
+    tell(DemoStep::Begin(DemoStage::Training))?;
     let model_path = dir.join("model.json");
     let tr = TrainConfig {
         manifest,
@@ -86,12 +116,9 @@ pub fn run_demo(
     };
     let file = train(&tr, progress)?;
     motordiag_output::write_atomic(&model_path, file.to_json()?.as_bytes())?;
-    writeln!(out, "   model {}\n", model_path.display())?;
+    tell(DemoStep::Model { path: &model_path })?;
 
-    writeln!(
-        out,
-        "4. Diagnosis of two new logs at 45 Hz (not in the training grid) ..."
-    )?;
+    tell(DemoStep::Begin(DemoStage::Diagnosis))?;
     let motor = MotorSpec::resolve("paper-500w")?;
     let mut files = Vec::new();
     for (name, mu, rf) in [("healthy", 0.0, 0.2), ("faulty-mu5-rf0.5", 0.05, 0.5)] {
@@ -121,6 +148,6 @@ pub fn run_demo(
         .iter()
         .map(|f| diagnose_file(f, &model))
         .collect::<Result<_, _>>()?;
-    write!(out, "{}", render_verdicts(&verdicts))?;
+    tell(DemoStep::Verdicts(&verdicts))?;
     Ok(())
 }

@@ -16,7 +16,8 @@
 //!   [`motordiag_diagnose::diagnose_file`], with the same refusals).
 //!
 //! Long loops report through a [`Progress`] (a progress bar lives in the caller);
-//! [`NoProgress`] ignores it.
+//! [`NoProgress`] ignores it. The results are data: their terminal text (Table 1, the
+//! verdicts, the demo's account) is the binary's (`crates/cli/text.rs`).
 
 mod condition;
 mod dataset;
@@ -27,7 +28,6 @@ mod head;
 mod manifest;
 mod pipeline;
 mod simwrite;
-mod verdicts;
 
 pub use condition::{
     software_record, voltage_noise_pct, write_sim_csv, Condition, Installation, LoadSpec,
@@ -37,10 +37,10 @@ pub use dataset::{
     check_kept_log, generate, plan, unbalance_angle_deg, write_run, DatasetConfig, Planned,
     Summary, DEFAULT_SAMPLE_RATE_HZ, VOLTAGE_COLUMN,
 };
-pub use demo::run_demo;
+pub use demo::{run_demo, DemoStage, DemoStep};
 pub use error::{ExperimentError, ManifestError, Result};
 pub use evaluate::{
-    evaluate, render_evaluation, Cell, Detectability, EvaluateConfig, Evaluation, Row, Split,
+    detection_defined, evaluate, Cell, Detectability, EvaluateConfig, Evaluation, Row, Split,
 };
 pub use head::{read_head, LogHead};
 pub use manifest::{Entry, Manifest, CONDITION_COLUMNS};
@@ -53,7 +53,6 @@ pub use pipeline::{
 pub use simwrite::{
     simulate_to_files, simulate_to_files_with, AddToPiece, McapTarget, SIM_CHUNK_SAMPLES,
 };
-pub use verdicts::render_verdicts;
 
 /// Hears of the progress of a long loop (over runs or logs); called from worker threads.
 pub trait Progress: Sync {

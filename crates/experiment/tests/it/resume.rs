@@ -51,12 +51,6 @@ fn dataset_resume_redoes_truncated_and_garbage_logs() {
             redone: 2
         }
     );
-    assert!(
-        second
-            .to_string()
-            .starts_with("4 logs (0 new, 2 kept from an earlier run, 2 redone"),
-        "{second}"
-    );
     // The redone log is the same run again, byte for byte.
     assert_eq!(std::fs::read(&files[0]).unwrap(), whole);
     for (r, f) in plan(&cfg).unwrap().iter().zip(&files) {

@@ -131,6 +131,16 @@ pub enum ReportError {
         #[source]
         source: std::io::Error,
     },
+    /// A figure's file cannot be created, or put in place once written (the output error
+    /// says which step; it names the folder, or a link's target, where that failed).
+    #[error("writing figure {}", path.display())]
+    PlaceFigure {
+        /// The figure's file.
+        path: PathBuf,
+        /// What the output layer found.
+        #[source]
+        source: OutputError,
+    },
     /// Writing the bytes of a figure failed.
     #[error("writing figure {}", path.display())]
     WriteFigure {

@@ -58,8 +58,9 @@ impl StagedSvgFiles {
     pub fn commit(mut self) -> Result<Vec<PathBuf>, ReportError> {
         let paths = self.paths();
         for file in std::mem::take(&mut self.files) {
-            // The output error names the figure and the step (syncing, renaming).
-            file.commit()?;
+            let path = file.target().to_path_buf();
+            file.commit()
+                .map_err(|source| ReportError::PlaceFigure { path, source })?;
         }
         self.created.clear();
         for old in std::mem::take(&mut self.stale) {
@@ -174,8 +175,10 @@ pub(crate) fn stage_beside(
             path: target.clone(),
             source,
         };
-        // The output error names the figure and the step.
-        let mut file = AtomicFile::create(target)?;
+        let mut file = AtomicFile::create(target).map_err(|source| ReportError::PlaceFigure {
+            path: target.clone(),
+            source,
+        })?;
         file.file().write_all(FIGURE_MARK.as_bytes()).map_err(io)?;
         file.file().write_all(svg.as_str().as_bytes()).map_err(io)?;
         file.file().flush().map_err(io)?;

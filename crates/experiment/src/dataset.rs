@@ -107,8 +107,25 @@ pub struct Planned {
     pub columns: BTreeMap<String, String>,
 }
 
-/// The runs of the grid, in a stable order.
+/// The runs of the grid, in a stable order: the grid checked (`check_grid`), its points in
+/// axis order (`grid_points`), each point run once per seed (`planned_run`).
 pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
+    let (motor, loads) = check_grid(args)?;
+    let mut runs = Vec::new();
+    for (combo, point) in grid_points(args, &loads).into_iter().enumerate() {
+        for s in 0..args.seeds {
+            // Every run gets its own noise stream.
+            let seed = args.seed_offset + combo as u64 * args.seeds + s;
+            runs.push(planned_run(args, &motor, &point, seed)?);
+        }
+    }
+    Ok(runs)
+}
+
+/// The checks of a grid before any run is planned: the motor, the seed count, the supply
+/// frequencies, the axes that may not be empty, the sample rates, the loads, and a seed
+/// offset that leaves every seed of the grid a `u64`. Returns the motor and the loads.
+fn check_grid(args: &DatasetConfig) -> Result<(MotorSpec, Vec<LoadSpec>)> {
     let motor = MotorSpec::resolve(&args.motor)?;
     if args.seeds == 0 || args.seeds > MAX_SEEDS {
         return Err(ExperimentError::Seeds { seeds: args.seeds });
@@ -157,15 +174,33 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
             offset: args.seed_offset,
         });
     }
-    let mut runs = Vec::new();
-    // The sample rate is the outermost axis: a grid of one rate plans the runs and seeds it
-    // planned before the rate was an axis (and, at the default rate, the same file names).
+    Ok((motor, loads))
+}
+
+/// One point of the grid: a value on each axis.
+struct GridPoint {
+    sample_rate_hz: f64,
+    supply_hz: f64,
+    load: LoadSpec,
+    noise_pct: f64,
+    unbalance_pct: f64,
+    fault_fraction: f64,
+    fault_resistance_ohm: f64,
+    fault_phase: Option<Phase>,
+}
+
+/// The points of the grid in axis order, the sample rate outermost: a grid of one rate
+/// plans the runs and seeds it planned before the rate was an axis (and, at the default
+/// rate, the same file names). A healthy point, or a grid without fault phases, has no
+/// phase.
+fn grid_points(args: &DatasetConfig, loads: &[LoadSpec]) -> Vec<GridPoint> {
+    let mut points = Vec::new();
     let rate_supply = args
         .sample_rate_hz
         .iter()
         .flat_map(|&fs| args.supply_hz.iter().map(move |&f| (fs, f)));
     for (fs, f) in rate_supply {
-        for load in &loads {
+        for load in loads {
             for &noise in &args.noise_pct {
                 for &unb in &args.unbalance_pct {
                     for &mu in &args.fault_fractions {
@@ -176,93 +211,121 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
                                 args.fault_phases.iter().copied().map(Some).collect()
                             };
                         for &rf in &args.fault_resistances_ohm {
-                            for &phase in &phases {
-                                let combo = runs.len() as u64 / args.seeds;
-                                for s in 0..args.seeds {
-                                    // Every run gets its own noise stream.
-                                    let seed = args.seed_offset + combo * args.seeds + s;
-                                    let healthy = mu == 0.0;
-                                    let condition = Condition {
-                                        motor: motor.clone(),
-                                        supply_hz: f,
-                                        load: *load,
-                                        fault_fraction: mu,
-                                        fault_resistance_ohm: rf,
-                                        fault_phase: phase,
-                                        // A dataset's label holds for the whole log, so its
-                                        // faults run from the start (`simulate
-                                        // --fault-onset-s` makes logs that turn faulty).
-                                        fault_onset_s: None,
-                                        noise: Noise::PercentOfPeak(noise),
-                                        unbalance_pct: unb,
-                                        unbalance_angle_deg: unbalance_angle_deg(seed, unb),
-                                        adc_lsb_a: 0.0,
-                                        voltage_noise_pct: args.voltage_noise_pct,
-                                        duration_s: args.duration_s,
-                                        sample_rate_hz: fs,
-                                        seed,
-                                    };
-                                    condition.check_layout(args.encoding)?;
-                                    condition.voltage_noise_std_v()?;
-                                    let label = condition.label();
-                                    let file = format!(
-                                        "{}_f{}_rf{}_{}_n{}_u{}_s{seed}{}{}.mcap",
-                                        label.replace(':', "-"),
-                                        trim_float(f),
-                                        if healthy { "-".into() } else { trim_float(rf) },
-                                        load.to_string().replace(':', "-"),
-                                        trim_float(noise),
-                                        trim_float(unb),
-                                        if fs == DEFAULT_SAMPLE_RATE_HZ {
-                                            String::new()
-                                        } else {
-                                            format!("_fs{}", trim_float(fs))
-                                        },
-                                        // Logs with voltages never pass for current-only ones
-                                        // (or for another voltage noise) on a resumed run.
-                                        args.voltage_noise_pct
-                                            .map(|v| format!("_v{}", trim_float(v)))
-                                            .unwrap_or_default(),
-                                    );
-                                    let columns = BTreeMap::from([
-                                        ("supply_hz".into(), trim_float(f)),
-                                        ("sample_rate_hz".into(), trim_float(fs)),
-                                        ("load".into(), load.to_string()),
-                                        ("fault_fraction".into(), trim_float(mu)),
-                                        (
-                                            "fault_resistance_ohm".into(),
-                                            if healthy {
-                                                String::new()
-                                            } else {
-                                                trim_float(rf)
-                                            },
-                                        ),
-                                        ("noise_pct".into(), trim_float(noise)),
-                                        ("unbalance_pct".into(), trim_float(unb)),
-                                        (
-                                            "unbalance_angle_deg".into(),
-                                            trim_float(unbalance_angle_deg(seed, unb)),
-                                        ),
-                                        ("seed".into(), condition.seed.to_string()),
-                                    ]);
-                                    let mut columns = columns;
-                                    if let Some(pct) = args.voltage_noise_pct {
-                                        columns.insert(VOLTAGE_COLUMN.into(), trim_float(pct));
-                                    }
-                                    runs.push(Planned {
-                                        condition,
-                                        file,
-                                        columns,
-                                    });
-                                }
-                            }
+                            points.extend(phases.iter().map(|&phase| GridPoint {
+                                sample_rate_hz: fs,
+                                supply_hz: f,
+                                load: *load,
+                                noise_pct: noise,
+                                unbalance_pct: unb,
+                                fault_fraction: mu,
+                                fault_resistance_ohm: rf,
+                                fault_phase: phase,
+                            }));
                         }
                     }
                 }
             }
         }
     }
-    Ok(runs)
+    points
+}
+
+/// The run of one grid point at one seed: its condition (checked against the layout and
+/// the voltage noise), its file name and its manifest columns.
+fn planned_run(
+    args: &DatasetConfig,
+    motor: &MotorSpec,
+    p: &GridPoint,
+    seed: u64,
+) -> Result<Planned> {
+    let condition = Condition {
+        motor: motor.clone(),
+        supply_hz: p.supply_hz,
+        load: p.load,
+        fault_fraction: p.fault_fraction,
+        fault_resistance_ohm: p.fault_resistance_ohm,
+        fault_phase: p.fault_phase,
+        // A dataset's label holds for the whole log, so its faults run from the start
+        // (`simulate --fault-onset-s` makes logs that turn faulty).
+        fault_onset_s: None,
+        noise: Noise::PercentOfPeak(p.noise_pct),
+        unbalance_pct: p.unbalance_pct,
+        unbalance_angle_deg: unbalance_angle_deg(seed, p.unbalance_pct),
+        adc_lsb_a: 0.0,
+        voltage_noise_pct: args.voltage_noise_pct,
+        duration_s: args.duration_s,
+        sample_rate_hz: p.sample_rate_hz,
+        seed,
+    };
+    condition.check_layout(args.encoding)?;
+    condition.voltage_noise_std_v()?;
+    let file = run_file_name(args, p, &condition.label(), seed);
+    let columns = manifest_columns(args, p, seed);
+    Ok(Planned {
+        condition,
+        file,
+        columns,
+    })
+}
+
+/// The file name of a run: label, supply, fault resistance, load, noise, unbalance and
+/// seed, the rate when not the default, the voltage noise when recorded.
+fn run_file_name(args: &DatasetConfig, p: &GridPoint, label: &str, seed: u64) -> String {
+    let healthy = p.fault_fraction == 0.0;
+    format!(
+        "{}_f{}_rf{}_{}_n{}_u{}_s{seed}{}{}.mcap",
+        label.replace(':', "-"),
+        trim_float(p.supply_hz),
+        if healthy {
+            "-".into()
+        } else {
+            trim_float(p.fault_resistance_ohm)
+        },
+        p.load.to_string().replace(':', "-"),
+        trim_float(p.noise_pct),
+        trim_float(p.unbalance_pct),
+        if p.sample_rate_hz == DEFAULT_SAMPLE_RATE_HZ {
+            String::new()
+        } else {
+            format!("_fs{}", trim_float(p.sample_rate_hz))
+        },
+        // Logs with voltages never pass for current-only ones (or for another voltage
+        // noise) on a resumed run.
+        args.voltage_noise_pct
+            .map(|v| format!("_v{}", trim_float(v)))
+            .unwrap_or_default(),
+    )
+}
+
+/// The manifest's condition columns of a run ([`CONDITION_COLUMNS`], and
+/// [`VOLTAGE_COLUMN`] when the grid records voltages).
+fn manifest_columns(args: &DatasetConfig, p: &GridPoint, seed: u64) -> BTreeMap<String, String> {
+    let healthy = p.fault_fraction == 0.0;
+    let mut columns = BTreeMap::from([
+        ("supply_hz".into(), trim_float(p.supply_hz)),
+        ("sample_rate_hz".into(), trim_float(p.sample_rate_hz)),
+        ("load".into(), p.load.to_string()),
+        ("fault_fraction".into(), trim_float(p.fault_fraction)),
+        (
+            "fault_resistance_ohm".into(),
+            if healthy {
+                String::new()
+            } else {
+                trim_float(p.fault_resistance_ohm)
+            },
+        ),
+        ("noise_pct".into(), trim_float(p.noise_pct)),
+        ("unbalance_pct".into(), trim_float(p.unbalance_pct)),
+        (
+            "unbalance_angle_deg".into(),
+            trim_float(unbalance_angle_deg(seed, p.unbalance_pct)),
+        ),
+        ("seed".into(), seed.to_string()),
+    ]);
+    if let Some(pct) = args.voltage_noise_pct {
+        columns.insert(VOLTAGE_COLUMN.into(), trim_float(pct));
+    }
+    columns
 }
 
 /// The angle of a run's supply unbalance: spread over the circle by the golden ratio of its

@@ -404,76 +404,192 @@ impl<R: Read> std::fmt::Debug for CsvReader<R> {
     }
 }
 
+/// The checks of a configuration before anything is read: a finite, non-zero scale and 3
+/// or 6 columns.
+fn check_config(config: &CsvConfig) -> Result<(), CsvError> {
+    if !config.scale.is_finite() || config.scale == 0.0 {
+        return Err(CsvError::BadScale {
+            scale: config.scale,
+        });
+    }
+    if config.columns.len() != 3 && config.columns.len() != 6 {
+        let given: Vec<String> = config.columns.iter().map(ToString::to_string).collect();
+        return Err(CsvError::ColumnCount {
+            given: given.join(","),
+            count: config.columns.len(),
+        });
+    }
+    Ok(())
+}
+
+/// Skips the preamble (`skip_rows`) and the blank lines after it; returns the input, the
+/// first row (which decides the delimiter; it is handed back to the parser) and the blank
+/// lines skipped.
+fn first_row<R: Read>(
+    input: R,
+    config: &CsvConfig,
+) -> Result<(BufReader<R>, Vec<u8>, u64), CsvError> {
+    let mut input = BufReader::with_capacity(1 << 16, input);
+    let mut line = Vec::new();
+    for _ in 0..config.skip_rows {
+        line.clear();
+        if input.read_until(b'\n', &mut line).map_err(CsvError::Io)? == 0 {
+            return Err(CsvError::Empty {
+                skipped: config.skip_rows,
+            });
+        }
+    }
+    let mut first = Vec::new();
+    let mut blank_lines = 0u64;
+    loop {
+        first.clear();
+        if input.read_until(b'\n', &mut first).map_err(CsvError::Io)? == 0 {
+            return Err(CsvError::Empty {
+                skipped: config.skip_rows,
+            });
+        }
+        if !first.iter().all(u8::is_ascii_whitespace) {
+            break;
+        }
+        blank_lines += 1;
+    }
+    Ok((input, first, blank_lines))
+}
+
+/// The CSV parser on the first row and the rest of the input, watched for blank lines.
+fn parser<R: Read>(first: Vec<u8>, input: BufReader<R>, delimiter: u8) -> ::csv::Reader<Input<R>> {
+    // Rows end at `\n` (a `\r` before it is trimmed with the last cell): with the
+    // parser's CRLF default, a row ended at its `\r` and the `\n` was counted with the
+    // next, so every line number of a CRLF file came one too low. A file of `\r` alone
+    // (classic Mac) keeps the default, which reads it.
+    let cr_only = first.windows(2).any(|w| w[0] == b'\r' && w[1] != b'\n');
+    let terminator = if cr_only {
+        ::csv::Terminator::CRLF
+    } else {
+        ::csv::Terminator::Any(b'\n')
+    };
+    ::csv::ReaderBuilder::new()
+        .delimiter(delimiter)
+        .terminator(terminator)
+        .has_headers(false)
+        .trim(::csv::Trim::All)
+        .flexible(true)
+        .from_reader(BlankWatch {
+            inner: Cursor::new(first).chain(input),
+            line: 1,
+            line_blank: true,
+            pending: None,
+            found: None,
+        })
+}
+
+/// Where column `c` (entry `k` of the list) is in rows of `width` fields, and its name: an
+/// index within the width (named by the header or `column N`), a name in the header, or
+/// without a header a name standing for its place in the list.
+fn resolve_column(
+    c: &Column,
+    k: usize,
+    header: Option<&[String]>,
+    width: usize,
+) -> Result<(usize, String), CsvError> {
+    match (c, header) {
+        (Column::Index(i), _) => {
+            if *i == 0 || *i > width {
+                return Err(CsvError::IndexOutOfRange {
+                    index: *i,
+                    columns: width,
+                });
+            }
+            let name = header.map_or_else(|| format!("column {i}"), |h| h[i - 1].clone());
+            Ok((i - 1, name))
+        }
+        (Column::Name(n), Some(h)) => h
+            .iter()
+            .position(|x| x == n)
+            .map(|p| (p, n.clone()))
+            .ok_or_else(|| CsvError::MissingColumn {
+                name: n.clone(),
+                available: h.to_vec(),
+            }),
+        (Column::Name(n), None) => {
+            if k >= width {
+                return Err(CsvError::IndexOutOfRange {
+                    index: k + 1,
+                    columns: width,
+                });
+            }
+            Ok((k, n.clone()))
+        }
+    }
+}
+
+/// The field of each configured column and its name, in the order of
+/// [`CsvConfig::columns`], each field at most once.
+fn resolve_columns(
+    config: &CsvConfig,
+    header: Option<&[String]>,
+    width: usize,
+) -> Result<(Vec<usize>, Vec<String>), CsvError> {
+    // Without a header, the phase names themselves in another order say where each phase
+    // is: `ib,ic,ia` is a file whose first column is ib.
+    const ROLES: [&str; 6] = ["ia", "ib", "ic", "va", "vb", "vc"];
+    let roles = &ROLES[..config.columns.len().min(ROLES.len())];
+    let names_roles = header.is_none()
+        && config.columns.len() == roles.len()
+        && roles.iter().all(|r| {
+            config
+                .columns
+                .iter()
+                .filter(|c| matches!(c, Column::Name(n) if n.eq_ignore_ascii_case(r)))
+                .count()
+                == 1
+        });
+    let mut cols = Vec::new();
+    let mut names = Vec::new();
+    let mut seen: BTreeMap<usize, String> = BTreeMap::new();
+    for (k, c) in config.columns.iter().enumerate() {
+        let (idx, name) = if names_roles {
+            let pos = config
+                .columns
+                .iter()
+                .position(|c| matches!(c, Column::Name(n) if n.eq_ignore_ascii_case(roles[k])))
+                .unwrap_or(k);
+            resolve_column(&config.columns[pos], pos, header, width)?
+        } else {
+            resolve_column(c, k, header, width)?
+        };
+        if let Some(prev) = seen.get(&idx) {
+            return Err(CsvError::DuplicateColumn {
+                column: if *prev == c.to_string() {
+                    format!("`{prev}`")
+                } else {
+                    format!("`{prev}` (also given as `{c}`)")
+                },
+            });
+        }
+        seen.insert(idx, c.to_string());
+        cols.push(idx);
+        names.push(name);
+    }
+    Ok((cols, names))
+}
+
 impl<R: Read> CsvReader<R> {
-    /// Skips the preamble, reads the header (if any) and the first data row.
+    /// Skips the preamble, reads the header (if any) and the first data row: the
+    /// configuration checked (`check_config`), the first row found (`first_row`) and its
+    /// delimiter, the parser set up on it (`parser`), the header read (`read_header`), the
+    /// columns resolved against it (`resolve_columns`), the time column too, and the first
+    /// data row parsed.
     pub fn new(input: R, config: &CsvConfig) -> Result<Self, CsvError> {
-        if !config.scale.is_finite() || config.scale == 0.0 {
-            return Err(CsvError::BadScale {
-                scale: config.scale,
-            });
-        }
-        if config.columns.len() != 3 && config.columns.len() != 6 {
-            let given: Vec<String> = config.columns.iter().map(ToString::to_string).collect();
-            return Err(CsvError::ColumnCount {
-                given: given.join(","),
-                count: config.columns.len(),
-            });
-        }
-        let mut input = BufReader::with_capacity(1 << 16, input);
-        let mut line = Vec::new();
-        for _ in 0..config.skip_rows {
-            line.clear();
-            if input.read_until(b'\n', &mut line).map_err(CsvError::Io)? == 0 {
-                return Err(CsvError::Empty {
-                    skipped: config.skip_rows,
-                });
-            }
-        }
-        // The first row decides the delimiter; it is handed back to the parser.
-        let mut first = Vec::new();
-        let mut blank_lines = 0u64;
-        loop {
-            first.clear();
-            if input.read_until(b'\n', &mut first).map_err(CsvError::Io)? == 0 {
-                return Err(CsvError::Empty {
-                    skipped: config.skip_rows,
-                });
-            }
-            if !first.iter().all(u8::is_ascii_whitespace) {
-                break;
-            }
-            blank_lines += 1;
-        }
+        check_config(config)?;
+        let (input, first, blank_lines) = first_row(input, config)?;
         let delimiter = config
             .delimiter
             .unwrap_or_else(|| detect_delimiter(&String::from_utf8_lossy(&first)));
-        // Rows end at `\n` (a `\r` before it is trimmed with the last cell): with the
-        // parser's CRLF default, a row ended at its `\r` and the `\n` was counted with the
-        // next, so every line number of a CRLF file came one too low. A file of `\r` alone
-        // (classic Mac) keeps the default, which reads it.
-        let cr_only = first.windows(2).any(|w| w[0] == b'\r' && w[1] != b'\n');
-        let terminator = if cr_only {
-            ::csv::Terminator::CRLF
-        } else {
-            ::csv::Terminator::Any(b'\n')
-        };
-        let inner = ::csv::ReaderBuilder::new()
-            .delimiter(delimiter)
-            .terminator(terminator)
-            .has_headers(false)
-            .trim(::csv::Trim::All)
-            .flexible(true)
-            .from_reader(BlankWatch {
-                inner: Cursor::new(first).chain(input),
-                line: 1,
-                line_blank: true,
-                pending: None,
-                found: None,
-            });
         let line_offset = config.skip_rows as u64 + blank_lines;
         let mut record = ::csv::StringRecord::new();
         let mut this = Self {
-            inner,
+            inner: parser(first, input, delimiter),
             cols: Vec::new(),
             names: Vec::new(),
             time: None,
@@ -487,23 +603,7 @@ impl<R: Read> CsvReader<R> {
             rows: 0,
             width: 0,
         };
-        let header: Option<Vec<String>> = if config.has_header {
-            if !this.read(&mut record)? {
-                return Err(CsvError::Empty {
-                    skipped: config.skip_rows,
-                });
-            }
-            let cells: Vec<String> = record.iter().map(str::to_owned).collect();
-            if cells.iter().all(|c| c.parse::<f64>().is_ok()) {
-                return Err(CsvError::NumericHeader {
-                    line: this.last_line,
-                    row: cells.join(&(delimiter as char).to_string()),
-                });
-            }
-            Some(cells)
-        } else {
-            None
-        };
+        let header = this.read_header(&mut record, config)?;
         // The first data row fixes the width that the indices are checked against.
         let has_row = this.read(&mut record)?;
         if !has_row {
@@ -516,89 +616,44 @@ impl<R: Read> CsvReader<R> {
         }
         let width = header.as_ref().map_or(record.len(), Vec::len);
         this.width = width as u64;
-        let resolve = |c: &Column, k: usize| -> Result<(usize, String), CsvError> {
-            match (c, &header) {
-                (Column::Index(i), _) => {
-                    if *i == 0 || *i > width {
-                        return Err(CsvError::IndexOutOfRange {
-                            index: *i,
-                            columns: width,
-                        });
-                    }
-                    let name = header
-                        .as_ref()
-                        .map_or_else(|| format!("column {i}"), |h| h[i - 1].clone());
-                    Ok((i - 1, name))
-                }
-                (Column::Name(n), Some(h)) => h
-                    .iter()
-                    .position(|x| x == n)
-                    .map(|p| (p, n.clone()))
-                    .ok_or_else(|| CsvError::MissingColumn {
-                        name: n.clone(),
-                        available: h.clone(),
-                    }),
-                (Column::Name(n), None) => {
-                    if k >= width {
-                        return Err(CsvError::IndexOutOfRange {
-                            index: k + 1,
-                            columns: width,
-                        });
-                    }
-                    Ok((k, n.clone()))
-                }
-            }
-        };
-        // Without a header, the phase names themselves in another order say where each phase
-        // is: `ib,ic,ia` is a file whose first column is ib.
-        const ROLES: [&str; 6] = ["ia", "ib", "ic", "va", "vb", "vc"];
-        let roles = &ROLES[..config.columns.len().min(ROLES.len())];
-        let names_roles = header.is_none()
-            && config.columns.len() == roles.len()
-            && roles.iter().all(|r| {
-                config
-                    .columns
-                    .iter()
-                    .filter(|c| matches!(c, Column::Name(n) if n.eq_ignore_ascii_case(r)))
-                    .count()
-                    == 1
-            });
-        let mut seen: BTreeMap<usize, String> = BTreeMap::new();
-        for (k, c) in config.columns.iter().enumerate() {
-            let (idx, name) = if names_roles {
-                let pos = config
-                    .columns
-                    .iter()
-                    .position(|c| matches!(c, Column::Name(n) if n.eq_ignore_ascii_case(roles[k])))
-                    .unwrap_or(k);
-                resolve(&config.columns[pos], pos)?
-            } else {
-                resolve(c, k)?
-            };
-            if let Some(prev) = seen.get(&idx) {
-                return Err(CsvError::DuplicateColumn {
-                    column: if *prev == c.to_string() {
-                        format!("`{prev}`")
-                    } else {
-                        format!("`{prev}` (also given as `{c}`)")
-                    },
-                });
-            }
-            seen.insert(idx, c.to_string());
-            this.cols.push(idx);
-            this.names.push(name);
-        }
-        this.time = match (&config.time_column, &header) {
+        let header = header.as_deref();
+        (this.cols, this.names) = resolve_columns(config, header, width)?;
+        this.time = match (&config.time_column, header) {
             (None, _) => None,
             (Some(Column::Name(n)), None) => {
                 return Err(CsvError::TimeColumnNeedsHeader { name: n.clone() })
             }
-            (Some(c), _) => Some(resolve(c, usize::MAX)?.0),
+            (Some(c), _) => Some(resolve_column(c, usize::MAX, header, width)?.0),
         };
         this.record = record;
         let row = this.parse_current()?;
         this.first = Some(row);
         Ok(this)
+    }
+
+    /// The header row, when the configuration says there is one: refused when empty or
+    /// when every cell is a number (a data row where the names should be).
+    fn read_header(
+        &mut self,
+        record: &mut ::csv::StringRecord,
+        config: &CsvConfig,
+    ) -> Result<Option<Vec<String>>, CsvError> {
+        if !config.has_header {
+            return Ok(None);
+        }
+        if !self.read(record)? {
+            return Err(CsvError::Empty {
+                skipped: config.skip_rows,
+            });
+        }
+        let cells: Vec<String> = record.iter().map(str::to_owned).collect();
+        if cells.iter().all(|c| c.parse::<f64>().is_ok()) {
+            return Err(CsvError::NumericHeader {
+                line: self.last_line,
+                row: cells.join(&(self.delimiter as char).to_string()),
+            });
+        }
+        Ok(Some(cells))
     }
 
     /// Names of the columns read, in the order of [`CsvConfig::columns`] (header names, or

@@ -10,12 +10,14 @@ use motordiag_twin::{
     equivalent_circuit, negative_sequence_admittance, operating_point, simulate, Harmonic, Load,
     Motor, MotorParams, Phasor, SensorModel, SimConfig, StatorAsymmetry, Supply,
 };
+use num_complex::Complex64;
 
-use crate::measure::{measure_log, wrap, LogMeasurement};
+use crate::measure::{measure_log, wrap, LogMeasurement, Measurer};
 use crate::profile::{
     Baseline, FeatureStats, FitSummary, Interference, InterferenceLog, LoadSource, LogFit,
     MotorProfile, ScaleSource,
 };
+use crate::source::LogSource;
 use crate::CalibrateError;
 
 /// The voltage unbalance |V₋|/|V₊| a public supply keeps to (EN 50160: 2 % for 95 % of a
@@ -362,32 +364,213 @@ fn fitted_scale(
 /// Calibrates `motor` (e.g. from its nameplate) to its healthy logs, all at one sample rate.
 /// See the crate docs for the method. What the logs cannot tell is held (and said so in
 /// [`FitSummary`]); the fit itself cannot leave the physical bounds of its parameters.
-pub fn calibrate(
+///
+/// Each log is read once, window by window ([`LogSource`]): logs in memory
+/// ([`HealthyLog`]) or files read piece by piece ([`crate::LogFile`]), never more of one
+/// held than a window and the interference its profile keeps.
+///
+/// ```
+/// use motordiag_calibrate::{calibrate, CalibrationConfig, HealthyLog};
+/// use motordiag_twin::{simulate, Load, MotorParams, SensorModel, SimConfig, Supply};
+///
+/// // A "real" motor: the paper's 500 W twin on 50 Hz at 2 N·m, read through sensors of
+/// // 0.5 recording units per ampere with a 3 % gain mismatch.
+/// let motor = MotorParams::default();
+/// let run = simulate(&SimConfig {
+///     motor: motor.clone(),
+///     supply: Supply { frequency_hz: 50.0, ..Supply::default() },
+///     load: Load::Constant { torque_nm: 2.0 },
+///     sensor: SensorModel { gain: [0.5, 0.515, 0.5], ..SensorModel::default() },
+///     duration_s: 3.0,
+///     sample_rate_hz: 2000.0,
+///     ..SimConfig::default()
+/// })?;
+/// let log = HealthyLog { sample_rate_hz: 2000.0, phases: [&run.ia, &run.ib, &run.ic] };
+///
+/// // The load is stated, so the scale is fitted: within 2 % of the one recorded.
+/// let cfg = CalibrationConfig { load_torque_nm: Some(2.0), ..CalibrationConfig::default() };
+/// let profile = calibrate(&motor, &[log], &cfg)?;
+/// let scale = profile.fit.current_scale;
+/// assert!((scale / 0.505 - 1.0).abs() < 0.02, "fitted scale {scale}");
+/// // Phase b's sensor reads 3 % high: the zero sequence tells it.
+/// let [a, b, c] = profile.sensor.gain;
+/// assert!(b / a > 1.02 && b / c > 1.02, "gains {:?}", profile.sensor.gain);
+/// assert_eq!(profile.baseline.windows, 3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn calibrate<S: LogSource>(
     motor: &MotorParams,
-    logs: &[HealthyLog<'_>],
+    logs: &[S],
     cfg: &CalibrationConfig,
 ) -> Result<MotorProfile, CalibrateError> {
     cfg.check()?;
-    let Some(first) = logs.first() else {
+    // Each log's share of the recorded interference (record_interference).
+    let keep = cfg.max_interference_samples / logs.len().max(1);
+    let meas = measure_logs(logs, cfg, keep)?;
+    calibrate_measured(motor, &meas, cfg)
+}
+
+/// Step 0, the measurement: each log read once and measured window by window, keeping the
+/// first `keep` samples per phase of its residual; refuses no log, logs of several sample
+/// rates (before any log's own errors, the first of which follows), a log that cannot be
+/// read.
+pub(crate) fn measure_logs<S: LogSource>(
+    logs: &[S],
+    cfg: &CalibrationConfig,
+    keep: usize,
+) -> Result<Vec<LogMeasurement>, CalibrateError> {
+    if logs.is_empty() {
         return Err(CalibrateError::NoLogs);
-    };
-    let fs = first.sample_rate_hz;
-    if let Some((i, other)) = logs
-        .iter()
-        .enumerate()
-        .find(|(_, l)| l.sample_rate_hz != fs)
-    {
+    }
+    let mut read = Vec::with_capacity(logs.len());
+    for (i, log) in logs.iter().enumerate() {
+        let mut m = Measurer::new(cfg.supply_range_hz, i, keep);
+        let fs = log
+            .read(&mut |fs, phases| m.push(fs, phases))
+            .map_err(|source| CalibrateError::Read { log: i, source })?;
+        read.push((fs, m));
+    }
+    let fs = read[0].0;
+    if let Some((i, (rate, _))) = read.iter().enumerate().find(|(_, (r, _))| *r != fs) {
         return Err(CalibrateError::MixedSampleRates {
             log: i,
-            rate_hz: other.sample_rate_hz,
+            rate_hz: *rate,
             first_hz: fs,
         });
     }
-    let meas: Vec<LogMeasurement> = logs
+    read.into_iter().map(|(fs, m)| m.finish(fs)).collect()
+}
+
+/// [`calibrate`] on measured logs (all at one sample rate, each holding at least its share
+/// of the recorded interference): the steps of the crate docs in turn.
+pub(crate) fn calibrate_measured(
+    motor: &MotorParams,
+    meas: &[LogMeasurement],
+    cfg: &CalibrationConfig,
+) -> Result<MotorProfile, CalibrateError> {
+    let mut warnings = check_logs(meas)?;
+    let fs = meas[0].sample_rate_hz;
+    let n_logs = meas.len();
+    let sensors = fit_sensors(meas, cfg)?;
+    let level: Vec<f64> = sensors.seqs.iter().map(|s| s[1].abs()).collect();
+    let scale = fit_scale_and_load(motor, meas, &level, cfg, &mut warnings)?;
+    let motor = scale.motor.clone();
+    let m = motor.check().map_err(CalibrateError::Twin)?;
+    let unb = fit_unbalance(&m, meas, &sensors, &level, &scale, cfg, &mut warnings)?;
+    let sensor_gain = sensors.gains.map(|g| g * scale.scale);
+
+    // 4. Harmonics: the twin's harmonic currents for a known 1 % of each order.
+    let f_mean = meas.iter().map(|x| x.supply_hz).sum::<f64>() / n_logs as f64;
+    let t_mean = scale.loads.iter().sum::<f64>() / n_logs as f64;
+    let harmonics = fit_harmonics(&motor, meas, fs, f_mean, t_mean, sensor_gain, cfg)?;
+
+    // 5. Offsets and what the twin cannot make.
+    let amp = level.iter().sum::<f64>() / n_logs as f64;
+    let (offsets, interference, interference_rel) = offsets_and_interference(meas, amp, cfg);
+
+    // 6. Baseline and report.
+    let baseline = baseline_of(meas);
+    if let Some(b) = baseline
+        .features
         .iter()
-        .enumerate()
-        .map(|(i, l)| measure_log(l.phases, fs, cfg.supply_range_hz, i))
-        .collect::<Result<_, _>>()?;
+        .find(|b| !(b.mean.is_finite() && b.std.is_finite()))
+    {
+        return Err(CalibrateError::NotAMotor {
+            feature: b.name.clone(),
+        });
+    }
+    let max_window_residual_rel = unb
+        .logs_fit
+        .iter()
+        .map(|l| l.max_window_residual_rel)
+        .fold(0.0, f64::max);
+    let max_window_zero_rel = meas
+        .iter()
+        .flat_map(|x| x.window_zero_sequence_rel.iter().copied())
+        .fold(0.0, f64::max);
+    let measured_neg = unb
+        .logs_fit
+        .iter()
+        .map(|l| l.negative_sequence)
+        .sum::<f64>()
+        / n_logs as f64;
+    let fitted_neg = unb.predicted_neg.iter().sum::<f64>() / n_logs as f64;
+    Ok(MotorProfile {
+        motor,
+        supply_hz: f_mean,
+        sample_rate_hz: fs,
+        load_torque_nm: scale.loads,
+        supply_hz_per_log: meas.iter().map(|x| x.supply_hz).collect(),
+        unbalance_per_log: unb.unbalance,
+        sensor: SensorModel {
+            // The recorded interference carries the sensors' noise.
+            noise_std_a: 0.0,
+            gain: sensor_gain,
+            offset_a: offsets,
+            ..SensorModel::default()
+        },
+        harmonics,
+        baseline,
+        fit: FitSummary {
+            iterations: sensors.iterations,
+            residual_rel: unb.misfit2.sqrt() / amp,
+            measured_negative_sequence: measured_neg,
+            fitted_negative_sequence: fitted_neg,
+            magnetizing_refitted: scale.refitted,
+            current_scale: scale.scale,
+            scale_source: scale.scale_source,
+            load_source: scale.load_source,
+            common_unbalance: [unb.common.abs(), unb.common.arg()],
+            unbalance_spread: unb.unbalance_spread,
+            negative_sequence_spread: unb.negative_sequence_spread,
+            max_window_residual_rel,
+            interference_rel,
+            logs: unb.logs_fit,
+            held_out: Vec::new(),
+            warnings,
+        },
+        // "Well beyond" the healthy windows: half again as much and five points of the mean
+        // fundamental more (docs/design.md §10.4).
+        max_residual_rel: Some(1.5 * max_window_residual_rel + 0.05),
+        // The same margin on the sensors' zero sequence: beyond it a sensor was moved,
+        // reversed or lost (docs/design.md §11).
+        max_zero_sequence_rel: Some(1.5 * max_window_zero_rel + 0.05),
+        fault_probability: None,
+        interference,
+    })
+}
+
+/// Step 5: the sensors' offsets (the logs' mean), the recorded interference and its RMS
+/// relative to the mean fundamental `amp` (peak).
+fn offsets_and_interference(
+    meas: &[LogMeasurement],
+    amp: f64,
+    cfg: &CalibrationConfig,
+) -> ([f64; 3], Interference, f64) {
+    let n_logs = meas.len();
+    let mut offsets = [0.0; 3];
+    for x in meas {
+        for (o, v) in offsets.iter_mut().zip(x.offsets_a) {
+            *o += v / n_logs as f64;
+        }
+    }
+    let interference =
+        record_interference(meas, meas[0].sample_rate_hz, cfg.max_interference_samples);
+    let (mut s, mut n) = (0.0, 0usize);
+    for x in meas {
+        for sum_sq in x.residual_sum_sq {
+            s += sum_sq;
+            n += x.residual_len;
+        }
+    }
+    let rel = (s / n.max(1) as f64).sqrt() * std::f64::consts::SQRT_2 / amp;
+    (offsets, interference, rel)
+}
+
+/// Before the fit, what makes measured logs one healthy motor's (`docs/design.md` §10.2):
+/// refuses a log of too few windows and a recording given twice; warns of logs at supply
+/// frequencies far apart (the warnings begun).
+fn check_logs(meas: &[LogMeasurement]) -> Result<Vec<String>, CalibrateError> {
     if let Some((log, m)) = meas
         .iter()
         .enumerate()
@@ -421,10 +604,31 @@ pub fn calibrate(
             "the logs are at supply frequencies from {f_lo:.2} to {f_hi:.2} Hz: a model is trained at each log's own frequency, but check that they are of one motor on one kind of supply"
         ));
     }
+    Ok(warnings)
+}
 
-    // 1. Sensor gains: a three-wire motor's line currents sum to zero, so the zero sequence
-    //    of the measured phasors is the sensors' gain mismatch (docs/design.md §10.1).
-    let (theta, iterations) = fit_gains(&meas, cfg)?;
+/// What step 1 fits: the sensors' gains.
+struct SensorFit {
+    /// Iterations of the shared fit.
+    iterations: usize,
+    /// The gains shared by the logs (mean 1).
+    gains: [f64; 3],
+    /// Each log's own gains.
+    log_gains: Vec<[f64; 3]>,
+    /// Each log's zero, positive and negative sequence with its own gains corrected.
+    seqs: Vec<[Phasor; 3]>,
+    /// Each log's |I₀|/|I₊| left with the shared gains.
+    zero_left: Vec<f64>,
+}
+
+/// Step 1, sensor gains: a three-wire motor's line currents sum to zero, so the zero
+/// sequence of the measured phasors is the sensors' gain mismatch (docs/design.md §10.1);
+/// fitted once over all logs and once per log.
+fn fit_sensors(
+    meas: &[LogMeasurement],
+    cfg: &CalibrationConfig,
+) -> Result<SensorFit, CalibrateError> {
+    let (theta, iterations) = fit_gains(meas, cfg)?;
     let gains = gains_of(&theta, cfg.max_gain_ratio);
     // Each log's own gains too (split-core sensors move when re-clamped): its phasors are
     // reproduced with them, and the training runs at each log's own.
@@ -450,200 +654,216 @@ pub fn calibrate(
             (s[0] / s[1]).abs()
         })
         .collect();
+    Ok(SensorFit {
+        iterations,
+        gains,
+        log_gains,
+        seqs,
+        zero_left,
+    })
+}
 
-    // 2. Current scale and load per log.
+/// What step 2 fits: the current scale and each log's load.
+struct ScaleFit {
+    /// The motor without its asymmetry, its magnetising inductance refitted if so.
+    motor: MotorParams,
+    /// Whether the magnetising inductance was refitted.
+    refitted: bool,
+    /// Recording units per ampere.
+    scale: f64,
+    scale_source: ScaleSource,
+    /// Per log the load (N·m).
+    loads: Vec<f64>,
+    load_source: LoadSource,
+}
+
+/// Step 2, current scale and load per log from the logs' positive-sequence levels `level`:
+/// one stated, or with neither the recording taken in amperes unless that would load the
+/// motor beyond 1.25 times its rating (then the scale fitted, the motor held unloaded); a
+/// level below the no-load current refits the magnetising inductance.
+fn fit_scale_and_load(
+    motor: &MotorParams,
+    meas: &[LogMeasurement],
+    level: &[f64],
+    cfg: &CalibrationConfig,
+    warnings: &mut Vec<String>,
+) -> Result<ScaleFit, CalibrateError> {
     let mut motor = motor.clone();
     motor.asymmetry = StatorAsymmetry::default();
     let m0 = motor.check().map_err(CalibrateError::Twin)?;
-    let level: Vec<f64> = seqs.iter().map(|s| s[1].abs()).collect();
     let rated_torque = motor.rated.map(|r| r.torque_nm);
-    let mut refitted = false;
-    let (scale, scale_source, loads, load_source) = match (cfg.load_torque_nm, cfg.current_scale) {
-        (Some(t), stated) => {
-            let (scale, source) = match stated {
+    let fit = match cfg.load_torque_nm {
+        Some(t) => {
+            let (scale, scale_source) = match cfg.current_scale {
                 Some(s) => (s, ScaleSource::Stated),
                 None => (
-                    fitted_scale(&m0, &motor, &meas, &level, t)?,
+                    fitted_scale(&m0, &motor, meas, level, t)?,
                     ScaleSource::Fitted,
                 ),
             };
-            (scale, source, vec![t; n_logs], LoadSource::Stated)
-        }
-        (None, stated) => {
-            let scale = stated.unwrap_or(1.0);
-            let attempt =
-                |motor: &MotorParams| -> Result<Vec<Result<Option<f64>, f64>>, CalibrateError> {
-                    let m = motor.check().map_err(CalibrateError::Twin)?;
-                    Ok(meas
-                        .iter()
-                        .zip(&level)
-                        .map(|(x, l)| load_for_current(&m, motor, x.supply_hz, l / scale))
-                        .collect())
-                };
-            let mut found = attempt(&motor)?;
-            // A log below the nameplate twin's no-load current: the magnetising inductance
-            // is too small; refit it on the least-loaded such log, taken as unloaded.
-            let below = (0..n_logs)
-                .filter(|&i| matches!(found[i], Ok(None)))
-                .min_by(|&a, &b| level[a].total_cmp(&level[b]));
-            if let Some(i) = below {
-                motor.magnetizing_h =
-                    magnetizing_for_current(&motor, meas[i].supply_hz, level[i] / scale)?;
-                refitted = true;
-                found = attempt(&motor)?;
-            }
-            let over_rating = |t: f64| rated_torque.is_some_and(|r| t > 1.25 * r);
-            let implausible = found.iter().enumerate().find(|(_, r)| match r {
-                Err(_) => true,
-                Ok(Some(t)) => over_rating(*t),
-                Ok(None) => false,
-            });
-            match (implausible, stated) {
-                (None, _) => (
-                    scale,
-                    if stated.is_some() {
-                        ScaleSource::Stated
-                    } else {
-                        ScaleSource::Amperes
-                    },
-                    found
-                        .iter()
-                        .map(|r| r.ok().flatten().unwrap_or(0.0))
-                        .collect(),
-                    LoadSource::FromCurrent,
-                ),
-                (Some((i, r)), Some(_)) => {
-                    return Err(match r {
-                        Err(max) => CalibrateError::AbovePullOut {
-                            log: i,
-                            current_a: level[i] / scale,
-                            pull_out_a: *max,
-                            supply_hz: meas[i].supply_hz,
-                        },
-                        Ok(t) => CalibrateError::AboveRating {
-                            log: i,
-                            current_a: level[i] / scale,
-                            load_nm: t.unwrap_or(0.0),
-                            rated_nm: rated_torque.unwrap_or(0.0),
-                        },
-                    });
-                }
-                (Some((i, r)), None) => {
-                    // The level cannot be amperes of this motor within its rating: an unknown
-                    // scale. The load cannot then be told from the currents; hold it at no
-                    // load and fit the scale (state --load-nm when the motor was loaded).
-                    let what = match r {
-                        Err(_) => "more than this motor draws at pull-out".to_string(),
-                        Ok(t) => format!(
-                            "a load of {:.2} N·m, more than 1.25 times the rated {:.2} N·m",
-                            t.unwrap_or(0.0),
-                            rated_torque.unwrap_or(0.0)
-                        ),
-                    };
-                    warnings.push(format!(
-                        "log {i} reads {:.3} (peak) in the recording's units, which as amperes would be {what}: taken as an unknown current scale with the motor unloaded; state the load (--load-nm) or the scale (--current-scale) if that is not so",
-                        level[i]
-                    ));
-                    refitted = false;
-                    motor.magnetizing_h = m0.params().magnetizing_h;
-                    (
-                        fitted_scale(&m0, &motor, &meas, &level, 0.0)?,
-                        ScaleSource::Fitted,
-                        vec![0.0; n_logs],
-                        LoadSource::HeldUnloaded,
-                    )
-                }
+            ScaleFit {
+                motor,
+                refitted: false,
+                scale,
+                scale_source,
+                loads: vec![t; meas.len()],
+                load_source: LoadSource::Stated,
             }
         }
+        None => scale_from_current(motor, &m0, meas, level, cfg.current_scale, warnings)?,
     };
-    if let (Some(r), LoadSource::Stated) = (rated_torque, load_source) {
-        if loads[0] > 1.25 * r {
+    if let (Some(r), LoadSource::Stated) = (rated_torque, fit.load_source) {
+        if fit.loads[0] > 1.25 * r {
             warnings.push(format!(
                 "the stated load {:.2} N·m is more than 1.25 times the rated {r:.2} N·m",
-                loads[0]
+                fit.loads[0]
             ));
         }
     }
-    let m = motor.check().map_err(CalibrateError::Twin)?;
+    Ok(fit)
+}
 
-    // 3. The equivalent supply unbalance per log: I−/I+ = (V−/V+)·Y−/Y+ on the circuit at
-    //    the log's slip, bounded by max_unbalance through tanh.
+/// Step 2 without a stated load: the load of each log from its current at the scale
+/// `stated` (or 1, amperes); a log below the no-load current refits the magnetising
+/// inductance of `motor` on the least-loaded such log; a level beyond the rating (or
+/// pull-out) is refused at a stated scale and otherwise taken as an unknown scale with the
+/// motor held unloaded (a warning says so).
+fn scale_from_current(
+    mut motor: MotorParams,
+    m0: &Motor,
+    meas: &[LogMeasurement],
+    level: &[f64],
+    stated: Option<f64>,
+    warnings: &mut Vec<String>,
+) -> Result<ScaleFit, CalibrateError> {
+    let n_logs = meas.len();
+    let rated_torque = motor.rated.map(|r| r.torque_nm);
+    let mut refitted = false;
+    let scale = stated.unwrap_or(1.0);
+    let attempt = |motor: &MotorParams| -> Result<Vec<Result<Option<f64>, f64>>, CalibrateError> {
+        let m = motor.check().map_err(CalibrateError::Twin)?;
+        Ok(meas
+            .iter()
+            .zip(level)
+            .map(|(x, l)| load_for_current(&m, motor, x.supply_hz, l / scale))
+            .collect())
+    };
+    let mut found = attempt(&motor)?;
+    // A log below the nameplate twin's no-load current: the magnetising inductance
+    // is too small; refit it on the least-loaded such log, taken as unloaded.
+    let below = (0..n_logs)
+        .filter(|&i| matches!(found[i], Ok(None)))
+        .min_by(|&a, &b| level[a].total_cmp(&level[b]));
+    if let Some(i) = below {
+        motor.magnetizing_h = magnetizing_for_current(&motor, meas[i].supply_hz, level[i] / scale)?;
+        refitted = true;
+        found = attempt(&motor)?;
+    }
+    let over_rating = |t: f64| rated_torque.is_some_and(|r| t > 1.25 * r);
+    let implausible = found.iter().enumerate().find(|(_, r)| match r {
+        Err(_) => true,
+        Ok(Some(t)) => over_rating(*t),
+        Ok(None) => false,
+    });
+    match (implausible, stated) {
+        (None, _) => Ok(ScaleFit {
+            motor,
+            refitted,
+            scale,
+            scale_source: if stated.is_some() {
+                ScaleSource::Stated
+            } else {
+                ScaleSource::Amperes
+            },
+            loads: found
+                .iter()
+                .map(|r| r.ok().flatten().unwrap_or(0.0))
+                .collect(),
+            load_source: LoadSource::FromCurrent,
+        }),
+        (Some((i, r)), Some(_)) => Err(match r {
+            Err(max) => CalibrateError::AbovePullOut {
+                log: i,
+                current_a: level[i] / scale,
+                pull_out_a: *max,
+                supply_hz: meas[i].supply_hz,
+            },
+            Ok(t) => CalibrateError::AboveRating {
+                log: i,
+                current_a: level[i] / scale,
+                load_nm: t.unwrap_or(0.0),
+                rated_nm: rated_torque.unwrap_or(0.0),
+            },
+        }),
+        (Some((i, r)), None) => {
+            // The level cannot be amperes of this motor within its rating: an unknown
+            // scale. The load cannot then be told from the currents; hold it at no
+            // load and fit the scale (state --load-nm when the motor was loaded).
+            let what = match r {
+                Err(_) => "more than this motor draws at pull-out".to_string(),
+                Ok(t) => format!(
+                    "a load of {:.2} N·m, more than 1.25 times the rated {:.2} N·m",
+                    t.unwrap_or(0.0),
+                    rated_torque.unwrap_or(0.0)
+                ),
+            };
+            warnings.push(format!(
+                "log {i} reads {:.3} (peak) in the recording's units, which as amperes would be {what}: taken as an unknown current scale with the motor unloaded; state the load (--load-nm) or the scale (--current-scale) if that is not so",
+                level[i]
+            ));
+            motor.magnetizing_h = m0.params().magnetizing_h;
+            Ok(ScaleFit {
+                scale: fitted_scale(m0, &motor, meas, level, 0.0)?,
+                motor,
+                refitted: false,
+                scale_source: ScaleSource::Fitted,
+                loads: vec![0.0; n_logs],
+                load_source: LoadSource::HeldUnloaded,
+            })
+        }
+    }
+}
+
+/// What step 3 fits: each log's equivalent supply unbalance, and the report's figures of
+/// how well the twin reproduces each log.
+struct UnbalanceFit {
+    logs_fit: Vec<LogFit>,
+    /// Per log the unbalance |V−/V+| and its angle (rad).
+    unbalance: Vec<[f64; 2]>,
+    /// Per log the calibrated twin's |I−/I+|.
+    predicted_neg: Vec<f64>,
+    /// Mean squared misfit of the twin's phasors.
+    misfit2: f64,
+    /// The mean unbalance and the spread about it.
+    common: Phasor,
+    unbalance_spread: f64,
+    /// The spread of the logs' I−/I+.
+    negative_sequence_spread: f64,
+}
+
+/// Step 3, the equivalent supply unbalance per log: I−/I+ = (V−/V+)·Y−/Y+ on the circuit
+/// `m` at the log's slip, bounded by `max_unbalance` through tanh; then how the logs differ
+/// (the zero sequence the shared gains leave, the spreads, the levels at a held load).
+fn fit_unbalance(
+    m: &Motor,
+    meas: &[LogMeasurement],
+    sensors: &SensorFit,
+    level: &[f64],
+    scale: &ScaleFit,
+    cfg: &CalibrationConfig,
+    warnings: &mut Vec<String>,
+) -> Result<UnbalanceFit, CalibrateError> {
+    let n_logs = meas.len();
     let mut logs_fit = Vec::with_capacity(n_logs);
     let mut unbalance = Vec::with_capacity(n_logs);
     let mut predicted_neg = Vec::with_capacity(n_logs);
     let mut misfit2 = 0.0;
     for (i, x) in meas.iter().enumerate() {
-        let [_, pos, neg] = seqs[i];
-        let g = log_gains[i];
-        let ratio = neg / pos;
-        let (_, y_pos, y_neg) = circuit_at(&m, &motor, x.supply_hz, loads[i])?;
-        let raw = ratio * y_pos / y_neg;
-        let u_max = cfg.max_unbalance;
-        let mag = u_max * (raw.abs() / u_max).tanh();
-        if raw.abs() > 0.9 * u_max {
-            warnings.push(format!(
-                "log {i}: its healthy negative sequence ({:.1} % of I+) would need {:.1} % supply unbalance; held at {:.1} %: check the wiring (a reversed or swapped sensor) and that the motor is healthy",
-                100.0 * ratio.abs(),
-                100.0 * raw.abs(),
-                100.0 * mag
-            ));
-        } else if raw.abs() > MAINS_UNBALANCE_LIMIT {
-            warnings.push(format!(
-                "log {i}: its negative sequence ({:.1} % of I+) would need {:.1} % supply unbalance, more than the {:.0} % a public supply keeps to (EN 50160): unless the supply is that unbalanced, the motor may not be healthy (an inter-turn fault draws the same negative sequence; logging the voltages tells them apart)",
-                100.0 * ratio.abs(),
-                100.0 * raw.abs(),
-                100.0 * MAINS_UNBALANCE_LIMIT
-            ));
-        }
-        let u = Phasor::from_polar(mag, raw.arg());
-        unbalance.push([mag, raw.arg()]);
-        // The calibrated twin's phasors of this log, phase a's angle rotated to 0.
-        let v = vf_voltage(&motor, x.supply_hz);
-        let i_pos = y_pos.scale(v * scale);
-        let i_neg = (u * y_neg).scale(v * scale);
-        let a2 = ALPHA * ALPHA;
-        let twin: [Phasor; 3] = [
-            (i_pos + i_neg).scale(g[0]),
-            (a2 * i_pos + ALPHA * i_neg).scale(g[1]),
-            (ALPHA * i_pos + a2 * i_neg).scale(g[2]),
-        ];
-        let rot = twin[0].conj().scale(1.0 / twin[0].abs());
-        let twin = twin.map(|p| p * rot);
-        predicted_neg.push({
-            let s = sequences(twin);
-            (s[2] / s[1]).abs()
-        });
-        let e2: f64 = (0..3)
-            .map(|k| (twin[k] - cx(x.phasors[k])).norm_sqr())
-            .sum::<f64>()
-            / 3.0;
+        let (fit, neg, e2) = fit_log_unbalance(i, x, m, sensors, scale, cfg, warnings)?;
+        unbalance.push(fit.unbalance);
+        logs_fit.push(fit);
+        predicted_neg.push(neg);
         misfit2 += e2 / n_logs as f64;
-        let spread = {
-            let w = &x.window_negative_sequence;
-            let mean = w
-                .iter()
-                .fold([0.0, 0.0], |a, v| [a[0] + v[0], a[1] + v[1]])
-                .map(|v| v / w.len().max(1) as f64);
-            (w.iter()
-                .map(|v| (v[0] - mean[0]).powi(2) + (v[1] - mean[1]).powi(2))
-                .sum::<f64>()
-                / w.len().max(1) as f64)
-                .sqrt()
-        };
-        let measured_ratio = x.negative_sequence_ratio().abs();
-        logs_fit.push(LogFit {
-            windows: x.windows,
-            supply_hz: x.supply_hz,
-            current_peak: level[i],
-            load_torque_nm: loads[i],
-            negative_sequence: measured_ratio,
-            negative_sequence_window_spread: spread,
-            unbalance: [mag, raw.arg()],
-            zero_sequence_left: zero_left[i],
-            gains: g,
-            phasor_residual_rel: e2.sqrt() / pos.abs(),
-            max_window_residual_rel: x.window_residual_rel.iter().copied().fold(0.0, f64::max),
-        });
     }
     for (i, l) in logs_fit.iter().enumerate() {
         if l.zero_sequence_left > 0.03 {
@@ -653,7 +873,6 @@ pub fn calibrate(
             ));
         }
     }
-    let amp = level.iter().sum::<f64>() / n_logs as f64;
     let mean_of = |v: &[[f64; 2]]| {
         let s = v
             .iter()
@@ -667,7 +886,7 @@ pub fn calibrate(
         .sum::<f64>()
         / n_logs as f64)
         .sqrt();
-    let ratios: Vec<Phasor> = seqs.iter().map(|s| s[2] / s[1]).collect();
+    let ratios: Vec<Phasor> = sensors.seqs.iter().map(|s| s[2] / s[1]).collect();
     let ratio_mean = ratios
         .iter()
         .fold(Phasor::from(0.0), |a, r| a + *r)
@@ -679,8 +898,8 @@ pub fn calibrate(
         / n_logs as f64)
         .sqrt();
     // Another motor among the logs: with the load held, the levels should agree.
-    if load_source != LoadSource::FromCurrent && n_logs > 1 {
-        let mut sorted = level.clone();
+    if scale.load_source != LoadSource::FromCurrent && n_logs > 1 {
+        let mut sorted = level.to_vec();
         sorted.sort_by(f64::total_cmp);
         let median = sorted[n_logs / 2];
         for (i, l) in level.iter().enumerate() {
@@ -692,94 +911,104 @@ pub fn calibrate(
             }
         }
     }
-    let sensor_gain = gains.map(|g| g * scale);
-
-    // 4. Harmonics: the twin's harmonic currents for a known 1 % of each order.
-    let f_mean = meas.iter().map(|x| x.supply_hz).sum::<f64>() / n_logs as f64;
-    let t_mean = loads.iter().sum::<f64>() / n_logs as f64;
-    let harmonics = fit_harmonics(&motor, &meas, fs, f_mean, t_mean, sensor_gain, cfg)?;
-
-    // 5. Offsets, interference, baseline.
-    let mut offsets = [0.0; 3];
-    for x in &meas {
-        for (o, v) in offsets.iter_mut().zip(x.offsets_a) {
-            *o += v / n_logs as f64;
-        }
-    }
-    let interference = record_interference(&meas, fs, cfg.max_interference_samples);
-    let interference_rel = {
-        let (mut s, mut n) = (0.0, 0usize);
-        for x in &meas {
-            for r in &x.residual {
-                s += r.iter().map(|v| v * v).sum::<f64>();
-                n += r.len();
-            }
-        }
-        (s / n.max(1) as f64).sqrt() * std::f64::consts::SQRT_2 / amp
-    };
-    let baseline = baseline_of(&meas);
-    if let Some(b) = baseline
-        .features
-        .iter()
-        .find(|b| !(b.mean.is_finite() && b.std.is_finite()))
-    {
-        return Err(CalibrateError::NotAMotor {
-            feature: b.name.clone(),
-        });
-    }
-    let max_window_residual_rel = logs_fit
-        .iter()
-        .map(|l| l.max_window_residual_rel)
-        .fold(0.0, f64::max);
-    let max_window_zero_rel = meas
-        .iter()
-        .flat_map(|x| x.window_zero_sequence_rel.iter().copied())
-        .fold(0.0, f64::max);
-    let measured_neg = logs_fit.iter().map(|l| l.negative_sequence).sum::<f64>() / n_logs as f64;
-    let fitted_neg = predicted_neg.iter().sum::<f64>() / n_logs as f64;
-    Ok(MotorProfile {
-        motor,
-        supply_hz: f_mean,
-        sample_rate_hz: fs,
-        load_torque_nm: loads,
-        supply_hz_per_log: meas.iter().map(|x| x.supply_hz).collect(),
-        unbalance_per_log: unbalance,
-        sensor: SensorModel {
-            // The recorded interference carries the sensors' noise.
-            noise_std_a: 0.0,
-            gain: sensor_gain,
-            offset_a: offsets,
-            ..SensorModel::default()
-        },
-        harmonics,
-        baseline,
-        fit: FitSummary {
-            iterations,
-            residual_rel: misfit2.sqrt() / amp,
-            measured_negative_sequence: measured_neg,
-            fitted_negative_sequence: fitted_neg,
-            magnetizing_refitted: refitted,
-            current_scale: scale,
-            scale_source,
-            load_source,
-            common_unbalance: [common.abs(), common.arg()],
-            unbalance_spread,
-            negative_sequence_spread,
-            max_window_residual_rel,
-            interference_rel,
-            logs: logs_fit,
-            held_out: Vec::new(),
-            warnings,
-        },
-        // "Well beyond" the healthy windows: half again as much and five points of the mean
-        // fundamental more (docs/design.md §10.4).
-        max_residual_rel: Some(1.5 * max_window_residual_rel + 0.05),
-        // The same margin on the sensors' zero sequence: beyond it a sensor was moved,
-        // reversed or lost (docs/design.md §11).
-        max_zero_sequence_rel: Some(1.5 * max_window_zero_rel + 0.05),
-        fault_probability: None,
-        interference,
+    Ok(UnbalanceFit {
+        logs_fit,
+        unbalance,
+        predicted_neg,
+        misfit2,
+        common,
+        unbalance_spread,
+        negative_sequence_spread,
     })
+}
+
+/// Step 3 for log `i` (`x`): its equivalent supply
+/// unbalance, held under `max_unbalance` (a warning past 90 % of it, or past what a public
+/// supply keeps to), the calibrated twin's phasors of it and how far they are from those
+/// measured. Returns its fit, the twin's |I−/I+| and the mean squared misfit of its phasors.
+fn fit_log_unbalance(
+    i: usize,
+    x: &LogMeasurement,
+    m: &Motor,
+    sensors: &SensorFit,
+    scale: &ScaleFit,
+    cfg: &CalibrationConfig,
+    warnings: &mut Vec<String>,
+) -> Result<(LogFit, f64, f64), CalibrateError> {
+    let motor = &scale.motor;
+    let loads = &scale.loads;
+    let [_, pos, neg] = sensors.seqs[i];
+    let g = sensors.log_gains[i];
+    let ratio = neg / pos;
+    let (_, y_pos, y_neg) = circuit_at(m, motor, x.supply_hz, loads[i])?;
+    let raw = ratio * y_pos / y_neg;
+    let u_max = cfg.max_unbalance;
+    let mag = u_max * (raw.abs() / u_max).tanh();
+    if raw.abs() > 0.9 * u_max {
+        warnings.push(format!(
+            "log {i}: its healthy negative sequence ({:.1} % of I+) would need {:.1} % supply unbalance; held at {:.1} %: check the wiring (a reversed or swapped sensor) and that the motor is healthy",
+            100.0 * ratio.abs(),
+            100.0 * raw.abs(),
+            100.0 * mag
+        ));
+    } else if raw.abs() > MAINS_UNBALANCE_LIMIT {
+        warnings.push(format!(
+            "log {i}: its negative sequence ({:.1} % of I+) would need {:.1} % supply unbalance, more than the {:.0} % a public supply keeps to (EN 50160): unless the supply is that unbalanced, the motor may not be healthy (an inter-turn fault draws the same negative sequence; logging the voltages tells them apart)",
+            100.0 * ratio.abs(),
+            100.0 * raw.abs(),
+            100.0 * MAINS_UNBALANCE_LIMIT
+        ));
+    }
+    let u = Phasor::from_polar(mag, raw.arg());
+    // The calibrated twin's phasors of this log, phase a's angle rotated to 0.
+    let v = vf_voltage(motor, x.supply_hz);
+    let i_pos = y_pos.scale(v * scale.scale);
+    let i_neg = (u * y_neg).scale(v * scale.scale);
+    let a2 = ALPHA * ALPHA;
+    let twin: [Phasor; 3] = [
+        (i_pos + i_neg).scale(g[0]),
+        (a2 * i_pos + ALPHA * i_neg).scale(g[1]),
+        (ALPHA * i_pos + a2 * i_neg).scale(g[2]),
+    ];
+    let rot = twin[0].conj().scale(1.0 / twin[0].abs());
+    let twin = twin.map(|p| p * rot);
+    let predicted_neg = {
+        let s = sequences(twin);
+        (s[2] / s[1]).abs()
+    };
+    let e2: f64 = (0..3)
+        .map(|k| (twin[k] - cx(x.phasors[k])).norm_sqr())
+        .sum::<f64>()
+        / 3.0;
+    let measured_ratio = x.negative_sequence_ratio().abs();
+    let fit = LogFit {
+        windows: x.windows,
+        supply_hz: x.supply_hz,
+        // The positive-sequence level, as step 2 read it.
+        current_peak: pos.abs(),
+        load_torque_nm: loads[i],
+        negative_sequence: measured_ratio,
+        negative_sequence_window_spread: window_spread(&x.window_negative_sequence),
+        unbalance: [mag, raw.arg()],
+        zero_sequence_left: sensors.zero_left[i],
+        gains: g,
+        phasor_residual_rel: e2.sqrt() / pos.abs(),
+        max_window_residual_rel: x.window_residual_rel.iter().copied().fold(0.0, f64::max),
+    };
+    Ok((fit, predicted_neg, e2))
+}
+
+/// The RMS spread of a log's per-window I−/I+ (re, im) about their mean.
+fn window_spread(w: &[[f64; 2]]) -> f64 {
+    let mean = w
+        .iter()
+        .fold([0.0, 0.0], |a, v| [a[0] + v[0], a[1] + v[1]])
+        .map(|v| v / w.len().max(1) as f64);
+    (w.iter()
+        .map(|v| (v[0] - mean[0]).powi(2) + (v[1] - mean[1]).powi(2))
+        .sum::<f64>()
+        / w.len().max(1) as f64)
+        .sqrt()
 }
 
 /// The supply harmonics that reproduce the measured harmonic currents: one twin run with a
@@ -833,44 +1062,39 @@ fn fit_harmonics(
     )?;
     let mut harmonics = Vec::new();
     for &(order, _, _) in &meas[0].harmonics {
-        let measured: Vec<(f64, f64)> = meas
+        // Each log's harmonic relative to its fundamental, as a complex number.
+        let measured: Vec<Complex64> = meas
             .iter()
             .filter_map(|m| {
                 m.harmonics
                     .iter()
                     .find(|h| h.0 == order)
-                    .map(|h| (h.1, h.2))
+                    .map(|&(_, rel, ang)| Complex64::new(rel * ang.cos(), rel * ang.sin()))
             })
             .collect();
         let Some(&(_, rel_sim, ang_sim)) = sim.harmonics.iter().find(|h| h.0 == order) else {
             continue;
         };
-        let (mut re, mut im) = (0.0, 0.0);
-        for (rel, ang) in &measured {
-            re += rel * ang.cos() / measured.len() as f64;
-            im += rel * ang.sin() / measured.len() as f64;
-        }
-        let rel = re.hypot(im);
-        let fraction = 0.01 * rel / rel_sim.max(f64::MIN_POSITIVE);
+        let mean = measured.iter().fold(Complex64::new(0.0, 0.0), |s, h| {
+            s + h / measured.len() as f64
+        });
+        let fraction = 0.01 * mean.norm() / rel_sim.max(f64::MIN_POSITIVE);
         // Below ~0.1 % of the fundamental a harmonic is indistinguishable from noise.
         if fraction >= 1e-3 {
             harmonics.push(Harmonic {
                 order,
                 fraction: fraction.min(0.5),
-                phase_rad: wrap(im.atan2(re) - ang_sim),
+                phase_rad: wrap(mean.arg() - ang_sim),
             });
         }
     }
     Ok(harmonics)
 }
 
-/// The logs' residuals, at most `max_samples` per phase in all (an equal share of each log),
-/// quantised to 16 bits.
+/// The logs' residuals, at most `max_samples` per phase in all (an equal share of each log,
+/// which its measurement keeps), quantised to 16 bits.
 fn record_interference(meas: &[LogMeasurement], fs: f64, max_samples: usize) -> Interference {
-    let peak = meas
-        .iter()
-        .flat_map(|m| m.residual.iter().flatten())
-        .fold(0.0f64, |a, v| a.max(v.abs()));
+    let peak = meas.iter().fold(0.0f64, |a, m| a.max(m.residual_peak));
     let lsb = if peak > 0.0 { peak / 32_000.0 } else { 1.0 };
     let share = max_samples / meas.len().max(1);
     let logs = meas
@@ -883,7 +1107,7 @@ fn record_interference(meas: &[LogMeasurement], fs: f64, max_samples: usize) -> 
                     .map(|v| (v / lsb).round().clamp(-32_767.0, 32_767.0) as i16)
                     .collect()
             };
-            let window_len = m.residual[0].len() / m.windows.max(1);
+            let window_len = m.residual_len / m.windows.max(1);
             InterferenceLog {
                 window_len,
                 fundamental: m

@@ -5,8 +5,10 @@
 use motordiag_diagnose::Diagnoser;
 use motordiag_twin::MotorParams;
 
-use crate::fit::{calibrate, CalibrationConfig, HealthyLog};
+use crate::fit::{calibrate_measured, measure_logs, CalibrationConfig};
+use crate::measure::LogMeasurement;
 use crate::profile::{HeldOut, MotorProfile};
+use crate::source::LogSource;
 use crate::train::{train_for_motor, MotorTraining};
 use crate::CalibrateError;
 
@@ -17,19 +19,27 @@ pub const HOLDOUT_MARGIN: f64 = 0.1;
 /// Highest threshold set: above it a window could never read fault.
 const MAX_THRESHOLD: f64 = 0.99;
 
-/// [`calibrate`], then each log left out in turn: calibrated and trained (`training`) on the
-/// others, the left-out log diagnosed. The profile records per left-out log what its
-/// windows read ([`crate::FitSummary::held_out`]) and sets the fault-probability threshold
-/// ([`MotorProfile::fault_probability`]) [`HOLDOUT_MARGIN`] above the largest fault
-/// probability a healthy log reached, so that none of its windows would have read fault.
+/// [`calibrate`](crate::calibrate), then each log left out in turn: calibrated and trained
+/// (`training`) on the others, the left-out log diagnosed. The profile records per left-out
+/// log what its windows read ([`crate::FitSummary::held_out`]) and sets the
+/// fault-probability threshold ([`MotorProfile::fault_probability`]) [`HOLDOUT_MARGIN`]
+/// above the largest fault probability a healthy log reached, so that none of its windows
+/// would have read fault.
 /// With one log nothing can be left out: the threshold stays unset, and a warning says so.
-pub fn calibrate_with_holdout(
+///
+/// Each log is read twice: once to measure it (the calibrations on the others reuse its
+/// measurement), once to diagnose it.
+pub fn calibrate_with_holdout<S: LogSource>(
     motor: &MotorParams,
-    logs: &[HealthyLog<'_>],
+    logs: &[S],
     cfg: &CalibrationConfig,
     training: &MotorTraining,
 ) -> Result<MotorProfile, CalibrateError> {
-    let mut profile = calibrate(motor, logs, cfg)?;
+    cfg.check()?;
+    // Each log's share of the recorded interference in the calibrations on the others.
+    let keep = cfg.max_interference_samples / logs.len().saturating_sub(1).max(1);
+    let meas = measure_logs(logs, cfg, keep)?;
+    let mut profile = calibrate_measured(motor, &meas, cfg)?;
     if logs.len() < 2 {
         profile.fit.warnings.push(
             "one healthy log: none can be left out to measure the false-alarm margin; calibrate on two or more".into(),
@@ -38,18 +48,26 @@ pub fn calibrate_with_holdout(
     }
     let mut held = Vec::with_capacity(logs.len());
     for (i, log) in logs.iter().enumerate() {
-        let others: Vec<HealthyLog<'_>> = logs
+        let others: Vec<LogMeasurement> = meas
             .iter()
             .enumerate()
             .filter(|&(j, _)| j != i)
-            .map(|(_, l)| *l)
+            .map(|(_, m)| m.clone())
             .collect();
-        let p = calibrate(motor, &others, cfg)?;
+        let p = calibrate_measured(motor, &others, cfg)?;
         let model = train_for_motor(&p, training)?;
         let hold = |source| CalibrateError::HoldOut { log: i, source };
-        let mut d = Diagnoser::new(&model, log.sample_rate_hz).map_err(hold)?;
-        let [a, b, c] = log.phases;
-        d.push(a, b, c).map_err(hold)?;
+        let mut d = Diagnoser::new(&model, meas[i].sample_rate_hz).map_err(hold)?;
+        let mut refused = None;
+        log.read(&mut |_, [a, b, c]| {
+            if refused.is_none() {
+                refused = d.push(a, b, c).err();
+            }
+        })
+        .map_err(|source| CalibrateError::Read { log: i, source })?;
+        if let Some(e) = refused {
+            return Err(hold(e));
+        }
         let v = d.finish();
         let h = model.healthy_class();
         let decided: Vec<_> = v

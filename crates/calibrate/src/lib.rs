@@ -40,12 +40,51 @@
 //! What currents alone cannot tell is held and said so: without voltages the supply voltage
 //! is the nameplate's V/f; the load and the scale are not both identifiable; winding
 //! asymmetry and supply unbalance are one term.
+//!
+//! ## Logs as streams
+//!
+//! A log is whatever can hand its samples over in order ([`LogSource`]): a log in memory
+//! ([`HealthyLog`]), an MCAP file read piece by piece ([`LogFile`], as `motordiag
+//! calibrate` reads its logs), or a source of the embedder's. Each is measured window by
+//! window, so a calibration holds about one window of each log and the interference its
+//! profile keeps, however long the logs; [`calibrate_with_holdout`] reads each log a second
+//! time to diagnose it when it is left out.
+//!
+//! ```
+//! use motordiag_calibrate::{calibrate, CalibrationConfig, HealthyLog, LoadSource};
+//! use motordiag_twin::{simulate, Load, MotorParams, SimConfig, Supply};
+//!
+//! // Two healthy logs of the paper's 500 W motor at 1.5 N·m, recorded in amperes.
+//! let motor = MotorParams::default();
+//! let run = |supply_hz| {
+//!     simulate(&SimConfig {
+//!         motor: motor.clone(),
+//!         supply: Supply { frequency_hz: supply_hz, ..Supply::default() },
+//!         load: Load::Constant { torque_nm: 1.5 },
+//!         duration_s: 2.0,
+//!         sample_rate_hz: 2000.0,
+//!         ..SimConfig::default()
+//!     })
+//! };
+//! let (a, b) = (run(50.0)?, run(50.4)?);
+//! let logs = [&a, &b].map(|r| HealthyLog { sample_rate_hz: 2000.0, phases: [&r.ia, &r.ib, &r.ic] });
+//!
+//! // Neither the load nor the scale stated: the currents are taken in amperes, and each
+//! // log's load follows from its current on the motor's circuit.
+//! let profile = calibrate(&motor, &logs, &CalibrationConfig::default())?;
+//! assert_eq!(profile.fit.load_source, LoadSource::FromCurrent);
+//! for t in &profile.load_torque_nm {
+//!     assert!((t / 1.5 - 1.0).abs() < 0.05, "load {t} N·m");
+//! }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 mod fit;
 mod holdout;
 mod measure;
 mod profile;
 mod report;
+mod source;
 mod train;
 
 pub use fit::{calibrate, CalibrationConfig, HealthyLog, MAINS_UNBALANCE_LIMIT};
@@ -55,6 +94,7 @@ pub use profile::{
     Baseline, FeatureStats, FitSummary, HeldOut, Interference, InterferenceLog, InterferenceReplay,
     LoadSource, LogFit, MotorProfile, OperatingPoint, ScaleSource,
 };
+pub use source::{LogFile, LogSource, Sink, SourceError};
 pub use train::{fault_signature, healthy_drift_floor, train_for_motor, MotorTraining, DRIFT_TAIL};
 
 /// Why a motor's model cannot be trained from its profile with these settings.
@@ -160,6 +200,15 @@ pub enum CalibrateError {
         field: &'static str,
         /// What is wrong with it.
         reason: String,
+    },
+    /// A log could not be read (the [`LogSource`]'s own error).
+    #[error("reading log {log}")]
+    Read {
+        /// Index of the log.
+        log: usize,
+        /// What the reader found.
+        #[source]
+        source: SourceError,
     },
     /// A log left out of the calibration could not be diagnosed.
     #[error("diagnosing the held-out log {log}")]

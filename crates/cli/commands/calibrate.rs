@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use motordiag_calibrate::{calibrate_with_holdout, CalibrationConfig, HealthyLog, MotorTraining};
+use motordiag_calibrate::{calibrate_with_holdout, CalibrationConfig, LogFile, MotorTraining};
 
 use crate::pipeline;
 
@@ -68,21 +68,8 @@ pub fn run(args: Args) -> Result<()> {
     }
     crate::files::check_distinct(&inputs, &[args.output.as_path()])?;
     let motor = motordiag_experiment::MotorSpec::resolve(&args.motor)?.params;
-    let logs: Vec<_> = args
-        .files
-        .iter()
-        .map(|p| motordiag_diagnose::read_log(p))
-        .collect::<Result<_, _>>()?;
-    let slices: Vec<HealthyLog<'_>> = logs
-        .iter()
-        .map(|r| {
-            let l = &r.log;
-            HealthyLog {
-                sample_rate_hz: l.sample_rate_hz,
-                phases: [&l.ia[..], &l.ib[..], &l.ic[..]],
-            }
-        })
-        .collect();
+    // Read piece by piece as the calibration goes: no log is held whole.
+    let logs: Vec<LogFile> = args.files.iter().map(LogFile::new).collect();
     let cfg = CalibrationConfig {
         supply_range_hz: args.supply_range_hz,
         load_torque_nm: args.load_nm,
@@ -91,7 +78,7 @@ pub fn run(args: Args) -> Result<()> {
     };
     let names: Vec<String> = args.files.iter().map(|p| p.display().to_string()).collect();
     let training = MotorTraining::default();
-    let profile = calibrate_with_holdout(&motor, &slices, &cfg, &training).with_context(|| {
+    let profile = calibrate_with_holdout(&motor, &logs, &cfg, &training).with_context(|| {
         format!(
             "calibrating the motor from {} (logs numbered from 0 in this order)",
             names.join(", ")

@@ -1,6 +1,8 @@
 //! Calibration against twin logs of a motor whose parameters are known and perturbed away
 //! from its nameplate twin: the fit recovers what healthy currents can tell.
 
+mod stream;
+
 use motordiag_calibrate::{calibrate, measure_log, CalibrationConfig, HealthyLog};
 use motordiag_twin::{
     simulate, Connection, Harmonic, Load, MotorParams, Nameplate, SensorModel, SimConfig,
@@ -236,7 +238,8 @@ fn an_unloaded_motor_refits_the_magnetising_current() {
 #[test]
 fn no_logs_or_mixed_rates_are_refused() {
     let m = MotorParams::from_nameplate(&plate()).expect("a valid plate");
-    let e = calibrate(&m, &[], &CalibrationConfig::default()).unwrap_err();
+    let none: &[HealthyLog<'_>] = &[];
+    let e = calibrate(&m, none, &CalibrationConfig::default()).unwrap_err();
     assert!(e.to_string().contains("at least one healthy log"), "{e}");
     let x = vec![0.0; 10];
     let e = calibrate(

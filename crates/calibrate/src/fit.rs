@@ -48,7 +48,8 @@ pub struct CalibrationConfig {
     pub current_scale: Option<f64>,
     /// Simulated time of the harmonic probe after settling (s).
     pub sim_duration_s: f64,
-    /// Most samples per phase of recorded interference kept in the profile (over all logs).
+    /// Most samples per phase of recorded interference kept in the profile (over all logs;
+    /// 0 keeps none, and training then uses the twin's supply harmonics).
     pub max_interference_samples: usize,
 }
 
@@ -69,7 +70,7 @@ impl Default for CalibrationConfig {
 }
 
 impl CalibrationConfig {
-    /// Checks the settings; one error naming the field.
+    /// Checks every setting ([`calibrate`] does so first); one error naming the field.
     pub fn check(&self) -> Result<(), CalibrateError> {
         let bad = |field: &'static str, reason: String| CalibrateError::Config { field, reason };
         let (lo, hi) = self.supply_range_hz;
@@ -77,6 +78,12 @@ impl CalibrationConfig {
             return Err(bad(
                 "supply_range_hz",
                 format!("needs 0 < lo < hi (given {lo}:{hi})"),
+            ));
+        }
+        if self.max_iterations == 0 {
+            return Err(bad(
+                "max_iterations",
+                "must be at least 1 (given 0)".to_string(),
             ));
         }
         if !(self.max_gain_ratio.is_finite() && self.max_gain_ratio > 1.0) {

@@ -124,6 +124,48 @@ pub enum TrainProblem {
         /// Its value.
         value: f64,
     },
+    /// A list of the training grid is empty, or a count is 0: no run of that kind.
+    #[error("MotorTraining::{field} is empty (or 0): the training grid needs at least one")]
+    EmptyGrid {
+        /// The field.
+        field: &'static str,
+    },
+    /// A fault severity outside (0, 100] % of one phase's turns.
+    #[error("a fault severity must lie in (0, 100] % of one phase's turns (not {value})")]
+    BadSeverity {
+        /// The severity (%).
+        value: f64,
+    },
+    /// A fault resistance that is not a finite multiple above 0 of the stator resistance.
+    #[error("a fault resistance must be a finite multiple above 0 of the stator resistance (not {value})")]
+    BadResistance {
+        /// The multiple.
+        value: f64,
+    },
+    /// A training run shorter than one analysis window.
+    #[error("a training run of {duration_s} s holds no {window_s} s window")]
+    RunShorterThanWindow {
+        /// The run (s).
+        duration_s: f64,
+        /// The window (s).
+        window_s: f64,
+    },
+    /// The fault time a log is flagged at is not a finite time of at least 0.
+    #[error(
+        "the fault time a log is flagged at must be finite and at least 0 s (not {min_fault_s})"
+    )]
+    BadFaultTime {
+        /// The time (s).
+        min_fault_s: f64,
+    },
+    /// The supply frequencies searched are not 0 < lo < hi.
+    #[error("the supply range searched needs 0 < lo < hi (not {lo_hz}:{hi_hz} Hz)")]
+    BadSupplyRange {
+        /// Its low end (Hz).
+        lo_hz: f64,
+        /// Its high end (Hz).
+        hi_hz: f64,
+    },
     /// The hop is outside (0, window].
     #[error("the hop between windows must lie in (0, {window_s}] s (not {hop_s})")]
     BadHop {

@@ -542,20 +542,15 @@ impl MotorProfile {
     /// length, every number finite and in its range, the recorded interference's shape.
     /// One error naming the field.
     pub fn check(&self) -> Result<(), CalibrateError> {
-        let bad = |field: &str, reason: String| CalibrateError::BadProfile {
-            field: field.to_string(),
-            reason,
-        };
-        let positive = |field: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(bad(
-                    field,
-                    format!("must be finite and above 0 (found {v})"),
-                ))
-            }
-        };
+        self.check_logs()?;
+        self.check_fit()?;
+        self.interference.check(self.sample_rate_hz)?;
+        self.check_twin()
+    }
+
+    /// [`Self::check`]'s first part: the sample rate, the supply, the per-log lists of one
+    /// length and their values.
+    fn check_logs(&self) -> Result<(), CalibrateError> {
         // The rates motordiag analyses: train --motor's runs and windows are sized by it.
         if !motordiag_diagnose::ANALYSIS_RATE_HZ.contains(&self.sample_rate_hz) {
             return Err(bad(
@@ -600,6 +595,12 @@ impl MotorProfile {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// [`Self::check`]'s second part: the fit's unbalances, gains, scale and spreads, the
+    /// gates and the threshold.
+    fn check_fit(&self) -> Result<(), CalibrateError> {
         let unbalance = |field: &str, u: [f64; 2]| {
             if u[0].is_finite() && (0.0..0.5).contains(&u[0]) && u[1].is_finite() {
                 Ok(())
@@ -653,15 +654,84 @@ impl MotorProfile {
                 ));
             }
         }
-        let i = &self.interference;
+        Ok(())
+    }
+
+    /// [`Self::check`]'s last part: the motor and the harmonics alone, then the twin's own
+    /// checks at each log's point.
+    fn check_twin(&self) -> Result<(), CalibrateError> {
+        // The motor and the harmonics alone first, so that the error names their field rather
+        // than what a wrong value makes of the twin at a log's point.
+        self.motor
+            .check()
+            .map_err(|e| bad("motor", format!("is refused by the twin: {e}")))?;
+        for (k, h) in self.harmonics.iter().enumerate() {
+            if !(h.fraction.is_finite() && (0.0..=1.0).contains(&h.fraction)) {
+                return Err(bad(
+                    &format!("harmonics[{k}].fraction"),
+                    format!(
+                        "must lie in [0, 1], a fraction of the fundamental (found {})",
+                        h.fraction
+                    ),
+                ));
+            }
+        }
+        // The twin's own checks: motor, sensors, supply and its harmonics, at each log's point.
+        for (k, point) in self.operating_points().iter().enumerate() {
+            let mut cfg = self.sim_config(1.0, 0);
+            cfg.supply.frequency_hz = point.supply_hz;
+            cfg.sensor.gain = point.gain;
+            cfg.supply.negative_sequence_fraction = point.unbalance[0];
+            cfg.supply.negative_sequence_angle_rad = point.unbalance[1];
+            motordiag_twin::Simulation::new(&cfg).map_err(|e| {
+                bad(
+                    &format!("(the twin of log {k})"),
+                    format!("is refused by the twin: {e}"),
+                )
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The profile as TOML.
+    pub fn to_toml_string(&self) -> Result<String, CalibrateError> {
+        toml::to_string(self).map_err(CalibrateError::Write)
+    }
+}
+
+/// A profile's field refused, and why ([`CalibrateError::BadProfile`]).
+fn bad(field: &str, reason: String) -> CalibrateError {
+    CalibrateError::BadProfile {
+        field: field.to_string(),
+        reason,
+    }
+}
+
+/// Refuses a field that is not finite and above 0.
+fn positive(field: &str, v: f64) -> Result<(), CalibrateError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(bad(
+            field,
+            format!("must be finite and above 0 (found {v})"),
+        ))
+    }
+}
+
+impl Interference {
+    /// The recorded interference's shape, at the profile's `sample_rate_hz` (part of
+    /// [`MotorProfile::check`]).
+    fn check(&self, sample_rate_hz: f64) -> Result<(), CalibrateError> {
+        let i = self;
         if !i.logs.is_empty() {
             positive("interference.lsb", i.lsb)?;
-            if i.sample_rate_hz != self.sample_rate_hz {
+            if i.sample_rate_hz != sample_rate_hz {
                 return Err(bad(
                     "interference.sample_rate_hz",
                     format!(
                         "is {} Hz, the profile's logs {} Hz",
-                        i.sample_rate_hz, self.sample_rate_hz
+                        i.sample_rate_hz, sample_rate_hz
                     ),
                 ));
             }
@@ -704,41 +774,6 @@ impl MotorProfile {
                 }
             }
         }
-        // The motor and the harmonics alone first, so that the error names their field rather
-        // than what a wrong value makes of the twin at a log's point.
-        self.motor
-            .check()
-            .map_err(|e| bad("motor", format!("is refused by the twin: {e}")))?;
-        for (k, h) in self.harmonics.iter().enumerate() {
-            if !(h.fraction.is_finite() && (0.0..=1.0).contains(&h.fraction)) {
-                return Err(bad(
-                    &format!("harmonics[{k}].fraction"),
-                    format!(
-                        "must lie in [0, 1], a fraction of the fundamental (found {})",
-                        h.fraction
-                    ),
-                ));
-            }
-        }
-        // The twin's own checks: motor, sensors, supply and its harmonics, at each log's point.
-        for (k, point) in self.operating_points().iter().enumerate() {
-            let mut cfg = self.sim_config(1.0, 0);
-            cfg.supply.frequency_hz = point.supply_hz;
-            cfg.sensor.gain = point.gain;
-            cfg.supply.negative_sequence_fraction = point.unbalance[0];
-            cfg.supply.negative_sequence_angle_rad = point.unbalance[1];
-            motordiag_twin::Simulation::new(&cfg).map_err(|e| {
-                bad(
-                    &format!("(the twin of log {k})"),
-                    format!("is refused by the twin: {e}"),
-                )
-            })?;
-        }
         Ok(())
-    }
-
-    /// The profile as TOML.
-    pub fn to_toml_string(&self) -> Result<String, CalibrateError> {
-        toml::to_string(self).map_err(CalibrateError::Write)
     }
 }

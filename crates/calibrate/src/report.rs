@@ -8,8 +8,16 @@ use crate::profile::{LoadSource, MotorProfile, ScaleSource};
 impl MotorProfile {
     /// The fit report as text (what `motordiag calibrate` prints).
     pub fn report(&self) -> String {
-        let f = &self.fit;
         let mut s = String::new();
+        self.write_fit(&mut s);
+        self.write_logs(&mut s);
+        self.write_baseline_and_decision(&mut s);
+        s
+    }
+
+    /// The report's first part: the logs, then what was fitted and what held.
+    fn write_fit(&self, s: &mut String) {
+        let f = &self.fit;
         let pct = |x: f64| 100.0 * x;
         let deg = |x: f64| x.to_degrees();
         // The logs' own supply frequencies: their mean alone would put 50 and 60 Hz logs at
@@ -113,6 +121,13 @@ impl MotorProfile {
             "  phasor misfit     {:.2} % of the current (RMS over logs and phases)",
             pct(f.residual_rel)
         );
+    }
+
+    /// The report's table: per log what it read and how the twin fits it.
+    fn write_logs(&self, s: &mut String) {
+        let f = &self.fit;
+        let pct = |x: f64| 100.0 * x;
+        let deg = |x: f64| x.to_degrees();
         let _ = writeln!(
             s,
             "  log  windows  supply Hz  level(peak)  load N.m  I-/I+ %  (windows +-)  unbalance %  zero left %  misfit %  residual %"
@@ -134,6 +149,12 @@ impl MotorProfile {
                 pct(l.max_window_residual_rel)
             );
         }
+    }
+
+    /// The report's last part: the healthy baseline, the logs held out, the decision and
+    /// the warnings.
+    fn write_baseline_and_decision(&self, s: &mut String) {
+        let f = &self.fit;
         let _ = writeln!(
             s,
             "  baseline (healthy windows): feature  mean  std over windows  std between logs"
@@ -169,6 +190,5 @@ impl MotorProfile {
         for w in &f.warnings {
             let _ = writeln!(s, "  warning: {w}");
         }
-        s
     }
 }

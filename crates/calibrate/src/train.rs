@@ -12,7 +12,7 @@ use motordiag_features::{fit_tone, FeatureExtractor, FeatureSet, Span};
 use motordiag_twin::{simulate, Fault};
 use rayon::prelude::*;
 
-use crate::profile::MotorProfile;
+use crate::profile::{MotorProfile, OperatingPoint};
 use crate::{CalibrateError, TrainProblem};
 
 /// The grid of twin runs a motor's model is trained on.
@@ -215,31 +215,99 @@ pub fn train_for_motor(
     t: &MotorTraining,
 ) -> Result<DiagnosisModel, CalibrateError> {
     profile.check()?;
-    for (field, value) in [
-        ("interference_drift", t.interference_drift),
-        ("gain_drift", t.gain_drift),
-    ] {
-        if !(0.0..1.0).contains(&value) {
-            return Err(CalibrateError::Train(TrainProblem::BadDrift {
-                field,
-                value,
-            }));
-        }
-    }
-    // The baseline was measured on the calibration's 1 s windows.
-    if t.window_s != 1.0 {
-        return Err(CalibrateError::Train(TrainProblem::WindowNotBaseline {
-            window_s: t.window_s,
-        }));
-    }
-    let rs = profile.motor.stator_resistance_ohm;
+    t.check()?;
     // Every run at one of the healthy logs' operating points, in turn.
     let points = profile.operating_points();
     if points.is_empty() {
         return Err(CalibrateError::Train(TrainProblem::NoOperatingPoint));
     }
-    // (label, fault, group) per run.
-    let mut runs: Vec<(ClassLabel, Fault, String)> = Vec::new();
+    let mean = MeanPoint::of(profile)?;
+    let runs = detectable_runs(grid_runs(profile, t), &mean, profile, t)?;
+    let mut spec =
+        FeatureSpec::new(FeatureSet::Physics, t.window_s).with_supply_range(t.supply_range_hz);
+    spec.config.window.hop = Span::Seconds(t.hop_s);
+    let windows = run_windows(profile, t, &spec, &points, &mean, &runs)?;
+    let names = spec.feature_names();
+    let (data, lo, hi) = training_dataset(&runs, &windows, &names)?;
+    let model = t.classifier.fit(&data).map_err(CalibrateError::Fit)?;
+    assemble_model(profile, t, spec, model, (lo, hi))
+}
+
+impl MotorTraining {
+    /// Checks every setting before any run ([`train_for_motor`] does so first); one
+    /// [`TrainProblem`] naming the field. The window must stay the 1 s of the healthy
+    /// baseline ([`TrainProblem::WindowNotBaseline`]).
+    pub fn check(&self) -> Result<(), CalibrateError> {
+        let refuse = |p| Err(CalibrateError::Train(p));
+        for (field, value) in [
+            ("interference_drift", self.interference_drift),
+            ("gain_drift", self.gain_drift),
+            ("unbalance_drift", self.unbalance_drift),
+            ("negative_sequence_drift", self.negative_sequence_drift),
+        ] {
+            if !(0.0..1.0).contains(&value) {
+                return refuse(TrainProblem::BadDrift { field, value });
+            }
+        }
+        // The baseline was measured on the calibration's 1 s windows.
+        if self.window_s != 1.0 {
+            return refuse(TrainProblem::WindowNotBaseline {
+                window_s: self.window_s,
+            });
+        }
+        if !(self.hop_s.is_finite() && self.hop_s > 0.0 && self.hop_s <= self.window_s) {
+            return refuse(TrainProblem::BadHop {
+                hop_s: self.hop_s,
+                window_s: self.window_s,
+            });
+        }
+        for (field, empty) in [
+            ("severities_pct", self.severities_pct.is_empty()),
+            ("resistances_rel", self.resistances_rel.is_empty()),
+            ("phases", self.phases.is_empty()),
+            ("seeds", self.seeds == 0),
+            ("healthy_runs", self.healthy_runs == 0),
+        ] {
+            if empty {
+                return refuse(TrainProblem::EmptyGrid { field });
+            }
+        }
+        let severity = |s: f64| s.is_finite() && s > 0.0 && s <= 100.0;
+        if let Some(&value) = self.severities_pct.iter().find(|&&s| !severity(s)) {
+            return refuse(TrainProblem::BadSeverity { value });
+        }
+        let resistance = |r: f64| r.is_finite() && r > 0.0;
+        if let Some(&value) = self.resistances_rel.iter().find(|&&r| !resistance(r)) {
+            return refuse(TrainProblem::BadResistance { value });
+        }
+        if !(self.duration_s.is_finite() && self.duration_s >= self.window_s) {
+            return refuse(TrainProblem::RunShorterThanWindow {
+                duration_s: self.duration_s,
+                window_s: self.window_s,
+            });
+        }
+        if !(self.min_fault_s.is_finite() && self.min_fault_s >= 0.0) {
+            return refuse(TrainProblem::BadFaultTime {
+                min_fault_s: self.min_fault_s,
+            });
+        }
+        let (lo_hz, hi_hz) = self.supply_range_hz;
+        if !(lo_hz.is_finite() && hi_hz.is_finite() && lo_hz > 0.0 && lo_hz < hi_hz) {
+            return refuse(TrainProblem::BadSupplyRange { lo_hz, hi_hz });
+        }
+        Ok(())
+    }
+}
+
+/// One twin run of the training: its class, its fault and its group (runs of one group
+/// stay on one side of a cross-validation split).
+type Run = (ClassLabel, Fault, String);
+
+/// The grid of runs of `t`: the healthy runs, then every phase, severity, resistance and
+/// seed of a fault.
+fn grid_runs(profile: &MotorProfile, t: &MotorTraining) -> Vec<Run> {
+    let rs = profile.motor.stator_resistance_ohm;
+    let mut runs: Vec<Run> = Vec::new();
     for seed in 0..t.healthy_runs {
         runs.push((
             ClassLabel::Healthy,
@@ -261,10 +329,19 @@ pub fn train_for_motor(
             }
         }
     }
-    // Faults whose negative sequence stays inside what this motor's healthy recordings drift
-    // over are indistinguishable from healthy (docs/design.md §10.6): not trained, so that the
-    // healthy class is not taught to look like a fault.
-    let mean = MeanPoint::of(profile)?;
+    runs
+}
+
+/// The faults that rise above the drift: those whose negative sequence stays inside what
+/// this motor's healthy recordings drift over are indistinguishable from healthy
+/// (docs/design.md §10.6), and not trained, so that the healthy class is not taught to look
+/// like a fault. Refuses a grid left without a fault.
+fn detectable_runs(
+    runs: Vec<Run>,
+    mean: &MeanPoint,
+    profile: &MotorProfile,
+    t: &MotorTraining,
+) -> Result<Vec<Run>, CalibrateError> {
     let floor = mean.drift_floor(profile, t);
     let mut kept = Vec::with_capacity(runs.len());
     for run in runs {
@@ -272,35 +349,46 @@ pub fn train_for_motor(
             kept.push(run);
         }
     }
-    let runs = kept;
-    if runs.iter().all(|r| r.0.is_healthy()) {
+    if kept.iter().all(|r| r.0.is_healthy()) {
         return Err(CalibrateError::Train(TrainProblem::NoDetectableFault {
             floor,
         }));
     }
-    if !(t.hop_s.is_finite() && t.hop_s > 0.0 && t.hop_s <= t.window_s) {
-        return Err(CalibrateError::Train(TrainProblem::BadHop {
-            hop_s: t.hop_s,
-            window_s: t.window_s,
-        }));
-    }
-    let mut spec =
-        FeatureSpec::new(FeatureSet::Physics, t.window_s).with_supply_range(t.supply_range_hz);
-    spec.config.window.hop = Span::Seconds(t.hop_s);
-    // The unbalance moves between recordings by what calibration saw (the radius that holds
-    // 95 % of new recordings), and at least by the prior drift of the mains.
+    Ok(kept)
+}
+
+/// How the training runs move from recording to recording, and where the interference goes.
+struct Drifts {
+    /// Radius of the unbalance's drift (fraction).
+    spread: f64,
+    /// Each sensor's gain drift (relative).
+    gain_drift: f64,
+    /// Per operating point phase a's fundamental phase at the first sample of a healthy run.
+    reference_phase: Vec<f64>,
+}
+
+/// The golden ratio's fractional part: the step of the low-discrepancy draws.
+const GOLDEN: f64 = 0.618_033_988_749_894_9;
+
+/// The drifts the runs cover: the unbalance moves between recordings by what calibration
+/// saw (the radius that holds 95 % of new recordings), at least by the prior drift of the
+/// mains, and past it by [`DRIFT_TAIL`] (1.5 times the 95 % radius of a 2-D Gaussian is its
+/// 99.9 % radius, so that the healthy class's edge is not where 1 in 20 new recordings lies,
+/// docs/design.md §10.4); the gains likewise. And phase a's fundamental phase at the first
+/// sample of a healthy run at each operating point: the recorded interference is added in
+/// the same relation to it as recorded.
+fn drifts(
+    profile: &MotorProfile,
+    t: &MotorTraining,
+    points: &[OperatingPoint],
+    mean: &MeanPoint,
+) -> Result<Drifts, CalibrateError> {
     let n_logs = profile.fit.logs.len();
-    // The runs reach past that radius by DRIFT_TAIL: 1.5 times the 95 % radius of a 2-D
-    // Gaussian is its 99.9 % radius, so that the healthy class's edge is not where 1 in 20 new
-    // recordings lies (docs/design.md §10.4).
     let spread = DRIFT_TAIL
         * coverage_radius(profile.fit.unbalance_spread, n_logs)
             .max(t.unbalance_drift)
             .max(t.negative_sequence_drift * mean.y_pos / mean.y_neg);
     let gain_drift = coverage_radius(gain_spread(profile), n_logs).max(t.gain_drift);
-    let golden = 0.618_033_988_749_894_9;
-    // Phase a's fundamental phase at the first sample of a healthy run at each operating
-    // point: the recorded interference is added in the same relation to it as recorded.
     let window_len = (t.window_s * profile.sample_rate_hz).round() as usize;
     let reference_phase: Vec<f64> = points
         .iter()
@@ -321,86 +409,122 @@ pub fn train_for_motor(
             )
         })
         .collect::<Result<_, _>>()?;
+    Ok(Drifts {
+        spread,
+        gain_drift,
+        reference_phase,
+    })
+}
+
+/// A training run's windows: per window its physics vector and supply frequency (Hz).
+type RunWindows = Vec<(Vec<f64>, f64)>;
+
+/// Per run its windows (the runs in parallel).
+fn run_windows(
+    profile: &MotorProfile,
+    t: &MotorTraining,
+    spec: &FeatureSpec,
+    points: &[OperatingPoint],
+    mean: &MeanPoint,
+    runs: &[Run],
+) -> Result<Vec<RunWindows>, CalibrateError> {
+    let drifts = drifts(profile, t, points, mean)?;
     let ex = FeatureExtractor::new(&spec.config, profile.sample_rate_hz)
         .map_err(|source| CalibrateError::Features { log: 0, source })?;
-    let windows: Vec<Vec<(Vec<f64>, f64)>> = runs
-        .par_iter()
+    runs.par_iter()
         .enumerate()
-        .map(
-            |(i, (_, fault, _))| -> Result<Vec<(Vec<f64>, f64)>, CalibrateError> {
-                let mut cfg = profile.sim_config(t.duration_s, 1000 + i as u64);
-                let point = points[i % points.len()];
-                let (f, torque, [u, angle]) =
-                    (point.supply_hz, point.load_torque_nm, point.unbalance);
-                // Each sensor's gain moved by up to the drift (another low-discrepancy draw).
-                let drift: [f64; 3] = std::array::from_fn(|k| {
-                    let x = ((i as f64 + 1.0)
-                        * golden
-                        * [0.569_840_290_998, 0.754_877_666, 0.341_163_901_914][k])
-                        .fract();
-                    1.0 + gain_drift * (2.0 * x - 1.0)
-                });
-                cfg.sensor.gain = std::array::from_fn(|k| point.gain[k] * drift[k]);
-                cfg.supply.frequency_hz = f;
-                cfg.load = motordiag_twin::Load::Constant {
-                    torque_nm: torque.max(0.0),
-                };
-                // The log's own unbalance, moved by up to the spread calibration saw between
-                // logs (a low-discrepancy draw over the disc: deterministic, no seed needed).
-                let (r, phi) = (
-                    spread * ((i as f64 * golden * 0.754_877_666).fract()).sqrt(),
-                    std::f64::consts::TAU * (i as f64 * golden).fract(),
-                );
-                let (re, im) = (
-                    u * angle.cos() + r * phi.cos(),
-                    u * angle.sin() + r * phi.sin(),
-                );
-                cfg.supply.negative_sequence_fraction = re.hypot(im).min(0.5);
-                cfg.supply.negative_sequence_angle_rad = im.atan2(re);
-                cfg.fault = *fault;
-                if !profile.interference.is_empty() {
-                    // The recorded residual carries the harmonics, in their recorded phase.
-                    cfg.supply.harmonics.clear();
-                }
-                let mut out = simulate(&cfg).map_err(CalibrateError::Twin)?;
-                // What the recordings hold beyond the twin.
-                let phase0 = reference_phase[i % points.len()];
-                if let Some(seg) = profile.interference.segment(
-                    i % points.len(),
-                    i / points.len(),
-                    out.ia.len(),
-                    phase0,
-                    f,
-                ) {
-                    // At a level moved by up to the interference's drift between recordings
-                    // (another low-discrepancy draw): the lines' amplitudes change from one
-                    // recording to the next, and the ripple of the Park modulus with them.
-                    let x = ((i as f64 + 1.0) * golden * 0.438_156_445_2).fract();
-                    let level = 1.0 + t.interference_drift * (2.0 * x - 1.0);
-                    for (x, r) in [&mut out.ia, &mut out.ib, &mut out.ic]
-                        .into_iter()
-                        .zip(&seg)
-                    {
-                        x.iter_mut().zip(r).for_each(|(v, e)| *v += level * e);
-                    }
-                }
-                let w = ex
-                    .windows_for([&out.ia, &out.ib, &out.ic], FeatureSet::Physics)
-                    .map_err(CalibrateError::TwinResponse)?;
-                Ok(w.iter()
-                    .map(|w| (w.vector(FeatureSet::Physics), w.supply.frequency_hz))
-                    .collect())
-            },
-        )
-        .collect::<Result<_, _>>()?;
+        .map(|(i, (_, fault, _))| training_run(profile, t, points, &drifts, &ex, i, fault))
+        .collect()
+}
+
+/// Training run `i` with `fault`: the twin at operating point `i mod points`, its sensors'
+/// gains and its unbalance moved by the drifts (low-discrepancy draws: deterministic, no
+/// seed needed), the recorded interference added in its phase at a level moved by its
+/// drift; its windows' physics vectors and supply frequencies.
+fn training_run(
+    profile: &MotorProfile,
+    t: &MotorTraining,
+    points: &[OperatingPoint],
+    drifts: &Drifts,
+    ex: &FeatureExtractor,
+    i: usize,
+    fault: &Fault,
+) -> Result<RunWindows, CalibrateError> {
+    let golden = GOLDEN;
+    let mut cfg = profile.sim_config(t.duration_s, 1000 + i as u64);
+    let point = points[i % points.len()];
+    let (f, torque, [u, angle]) = (point.supply_hz, point.load_torque_nm, point.unbalance);
+    // Each sensor's gain moved by up to the drift (another low-discrepancy draw).
+    let drift: [f64; 3] = std::array::from_fn(|k| {
+        let x =
+            ((i as f64 + 1.0) * golden * [0.569_840_290_998, 0.754_877_666, 0.341_163_901_914][k])
+                .fract();
+        1.0 + drifts.gain_drift * (2.0 * x - 1.0)
+    });
+    cfg.sensor.gain = std::array::from_fn(|k| point.gain[k] * drift[k]);
+    cfg.supply.frequency_hz = f;
+    cfg.load = motordiag_twin::Load::Constant {
+        torque_nm: torque.max(0.0),
+    };
+    // The log's own unbalance, moved by up to the spread calibration saw between
+    // logs (a low-discrepancy draw over the disc: deterministic, no seed needed).
+    let (r, phi) = (
+        drifts.spread * ((i as f64 * golden * 0.754_877_666).fract()).sqrt(),
+        std::f64::consts::TAU * (i as f64 * golden).fract(),
+    );
+    let (re, im) = (
+        u * angle.cos() + r * phi.cos(),
+        u * angle.sin() + r * phi.sin(),
+    );
+    cfg.supply.negative_sequence_fraction = re.hypot(im).min(0.5);
+    cfg.supply.negative_sequence_angle_rad = im.atan2(re);
+    cfg.fault = *fault;
+    if !profile.interference.is_empty() {
+        // The recorded residual carries the harmonics, in their recorded phase.
+        cfg.supply.harmonics.clear();
+    }
+    let mut out = simulate(&cfg).map_err(CalibrateError::Twin)?;
+    // What the recordings hold beyond the twin.
+    let phase0 = drifts.reference_phase[i % points.len()];
+    if let Some(seg) =
+        profile
+            .interference
+            .segment(i % points.len(), i / points.len(), out.ia.len(), phase0, f)
+    {
+        // At a level moved by up to the interference's drift between recordings
+        // (another low-discrepancy draw): the lines' amplitudes change from one
+        // recording to the next, and the ripple of the Park modulus with them.
+        let x = ((i as f64 + 1.0) * golden * 0.438_156_445_2).fract();
+        let level = 1.0 + t.interference_drift * (2.0 * x - 1.0);
+        for (x, r) in [&mut out.ia, &mut out.ib, &mut out.ic]
+            .into_iter()
+            .zip(&seg)
+        {
+            x.iter_mut().zip(r).for_each(|(v, e)| *v += level * e);
+        }
+    }
+    let w = ex
+        .windows_for([&out.ia, &out.ib, &out.ic], FeatureSet::Physics)
+        .map_err(CalibrateError::TwinResponse)?;
+    Ok(w.iter()
+        .map(|w| (w.vector(FeatureSet::Physics), w.supply.frequency_hz))
+        .collect())
+}
+
+/// The training windows as a dataset, each relative to the twin's own healthy mean, and the
+/// range of their supply frequencies (Hz).
+fn training_dataset(
+    runs: &[Run],
+    windows: &[RunWindows],
+    names: &[String],
+) -> Result<(Dataset, f64, f64), CalibrateError> {
     // The twin's own healthy mean, subtracted from every training window.
     let healthy_rows: Vec<&Vec<f64>> = runs
         .iter()
-        .zip(&windows)
+        .zip(windows)
         .filter(|((l, _, _), _)| l.is_healthy())
         .flat_map(|(_, w)| w.iter().map(|(x, _)| x))
         .collect();
-    let names = spec.feature_names();
     let mut twin_baseline = vec![0.0; names.len()];
     for x in &healthy_rows {
         for (b, v) in twin_baseline.iter_mut().zip(x.iter()) {
@@ -408,7 +532,7 @@ pub fn train_for_motor(
         }
     }
     let mut class_names: Vec<String> = vec!["healthy".to_string()];
-    for (l, _, _) in &runs {
+    for (l, _, _) in runs {
         let s = l.to_string();
         if !class_names.contains(&s) {
             class_names.push(s);
@@ -416,7 +540,7 @@ pub fn train_for_motor(
     }
     let (mut rows, mut labels, mut groups) = (Vec::new(), Vec::new(), Vec::new());
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for ((label, _, group), w) in runs.iter().zip(&windows) {
+    for ((label, _, group), w) in runs.iter().zip(windows) {
         let class = class_names
             .iter()
             .position(|c| *c == label.to_string())
@@ -429,9 +553,22 @@ pub fn train_for_motor(
             hi = hi.max(*f);
         }
     }
-    let data = Dataset::new(rows, labels, class_names, groups, names.clone())
+    let data = Dataset::new(rows, labels, class_names, groups, names.to_vec())
         .map_err(CalibrateError::Dataset)?;
-    let model = t.classifier.fit(&data).map_err(CalibrateError::Fit)?;
+    Ok((data, lo, hi))
+}
+
+/// The trained classifier with what the diagnosis needs of the motor: its measured healthy
+/// baseline, its gates, its decision rule and its record; `supply_hz` the training windows'
+/// supply range.
+fn assemble_model(
+    profile: &MotorProfile,
+    t: &MotorTraining,
+    spec: FeatureSpec,
+    model: motordiag_classify::Model,
+    (lo, hi): (f64, f64),
+) -> Result<DiagnosisModel, CalibrateError> {
+    let names = spec.feature_names();
     let baseline: Vec<f64> = names
         .iter()
         .map(|n| {

@@ -1,6 +1,7 @@
 //! Calibration against twin logs of a motor whose parameters are known and perturbed away
 //! from its nameplate twin: the fit recovers what healthy currents can tell.
 
+mod checks;
 mod stream;
 
 use motordiag_calibrate::{calibrate, measure_log, CalibrationConfig, HealthyLog};

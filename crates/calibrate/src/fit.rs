@@ -1031,44 +1031,13 @@ fn fit_harmonics(
     gain: [f64; 3],
     cfg: &CalibrationConfig,
 ) -> Result<Vec<Harmonic>, CalibrateError> {
-    let probe: Vec<Harmonic> = meas[0]
-        .harmonics
-        .iter()
-        .map(|&(order, _, _)| Harmonic {
-            order,
-            fraction: 0.01,
-            phase_rad: 0.0,
-        })
-        .collect();
-    if probe.is_empty() {
+    let orders: Vec<u32> = meas[0].harmonics.iter().map(|h| h.0).collect();
+    if orders.is_empty() {
         return Ok(Vec::new());
     }
-    let out = simulate(&SimConfig {
-        motor: motor.clone(),
-        supply: Supply {
-            frequency_hz: f,
-            harmonics: probe,
-            ..Supply::default()
-        },
-        load: Load::Constant { torque_nm: torque },
-        sensor: SensorModel {
-            gain,
-            ..SensorModel::default()
-        },
-        duration_s: cfg.sim_duration_s,
-        sample_rate_hz: fs,
-        settling_s: 0.2,
-        ..SimConfig::default()
-    })
-    .map_err(CalibrateError::Twin)?;
-    let sim = measure_log(
-        [&out.ia, &out.ib, &out.ic],
-        fs,
-        cfg.supply_range_hz,
-        usize::MAX,
-    )?;
+    let sim = harmonic_probe(motor, &orders, fs, f, torque, gain, cfg)?;
     let mut harmonics = Vec::new();
-    for &(order, _, _) in &meas[0].harmonics {
+    for &order in &orders {
         // Each log's harmonic relative to its fundamental, as a complex number.
         let measured: Vec<Complex64> = meas
             .iter()
@@ -1096,6 +1065,51 @@ fn fit_harmonics(
         }
     }
     Ok(harmonics)
+}
+
+/// Step 4's twin run: the calibrated twin (`gain` its sensors) at `f` and load `torque` on a
+/// supply with 1 % of each harmonic order of `orders` at phase 0, measured as a log is.
+fn harmonic_probe(
+    motor: &MotorParams,
+    orders: &[u32],
+    fs: f64,
+    f: f64,
+    torque: f64,
+    gain: [f64; 3],
+    cfg: &CalibrationConfig,
+) -> Result<LogMeasurement, CalibrateError> {
+    let probe: Vec<Harmonic> = orders
+        .iter()
+        .map(|&order| Harmonic {
+            order,
+            fraction: 0.01,
+            phase_rad: 0.0,
+        })
+        .collect();
+    let out = simulate(&SimConfig {
+        motor: motor.clone(),
+        supply: Supply {
+            frequency_hz: f,
+            harmonics: probe,
+            ..Supply::default()
+        },
+        load: Load::Constant { torque_nm: torque },
+        sensor: SensorModel {
+            gain,
+            ..SensorModel::default()
+        },
+        duration_s: cfg.sim_duration_s,
+        sample_rate_hz: fs,
+        settling_s: 0.2,
+        ..SimConfig::default()
+    })
+    .map_err(CalibrateError::Twin)?;
+    measure_log(
+        [&out.ia, &out.ib, &out.ic],
+        fs,
+        cfg.supply_range_hz,
+        usize::MAX,
+    )
 }
 
 /// The logs' residuals, at most `max_samples` per phase in all (an equal share of each log,
@@ -1140,22 +1154,12 @@ fn record_interference(meas: &[LogMeasurement], fs: f64, max_samples: usize) -> 
 fn baseline_of(meas: &[LogMeasurement]) -> Baseline {
     let names = FeatureSet::Physics.names(0);
     let rows: Vec<&Vec<f64>> = meas.iter().flat_map(|m| m.physics.iter()).collect();
-    let std = |x: &[f64]| {
-        let n = x.len() as f64;
-        let mean = x.iter().sum::<f64>() / n;
-        let var = if x.len() > 1 {
-            x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0)
-        } else {
-            0.0
-        };
-        (mean, var.sqrt())
-    };
     let features = names
         .iter()
         .enumerate()
         .map(|(j, name)| {
             let x: Vec<f64> = rows.iter().map(|r| r[j]).collect();
-            let (mean, sd) = std(&x);
+            let (mean, sd) = mean_std(&x);
             let per_log: Vec<f64> = meas
                 .iter()
                 .map(|m| m.physics.iter().map(|r| r[j]).sum::<f64>() / m.physics.len() as f64)
@@ -1164,7 +1168,7 @@ fn baseline_of(meas: &[LogMeasurement]) -> Baseline {
                 name: name.clone(),
                 mean,
                 std: sd,
-                std_between_logs: std(&per_log).1,
+                std_between_logs: mean_std(&per_log).1,
             }
         })
         .collect();
@@ -1172,4 +1176,16 @@ fn baseline_of(meas: &[LogMeasurement]) -> Baseline {
         windows: rows.len(),
         features,
     }
+}
+
+/// The mean of `x` and its sample standard deviation (0 for one value).
+fn mean_std(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let var = if x.len() > 1 {
+        x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    (mean, var.sqrt())
 }

@@ -28,7 +28,8 @@ pub struct MotorTraining {
     pub seeds: u64,
     /// Seconds per run.
     pub duration_s: f64,
-    /// Analysis window (s).
+    /// Analysis window (s): the 1 s of the healthy baseline the model subtracts, which
+    /// calibration measured; any other is refused ([`TrainProblem::WindowNotBaseline`]).
     pub window_s: f64,
     /// Least drift of the supply's unbalance V−/V+ between recordings the training runs
     /// cover (fraction): the mains' unbalance moves over hours by a few tenths of a per

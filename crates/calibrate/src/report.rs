@@ -10,16 +10,16 @@ impl MotorProfile {
     pub fn report(&self) -> String {
         let mut s = String::new();
         self.write_fit(&mut s);
+        self.write_sequences(&mut s);
         self.write_logs(&mut s);
         self.write_baseline_and_decision(&mut s);
         s
     }
 
-    /// The report's first part: the logs, then what was fitted and what held.
+    /// The report's first part: the logs, the scale, the load, the sensors, the magnetising
+    /// inductance.
     fn write_fit(&self, s: &mut String) {
         let f = &self.fit;
-        let pct = |x: f64| 100.0 * x;
-        let deg = |x: f64| x.to_degrees();
         // The logs' own supply frequencies: their mean alone would put 50 and 60 Hz logs at
         // a 55 Hz no log ran at.
         let (lo, hi) = self
@@ -78,6 +78,14 @@ impl MotorProfile {
                 " (nameplate)"
             }
         );
+    }
+
+    /// The report's second part: the negative sequence and how it moves, the interference,
+    /// the harmonics, the residual gate and the misfit.
+    fn write_sequences(&self, s: &mut String) {
+        let f = &self.fit;
+        let pct = |x: f64| 100.0 * x;
+        let deg = |x: f64| x.to_degrees();
         let _ = writeln!(
             s,
             "  own I-/I+         {:.2} % measured, {:.2} % in the twin; as one equivalent supply unbalance {:.2} % at {:.0} deg (winding asymmetry and mains unbalance give the same I- at one load point: one combined term)",

@@ -8,10 +8,18 @@ use crate::profile::{LoadSource, MotorProfile, ScaleSource};
 impl MotorProfile {
     /// The fit report as text (what `motordiag calibrate` prints).
     pub fn report(&self) -> String {
-        let f = &self.fit;
         let mut s = String::new();
-        let pct = |x: f64| 100.0 * x;
-        let deg = |x: f64| x.to_degrees();
+        self.write_fit(&mut s);
+        self.write_sequences(&mut s);
+        self.write_logs(&mut s);
+        self.write_baseline_and_decision(&mut s);
+        s
+    }
+
+    /// The report's first part: the logs, the scale, the load, the sensors, the magnetising
+    /// inductance.
+    fn write_fit(&self, s: &mut String) {
+        let f = &self.fit;
         // The logs' own supply frequencies: their mean alone would put 50 and 60 Hz logs at
         // a 55 Hz no log ran at.
         let (lo, hi) = self
@@ -70,6 +78,14 @@ impl MotorProfile {
                 " (nameplate)"
             }
         );
+    }
+
+    /// The report's second part: the negative sequence and how it moves, the interference,
+    /// the harmonics, the residual gate and the misfit.
+    fn write_sequences(&self, s: &mut String) {
+        let f = &self.fit;
+        let pct = |x: f64| 100.0 * x;
+        let deg = |x: f64| x.to_degrees();
         let _ = writeln!(
             s,
             "  own I-/I+         {:.2} % measured, {:.2} % in the twin; as one equivalent supply unbalance {:.2} % at {:.0} deg (winding asymmetry and mains unbalance give the same I- at one load point: one combined term)",
@@ -113,6 +129,13 @@ impl MotorProfile {
             "  phasor misfit     {:.2} % of the current (RMS over logs and phases)",
             pct(f.residual_rel)
         );
+    }
+
+    /// The report's table: per log what it read and how the twin fits it.
+    fn write_logs(&self, s: &mut String) {
+        let f = &self.fit;
+        let pct = |x: f64| 100.0 * x;
+        let deg = |x: f64| x.to_degrees();
         let _ = writeln!(
             s,
             "  log  windows  supply Hz  level(peak)  load N.m  I-/I+ %  (windows +-)  unbalance %  zero left %  misfit %  residual %"
@@ -134,6 +157,12 @@ impl MotorProfile {
                 pct(l.max_window_residual_rel)
             );
         }
+    }
+
+    /// The report's last part: the healthy baseline, the logs held out, the decision and
+    /// the warnings.
+    fn write_baseline_and_decision(&self, s: &mut String) {
+        let f = &self.fit;
         let _ = writeln!(
             s,
             "  baseline (healthy windows): feature  mean  std over windows  std between logs"
@@ -169,6 +198,5 @@ impl MotorProfile {
         for w in &f.warnings {
             let _ = writeln!(s, "  warning: {w}");
         }
-        s
     }
 }

@@ -482,7 +482,7 @@ fn main() {
             }
             tp += 1;
             if let (Verdict::Fault { phase: Some(p), .. }, Some(want)) = (&v.verdict, phase) {
-                if p.name() == ["a", "b", "c"][want.index()] {
+                if *p == want {
                     phase_ok += 1;
                 }
             }

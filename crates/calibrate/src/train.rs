@@ -86,14 +86,6 @@ impl Default for MotorTraining {
     }
 }
 
-fn twin_phase(p: Phase) -> motordiag_twin::Phase {
-    match p {
-        Phase::A => motordiag_twin::Phase::A,
-        Phase::B => motordiag_twin::Phase::B,
-        Phase::C => motordiag_twin::Phase::C,
-    }
-}
-
 /// The motor's mean operating point: the checked motor, supply (Hz), V/f voltage (peak),
 /// and the circuit's positive- and negative-sequence admittances there (1/Ω).
 struct MeanPoint {
@@ -255,7 +247,7 @@ pub fn train_for_motor(
                         phase: Some(phase),
                         severity_pct: Some(sev),
                     };
-                    let fault = Fault::on(twin_phase(phase), sev / 100.0, rf * rs);
+                    let fault = Fault::on(phase, sev / 100.0, rf * rs);
                     runs.push((label, fault, format!("{label}_rf{rf}_s{seed}")));
                 }
             }

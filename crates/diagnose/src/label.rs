@@ -4,57 +4,10 @@
 use std::fmt;
 use std::str::FromStr;
 
-use serde::{Deserialize, Serialize};
-
 use crate::DiagnoseError;
 
-/// A phase of the stator winding.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Phase {
-    /// Phase a.
-    A,
-    /// Phase b.
-    B,
-    /// Phase c.
-    C,
-}
-
-impl Phase {
-    /// All three, in order.
-    pub const ALL: [Phase; 3] = [Phase::A, Phase::B, Phase::C];
-
-    /// `"a"`, `"b"` or `"c"`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Phase::A => "a",
-            Phase::B => "b",
-            Phase::C => "c",
-        }
-    }
-}
-
-impl fmt::Display for Phase {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for Phase {
-    type Err = DiagnoseError;
-    /// `a`, `b` or `c` (any case).
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "a" => Ok(Phase::A),
-            "b" => Ok(Phase::B),
-            "c" => Ok(Phase::C),
-            _ => Err(DiagnoseError::BadLabel {
-                label: s.to_string(),
-                reason: "a phase is a, b or c",
-            }),
-        }
-    }
-}
+/// The faulted phase a label names (`motordiag-types`, shared with the twin and the log).
+pub use motordiag_types::Phase;
 
 /// The meaning of a class: `healthy`, or a stator inter-turn fault with its severity (the
 /// percentage of one phase's turns shorted, `mu5`) and its phase where the label names it

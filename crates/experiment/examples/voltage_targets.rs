@@ -213,8 +213,7 @@ fn main() {
         if d > threshold_d {
             e.3 += 1;
         }
-        let index = |p: Phase| Phase::ALL.iter().position(|&q| q == p).unwrap_or(0);
-        if c.fault_phase.map(index) == Some(ph) {
+        if c.fault_phase.map(Phase::index) == Some(ph) {
             e.2 += 1;
         }
     }

@@ -328,11 +328,7 @@ impl Condition {
             fault: Fault {
                 fraction: self.fault_fraction,
                 resistance_ohm: self.fault_resistance_ohm,
-                phase: match self.fault_phase {
-                    None | Some(Phase::A) => motordiag_twin::Phase::A,
-                    Some(Phase::B) => motordiag_twin::Phase::B,
-                    Some(Phase::C) => motordiag_twin::Phase::C,
-                },
+                phase: self.fault_phase.unwrap_or_default(),
                 onset_s: self.fault_onset_s,
             },
             sensor: SensorModel {

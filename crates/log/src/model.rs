@@ -26,26 +26,9 @@ pub const RATE_KEY: &str = "sample_rate_hz";
 /// Field of the block message that carries the sample rate, Hz.
 pub const BLOCK_RATE_FIELD: &str = "sample_rate_hz";
 
-/// One of the three phases.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Phase {
-    /// Phase a.
-    A,
-    /// Phase b.
-    B,
-    /// Phase c.
-    C,
-}
-
-impl fmt::Display for Phase {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Phase::A => "a",
-            Phase::B => "b",
-            Phase::C => "c",
-        })
-    }
-}
+/// The phase a non-finite sample names (`motordiag-types`, shared with the twin and the
+/// diagnosis).
+pub use motordiag_types::Phase;
 
 /// An MCAP Metadata record: a name and a map of strings (motor parameters, the simulated
 /// condition, software version...).

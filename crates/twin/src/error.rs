@@ -78,12 +78,6 @@ pub enum TwinError {
         /// Its clock time (s).
         time_s: f64,
     },
-    /// A phase name other than a, b or c.
-    #[error("`{given}` is not a phase; use a, b or c")]
-    UnknownPhase {
-        /// The text given.
-        given: String,
-    },
     /// A nameplate whose data no equivalent circuit reproduces.
     #[error("nameplate: {reason}")]
     InconsistentNameplate {

@@ -4,6 +4,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Phasor, TwinError};
 
+/// The stator phase, shared with the log and the diagnosis (`motordiag-types`).
+pub use motordiag_types::Phase;
+
 /// Per-phase parameters of a star-connected (floating neutral) squirrel-cage induction motor,
 /// rotor quantities referred to the stator. Peak, not RMS, voltages throughout.
 ///
@@ -364,57 +367,6 @@ impl Load {
                 coefficient_nm_s_per_rad,
             } => non_negative("load.coefficient_nm_s_per_rad", coefficient_nm_s_per_rad),
             Load::Constant { torque_nm } => non_negative("load.torque_nm", torque_nm),
-        }
-    }
-}
-
-/// A stator phase of the star winding. Serialised as `"a"`, `"b"`, `"c"`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Phase {
-    /// Phase a (the α axis).
-    #[default]
-    A,
-    /// Phase b, axis at +120° (its voltage lags phase a's by 120° on a positive sequence).
-    B,
-    /// Phase c, axis at −120°.
-    C,
-}
-
-impl Phase {
-    /// 0, 1, 2 for a, b, c.
-    pub fn index(self) -> usize {
-        match self {
-            Phase::A => 0,
-            Phase::B => 1,
-            Phase::C => 2,
-        }
-    }
-
-    /// Unit vector of the phase's magnetic axis in the αβ plane `(cos, sin)` of 0, +2π/3,
-    /// −2π/3. A phase quantity is the projection of the αβ vector on it.
-    pub fn axis(self) -> (f64, f64) {
-        let s = 3f64.sqrt() / 2.0;
-        match self {
-            Phase::A => (1.0, 0.0),
-            Phase::B => (-0.5, s),
-            Phase::C => (-0.5, -s),
-        }
-    }
-}
-
-impl std::str::FromStr for Phase {
-    type Err = TwinError;
-
-    /// `a`, `b` or `c` (either case).
-    fn from_str(s: &str) -> Result<Self, TwinError> {
-        match s {
-            "a" | "A" => Ok(Phase::A),
-            "b" | "B" => Ok(Phase::B),
-            "c" | "C" => Ok(Phase::C),
-            other => Err(TwinError::UnknownPhase {
-                given: other.to_string(),
-            }),
         }
     }
 }

@@ -239,7 +239,7 @@ fn old_fault_files_still_parse() {
     assert_eq!((f.phase, f.onset_s), (Phase::C, Some(0.5)));
     assert_eq!("b".parse::<Phase>().expect("phase"), Phase::B);
     let e = "d".parse::<Phase>().expect_err("not a phase");
-    assert!(matches!(e, TwinError::UnknownPhase { .. }) && e.to_string().contains("a, b or c"));
+    assert_eq!(e.to_string(), "`d` is not a phase; use a, b or c");
     let e = simulate(&SimConfig {
         fault: Fault {
             onset_s: Some(-1.0),

@@ -307,4 +307,13 @@ mod tests {
         assert_eq!(cfg.sample_rate_hz, 10_000.0);
         assert!(cfg.fault.is_healthy());
     }
+
+    /// `Condition::new` documents itself as simulate's defaults: a run given no flag is it.
+    #[test]
+    fn no_flags_give_the_library_default_condition() {
+        let (c, profile) = condition(&parse(&["--csv", "x.csv"])).expect("builds");
+        assert!(profile.is_none());
+        let motor = motordiag_experiment::MotorSpec::resolve("paper-500w").expect("preset");
+        assert_eq!(c, Condition::new(motor));
+    }
 }

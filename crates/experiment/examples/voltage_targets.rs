@@ -27,7 +27,7 @@ use motordiag_classify::ClassifierKind;
 use motordiag_diagnose::{FeatureSpec, Phase};
 use motordiag_experiment::{
     evaluate, motor_circuit, render_evaluation, unbalance_angle_deg, Condition, EvaluateConfig,
-    LoadSpec, MotorSpec, NoProgress, Noise, Split,
+    MotorSpec, NoProgress, Noise, Split,
 };
 use motordiag_features::trim_float;
 use motordiag_features::FeatureSet;
@@ -53,21 +53,17 @@ fn runs(fault_s: f64) -> Vec<Run> {
     let mut push = |mu: f64, rf: f64, phase: Option<Phase>, f: f64, u: f64, dur: f64| {
         seed += 1;
         let condition = Condition {
-            motor: motor.clone(),
             supply_hz: f,
-            load: LoadSpec::DefaultFan,
             fault_fraction: mu,
             fault_resistance_ohm: rf,
             fault_phase: phase,
-            fault_onset_s: None,
             noise: Noise::PercentOfPeak(0.5),
             unbalance_pct: u,
             unbalance_angle_deg: unbalance_angle_deg(seed, u),
-            adc_lsb_a: 0.0,
             voltage_noise_pct: Some(0.5),
             duration_s: dur,
-            sample_rate_hz: 10_000.0,
             seed,
+            ..Condition::new(motor.clone())
         };
         let file = format!("{}_s{seed}.mcap", condition.label().replace(':', "-"));
         out.push(Run { condition, file });

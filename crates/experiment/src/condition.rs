@@ -232,6 +232,42 @@ pub struct Condition {
 }
 
 impl Condition {
+    /// A healthy run of `motor`, with the defaults of `motordiag simulate`: 1 s at 10 kHz on a
+    /// 50 Hz balanced V/f supply, the motor's default load, noise-free currents only (no
+    /// voltages, no ADC step), seed 0; a fault set later has r_f = 0.2 Ω on phase a (unnamed)
+    /// from the start. Change what a run needs with struct update syntax:
+    ///
+    /// ```
+    /// use motordiag_experiment::{Condition, MotorSpec, Noise};
+    ///
+    /// let c = Condition {
+    ///     fault_fraction: 0.05,
+    ///     noise: Noise::PercentOfPeak(0.5),
+    ///     ..Condition::new(MotorSpec::resolve("paper-500w")?)
+    /// };
+    /// assert_eq!((c.label(), c.supply_hz), ("mu5".to_string(), 50.0));
+    /// # Ok::<(), motordiag_experiment::ExperimentError>(())
+    /// ```
+    pub fn new(motor: MotorSpec) -> Self {
+        Self {
+            motor,
+            supply_hz: 50.0,
+            load: LoadSpec::DefaultFan,
+            fault_fraction: 0.0,
+            fault_resistance_ohm: 0.2,
+            fault_phase: None,
+            fault_onset_s: None,
+            noise: Noise::Amperes(0.0),
+            unbalance_pct: 0.0,
+            unbalance_angle_deg: 0.0,
+            adc_lsb_a: 0.0,
+            voltage_noise_pct: None,
+            duration_s: 1.0,
+            sample_rate_hz: 10_000.0,
+            seed: 0,
+        }
+    }
+
     /// The healthy motor's peak phase current at this supply and load (A), from the
     /// equivalent circuit.
     pub fn healthy_peak_current_a(&self) -> Result<f64> {

@@ -183,7 +183,6 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
                                     let seed = args.seed_offset + combo * args.seeds + s;
                                     let healthy = mu == 0.0;
                                     let condition = Condition {
-                                        motor: motor.clone(),
                                         supply_hz: f,
                                         load: *load,
                                         fault_fraction: mu,
@@ -196,11 +195,11 @@ pub fn plan(args: &DatasetConfig) -> Result<Vec<Planned>> {
                                         noise: Noise::PercentOfPeak(noise),
                                         unbalance_pct: unb,
                                         unbalance_angle_deg: unbalance_angle_deg(seed, unb),
-                                        adc_lsb_a: 0.0,
                                         voltage_noise_pct: args.voltage_noise_pct,
                                         duration_s: args.duration_s,
                                         sample_rate_hz: fs,
                                         seed,
+                                        ..Condition::new(motor.clone())
                                     };
                                     condition.check_layout(args.encoding)?;
                                     condition.voltage_noise_std_v()?;

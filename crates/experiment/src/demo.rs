@@ -9,8 +9,7 @@ use motordiag_features::FeatureSet;
 
 use crate::{
     evaluate, generate, render_evaluation, render_verdicts, train, write_run, Condition,
-    DatasetConfig, EvaluateConfig, LoadSpec, MotorSpec, Noise, Progress, Result, Split,
-    TrainConfig,
+    DatasetConfig, EvaluateConfig, MotorSpec, Noise, Progress, Result, Split, TrainConfig,
 };
 
 /// Runs the demo in `dir` with `seeds` noise seeds per condition, writing its account to
@@ -96,21 +95,13 @@ pub fn run_demo(
     let mut files = Vec::new();
     for (name, mu, rf) in [("healthy", 0.0, 0.2), ("faulty-mu5-rf0.5", 0.05, 0.5)] {
         let c = Condition {
-            motor: motor.clone(),
             supply_hz: 45.0,
-            load: LoadSpec::DefaultFan,
             fault_fraction: mu,
             fault_resistance_ohm: rf,
-            fault_phase: None,
-            fault_onset_s: None,
             noise: Noise::PercentOfPeak(0.5),
-            unbalance_pct: 0.0,
-            unbalance_angle_deg: 0.0,
-            adc_lsb_a: 0.0,
-            voltage_noise_pct: None,
             duration_s: 3.0,
-            sample_rate_hz: 10_000.0,
             seed: 987_654,
+            ..Condition::new(motor.clone())
         };
         let path = dir.join(format!("{name}.mcap"));
         write_run(&c, &path, motordiag_log::Layout::Cdr)?;

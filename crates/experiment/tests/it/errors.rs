@@ -12,21 +12,9 @@ use crate::chain;
 
 fn cond() -> Condition {
     Condition {
-        motor: MotorSpec::resolve("paper-500w").unwrap(),
-        supply_hz: 50.0,
-        load: LoadSpec::DefaultFan,
-        fault_fraction: 0.0,
-        fault_resistance_ohm: 0.2,
-        fault_phase: None,
-        fault_onset_s: None,
         noise: Noise::PercentOfPeak(0.5),
-        unbalance_pct: 0.0,
-        unbalance_angle_deg: 0.0,
-        adc_lsb_a: 0.0,
-        voltage_noise_pct: None,
         duration_s: 0.1,
-        sample_rate_hz: 10_000.0,
-        seed: 0,
+        ..Condition::new(MotorSpec::resolve("paper-500w").unwrap())
     }
 }
 

@@ -3,20 +3,15 @@
 //! several pieces (a duration of 2.5 pieces), with and without voltages and a fault onset.
 
 use motordiag_experiment::{
-    simulate_to_files, write_sim_csv, Condition, LoadSpec, McapTarget, MotorSpec, Noise,
-    SIM_CHUNK_SAMPLES,
+    simulate_to_files, write_sim_csv, Condition, McapTarget, MotorSpec, Noise, SIM_CHUNK_SAMPLES,
 };
 use motordiag_log::{Compression, Layout};
 
 fn cond(voltages: bool) -> Condition {
     let fs = 10_000.0;
     Condition {
-        motor: MotorSpec::resolve("paper-500w").unwrap(),
         supply_hz: 40.0,
-        load: LoadSpec::DefaultFan,
         fault_fraction: 0.05,
-        fault_resistance_ohm: 0.2,
-        fault_phase: None,
         fault_onset_s: Some(7.0),
         noise: Noise::PercentOfPeak(0.5),
         unbalance_pct: 1.0,
@@ -26,6 +21,7 @@ fn cond(voltages: bool) -> Condition {
         duration_s: 2.5 * SIM_CHUNK_SAMPLES as f64 / fs,
         sample_rate_hz: fs,
         seed: 11,
+        ..Condition::new(MotorSpec::resolve("paper-500w").unwrap())
     }
 }
 

@@ -4,8 +4,8 @@
 use motordiag_classify::ClassifierKind;
 use motordiag_diagnose::{diagnose_file, read_log, Diagnoser, Verdict};
 use motordiag_experiment::{
-    feature_set_name, log_circuit, motor_circuit, train, Condition, LoadSpec, MotorSpec,
-    NoProgress, Noise, TrainConfig,
+    feature_set_name, log_circuit, motor_circuit, train, Condition, MotorSpec, NoProgress, Noise,
+    TrainConfig,
 };
 use motordiag_features::FeatureSet;
 use motordiag_log::{Compression, Layout};
@@ -14,21 +14,15 @@ use crate::chain;
 
 fn cond(mu: f64, unbalance_pct: f64, angle: f64, seed: u64) -> Condition {
     Condition {
-        motor: MotorSpec::resolve("paper-500w").unwrap(),
         supply_hz: 45.0,
-        load: LoadSpec::DefaultFan,
         fault_fraction: mu,
-        fault_resistance_ohm: 0.2,
-        fault_phase: None,
-        fault_onset_s: None,
         noise: Noise::PercentOfPeak(0.5),
         unbalance_pct,
         unbalance_angle_deg: angle,
-        adc_lsb_a: 0.0,
         voltage_noise_pct: Some(0.5),
         duration_s: 3.0,
-        sample_rate_hz: 10_000.0,
         seed,
+        ..Condition::new(MotorSpec::resolve("paper-500w").unwrap())
     }
 }
 

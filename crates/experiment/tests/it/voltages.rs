@@ -3,28 +3,19 @@
 
 use motordiag_diagnose::file::{stream_batches, stream_batches_with_voltages};
 use motordiag_diagnose::{diagnose_file, DiagnoseError, DiagnosisModel};
-use motordiag_experiment::{
-    plan, Condition, DatasetConfig, LoadSpec, MotorSpec, Noise, VOLTAGE_COLUMN,
-};
+use motordiag_experiment::{plan, Condition, DatasetConfig, MotorSpec, Noise, VOLTAGE_COLUMN};
 use motordiag_log::{Compression, Layout};
 
 fn cond(duration_s: f64) -> Condition {
     Condition {
-        motor: MotorSpec::resolve("paper-500w").unwrap(),
         supply_hz: 40.0,
-        load: LoadSpec::DefaultFan,
-        fault_fraction: 0.0,
-        fault_resistance_ohm: 0.2,
-        fault_phase: None,
-        fault_onset_s: None,
         noise: Noise::PercentOfPeak(0.5),
         unbalance_pct: 1.0,
         unbalance_angle_deg: 30.0,
-        adc_lsb_a: 0.0,
         voltage_noise_pct: Some(0.5),
         duration_s,
-        sample_rate_hz: 10_000.0,
         seed: 5,
+        ..Condition::new(MotorSpec::resolve("paper-500w").unwrap())
     }
 }
 

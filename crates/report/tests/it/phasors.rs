@@ -2,7 +2,7 @@
 //! against the negative-sequence equivalent circuit computed here.
 
 use motordiag_diagnose::DiagnosisModel;
-use motordiag_experiment::{Condition, LoadSpec, MotorSpec, Noise};
+use motordiag_experiment::{Condition, MotorSpec, Noise};
 use motordiag_log::{Compression, Layout};
 use motordiag_report::{diagnosis_report, render_html, BuiltReport, DiagnosisFigures};
 use motordiag_twin::{equivalent_circuit, operating_point, Load, MotorParams, Phasor};
@@ -11,21 +11,16 @@ const F: f64 = 40.0;
 
 fn condition(mu: f64, unbalance_pct: f64, voltages: bool) -> Condition {
     Condition {
-        motor: MotorSpec::resolve("paper-500w").unwrap(),
         supply_hz: F,
-        load: LoadSpec::DefaultFan,
         fault_fraction: mu,
         fault_resistance_ohm: 0.5,
-        fault_phase: None,
-        fault_onset_s: None,
         noise: Noise::PercentOfPeak(0.5),
         unbalance_pct,
         unbalance_angle_deg: 40.0,
-        adc_lsb_a: 0.0,
         voltage_noise_pct: voltages.then_some(0.5),
         duration_s: 1.2,
-        sample_rate_hz: 10_000.0,
         seed: 9,
+        ..Condition::new(MotorSpec::resolve("paper-500w").unwrap())
     }
 }
 

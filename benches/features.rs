@@ -22,29 +22,14 @@ const FS: f64 = 10_000.0;
 const N: usize = 10_000;
 const F: f64 = 43.21;
 
-/// Seeded Gaussian noise: splitmix64 uniforms through Box–Muller. Not `rand_chacha`, the
-/// generator of the libraries: `benches/python/features_peer.py` rebuilds this window sample
-/// for sample, and splitmix64 is a few lines of numpy where ChaCha is not.
-struct Noise(u64);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn gaussian(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
-    }
-}
+// Seeded Gaussian noise: splitmix64 (see the file for why not rand_chacha).
+#[path = "common/splitmix64.rs"]
+mod splitmix64;
+use splitmix64::SplitMix64;
 
 /// A 1 s window: 1 A positive sequence, 3 % negative sequence, 0.5 % white noise, seeded.
 fn window() -> [Vec<f64>; 3] {
-    let mut noise = Noise(42);
+    let mut noise = SplitMix64(42);
     std::array::from_fn(|k| {
         let shift = k as f64 * 2.0 * PI / 3.0;
         (0..N)

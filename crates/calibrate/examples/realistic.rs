@@ -38,16 +38,17 @@ use motordiag_twin::{
     MotorParams, Nameplate, Phase, SensorModel, SimConfig, Supply,
 };
 
-/// A small deterministic generator (SplitMix64), so that the example needs no dependency.
-struct Rng(u64);
+// The motors' and recordings' draws are splitmix64's, as `docs/results.md` section M's figures
+// were measured on them (see the file for why not rand_chacha).
+#[path = "../../../benches/common/splitmix64.rs"]
+mod splitmix64;
+
+/// Uniform draws for the example, on [`splitmix64::SplitMix64`].
+struct Rng(splitmix64::SplitMix64);
 
 impl Rng {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        self.0.next_f64()
     }
 
     fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
@@ -192,7 +193,7 @@ impl RealMotor {
         let peak = healthy.ia.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         // The fundamental's phase at the first sample (phase a), for the locked lines.
         let fit = motordiag_features::fit_tone(&healthy.ia, fs, 60.0).expect("a tone");
-        let mut noise = Rng(rec.seed ^ 0xABCD);
+        let mut noise = Rng(splitmix64::SplitMix64(rec.seed ^ 0xABCD));
         for (l, line) in self.lines.iter().enumerate() {
             for (k, o) in out.iter_mut().enumerate() {
                 let amp = peak * line.rel * rec.line_gain[l] * line.spread[k];
@@ -320,7 +321,7 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(7);
     let fs = 1000.0;
-    let mut rng = Rng(seed);
+    let mut rng = Rng(splitmix64::SplitMix64(seed));
     let (mut tp, mut faults, mut fp, mut healthy, mut phase_ok) = (0, 0, 0, 0, 0);
     let (mut onset_err, mut end_err) = (Vec::new(), Vec::new());
     // Faults above twice the motor's healthy drift (detectable by the physics) and below.

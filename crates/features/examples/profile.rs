@@ -9,29 +9,16 @@ use motordiag_features::{
     FrequencyEstimator, HarmonicOrders,
 };
 
-/// Seeded Gaussian noise: splitmix64 uniforms through Box–Muller (as in `benches/features.rs`
-/// and `benches/python/features_peer.py`, so the three see the same window).
-struct Noise(u64);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn gaussian(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (2.0 * PI * v).cos()
-    }
-}
+// Seeded Gaussian noise: splitmix64 uniforms through Box–Muller, the generator of
+// `benches/features.rs` and `benches/python/features_peer.py`, so the three see one window.
+#[path = "../../../benches/common/splitmix64.rs"]
+mod splitmix64;
+use splitmix64::SplitMix64;
 
 fn main() -> Result<(), motordiag_features::FeatureError> {
     // The bench's window: 1 A positive sequence, 3 % negative, 0.5 % white noise, seed 42.
     let (fs, n, f) = (10_000.0, 10_000, 43.21);
-    let mut noise = Noise(42);
+    let mut noise = SplitMix64(42);
     let x: [Vec<f64>; 3] = std::array::from_fn(|k| {
         let sh = k as f64 * 2.0 * PI / 3.0;
         (0..n)

@@ -341,8 +341,8 @@ fn main() {
         let motor = params.check().expect("valid");
         let v = params.rated_voltage_peak_v;
         let pt = operating_point(&motor, v, 60.0, &Load::Constant { torque_nm }).expect("runs");
-        let y_pos = pt.stator_current.abs() / v;
-        let y_neg = negative_sequence_admittance(&motor, 60.0, pt.slip).abs();
+        let y_pos = pt.stator_current.norm() / v;
+        let y_neg = negative_sequence_admittance(&motor, 60.0, pt.slip).norm();
         let total = rng.uniform(0.30, 0.50);
         let real = RealMotor {
             params,

@@ -7,8 +7,8 @@ use faer::linalg::solvers::SolveLstsq;
 use faer::Mat;
 use motordiag_features::FeatureSet;
 use motordiag_twin::{
-    equivalent_circuit, negative_sequence_admittance, operating_point, simulate, Harmonic, Load,
-    Motor, MotorParams, Phasor, SensorModel, SimConfig, StatorAsymmetry, Supply,
+    equivalent_circuit, negative_sequence_admittance, operating_point, simulate, Complex64,
+    Harmonic, Load, Motor, MotorParams, SensorModel, SimConfig, StatorAsymmetry, Supply,
 };
 
 use crate::measure::{measure_log, wrap, LogMeasurement};
@@ -130,18 +130,18 @@ pub struct HealthyLog<'a> {
     pub phases: [&'a [f64]; 3],
 }
 
-const ALPHA: Phasor = Phasor {
+const ALPHA: Complex64 = Complex64 {
     re: -0.5,
     im: 0.866_025_403_784_438_6,
 };
 
-fn cx(p: [f64; 2]) -> Phasor {
-    Phasor::new(p[0], p[1])
+fn cx(p: [f64; 2]) -> Complex64 {
+    Complex64::new(p[0], p[1])
 }
 
 /// Zero, positive and negative sequence of three phasors: (a + b + c)/3,
 /// (a + α b + α² c)/3, (a + α² b + α c)/3.
-fn sequences(p: [Phasor; 3]) -> [Phasor; 3] {
+fn sequences(p: [Complex64; 3]) -> [Complex64; 3] {
     let a2 = ALPHA * ALPHA;
     let third = 1.0 / 3.0;
     [
@@ -172,7 +172,7 @@ fn gain_residuals(meas: &[LogMeasurement], theta: &[f64], cfg: &CalibrationConfi
     // The zero sequence of a window is known to about 0.5 % of I+ (interference, drift).
     let sigma_zero = 0.005;
     for m in meas {
-        let q: [Phasor; 3] = std::array::from_fn(|k| cx(m.phasors[k]).scale(1.0 / g[k]));
+        let q: [Complex64; 3] = std::array::from_fn(|k| cx(m.phasors[k]).scale(1.0 / g[k]));
         let [z, p, _] = sequences(q);
         let rel = z / p;
         r.push(rel.re / sigma_zero);
@@ -263,7 +263,7 @@ fn load_for_current(
 ) -> Result<Option<f64>, f64> {
     let v = vf_voltage(motor, f);
     let at = |s: f64| equivalent_circuit(m, v, f, s);
-    if current < at(1e-7).stator_current.abs() {
+    if current < at(1e-7).stator_current.norm() {
         return Ok(None);
     }
     // |I_s| grows with the slip up to and beyond pull-out; search the stable side.
@@ -277,17 +277,17 @@ fn load_for_current(
         }
         best_torque = t;
         hi = next;
-        if at(hi).stator_current.abs() >= current {
+        if at(hi).stator_current.norm() >= current {
             break;
         }
     }
-    if at(hi).stator_current.abs() < current {
-        return Err(at(hi).stator_current.abs());
+    if at(hi).stator_current.norm() < current {
+        return Err(at(hi).stator_current.norm());
     }
     let mut lo = 1e-7;
     for _ in 0..100 {
         let mid = 0.5 * (lo + hi);
-        if at(mid).stator_current.abs() < current {
+        if at(mid).stator_current.norm() < current {
             lo = mid;
         } else {
             hi = mid;
@@ -308,7 +308,7 @@ fn magnetizing_for_current(
         let m = p.check().map_err(CalibrateError::Twin)?;
         Ok(equivalent_circuit(&m, vf_voltage(motor, f), f, 1e-7)
             .stator_current
-            .abs())
+            .norm())
     };
     // The no-load current falls as Lm grows.
     let (mut lo, mut hi) = (motor.magnetizing_h, motor.magnetizing_h * 20.0);
@@ -333,7 +333,7 @@ fn circuit_at(
     motor: &MotorParams,
     f: f64,
     torque: f64,
-) -> Result<(f64, Phasor, Phasor), CalibrateError> {
+) -> Result<(f64, Complex64, Complex64), CalibrateError> {
     let v = vf_voltage(motor, f);
     let pt = operating_point(m, v, f, &Load::Constant { torque_nm: torque })
         .map_err(CalibrateError::Twin)?;
@@ -354,7 +354,7 @@ fn fitted_scale(
     let mut sum = 0.0;
     for (x, l) in meas.iter().zip(level) {
         let (_, y_pos, _) = circuit_at(m, motor, x.supply_hz, torque)?;
-        sum += l / (y_pos.abs() * vf_voltage(motor, x.supply_hz));
+        sum += l / (y_pos.norm() * vf_voltage(motor, x.supply_hz));
     }
     Ok(sum / meas.len() as f64)
 }
@@ -434,10 +434,10 @@ pub fn calibrate(
             fit_gains(std::slice::from_ref(m), cfg).map(|(t, _)| gains_of(&t, cfg.max_gain_ratio))
         })
         .collect::<Result<_, _>>()?;
-    let corrected_with = |m: &LogMeasurement, g: &[f64; 3]| -> [Phasor; 3] {
+    let corrected_with = |m: &LogMeasurement, g: &[f64; 3]| -> [Complex64; 3] {
         std::array::from_fn(|k| cx(m.phasors[k]).scale(1.0 / g[k]))
     };
-    let seqs: Vec<[Phasor; 3]> = meas
+    let seqs: Vec<[Complex64; 3]> = meas
         .iter()
         .zip(&log_gains)
         .map(|(m, g)| sequences(corrected_with(m, g)))
@@ -447,7 +447,7 @@ pub fn calibrate(
         .iter()
         .map(|m| {
             let s = sequences(corrected_with(m, &gains));
-            (s[0] / s[1]).abs()
+            (s[0] / s[1]).norm()
         })
         .collect();
 
@@ -455,7 +455,7 @@ pub fn calibrate(
     let mut motor = motor.clone();
     motor.asymmetry = StatorAsymmetry::default();
     let m0 = motor.check().map_err(CalibrateError::Twin)?;
-    let level: Vec<f64> = seqs.iter().map(|s| s[1].abs()).collect();
+    let level: Vec<f64> = seqs.iter().map(|s| s[1].norm()).collect();
     let rated_torque = motor.rated.map(|r| r.torque_nm);
     let mut refitted = false;
     let (scale, scale_source, loads, load_source) = match (cfg.load_torque_nm, cfg.current_scale) {
@@ -579,39 +579,39 @@ pub fn calibrate(
         let (_, y_pos, y_neg) = circuit_at(&m, &motor, x.supply_hz, loads[i])?;
         let raw = ratio * y_pos / y_neg;
         let u_max = cfg.max_unbalance;
-        let mag = u_max * (raw.abs() / u_max).tanh();
-        if raw.abs() > 0.9 * u_max {
+        let mag = u_max * (raw.norm() / u_max).tanh();
+        if raw.norm() > 0.9 * u_max {
             warnings.push(format!(
                 "log {i}: its healthy negative sequence ({:.1} % of I+) would need {:.1} % supply unbalance; held at {:.1} %: check the wiring (a reversed or swapped sensor) and that the motor is healthy",
-                100.0 * ratio.abs(),
-                100.0 * raw.abs(),
+                100.0 * ratio.norm(),
+                100.0 * raw.norm(),
                 100.0 * mag
             ));
-        } else if raw.abs() > MAINS_UNBALANCE_LIMIT {
+        } else if raw.norm() > MAINS_UNBALANCE_LIMIT {
             warnings.push(format!(
                 "log {i}: its negative sequence ({:.1} % of I+) would need {:.1} % supply unbalance, more than the {:.0} % a public supply keeps to (EN 50160): unless the supply is that unbalanced, the motor may not be healthy (an inter-turn fault draws the same negative sequence; logging the voltages tells them apart)",
-                100.0 * ratio.abs(),
-                100.0 * raw.abs(),
+                100.0 * ratio.norm(),
+                100.0 * raw.norm(),
                 100.0 * MAINS_UNBALANCE_LIMIT
             ));
         }
-        let u = Phasor::from_polar(mag, raw.arg());
+        let u = Complex64::from_polar(mag, raw.arg());
         unbalance.push([mag, raw.arg()]);
         // The calibrated twin's phasors of this log, phase a's angle rotated to 0.
         let v = vf_voltage(&motor, x.supply_hz);
         let i_pos = y_pos.scale(v * scale);
         let i_neg = (u * y_neg).scale(v * scale);
         let a2 = ALPHA * ALPHA;
-        let twin: [Phasor; 3] = [
+        let twin: [Complex64; 3] = [
             (i_pos + i_neg).scale(g[0]),
             (a2 * i_pos + ALPHA * i_neg).scale(g[1]),
             (ALPHA * i_pos + a2 * i_neg).scale(g[2]),
         ];
-        let rot = twin[0].conj().scale(1.0 / twin[0].abs());
+        let rot = twin[0].conj().scale(1.0 / twin[0].norm());
         let twin = twin.map(|p| p * rot);
         predicted_neg.push({
             let s = sequences(twin);
-            (s[2] / s[1]).abs()
+            (s[2] / s[1]).norm()
         });
         let e2: f64 = (0..3)
             .map(|k| (twin[k] - cx(x.phasors[k])).norm_sqr())
@@ -630,7 +630,7 @@ pub fn calibrate(
                 / w.len().max(1) as f64)
                 .sqrt()
         };
-        let measured_ratio = x.negative_sequence_ratio().abs();
+        let measured_ratio = x.negative_sequence_ratio().norm();
         logs_fit.push(LogFit {
             windows: x.windows,
             supply_hz: x.supply_hz,
@@ -641,7 +641,7 @@ pub fn calibrate(
             unbalance: [mag, raw.arg()],
             zero_sequence_left: zero_left[i],
             gains: g,
-            phasor_residual_rel: e2.sqrt() / pos.abs(),
+            phasor_residual_rel: e2.sqrt() / pos.norm(),
             max_window_residual_rel: x.window_residual_rel.iter().copied().fold(0.0, f64::max),
         });
     }
@@ -655,22 +655,22 @@ pub fn calibrate(
     }
     let amp = level.iter().sum::<f64>() / n_logs as f64;
     let mean_of = |v: &[[f64; 2]]| {
-        let s = v
-            .iter()
-            .fold(Phasor::from(0.0), |a, u| a + Phasor::from_polar(u[0], u[1]));
+        let s = v.iter().fold(Complex64::from(0.0), |a, u| {
+            a + Complex64::from_polar(u[0], u[1])
+        });
         s.scale(1.0 / v.len() as f64)
     };
     let common = mean_of(&unbalance);
     let unbalance_spread = (unbalance
         .iter()
-        .map(|u| (Phasor::from_polar(u[0], u[1]) - common).norm_sqr())
+        .map(|u| (Complex64::from_polar(u[0], u[1]) - common).norm_sqr())
         .sum::<f64>()
         / n_logs as f64)
         .sqrt();
-    let ratios: Vec<Phasor> = seqs.iter().map(|s| s[2] / s[1]).collect();
+    let ratios: Vec<Complex64> = seqs.iter().map(|s| s[2] / s[1]).collect();
     let ratio_mean = ratios
         .iter()
-        .fold(Phasor::from(0.0), |a, r| a + *r)
+        .fold(Complex64::from(0.0), |a, r| a + *r)
         .scale(1.0 / n_logs as f64);
     let negative_sequence_spread = (ratios
         .iter()
@@ -762,7 +762,7 @@ pub fn calibrate(
             current_scale: scale,
             scale_source,
             load_source,
-            common_unbalance: [common.abs(), common.arg()],
+            common_unbalance: [common.norm(), common.arg()],
             unbalance_spread,
             negative_sequence_spread,
             max_window_residual_rel,

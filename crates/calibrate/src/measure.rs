@@ -6,7 +6,7 @@ use std::f64::consts::{PI, TAU};
 use motordiag_features::{
     fit_harmonics, fit_tone, FeatureConfig, FeatureExtractor, FeatureSet, HarmonicOrders,
 };
-use motordiag_twin::Phasor;
+use motordiag_twin::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::CalibrateError;
@@ -63,21 +63,21 @@ pub struct LogMeasurement {
 impl LogMeasurement {
     /// Positive-sequence amplitude (A, peak) of the mean phasors.
     pub fn positive_sequence_a(&self) -> f64 {
-        self.sequence(1.0).abs()
+        self.sequence(1.0).norm()
     }
 
     /// Negative-to-positive sequence ratio I₋/I₊ of the mean phasors.
-    pub fn negative_sequence_ratio(&self) -> Phasor {
+    pub fn negative_sequence_ratio(&self) -> Complex64 {
         self.sequence(-1.0) / self.sequence(1.0)
     }
 
     /// The positive (`s` = 1) or negative (`s` = −1) sequence phasor of the mean phasors:
     /// (a + α^s b + α^−s c)/3, α = e^{j2π/3}.
-    fn sequence(&self, s: f64) -> Phasor {
-        let [a, b, c] = self.phasors.map(|[re, im]| Phasor::new(re, im));
-        let rot = |ang: f64| Phasor::new(ang.cos(), ang.sin());
+    fn sequence(&self, s: f64) -> Complex64 {
+        let [a, b, c] = self.phasors.map(|[re, im]| Complex64::new(re, im));
+        let rot = |ang: f64| Complex64::new(ang.cos(), ang.sin());
         let sum = a + b * rot(s * TAU / 3.0) + c * rot(-s * TAU / 3.0);
-        Phasor::new(sum.re / 3.0, sum.im / 3.0)
+        Complex64::new(sum.re / 3.0, sum.im / 3.0)
     }
 }
 

@@ -109,9 +109,9 @@ impl MeanPoint {
             &motordiag_twin::Load::Constant { torque_nm: torque },
         )
         .map_err(CalibrateError::Twin)?;
-        let y_neg = motordiag_twin::negative_sequence_admittance(&motor, f, pt.slip).abs();
+        let y_neg = motordiag_twin::negative_sequence_admittance(&motor, f, pt.slip).norm();
         Ok(MeanPoint {
-            y_pos: pt.stator_current.abs() / v,
+            y_pos: pt.stator_current.norm() / v,
             y_neg,
             motor,
             supply_hz: f,
@@ -124,12 +124,12 @@ impl MeanPoint {
         let [_, di_neg] = motordiag_twin::fault_sequence_currents(
             &self.motor,
             fault,
-            motordiag_twin::Phasor::from(self.voltage),
-            motordiag_twin::Phasor::from(0.0),
+            motordiag_twin::Complex64::from(self.voltage),
+            motordiag_twin::Complex64::from(0.0),
             self.supply_hz,
         )
         .map_err(CalibrateError::Twin)?;
-        Ok(di_neg.abs() / (self.y_pos * self.voltage))
+        Ok(di_neg.norm() / (self.y_pos * self.voltage))
     }
 
     /// See [`healthy_drift_floor`].

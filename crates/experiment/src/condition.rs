@@ -288,7 +288,7 @@ impl Condition {
             supply_hz: self.supply_hz,
             source,
         })?;
-        Ok(op.stator_current.abs())
+        Ok(op.stator_current.norm())
     }
 
     /// The noise standard deviation in amperes (in the recordings' units for a calibrated

@@ -21,6 +21,7 @@
 
 use std::f64::consts::PI;
 
+use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check_phases, check_sample_rate, FeatureError, Result};
@@ -558,18 +559,16 @@ impl JointFit {
                 [-s * unit[0][1], s * unit[1][1]],
             ]
         });
-        let ph: [(f64, f64); 3] = std::array::from_fn(|k| (j.theta[k][o], -j.theta[k][o + 1]));
-        let phases_out = std::array::from_fn(|k| Phasor::new(ph[k].0, ph[k].1, ph_cov[k]));
+        let ph: [Complex64; 3] =
+            std::array::from_fn(|k| Complex64::new(j.theta[k][o], -j.theta[k][o + 1]));
+        let phases_out = std::array::from_fn(|k| Phasor::new(ph[k].re, ph[k].im, ph_cov[k]));
         // I_s = (1/3) Σ_k R(2π s k / 3) P_k.
         let angle = |s: usize, k: usize| 2.0 * PI * ((s * k) % 3) as f64 / 3.0;
-        let seq = |s: usize| -> (f64, f64) {
-            let (mut re, mut im) = (0.0, 0.0);
-            for (k, &(pr, pi)) in ph.iter().enumerate() {
-                let r = rot(angle(s, k));
-                re += r[0][0] * pr + r[0][1] * pi;
-                im += r[1][0] * pr + r[1][1] * pi;
-            }
-            (re / 3.0, im / 3.0)
+        let seq = |s: usize| -> Complex64 {
+            let sum = (ph.iter().enumerate()).fold(Complex64::default(), |sum, (k, &p)| {
+                sum + p * Complex64::from_polar(1.0, angle(s, k))
+            });
+            sum / 3.0
         };
         let cross = |s: usize, t: usize| -> [[f64; 2]; 2] {
             let mut c = [[0.0; 2]; 2];
@@ -586,12 +585,13 @@ impl JointFit {
         let (i0, i1, i2) = (seq(0), seq(1), seq(2));
         let (c11, c22, c21) = (cross(1, 1), cross(2, 2), cross(2, 1));
         // z = I2 / I1: dz = u dI2 + v dI1, u = 1/I1, v = −I2/I1²; complex c as the 2×2 [[cr, −ci], [ci, cr]].
-        let m1 = i1.0 * i1.0 + i1.1 * i1.1;
+        let m1 = i1.norm_sqr();
         let negative_ratio = if m1 > 0.0 {
-            let u = (i1.0 / m1, -i1.1 / m1);
-            let z = (i2.0 * u.0 - i2.1 * u.1, i2.0 * u.1 + i2.1 * u.0);
-            let v = (-(z.0 * u.0 - z.1 * u.1), -(z.0 * u.1 + z.1 * u.0));
-            let cm = |c: (f64, f64)| [[c.0, -c.1], [c.1, c.0]];
+            // u = I1*/|I1|², z = I2 u, v = −z u (products, not quotients: the bits of before).
+            let u = i1.conj() / m1;
+            let z = i2 * u;
+            let v = -(z * u);
+            let cm = |c: Complex64| [[c.re, -c.im], [c.im, c.re]];
             let (ju, jv) = (cm(u), cm(v));
             let add = |a: [[f64; 2]; 2], b: [[f64; 2]; 2]| -> [[f64; 2]; 2] {
                 std::array::from_fn(|i| std::array::from_fn(|k| a[i][k] + b[i][k]))
@@ -607,7 +607,7 @@ impl JointFit {
                     mul(mul(jv, transpose(c21)), transpose(ju)),
                 ),
             );
-            Phasor::new(z.0, z.1, cov)
+            Phasor::new(z.re, z.im, cov)
         } else {
             Phasor::new(0.0, 0.0, [[f64::INFINITY, 0.0], [0.0, f64::INFINITY]])
         };
@@ -615,9 +615,9 @@ impl JointFit {
             frequency_hz,
             orders: j.orders.clone(),
             phases: phases_out,
-            zero: Phasor::new(i0.0, i0.1, cross(0, 0)),
-            positive: Phasor::new(i1.0, i1.1, c11),
-            negative: Phasor::new(i2.0, i2.1, c22),
+            zero: Phasor::new(i0.re, i0.im, cross(0, 0)),
+            positive: Phasor::new(i1.re, i1.im, c11),
+            negative: Phasor::new(i2.re, i2.im, c22),
             negative_ratio,
             residual_sigma: sigma2.map(f64::sqrt),
         }

@@ -3,6 +3,7 @@
 
 use std::f64::consts::PI;
 
+use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check_finite, FeatureError, Result};
@@ -111,28 +112,17 @@ pub struct SequenceComponents {
 /// I1 = (Ia + α Ib + α² Ic)/3, I2 = (Ia + α² Ib + α Ic)/3, α = e^{j2π/3}. Reversed phase
 /// order makes I1 ≈ 0 and the ratio large: check the channel mapping then.
 pub fn sequence_components(phases: &[PhaseFit; 3]) -> SequenceComponents {
-    let ph = phases.map(|p| {
-        (
-            p.amplitude * p.phase_rad.cos(),
-            p.amplitude * p.phase_rad.sin(),
-        )
-    });
-    let rot = |(re, im): (f64, f64), ang: f64| {
-        let (s, c) = ang.sin_cos();
-        (re * c - im * s, re * s + im * c)
-    };
+    let ph = phases.map(|p| Complex64::from_polar(p.amplitude, p.phase_rad));
+    let rot = |z: Complex64, ang: f64| z * Complex64::from_polar(1.0, ang);
     let a = 2.0 * PI / 3.0;
-    let sum3 = |x: (f64, f64), y: (f64, f64), z: (f64, f64)| {
-        ((x.0 + y.0 + z.0) / 3.0, (x.1 + y.1 + z.1) / 3.0)
-    };
-    let i1 = sum3(ph[0], rot(ph[1], a), rot(ph[2], 2.0 * a));
-    let i2 = sum3(ph[0], rot(ph[1], 2.0 * a), rot(ph[2], a));
-    let (p, q) = (i1.0.hypot(i1.1), i2.0.hypot(i2.1));
+    let i1 = (ph[0] + rot(ph[1], a) + rot(ph[2], 2.0 * a)) / 3.0;
+    let i2 = (ph[0] + rot(ph[1], 2.0 * a) + rot(ph[2], a)) / 3.0;
+    let (p, q) = (i1.norm(), i2.norm());
     SequenceComponents {
         positive: p,
         negative: q,
         ratio: if p > 0.0 { q / p } else { f64::INFINITY },
-        angle_rad: (i2.1.atan2(i2.0) - i1.1.atan2(i1.0) + PI).rem_euclid(2.0 * PI) - PI,
+        angle_rad: (i2.arg() - i1.arg() + PI).rem_euclid(2.0 * PI) - PI,
     }
 }
 

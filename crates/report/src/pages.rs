@@ -901,9 +901,9 @@ pub fn diagnosis_report(
 
 /// The section of the phasor diagram and its numbers.
 fn sequence_section(svg: &Svg, c: &crate::SequenceComponents, window_s: f64) -> Section {
-    let deg = |p: motordiag_twin::Phasor| p.arg().to_degrees();
+    let deg = |p: motordiag_twin::Complex64| p.arg().to_degrees();
     let (pct, angle) = c.unbalance();
-    let i_pos = c.i_pos.abs();
+    let i_pos = c.i_pos.norm();
     Section {
         heading: "Sequence components".into(),
         blocks: vec![
@@ -919,7 +919,7 @@ fn sequence_section(svg: &Svg, c: &crate::SequenceComponents, window_s: f64) -> 
                 ),
             ),
             Block::Facts(vec![
-                ("V+ (peak)".to_string(), format!("{:.3} V", c.v_pos.abs())),
+                ("V+ (peak)".to_string(), format!("{:.3} V", c.v_pos.norm())),
                 (
                     "unbalance |V−|/|V+|".to_string(),
                     format!("{pct:.3} % at {angle:.1}°"),
@@ -929,7 +929,7 @@ fn sequence_section(svg: &Svg, c: &crate::SequenceComponents, window_s: f64) -> 
                     format!(
                         "{i_pos:.4} A at {:.1}°, {:.4} A at {:.1}°",
                         deg(c.i_pos),
-                        c.twin_i_pos.abs(),
+                        c.twin_i_pos.norm(),
                         deg(c.twin_i_pos)
                     ),
                 ),
@@ -937,24 +937,24 @@ fn sequence_section(svg: &Svg, c: &crate::SequenceComponents, window_s: f64) -> 
                     "I− (peak): log, expected Y−·V−".to_string(),
                     format!(
                         "{:.4} A at {:.1}°, {:.4} A at {:.1}°",
-                        c.i_neg.abs(),
+                        c.i_neg.norm(),
                         deg(c.i_neg),
-                        c.i_neg_expected.abs(),
+                        c.i_neg_expected.norm(),
                         deg(c.i_neg_expected)
                     ),
                 ),
                 (
                     "twin's Y− = I−/V−".to_string(),
-                    format!("{:.5} S at {:.1}°", c.twin_y_neg.abs(), deg(c.twin_y_neg)),
+                    format!("{:.5} S at {:.1}°", c.twin_y_neg.norm(), deg(c.twin_y_neg)),
                 ),
                 (
                     "residual |ΔI−|/|I+|".to_string(),
                     format!(
                         "{:.3} % ± {:.3} % at {:.1}° (|ΔI−| = {:.4} A ± {:.4} A)",
-                        100.0 * c.i_neg_residual.abs() / i_pos,
+                        100.0 * c.i_neg_residual.norm() / i_pos,
                         100.0 * c.i_neg_residual_se / i_pos,
                         deg(c.i_neg_residual),
-                        c.i_neg_residual.abs(),
+                        c.i_neg_residual.norm(),
                         c.i_neg_residual_se
                     ),
                 ),

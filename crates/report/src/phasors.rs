@@ -17,7 +17,7 @@
 use std::fmt::Write as _;
 
 use motordiag_features::{sequence_phasors, HarmonicOrders, SequencePhasors};
-use motordiag_twin::Phasor;
+use motordiag_twin::Complex64;
 
 use crate::{ReportError, Svg};
 
@@ -26,27 +26,27 @@ use crate::{ReportError, Svg};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SequenceComponents {
     /// Positive-sequence voltage `V₊` of the log (real: the angle reference), V.
-    pub v_pos: Phasor,
+    pub v_pos: Complex64,
     /// Negative-sequence voltage `V₋` of the log, V.
-    pub v_neg: Phasor,
+    pub v_neg: Complex64,
     /// Positive-sequence current `I₊` of the log, A.
-    pub i_pos: Phasor,
+    pub i_pos: Complex64,
     /// Negative-sequence current `I₋` of the log, A.
-    pub i_neg: Phasor,
+    pub i_neg: Complex64,
     /// The healthy motor's negative-sequence current on this supply, `Y₋ V₋`, A.
-    pub i_neg_expected: Phasor,
+    pub i_neg_expected: Complex64,
     /// The residual `ΔI₋ = I₋ − Y₋ V₋`, A.
-    pub i_neg_residual: Phasor,
+    pub i_neg_residual: Complex64,
     /// Standard error of `|ΔI₋|` from the fits' residuals (`I₋` and `Y₋ V₋`; the twin's
     /// own `Y₋` taken as exact), A.
     pub i_neg_residual_se: f64,
     /// The healthy twin's `I₊` relative to its own `V₊` (noise-free run), A.
-    pub twin_i_pos: Phasor,
+    pub twin_i_pos: Complex64,
     /// The healthy twin's `V₊` (real), V.
-    pub twin_v_pos: Phasor,
+    pub twin_v_pos: Complex64,
     /// The healthy twin's negative-sequence admittance `Y₋ = I₋/V₋`, S (zero when the twin's
     /// supply is balanced, as it is for a log with `V₋ = 0`).
-    pub twin_y_neg: Phasor,
+    pub twin_y_neg: Complex64,
 }
 
 impl SequenceComponents {
@@ -57,9 +57,9 @@ impl SequenceComponents {
     }
 }
 
-fn unbalance_of(v_pos: Phasor, v_neg: Phasor) -> (f64, f64) {
+fn unbalance_of(v_pos: Complex64, v_neg: Complex64) -> (f64, f64) {
     let z = v_neg / v_pos;
-    (100.0 * z.abs(), z.arg().to_degrees())
+    (100.0 * z.norm(), z.arg().to_degrees())
 }
 
 /// The largest supply voltage unbalance the report drives the twin with (%): far above the
@@ -73,8 +73,8 @@ pub(crate) struct Measured {
     amps: SequencePhasors,
 }
 
-fn cx(p: &motordiag_features::Phasor) -> Phasor {
-    Phasor::new(p.re, p.im)
+fn cx(p: &motordiag_features::Phasor) -> Complex64 {
+    Complex64::new(p.re, p.im)
 }
 
 impl Measured {
@@ -124,22 +124,22 @@ impl Measured {
     /// The log's components (`self`) against the healthy twin's on the same unbalance.
     pub(crate) fn components(&self, twin: &Measured) -> SequenceComponents {
         let v_pos = cx(&self.volts.positive);
-        let turn = Phasor::from_polar(1.0, -v_pos.arg());
+        let turn = Complex64::from_polar(1.0, -v_pos.arg());
         let v_neg = cx(&self.volts.negative);
         let i_neg = cx(&self.amps.negative);
         let tv_neg = cx(&twin.volts.negative);
-        let y_neg = if tv_neg.abs() > 0.0 {
+        let y_neg = if tv_neg.norm() > 0.0 {
             cx(&twin.amps.negative) / tv_neg
         } else {
-            Phasor::default()
+            Complex64::default()
         };
         let expected = y_neg * v_neg;
         let se = self
             .amps
             .negative
             .magnitude_se
-            .hypot(y_neg.abs() * self.volts.negative.magnitude_se);
-        let twin_turn = Phasor::from_polar(1.0, -cx(&twin.volts.positive).arg());
+            .hypot(y_neg.norm() * self.volts.negative.magnitude_se);
+        let twin_turn = Complex64::from_polar(1.0, -cx(&twin.volts.positive).arg());
         SequenceComponents {
             v_pos: v_pos * turn,
             v_neg: v_neg * turn,
@@ -164,8 +164,8 @@ const RESIDUAL: &str = "#aa143c";
 
 /// One arrow of a panel: from `from` to `to` (already in the panel's units), dashed or not.
 struct Arrow {
-    from: Phasor,
-    to: Phasor,
+    from: Complex64,
+    to: Complex64,
     colour: &'static str,
     dashed: bool,
     label: String,
@@ -209,7 +209,7 @@ pub fn phasor_svg(c: &SequenceComponents) -> Result<Svg, ReportError> {
         r#"<rect width="{w}" height="{h}" fill="white"/><text x="{}" y="30" font-size="22" text-anchor="middle">Sequence components (angles relative to V+)</text>"#,
         w / 2.0
     );
-    let zero = Phasor::default();
+    let zero = Complex64::default();
     let arrow = |from, to, colour, dashed, label: &str| Arrow {
         from,
         to,
@@ -257,7 +257,7 @@ fn panel(s: &mut String, cx: f64, title: &str, arrows: &[(bool, Arrow)]) {
         arrows
             .iter()
             .filter(|(v, _)| *v == volts)
-            .flat_map(|(_, a)| [a.from.abs(), a.to.abs()])
+            .flat_map(|(_, a)| [a.from.norm(), a.to.norm()])
             .fold(0.0f64, f64::max)
     };
     let scale = |m: f64| if m > 0.0 { 0.9 * r / m } else { 0.0 };
@@ -276,7 +276,7 @@ fn panel(s: &mut String, cx: f64, title: &str, arrows: &[(bool, Arrow)]) {
     );
     for (k, (volts, a)) in arrows.iter().enumerate() {
         let k_units = if *volts { kv } else { ki };
-        let p = |z: Phasor| (cx + k_units * z.re, cy - k_units * z.im);
+        let p = |z: Complex64| (cx + k_units * z.re, cy - k_units * z.im);
         let (x1, y1) = p(a.from);
         let (x2, y2) = p(a.to);
         let dash = if a.dashed {

@@ -123,12 +123,14 @@ mod sim;
 mod steady;
 mod supply;
 
-pub use complex::Phasor;
 pub use error::TwinError;
 pub use nameplate::{
     ie3_efficiency, Connection, Nameplate, KW_PER_HP, LEAKAGE_PU, MAX_POWER_RATIO,
     MIN_RATED_PF_ETA, RATED_SLIP_RANGE, STATOR_LEAKAGE_SHARE,
 };
+/// The complex type of the twin's phasors and eigenvalues (num-complex's, re-exported so that
+/// a user of the twin names it without a second dependency).
+pub use num_complex::Complex64;
 pub use params::{Fault, Load, Motor, MotorParams, Phase, RatedPoint, StatorAsymmetry};
 pub use sensor::SensorModel;
 pub use sim::{

@@ -6,7 +6,7 @@ use std::cell::Cell;
 use crate::ode::System;
 use crate::params::{Fault, Load, Motor};
 use crate::supply::SupplyModel;
-use crate::Phasor;
+use crate::Complex64;
 
 /// The healthy induction machine in the stationary αβ frame, states
 /// `y = [i_sα, i_sβ, i_rα, i_rβ, ω_m]` (A, A, A, A, rad/s), driven by an ideal voltage supply.
@@ -169,18 +169,18 @@ impl System<5> for HealthyMachine<'_> {
 /// Eigenvalues (1/s) of the healthy machine's electrical system at electrical rotor speed
 /// `wr` (rad/s): those of the 2×2 complex space-vector system; the real 4×4 system has these
 /// and their conjugates.
-pub(crate) fn electrical_eigenvalues(motor: &Motor, wr: f64) -> [Phasor; 2] {
+pub(crate) fn electrical_eigenvalues(motor: &Motor, wr: f64) -> [Complex64; 2] {
     let m = motor.params();
     let (rs, rr, lm) = (motor.rs, m.rotor_resistance_ohm, m.magnetizing_h);
     let (ls, lr, det) = (motor.ls, motor.lr, motor.det);
     // L d/dt [i_s; i_r] = -R [i_s; i_r], R = [[Rs, 0], [-j wr Lm, Rr - j wr Lr]].
-    let j = Phasor::new(0.0, 1.0);
+    let j = Complex64::new(0.0, 1.0);
     let r = [
-        [Phasor::from(rs), Phasor::default()],
-        [-(j.scale(wr * lm)), Phasor::from(rr) - j.scale(wr * lr)],
+        [Complex64::from(rs), Complex64::default()],
+        [-(j.scale(wr * lm)), Complex64::from(rr) - j.scale(wr * lr)],
     ];
     let linv = [[lr / det, -lm / det], [-lm / det, ls / det]];
-    let mut a = [[Phasor::default(); 2]; 2];
+    let mut a = [[Complex64::default(); 2]; 2];
     for (i, row) in a.iter_mut().enumerate() {
         for (k, e) in row.iter_mut().enumerate() {
             *e = -(r[0][k].scale(linv[i][0]) + r[1][k].scale(linv[i][1]));
@@ -189,8 +189,18 @@ pub(crate) fn electrical_eigenvalues(motor: &Motor, wr: f64) -> [Phasor; 2] {
     let tr = a[0][0] + a[1][1];
     let dt = a[0][0] * a[1][1] - a[0][1] * a[1][0];
     let half = tr.scale(0.5);
-    let disc = (half * half - dt).sqrt();
+    let disc = principal_sqrt(half * half - dt);
     [half + disc, half - disc]
+}
+
+/// Principal square root in the algebraic form `√((|z| + x)/2) ± j√((|z| − x)/2)`, the sign
+/// of `y`: the step bound of [`electrical_eigenvalues`] depends on its last bits, and this form
+/// keeps them (num-complex's `sqrt` goes through polar form and rounds differently).
+fn principal_sqrt(z: Complex64) -> Complex64 {
+    let r = z.norm();
+    let re = ((r + z.re) * 0.5).max(0.0).sqrt();
+    let im = ((r - z.re) * 0.5).max(0.0).sqrt();
+    Complex64::new(re, if z.im < 0.0 { -im } else { im })
 }
 
 /// The decoupled fault loop `μ' Lls di_f/dt = μ v_α − (r_f + μ' Rs) i_f`, i.e.
@@ -276,8 +286,8 @@ impl FaultLoop {
 
     /// Steady-state response to `v_α = Re(A e^{jωt})`: `i_f = Re(H A e^{jωt})`,
     /// `H = c / (a + jω)`.
-    pub(crate) fn response(&self, w: f64) -> Phasor {
-        Phasor::from(self.c) / Phasor::new(self.a, w)
+    pub(crate) fn response(&self, w: f64) -> Complex64 {
+        Complex64::from(self.c) / Complex64::new(self.a, w)
     }
 }
 

@@ -5,7 +5,7 @@ use std::f64::consts::{PI, SQRT_2, TAU};
 use serde::{Deserialize, Serialize};
 
 use crate::params::positive;
-use crate::{Load, MotorParams, Phasor, RatedPoint, StatorAsymmetry, TwinError};
+use crate::{Complex64, Load, MotorParams, RatedPoint, StatorAsymmetry, TwinError};
 
 /// How the stator winding is connected to the three lines.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -395,12 +395,12 @@ impl MotorParams {
             )));
         }
         let q = (s_va * s_va - p_in * p_in).sqrt();
-        let z = Phasor::new(p_in, q).scale(1.0 / (3.0 * i * i));
+        let z = Complex64::new(p_in, q).scale(1.0 / (3.0 * i * i));
         let rs = (p_in - p_ag) / (3.0 * i * i);
         let x_total = LEAKAGE_PU * v_ph / i;
         let x_ls = STATOR_LEAKAGE_SHARE * x_total;
         let x_lr = x_total - x_ls;
-        let y_p = Phasor::from(1.0) / (z - Phasor::new(rs, x_ls));
+        let y_p = Complex64::from(1.0) / (z - Complex64::new(rs, x_ls));
         let (g, b) = (y_p.re, y_p.im);
         let disc = 1.0 - 4.0 * x_lr * x_lr * g * g;
         let y = if disc >= 0.0 {

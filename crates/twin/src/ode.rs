@@ -1,6 +1,6 @@
 //! Fixed-step classical Runge–Kutta (RK4), generic over the state size.
 
-use crate::Phasor;
+use crate::Complex64;
 
 /// A first-order ODE system `dy/dt = f(t, y)` with `N` states.
 pub trait System<const N: usize> {
@@ -47,19 +47,19 @@ pub fn rk4_step<S: System<N>, const N: usize>(system: &S, t0: f64, t1: f64, y: &
 
 /// RK4's amplification factor `|1 + z + z²/2 + z³/6 + z⁴/24|` for `z = λh`: the step is
 /// stable on the mode λ when it is at most 1 (on the negative real axis: `h ≤ 2.785/|λ|`).
-pub fn rk4_amplification(z: Phasor) -> f64 {
-    let one = Phasor::new(1.0, 0.0);
+pub fn rk4_amplification(z: Complex64) -> f64 {
+    let one = Complex64::new(1.0, 0.0);
     // Horner: 1 + z(1 + z/2 (1 + z/3 (1 + z/4)))
     let p = one + z.scale(0.25);
     let p = one + (z * p).scale(1.0 / 3.0);
     let p = one + (z * p).scale(0.5);
-    (one + z * p).abs()
+    (one + z * p).norm()
 }
 
 /// Largest step `h` with `rk4_amplification(λh) ≤ 1`, by bisection along the ray of λ
 /// (Re λ < 0; the RK4 region is star-shaped along such rays).
-pub fn rk4_max_stable_step(lambda: Phasor) -> f64 {
-    let r = lambda.abs();
+pub fn rk4_max_stable_step(lambda: Complex64) -> f64 {
+    let r = lambda.norm();
     if r == 0.0 {
         return f64::INFINITY;
     }
@@ -126,10 +126,10 @@ mod tests {
 
     #[test]
     fn stability_limit_on_the_real_axis_is_2_785() {
-        let h = rk4_max_stable_step(Phasor::new(-1.0, 0.0));
+        let h = rk4_max_stable_step(Complex64::new(-1.0, 0.0));
         assert!((h - 2.7853).abs() < 1e-3, "{h}");
         // Imaginary axis: 2√2.
-        let h = rk4_max_stable_step(Phasor::new(-1e-12, 1.0));
+        let h = rk4_max_stable_step(Complex64::new(-1e-12, 1.0));
         assert!((h - 2.0 * 2f64.sqrt()).abs() < 1e-3, "{h}");
     }
 }

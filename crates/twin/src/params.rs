@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Phasor, TwinError};
+use crate::{Complex64, TwinError};
 
 /// The stator phase, shared with the log and the diagnosis (`motordiag-types`).
 pub use motordiag_types::Phase;
@@ -255,8 +255,8 @@ pub(crate) struct Asymmetric {
     /// Complex negative-sequence parts `R₂`, `L₂` of the mismatch: the traceless part of a
     /// symmetric 2×2 matrix `A` acts on `z = x_α + j x_β` as `A₂ z̄`,
     /// `A₂ = (A_αα − A_ββ)/2 + j A_αβ = (A_a + a² A_b + a A_c)/3`, a = e^{j2π/3}.
-    pub(crate) r2: Phasor,
-    pub(crate) l2: Phasor,
+    pub(crate) r2: Complex64,
+    pub(crate) l2: Complex64,
 }
 
 /// `T diag(x) T⁺` for the amplitude-invariant Clarke transform.
@@ -269,8 +269,8 @@ pub(crate) fn clarke_diag(x: [f64; 3]) -> [[f64; 2]; 2] {
     ]
 }
 
-fn negative_part(m: [[f64; 2]; 2]) -> Phasor {
-    Phasor::new(0.5 * (m[0][0] - m[1][1]), m[0][1])
+fn negative_part(m: [[f64; 2]; 2]) -> Complex64 {
+    Complex64::new(0.5 * (m[0][0] - m[1][1]), m[0][1])
 }
 
 impl Asymmetric {

@@ -8,7 +8,7 @@ use crate::params::Phase;
 use crate::params::{non_negative, positive, Fault, Load, Motor};
 use crate::steady::{component_torque, equivalent_circuit, mirrored_response, solve_slip};
 use crate::supply::SupplyModel;
-use crate::{CircuitPoint, MotorParams, Phasor, SensorModel, Supply, TwinError};
+use crate::{CircuitPoint, Complex64, MotorParams, SensorModel, Supply, TwinError};
 
 /// Largest internal step chosen automatically (s). The machine's fastest mode (≈ −900 s⁻¹
 /// for the presets) and a 50 Hz supply are integrated to a few 1e-8 relative at this step
@@ -277,7 +277,7 @@ impl Simulation {
                     Phase::A => a,
                     p => {
                         let (c, sn) = p.axis();
-                        Phasor::new(c, -sn) * a
+                        Complex64::new(c, -sn) * a
                     }
                 };
                 i_f += (fl.response(w) * drive).re;

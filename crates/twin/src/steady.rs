@@ -5,7 +5,7 @@ use std::f64::consts::TAU;
 use serde::{Deserialize, Serialize};
 
 use crate::params::{Fault, Load, Motor};
-use crate::{Phasor, TwinError};
+use crate::{Complex64, TwinError};
 
 /// The per-phase T-equivalent circuit solved at one slip. Phasors are peak values relative to
 /// the phase voltage `V∠0`; powers are three-phase totals (W), `1.5·Re(V I*)` with peaks.
@@ -20,9 +20,11 @@ pub struct CircuitPoint {
     /// Mechanical speed ω_m = (1 − s) ω / p (rad/s).
     pub speed_rad_s: f64,
     /// Stator (line) current phasor (A, peak).
-    pub stator_current: Phasor,
+    #[serde(with = "crate::complex")]
+    pub stator_current: Complex64,
     /// Rotor current phasor, referred to the stator (A, peak).
-    pub rotor_current: Phasor,
+    #[serde(with = "crate::complex")]
+    pub rotor_current: Complex64,
     /// Electromagnetic torque (N·m).
     pub torque_nm: f64,
     /// Electrical input power (W).
@@ -40,25 +42,30 @@ pub struct CircuitPoint {
 impl CircuitPoint {
     /// RMS of the line current (A).
     pub fn stator_current_rms_a(&self) -> f64 {
-        self.stator_current.abs() / std::f64::consts::SQRT_2
+        self.stator_current.norm() / std::f64::consts::SQRT_2
     }
 
     /// Power factor cos φ = P / (1.5 V |I|).
     pub fn power_factor(&self) -> f64 {
-        self.input_power_w / (1.5 * self.voltage_peak_v * self.stator_current.abs())
+        self.input_power_w / (1.5 * self.voltage_peak_v * self.stator_current.norm())
     }
 }
 
 /// Steady-state stator and rotor space-vector amplitudes for a supply space vector
 /// `A e^{jωt}` (any sign of ω) at constant electrical rotor speed `wr`:
 /// `(Rs + jωLs) I_s + jωLm I_r = A`, `Rr I_r + j(ω − ω_r)(Lr I_r + Lm I_s) = 0`.
-pub(crate) fn space_vector_response(motor: &Motor, a: Phasor, w: f64, wr: f64) -> (Phasor, Phasor) {
+pub(crate) fn space_vector_response(
+    motor: &Motor,
+    a: Complex64,
+    w: f64,
+    wr: f64,
+) -> (Complex64, Complex64) {
     let m = motor.params();
     let (rs, rr, lm) = (motor.rs, m.rotor_resistance_ohm, m.magnetizing_h);
     let dw = w - wr;
     // I_r = ρ I_s with ρ = −j Δω Lm / (Rr + j Δω Lr).
-    let rho = Phasor::new(0.0, -dw * lm) / Phasor::new(rr, dw * motor.lr);
-    let z = Phasor::new(rs, w * motor.ls) + Phasor::new(0.0, w * lm) * rho;
+    let rho = Complex64::new(0.0, -dw * lm) / Complex64::new(rr, dw * motor.lr);
+    let z = Complex64::new(rs, w * motor.ls) + Complex64::new(0.0, w * lm) * rho;
     let is = a / z;
     (is, is * rho)
 }
@@ -74,19 +81,19 @@ pub(crate) fn space_vector_response(motor: &Motor, a: Phasor, w: f64, wr: f64) -
 /// with `Z(ω)` the mean machine's space-vector impedance. Exact at constant speed.
 pub(crate) fn mirrored_response(
     motor: &Motor,
-    a: Phasor,
+    a: Complex64,
     w: f64,
     wr: f64,
-) -> [(Phasor, Phasor); 2] {
+) -> [(Complex64, Complex64); 2] {
     let Some(asym) = &motor.asym else {
         return [
             space_vector_response(motor, a, w, wr),
-            (Phasor::default(), Phasor::default()),
+            (Complex64::default(), Complex64::default()),
         ];
     };
     let (zp, rp) = impedance(motor, w, wr);
     let (zm, rm) = impedance(motor, -w, wr);
-    let jw = Phasor::new(0.0, w);
+    let jw = Complex64::new(0.0, w);
     let m = asym.r2 + jw * asym.l2;
     let n = asym.r2 - jw * asym.l2;
     let i = a / (zp - m * n.conj() / zm.conj());
@@ -96,17 +103,17 @@ pub(crate) fn mirrored_response(
 
 /// The mean machine's space-vector impedance `Z(ω) = Rs + jωLs + jωLm ρ` and the rotor
 /// current ratio `ρ = I_r / I_s = −jΔωLm / (Rr + jΔωLr)`, Δω = ω − ω_r.
-fn impedance(motor: &Motor, w: f64, wr: f64) -> (Phasor, Phasor) {
+fn impedance(motor: &Motor, w: f64, wr: f64) -> (Complex64, Complex64) {
     let lm = motor.params().magnetizing_h;
     let dw = w - wr;
-    let rho = Phasor::new(0.0, -dw * lm)
-        / Phasor::new(motor.params().rotor_resistance_ohm, dw * motor.lr);
-    let z = Phasor::new(motor.rs, w * motor.ls) + Phasor::new(0.0, w * lm) * rho;
+    let rho = Complex64::new(0.0, -dw * lm)
+        / Complex64::new(motor.params().rotor_resistance_ohm, dw * motor.lr);
+    let z = Complex64::new(motor.rs, w * motor.ls) + Complex64::new(0.0, w * lm) * rho;
     (z, rho)
 }
 
 /// Torque of one steady rotating component: `1.5 p Lm Im(I_s conj(I_r))` (N·m).
-pub(crate) fn component_torque(motor: &Motor, is: Phasor, ir: Phasor) -> f64 {
+pub(crate) fn component_torque(motor: &Motor, is: Complex64, ir: Complex64) -> f64 {
     1.5 * motor.p() * motor.params().magnetizing_h * (is * ir.conj()).im
 }
 
@@ -123,7 +130,7 @@ pub fn equivalent_circuit(
 ) -> CircuitPoint {
     let w = TAU * frequency_hz;
     let wr = (1.0 - slip) * w;
-    let v = Phasor::new(voltage_peak_v, 0.0);
+    let v = Complex64::new(voltage_peak_v, 0.0);
     let (is, ir) = space_vector_response(motor, v, w, wr);
     let m = motor.params();
     let torque = component_torque(motor, is, ir);
@@ -224,18 +231,18 @@ pub fn fault_current_steady_state(
     fault: &Fault,
     voltage_peak_v: f64,
     frequency_hz: f64,
-) -> Result<Phasor, TwinError> {
+) -> Result<Complex64, TwinError> {
     fault.check()?;
     if fault.is_healthy() {
-        return Ok(Phasor::default());
+        return Ok(Complex64::default());
     }
     let x = fault.phase.index();
     let mup = fault.effective_fraction();
-    let z = Phasor::new(
+    let z = Complex64::new(
         fault.resistance_ohm + mup * motor.r_phase[x],
         mup * TAU * frequency_hz * motor.l_phase[x],
     );
-    Ok(Phasor::from(fault.fraction * voltage_peak_v) / z)
+    Ok(Complex64::from(fault.fraction * voltage_peak_v) / z)
 }
 
 /// The healthy motor's negative-sequence admittance `Y₋ = I₋ / V₋` (1/Ω) at `frequency_hz`
@@ -245,10 +252,10 @@ pub fn fault_current_steady_state(
 /// negative-sequence phasors of phase a (`(X_a + a² X_b + a X_c)/3`, `a = e^{j2π/3}`).
 /// In space vectors, `V₋` drives `conj(V₋) e^{−jωt}` and `Z₂ = conj(Z(−ω))`
 /// (`docs/design.md` §1.9, §9.1). Exact at constant speed.
-pub fn negative_sequence_admittance(motor: &Motor, frequency_hz: f64, slip: f64) -> Phasor {
+pub fn negative_sequence_admittance(motor: &Motor, frequency_hz: f64, slip: f64) -> Complex64 {
     let w = TAU * frequency_hz;
     let (z, _) = impedance(motor, -w, (1.0 - slip) * w);
-    Phasor::from(1.0) / z.conj()
+    Complex64::from(1.0) / z.conj()
 }
 
 /// [`negative_sequence_admittance`] with the rotor's 2f speed ripple: the torque of the
@@ -264,11 +271,11 @@ pub fn negative_sequence_admittance_with_speed_ripple(
     voltage_peak_v: f64,
     frequency_hz: f64,
     slip: f64,
-) -> Phasor {
+) -> Complex64 {
     let m = motor.params();
     let w = TAU * frequency_hz;
     let wr = (1.0 - slip) * w;
-    let (i, ir) = space_vector_response(motor, Phasor::from(voltage_peak_v), w, wr);
+    let (i, ir) = space_vector_response(motor, Complex64::from(voltage_peak_v), w, wr);
     let lm = m.magnetizing_h;
     let psi = ir.scale(motor.lr) + i.scale(lm);
     let slope = match *load {
@@ -280,14 +287,15 @@ pub fn negative_sequence_admittance_with_speed_ripple(
     let damping = slope + m.friction_nm_s_per_rad;
     let p = motor.p();
     // conj(W) = g (conj(I) J_r − conj(I_r) J): the −2f speed phasor of the rotor.
-    let g = Phasor::new(0.0, 1.5 * p * p * lm) / Phasor::new(damping, -2.0 * w * m.inertia_kg_m2);
-    let half = Phasor::new(0.0, 0.5) * g * psi;
+    let g =
+        Complex64::new(0.0, 1.5 * p * p * lm) / Complex64::new(damping, -2.0 * w * m.inertia_kg_m2);
+    let half = Complex64::new(0.0, 0.5) * g * psi;
     let dw = -w - wr;
     // Rotor at −ω: c1 J + c2 J_r = 0; stator: (Rs − jωLs) J − jωLm J_r = conj(V₋).
-    let c1 = Phasor::new(0.0, dw * lm) + half * ir.conj();
-    let c2 = Phasor::new(m.rotor_resistance_ohm, dw * motor.lr) - half * i.conj();
-    let z = Phasor::new(motor.rs, -w * motor.ls) + Phasor::new(0.0, w * lm) * c1 / c2;
-    Phasor::from(1.0) / z.conj()
+    let c1 = Complex64::new(0.0, dw * lm) + half * ir.conj();
+    let c2 = Complex64::new(m.rotor_resistance_ohm, dw * motor.lr) - half * i.conj();
+    let z = Complex64::new(motor.rs, -w * motor.ls) + Complex64::new(0.0, w * lm) * c1 / c2;
+    Complex64::from(1.0) / z.conj()
 }
 
 /// The symmetrical components `[ΔI₊, ΔI₋]` (A, peak, phase-a reference) of the line currents
@@ -304,20 +312,20 @@ pub fn negative_sequence_admittance_with_speed_ripple(
 pub fn fault_sequence_currents(
     motor: &Motor,
     fault: &Fault,
-    v_positive: Phasor,
-    v_negative: Phasor,
+    v_positive: Complex64,
+    v_negative: Complex64,
     frequency_hz: f64,
-) -> Result<[Phasor; 2], TwinError> {
+) -> Result<[Complex64; 2], TwinError> {
     crate::params::positive("frequency_hz", frequency_hz)?;
     fault.check()?;
     if fault.is_healthy() {
-        return Ok([Phasor::default(); 2]);
+        return Ok([Complex64::default(); 2]);
     }
     let x = fault.phase.index();
-    let ax = Phasor::from_polar(1.0, TAU * x as f64 / 3.0);
+    let ax = Complex64::from_polar(1.0, TAU * x as f64 / 3.0);
     let vx = ax.conj() * v_positive + ax * v_negative;
     let mup = fault.effective_fraction();
-    let zf = Phasor::new(
+    let zf = Complex64::new(
         fault.resistance_ohm + mup * motor.r_phase[x],
         mup * TAU * frequency_hz * motor.l_phase[x],
     );
@@ -333,15 +341,15 @@ mod tests {
     /// The textbook per-phase circuit written out independently.
     fn textbook(m: &MotorParams, v: f64, f: f64, s: f64) -> (f64, f64) {
         let w = TAU * f;
-        let zs = Phasor::new(m.stator_resistance_ohm, w * m.stator_leakage_h);
-        let zm = Phasor::new(0.0, w * m.magnetizing_h);
-        let zr = Phasor::new(m.rotor_resistance_ohm / s, w * m.rotor_leakage_h);
+        let zs = Complex64::new(m.stator_resistance_ohm, w * m.stator_leakage_h);
+        let zm = Complex64::new(0.0, w * m.magnetizing_h);
+        let zr = Complex64::new(m.rotor_resistance_ohm / s, w * m.rotor_leakage_h);
         let z = zs + zm * zr / (zm + zr);
-        let is = Phasor::from(v) / z;
+        let is = Complex64::from(v) / z;
         let ir = is * zm / (zm + zr);
         // T = 3 p |I_r,rms|² Rr / (s ω) with peak phasors -> 1.5.
         let t = 1.5 * f64::from(m.pole_pairs) * ir.norm_sqr() * m.rotor_resistance_ohm / (s * w);
-        (is.abs(), t)
+        (is.norm(), t)
     }
 
     #[test]
@@ -351,7 +359,7 @@ mod tests {
             for s in [0.01, 0.05, 0.3, 1.0, 1.7] {
                 let c = equivalent_circuit(&m, 200.0, 40.0, s);
                 let (i, t) = textbook(&p, 200.0, 40.0, s);
-                assert!((c.stator_current.abs() - i).abs() < 1e-9 * i);
+                assert!((c.stator_current.norm() - i).abs() < 1e-9 * i);
                 assert!((c.torque_nm - t).abs() < 1e-9 * t.abs());
                 let lhs = c.input_power_w;
                 let rhs = c.stator_copper_loss_w + c.airgap_power_w;

@@ -5,7 +5,7 @@ use std::f64::consts::TAU;
 use serde::{Deserialize, Serialize};
 
 use crate::params::{non_negative, positive};
-use crate::{MotorParams, Phasor, TwinError};
+use crate::{Complex64, MotorParams, TwinError};
 
 /// An ideal three-phase voltage source feeding the star-connected motor (floating neutral).
 ///
@@ -119,9 +119,9 @@ pub(crate) struct SupplyModel {
     ramp_start_s: f64,
     ramp_duration_s: f64,
     volts_per_hz: f64,
-    neg: Phasor,
+    neg: Complex64,
     /// (sequence-signed order, complex amplitude factor).
-    harmonics: Vec<(f64, Phasor)>,
+    harmonics: Vec<(f64, Complex64)>,
 }
 
 impl Supply {
@@ -178,7 +178,7 @@ impl Supply {
             let seq = sequence(h.order);
             if seq != 0 && h.fraction > 0.0 {
                 // v_αβ term h e^{± j (nθ + φ)} = (h e^{± jφ}) e^{± j nθ}.
-                let a = Phasor::from_polar(h.fraction, f64::from(seq) * h.phase_rad);
+                let a = Complex64::from_polar(h.fraction, f64::from(seq) * h.phase_rad);
                 harmonics.push((f64::from(seq) * f64::from(h.order), a));
             }
         }
@@ -190,7 +190,7 @@ impl Supply {
             volts_per_hz: self.voltage_scale * motor.rated_voltage_peak_v
                 / motor.rated_frequency_hz,
             // u e^{-j(θ + φ_u)} = (u e^{-jφ_u}) e^{-jθ}.
-            neg: Phasor::from_polar(u, -self.negative_sequence_angle_rad),
+            neg: Complex64::from_polar(u, -self.negative_sequence_angle_rad),
             harmonics,
         })
     }
@@ -314,11 +314,11 @@ impl SupplyModel {
     /// The supply at t = 0 as a sum of rotating space vectors `A_k e^{j ω_k t}`:
     /// `(A_k in V, ω_k in rad/s)`, ω_k < 0 for negative sequences. Exact while the
     /// frequency is constant.
-    pub(crate) fn components_at_start(&self) -> Vec<(Phasor, f64)> {
+    pub(crate) fn components_at_start(&self) -> Vec<(Complex64, f64)> {
         let v = self.amplitude_at(self.f0);
         let w = TAU * self.f0;
-        let mut out = vec![(Phasor::new(v, 0.0), w)];
-        if self.neg.abs() > 0.0 {
+        let mut out = vec![(Complex64::new(v, 0.0), w)];
+        if self.neg.norm() > 0.0 {
             out.push((self.neg.scale(v), -w));
         }
         for &(n, h) in &self.harmonics {

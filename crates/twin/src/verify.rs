@@ -197,10 +197,10 @@ fn compare_on(motor: MotorParams, fault: Fault, h_ref: f64, duration_s: f64) -> 
     let want = crate::fault_current_steady_state(&m, &fault, 80.0, 50.0).expect("valid");
     let mut dmax_closed: f64 = 0.0;
     for (k, x) in out.fault_current_a.iter().enumerate() {
-        let e = (want * crate::Phasor::from_polar(1.0, TAU * 50.0 * out.time_s(k))).re;
+        let e = (want * crate::Complex64::from_polar(1.0, TAU * 50.0 * out.time_s(k))).re;
         dmax_closed = dmax_closed.max((x - e).abs());
     }
-    (dmax_line / i_amp, dmax_f / f_amp, dmax_closed / want.abs())
+    (dmax_line / i_amp, dmax_f / f_amp, dmax_closed / want.norm())
 }
 
 #[test]
@@ -446,8 +446,8 @@ fn fault_loop_update_matches_closed_form_for_a_sinusoid() {
             let (t0, t1) = (n as f64 * h, (n + 1) as f64 * h);
             let v = |t: f64| 80.0 * (w * t).cos();
             i_f = fl.step(i_f, v(t0), v(midpoint(t0, t1)), v(t1));
-            let exact = (want * crate::Phasor::from_polar(1.0, w * t1)).re;
-            worst = worst.max((i_f - exact).abs() / want.abs());
+            let exact = (want * crate::Complex64::from_polar(1.0, w * t1)).re;
+            worst = worst.max((i_f - exact).abs() / want.norm());
         }
         assert!(worst < 1e-7, "mu={mu} rf={rf}: {worst:e}");
     }

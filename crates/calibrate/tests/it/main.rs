@@ -187,7 +187,7 @@ fn calibration_recovers_the_load_harmonics_noise_offsets_and_the_healthy_asymmet
         let (ax, ay) = (x[0].hypot(x[1]), y[0].hypot(y[1]));
         assert!((ax - ay).abs() < 0.005 * ax, "phase {k}: {ax} vs {ay}");
     }
-    let neg = |m: &motordiag_calibrate::LogMeasurement| m.negative_sequence_ratio().abs();
+    let neg = |m: &motordiag_calibrate::LogMeasurement| m.negative_sequence_ratio().norm();
     assert!((neg(&sim) - neg(&real)).abs() < 0.1 * neg(&real));
     // The baseline holds every physics feature of the healthy windows.
     assert_eq!(p.baseline.windows, 4);

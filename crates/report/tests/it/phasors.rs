@@ -5,7 +5,7 @@ use motordiag_diagnose::DiagnosisModel;
 use motordiag_experiment::{Condition, MotorSpec, Noise};
 use motordiag_log::{Compression, Layout};
 use motordiag_report::{diagnosis_report, render_html, BuiltReport, DiagnosisFigures};
-use motordiag_twin::{equivalent_circuit, operating_point, Load, MotorParams, Phasor};
+use motordiag_twin::{equivalent_circuit, operating_point, Complex64, Load, MotorParams};
 
 const F: f64 = 40.0;
 
@@ -33,7 +33,7 @@ fn report(c: &Condition, dir: &std::path::Path) -> (BuiltReport, DiagnosisFigure
 }
 
 /// The healthy motor's negative-sequence admittance at slip 2 − s, from the T-circuit.
-fn y_neg_circuit() -> Phasor {
+fn y_neg_circuit() -> Complex64 {
     let params = MotorParams::paper_500w();
     let motor = params.check().unwrap();
     let v = params.rated_voltage_peak_v * F / params.rated_frequency_hz;
@@ -43,8 +43,8 @@ fn y_neg_circuit() -> Phasor {
     equivalent_circuit(&motor, 1.0, F, 2.0 - s).stator_current
 }
 
-fn rel(a: Phasor, b: Phasor) -> f64 {
-    (a - b).abs() / b.abs()
+fn rel(a: Complex64, b: Complex64) -> f64 {
+    (a - b).norm() / b.norm()
 }
 
 #[test]
@@ -66,9 +66,9 @@ fn a_healthy_log_with_voltages_gets_the_phasor_figure_and_the_circuits_negative_
     assert!(rel(c.i_neg, circuit) < 0.01, "{c:?} vs {circuit:?}");
     // A healthy motor leaves no residual beyond its noise.
     assert!(
-        c.i_neg_residual.abs() < 4.0 * c.i_neg_residual_se,
+        c.i_neg_residual.norm() < 4.0 * c.i_neg_residual_se,
         "{} ± {}",
-        c.i_neg_residual.abs(),
+        c.i_neg_residual.norm(),
         c.i_neg_residual_se
     );
     assert!(rel(c.twin_i_pos, c.i_pos) < 0.01);
@@ -96,9 +96,9 @@ fn a_fault_shows_as_a_residual_and_a_log_without_voltages_has_no_phasor_figure()
     // The supply's part is still the circuit's; the fault adds far more than the noise.
     assert!(rel(c.i_neg_expected, y_neg_circuit() * c.v_neg) < 0.01);
     assert!(
-        c.i_neg_residual.abs() > 50.0 * c.i_neg_residual_se,
+        c.i_neg_residual.norm() > 50.0 * c.i_neg_residual_se,
         "{} ± {}",
-        c.i_neg_residual.abs(),
+        c.i_neg_residual.norm(),
         c.i_neg_residual_se
     );
     assert!(rel(c.i_neg_residual + c.i_neg_expected, c.i_neg) < 1e-9);
@@ -119,9 +119,9 @@ fn on_a_balanced_supply_the_twins_admittance_stays_the_circuits_and_nothing_is_l
     // Y₋ from the noise-free twin even at this tiny V₋.
     assert!(rel(c.twin_y_neg, y_neg_circuit()) < 0.01, "{c:?}");
     assert!(
-        c.i_neg_residual.abs() < 4.0 * c.i_neg_residual_se,
+        c.i_neg_residual.norm() < 4.0 * c.i_neg_residual_se,
         "{} ± {}",
-        c.i_neg_residual.abs(),
+        c.i_neg_residual.norm(),
         c.i_neg_residual_se
     );
 }

@@ -5,14 +5,14 @@ use super::*;
 
 /// `(I₁, J)`: least-squares amplitudes of `i_s = i_α + j i_β = I₁ e^{jωt} + J e^{−jωt}` over
 /// whole periods (the two exponentials are orthogonal there, so the fit is a projection).
-fn sequence_fit(out: &SimOutput, w: f64) -> (Phasor, Phasor) {
+fn sequence_fit(out: &SimOutput, w: f64) -> (Complex64, Complex64) {
     let n = out.len() as f64;
-    let (mut p, mut q) = (Phasor::default(), Phasor::default());
+    let (mut p, mut q) = (Complex64::default(), Complex64::default());
     for k in 0..out.len() {
-        let i = Phasor::new(out.ia[k], (out.ib[k] - out.ic[k]) / 3f64.sqrt());
+        let i = Complex64::new(out.ia[k], (out.ib[k] - out.ic[k]) / 3f64.sqrt());
         let t = out.time_s(k);
-        p = p + i * Phasor::from_polar(1.0 / n, -w * t);
-        q = q + i * Phasor::from_polar(1.0 / n, w * t);
+        p += i * Complex64::from_polar(1.0 / n, -w * t);
+        q += i * Complex64::from_polar(1.0 / n, w * t);
     }
     (p, q)
 }
@@ -46,12 +46,12 @@ fn negative_sequence_error(base: &MotorParams, load: Load, settling_s: f64) -> (
     // Sequence networks: the mean machine at slip s (Z1) and 2 − s (Z2), coupled by the
     // sequence component ΔZ₁ = (ΔZ_a + a ΔZ_b + a² ΔZ_c)/3 of the per-phase mismatch
     // ΔZ_x = ΔR_x + jωΔL_x: I₂ = −ΔZ₁ I₁ / Z2.
-    let a = Phasor::from_polar(1.0, TAU / 3.0);
+    let a = Complex64::from_polar(1.0, TAU / 3.0);
     let mean3 = |v: [f64; 3]| (v[0] + v[1] + v[2]) / 3.0;
     let asym = motor.asymmetry;
     let (rbar, lbar) = (mean3(asym.resistance_rel), mean3(asym.leakage_rel));
     let dz = |x: usize| {
-        Phasor::new(
+        Complex64::new(
             base.stator_resistance_ohm * (asym.resistance_rel[x] - rbar),
             w * base.stator_leakage_h * (asym.leakage_rel[x] - lbar),
         )
@@ -65,17 +65,17 @@ fn negative_sequence_error(base: &MotorParams, load: Load, settling_s: f64) -> (
     let m = mean_motor.check().expect("valid");
     let v = base.rated_voltage_peak_v;
     let slip = 1.0 - f64::from(base.pole_pairs) * mean(&out.speed_rad_s) / w;
-    let z1 = Phasor::from(v) / equivalent_circuit(&m, v, 50.0, slip).stator_current;
-    let z2 = Phasor::from(v) / equivalent_circuit(&m, v, 50.0, 2.0 - slip).stator_current;
+    let z1 = Complex64::from(v) / equivalent_circuit(&m, v, 50.0, slip).stator_current;
+    let z2 = Complex64::from(v) / equivalent_circuit(&m, v, 50.0, 2.0 - slip).stator_current;
     let i2 = -(dz1 * i1) / z2;
     // The positive sequence is the mean machine's circuit current.
-    let e1 = ((Phasor::from(v) / z1) - i1).abs() / i1.abs();
+    let e1 = ((Complex64::from(v) / z1) - i1).norm() / i1.norm();
     assert!(e1 < 1e-3, "I1 {i1:?}: {e1:e}");
     let first = rms(&out.ia[..200]);
     let last = rms(&out.ia[out.len() - 200..]);
     (
-        (i2_sim - i2).abs() / i2.abs(),
-        i2.abs() / i1.abs(),
+        (i2_sim - i2).norm() / i2.norm(),
+        i2.norm() / i1.norm(),
         (first - last).abs() / last,
     )
 }
@@ -147,10 +147,10 @@ fn fault_on_an_asymmetric_stator_uses_its_phases_own_impedance() {
         50.0,
     )
     .expect("ok");
-    assert!((i_f - sym).abs() > 1e-3 * sym.abs());
+    assert!((i_f - sym).norm() > 1e-3 * sym.norm());
     for k in 0..out.len() {
-        let e = (i_f * Phasor::from_polar(1.0, TAU * 50.0 * out.time_s(k) + TAU / 3.0)).re;
-        assert!((out.fault_current_a[k] - e).abs() < 1e-8 * i_f.abs());
+        let e = (i_f * Complex64::from_polar(1.0, TAU * 50.0 * out.time_s(k) + TAU / 3.0)).re;
+        assert!((out.fault_current_a[k] - e).abs() < 1e-8 * i_f.norm());
     }
 }
 
@@ -194,8 +194,8 @@ fn fifth_and_seventh_harmonic_currents_match_the_circuit_at_their_slips() {
         let want5 = equivalent_circuit(&m, h5 * v, 250.0, (5.0 * w + wr) / (5.0 * w));
         let want7 = equivalent_circuit(&m, h7 * v, 350.0, (7.0 * w - wr) / (7.0 * w));
         for (name, got, want) in [
-            ("5th", j5.abs(), want5.stator_current.abs()),
-            ("7th", i7.abs(), want7.stator_current.abs()),
+            ("5th", j5.norm(), want5.stator_current.norm()),
+            ("7th", i7.norm(), want7.stator_current.norm()),
         ] {
             assert!(
                 (got - want).abs() < 0.01 * want,

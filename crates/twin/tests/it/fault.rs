@@ -51,7 +51,7 @@ fn fault_current_grows_with_fraction_and_falls_with_resistance() {
         };
         let closed = fault_current_steady_state(&m, &f, 80.0, 50.0)
             .expect("ok")
-            .abs();
+            .norm();
         // Sampled peak within the 10 kHz sampling of the crest (1 − cos(π·50/10⁴) ≈ 1.2e-4).
         assert!(
             (sim - closed).abs() < 2e-4 * closed,
@@ -86,7 +86,7 @@ fn park_ellipse_grows_with_severity_as_predicted() {
         };
         let i_f = fault_current_steady_state(&m, &f, 80.0, 50.0)
             .expect("ok")
-            .abs();
+            .norm();
         let predicted = 1.5f64.sqrt() * (2.0 * mu / 3.0) * i_f;
         assert!(
             (r - predicted).abs() < 0.05 * predicted,
@@ -163,10 +163,10 @@ fn fault_current_on_each_phase_follows_that_phases_voltage() {
         let i_f = fault_current_steady_state(&m, &fault, 80.0, 50.0).expect("ok");
         let mut worst: f64 = 0.0;
         for k in 0..out.len() {
-            let e = (i_f * Phasor::from_polar(1.0, TAU * 50.0 * out.time_s(k) - lag)).re;
+            let e = (i_f * Complex64::from_polar(1.0, TAU * 50.0 * out.time_s(k) - lag)).re;
             worst = worst.max((out.fault_current_a[k] - e).abs());
         }
-        assert!(worst < 1e-8 * i_f.abs(), "{phase:?}: {worst:e}");
+        assert!(worst < 1e-8 * i_f.norm(), "{phase:?}: {worst:e}");
         // The fault current enters the faulted phase with (2/3)μ and leaves the others with
         // −(1/3)μ; the machine behind it is the healthy one.
         let mu = fault.fraction;
@@ -214,18 +214,18 @@ fn fault_onset_switches_the_loop_in_from_zero() {
     let mup = fault.effective_fraction();
     let tau = mup * p.stator_leakage_h / (0.2 + mup * p.stator_resistance_ohm);
     let i_f = fault_current_steady_state(&m, &fault, 80.0, 50.0).expect("ok");
-    let steady = |t: f64| (i_f * Phasor::from_polar(1.0, TAU * 50.0 * t - TAU / 3.0)).re;
+    let steady = |t: f64| (i_f * Complex64::from_polar(1.0, TAU * 50.0 * t - TAU / 3.0)).re;
     let mut worst: f64 = 0.0;
     for k in before..out.len() {
         let t = out.time_s(k);
         let want = steady(t) - steady(onset) * (-(t - onset) / tau).exp();
         worst = worst.max((out.fault_current_a[k] - want).abs());
     }
-    assert!(worst < 1e-6 * i_f.abs(), "{worst:e}");
+    assert!(worst < 1e-6 * i_f.norm(), "{worst:e}");
     // A few τ_f (here 20 τ_f ≈ 16 ms) after the onset the fault current is in steady state.
     let late = before + (20.0 * tau * 10_000.0).ceil() as usize;
     for k in late..out.len() {
-        assert!((out.fault_current_a[k] - steady(out.time_s(k))).abs() < 1e-6 * i_f.abs());
+        assert!((out.fault_current_a[k] - steady(out.time_s(k))).abs() < 1e-6 * i_f.norm());
     }
 }
 

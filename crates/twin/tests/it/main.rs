@@ -15,7 +15,7 @@ use std::f64::consts::TAU;
 use motordiag_twin::{
     equivalent_circuit, fault_current_steady_state, fault_sequence_currents, ie3_efficiency,
     negative_sequence_admittance, negative_sequence_admittance_with_speed_ripple, operating_point,
-    simulate, Connection, Fault, Harmonic, Load, MotorParams, Nameplate, Phase, Phasor, Ramp,
+    simulate, Complex64, Connection, Fault, Harmonic, Load, MotorParams, Nameplate, Phase, Ramp,
     SensorModel, SimConfig, SimOutput, Start, StatorAsymmetry, Supply, TwinError, KW_PER_HP,
 };
 

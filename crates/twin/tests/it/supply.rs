@@ -100,7 +100,7 @@ fn harmonics_start_steady_and_appear_in_the_currents() {
     let slip5_neg = (w5 + speed) / w5;
     let want = equivalent_circuit(&m, 0.05 * 80.0, 250.0, slip5_neg)
         .stator_current
-        .abs();
+        .norm();
     assert!(
         (amp5 - want).abs() < 0.02 * want,
         "{amp5} vs {want} (slip {slip5_neg})"

@@ -4,9 +4,9 @@
 //! name, so that no crate converts its own copy into another's:
 //!
 //! - [`Phase`]: a stator phase, a, b or c, with its index, its magnetic axis and its
-//!   name; parsed from `a`, `b`, `c` (any case) and serialised as `"a"`, `"b"`, `"c"` in
-//!   every file (the twin's motor and condition files, log metadata, model files, verdict
-//!   JSON).
+//!   name; parsed from `a`, `b`, `c` (any case) and serialised as `"a"`, `"b"`, `"c"`
+//!   wherever it is stored (a twin fault's `phase` in a simulation's TOML or JSON, a
+//!   verdict's `phase` in the verdict JSON).
 //!
 //! ## Why a crate of its own
 //!

@@ -8,7 +8,7 @@ use faer::Mat;
 use motordiag_features::FeatureSet;
 use motordiag_twin::{
     equivalent_circuit, negative_sequence_admittance, operating_point, simulate, Harmonic, Load,
-    Motor, MotorParams, Phasor, SensorModel, SimConfig, StatorAsymmetry, Supply,
+    Motor, MotorParams, SensorModel, SimConfig, StatorAsymmetry, Supply,
 };
 use num_complex::Complex64;
 
@@ -139,18 +139,18 @@ pub struct HealthyLog<'a> {
     pub phases: [&'a [f64]; 3],
 }
 
-const ALPHA: Phasor = Phasor {
+const ALPHA: Complex64 = Complex64 {
     re: -0.5,
     im: 0.866_025_403_784_438_6,
 };
 
-fn cx(p: [f64; 2]) -> Phasor {
-    Phasor::new(p[0], p[1])
+fn cx(p: [f64; 2]) -> Complex64 {
+    Complex64::new(p[0], p[1])
 }
 
 /// Zero, positive and negative sequence of three phasors: (a + b + c)/3,
 /// (a + α b + α² c)/3, (a + α² b + α c)/3.
-fn sequences(p: [Phasor; 3]) -> [Phasor; 3] {
+fn sequences(p: [Complex64; 3]) -> [Complex64; 3] {
     let a2 = ALPHA * ALPHA;
     let third = 1.0 / 3.0;
     [
@@ -181,7 +181,7 @@ fn gain_residuals(meas: &[LogMeasurement], theta: &[f64], cfg: &CalibrationConfi
     // The zero sequence of a window is known to about 0.5 % of I+ (interference, drift).
     let sigma_zero = 0.005;
     for m in meas {
-        let q: [Phasor; 3] = std::array::from_fn(|k| cx(m.phasors[k]).scale(1.0 / g[k]));
+        let q: [Complex64; 3] = std::array::from_fn(|k| cx(m.phasors[k]).scale(1.0 / g[k]));
         let [z, p, _] = sequences(q);
         let rel = z / p;
         r.push(rel.re / sigma_zero);
@@ -272,7 +272,7 @@ fn load_for_current(
 ) -> Result<Option<f64>, f64> {
     let v = vf_voltage(motor, f);
     let at = |s: f64| equivalent_circuit(m, v, f, s);
-    if current < at(1e-7).stator_current.abs() {
+    if current < at(1e-7).stator_current.norm() {
         return Ok(None);
     }
     // |I_s| grows with the slip up to and beyond pull-out; search the stable side.
@@ -286,17 +286,17 @@ fn load_for_current(
         }
         best_torque = t;
         hi = next;
-        if at(hi).stator_current.abs() >= current {
+        if at(hi).stator_current.norm() >= current {
             break;
         }
     }
-    if at(hi).stator_current.abs() < current {
-        return Err(at(hi).stator_current.abs());
+    if at(hi).stator_current.norm() < current {
+        return Err(at(hi).stator_current.norm());
     }
     let mut lo = 1e-7;
     for _ in 0..100 {
         let mid = 0.5 * (lo + hi);
-        if at(mid).stator_current.abs() < current {
+        if at(mid).stator_current.norm() < current {
             lo = mid;
         } else {
             hi = mid;
@@ -317,7 +317,7 @@ fn magnetizing_for_current(
         let m = p.check().map_err(CalibrateError::Twin)?;
         Ok(equivalent_circuit(&m, vf_voltage(motor, f), f, 1e-7)
             .stator_current
-            .abs())
+            .norm())
     };
     // The no-load current falls as Lm grows.
     let (mut lo, mut hi) = (motor.magnetizing_h, motor.magnetizing_h * 20.0);
@@ -342,7 +342,7 @@ fn circuit_at(
     motor: &MotorParams,
     f: f64,
     torque: f64,
-) -> Result<(f64, Phasor, Phasor), CalibrateError> {
+) -> Result<(f64, Complex64, Complex64), CalibrateError> {
     let v = vf_voltage(motor, f);
     let pt = operating_point(m, v, f, &Load::Constant { torque_nm: torque })
         .map_err(CalibrateError::Twin)?;
@@ -363,7 +363,7 @@ fn fitted_scale(
     let mut sum = 0.0;
     for (x, l) in meas.iter().zip(level) {
         let (_, y_pos, _) = circuit_at(m, motor, x.supply_hz, torque)?;
-        sum += l / (y_pos.abs() * vf_voltage(motor, x.supply_hz));
+        sum += l / (y_pos.norm() * vf_voltage(motor, x.supply_hz));
     }
     Ok(sum / meas.len() as f64)
 }
@@ -459,7 +459,7 @@ pub(crate) fn calibrate_measured(
     let fs = meas[0].sample_rate_hz;
     let n_logs = meas.len();
     let sensors = fit_sensors(meas, cfg)?;
-    let level: Vec<f64> = sensors.seqs.iter().map(|s| s[1].abs()).collect();
+    let level: Vec<f64> = sensors.seqs.iter().map(|s| s[1].norm()).collect();
     let scale = fit_scale_and_load(motor, meas, &level, cfg, &mut warnings)?;
     let motor = scale.motor.clone();
     let m = motor.check().map_err(CalibrateError::Twin)?;
@@ -527,7 +527,7 @@ pub(crate) fn calibrate_measured(
             current_scale: scale.scale,
             scale_source: scale.scale_source,
             load_source: scale.load_source,
-            common_unbalance: [unb.common.abs(), unb.common.arg()],
+            common_unbalance: [unb.common.norm(), unb.common.arg()],
             unbalance_spread: unb.unbalance_spread,
             negative_sequence_spread: unb.negative_sequence_spread,
             max_window_residual_rel,
@@ -623,7 +623,7 @@ struct SensorFit {
     /// Each log's own gains.
     log_gains: Vec<[f64; 3]>,
     /// Each log's zero, positive and negative sequence with its own gains corrected.
-    seqs: Vec<[Phasor; 3]>,
+    seqs: Vec<[Complex64; 3]>,
     /// Each log's |I₀|/|I₊| left with the shared gains.
     zero_left: Vec<f64>,
 }
@@ -645,10 +645,10 @@ fn fit_sensors(
             fit_gains(std::slice::from_ref(m), cfg).map(|(t, _)| gains_of(&t, cfg.max_gain_ratio))
         })
         .collect::<Result<_, _>>()?;
-    let corrected_with = |m: &LogMeasurement, g: &[f64; 3]| -> [Phasor; 3] {
+    let corrected_with = |m: &LogMeasurement, g: &[f64; 3]| -> [Complex64; 3] {
         std::array::from_fn(|k| cx(m.phasors[k]).scale(1.0 / g[k]))
     };
-    let seqs: Vec<[Phasor; 3]> = meas
+    let seqs: Vec<[Complex64; 3]> = meas
         .iter()
         .zip(&log_gains)
         .map(|(m, g)| sequences(corrected_with(m, g)))
@@ -658,7 +658,7 @@ fn fit_sensors(
         .iter()
         .map(|m| {
             let s = sequences(corrected_with(m, &gains));
-            (s[0] / s[1]).abs()
+            (s[0] / s[1]).norm()
         })
         .collect();
     Ok(SensorFit {
@@ -842,7 +842,7 @@ struct UnbalanceFit {
     /// Mean squared misfit of the twin's phasors.
     misfit2: f64,
     /// The mean unbalance and the spread about it.
-    common: Phasor,
+    common: Complex64,
     unbalance_spread: f64,
     /// The spread of the logs' I−/I+.
     negative_sequence_spread: f64,
@@ -881,22 +881,22 @@ fn fit_unbalance(
         }
     }
     let mean_of = |v: &[[f64; 2]]| {
-        let s = v
-            .iter()
-            .fold(Phasor::from(0.0), |a, u| a + Phasor::from_polar(u[0], u[1]));
+        let s = v.iter().fold(Complex64::from(0.0), |a, u| {
+            a + Complex64::from_polar(u[0], u[1])
+        });
         s.scale(1.0 / v.len() as f64)
     };
     let common = mean_of(&unbalance);
     let unbalance_spread = (unbalance
         .iter()
-        .map(|u| (Phasor::from_polar(u[0], u[1]) - common).norm_sqr())
+        .map(|u| (Complex64::from_polar(u[0], u[1]) - common).norm_sqr())
         .sum::<f64>()
         / n_logs as f64)
         .sqrt();
-    let ratios: Vec<Phasor> = sensors.seqs.iter().map(|s| s[2] / s[1]).collect();
+    let ratios: Vec<Complex64> = sensors.seqs.iter().map(|s| s[2] / s[1]).collect();
     let ratio_mean = ratios
         .iter()
-        .fold(Phasor::from(0.0), |a, r| a + *r)
+        .fold(Complex64::from(0.0), |a, r| a + *r)
         .scale(1.0 / n_logs as f64);
     let negative_sequence_spread = (ratios
         .iter()
@@ -950,56 +950,56 @@ fn fit_log_unbalance(
     let (_, y_pos, y_neg) = circuit_at(m, motor, x.supply_hz, loads[i])?;
     let raw = ratio * y_pos / y_neg;
     let u_max = cfg.max_unbalance;
-    let mag = u_max * (raw.abs() / u_max).tanh();
-    if raw.abs() > 0.9 * u_max {
+    let mag = u_max * (raw.norm() / u_max).tanh();
+    if raw.norm() > 0.9 * u_max {
         warnings.push(format!(
             "log {i}: its healthy negative sequence ({:.1} % of I+) would need {:.1} % supply unbalance; held at {:.1} %: check the wiring (a reversed or swapped sensor) and that the motor is healthy",
-            100.0 * ratio.abs(),
-            100.0 * raw.abs(),
+            100.0 * ratio.norm(),
+            100.0 * raw.norm(),
             100.0 * mag
         ));
-    } else if raw.abs() > MAINS_UNBALANCE_LIMIT {
+    } else if raw.norm() > MAINS_UNBALANCE_LIMIT {
         warnings.push(format!(
             "log {i}: its negative sequence ({:.1} % of I+) would need {:.1} % supply unbalance, more than the {:.0} % a public supply keeps to (EN 50160): unless the supply is that unbalanced, the motor may not be healthy (an inter-turn fault draws the same negative sequence; logging the voltages tells them apart)",
-            100.0 * ratio.abs(),
-            100.0 * raw.abs(),
+            100.0 * ratio.norm(),
+            100.0 * raw.norm(),
             100.0 * MAINS_UNBALANCE_LIMIT
         ));
     }
-    let u = Phasor::from_polar(mag, raw.arg());
+    let u = Complex64::from_polar(mag, raw.arg());
     // The calibrated twin's phasors of this log, phase a's angle rotated to 0.
     let v = vf_voltage(motor, x.supply_hz);
     let i_pos = y_pos.scale(v * scale.scale);
     let i_neg = (u * y_neg).scale(v * scale.scale);
     let a2 = ALPHA * ALPHA;
-    let twin: [Phasor; 3] = [
+    let twin: [Complex64; 3] = [
         (i_pos + i_neg).scale(g[0]),
         (a2 * i_pos + ALPHA * i_neg).scale(g[1]),
         (ALPHA * i_pos + a2 * i_neg).scale(g[2]),
     ];
-    let rot = twin[0].conj().scale(1.0 / twin[0].abs());
+    let rot = twin[0].conj().scale(1.0 / twin[0].norm());
     let twin = twin.map(|p| p * rot);
     let predicted_neg = {
         let s = sequences(twin);
-        (s[2] / s[1]).abs()
+        (s[2] / s[1]).norm()
     };
     let e2: f64 = (0..3)
         .map(|k| (twin[k] - cx(x.phasors[k])).norm_sqr())
         .sum::<f64>()
         / 3.0;
-    let measured_ratio = x.negative_sequence_ratio().abs();
+    let measured_ratio = x.negative_sequence_ratio().norm();
     let fit = LogFit {
         windows: x.windows,
         supply_hz: x.supply_hz,
         // The positive-sequence level, as step 2 read it.
-        current_peak: pos.abs(),
+        current_peak: pos.norm(),
         load_torque_nm: loads[i],
         negative_sequence: measured_ratio,
         negative_sequence_window_spread: window_spread(&x.window_negative_sequence),
         unbalance: [mag, raw.arg()],
         zero_sequence_left: sensors.zero_left[i],
         gains: g,
-        phasor_residual_rel: e2.sqrt() / pos.abs(),
+        phasor_residual_rel: e2.sqrt() / pos.norm(),
         max_window_residual_rel: x.window_residual_rel.iter().copied().fold(0.0, f64::max),
     };
     Ok((fit, predicted_neg, e2))

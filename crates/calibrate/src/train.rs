@@ -87,14 +87,6 @@ impl Default for MotorTraining {
     }
 }
 
-fn twin_phase(p: Phase) -> motordiag_twin::Phase {
-    match p {
-        Phase::A => motordiag_twin::Phase::A,
-        Phase::B => motordiag_twin::Phase::B,
-        Phase::C => motordiag_twin::Phase::C,
-    }
-}
-
 /// The motor's mean operating point: the checked motor, supply (Hz), V/f voltage (peak),
 /// and the circuit's positive- and negative-sequence admittances there (1/Ω).
 struct MeanPoint {
@@ -118,9 +110,9 @@ impl MeanPoint {
             &motordiag_twin::Load::Constant { torque_nm: torque },
         )
         .map_err(CalibrateError::Twin)?;
-        let y_neg = motordiag_twin::negative_sequence_admittance(&motor, f, pt.slip).abs();
+        let y_neg = motordiag_twin::negative_sequence_admittance(&motor, f, pt.slip).norm();
         Ok(MeanPoint {
-            y_pos: pt.stator_current.abs() / v,
+            y_pos: pt.stator_current.norm() / v,
             y_neg,
             motor,
             supply_hz: f,
@@ -133,12 +125,12 @@ impl MeanPoint {
         let [_, di_neg] = motordiag_twin::fault_sequence_currents(
             &self.motor,
             fault,
-            motordiag_twin::Phasor::from(self.voltage),
-            motordiag_twin::Phasor::from(0.0),
+            motordiag_twin::Complex64::from(self.voltage),
+            motordiag_twin::Complex64::from(0.0),
             self.supply_hz,
         )
         .map_err(CalibrateError::Twin)?;
-        Ok(di_neg.abs() / (self.y_pos * self.voltage))
+        Ok(di_neg.norm() / (self.y_pos * self.voltage))
     }
 
     /// See [`healthy_drift_floor`].
@@ -324,7 +316,7 @@ fn grid_runs(profile: &MotorProfile, t: &MotorTraining) -> Vec<Run> {
                         phase: Some(phase),
                         severity_pct: Some(sev),
                     };
-                    let fault = Fault::on(twin_phase(phase), sev / 100.0, rf * rs);
+                    let fault = Fault::on(phase, sev / 100.0, rf * rs);
                     runs.push((label, fault, format!("{label}_rf{rf}_s{seed}")));
                 }
             }

@@ -239,7 +239,6 @@ fn planned_run(
     seed: u64,
 ) -> Result<Planned> {
     let condition = Condition {
-        motor: motor.clone(),
         supply_hz: p.supply_hz,
         load: p.load,
         fault_fraction: p.fault_fraction,
@@ -251,11 +250,11 @@ fn planned_run(
         noise: Noise::PercentOfPeak(p.noise_pct),
         unbalance_pct: p.unbalance_pct,
         unbalance_angle_deg: unbalance_angle_deg(seed, p.unbalance_pct),
-        adc_lsb_a: 0.0,
         voltage_noise_pct: args.voltage_noise_pct,
         duration_s: args.duration_s,
         sample_rate_hz: p.sample_rate_hz,
         seed,
+        ..Condition::new(motor.clone())
     };
     condition.check_layout(args.encoding)?;
     condition.voltage_noise_std_v()?;

@@ -183,21 +183,15 @@ pub(super) fn reference_condition(
     sources.push(("noise seed".into(), REFERENCE_SEED.to_string()));
     let healthy = Fault::healthy();
     let condition = Condition {
-        motor,
         supply_hz,
         load,
-        fault_fraction: 0.0,
         fault_resistance_ohm: healthy.resistance_ohm,
-        fault_phase: None,
-        fault_onset_s: None,
         noise: Noise::Amperes(noise_a),
-        unbalance_pct: 0.0,
-        unbalance_angle_deg: 0.0,
         adc_lsb_a,
-        voltage_noise_pct: None,
         duration_s: samples as f64 / fs,
         sample_rate_hz: fs,
         seed: REFERENCE_SEED,
+        ..Condition::new(motor)
     };
     Ok(Reference {
         config: condition.sim_config()?,

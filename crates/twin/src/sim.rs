@@ -319,6 +319,7 @@ impl Simulation {
             current_rng: self.sensor.current_rng(),
             voltage_rng: self.sensor.voltage_rng(),
             failed: false,
+            spare: None,
         }
     }
 
@@ -329,22 +330,46 @@ impl Simulation {
 
     /// An output with room for `n` samples, its first one output sample `first`.
     fn empty_output(&self, n: usize, first: usize) -> SimOutput {
-        let nv = if self.record_voltages { n } else { 0 };
-        SimOutput {
+        let mut out = SimOutput {
             sample_rate_hz: self.sample_rate_hz,
-            // As SimOutput::time_s of the whole run gives sample `first`, to the bit.
-            start_time_s: self.settle_samples as f64 / self.sample_rate_hz
-                + first as f64 / self.sample_rate_hz,
+            start_time_s: 0.0,
             internal_step_s: self.h,
-            ia: Vec::with_capacity(n),
-            ib: Vec::with_capacity(n),
-            ic: Vec::with_capacity(n),
-            speed_rad_s: Vec::with_capacity(n),
-            torque_nm: Vec::with_capacity(n),
-            fault_current_a: Vec::with_capacity(n),
-            va: Vec::with_capacity(nv),
-            vb: Vec::with_capacity(nv),
-            vc: Vec::with_capacity(nv),
+            ia: Vec::new(),
+            ib: Vec::new(),
+            ic: Vec::new(),
+            speed_rad_s: Vec::new(),
+            torque_nm: Vec::new(),
+            fault_current_a: Vec::new(),
+            va: Vec::new(),
+            vb: Vec::new(),
+            vc: Vec::new(),
+        };
+        self.reset_output(&mut out, n, first);
+        out
+    }
+
+    /// Empties `out` (keeping its vectors' memory) and makes it the output of `n` samples
+    /// from output sample `first`, as [`empty_output`](Self::empty_output) makes one.
+    fn reset_output(&self, out: &mut SimOutput, n: usize, first: usize) {
+        let nv = if self.record_voltages { n } else { 0 };
+        out.sample_rate_hz = self.sample_rate_hz;
+        // As SimOutput::time_s of the whole run gives sample `first`, to the bit.
+        out.start_time_s =
+            self.settle_samples as f64 / self.sample_rate_hz + first as f64 / self.sample_rate_hz;
+        out.internal_step_s = self.h;
+        for (v, room) in [
+            (&mut out.ia, n),
+            (&mut out.ib, n),
+            (&mut out.ic, n),
+            (&mut out.speed_rad_s, n),
+            (&mut out.torque_nm, n),
+            (&mut out.fault_current_a, n),
+            (&mut out.va, nv),
+            (&mut out.vb, nv),
+            (&mut out.vc, nv),
+        ] {
+            v.clear();
+            v.reserve(room);
         }
     }
 }
@@ -369,6 +394,19 @@ pub struct SimChunks<'a> {
     current_rng: rand_chacha::ChaCha8Rng,
     voltage_rng: rand_chacha::ChaCha8Rng,
     failed: bool,
+    /// An earlier piece's output given back ([`recycle`](Self::recycle)), filled next.
+    spare: Option<SimOutput>,
+}
+
+impl SimChunks<'_> {
+    /// Gives back the output of a piece the caller is done with: the next piece is written
+    /// into its vectors instead of new ones. A caller that hands pieces to another thread
+    /// and returns them keeps a fixed set of buffers, and the twin's thread no longer
+    /// touches fresh memory (page faults were ≈ 9 % of its time in `simulate`,
+    /// docs/results.md "Writing logs"). The samples are the same.
+    pub fn recycle(&mut self, spent: SimOutput) {
+        self.spare = Some(spent);
+    }
 }
 
 impl Iterator for SimChunks<'_> {
@@ -380,7 +418,13 @@ impl Iterator for SimChunks<'_> {
             return None;
         }
         let n = self.chunk.min(sim.samples - self.done);
-        let mut out = sim.empty_output(n, self.done);
+        let mut out = match self.spare.take() {
+            Some(mut spent) => {
+                sim.reset_output(&mut spent, n, self.done);
+                spent
+            }
+            None => sim.empty_output(n, self.done),
+        };
         let result = (|| {
             if self.done == 0 {
                 sim.sensor.check()?;

@@ -119,3 +119,78 @@ fn a_chunked_run_that_diverges_ends_with_the_error() {
     );
     assert!(results.len() < sim.samples());
 }
+
+/// Pieces filled into recycled outputs ([`SimChunks::recycle`]) are those of fresh ones, bit
+/// for bit, whatever the given-back output held: a longer piece, voltages the run does not
+/// record, another start time.
+#[test]
+fn recycled_pieces_are_the_fresh_pieces() {
+    let cfg = SimConfig {
+        fault: Fault::on(Phase::C, 0.05, 0.5),
+        sensor: SensorModel {
+            noise_std_a: 0.02,
+            seed: 11,
+            voltage_noise_std_v: 0.2,
+            ..SensorModel::default()
+        },
+        duration_s: 0.03,
+        record_voltages: true,
+        ..SimConfig::default()
+    };
+    let sim = Simulation::new(&cfg).expect("a valid run");
+    let chunk = 64;
+    let fresh: Vec<SimOutput> = sim
+        .chunks(chunk)
+        .map(|p| p.expect("a piece").output)
+        .collect();
+    // A stale output from another run: more samples, other values, other times.
+    let other = Simulation::new(&SimConfig {
+        duration_s: 0.05,
+        record_voltages: true,
+        ..SimConfig::default()
+    })
+    .expect("a valid run")
+    .run()
+    .expect("the run");
+    assert!(other.len() > chunk);
+    let mut pieces = sim.chunks(chunk);
+    pieces.recycle(other);
+    let mut k = 0;
+    while let Some(piece) = pieces.next() {
+        let out = piece.expect("a piece").output;
+        let want = &fresh[k];
+        assert_eq!(
+            out.start_time_s.to_bits(),
+            want.start_time_s.to_bits(),
+            "piece {k}"
+        );
+        for (a, b) in [
+            (&out.ia, &want.ia),
+            (&out.ib, &want.ib),
+            (&out.ic, &want.ic),
+            (&out.speed_rad_s, &want.speed_rad_s),
+            (&out.torque_nm, &want.torque_nm),
+            (&out.fault_current_a, &want.fault_current_a),
+            (&out.va, &want.va),
+            (&out.vb, &want.vb),
+            (&out.vc, &want.vc),
+        ] {
+            assert_eq!(bits(a), bits(b), "piece {k}");
+        }
+        // Every piece given back is filled again.
+        pieces.recycle(out);
+        k += 1;
+    }
+    assert_eq!(k, fresh.len());
+    // A run without voltages leaves them empty in a recycled output that had some.
+    let plain = Simulation::new(&SimConfig {
+        duration_s: 0.01,
+        ..SimConfig::default()
+    })
+    .expect("a valid run");
+    let mut pieces = plain.chunks(chunk);
+    pieces.recycle(fresh[0].clone());
+    let out = pieces.next().expect("a piece").expect("no error").output;
+    assert!(out.va.is_empty() && out.vb.is_empty() && out.vc.is_empty());
+    assert_eq!(out.len(), chunk);
+}

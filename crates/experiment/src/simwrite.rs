@@ -12,9 +12,10 @@ use crate::condition::{write_sim_csv_header, write_sim_csv_rows, Condition};
 use crate::error::Result;
 use crate::ExperimentError;
 
-/// Output samples per piece of a run written with [`simulate_to_files`] (≈ 5 MB of samples
-/// and outputs).
-pub const SIM_CHUNK_SAMPLES: usize = 1 << 16;
+/// Output samples per piece of a run written with [`simulate_to_files`] (≈ 0.8 MB of samples
+/// and outputs, about the samples of one 1 MiB chunk of per-sample records): small enough
+/// that little writing is left once the twin has made the last piece.
+pub const SIM_CHUNK_SAMPLES: usize = 1 << 14;
 
 /// Where [`simulate_to_files`] writes an MCAP log.
 #[derive(Debug, Clone, Copy)]
@@ -76,28 +77,20 @@ pub fn simulate_to_files_with(
     let cfg = condition.sim_config()?;
     let sim = motordiag_twin::Simulation::new(&cfg).map_err(twin_error)?;
     let voltages = cfg.record_voltages;
-    let mut log = match mcap {
-        Some(t) => Some(open_mcap(condition, t, voltages)?),
-        None => None,
-    };
-    let mut table = match csv {
-        Some(path) => {
-            let mut file = AtomicFile::create(path).map_err(|source| ExperimentError::Create {
-                path: path.to_path_buf(),
-                source,
-            })?;
-            let mut w = std::io::BufWriter::with_capacity(1 << 20, file.file().try_clone()?);
-            write_sim_csv_header(voltages, &mut w)?;
-            Some((path, file, w))
-        }
-        None => None,
-    };
-    let samples = std::thread::scope(|scope| -> Result<u64> {
+    let (samples, log, table) = std::thread::scope(|scope| -> Result<_> {
         // Two pieces in the queue: the twin runs ahead while the writer catches up, and
         // memory stays at a few pieces.
         let (pieces, arrived) = std::sync::mpsc::sync_channel(2);
+        // Written pieces go back to the twin, which fills them again: a fixed set of
+        // buffers, no fresh memory per piece on either thread.
+        let (spent, returned) = std::sync::mpsc::channel::<SimOutput>();
         scope.spawn(move || {
-            for piece in sim.chunks(SIM_CHUNK_SAMPLES) {
+            let mut chunks = sim.chunks(SIM_CHUNK_SAMPLES);
+            loop {
+                if let Ok(out) = returned.try_recv() {
+                    chunks.recycle(out);
+                }
+                let Some(piece) = chunks.next() else { break };
                 let failed = piece.is_err();
                 // A writer that failed has hung up: stop simulating.
                 if pieces.send(piece).is_err() || failed {
@@ -105,6 +98,25 @@ pub fn simulate_to_files_with(
                 }
             }
         });
+        // The outputs open while the twin makes its first piece (an error here hangs up on
+        // the twin, which then stops).
+        let mut log = match mcap {
+            Some(t) => Some(open_mcap(condition, t, voltages)?),
+            None => None,
+        };
+        let mut table = match csv {
+            Some(path) => {
+                let mut file =
+                    AtomicFile::create(path).map_err(|source| ExperimentError::Create {
+                        path: path.to_path_buf(),
+                        source,
+                    })?;
+                let mut w = std::io::BufWriter::with_capacity(1 << 20, file.file().try_clone()?);
+                write_sim_csv_header(voltages, &mut w)?;
+                Some((path, file, w))
+            }
+            None => None,
+        };
         let mut start_s = None;
         let mut samples = 0u64;
         for piece in arrived {
@@ -123,8 +135,10 @@ pub fn simulate_to_files_with(
                 write_sim_csv_rows(out, time_s, w).map_err(write_csv(path))?;
             }
             samples += out.len() as u64;
+            // The twin may have finished: then the piece is simply dropped.
+            let _ = spent.send(piece.output);
         }
-        Ok(samples)
+        Ok((samples, log, table))
     })?;
     if let Some((path, mut file, w)) = table {
         w.into_inner()

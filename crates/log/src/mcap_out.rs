@@ -490,15 +490,14 @@ impl<W: Write> McapOut<W> {
             if r.is_err() {
                 break;
             }
-            b.clear();
-            let at = b.open(op::MESSAGE_INDEX);
-            b.u16(*id);
-            b.bytes32(entries);
-            b.close(at);
+            // The record's head, then its entries straight from their buffer (no copy).
+            let mut head = [0u8; 15];
+            head[0] = op::MESSAGE_INDEX;
+            head[1..9].copy_from_slice(&(6 + entries.len() as u64).to_le_bytes());
+            head[9..11].copy_from_slice(&id.to_le_bytes());
+            head[11..15].copy_from_slice(&(entries.len() as u32).to_le_bytes());
             index_offsets.insert(*id, self.pos);
-            self.data_crc.update(&b);
-            r = self.out.write_all(&b).map_err(io);
-            self.pos += b.len() as u64;
+            r = self.emit(&head).and_then(|()| self.emit(entries));
             let count = (entries.len() / 16) as u64;
             *self.channel_counts.entry(*id).or_insert(0) += count;
             self.message_count += count;

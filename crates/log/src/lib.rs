@@ -86,19 +86,23 @@
 //! | CDR per-sample chunks | bytes per sample | MB per hour at 10 kHz | read, M samples/s | write, M samples/s |
 //! |---|---|---|---|---|
 //! | zstd level 1 | 47.8 | 1720 | 8.2 | |
-//! | zstd level −1 (the default) | 49.1 | 1767 | 11.8 | 4.6 |
+//! | zstd level −1 | 49.1 | 1767 | 11.8 | 4.6 |
+//! | zstd level −3 (the default, [`CDR_ZSTD_LEVEL`]) | 49.7 | 1787 | | |
 //! | uncompressed ([`Compression::None`]) | 75.0 | 2700 | 23.2 | 15.2 |
 //!
 //! zstd itself is the limit of the compressed rows: on the same 59-byte records and core,
 //! level −1 compresses 5.4 M samples/s and decompresses 21 M samples/s before any MCAP work
 //! is done (`log_profile zstd`), so a zstd per-sample log cannot be written at 10 M or read
 //! at 20 M samples/s on one core. The noise bytes barely compress, so the fast levels
-//! (literals stored, not Huffman-coded) cost 3 % in size and read 1.4× faster than level 1;
-//! the binary layouts therefore default to −1. JSON text is different (Huffman coding saves
+//! (literals stored, not Huffman-coded) cost 3 % in size and read 1.4× faster than level 1.
+//! Per-sample CDR defaults to −3: on `simulate`'s logs its compression takes ≈ 0.77 of −1's
+//! CPU time for 1.2 % (noisy currents) to 5 % (noise-free) more file, which keeps the
+//! writing of `simulate -o` under the twin's time on two cores (docs/results.md, "Writing
+//! logs"); the levels between are not faster. JSON text is different (Huffman coding saves
 //! 30 %: 57.5 against 80 B per sample), so JSON defaults to level 1. The block layout
 //! (24.1 B per sample) reads at 21 M samples/s with zstd and 27 M uncompressed; its noisy
-//! float64 arrays do not compress at all at −1, so zstd buys it nothing but stays the default
-//! for uniformity.
+//! float64 arrays do not compress at all at −1, so zstd buys it nothing but stays its
+//! default for uniformity.
 //!
 //! ## Outputs and CSV
 //!
@@ -172,5 +176,6 @@ pub use read::{
 pub use scan::{AttachmentInfo, SchemaInfo};
 pub use timing::{PeriodSource, SegmentRates, TimeEvents, TimingStats, RATE_SEGMENT};
 pub use write::{
-    write_log, write_log_file, Compression, CurrentWriter, WriteStats, WriterConfig, MAX_BLOCK_LEN,
+    write_log, write_log_file, Compression, CurrentWriter, WriteStats, WriterConfig,
+    CDR_ZSTD_LEVEL, MAX_BLOCK_LEN,
 };

@@ -15,6 +15,12 @@ use motordiag_output::AtomicFile;
 /// Largest block the writer accepts, samples per phase (keeps one message under ~200 MB).
 pub const MAX_BLOCK_LEN: usize = 1 << 23;
 
+/// The zstd level of per-sample CDR chunks when [`WriterConfig::zstd_level`] is `None`:
+/// -3 compresses the 59-byte records ≈ 1.3× faster than -1 for 1–5 % more file, which
+/// keeps the compression thread of `simulate -o` under the twin's time (docs/results.md,
+/// "Writing logs").
+pub const CDR_ZSTD_LEVEL: i32 = -3;
+
 /// How chunks are stored.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -68,9 +74,10 @@ pub struct WriterConfig {
     /// Chunk compression (default [`Compression::Zstd`]).
     pub compression: Compression,
     /// zstd level: -100 ..= -1 (zstd's fast levels: literals stored as they are) or
-    /// 1 ..= 19. `None` (default) picks per layout: -1 for the binary layouts, whose noisy
-    /// float bytes Huffman coding barely shrinks, 1 for JSON text, which it shrinks by 30 %
-    /// (see the crate docs for size and speed per level).
+    /// 1 ..= 19. `None` (default) picks per layout: [`CDR_ZSTD_LEVEL`] (-3) for per-sample
+    /// CDR and -1 for the block layout, whose noisy float bytes Huffman coding barely
+    /// shrinks, 1 for JSON text, which it shrinks by 30 % (see the crate docs for size and
+    /// speed per level).
     pub zstd_level: Option<i32>,
     /// Whether each message also carries the phase voltages `va, vb, vc` (V), in the schema
     /// [`VOLTAGE_SCHEMA_NAME`](crate::VOLTAGE_SCHEMA_NAME); samples then arrive through
@@ -156,7 +163,8 @@ impl WriterConfig {
             (Compression::None, _, _) => None,
             (Compression::Zstd, Some(level), _) => Some(level),
             (Compression::Zstd, None, Layout::Json) => Some(1),
-            (Compression::Zstd, None, Layout::Cdr | Layout::Block) => Some(-1),
+            (Compression::Zstd, None, Layout::Cdr) => Some(CDR_ZSTD_LEVEL),
+            (Compression::Zstd, None, Layout::Block) => Some(-1),
         }
     }
 }
@@ -514,6 +522,11 @@ fn first_overflow(clock: &SampleClock, from: u64, to: u64) -> LogError {
 }
 
 fn check_finite(offset: u64, ia: &[f64], ib: &[f64], ic: &[f64]) -> Result<(), LogError> {
+    // The usual case in one branch-free pass (it vectorises); the search only on failure.
+    let finite = |v: &[f64]| v.iter().fold(true, |ok, x| ok & x.is_finite());
+    if finite(ia) && finite(ib) && finite(ic) {
+        return Ok(());
+    }
     let mut first = None;
     let mut count = 0u64;
     for (phase, values) in [(Phase::A, ia), (Phase::B, ib), (Phase::C, ic)] {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use motordiag_log::{
     inspect, read_currents, read_currents_seekable, stream_currents, write_log, write_log_file,
     Compression, CurrentLog, CurrentWriter, FieldNames, Layout, LogError, MetadataRecord, Phase,
-    ReadConfig, Warning, WriterConfig,
+    ReadConfig, Warning, WriterConfig, CDR_ZSTD_LEVEL,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -140,7 +140,14 @@ fn atomic_file_leaves_nothing_on_error_and_replaces_on_success() {
 fn zstd_levels_round_trip_and_bad_levels_are_refused() {
     let log = noisy_log(2000, 10_000.0, 3);
     let mut sizes = Vec::new();
-    for level in [Some(-7), Some(-1), None, Some(1), Some(5)] {
+    for level in [
+        Some(-7),
+        Some(CDR_ZSTD_LEVEL),
+        None,
+        Some(-1),
+        Some(1),
+        Some(5),
+    ] {
         let config = WriterConfig {
             zstd_level: level,
             ..Default::default()
@@ -150,8 +157,15 @@ fn zstd_levels_round_trip_and_bad_levels_are_refused() {
         assert_eq!(back.log, log, "level {level:?}");
         sizes.push(bytes.len());
     }
-    // None is -1 for the CDR layout: the same bytes.
+    // None is CDR_ZSTD_LEVEL (-3) for the CDR layout: the same bytes; -1 packs tighter.
+    assert_eq!(CDR_ZSTD_LEVEL, -3);
     assert_eq!(sizes[1], sizes[2]);
+    assert!(sizes[3] < sizes[2], "{sizes:?}");
+    let block = WriterConfig {
+        layout: Layout::Block,
+        ..Default::default()
+    };
+    assert_eq!(block.effective_zstd_level(), Some(-1));
     for bad in [0, 20, -101] {
         let config = WriterConfig {
             zstd_level: Some(bad),

@@ -96,9 +96,9 @@
 //! at 20 M samples/s on one core. The noise bytes barely compress, so the fast levels
 //! (literals stored, not Huffman-coded) cost 3 % in size and read 1.4× faster than level 1.
 //! Per-sample CDR defaults to −3: on `simulate`'s logs its compression takes ≈ 0.77 of −1's
-//! CPU time for 1.2 % (noisy currents) to 5 % (noise-free) more file, which keeps the
-//! writing of `simulate -o` under the twin's time on two cores (docs/results.md, "Writing
-//! logs"); the levels between are not faster. JSON text is different (Huffman coding saves
+//! CPU time for 1.2 % (noisy currents) to 5 % (noise-free) more file, which brings the
+//! writing of `simulate -o` to about the twin's time on two cores (docs/results.md, "Writing
+//! logs"); −2 is as fast and costs more on noisy currents. JSON text is different (Huffman coding saves
 //! 30 %: 57.5 against 80 B per sample), so JSON defaults to level 1. The block layout
 //! (24.1 B per sample) reads at 21 M samples/s with zstd and 27 M uncompressed; its noisy
 //! float64 arrays do not compress at all at −1, so zstd buys it nothing but stays its

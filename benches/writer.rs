@@ -6,7 +6,8 @@
 //! `taskset -c 0 cargo bench --bench writer -- --warm-up-time 1 --measurement-time 5`
 //!
 //! `mcap::Writer` takes zstd levels from 1 up (`compression_level` is a `u32`; 0 means
-//! zstd's default, 3), so both writers are timed at level 1, ours also at its default −1;
+//! zstd's default, 3), so both writers are timed at level 1, ours also at −1 (the block layout's default; per-sample
+//! CDR now defaults to −3, `CDR_ZSTD_LEVEL`, docs/results.md);
 //! the peer runs single-threaded (`compression_threads(0)`, as ours does), and once with
 //! its default of one zstd worker per physical core. Before timing, every file is read back
 //! through our reader ([`read_currents_seekable`]) and must give the outcome of our default

@@ -374,7 +374,10 @@ fn fitted_scale(
 ///
 /// Each log is read once, window by window ([`LogSource`]): logs in memory
 /// ([`HealthyLog`]) or files read piece by piece ([`crate::LogFile`]), never more of one
-/// held than a window and the interference its profile keeps.
+/// held than a window and the interference its profile keeps (a file that declares no
+/// sample rate is read whole, to measure its rate first). A held-out calibration
+/// ([`crate::calibrate_with_holdout`]) reads each log a second time, to diagnose it, and
+/// refuses one that changed in between ([`CalibrateError::LogChanged`]).
 ///
 /// ```
 /// use motordiag_calibrate::{calibrate, CalibrationConfig, HealthyLog};

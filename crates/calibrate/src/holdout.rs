@@ -59,12 +59,23 @@ pub fn calibrate_with_holdout<S: LogSource>(
         let hold = |source| CalibrateError::HoldOut { log: i, source };
         let mut d = Diagnoser::new(&model, meas[i].sample_rate_hz).map_err(hold)?;
         let mut refused = None;
+        let mut samples = 0usize;
         log.read(&mut |_, [a, b, c]| {
+            samples += a.len();
             if refused.is_none() {
                 refused = d.push(a, b, c).err();
             }
         })
         .map_err(|source| CalibrateError::Read { log: i, source })?;
+        // Read twice (measured, then diagnosed): a file rewritten or still growing in
+        // between would give a margin of other data than the fit's.
+        if samples != meas[i].samples {
+            return Err(CalibrateError::LogChanged {
+                log: i,
+                measured: meas[i].samples,
+                diagnosed: samples,
+            });
+        }
         if let Some(e) = refused {
             return Err(hold(e));
         }

@@ -202,6 +202,28 @@ pub enum CalibrateError {
         /// Log 0's rate (Hz).
         first_hz: f64,
     },
+    /// A log's source handed pieces at another rate than its first, or returned another
+    /// rate than its pieces'.
+    #[error("log {log} changes its sample rate from {first_hz} Hz to {rate_hz} Hz: a log is calibrated at one rate")]
+    RateChanges {
+        /// Index of the log.
+        log: usize,
+        /// The other rate (Hz).
+        rate_hz: f64,
+        /// Its first piece's rate (Hz).
+        first_hz: f64,
+    },
+    /// A log read twice (measured, then diagnosed as the held-out log) held other samples
+    /// the second time: it changed in between.
+    #[error("log {log} held {measured} samples when measured and {diagnosed} when read again to diagnose it: it changed while being calibrated")]
+    LogChanged {
+        /// Index of the log.
+        log: usize,
+        /// Samples per phase when measured.
+        measured: usize,
+        /// Samples per phase when read again.
+        diagnosed: usize,
+    },
     /// A feature of the healthy windows is not a finite number: not a running motor's phases.
     #[error("the healthy windows' {feature} is not a finite number: these logs are not three phases of a running motor (three identical or dead phases?)")]
     NotAMotor {

@@ -72,6 +72,9 @@ pub struct LogMeasurement {
     /// Largest magnitude of the whole residual over the phases. Not serialised.
     #[serde(skip)]
     pub residual_peak: f64,
+    /// Samples per phase the log held. Not serialised.
+    #[serde(skip)]
+    pub samples: usize,
 }
 
 impl LogMeasurement {
@@ -153,6 +156,9 @@ pub(crate) struct Measurer {
     /// Their length (samples).
     window_len: usize,
     sample_rate_hz: f64,
+    /// The first piece's rate, and a later piece's other rate (refused at the end).
+    first_rate_hz: Option<f64>,
+    other_rate_hz: Option<f64>,
     /// Samples pushed so far (per phase).
     pushed: usize,
     /// The samples from `hold_from` on that a window still to come may need.
@@ -179,6 +185,8 @@ impl Measurer {
             stream: None,
             window_len: 0,
             sample_rate_hz: 0.0,
+            first_rate_hz: None,
+            other_rate_hz: None,
             pushed: 0,
             hold: Default::default(),
             hold_from: 0,
@@ -206,6 +214,7 @@ impl Measurer {
                 residual_sum_sq: [0.0; 3],
                 residual_len: 0,
                 residual_peak: 0.0,
+                samples: 0,
             },
         }
     }
@@ -232,6 +241,17 @@ impl Measurer {
     /// [`Self::finish`], after which the pieces are only checked for the errors that come
     /// first.
     pub(crate) fn push(&mut self, fs: f64, phases: [&[f64]; 3]) {
+        match self.first_rate_hz {
+            None => self.first_rate_hz = Some(fs),
+            Some(f0) if f0 != fs => {
+                self.other_rate_hz.get_or_insert(fs);
+                return;
+            }
+            Some(_) => {}
+        }
+        if self.other_rate_hz.is_some() {
+            return;
+        }
         self.start(fs);
         // The whole log's extraction refuses unequal phases or a non-finite sample before
         // any window.
@@ -337,6 +357,15 @@ impl Measurer {
     pub(crate) fn finish(mut self, fs: f64) -> Result<LogMeasurement, CalibrateError> {
         let log = self.log;
         let feat = |source| CalibrateError::Features { log, source };
+        if let Some(first_hz) = self.first_rate_hz {
+            if let Some(rate_hz) = self.other_rate_hz.or((fs != first_hz).then_some(fs)) {
+                return Err(CalibrateError::RateChanges {
+                    log,
+                    rate_hz,
+                    first_hz,
+                });
+            }
+        }
         self.start(fs);
         if let Some(e) = self.errors.features {
             return Err(feat(e));
@@ -357,6 +386,7 @@ impl Measurer {
             return Err(feat(e));
         }
         let mut m = self.m;
+        m.samples = self.pushed;
         m.sample_rate_hz = fs;
         m.windows = self.windows.len();
         m.window_s = window_s;
@@ -389,9 +419,10 @@ fn extractor(supply_range_hz: (f64, f64), fs: f64) -> Result<FeatureExtractor, F
     FeatureExtractor::new(&cfg, fs)
 }
 
-/// Refuses a piece whose phases differ in length, or its first non-finite sample (phase
-/// a's first, then b's, then c's, as the extraction of a whole log reports it), its index
-/// counted from sample `first`.
+/// Refuses a piece whose phases differ in length (the lengths are the piece's), or its first
+/// non-finite sample (phase a's first, then b's, then c's, as the extraction of a whole log
+/// reports it), its index counted from sample `first`. The order holds within a piece: a
+/// log in pieces reports the first piece's bad sample, whichever phase holds it.
 fn check_phases(phases: [&[f64]; 3], first: usize) -> Result<(), FeatureError> {
     let [a, b, c] = phases;
     if a.len() != b.len() || a.len() != c.len() {

@@ -2,6 +2,8 @@
 //! healthy baseline and the fit report, as a TOML file.
 
 use motordiag_twin::{Harmonic, Load, MotorParams, SensorModel, SimConfig, Supply};
+use std::ops::Range;
+
 use serde::{Deserialize, Serialize};
 
 use crate::CalibrateError;
@@ -208,15 +210,43 @@ impl Interference {
         phase_rad: f64,
         supply_hz: f64,
     ) -> Option<[Vec<f64>; 3]> {
+        let spans = self.spans(log, run, n, phase_rad, supply_hz)?;
+        let l = self.usable(log)?;
+        let mut out: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(n));
+        for r in spans {
+            self.add_span(l, r, &mut out);
+        }
+        Some(out)
+    }
+
+    /// Appends the samples `r` of log `l`, in amperes (the recording's units).
+    fn add_span(&self, l: &InterferenceLog, r: Range<usize>, out: &mut [Vec<f64>; 3]) {
+        for (o, src) in out.iter_mut().zip([&l.ia, &l.ib, &l.ic]) {
+            o.extend(src[r.clone()].iter().map(|&v| f64::from(v) * self.lsb));
+        }
+    }
+
+    /// Where [`Interference::segment`]'s `n` samples come from: the ranges of the recording
+    /// it joins, in order, their lengths summing to `n`. Which start each range takes depends
+    /// on the whole run's `n`, so a run replayed piece by piece ([`InterferenceReplay`]) is
+    /// the run replayed at once.
+    fn spans(
+        &self,
+        log: usize,
+        run: usize,
+        n: usize,
+        phase_rad: f64,
+        supply_hz: f64,
+    ) -> Option<Vec<Range<usize>>> {
         let l = self.usable(log)?;
         let len = l.ia.len();
         let fs = self.sample_rate_hz;
         let tau = std::f64::consts::TAU;
         let golden = 0.618_033_988_749_894_9;
-        let mut out: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(n));
-        let mut piece = 0usize;
-        while out[0].len() < n {
-            let j = out[0].len();
+        let mut spans = Vec::new();
+        let mut j = 0usize;
+        while j < n {
+            let piece = spans.len();
             let want = phase_rad + tau * supply_hz * j as f64 / fs;
             let error = |i: usize| {
                 let e = (l.phase_at(i, fs) - want).rem_euclid(tau);
@@ -256,44 +286,50 @@ impl Interference {
                 }
             };
             let take = (len - from).min(n - j);
-            for (o, src) in out.iter_mut().zip([&l.ia, &l.ib, &l.ic]) {
-                o.extend(
-                    src[from..from + take]
-                        .iter()
-                        .map(|&v| f64::from(v) * self.lsb),
-                );
-            }
-            piece += 1;
+            spans.push(from..from + take);
+            j += take;
         }
-        Some(out)
+        Some(spans)
     }
 }
 
 /// A motor's recorded interference replayed onto a twin run piece by piece, in the phase
 /// relation to the fundamental it was recorded in (`docs/design.md` §10.3): what
 /// `simulate --motor PROFILE` adds to the twin, as `train --motor` adds it to its runs.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct InterferenceReplay<'a> {
     interference: &'a Interference,
-    supply_hz: f64,
-    phase_rad: f64,
+    /// Where the run's samples come from in log 0, chosen for the whole run.
+    spans: Vec<Range<usize>>,
 }
 
 impl InterferenceReplay<'_> {
-    /// Adds the interference to samples `first..first + n` of a run (`n` the phases'
-    /// length), each piece starting where the recorded fundamental had the twin's phase.
+    /// Adds the interference to samples `first..first + n` of the run (`n` the phases'
+    /// length): the samples the whole run would get at once, whatever its pieces' sizes.
     pub fn add_to(&self, first: usize, phases: [&mut [f64]; 3]) {
+        let Some(l) = self.interference.usable(0) else {
+            return;
+        };
         let n = phases[0].len();
-        let phase = self.phase_rad
-            + std::f64::consts::TAU * self.supply_hz * first as f64
-                / self.interference.sample_rate_hz;
-        // Log 0's, the piece's first sample choosing among its aligned starts.
-        if let Some(seg) = self
-            .interference
-            .segment(0, first, n, phase, self.supply_hz)
-        {
-            for (x, r) in phases.into_iter().zip(&seg) {
-                x.iter_mut().zip(r).for_each(|(v, e)| *v += e);
+        let mut at = 0usize;
+        let [pa, pb, pc] = phases;
+        for r in &self.spans {
+            let (lo, hi) = (at.max(first), (at + r.len()).min(first + n));
+            if lo < hi {
+                let src = r.start + (lo - at)..r.start + (hi - at);
+                for (x, rec) in [&mut *pa, &mut *pb, &mut *pc]
+                    .into_iter()
+                    .zip([&l.ia, &l.ib, &l.ic])
+                {
+                    x[lo - first..hi - first]
+                        .iter_mut()
+                        .zip(&rec[src.clone()])
+                        .for_each(|(v, &e)| *v += f64::from(e) * self.interference.lsb);
+                }
+            }
+            at += r.len();
+            if at >= first + n {
+                break;
             }
         }
     }
@@ -443,11 +479,15 @@ impl MotorProfile {
         let phase_rad = motordiag_features::fit_tone(&out.ia, cfg.sample_rate_hz, f)
             .map_err(CalibrateError::TwinResponse)?
             .phase_rad;
-        Ok(Some(InterferenceReplay {
-            interference: &self.interference,
-            supply_hz: f,
-            phase_rad,
-        }))
+        // The twin's sample count (`motordiag_twin::Simulation::samples`).
+        let n = (cfg.duration_s * cfg.sample_rate_hz).round() as usize;
+        Ok(self
+            .interference
+            .spans(0, 0, n, phase_rad, f)
+            .map(|spans| InterferenceReplay {
+                interference: &self.interference,
+                spans,
+            }))
     }
 
     /// The operating points of the healthy logs, one per log.

@@ -14,8 +14,8 @@
 //! sample that is not finite) and by the diagnosis (a class label and a verdict name the
 //! faulted phase). The log is a file format that readers embed without a simulator, and the
 //! twin knows nothing of files: neither should depend on the other for one enum. A leaf
-//! crate with serde and thiserror alone keeps both where they are (`docs/design.md` §1, the
-//! crate graph). Each of those crates re-exports [`Phase`], so a user of one of them names it
+//! crate with serde and thiserror alone keeps both where they are (`docs/design.md` §7, "Domain
+//! types once"; the crate graph is in the README's layout). Each of those crates re-exports [`Phase`], so a user of one of them names it
 //! without a second dependency.
 //!
 //! ```

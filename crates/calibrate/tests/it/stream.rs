@@ -130,3 +130,126 @@ fn a_source_that_cannot_be_read_stops_the_calibration_with_its_error() {
         other => panic!("expected a read error of log 0, got {other:?}"),
     }
 }
+
+#[test]
+fn a_replay_piece_by_piece_is_the_replay_at_once() {
+    let recs = recordings();
+    let logs: Vec<HealthyLog<'_>> = recs
+        .iter()
+        .map(|[a, b, c]| HealthyLog {
+            sample_rate_hz: 1000.0,
+            phases: [a, b, c],
+        })
+        .collect();
+    let profile = calibrate(&motor(), &logs, &CalibrationConfig::default()).expect("calibrates");
+    // 12 s against 5 s recordings: the replay joins several aligned pieces of them.
+    let cfg = profile.sim_config(12.0, 0);
+    let replay = profile
+        .interference_replay(&cfg)
+        .expect("the twin runs")
+        .expect("interference was recorded at this rate");
+    let n = 12_000;
+    let mut whole = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    {
+        let [a, b, c] = &mut whole;
+        replay.add_to(0, [a, b, c]);
+    }
+    assert!(whole.iter().all(|p| p.iter().any(|&v| v != 0.0)));
+    for piece in [1, 997, 4096, 16_384] {
+        let mut got = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut first = 0;
+        while first < n {
+            let end = (first + piece).min(n);
+            let [a, b, c] = &mut got;
+            replay.add_to(
+                first,
+                [&mut a[first..end], &mut b[first..end], &mut c[first..end]],
+            );
+            first = end;
+        }
+        assert_eq!(got, whole, "pieces of {piece}");
+    }
+}
+
+/// A log whose pieces change their sample rate half way.
+struct RateSwitch<'a>(HealthyLog<'a>);
+
+impl LogSource for RateSwitch<'_> {
+    fn read(&self, sink: &mut Sink<'_>) -> Result<f64, SourceError> {
+        let [a, b, c] = self.0.phases;
+        let h = a.len() / 2;
+        sink(1000.0, [&a[..h], &b[..h], &c[..h]]);
+        sink(2000.0, [&a[h..], &b[h..], &c[h..]]);
+        Ok(1000.0)
+    }
+}
+
+/// A log that loses its last second after its first read (a file rewritten in between).
+struct Shrinks<'a> {
+    log: HealthyLog<'a>,
+    reads: std::sync::atomic::AtomicUsize,
+}
+
+impl LogSource for Shrinks<'_> {
+    fn read(&self, sink: &mut Sink<'_>) -> Result<f64, SourceError> {
+        let [a, b, c] = self.log.phases;
+        let first = self
+            .reads
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+            == 0;
+        let n = if first { a.len() } else { a.len() - 1000 };
+        sink(1000.0, [&a[..n], &b[..n], &c[..n]]);
+        Ok(1000.0)
+    }
+}
+
+#[test]
+fn a_source_that_changes_its_rate_is_refused_with_both_rates() {
+    let recs = recordings();
+    let [a, b, c] = &recs[0];
+    let log = HealthyLog {
+        sample_rate_hz: 1000.0,
+        phases: [a, b, c],
+    };
+    let err = calibrate(&motor(), &[RateSwitch(log)], &CalibrationConfig::default())
+        .expect_err("a rate change is refused");
+    match &err {
+        CalibrateError::RateChanges {
+            log: 0,
+            rate_hz,
+            first_hz,
+        } => assert_eq!((*rate_hz, *first_hz), (2000.0, 1000.0)),
+        other => panic!("expected RateChanges, got {other:?}"),
+    }
+    assert!(err.to_string().contains("from 1000 Hz to 2000 Hz"), "{err}");
+}
+
+#[test]
+fn a_log_that_changes_between_its_two_reads_is_refused() {
+    let recs = recordings();
+    let logs: Vec<Shrinks<'_>> = recs[..2]
+        .iter()
+        .map(|[a, b, c]| Shrinks {
+            log: HealthyLog {
+                sample_rate_hz: 1000.0,
+                phases: [a, b, c],
+            },
+            reads: std::sync::atomic::AtomicUsize::new(0),
+        })
+        .collect();
+    let training = MotorTraining {
+        seeds: 1,
+        healthy_runs: 6,
+        severities_pct: vec![20.0, 40.0],
+        resistances_rel: vec![0.1],
+        ..MotorTraining::default()
+    };
+    match calibrate_with_holdout(&motor(), &logs, &CalibrationConfig::default(), &training) {
+        Err(CalibrateError::LogChanged {
+            log: 0,
+            measured: 5000,
+            diagnosed: 4000,
+        }) => {}
+        other => panic!("expected LogChanged of log 0, got {other:?}"),
+    }
+}

@@ -140,17 +140,29 @@ pub fn simulate_to_files_with(
         }
         Ok((samples, log, table))
     })?;
-    if let Some((path, mut file, w)) = table {
-        w.into_inner()
-            .map_err(|e| write_csv(path)(e.into_error()))?;
-        file.file().flush().map_err(write_csv(path))?;
+    // Both files written to the end before either is put in place: a write that fails
+    // (a full disk) leaves neither of the pair behind, as the temporary files are removed.
+    let table = match table {
+        Some((path, mut file, w)) => {
+            w.into_inner()
+                .map_err(|e| write_csv(path)(e.into_error()))?;
+            file.file().flush().map_err(write_csv(path))?;
+            Some((path, file))
+        }
+        None => None,
+    };
+    let log = match log {
+        Some((target, writer)) => Some(finish_mcap(target, writer)?),
+        None => None,
+    };
+    if let Some((path, file)) = table {
         file.commit().map_err(|source| ExperimentError::Commit {
             path: path.to_path_buf(),
             source,
         })?;
     }
-    if let Some((target, writer)) = log {
-        finish_mcap(target, writer)?;
+    if let Some(file) = log {
+        file.commit()?;
     }
     Ok(samples)
 }
@@ -201,7 +213,8 @@ pub(crate) fn write_run_mcap(
         )
         .map_err(write_currents(path))?;
     }
-    finish_mcap((path, file), writer)
+    finish_mcap((path, file), writer)?.commit()?;
+    Ok(())
 }
 
 /// [`ExperimentError::WriteCurrents`] of the MCAP log at `path`.
@@ -263,7 +276,9 @@ fn open_mcap<'a>(
     Ok(((t.path, file), w))
 }
 
-fn finish_mcap((path, file): (&Path, AtomicFile), writer: McapWriter) -> Result<()> {
+/// Writes the MCAP file to its end (summary, footer, the last buffered bytes); the caller
+/// puts it in place.
+fn finish_mcap((path, file): (&Path, AtomicFile), writer: McapWriter) -> Result<AtomicFile> {
     let context = write_currents(path);
     let (sink, _) = writer.finish().map_err(&context)?;
     // The last buffered bytes: the system's error, as the writer's own are.
@@ -273,6 +288,5 @@ fn finish_mcap((path, file): (&Path, AtomicFile), writer: McapWriter) -> Result<
             source: e.into_error(),
         })
     })?;
-    file.commit()?;
-    Ok(())
+    Ok(file)
 }

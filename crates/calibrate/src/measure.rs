@@ -424,24 +424,19 @@ fn extractor(supply_range_hz: (f64, f64), fs: f64) -> Result<FeatureExtractor, F
 /// reports it), its index counted from sample `first`. The order holds within a piece: a
 /// log in pieces reports the first piece's bad sample, whichever phase holds it.
 fn check_phases(phases: [&[f64]; 3], first: usize) -> Result<(), FeatureError> {
-    let [a, b, c] = phases;
-    if a.len() != b.len() || a.len() != c.len() {
-        return Err(FeatureError::LengthMismatch {
-            ia: a.len(),
-            ib: b.len(),
-            ic: c.len(),
-        });
+    match motordiag_features::check_phases(phases) {
+        Ok(_) => Ok(()),
+        Err(FeatureError::NonFinite {
+            signal,
+            index,
+            value,
+        }) => Err(FeatureError::NonFinite {
+            signal,
+            index: first + index,
+            value,
+        }),
+        Err(e) => Err(e),
     }
-    for (signal, x) in ["ia", "ib", "ic"].into_iter().zip(phases) {
-        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-            return Err(FeatureError::NonFinite {
-                signal,
-                index: first + i,
-                value: x[i],
-            });
-        }
-    }
-    Ok(())
 }
 
 /// One window of a log (its features `w` and its samples `x`): the per-window series of

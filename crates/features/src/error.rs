@@ -158,8 +158,12 @@ pub(crate) fn check_finite(signal: &'static str, x: &[f64]) -> Result<()> {
     }
 }
 
-/// Checks that the three phases are equally long and finite; returns their length.
-pub(crate) fn check_phases(phases: [&[f64]; 3]) -> Result<usize> {
+/// Checks that the three phases are equally long and finite (the first non-finite sample of
+/// phase a, then b, then c, is the error); returns their length.
+///
+/// # Errors
+/// [`FeatureError::LengthMismatch`] or [`FeatureError::NonFinite`].
+pub fn check_phases(phases: [&[f64]; 3]) -> Result<usize> {
     let [a, b, c] = phases;
     if a.len() != b.len() || a.len() != c.len() {
         return Err(FeatureError::LengthMismatch {

@@ -115,7 +115,7 @@ mod sums;
 mod voltage;
 
 pub use ami::{ami, AmiConfig, BinEdges, Binned, MAX_BINS};
-pub use error::{readable, trim_float, FeatureError, Result};
+pub use error::{check_phases, readable, trim_float, FeatureError, Result};
 pub use extract::{
     extract_window, extract_windows, AmiWindow, FaultWindow, FeatureConfig, FeatureExtractor,
     FeatureSet, Span, WindowConfig, WindowFeatures,

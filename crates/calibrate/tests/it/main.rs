@@ -451,10 +451,10 @@ fn real_recording(name: &str) -> [Vec<f64>; 3] {
     out
 }
 
-#[test]
-fn a_twin_fault_on_a_real_recording_is_found_with_its_phase_onset_and_end() {
-    use motordiag_calibrate::{calibrate_with_holdout, train_for_motor, MotorTraining};
-    let plate = Nameplate {
+/// The real motor's nameplate twin (`tests/data/real/README.md`: 0.56 kW, 230 V, 3 A,
+/// 1725 rpm, 60 Hz, 4 poles, star).
+fn real_motor() -> MotorParams {
+    MotorParams::from_nameplate(&Nameplate {
         power_kw: 0.56,
         voltage_v: 230.0,
         current_a: 3.0,
@@ -465,8 +465,14 @@ fn a_twin_fault_on_a_real_recording_is_found_with_its_phase_onset_and_end() {
         power_factor: None,
         efficiency: None,
         inertia_kg_m2: None,
-    };
-    let motor = MotorParams::from_nameplate(&plate).expect("a valid plate");
+    })
+    .expect("a valid plate")
+}
+
+#[test]
+fn a_twin_fault_on_a_real_recording_is_found_with_its_phase_onset_and_end() {
+    use motordiag_calibrate::{calibrate_with_holdout, train_for_motor, MotorTraining};
+    let motor = real_motor();
     let (a, b, held) = (
         real_recording("healthy_002"),
         real_recording("healthy_003"),

@@ -2,13 +2,11 @@
 //! same log in memory, bit for bit, and a source that cannot be read stops the calibration
 //! with its own error.
 
+use crate::{real_motor as motor, real_recording};
 use motordiag_calibrate::{
     calibrate, calibrate_with_holdout, CalibrateError, CalibrationConfig, HealthyLog, LogSource,
     MotorTraining, Sink, SourceError,
 };
-use motordiag_twin::MotorParams;
-
-use crate::real_recording;
 
 /// A log in memory handed over in pieces of `piece` samples (the last one shorter).
 struct Pieces<'a> {
@@ -49,32 +47,20 @@ fn recordings() -> Vec<[Vec<f64>; 3]> {
         .collect()
 }
 
-fn motor() -> MotorParams {
-    MotorParams::from_nameplate(&motordiag_twin::Nameplate {
-        power_kw: 0.56,
-        voltage_v: 230.0,
-        current_a: 3.0,
-        speed_rpm: 1725.0,
-        supply_hz: 60.0,
-        poles: Some(4),
-        connection: motordiag_twin::Connection::Star,
-        power_factor: None,
-        efficiency: None,
-        inertia_kg_m2: None,
-    })
-    .expect("a valid plate")
+/// The recordings as logs in memory, at their 1 kHz.
+fn in_memory(recs: &[[Vec<f64>; 3]]) -> Vec<HealthyLog<'_>> {
+    recs.iter()
+        .map(|[a, b, c]| HealthyLog {
+            sample_rate_hz: 1000.0,
+            phases: [a, b, c],
+        })
+        .collect()
 }
 
 #[test]
 fn a_log_in_pieces_of_any_size_calibrates_to_the_same_profile_bit_for_bit() {
     let recs = recordings();
-    let logs: Vec<HealthyLog<'_>> = recs
-        .iter()
-        .map(|[a, b, c]| HealthyLog {
-            sample_rate_hz: 1000.0,
-            phases: [a, b, c],
-        })
-        .collect();
+    let logs = in_memory(&recs);
     let cfg = CalibrationConfig::default();
     let whole = calibrate(&motor(), &logs, &cfg).expect("calibrates");
     // One sample at a time, a prime that straddles every window, more than a log.
@@ -92,13 +78,7 @@ fn a_log_in_pieces_of_any_size_calibrates_to_the_same_profile_bit_for_bit() {
 #[test]
 fn the_held_out_logs_read_in_pieces_give_the_same_margin() {
     let recs = recordings();
-    let logs: Vec<HealthyLog<'_>> = recs[..2]
-        .iter()
-        .map(|[a, b, c]| HealthyLog {
-            sample_rate_hz: 1000.0,
-            phases: [a, b, c],
-        })
-        .collect();
+    let logs = in_memory(&recs[..2]);
     let cfg = CalibrationConfig::default();
     let training = MotorTraining {
         seeds: 1,
@@ -117,11 +97,7 @@ fn the_held_out_logs_read_in_pieces_give_the_same_margin() {
 #[test]
 fn a_source_that_cannot_be_read_stops_the_calibration_with_its_error() {
     let recs = recordings();
-    let [a, b, c] = &recs[0];
-    let log = HealthyLog {
-        sample_rate_hz: 1000.0,
-        phases: [a, b, c],
-    };
+    let log = in_memory(&recs)[0];
     let broken = [Broken(log), Broken(log)];
     match calibrate(&motor(), &broken, &CalibrationConfig::default()) {
         Err(CalibrateError::Read { log: 0, source }) => {
@@ -134,13 +110,7 @@ fn a_source_that_cannot_be_read_stops_the_calibration_with_its_error() {
 #[test]
 fn a_replay_piece_by_piece_is_the_replay_at_once() {
     let recs = recordings();
-    let logs: Vec<HealthyLog<'_>> = recs
-        .iter()
-        .map(|[a, b, c]| HealthyLog {
-            sample_rate_hz: 1000.0,
-            phases: [a, b, c],
-        })
-        .collect();
+    let logs = in_memory(&recs);
     let profile = calibrate(&motor(), &logs, &CalibrationConfig::default()).expect("calibrates");
     // 12 s against 5 s recordings: the replay joins several aligned pieces of them.
     let cfg = profile.sim_config(12.0, 0);
@@ -206,11 +176,7 @@ impl LogSource for Shrinks<'_> {
 #[test]
 fn a_source_that_changes_its_rate_is_refused_with_both_rates() {
     let recs = recordings();
-    let [a, b, c] = &recs[0];
-    let log = HealthyLog {
-        sample_rate_hz: 1000.0,
-        phases: [a, b, c],
-    };
+    let log = in_memory(&recs)[0];
     let err = calibrate(&motor(), &[RateSwitch(log)], &CalibrationConfig::default())
         .expect_err("a rate change is refused");
     match &err {
@@ -227,13 +193,10 @@ fn a_source_that_changes_its_rate_is_refused_with_both_rates() {
 #[test]
 fn a_log_that_changes_between_its_two_reads_is_refused() {
     let recs = recordings();
-    let logs: Vec<Shrinks<'_>> = recs[..2]
-        .iter()
-        .map(|[a, b, c]| Shrinks {
-            log: HealthyLog {
-                sample_rate_hz: 1000.0,
-                phases: [a, b, c],
-            },
+    let logs: Vec<Shrinks<'_>> = in_memory(&recs[..2])
+        .into_iter()
+        .map(|log| Shrinks {
+            log,
             reads: std::sync::atomic::AtomicUsize::new(0),
         })
         .collect();
